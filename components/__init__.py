@@ -1,0 +1,12 @@
+"""Element and macro library. Importing it registers every element type by its YAML name."""
+from .linear import *  # noqa: F401,F403
+from .linear import (AngularVelocitySource, Capacitor, CurrentSource, Damper, DisplacementSource,
+                     ForceSource, Inductor, Inertia, Inerter, Mass, Resistor, RotationalDamper,
+                     RotationalInerter, Spring, TorqueSource, TorsionalSpring, VelocitySource,
+                     VoltageSource)
+from .transducers import DcMachine, Gear, LeadScrew, LinearMachine, TwoPort
+
+__all__ = ["AngularVelocitySource", "Capacitor", "CurrentSource", "Damper", "DisplacementSource",
+           "ForceSource", "Inductor", "Inertia", "Inerter", "Mass", "Resistor", "RotationalDamper",
+           "RotationalInerter", "Spring", "TorqueSource", "TorsionalSpring", "VelocitySource",
+           "VoltageSource", "DcMachine", "Gear", "LeadScrew", "LinearMachine", "TwoPort"]

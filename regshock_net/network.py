@@ -1,0 +1,213 @@
+"""Network: named nodes joined by elements; domain inference and topology checks."""
+from __future__ import annotations
+
+import itertools
+from typing import Any, Iterable, Mapping
+
+import networkx as nx
+import sympy as sp
+
+from .elements import GROUND, Branch, Coupling, Element, Kind
+from .errors import ParameterError, TopologyError
+
+
+class Macro(Element):
+    """A sub-network used as one element; ``expand`` returns its elements with scoped names
+    ('macro.inner', nodes 'macro.node' for internal nodes)."""
+
+    def expand(self) -> list[Element]:
+        raise NotImplementedError
+
+    def branches(self, mode=None, numeric=None):
+        raise TypeError("macros are expanded before reduction")
+
+
+class Network:
+    """A lumped multi-domain network. ``ground`` is the reference of every domain."""
+
+    def __init__(self, name: str = "network", parameters: Mapping[str, float] | None = None):
+        self.name = name
+        self.elements: dict[str, Element] = {}        # as added (macros unexpanded)
+        self.parameters: dict[sp.Symbol, float] = {}   # user parameter symbol -> value
+        self.initial: dict[str, float] = {}            # element -> initial store value
+        for k, v in (parameters or {}).items():
+            self.set_parameter(k, v)
+        self._flat: list[Element] | None = None
+
+    # --- building --------------------------------------------------------------------------
+    def add(self, *elements: Element) -> "Network":
+        for el in elements:
+            if not isinstance(el, Element):
+                raise TypeError(f"expected an Element, got {el!r}")
+            if el.name in self.elements:
+                raise TopologyError("duplicate element name; give every element a unique name",
+                                    element=el.name)
+            self.elements[el.name] = el
+        self._flat = None
+        return self
+
+    def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
+        sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
+        self.parameters[sym] = float(value)
+
+    def set_initial(self, element: str, value: float) -> None:
+        """Initial value of an independent store: across of an inerter/mass/inertia/capacitor,
+        flow of a spring/inductor."""
+        self.initial[element] = float(value)
+
+    # --- structure -------------------------------------------------------------------------
+    def flat_elements(self) -> list[Element]:
+        """Primitive elements, macros expanded recursively."""
+        if self._flat is None:
+            out: list[Element] = []
+
+            def walk(el: Element):
+                if isinstance(el, Macro):
+                    for inner in el.expand():
+                        walk(inner)
+                else:
+                    out.append(el)
+            for el in self.elements.values():
+                walk(el)
+            names = [e.name for e in out]
+            dup = [n for n in names if names.count(n) > 1]
+            if dup:
+                raise TopologyError("duplicate element name after macro expansion", element=dup[0])
+            self._flat = out
+        return self._flat
+
+    def macro_members(self) -> dict[str, list[str]]:
+        """Macro name -> names of the primitive elements inside it (recursively)."""
+        groups: dict[str, list[str]] = {}
+        flat = [e.name for e in self.flat_elements()]
+
+        def walk(el: Element):
+            if isinstance(el, Macro):
+                groups[el.name] = [n for n in flat if n.startswith(el.name + ".")]
+                for inner in el.expand():
+                    walk(inner)
+        for el in self.elements.values():
+            walk(el)
+        return groups
+
+    def element(self, name: str) -> Element:
+        for el in self.flat_elements():
+            if el.name == name:
+                return el
+        if name in self.elements:
+            return self.elements[name]
+        raise KeyError(name)
+
+    def switches(self) -> list[Element]:
+        return [e for e in self.flat_elements() if e.switching]
+
+    def nodes(self) -> list[str]:
+        """Non-ground node names in order of first appearance."""
+        seen: dict[str, None] = {}
+        for el in self.flat_elements():
+            for n in el.nodes:
+                if n != GROUND:
+                    seen.setdefault(n, None)
+        return list(seen)
+
+    def node_domains(self) -> dict[str, str]:
+        """Infer each node's domain from the terminals on it; mixed domains are an error."""
+        doms: dict[str, tuple[str, str]] = {}
+        for el in self.flat_elements():
+            for node, dom in zip(el.nodes, el.domains):
+                if node == GROUND:
+                    continue
+                if node in doms and doms[node][0] != dom:
+                    other = doms[node][1]
+                    raise TopologyError(
+                        f"node '{node}' joins {doms[node][0]} element '{other}' and {dom} element "
+                        f"'{el.name}'; connect domains through a transducer (lead_screw, gear, "
+                        f"dc_machine, linear_machine)", element=el.name)
+                doms.setdefault(node, (dom, el.name))
+        return {n: d for n, (d, _) in doms.items()}
+
+    # --- parameters -------------------------------------------------------------------------
+    def environment(self, overrides: Mapping[str, float] | None = None) -> dict[sp.Symbol, float]:
+        """User parameter values, with overrides, resolved if parameters refer to each other."""
+        env = dict(self.parameters)
+        for k, v in (overrides or {}).items():
+            env[sp.Symbol(k)] = float(v)
+        return env
+
+    def element_values(self, env: Mapping[sp.Symbol, float]) -> dict[sp.Symbol, float]:
+        """Numeric value of every element parameter symbol (validated against its range)."""
+        out: dict[sp.Symbol, float] = {}
+        for el in self.flat_elements():
+            vals = el.validate(env)
+            for p, v in vals.items():
+                out[el.symbol(p)] = v
+        return out
+
+    def symbolic_values(self) -> dict[sp.Symbol, sp.Expr]:
+        """Element parameter symbol -> its expression in user parameters (or number)."""
+        return {el.symbol(p): el.values[p] for el in self.flat_elements() for p in el.values}
+
+    # --- checks ----------------------------------------------------------------------------
+    def check(self, env: Mapping[sp.Symbol, float] | None = None) -> None:
+        """Raise TopologyError / ParameterError for a network that cannot be solved."""
+        els = self.flat_elements()
+        if not els:
+            raise TopologyError("the network has no elements")
+        self.node_domains()
+        values = self.element_values(self.environment() if env is None else env)
+        numeric = {el.name: {p: values[el.symbol(p)] for p in el.values} for el in els}
+        branches, couplings = [], []
+        for el in els:
+            mode = el.modes()[0] if el.switching else None   # every switch closed
+            b, c = el.branches(mode, numeric[el.name])
+            branches += b
+            couplings += c
+        check_topology(branches, couplings)
+
+
+def _describe(branches: Iterable[Branch]) -> str:
+    names = sorted({b.element for b in branches})
+    return ", ".join(f"'{n}'" for n in names)
+
+
+def check_topology(branches: list[Branch], couplings: list[Coupling]) -> None:
+    """Connectivity, across-source loops and flow-source cut-sets of one mode."""
+    g = nx.MultiGraph()
+    g.add_node(GROUND)
+    for b in branches:
+        g.add_node(b.a)
+        g.add_node(b.b)
+    for b in branches:
+        if b.a == b.b:
+            raise TopologyError(f"both terminals on node '{b.a}'; an element must join two different nodes",
+                                element=b.element)
+        g.add_edge(b.a, b.b, branch=b)
+    for comp in nx.connected_components(g):
+        if GROUND not in comp:
+            members = [b for b in branches if b.a in comp]
+            raise TopologyError(f"nodes {sorted(comp)} have no path to ground (through {_describe(members)}); "
+                                f"connect one of them to ground", element=members[0].element if members else None)
+    # potentials must be fixed by something other than flow sources
+    fixing = nx.Graph()
+    fixing.add_nodes_from(g.nodes)
+    for b in branches:
+        if b.kind is not Kind.FLOW_SOURCE:
+            fixing.add_edge(b.a, b.b)
+    for comp in nx.connected_components(fixing):
+        if GROUND not in comp:
+            srcs = [b for b in branches if b.kind is Kind.FLOW_SOURCE and (b.a in comp or b.b in comp)]
+            raise TopologyError(f"cut-set of through sources: node(s) {sorted(comp)} are joined to the "
+                                f"rest only by through sources ({_describe(srcs)}), so their flow has "
+                                f"nowhere to go and their potential floats; add a spring, damper or "
+                                f"mass to them", element=srcs[0].element)
+    # loops made only of across sources
+    src = nx.Graph()
+    for b in branches:
+        if b.kind is Kind.ACROSS_SOURCE:
+            if src.has_node(b.a) and src.has_node(b.b) and nx.has_path(src, b.a, b.b):
+                path = nx.shortest_path(src, b.a, b.b)
+                loop = [src.edges[u, v]["branch"] for u, v in zip(path, path[1:])] + [b]
+                raise TopologyError(f"loop of across sources {_describe(loop)}: their values would be "
+                                    f"overdetermined; put an element with a flow law in the loop",
+                                    element=b.element)
+            src.add_edge(b.a, b.b, branch=b)

@@ -1,0 +1,397 @@
+"""Reduction of one mode of a network to state equations.
+
+Method (structural elimination, no symbolic inversion of large matrices):
+
+1. Dependent across stores. The potentials obey the across sources (u = s) and transformer
+   laws (u2 = n u1). Linear relations among the across values of the across stores
+   (inerters, masses, capacitors) and the source values are the left null space of the stacked
+   node-incidence rows; row reduction picks the dependent stores (a mass driven straight by a
+   velocity source, inertias locked by a gear or an engaged clutch).
+2. Dependent flow stores, dually: relations among spring/inductor flows and through-source
+   values that KCL and the transformer laws impose once the flows of every other branch are
+   left free (springs in a cut-set with a force source).
+3. One sparse linear system in the node potentials, every branch flow and the state
+   derivatives, with states, inputs and their derivatives (the derivative of a dependent store
+   brings in input derivatives) as knowns. Its solution gives dx/dt = A x + sum_k B_k u^(k) and
+   every across, flow and potential as outputs.
+
+Potentials of a group of nodes that nothing fixes in a mode (all diodes of a bridge off) are
+pinned to a free symbol per group; quantities that depend on it read NaN.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Mapping, Sequence
+
+import networkx as nx
+import numpy as np
+import sympy as sp
+
+from .elements import GROUND, Branch, Coupling, Kind
+from .errors import TopologyError
+
+Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
+
+
+@dataclass
+class Linear:
+    """A linear combination: {known label: coefficient}."""
+    terms: dict = field(default_factory=dict)
+
+    def add(self, label: Label, coef: Any) -> None:
+        if coef != 0:
+            self.terms[label] = self.terms.get(label, 0) + coef
+
+
+@dataclass
+class Store:
+    """An energy store of this mode: an independent state or a dependent one."""
+    branch: Branch
+    state: int | None            # index into the state vector, None if dependent
+    value: Linear | None = None  # dependent: its across (flow) value in terms of knowns
+
+
+class ModeSystem:
+    """Structure and symbolic equations of one mode.
+
+    ``M z = K k`` with unknowns z = potentials, branch flows, state derivatives and knowns
+    k = states, input derivatives, floating-potential symbols.
+    """
+
+    def __init__(self, branches: Sequence[Branch], couplings: Sequence[Coupling], nodes: Sequence[str],
+                 mode: Mapping[str, str] | None = None):
+        self.mode = dict(mode or {})
+        self.branches = list(branches)
+        self.couplings = list(couplings)
+        self.by_name = {b.name: b for b in self.branches}
+        used = {n for b in self.branches for n in (b.a, b.b)} - {GROUND}
+        self.nodes = [n for n in nodes if n in used] + sorted(used - set(nodes))
+        self.all_nodes = list(nodes)
+        self.node_index = {n: i for i, n in enumerate(self.nodes)}
+        self._floating_groups()
+        self._select_stores()
+        self._assemble()
+
+    # --- structure -------------------------------------------------------------------------
+    def _incidence_row(self, b: Branch) -> dict[int, int]:
+        row = {}
+        if b.a != GROUND:
+            row[self.node_index[b.a]] = 1
+        if b.b != GROUND:
+            row[self.node_index[b.b]] = row.get(self.node_index[b.b], 0) - 1
+        return row
+
+    def _floating_groups(self) -> None:
+        g = nx.Graph()
+        g.add_nodes_from(self.nodes + [GROUND])
+        for b in self.branches:
+            if b.kind is not Kind.FLOW_SOURCE:
+                g.add_edge(b.a, b.b)
+        self.groups: list[list[str]] = [sorted(c, key=self.nodes.index) for c in nx.connected_components(g)
+                                        if GROUND not in c]
+        self.floating = {n: i for i, c in enumerate(self.groups) for n in c}
+
+    def _signal_linear(self, b: Branch, sign: int = 1) -> Linear:
+        lin = Linear()
+        s = b.signal
+        lin.add(("w", s.channel, s.order), sign * s.scale)
+        return lin
+
+    def _select_stores(self) -> None:
+        """Decide which stores are states; express the dependent ones."""
+        N = len(self.nodes)
+        caps = [b for b in self.branches if b.kind is Kind.ACROSS_STORE]
+        inds = [b for b in self.branches if b.kind is Kind.FLOW_STORE]
+        esrc = [b for b in self.branches if b.kind is Kind.ACROSS_SOURCE]
+        fsrc = [b for b in self.branches if b.kind is Kind.FLOW_SOURCE]
+
+        def vec(row: dict[int, Any], scale=1) -> list:
+            v = [0] * N
+            for i, c in row.items():
+                v[i] += scale * c
+            return v
+
+        # across side: rows of potentials constrained by sources and transformers
+        rows = [vec(self._incidence_row(b)) for b in caps + esrc]
+        for c in self.couplings:
+            r2, r1 = self._incidence_row(self.by_name[c.port2]), self._incidence_row(self.by_name[c.port1])
+            v = vec(r2)
+            for i, x in r1.items():
+                v[i] -= c.ratio * x
+            rows.append(v)
+        cap_rel = _relations(rows, len(caps), len(caps) + len(esrc))
+        # flow side: columns of KCL whose flows stay free
+        free_cols = [vec(self._incidence_row(b)) for b in self.branches
+                     if b.kind in (Kind.CONDUCTANCE, Kind.ACROSS_STORE, Kind.ACROSS_SOURCE)]
+        for c in self.couplings:
+            v = vec(self._incidence_row(self.by_name[c.port2]))
+            for i, x in self._incidence_row(self.by_name[c.port1]).items():
+                v[i] -= c.ratio * x
+            free_cols.append(v)
+        cols = [vec(self._incidence_row(b)) for b in inds + fsrc]
+        ind_rel = _flow_relations(free_cols, cols, N, len(inds))
+
+        self.stores: list[Store] = []
+        self.states: list[Branch] = []
+        for group, rel, sources, source_sign in ((caps, cap_rel, esrc, 1), (inds, ind_rel, fsrc, -1)):
+            pivots = rel[0]
+            for j, b in enumerate(group):
+                if j not in pivots:
+                    self.stores.append(Store(b, len(self.states)))
+                    self.states.append(b)
+            for r, p in enumerate(pivots):
+                self.stores.append(Store(group[p], None))
+            # values of dependent ones, once every state index is known
+        self.store_of = {s.branch.name: s for s in self.stores}
+        for group, rel, sources, source_sign, what in ((caps, cap_rel, esrc, 1, "loop of across sources"),
+                                                       (inds, ind_rel, fsrc, -1, "cut-set of through sources")):
+            pivots, reduced, source_only = rel
+            for r, p in enumerate(pivots):
+                lin = Linear()
+                for j, coef in enumerate(reduced[r]):
+                    if j == p or coef == 0:
+                        continue
+                    if j < len(group):
+                        lin.add(("x", self.store_of[group[j].name].state), -coef)
+                    else:
+                        src = sources[j - len(group)]
+                        for lab, c in self._signal_linear(src, source_sign).terms.items():
+                            lin.add(lab, -coef * c)
+                self.store_of[group[p].name].value = lin
+            if source_only:
+                self._source_constraint(source_only, len(group), sources, what)
+
+    def _source_constraint(self, rows, n_stores: int, sources: list[Branch], what: str) -> None:
+        """Relations among source values alone: the sources overdetermine the network."""
+        names = sorted({sources[j - n_stores].element for row in rows
+                        for j, c in enumerate(row) if c != 0 and j >= n_stores})
+        raise TopologyError(f"{what} (possibly through transformers) among "
+                            f"{', '.join(repr(n) for n in names)}: their values would be constrained; "
+                            f"put an element with its own law (damper, spring, mass) in the "
+                            f"{what.split()[0]}", element=names[0] if names else None)
+
+    # --- the linear system -------------------------------------------------------------------
+    def _assemble(self) -> None:
+        unknowns: list[Label] = [("e", n) for n in self.nodes] + [("f", b.name) for b in self.branches] + \
+            [("d", i) for i in range(len(self.states))]
+        self.unknown_index = {u: i for i, u in enumerate(unknowns)}
+        knowns: dict[Label, int] = {("x", i): i for i in range(len(self.states))}
+        eqs: list[tuple[dict, dict]] = []   # ({unknown: coef}, {known: coef}) meaning lhs = rhs
+
+        def across(b: Branch) -> dict:
+            d = {}
+            if b.a != GROUND:
+                d[("e", b.a)] = 1
+            if b.b != GROUND:
+                d[("e", b.b)] = d.get(("e", b.b), 0) - 1
+            return d
+
+        def scaled(d: dict, c) -> dict:
+            return {k: c * v for k, v in d.items()}
+
+        def merge(*ds: dict) -> dict:
+            out: dict = {}
+            for d in ds:
+                for k, v in d.items():
+                    out[k] = out.get(k, 0) + v
+            return out
+
+        def derivative(lin: Linear) -> tuple[dict, dict]:
+            """d/dt of a linear combination of knowns: (unknown part, known part)."""
+            unk, kn = {}, {}
+            for lab, c in lin.terms.items():
+                if lab[0] == "x":
+                    unk[("d", lab[1])] = c
+                elif lab[0] == "w":
+                    kn[("w", lab[1], lab[2] + 1)] = c
+            return unk, kn
+
+        dropped = {g[0] for g in self.groups}
+        for n in self.nodes:
+            if n in dropped:
+                continue
+            row = {}
+            for b in self.branches:
+                if b.a == n:
+                    row[("f", b.name)] = row.get(("f", b.name), 0) + 1
+                if b.b == n:
+                    row[("f", b.name)] = row.get(("f", b.name), 0) - 1
+            eqs.append((row, {}))
+        for gi, g in enumerate(self.groups):
+            eqs.append(({("e", g[0]): 1}, {("c", gi): 1}))
+        for b in self.branches:
+            f = {("f", b.name): 1}
+            if b.kind is Kind.CONDUCTANCE:
+                eqs.append((merge(f, scaled(across(b), -b.coef)), {}))
+            elif b.kind is Kind.ACROSS_SOURCE:
+                eqs.append((across(b), self._signal_linear(b).terms))
+            elif b.kind is Kind.FLOW_SOURCE:
+                eqs.append((f, self._signal_linear(b, -1).terms))
+            elif b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
+                st = self.store_of[b.name]
+                level, rate = (across(b), f) if b.kind is Kind.ACROSS_STORE else (f, across(b))
+                if st.state is not None:
+                    eqs.append((level, {("x", st.state): 1}))
+                    eqs.append((merge(rate, {("d", st.state): -b.coef}), {}))
+                else:
+                    unk, kn = derivative(st.value)
+                    eqs.append((merge(rate, scaled(unk, -b.coef)), scaled(kn, b.coef)))
+        for c in self.couplings:
+            p1, p2 = self.by_name[c.port1], self.by_name[c.port2]
+            eqs.append((merge(across(p2), scaled(across(p1), -c.ratio)), {}))
+            eqs.append(({("f", p1.name): 1, ("f", p2.name): c.ratio}, {}))
+        if len(eqs) != len(unknowns):
+            raise TopologyError(f"internal: {len(eqs)} equations for {len(unknowns)} unknowns")
+        for _, kn in eqs:
+            for lab in kn:
+                knowns.setdefault(lab, len(knowns))
+        self.known_labels = sorted(knowns, key=knowns.get)
+        self.known_index = {k: i for i, k in enumerate(self.known_labels)}
+        M = sp.zeros(len(eqs), len(unknowns))
+        K = sp.zeros(len(eqs), len(self.known_labels))
+        for r, (lhs, rhs) in enumerate(eqs):
+            for lab, c in lhs.items():
+                M[r, self.unknown_index[lab]] += c
+            for lab, c in rhs.items():
+                K[r, self.known_index[lab]] += c
+        self.M, self.K = M, K
+        self.unknown_labels = unknowns
+
+    # --- metadata ------------------------------------------------------------------------------
+    @property
+    def n_states(self) -> int:
+        return len(self.states)
+
+    def state_names(self) -> list[str]:
+        return [f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}" for b in self.states]
+
+    def input_labels(self) -> list[Label]:
+        return [k for k in self.known_labels if k[0] == "w"]
+
+    @cached_property
+    def symbols(self) -> list[sp.Symbol]:
+        syms = set(self.M.free_symbols) | set(self.K.free_symbols)
+        return sorted(syms, key=str)
+
+    @cached_property
+    def _lambdas(self):
+        return (sp.lambdify(self.symbols, self.M, "numpy"), sp.lambdify(self.symbols, self.K, "numpy"))
+
+    def numeric(self, values: Mapping[sp.Symbol, float]) -> "NumericMode":
+        """Evaluate with element parameter values bound (numeric solve, cached per values)."""
+        key = tuple(float(values[s]) for s in self.symbols)
+        cache = self.__dict__.setdefault("_numeric_cache", {})
+        if key not in cache:
+            fM, fK = self._lambdas
+            M = np.array(fM(*key), dtype=float)
+            K = np.array(fK(*key), dtype=float)
+            try:
+                T = np.linalg.solve(M, K)
+            except np.linalg.LinAlgError:
+                raise TopologyError("the network equations are singular in this mode "
+                                    f"{self.mode or ''}; check for elements that leave a node or a "
+                                    f"two-port undetermined") from None
+            if not np.all(np.isfinite(T)) or np.linalg.cond(M) > 1e14:
+                raise TopologyError("the network equations are singular in this mode "
+                                    f"{self.mode or ''}; check for elements that leave a node or a "
+                                    f"two-port undetermined")
+            cache[key] = NumericMode(self, T)
+        return cache[key]
+
+    @cached_property
+    def symbolic_solution(self) -> sp.Matrix:
+        """T with z = T k, exact rational functions of the element symbols."""
+        from sympy.polys.matrices import DomainMatrix
+        gens = [sp.pi] + self.symbols
+        dom = sp.QQ.frac_field(*gens)
+        Md = DomainMatrix.from_list_sympy(*self.M.shape, self.M.tolist()).convert_to(dom)
+        Kd = DomainMatrix.from_list_sympy(*self.K.shape, self.K.tolist()).convert_to(dom)
+        return Md.lu_solve(Kd).to_Matrix()
+
+
+def _relations(rows: list[list], n_first: int, n_second: int):
+    """Left null space of the stacked rows, reduced: relations among the first n_first rows
+    (stores) and the next ones (sources); transformer rows (beyond) are eliminated."""
+    if not rows or n_second == 0:
+        return [], [], []
+    R = sp.Matrix(rows)
+    null = R.T.nullspace()
+    if not null:
+        return [], [], []
+    Y = sp.Matrix.hstack(*null).T[:, :n_second]
+    return _reduce(Y, n_first)
+
+
+def _flow_relations(free_cols: list[list], cols: list[list], N: int, n_first: int):
+    """Relations among flows of `cols` imposed by KCL once the `free_cols` flows are free."""
+    if not cols or N == 0:
+        return [], [], []
+    if free_cols:
+        A = sp.Matrix(free_cols).T           # N x n_free
+        null = A.T.nullspace()                 # y with y^T A = 0
+    else:
+        null = [sp.eye(N)[:, i] for i in range(N)]
+    if not null:
+        return [], [], []
+    Y = sp.Matrix.hstack(*null).T
+    Y = Y * sp.Matrix(cols).T
+    return _reduce(Y, n_first)
+
+
+def _reduce(Y: sp.Matrix, n_first: int):
+    """rref of relations; pivots in the store part mark dependent stores."""
+    Y = Y.applyfunc(sp.cancel)
+    rref, piv = Y.rref(simplify=True)
+    pivots, reduced, source_only = [], [], []
+    for r, p in enumerate(piv):
+        row = [sp.cancel(v) for v in rref.row(r)]
+        if p < n_first:
+            pivots.append(p)
+            reduced.append(row)
+        else:
+            source_only.append(row)
+    return pivots, reduced, source_only
+
+
+@dataclass
+class NumericMode:
+    """A mode with numbers bound: every unknown as a row over the knowns."""
+    system: ModeSystem
+    T: np.ndarray
+
+    @cached_property
+    def _x_cols(self) -> np.ndarray:
+        return np.array([self.system.known_index[("x", i)] for i in range(self.system.n_states)], dtype=int)
+
+    def row(self, label: Label) -> np.ndarray:
+        return self.T[self.system.unknown_index[label]]
+
+    @cached_property
+    def A(self) -> np.ndarray:
+        n = self.system.n_states
+        rows = [self.system.unknown_index[("d", i)] for i in range(n)]
+        return self.T[rows][:, self._x_cols] if n else np.zeros((0, 0))
+
+    def quantity_row(self, name: str) -> np.ndarray | None:
+        """Row over knowns of a potential 'NODE', or 'BRANCH.flow' / 'BRANCH.across'."""
+        s = self.system
+        if name == GROUND:
+            return np.zeros(len(s.known_labels))
+        if ("e", name) in s.unknown_index:
+            return self.row(("e", name))
+        base, _, what = name.rpartition(".")
+        if base in s.by_name:
+            b = s.by_name[base]
+            if what == "flow":
+                return self.row(("f", base))
+            if what == "across":
+                return self.node_row(b.a) - self.node_row(b.b)
+        return None
+
+    def node_row(self, node: str) -> np.ndarray:
+        if node == GROUND:
+            return np.zeros(len(self.system.known_labels))
+        if ("e", node) in self.system.unknown_index:
+            return self.row(("e", node))
+        return np.full(len(self.system.known_labels), np.nan)

@@ -1,0 +1,135 @@
+"""Quantities with units ("25 mm", "1.21 kg*m^2") converted to SI through pint."""
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+
+import pint
+import sympy
+
+from .errors import NetlistError, ParameterError
+from .expressions import parse_expression
+
+__all__ = ["ureg", "parse_quantity", "to_si", "dimension_of", "format_dimension"]
+
+ureg = pint.UnitRegistry()  # pint accepts '^' as power; radian is dimensionless
+
+_NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
+_DIM_ORDER = ["[mass]", "[length]", "[time]", "[current]", "[temperature]",
+              "[substance]", "[luminosity]"]
+
+
+def _prefix(what: str) -> str:
+    return f"{what}: " if what else ""
+
+
+def _split_quantity(text: str) -> tuple[str, str] | None:
+    """Split 'NUMBER UNIT' into its parts; None if *text* is not of that form."""
+    match = _NUMBER.match(text)
+    if not match:
+        return None
+    unit = text[match.end():].strip()
+    if not unit or not (unit[0].isalpha() or unit[0] in "µΩ°"):
+        return None
+    return match.group(1), unit
+
+
+def _parse_units(unit: str, text: str, what: str) -> pint.Unit:
+    try:
+        return ureg.parse_units(unit)
+    except pint.UndefinedUnitError as exc:
+        bad = ", ".join(exc.unit_names) if getattr(exc, "unit_names", None) else unit
+        raise NetlistError(f"{_prefix(what)}unknown unit '{bad}' in '{text}'") from None
+    except Exception:  # pint raises assorted errors for malformed unit text
+        raise NetlistError(f"{_prefix(what)}cannot read the unit '{unit}' in '{text}'; "
+                           f"write NUMBER UNIT such as '25 mm' or an expression") from None
+
+
+def dimension_of(unit: str) -> pint.util.UnitsContainer:
+    """Dimensionality of a declared SI unit string such as 'N/m' or '1'."""
+    if unit.strip() in ("", "1"):
+        return ureg.dimensionless.dimensionality
+    try:
+        return ureg.parse_units(unit).dimensionality
+    except Exception as exc:
+        raise ValueError(f"bad declared unit {unit!r}: {exc}") from None
+
+
+def format_dimension(dims: Mapping[str, float]) -> str:
+    """Format a dimensionality like '[mass]/[time]**2' ('dimensionless' if empty)."""
+    items = sorted(((d, p) for d, p in dims.items() if p),
+                   key=lambda dp: (_DIM_ORDER.index(dp[0]) if dp[0] in _DIM_ORDER
+                                   else len(_DIM_ORDER), dp[0]))
+    if not items:
+        return "dimensionless"
+
+    def term(dim: str, power: float) -> str:
+        power = int(power) if float(power).is_integer() else power
+        return dim if power == 1 else f"{dim}**{power}"
+
+    num = "*".join(term(d, p) for d, p in items if p > 0) or "1"
+    den = [term(d, -p) for d, p in items if p < 0]
+    if not den:
+        return num
+    return f"{num}/{den[0]}" if len(den) == 1 else f"{num}/({'*'.join(den)})"
+
+
+def _check_dimension(quantity: pint.Quantity, unit: str, text: str, what: str) -> None:
+    expected = dimension_of(unit)
+    got = quantity.dimensionality
+    if got == expected:
+        return
+    field = what.split()[-1] if what else "the value"
+    raise ParameterError(f"{_prefix(what)}'{text}' has dimension {format_dimension(got)} "
+                         f"but {field} expects {unit} ({format_dimension(expected)})")
+
+
+def _quantity_to_si(number: str, unit_text: str, text: str, unit: str | None,
+                    what: str) -> sympy.Expr:
+    units = _parse_units(unit_text, text, what)
+    quantity = ureg.Quantity(float(number), units)
+    if unit is not None:
+        _check_dimension(quantity, unit, text, what)
+    try:
+        magnitude = float(quantity.to_base_units().magnitude)
+    except Exception as exc:
+        raise NetlistError(f"{_prefix(what)}cannot convert '{text}' to SI: {exc}") from None
+    if not math.isfinite(magnitude):
+        raise NetlistError(f"{_prefix(what)}'{text}' is out of range")
+    return sympy.Float(magnitude)
+
+
+def _number(value: int | float, what: str) -> sympy.Expr:
+    if isinstance(value, int):
+        return sympy.Integer(value)
+    if not math.isfinite(value):
+        raise NetlistError(f"{_prefix(what)}{value} is not a finite number")
+    return sympy.Float(value)
+
+
+def parse_quantity(value: object, names: Mapping[str, sympy.Expr], *, unit: str | None = None,
+                   what: str = "") -> sympy.Expr:
+    """SI value of a number, a 'NUMBER UNIT' string, or an expression of *names*.
+
+    Numbers are taken as SI already. With *unit* (the declared SI unit) a quantity's
+    dimension is checked (ParameterError on mismatch); expressions are not checked.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise NetlistError(f"{_prefix(what)}expected a number, a quantity like '25 mm' "
+                           f"or an expression, got {type(value).__name__} {value!r}")
+    if not isinstance(value, str):
+        return _number(value, what)
+    text = value.strip()
+    parts = _split_quantity(text)
+    if parts is None:
+        return parse_expression(text, names, what=what)
+    return _quantity_to_si(parts[0], parts[1], text, unit, what)
+
+
+def to_si(text: str | int | float, unit: str | None = None) -> float:
+    """Float SI value of a number or a quantity string such as '25 mm'."""
+    expr = parse_quantity(text, {}, unit=unit)
+    if not expr.is_number:
+        raise NetlistError(f"'{text}' is not a number")
+    return float(expr)
