@@ -79,7 +79,7 @@ def common_period(omegas: Sequence[float], max_denominator: int = 10000) -> floa
     den = 1
     for r in ratios:
         den = den * r.denominator // math.gcd(den, r.denominator)
-    return 2 * math.pi / base * den
+    return den / (base / (2 * math.pi))
 
 
 @dataclass

@@ -1,0 +1,159 @@
+"""Time-domain analyses: transient and periodic steady state, with power accounting."""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .errors import SimulationError
+from .model import Model
+from .network import Network
+from .simulation import Segment, Trajectory, WindowReport, run
+
+
+@dataclass
+class Result:
+    """Outcome of a transient or steady-state analysis."""
+    trajectory: Trajectory
+    window: WindowReport
+    analysis: str = "transient"
+    period: float | None = None
+    steady_state_residual: float | None = None
+    points: int = 2001
+    _series: dict | None = field(default=None, repr=False)
+
+    # --- quantities ------------------------------------------------------------------------
+    @property
+    def model(self) -> Model:
+        return self.trajectory.model
+
+    @property
+    def t_end(self) -> float:
+        return self.trajectory.t_end
+
+    @property
+    def times(self) -> np.ndarray:
+        """Output grid: uniform, plus every event time."""
+        base = np.linspace(0.0, self.t_end, self.points)
+        extra = [e.t for e in self.trajectory.events]
+        return np.unique(np.concatenate([base, extra])) if extra else base
+
+    def series(self, names: Sequence[str] | None = None, times: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Time series {'t': times, name: values}; every quantity when names is None."""
+        times = self.times if times is None else np.asarray(times, dtype=float)
+        names = list(names) if names is not None else self.trajectory.quantity_names()
+        out = {"t": times}
+        out.update(self.trajectory.series(names, times))
+        return out
+
+    def mean_power(self, element: str) -> float:
+        """Mean absorbed power [W] over the window (sum over a macro's members)."""
+        return self.energy(element) / (self.window.t1 - self.window.t0)
+
+    def energy(self, element: str) -> float:
+        """Absorbed energy [J] over the window."""
+        totals = self.element_energies()
+        if element not in totals:
+            raise KeyError(f"no element '{element}'")
+        return totals[element]
+
+    def element_energies(self) -> dict[str, float]:
+        """Window energy of every primitive element and, under its own name, every macro."""
+        out = dict(self.window.energy)
+        for macro, members in self.model.network.macro_members().items():
+            out[macro] = sum(self.window.energy.get(m, 0.0) for m in members)
+        return out
+
+    @property
+    def energy_balance_residual(self) -> float:
+        return self.window.energy_balance_residual
+
+    @property
+    def initial_jump_energy(self) -> float:
+        return self.trajectory.initial_jump_energy
+
+    @property
+    def events(self):
+        return self.trajectory.events
+
+    def switch_summary(self) -> dict[str, dict]:
+        """Per switch: number of events in the run and on-fraction over the window."""
+        out = {}
+        a, b = self.window.t0, self.window.t1
+        for sw in self.model.switches:
+            on = 0.0
+            for seg in self.trajectory.segments:
+                lo, hi = max(seg.t0, a), min(seg.t1, b)
+                if hi > lo and dict(seg.key).get(sw.name) in sw.conducting_states():
+                    on += hi - lo
+            n = sum(1 for e in self.trajectory.events if e.element == sw.name)
+            out[sw.name] = {"events": n, "on_fraction": on / (b - a)}
+        return out
+
+    # --- output -------------------------------------------------------------------------------
+    def to_json(self) -> dict:
+        """The object `regshock simulate --json` prints (DESIGN section 8)."""
+        energies = self.element_energies()
+        T = self.window.t1 - self.window.t0
+        doc = {"model": self.model.network.name, "analysis": self.analysis, "t_end": self.t_end,
+               "window": [self.window.t0, self.window.t1],
+               "elements": {k: {"mean_power": v / T, "energy": v} for k, v in energies.items()},
+               "switches": self.switch_summary(),
+               "initial_modes": dict(self.trajectory.initial_modes),
+               "energy_balance_residual": self.energy_balance_residual,
+               "initial_jump_energy": self.initial_jump_energy,
+               "events": [{"t": e.t, "element": e.element, "state": e.state} for e in self.trajectory.events]}
+        if self.analysis == "steady_state":
+            doc["period"] = self.period
+            doc["steady_state_residual"] = self.steady_state_residual
+        return doc
+
+    def write_csv(self, path: str | os.PathLike, names: Sequence[str] | None = None) -> None:
+        """Write the time series to CSV atomically (no partial file on failure)."""
+        data = self.series(names)
+        cols = list(data)
+        path = os.fspath(path)
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)) or ".", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow(cols)
+                for row in np.column_stack([data[c] for c in cols]):
+                    w.writerow([f"{v:.12g}" for v in row])
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+
+def simulate(network: Network | Model, t_end: float, *, average_from: float | None = None,
+             points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
+    """Transient from rest (or the network's initial values) to t_end [s]; powers and energies
+    are averaged over [average_from, t_end] (default: the whole run)."""
+    model = network if isinstance(network, Model) else Model(network, overrides)
+    t0 = 0.0 if average_from is None else float(average_from)
+    if not 0 <= t0 < t_end:
+        raise SimulationError(f"average_from = {t0} must lie in [0, t_end = {t_end})")
+    traj = run(model, float(t_end))
+    return Result(traj, traj.window(t0, float(t_end)), "transient", points=points)
+
+
+def steady_state(network: Network | Model, *, period: float | None = None, periods: int = 1,
+                 points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
+    """Periodic orbit under periodic input, found directly (shooting on the exact period map
+    over the periodic states); averages over the last of `periods` periods."""
+    from .shooting import periodic_orbit
+    model = network if isinstance(network, Model) else Model(network, overrides)
+    T = period or model.exo.period()
+    if T is None or not math.isfinite(T) or T <= 0:
+        raise SimulationError("steady_state needs periodic inputs (commensurate sines, constants); "
+                              "give 'period:' or use a transient")
+    traj, residual = periodic_orbit(model, T, periods)
+    return Result(traj, traj.window((periods - 1) * T, periods * T), "steady_state", period=T,
+                  steady_state_residual=residual, points=points)

@@ -1,0 +1,258 @@
+"""A network with numbers bound: per-mode systems (reduced on first visit, cached), the input
+exosystem and, per mode, the augmented matrix that propagates everything exactly.
+
+The augmented state is z = [x; q; xi]: the mode's independent stores x, the displacement q of
+every node (the integral of its across) and the exosystem xi. Within a mode dz/dt = M z, so
+z(t) = expm(M t) z(0) is exact for sums of sinusoids and polynomials, with A singular or not.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+from scipy.linalg import expm, lstsq
+
+from .elements import GROUND, Branch, Element, Kind, constant_waveform
+from .errors import ParameterError, TopologyError
+from .exosystem import Exosystem
+from .network import Network, check_topology
+from .reduction import ModeSystem, NumericMode
+
+ModeKey = tuple  # ((switch, state), ...) sorted by switch name
+
+
+class Model:
+    """Compiled network: element values bound, modes reduced lazily."""
+
+    def __init__(self, network: Network, overrides: Mapping[str, float] | None = None):
+        self.network = network
+        self.env = network.environment(overrides)
+        self.values = network.element_values(self.env)
+        self.elements: list[Element] = network.flat_elements()
+        self.element_of = {e.name: e for e in self.elements}
+        network.node_domains()
+        self.nodes = network.nodes()
+        self.node_index = {n: i for i, n in enumerate(self.nodes)}
+        self.numeric_params = {e.name: {p: self.values[e.symbol(p)] for p in e.values} for e in self.elements}
+        self.switches = [e for e in self.elements if e.switching]
+        channels = {}
+        for e in self.elements:
+            channels.update(e.inputs())
+            for ch, val in getattr(e, "constant_inputs", lambda num: {})(self.numeric_params[e.name]).items():
+                channels[ch] = constant_waveform(val)
+        self.exo = Exosystem(channels)
+        self._systems: dict[ModeKey, ModeSystem] = {}
+        self._augmented: dict[ModeKey, AugmentedMode] = {}
+        self._coef_cache: dict[sp.Expr, float] = {}
+        self.check()
+
+    # --- modes -------------------------------------------------------------------------------
+    def mode_key(self, mode: Mapping[str, str] | None) -> ModeKey:
+        mode = dict(mode or {})
+        return tuple(sorted((s.name, mode.get(s.name, s.modes()[0])) for s in self.switches))
+
+    def branches(self, key: ModeKey) -> tuple[list[Branch], list]:
+        mode = dict(key)
+        br, cp = [], []
+        for e in self.elements:
+            b, c = e.branches(mode.get(e.name), self.numeric_params[e.name])
+            br += b
+            cp += c
+        return br, cp
+
+    def check(self) -> None:
+        """Topology checks with every switch closed (its first mode)."""
+        br, cp = self.branches(self.mode_key(None))
+        check_topology(br, cp)
+
+    def system(self, key: ModeKey) -> ModeSystem:
+        if key not in self._systems:
+            br, cp = self.branches(key)
+            self._systems[key] = ModeSystem(br, cp, self.nodes, dict(key))
+        return self._systems[key]
+
+    def augmented(self, key: ModeKey) -> "AugmentedMode":
+        if key not in self._augmented:
+            num = self.system(key).numeric(self.values)
+            self._augmented[key] = AugmentedMode(self, num)
+        return self._augmented[key]
+
+    def coef(self, expr) -> float:
+        """Numeric value of a branch coefficient expression."""
+        if expr not in self._coef_cache:
+            self._coef_cache[expr] = float(sp.sympify(expr).subs(self.values))
+        return self._coef_cache[expr]
+
+    # --- consistent (impulsive) start ----------------------------------------------------------
+    def consistent_state(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray) -> np.ndarray:
+        """States of mode `key` after the jump a real network makes from store values `stores`
+        (across of across-stores, flow of flow-stores; missing = 0): impulses pass only through
+        across stores, across sources and transformers, and balance at every node."""
+        sysm = self.system(key)
+        br = [b for b in sysm.branches if b.kind in (Kind.ACROSS_STORE, Kind.ACROSS_SOURCE) or b.kind is None]
+        N = len(self.nodes)
+        col = {b.name: N + i for i, b in enumerate(br)}
+        rows, rhs = [], []
+
+        def across(b: Branch) -> np.ndarray:
+            r = np.zeros(N + len(br))
+            if b.a != GROUND:
+                r[self.node_index[b.a]] += 1
+            if b.b != GROUND:
+                r[self.node_index[b.b]] -= 1
+            return r
+        for n in self.nodes:                      # impulse KCL
+            r = np.zeros(N + len(br))
+            for b in br:
+                if b.a == n:
+                    r[col[b.name]] += 1
+                if b.b == n:
+                    r[col[b.name]] -= 1
+            rows.append(r)
+            rhs.append(0.0)
+        for b in br:
+            if b.kind is Kind.ACROSS_STORE:       # P = C (u+ - u-)
+                r = -self.coef(b.coef) * across(b)
+                r[col[b.name]] += 1
+                rows.append(r)
+                rhs.append(-self.coef(b.coef) * stores.get(b.name, 0.0))
+            elif b.kind is Kind.ACROSS_SOURCE:
+                rows.append(across(b))
+                rhs.append(float(self.exo.row(b.signal.channel, b.signal.order) @ xi) * self.coef(b.signal.scale))
+        for c in sysm.couplings:
+            p1, p2 = sysm.by_name[c.port1], sysm.by_name[c.port2]
+            n = self.coef(c.ratio)
+            rows.append(across(p2) - n * across(p1))
+            rhs.append(0.0)
+            r = np.zeros(N + len(br))
+            r[col[p1.name]] = 1
+            r[col[p2.name]] = n
+            rows.append(r)
+            rhs.append(0.0)
+        sol = lstsq(np.array(rows), np.array(rhs))[0] if rows else np.zeros(N)
+        x = np.zeros(sysm.n_states)
+        for i, b in enumerate(sysm.states):
+            if b.kind is Kind.ACROSS_STORE:
+                x[i] = across(b) @ sol
+            else:
+                x[i] = stores.get(b.name, 0.0)
+        return x
+
+    def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:
+        """Across of every across store, flow of every flow store, in mode `key` at z."""
+        aug = self.augmented(key)
+        out = {}
+        for b in aug.system.branches:
+            if b.kind is Kind.ACROSS_STORE:
+                out[b.name] = float(aug.output(f"{b.name}.across") @ z)
+            elif b.kind is Kind.FLOW_STORE:
+                out[b.name] = float(aug.output(f"{b.name}.flow") @ z)
+        return out
+
+    def stored_energy(self, key: ModeKey, stores: Mapping[str, float]) -> float:
+        aug = self.augmented(key)
+        return sum(0.5 * self.coef(b.coef) * stores.get(b.name, 0.0) ** 2 for b in aug.system.branches
+                   if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE))
+
+
+class AugmentedMode:
+    """dz/dt = M z for one mode; linear output rows and quadratic power forms over z."""
+
+    def __init__(self, model: Model, num: NumericMode):
+        self.model, self.num, self.system = model, num, num.system
+        n, N, m = self.system.n_states, len(model.nodes), model.exo.size
+        self.n, self.N, self.m = n, N, m
+        self.dim = n + N + m
+        self.xs, self.qs, self.xis = slice(0, n), slice(n, n + N), slice(n + N, n + N + m)
+        M = np.zeros((self.dim, self.dim))
+        for i in range(n):
+            M[i] = self.lift(num.row(("d", i)))[0]
+        for j, node in enumerate(model.nodes):
+            row, floating = self.lift(num.node_row(node))
+            if not floating:
+                M[n + j] = row
+        M[self.xis, self.xis] = model.exo.S
+        self.M = M
+        self._out: dict[str, np.ndarray] = {}
+        self._expm: dict[float, np.ndarray] = {}
+
+    def lift(self, row: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Row over the mode's knowns -> row over z; True if it depends on a floating potential."""
+        out = np.zeros(self.dim)
+        if np.any(np.isnan(row)):
+            return out, True
+        floating = False
+        for lab, c in zip(self.system.known_labels, row):
+            if c == 0:
+                continue
+            if lab[0] == "x":
+                out[lab[1]] += c
+            elif lab[0] == "w":
+                out[self.xis] += c * self.model.exo.row(lab[1], lab[2])
+            elif abs(c) > 1e-12:
+                floating = True
+        return out, floating
+
+    def output(self, name: str) -> np.ndarray:
+        """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""
+        if name not in self._out:
+            if name.endswith(".x") and name[:-2] in self.model.node_index:
+                r = np.zeros(self.dim)
+                r[self.n + self.model.node_index[name[:-2]]] = 1.0
+                if self.lift(self.num.node_row(name[:-2]))[1]:
+                    r[:] = np.nan
+            else:
+                row = self.num.quantity_row(name)
+                if row is None:
+                    raise KeyError(name)
+                r, floating = self.lift(row)
+                if floating:
+                    r = np.full(self.dim, np.nan)
+            self._out[name] = r
+        return self._out[name]
+
+    def power_form(self, branch: Branch) -> np.ndarray:
+        """Symmetric Q with p = z^T Q z for one branch (zero for a branch of an open switch)."""
+        f = self.output(f"{branch.name}.flow")
+        u = self.output(f"{branch.name}.across")
+        f = np.nan_to_num(f)
+        u = np.nan_to_num(u)
+        return 0.5 * (np.outer(f, u) + np.outer(u, f))
+
+    def phi(self, h: float) -> np.ndarray:
+        if h not in self._expm:
+            if len(self._expm) > 64:
+                self._expm.clear()
+            self._expm[h] = expm(self.M * h)
+        return self._expm[h]
+
+    @cached_property
+    def norm(self) -> float:
+        return float(np.linalg.norm(self.M, 1))
+
+
+def second_moment(aug: AugmentedMode, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact P = int_0^T z z^T dt and z(T) for dz/dt = M z, z(0) = z0 (Van Loan, in steps
+    short enough that every exponential stays well conditioned)."""
+    if T <= 0:
+        return np.zeros((aug.dim, aug.dim)), z0.copy()
+    steps = max(1, int(np.ceil(T * aug.norm / 0.5)))
+    h = T / steps
+    Phi = aug.phi(h)
+    zs = np.empty((steps, aug.dim))
+    z = z0.copy()
+    for k in range(steps):
+        zs[k] = z
+        z = Phi @ z
+    Z = zs.T @ zs
+    d = aug.dim
+    C = np.zeros((2 * d, 2 * d))
+    C[:d, :d] = aug.M
+    C[:d, d:] = Z
+    C[d:, d:] = -aug.M.T
+    E = expm(C * h)
+    P = E[:d, d:] @ Phi.T
+    return 0.5 * (P + P.T), z

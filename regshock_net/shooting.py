@@ -1,0 +1,95 @@
+"""Periodic steady state by shooting on the exact (event-exact) period map.
+
+The unknowns are the values of the energy stores at t = 0 (across of inerters/capacitors, flow
+of springs/inductors); positions and the inputs' exosystem are not unknowns (the exosystem is
+periodic by construction). A network without switches needs one linear solve; with switches,
+Newton iterations on the period map with a finite-difference Jacobian.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lstsq
+
+from .errors import SimulationError
+from .model import Model
+from .simulation import Trajectory, run
+
+
+def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory, float]:
+    """Trajectory over `periods` periods starting on the periodic orbit, and the orbit's
+    relative residual |s(T) - s(0)| / |s|."""
+    if not model.switches:
+        stores = _linear_orbit(model, T)
+    else:
+        stores = _newton_orbit(model, T)
+    traj = run(model, periods * T, stores=stores)
+    residual = _residual(model, traj, stores, T)
+    return traj, residual
+
+
+def _store_vector(model: Model, traj: Trajectory, t: float, names: list[str]) -> np.ndarray:
+    seg = next(s for s in reversed(traj.segments) if s.t0 <= t)
+    aug = model.augmented(seg.key)
+    z = aug.phi(t - seg.t0) @ seg.z0
+    vals = model.store_values(seg.key, z)
+    return np.array([vals.get(n, 0.0) for n in names])
+
+
+def _store_names(model: Model) -> list[str]:
+    key = model.mode_key(None)
+    from .elements import Kind
+    return [b.name for b in model.system(key).branches if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+
+
+def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
+    names = list(stores)
+    s0 = _store_vector(model, traj, 0.0, names)
+    s1 = _store_vector(model, traj, T, names)
+    return float(np.linalg.norm(s1 - s0) / max(np.linalg.norm(s0), np.linalg.norm(s1), 1e-300))
+
+
+def _linear_orbit(model: Model, T: float) -> dict[str, float]:
+    key = model.mode_key(None)
+    aug = model.augmented(key)
+    Phi = aug.phi(T)
+    xi0 = model.exo.state_at(0.0)
+    A = np.eye(aug.n) - Phi[aug.xs, aug.xs]
+    b = Phi[aug.xs, aug.xis] @ xi0
+    x0 = lstsq(A, b)[0] if aug.n else np.zeros(0)
+    z = np.concatenate([x0, np.zeros(aug.N), xi0])
+    return model.store_values(key, z)
+
+
+def _period_map(model: Model, T: float, names: list[str], s: np.ndarray) -> np.ndarray:
+    traj = run(model, T, stores=dict(zip(names, s)))
+    return _store_vector(model, traj, T, names)
+
+
+def _newton_orbit(model: Model, T: float, max_iter: int = 40) -> dict[str, float]:
+    names = _store_names(model)
+    s = _store_vector(model, run(model, 2 * T), 2 * T, names)
+    for _ in range(4):                       # a few plain periods pull toward the orbit
+        s = _period_map(model, T, names, s)
+    scale = max(np.linalg.norm(s), 1e-12)
+    for _ in range(max_iter):
+        F = _period_map(model, T, names, s) - s
+        if np.linalg.norm(F) <= 1e-13 * scale:
+            break
+        J = np.empty((len(s), len(s)))
+        for j in range(len(s)):
+            h = 1e-7 * max(abs(s[j]), scale * 1e-3)
+            sp_ = s.copy()
+            sp_[j] += h
+            J[:, j] = (_period_map(model, T, names, sp_) - sp_ - F) / h
+        step = lstsq(J, -F)[0]
+        lam = 1.0
+        while lam > 1e-3:
+            trial = s + lam * step
+            if np.linalg.norm(_period_map(model, T, names, trial) - trial) < np.linalg.norm(F):
+                break
+            lam /= 2
+        s = s + lam * step
+    else:
+        raise SimulationError(f"steady_state: shooting did not converge in {max_iter} iterations "
+                              f"(residual {np.linalg.norm(F) / scale:.2e}); try a transient")
+    return dict(zip(names, s))

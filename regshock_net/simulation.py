@@ -1,0 +1,251 @@
+"""Transient simulation: exact within each mode, events located on the exact solution.
+
+A run is a list of segments (t0, t1, mode, z0); every output, power and window integral is
+computed from the segments afterwards, exactly (matrix exponentials and Van Loan integrals).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .elements import Kind
+from .errors import SimulationError
+from .model import AugmentedMode, Model, ModeKey, second_moment
+from .network import Network
+
+
+@dataclass
+class Segment:
+    t0: float
+    t1: float
+    key: ModeKey
+    z0: np.ndarray
+
+
+@dataclass
+class Event:
+    t: float
+    element: str
+    state: str
+
+
+@dataclass
+class Trajectory:
+    """Everything a run produced; outputs are evaluated on demand, exactly."""
+    model: Model
+    segments: list[Segment]
+    events: list[Event]
+    initial_modes: dict[str, str]
+    initial_jump_energy: float
+    t_end: float
+
+    # --- sampling ----------------------------------------------------------------------------
+    def states_at(self, times: np.ndarray) -> list[tuple[np.ndarray, AugmentedMode, np.ndarray]]:
+        """Per segment: (indices into times, mode, z at those times as columns)."""
+        times = np.asarray(times, dtype=float)
+        out = []
+        for k, seg in enumerate(self.segments):
+            last = k == len(self.segments) - 1
+            sel = np.nonzero((times >= seg.t0) & ((times < seg.t1) | (last & (times <= seg.t1 + 1e-12))))[0]
+            if sel.size == 0:
+                continue
+            aug = self.model.augmented(seg.key)
+            Z = np.empty((aug.dim, sel.size))
+            ts = times[sel]
+            dts = np.diff(ts)
+            uniform = sel.size > 2 and np.allclose(dts, dts[0], rtol=1e-9, atol=0)
+            z = aug.phi(ts[0] - seg.t0) @ seg.z0 if ts[0] > seg.t0 else seg.z0.copy()
+            if uniform:
+                step = aug.phi(float(dts[0]))
+                for i in range(sel.size):
+                    Z[:, i] = z
+                    z = step @ z
+            else:
+                for i, t in enumerate(ts):
+                    Z[:, i] = aug.phi(t - seg.t0) @ seg.z0
+            out.append((sel, aug, Z))
+        return out
+
+    def series(self, names: Sequence[str], times: np.ndarray) -> dict[str, np.ndarray]:
+        """Time series of quantities (see ``quantity_names``) at the given times."""
+        times = np.asarray(times, dtype=float)
+        res = {n: np.full(times.size, np.nan) for n in names}
+        for sel, aug, Z in self.states_at(times):
+            for n in names:
+                res[n][sel] = self._evaluate(aug, n, Z)
+        return res
+
+    def _evaluate(self, aug: AugmentedMode, name: str, Z: np.ndarray) -> np.ndarray:
+        base, _, what = name.rpartition(".")
+        if what in ("power", "stored"):
+            branches = self._branches_of(aug, base)
+            total = np.zeros(Z.shape[1])
+            for b in branches:
+                if what == "power":
+                    total += (np.nan_to_num(aug.output(f"{b.name}.flow")) @ Z) * \
+                        (np.nan_to_num(aug.output(f"{b.name}.across")) @ Z)
+                elif b.kind is Kind.ACROSS_STORE:
+                    total += 0.5 * self.model.coef(b.coef) * (aug.output(f"{b.name}.across") @ Z) ** 2
+                elif b.kind is Kind.FLOW_STORE:
+                    total += 0.5 * self.model.coef(b.coef) * (aug.output(f"{b.name}.flow") @ Z) ** 2
+            return total
+        if what in ("flow", "across") and base in self.model.element_of and base not in aug.system.by_name:
+            el = self.model.element_of[base]
+            if what == "across" and len(el.nodes) <= 2:
+                a = el.nodes[0]
+                b = el.nodes[1] if len(el.nodes) > 1 else "ground"
+                return self._node(aug, a, Z) - self._node(aug, b, Z)
+            return np.zeros(Z.shape[1])        # an open switch carries no flow
+        return aug.output(name) @ Z
+
+    def _node(self, aug: AugmentedMode, node: str, Z: np.ndarray) -> np.ndarray:
+        return np.zeros(Z.shape[1]) if node == "ground" else aug.output(node) @ Z
+
+    def _branches_of(self, aug: AugmentedMode, element: str):
+        prefix = element + "."
+        return [b for b in aug.system.branches if b.element == element or b.element.startswith(prefix)]
+
+    def quantity_names(self) -> list[str]:
+        """Every reportable quantity: NODE, NODE.x, ELEMENT.flow/.across/.power/.stored."""
+        names = []
+        for n in self.model.nodes:
+            names += [n, f"{n}.x"]
+        for el in self.model.elements:
+            br, _ = el.branches(el.modes()[0] if el.switching else None, self.model.numeric_params[el.name])
+            if len(br) == 1 or el.switching:
+                names += [f"{el.name}.flow", f"{el.name}.across"]
+            else:
+                for b in br:
+                    names += [f"{b.name}.flow", f"{b.name}.across"]
+            names.append(f"{el.name}.power")
+            if any(b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE) for b in br):
+                names.append(f"{el.name}.stored")
+        return names
+
+    # --- window integrals ---------------------------------------------------------------------
+    def window(self, t0: float, t1: float) -> "WindowReport":
+        """Exact per-element energies over [t0, t1] and the energy balance."""
+        energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
+        sources = dissipated = 0.0
+        for seg in self.segments:
+            a, b = max(seg.t0, t0), min(seg.t1, t1)
+            if b <= a:
+                continue
+            aug = self.model.augmented(seg.key)
+            za = aug.phi(a - seg.t0) @ seg.z0 if a > seg.t0 else seg.z0
+            P, _ = second_moment(aug, za, b - a)
+            for br in aug.system.branches:
+                e = float(np.sum(aug.power_form(br) * P))
+                energy[br.element] += e
+                if br.dissipative:
+                    dissipated += e
+                elif br.kind in (Kind.ACROSS_SOURCE, Kind.FLOW_SOURCE):
+                    sources += e
+        stored_start = self.stored_total(t0)
+        stored_end = self.stored_total(t1)
+        e_in = -sources
+        residual = abs(e_in - dissipated - (stored_end - stored_start))
+        scale = max(abs(dissipated), abs(e_in), abs(stored_start), abs(stored_end), 1e-300)
+        return WindowReport(t0, t1, energy, e_in, dissipated, stored_end - stored_start, residual / scale)
+
+    def stored_total(self, t: float) -> float:
+        names = [f"{el.name}.stored" for el in self.model.elements
+                 if any(b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)
+                        for b in el.branches(el.modes()[0] if el.switching else None,
+                                             self.model.numeric_params[el.name])[0])]
+        vals = self.series(names, np.array([t]))
+        return float(sum(np.nan_to_num(v[0]) for v in vals.values()))
+
+
+@dataclass
+class WindowReport:
+    t0: float
+    t1: float
+    energy: dict[str, float]
+    energy_in: float
+    dissipated: float
+    stored_change: float
+    energy_balance_residual: float
+
+    def mean_power(self, element: str) -> float:
+        return self.energy[element] / (self.t1 - self.t0)
+
+
+# --- the run -------------------------------------------------------------------------------------
+
+def initial_stores(model: Model) -> dict[str, float]:
+    """Store values before t = 0: rest, or the network's ``initial`` values."""
+    stores = {}
+    for name, value in model.network.initial.items():
+        if name not in model.element_of:
+            raise SimulationError(f"initial value for unknown element '{name}'")
+        el = model.element_of[name]
+        br, _ = el.branches(el.modes()[0] if el.switching else None, model.numeric_params[name])
+        st = [b for b in br if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+        if len(st) != 1:
+            raise SimulationError("an initial value can only be given to an energy store "
+                                  "(inerter, mass, inertia, capacitor, spring, inductor)", element=name)
+        stores[st[0].name] = float(value)
+    return stores
+
+
+def run(model: Model, t_end: float, switching: "SwitchingLogic | None" = None,
+        stores: Mapping[str, float] | None = None) -> Trajectory:
+    """Simulate from t = 0 to t_end, starting from store values `stores` (default: rest or
+    the network's initial values), made consistent by the jump a real network would make."""
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise SimulationError(f"t_end must be a positive time, got {t_end}")
+    from .switching import SwitchingLogic
+    logic = switching or SwitchingLogic(model)
+    xi = model.exo.state_at(0.0)
+    before = initial_stores(model) if stores is None else dict(stores)
+    key = logic.initial_mode(before, xi)
+    x = model.consistent_state(key, before, xi)
+    aug = model.augmented(key)
+    z = np.concatenate([x, np.zeros(aug.N), xi])
+    jump = model.stored_energy(key, model.store_values(key, z)) - _energy_before(model, before)
+    initial_modes = dict(key)
+    segments: list[Segment] = []
+    events: list[Event] = []
+    t = 0.0
+    breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
+    while t < t_end:
+        t_stop = next(b for b in breakpoints if b > t)
+        hit = logic.next_event(key, z, t, t_stop)
+        if hit is None:
+            segments.append(Segment(t, t_stop, key, z))
+            z = model.augmented(key).phi(t_stop - t) @ z
+            t = t_stop
+            if t < t_end:                      # a table breakpoint: slopes change
+                z = _rejump(model, key, z, t)
+            continue
+        t_e, z_e = hit
+        segments.append(Segment(t, t_e, key, z))
+        key, z, changed = logic.transition(key, z_e, t_e)
+        events += [Event(t_e, name, state) for name, state in changed]
+        logic.budget(events, t_e)
+        t = t_e
+    return Trajectory(model, segments, events, initial_modes, jump, t_end)
+
+
+def _energy_before(model: Model, stores: Mapping[str, float]) -> float:
+    total = 0.0
+    for el in model.elements:
+        br, _ = el.branches(el.modes()[0] if el.switching else None, model.numeric_params[el.name])
+        for b in br:
+            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
+                total += 0.5 * model.coef(b.coef) * stores.get(b.name, 0.0) ** 2
+    return total
+
+
+def _rejump(model: Model, key: ModeKey, z: np.ndarray, t: float) -> np.ndarray:
+    """Reset the table slopes at a breakpoint and make the stores consistent again."""
+    aug = model.augmented(key)
+    stores = model.store_values(key, z)
+    z = z.copy()
+    z[aug.xis] = model.exo.reset(z[aug.xis], t)
+    z[aug.xs] = model.consistent_state(key, stores, z[aug.xis])
+    return z
