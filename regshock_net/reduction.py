@@ -101,7 +101,10 @@ class ModeSystem:
     def _select_stores(self) -> None:
         """Decide which stores are states; express the dependent ones."""
         N = len(self.nodes)
-        caps = [b for b in self.branches if b.kind is Kind.ACROSS_STORE]
+        # pivots (dependent stores) fall on the leftmost columns: list floating inerters before
+        # grounded masses so that masses stay states
+        caps = sorted((b for b in self.branches if b.kind is Kind.ACROSS_STORE),
+                      key=lambda b: GROUND in (b.a, b.b))
         inds = [b for b in self.branches if b.kind is Kind.FLOW_STORE]
         esrc = [b for b in self.branches if b.kind is Kind.ACROSS_SOURCE]
         fsrc = [b for b in self.branches if b.kind is Kind.FLOW_SOURCE]

@@ -1,0 +1,79 @@
+"""Symbolic state equations of one mode: dx/dt = A x + sum_k B_k u^(k), printable as LaTeX."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import sympy as sp
+
+from .elements import ELECTRICAL, ROTATIONAL, Kind
+from .model import Model
+from .network import Network
+
+_ACROSS = {ROTATIONAL: r"\omega", ELECTRICAL: "V"}
+_FLOW = {ROTATIONAL: "T", ELECTRICAL: "i"}
+_t = sp.Symbol("t")
+
+
+@dataclass
+class StateEquations:
+    """State equations of one mode, in the user's parameters."""
+    mode: dict[str, str]
+    states: list[sp.Symbol]
+    state_names: list[str]
+    inputs: list[sp.Expr]              # u_k^(order) as derivatives of functions of t
+    A: sp.Matrix
+    B: sp.Matrix                       # columns follow `inputs`
+
+    def rhs(self) -> sp.Matrix:
+        u = sp.Matrix(self.inputs) if self.inputs else sp.zeros(0, 1)
+        x = sp.Matrix(self.states) if self.states else sp.zeros(0, 1)
+        return (self.A * x if self.states else sp.zeros(0, 1)) + (self.B * u if self.inputs else sp.zeros(len(self.states), 1))
+
+    def equations(self) -> list[sp.Eq]:
+        r = self.rhs()
+        return [sp.Eq(sp.Derivative(sp.Function(str(x))(_t), _t), r[i]) for i, x in enumerate(self.states)]
+
+    def latex(self) -> str:
+        r = self.rhs()
+        lines = [rf"\dot{{{sp.latex(x)}}} &= {sp.latex(r[i])}" for i, x in enumerate(self.states)]
+        return "\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}" if lines else "(no states)"
+
+    def __str__(self) -> str:
+        r = self.rhs()
+        head = f"mode: {', '.join(f'{k}={v}' for k, v in self.mode.items()) or 'linear'}; " \
+               f"{len(self.states)} state(s): {', '.join(self.state_names) or 'none'}"
+        body = [f"d/dt {x} = {r[i]}" for i, x in enumerate(self.states)]
+        return "\n".join([head] + body)
+
+
+def _state_symbol(model: Model, branch) -> sp.Symbol:
+    domain = model.element_of[branch.element].domains[0]
+    name = branch.name
+    if branch.kind is Kind.ACROSS_STORE:
+        return sp.Symbol(f"{_ACROSS.get(domain, 'v')}_{{{name}}}")
+    return sp.Symbol(f"{_FLOW.get(domain, 'F')}_{{{name}}}")
+
+
+def _input_expr(channel: str, order: int) -> sp.Expr:
+    f = sp.Function(f"u_{{{channel}}}")(_t)
+    return sp.Derivative(f, (_t, order)) if order else f
+
+
+def state_equations(network: Network | Model, mode: Mapping[str, str] | None = None) -> StateEquations:
+    """Symbolic state equations of a mode (default: every switch in its first state)."""
+    model = network if isinstance(network, Model) else Model(network)
+    key = model.mode_key(mode)
+    sysm = model.system(key)
+    T = sysm.symbolic_solution
+    subs = model.network.symbolic_values()
+    n = sysm.n_states
+    rows = [sysm.unknown_index[("d", i)] for i in range(n)]
+    inputs = sysm.input_labels()
+    simplify = lambda e: sp.factor(sp.cancel(e.subs(subs)))  # noqa: E731
+    A = sp.Matrix(n, n, lambda i, j: simplify(T[rows[i], sysm.known_index[("x", j)]]))
+    B = sp.Matrix(n, len(inputs), lambda i, j: simplify(T[rows[i], sysm.known_index[inputs[j]]]))
+    keep = [j for j in range(len(inputs)) if any(B[i, j] != 0 for i in range(n))]
+    B = B[:, keep] if keep else sp.zeros(n, 0)
+    return StateEquations(dict(key), [_state_symbol(model, b) for b in sysm.states], sysm.state_names(),
+                          [_input_expr(inputs[j][1], inputs[j][2]) for j in keep], A, B)
