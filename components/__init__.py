@@ -5,8 +5,12 @@ from .linear import (AngularVelocitySource, Capacitor, CurrentSource, Damper, Di
                      RotationalInerter, Spring, TorqueSource, TorsionalSpring, VelocitySource,
                      VoltageSource)
 from .transducers import DcMachine, Gear, LeadScrew, LinearMachine, TwoPort
+from .switches import CoulombFriction, Diode, RotationalFriction, SpragClutch
+from .macros import BridgeRectifier, DcGenerator, Mmr
 
 __all__ = ["AngularVelocitySource", "Capacitor", "CurrentSource", "Damper", "DisplacementSource",
            "ForceSource", "Inductor", "Inertia", "Inerter", "Mass", "Resistor", "RotationalDamper",
            "RotationalInerter", "Spring", "TorqueSource", "TorsionalSpring", "VelocitySource",
-           "VoltageSource", "DcMachine", "Gear", "LeadScrew", "LinearMachine", "TwoPort"]
+           "VoltageSource", "DcMachine", "Gear", "LeadScrew", "LinearMachine", "TwoPort",
+           "CoulombFriction", "Diode", "RotationalFriction", "SpragClutch", "BridgeRectifier",
+           "DcGenerator", "Mmr"]

@@ -8,7 +8,8 @@ kind           constitutive relation (flow f, across u)   energy
 =============  =========================================  ===================
 ACROSS_STORE   f = coef * du/dt   (inerter, capacitor)    coef u^2 / 2
 FLOW_STORE     u = coef * df/dt   (spring 1/k, inductor)  coef f^2 / 2
-CONDUCTANCE    f = coef * u       (damper, 1/R)           dissipates coef u^2
+CONDUCTANCE    f = coef * (u - signal) (damper, 1/R; the   dissipates
+               signal, if any, is an offset: a diode's v_f)
 ACROSS_SOURCE  u = signal                                 -
 FLOW_SOURCE    f = -signal        (injects into node a)   -
 =============  =========================================  ===================
@@ -67,6 +68,15 @@ class Coupling:
     port1: str
     port2: str
     ratio: Any
+
+
+@dataclass(frozen=True)
+class Guard:
+    """A complementarity guard of a switch state: g = flow * f + across * u + const >= 0,
+    with f the switch's flow (0 when open) and u = x_a - x_b."""
+    flow: float = 0.0
+    across: float = 0.0
+    const: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -173,6 +183,22 @@ class Element:
 
     def modes(self) -> tuple[str, ...]:
         return ()
+
+    def guards(self, state: str, numeric: Mapping[str, float]) -> list[Guard]:
+        """Switches: the guards that keep `state` valid."""
+        return []
+
+    def conducting_states(self) -> set[str]:
+        """Switches: the states counted as 'on' (on_fraction)."""
+        return set()
+
+    def event_label(self, state: str) -> str:
+        """Switches: the word an event log uses for entering `state`."""
+        return state
+
+    def constant_inputs(self, numeric: Mapping[str, float]) -> dict[str, float]:
+        """Internal constant input channels (a diode's forward drop, a friction force)."""
+        return {}
 
     def inputs(self) -> dict[str, Waveform]:
         """Input channels this element feeds (its waveform)."""

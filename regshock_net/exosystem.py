@@ -80,6 +80,12 @@ class Exosystem:
             r[p0 + k] += c * math.factorial(k)
         return r
 
+    def one_row(self) -> np.ndarray:
+        """Row vector whose product with xi is the constant 1."""
+        r = np.zeros(self.size)
+        r[2 * len(self._omega_block)] = 1.0
+        return r
+
     def row(self, channel: str, order: int = 0) -> np.ndarray:
         """Row vector giving the order-th derivative of a channel from xi."""
         key = (channel, order)

@@ -196,6 +196,33 @@ class AugmentedMode:
                 floating = True
         return out, floating
 
+    def lift_floating(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Row over knowns -> (row over z, coefficients of the floating-group potentials)."""
+        out = np.zeros(self.dim)
+        c = np.zeros(len(self.system.groups))
+        for lab, v in zip(self.system.known_labels, row):
+            if v == 0:
+                continue
+            if lab[0] == "x":
+                out[lab[1]] += v
+            elif lab[0] == "w":
+                out[self.xis] += v * self.model.exo.row(lab[1], lab[2])
+            else:
+                c[lab[1]] += v
+        return out, c
+
+    def node_potential(self, node: str) -> tuple[np.ndarray, np.ndarray]:
+        """Potential of a node as (row over z, floating-potential coefficients)."""
+        if node == GROUND:
+            return np.zeros(self.dim), np.zeros(len(self.system.groups))
+        if ("e", node) not in self.system.unknown_index:      # a node only open switches touch
+            raise KeyError(node)
+        return self.lift_floating(self.num.row(("e", node)))
+
+    @cached_property
+    def spectral_radius(self) -> float:
+        return float(max(np.abs(np.linalg.eigvals(self.M)), default=0.0)) if self.dim else 0.0
+
     def output(self, name: str) -> np.ndarray:
         """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""
         if name not in self._out:

@@ -419,7 +419,7 @@ class SubcircuitMacro(Macro):
         self.terminals = tuple(definition.ports)
         self.domains = ()
 
-    def expand(self) -> list[Element]:
+    def expand(self, env=None) -> list[Element]:
         port_map = dict(zip(self.definition.ports, self.nodes))
         out = []
         for item in self.definition.elements:

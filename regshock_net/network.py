@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import itertools
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Sequence
 
 import networkx as nx
 import sympy as sp
@@ -15,8 +15,19 @@ class Macro(Element):
     """A sub-network used as one element; ``expand`` returns its elements with scoped names
     ('macro.inner', nodes 'macro.node' for internal nodes)."""
 
-    def expand(self) -> list[Element]:
+    def expand(self, env: Mapping[sp.Symbol, float] | None = None) -> list[Element]:
+        """Inner elements; `env` gives the user parameter values for structural choices
+        (an optional value of 0 leaves an element out)."""
         raise NotImplementedError
+
+    def inner(self, cls, local: str, nodes: Sequence[str], **values) -> Element:
+        """An inner element named 'macro.local' on nodes mapped from the macro's terminals
+        (any other name becomes the internal node 'macro.name')."""
+        ports = dict(zip(self.terminals, self.nodes))
+        mapped = [ports.get(n, n if n == GROUND else f"{self.name}.{n}") for n in nodes]
+        el = cls(f"{self.name}.{local}", mapped, **values)
+        el.line = self.line
+        return el
 
     def branches(self, mode=None, numeric=None):
         raise TypeError("macros are expanded before reduction")
@@ -49,6 +60,7 @@ class Network:
     def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
         self.parameters[sym] = float(value)
+        self._flat = None
 
     def set_initial(self, element: str, value: float) -> None:
         """Initial value of an independent store: across of an inerter/mass/inertia/capacitor,
@@ -60,10 +72,11 @@ class Network:
         """Primitive elements, macros expanded recursively."""
         if self._flat is None:
             out: list[Element] = []
+            env = self.environment()
 
             def walk(el: Element):
                 if isinstance(el, Macro):
-                    for inner in el.expand():
+                    for inner in el.expand(env):
                         walk(inner)
                 else:
                     out.append(el)
@@ -84,7 +97,7 @@ class Network:
         def walk(el: Element):
             if isinstance(el, Macro):
                 groups[el.name] = [n for n in flat if n.startswith(el.name + ".")]
-                for inner in el.expand():
+                for inner in el.expand(self.environment()):
                     walk(inner)
         for el in self.elements.values():
             walk(el)

@@ -226,7 +226,8 @@ class ModeSystem:
         for b in self.branches:
             f = {("f", b.name): 1}
             if b.kind is Kind.CONDUCTANCE:
-                eqs.append((merge(f, scaled(across(b), -b.coef)), {}))
+                offset = scaled(self._signal_linear(b).terms, -b.coef) if b.signal else {}
+                eqs.append((merge(f, scaled(across(b), -b.coef)), offset))
             elif b.kind is Kind.ACROSS_SOURCE:
                 eqs.append((across(b), self._signal_linear(b).terms))
             elif b.kind is Kind.FLOW_SOURCE:

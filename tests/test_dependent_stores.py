@@ -1,0 +1,313 @@
+"""Dependent energy stores (DESIGN section 5, issue 2 item 3) against closed forms.
+
+A store whose across (or flow) is fixed by sources and other stores is not a state; the
+physics must still come out right: the force on a velocity source driving a mass straight
+is -m ds/dt, inertias locked by a gear move as one, a spring in a cut-set with a force source
+carries the source's force, a displacement source accelerates a mass with d^2s/dt^2, and a
+velocity source moving at t = 0 shares its impulse by momentum balance (DESIGN section 4).
+Sign conventions (DESIGN section 2): a source's flow runs a -> b through it; KCL at a node
+sums the flows leaving it, so the flow of a source [x, ground] is minus what the rest of the
+network draws from x.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from regshock_net import Constant, Cosine, Network, Sine, simulate, steady_state
+from regshock_net.components import (AngularVelocitySource, Damper, DisplacementSource, ForceSource,
+                                     Gear, Inerter, Inertia, LeadScrew, Mass, RotationalDamper,
+                                     Spring, TorqueSource, VelocitySource)
+
+
+def close(got, expected, rel, scale=None):
+    got, expected = np.asarray(got, float), np.asarray(expected, float)
+    assert np.all(np.isfinite(got)), f"non-finite values: {got}"
+    s = np.max(np.abs(expected)) if scale is None else scale
+    err = np.max(np.abs(got - expected))
+    assert err <= rel * s, f"max error {err:.3e} > {rel:.1e} * {s:.3e}"
+
+
+V0, FREQ, M = 0.3, 1.2, 4.0
+W = 2 * math.pi * FREQ
+T_END = 3 / FREQ
+TT = np.linspace(0, T_END, 181)
+
+
+# --- a mass driven straight by a velocity source ----------------------------------------------
+
+def test_mass_driven_straight_by_velocity_source():
+    c = 2.5
+    net = Network("v-mass").add(VelocitySource("src", ["x", "ground"], waveform=Sine(amplitude=V0, frequency=FREQ)),
+                                Mass("m", ["x"], m=M), Damper("d", ["x", "ground"], c=c))
+    r = simulate(net, T_END, average_from=T_END - 1 / FREQ)
+    s = r.series(["x", "x.x", "src.flow", "m.flow", "m.stored", "m.power", "src.power"], TT)
+    v = V0 * np.sin(W * TT)
+    dv = V0 * W * np.cos(W * TT)
+    close(s["x"], v, 1e-12)
+    close(s["x.x"], V0 / W * (1 - np.cos(W * TT)), 1e-9)
+    close(s["m.flow"], M * dv, 1e-9)
+    close(s["src.flow"], -(M * dv + c * v), 1e-9)          # force on the source: -(m ds/dt + c s)
+    close(s["m.stored"], M * v**2 / 2, 1e-9)
+    close(s["m.power"], M * v * dv, 1e-9)
+    close(s["src.power"], -(M * dv + c * v) * v, 1e-9)
+    assert r.mean_power("src") == pytest.approx(-c * V0**2 / 2, rel=1e-9)
+    assert abs(r.mean_power("m")) < 1e-9 * c * V0**2
+    assert r.energy_balance_residual < 1e-9
+    assert r.initial_jump_energy == pytest.approx(0.0, abs=1e-15)
+
+
+def test_mass_on_a_velocity_source_moving_at_t0_jumps_with_it():
+    """Cosine source: the mass must be at V0 at t = 0+; the jump stores m V0^2 / 2."""
+    net = Network("v-mass-cos").add(VelocitySource("src", ["x", "ground"], waveform=Cosine(amplitude=V0, frequency=FREQ)),
+                                    Mass("m", ["x"], m=M))
+    r = simulate(net, T_END)
+    s = r.series(["x", "src.flow", "m.stored"], TT)
+    close(s["x"], V0 * np.cos(W * TT), 1e-12)
+    close(s["src.flow"], M * V0 * W * np.sin(W * TT), 1e-9)   # -m d/dt(V0 cos)
+    assert r.initial_jump_energy == pytest.approx(M * V0**2 / 2, rel=1e-12)
+
+
+def test_mass_driven_by_velocity_source_through_lead_screw():
+    """Velocity source on the nut, inertia J on the screw: w = (2 pi / l) s and the force on
+    the source is -(2 pi / l)^2 (J ds/dt + c_r s)."""
+    lead, J, c_r = 0.01, 2e-3, 1e-3
+    n = 2 * math.pi / lead
+    net = Network("v-screw").add(
+        VelocitySource("src", ["x", "ground"], waveform=Sine(amplitude=V0, frequency=FREQ)),
+        LeadScrew("screw", ["x", "ground", "w", "ground"], l=lead),
+        Inertia("J", ["w"], J=J), RotationalDamper("c", ["w", "ground"], c=c_r))
+    r = simulate(net, T_END, average_from=T_END - 1 / FREQ)
+    s = r.series(["x", "w", "w.x", "src.flow", "J.flow", "J.stored", "screw.port1.flow",
+                  "screw.port2.flow"], TT)
+    v, dv = V0 * np.sin(W * TT), V0 * W * np.cos(W * TT)
+    close(s["w"], n * v, 1e-12)
+    close(s["w.x"], n * V0 / W * (1 - np.cos(W * TT)), 1e-9)
+    close(s["J.flow"], J * n * dv, 1e-9)
+    close(s["src.flow"], -n**2 * (J * dv + c_r * v), 1e-9)
+    close(s["J.stored"], J * (n * v) ** 2 / 2, 1e-9)
+    # port 2 delivers -f2 = J dw/dt + c_r w into the shaft; port 1 takes f1 = -n f2
+    close(-s["screw.port2.flow"], n * (J * dv + c_r * v), 1e-9)
+    close(s["screw.port1.flow"], n**2 * (J * dv + c_r * v), 1e-9)
+    assert r.mean_power("src") == pytest.approx(-n**2 * c_r * V0**2 / 2, rel=1e-9)
+    assert r.mean_power("c") == pytest.approx(n**2 * c_r * V0**2 / 2, rel=1e-9)
+    assert abs(r.mean_power("screw")) < 1e-9 * n**2 * c_r * V0**2
+    assert r.energy_balance_residual < 1e-9
+
+
+def test_angular_velocity_source_straight_on_inertia_steady_state():
+    J = 0.05
+    net = Network("w-J").add(AngularVelocitySource("src", ["w", "ground"], waveform=Sine(amplitude=2.0, frequency=FREQ)),
+                             Inertia("J", ["w"], J=J))
+    r = steady_state(net)
+    assert r.mean_power("src") == pytest.approx(0.0, abs=1e-12)
+    t = np.linspace(0, 1 / FREQ, 50)
+    close(r.series(["src.flow"], t)["src.flow"], -J * 2.0 * W * np.cos(W * t), 1e-9)
+
+
+# --- inertias locked together by a gear -------------------------------------------------------
+
+@pytest.mark.parametrize("ratio", [3.0, -1.0, 0.4])
+def test_inertias_locked_by_a_gear(ratio):
+    """Torque T on J1, gear w2 = r w1, J2 on w2: J_eff = J1 + r^2 J2, one state."""
+    J1, J2, Tq, c2 = 0.02, 0.05, 0.3, 0.01
+    net = Network("locked").add(TorqueSource("T", ["w1", "ground"], waveform=Constant(level=Tq)),
+                                Inertia("J1", ["w1"], J=J1), Gear("g", ["w1", "ground", "w2", "ground"], r=ratio),
+                                Inertia("J2", ["w2"], J=J2), RotationalDamper("c", ["w2", "ground"], c=c2))
+    Je, ce = J1 + ratio**2 * J2, ratio**2 * c2
+    t = np.linspace(0, 10, 51)
+    r = simulate(net, 10.0)
+    s = r.series(["w1", "w2", "J2.flow", "g.port2.flow", "g.port1.flow", "J1.stored", "J2.stored"], t)
+    w1 = Tq / ce * (1 - np.exp(-ce * t / Je))
+    dw1 = Tq / Je * np.exp(-ce * t / Je)
+    close(s["w1"], w1, 1e-9)
+    close(s["w2"], ratio * w1, 1e-9)
+    close(s["J2.flow"], J2 * ratio * dw1, 1e-9)
+    # the gear's port 2 delivers -f2 = J2 dw2/dt + c2 w2; port 1 takes r times that
+    close(-s["g.port2.flow"], J2 * ratio * dw1 + c2 * ratio * w1, 1e-9)
+    close(s["g.port1.flow"], ratio * (J2 * ratio * dw1 + c2 * ratio * w1), 1e-9)
+    close(s["J1.stored"] + s["J2.stored"], Je * w1**2 / 2, 1e-9)
+    assert r.energy_balance_residual < 1e-9
+
+
+@pytest.mark.parametrize("which", ["J1", "J2"])
+def test_locked_inertias_share_an_initial_spin_by_angular_momentum(which):
+    """One inertia spun to w0 before t = 0 is locked to the other through the gear: the
+    angular momentum (referred to shaft 1) is conserved across the jump, the energy is not."""
+    J1, J2, ratio, w0 = 0.02, 0.05, 2.0, 10.0
+    net = Network("spin").add(Inertia("J1", ["w1"], J=J1), Gear("g", ["w1", "ground", "w2", "ground"], r=ratio),
+                              Inertia("J2", ["w2"], J=J2), RotationalDamper("c", ["w1", "ground"], c=1e-3))
+    net.set_initial(which, w0)
+    Je = J1 + ratio**2 * J2
+    L1 = J1 * w0 if which == "J1" else ratio * J2 * w0       # momentum referred to shaft 1
+    w1_0 = L1 / Je
+    r = simulate(net, 1.0)
+    t = np.linspace(0, 1, 11)
+    s = r.series(["w1", "w2"], t)
+    w1 = w1_0 * np.exp(-1e-3 * t / Je)
+    close(s["w1"], w1, 1e-9)
+    close(s["w2"], ratio * w1, 1e-9)
+    E_before = (J1 if which == "J1" else J2) * w0**2 / 2
+    assert r.initial_jump_energy == pytest.approx(Je * w1_0**2 / 2 - E_before, rel=1e-9)
+    assert r.initial_jump_energy < 0
+
+
+# --- springs in a cut-set with a force source -------------------------------------------------
+
+def test_spring_in_series_with_force_source():
+    """Force F sin on node x, spring x-y, mass on y: the spring carries F(t) exactly,
+    v_y = F (1 - cos w t) / (m w), v_x = v_y + (dF/dt) / k."""
+    k, Fa = 200.0, 1.5
+    net = Network("f-spring").add(ForceSource("F", ["x", "ground"], waveform=Sine(amplitude=Fa, frequency=FREQ)),
+                                  Spring("k", ["x", "y"], k=k), Mass("m", ["y"], m=M))
+    r = simulate(net, T_END + 0.2)
+    s = r.series(["x", "y", "k.flow", "k.stored", "k.across", "y.x", "x.x"], TT)
+    F = Fa * np.sin(W * TT)
+    dF = Fa * W * np.cos(W * TT)
+    vy = Fa * (1 - np.cos(W * TT)) / (M * W)
+    close(s["k.flow"], F, 1e-9)
+    close(s["k.stored"], F**2 / (2 * k), 1e-9)
+    close(s["y"], vy, 1e-9)
+    close(s["x"], vy + dF / k, 1e-9)
+    close(s["k.across"], dF / k, 1e-9)
+    close(s["y.x"], Fa * (TT / W - np.sin(W * TT) / W**2) / M, 1e-9)
+    close(s["x.x"] - s["y.x"], F / k, 1e-9, scale=Fa / k)      # deflection = force / k
+    assert r.energy_balance_residual < 1e-9
+
+
+def test_two_springs_in_a_cut_set_with_a_force_source():
+    """Force on x, springs x-y-z in series, damper z-ground: both springs carry F(t)."""
+    k1, k2, c, Fa = 100.0, 300.0, 4.0, 2.0
+    net = Network("cutset").add(ForceSource("F", ["x", "ground"], waveform=Sine(amplitude=Fa, frequency=FREQ)),
+                                Spring("k1", ["x", "y"], k=k1), Spring("k2", ["y", "z"], k=k2),
+                                Damper("d", ["z", "ground"], c=c))
+    r = simulate(net, T_END, average_from=T_END - 1 / FREQ)
+    s = r.series(["x", "y", "z", "k1.flow", "k2.flow"], TT)
+    F, dF = Fa * np.sin(W * TT), Fa * W * np.cos(W * TT)
+    close(s["k1.flow"], F, 1e-9)
+    close(s["k2.flow"], F, 1e-9)
+    close(s["z"], F / c, 1e-9)
+    close(s["y"], F / c + dF / k2, 1e-9)
+    close(s["x"], F / c + dF / k2 + dF / k1, 1e-9)
+    assert r.mean_power("d") == pytest.approx(Fa**2 / (2 * c), rel=1e-9)
+    assert r.mean_power("F") == pytest.approx(-Fa**2 / (2 * c), rel=1e-9)
+    assert r.energy_balance_residual < 1e-9
+
+
+def test_torsional_spring_flows_through_a_gear_cut_set():
+    """Torque source on w1, gear to w2, torsional spring w2-w3, inertia on w3: the spring
+    torque is fixed by the source through the gear: T_spring = T(t) / r."""
+    from regshock_net.components import TorsionalSpring
+    ratio, k, J, Ta = 2.0, 50.0, 0.1, 0.8
+    net = Network("gear-cutset").add(
+        TorqueSource("T", ["w1", "ground"], waveform=Sine(amplitude=Ta, frequency=FREQ)),
+        Gear("g", ["w1", "ground", "w2", "ground"], r=ratio),
+        TorsionalSpring("k", ["w2", "w3"], k=k), Inertia("J", ["w3"], J=J))
+    r = simulate(net, T_END)
+    s = r.series(["k.flow", "w3", "w1"], TT)
+    Tk = Ta * np.sin(W * TT) / ratio
+    close(s["k.flow"], Tk, 1e-9)
+    w3 = Ta / ratio * (1 - np.cos(W * TT)) / (J * W)
+    close(s["w3"], w3, 1e-9)
+    close(s["w1"], (w3 + Ta / ratio * W * np.cos(W * TT) / k) / ratio, 1e-9)
+
+
+# --- a displacement source on a mass (second derivative) --------------------------------------
+
+def test_displacement_source_on_a_mass():
+    """s = X sin(w t): velocity X w cos(w t) (jumps to X w at t = 0), force on the source
+    -m d^2s/dt^2 = m X w^2 sin(w t), node displacement x.x = s(t) - s(0)."""
+    X, ph = 0.02, 0.6
+    net = Network("x-mass").add(DisplacementSource("src", ["x", "ground"], waveform=Sine(amplitude=X, frequency=FREQ, phase=ph)),
+                                Mass("m", ["x"], m=M))
+    r = simulate(net, T_END)
+    s = r.series(["x", "x.x", "src.flow", "m.flow", "src.across"], TT)
+    arg = W * TT + ph
+    close(s["x"], X * W * np.cos(arg), 1e-12)
+    close(s["src.across"], X * W * np.cos(arg), 1e-12)
+    close(s["x.x"], X * (np.sin(arg) - math.sin(ph)), 1e-9)
+    close(s["m.flow"], -M * X * W**2 * np.sin(arg), 1e-9)
+    close(s["src.flow"], M * X * W**2 * np.sin(arg), 1e-9)
+    assert r.initial_jump_energy == pytest.approx(M * (X * W * math.cos(ph)) ** 2 / 2, rel=1e-12)
+
+
+def test_displacement_source_through_spring_and_on_mass_steady_state():
+    """Displacement source on a mass in parallel with a damper: mean power c (X w)^2 / 2."""
+    X, c = 0.01, 30.0
+    net = Network("x-mass-d").add(DisplacementSource("src", ["x", "ground"], waveform=Sine(amplitude=X, frequency=FREQ)),
+                                  Mass("m", ["x"], m=M), Damper("d", ["x", "ground"], c=c))
+    r = steady_state(net)
+    assert r.mean_power("d") == pytest.approx(c * (X * W) ** 2 / 2, rel=1e-9)
+    assert r.mean_power("src") == pytest.approx(-c * (X * W) ** 2 / 2, rel=1e-9)
+
+
+# --- an inerter between a velocity source and a mass: momentum sharing at t = 0 ---------------
+
+@pytest.mark.parametrize("b", [1.0, 4.0, 25.0])
+def test_inerter_between_velocity_source_and_mass_shares_impulse(b):
+    """Constant source v0 on node a from t = 0, inerter a-y, mass m on y, damper c on y:
+    impulse balance gives v_y(0+) = b v0 / (b + m); afterwards (m + b) v_y' + c v_y = b v0' = 0,
+    so v_y = b v0 / (b + m) exp(-c t / (m + b))."""
+    m, c, v0 = 3.0, 2.0, 0.5
+    net = Network("share").add(VelocitySource("src", ["a", "ground"], waveform=Constant(level=v0)),
+                               Inerter("b", ["a", "y"], b=b), Mass("m", ["y"], m=m),
+                               Damper("d", ["y", "ground"], c=c))
+    r = simulate(net, 5.0)
+    t = np.linspace(0, 5, 51)
+    s = r.series(["a", "y", "y.x", "a.x", "b.flow", "src.flow"], t)
+    tau = (m + b) / c
+    vy = b * v0 / (b + m) * np.exp(-t / tau)
+    close(s["a"], v0 + 0 * t, 1e-12)
+    close(s["y"], vy, 1e-9)
+    close(s["y.x"], b * v0 / (b + m) * tau * (1 - np.exp(-t / tau)), 1e-9)
+    close(s["a.x"], v0 * t, 1e-9)
+    # inerter force b d(v_a - v_y)/dt = -b v_y' = c b v_y / (m + b) after the jump
+    close(s["b.flow"], c * b * vy / (m + b), 1e-9)
+    close(s["src.flow"], -c * b * vy / (m + b), 1e-9)
+    E_after = 0.5 * b * (v0 - vy[0]) ** 2 + 0.5 * m * vy[0] ** 2
+    assert E_after == pytest.approx(0.5 * v0**2 * b * m / (b + m))
+    assert r.initial_jump_energy == pytest.approx(E_after, rel=1e-9)
+
+
+def test_inerter_between_sinusoidal_velocity_source_and_mass():
+    """Cosine source V0 cos(w t) through an inerter into a mass: v_y = b s / (b + m) for all
+    t (the t = 0 jump makes the constant zero); force on the source -(b m / (b + m)) ds/dt."""
+    b, m = 2.0, 6.0
+    net = Network("share-cos").add(VelocitySource("src", ["a", "ground"], waveform=Cosine(amplitude=V0, frequency=FREQ)),
+                                   Inerter("b", ["a", "y"], b=b), Mass("m", ["y"], m=m))
+    r = simulate(net, T_END)
+    s = r.series(["y", "src.flow", "b.stored", "m.stored"], TT)
+    sv = V0 * np.cos(W * TT)
+    ds = -V0 * W * np.sin(W * TT)
+    close(s["y"], b * sv / (b + m), 1e-9)
+    close(s["src.flow"], -(b * m / (b + m)) * ds, 1e-9)
+    close(s["b.stored"] + s["m.stored"], 0.5 * (b * m / (b + m)) * sv**2, 1e-9)
+    assert r.initial_jump_energy == pytest.approx(0.5 * (b * m / (b + m)) * V0**2, rel=1e-9)
+
+
+def test_inertias_on_an_angular_velocity_source_and_behind_a_gear():
+    """Angular velocity source on w1 driving an inertia through a gear (dependent store behind a
+    transformer) in parallel with an inertia on the source node: both follow the source."""
+    ratio, J1, J2 = -1.5, 0.02, 0.03
+    net = Network("w-gear").add(
+        AngularVelocitySource("src", ["w1", "ground"], waveform=Sine(amplitude=1.0, frequency=FREQ)),
+        Inertia("J1", ["w1"], J=J1), Gear("g", ["w1", "ground", "w2", "ground"], r=ratio), Inertia("J2", ["w2"], J=J2))
+    r = simulate(net, T_END)
+    s = r.series(["w2", "src.flow"], TT)
+    close(s["w2"], ratio * np.sin(W * TT), 1e-12)
+    close(s["src.flow"], -(J1 + ratio**2 * J2) * W * np.cos(W * TT), 1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="engine: energy_balance_residual is normalised by the window's "
+                   "net energies only; a lossless network whose window starts and ends at rest "
+                   "reports 1.0 (roundoff / roundoff) instead of ~1e-16")
+def test_energy_residual_of_lossless_network_returning_to_rest():
+    """Force F sin on a spring in series with a mass over whole periods: every element's net
+    energy over the window is 0 (roundoff), nothing dissipates, the stored energy returns to 0.
+    The balance holds exactly, so the reported residual should be tiny, not 1."""
+    net = Network("f-spring").add(ForceSource("F", ["x", "ground"], waveform=Sine(amplitude=1.5, frequency=FREQ)),
+                                  Spring("k", ["x", "y"], k=200.0), Mass("m", ["y"], m=M))
+    r = simulate(net, T_END)
+    assert r.energy_balance_residual < 1e-9
