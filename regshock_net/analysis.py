@@ -69,6 +69,37 @@ class Result:
             out[macro] = sum(self.window.energy.get(m, 0.0) for m in members)
         return out
 
+    def mean(self, quantity: str) -> float:
+        """Exact mean over the window of a linear quantity (NODE, NODE.x, ELEMENT.flow/.across)."""
+        return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][0]
+
+    def rms(self, quantity: str) -> float:
+        """Exact RMS over the window of a linear quantity."""
+        return float(np.sqrt(self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][1]))
+
+    def switching_instants(self, switch: str) -> list[tuple[float, float]]:
+        """(t_off, t_on) pairs: each time `switch` stops conducting and the next time it
+        conducts again (t_on = nan if it does not within the run). For an MMR macro name the
+        generator counts as engaged while any of its clutches is."""
+        members = [s.name for s in self.model.switches
+                   if s.name == switch or s.name.startswith(switch + ".")]
+        if not members:
+            raise KeyError(f"no switch '{switch}'")
+        conducting = lambda key: any(dict(key)[m] in self.model.element_of[m].conducting_states()  # noqa
+                                     for m in members)
+        pairs, off_at = [], None
+        segs = self.trajectory.segments
+        for prev, seg in zip(segs, segs[1:]):
+            was, now = conducting(prev.key), conducting(seg.key)
+            if was and not now:
+                off_at = seg.t0
+            elif now and not was and off_at is not None:
+                pairs.append((off_at, seg.t0))
+                off_at = None
+        if off_at is not None:
+            pairs.append((off_at, float("nan")))
+        return pairs
+
     @property
     def energy_balance_residual(self) -> float:
         return self.window.energy_balance_residual

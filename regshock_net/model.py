@@ -66,7 +66,7 @@ class Model:
     def check(self) -> None:
         """Topology checks with every switch closed (its first mode)."""
         br, cp = self.branches(self.mode_key(None))
-        check_topology(br, cp)
+        check_topology(br, cp, [s.name for s in self.switches])
 
     def system(self, key: ModeKey) -> ModeSystem:
         if key not in self._systems:

@@ -175,7 +175,7 @@ class Network:
             b, c = el.branches(mode, numeric[el.name])
             branches += b
             couplings += c
-        check_topology(branches, couplings)
+        check_topology(branches, couplings, [e.name for e in els if e.switching])
 
 
 def _describe(branches: Iterable[Branch]) -> str:
@@ -183,8 +183,12 @@ def _describe(branches: Iterable[Branch]) -> str:
     return ", ".join(f"'{n}'" for n in names)
 
 
-def check_topology(branches: list[Branch], couplings: list[Coupling]) -> None:
-    """Connectivity, across-source loops and flow-source cut-sets of one mode."""
+def check_topology(branches: list[Branch], couplings: list[Coupling], switches: Iterable[str] = ()) -> None:
+    """Connectivity, across-source loops and flow-source cut-sets of one mode. Branches of
+    `switches` count as closed connections (DESIGN: checks apply with every switch closed)."""
+    switches = set(switches)
+    branches = [Branch(b.name, b.element, b.a, b.b, Kind.CONDUCTANCE) if b.element in switches else b
+                for b in branches]
     g = nx.MultiGraph()
     g.add_node(GROUND)
     for b in branches:

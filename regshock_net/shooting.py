@@ -36,9 +36,10 @@ def _store_vector(model: Model, traj: Trajectory, t: float, names: list[str]) ->
 
 
 def _store_names(model: Model) -> list[str]:
-    key = model.mode_key(None)
     from .elements import Kind
-    return [b.name for b in model.system(key).branches if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+    return [b.name for e in model.elements if not e.switching
+            for b in e.branches(None, model.numeric_params[e.name])[0]
+            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
 
 
 def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:

@@ -151,6 +151,36 @@ class Trajectory:
         scale = max(abs(dissipated), abs(e_in), abs(stored_start), abs(stored_end), 1e-300)
         return WindowReport(t0, t1, energy, e_in, dissipated, stored_end - stored_start, residual / scale)
 
+    def window_moments(self, names: Sequence[str], t0: float, t1: float) -> dict[str, tuple[float, float]]:
+        """Exact mean and mean square over [t0, t1] of linear quantities (NODE, NODE.x,
+        BRANCH.flow, BRANCH.across)."""
+        sums = {n: [0.0, 0.0] for n in names}
+        for seg in self.segments:
+            a, b = max(seg.t0, t0), min(seg.t1, t1)
+            if b <= a:
+                continue
+            aug = self.model.augmented(seg.key)
+            za = aug.phi(a - seg.t0) @ seg.z0 if a > seg.t0 else seg.z0
+            P, _ = second_moment(aug, za, b - a)
+            one = np.zeros(aug.dim)
+            one[aug.xis] = self.model.exo.one_row()
+            for n in names:
+                g = np.nan_to_num(self._linear_row(aug, n))
+                sums[n][0] += float(g @ P @ one)
+                sums[n][1] += float(g @ P @ g)
+        T = t1 - t0
+        return {n: (s[0] / T, s[1] / T) for n, s in sums.items()}
+
+    def _linear_row(self, aug: AugmentedMode, name: str) -> np.ndarray:
+        base, _, what = name.rpartition(".")
+        if what in ("flow", "across") and base in self.model.element_of and base not in aug.system.by_name:
+            el = self.model.element_of[base]
+            if what == "flow":
+                return np.zeros(aug.dim)
+            rows = [aug.output(n) if n != "ground" else np.zeros(aug.dim) for n in el.nodes[:2]]
+            return rows[0] - (rows[1] if len(rows) > 1 else 0)
+        return aug.output(name)
+
     def stored_total(self, t: float) -> float:
         names = [f"{el.name}.stored" for el in self.model.elements
                  if any(b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)

@@ -147,7 +147,9 @@ class SwitchingLogic:
                 continue
             z, jump = got
             changes = sum(1 for k, v in key if current.get(k) != v)
-            rank = (round(abs(jump), 12), changes)
+            conducting = sum(1 for k, v in key if v in self.model.element_of[k].conducting_states())
+            # ties are degenerate (a switch at zero flow and zero gap): prefer it open
+            rank = (round(abs(jump), 12), conducting, changes)
             if best is None or rank < best[0]:
                 best = (rank, key, z, jump)
         return best
