@@ -6,6 +6,7 @@ derive impedance / mobility / transfer functions.
 """
 from . import components  # noqa: F401  (registers the element library)
 from .analysis import Result, simulate, steady_state
+from .equations import StateEquations, state_equations
 from .errors import (AnalysisError, NetlistError, ParameterError, RegshockError, SimulationError,
                      TopologyError)
 from .model import Model
@@ -17,4 +18,4 @@ __version__ = "0.1.0"
 __all__ = ["Network", "Macro", "Model", "simulate", "steady_state", "Result", "load_netlist",
            "loads_netlist", "Sine", "Cosine", "Multisine", "Constant", "Ramp", "Table", "iso8608",
            "RegshockError", "NetlistError", "ParameterError", "TopologyError", "SimulationError",
-           "AnalysisError"]
+           "AnalysisError", "state_equations", "StateEquations"]
