@@ -69,8 +69,6 @@ def cmd_check(args) -> int:
     net = nl.network
     model = Model(net)
     doms = net.node_domains()
-    key = model.mode_key(None)
-    sysm = model.system(key)
     print(f"{net.name}: ok")
     print(f"  nodes ({len(doms)}): " + ", ".join(f"{n} [{d}]" for n, d in doms.items()))
     types: dict[str, int] = {}
@@ -84,7 +82,12 @@ def cmd_check(args) -> int:
             f"{s.name} [{'/'.join(s.modes())}]" for s in model.switches) + f"; {n_modes} mode combinations")
     else:
         print("  switches: none (one linear mode)")
-    print(f"  states in mode {'all switches on' if model.switches else 'linear'}: {sysm.n_states} "
+    from .simulation import initial_stores
+    from .switching import SwitchingLogic
+    key = SwitchingLogic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
+    sysm = model.system(key)
+    label = ", ".join(f"{k}={v}" for k, v in key) if key else "linear"
+    print(f"  initial mode ({label}): {sysm.n_states} state(s) "
           f"({', '.join(sysm.state_names()) or 'none'})")
     if nl.analyses:
         print("  analyses: " + ", ".join(a.type for a in nl.analyses))

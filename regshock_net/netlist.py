@@ -17,7 +17,7 @@ from . import waveforms as wf
 from .elements import GROUND, REGISTRY, Element
 from .errors import NetlistError, ParameterError, RegshockError
 from .network import Macro, Network
-from .units import parse_quantity
+from .units import check_expression_dimension, expression_dimension, parse_quantity, quantity_dimension
 from .yamlio import LineDict, LineList, load_yaml, load_yaml_file
 
 RESERVED = {"pi", "e", "s", "t", "sqrt", "sin", "cos", "tan", "exp", "log", "abs", GROUND}
@@ -62,6 +62,7 @@ class _Context:
         self.symbols: dict[str, sp.Expr] = {}
         self.values: dict[str, float] = {}
         self.macros: dict[str, "SubcircuitDef"] = {}
+        self.dims: dict[str, object] = {}       # parameter -> pint dimensionality (None: no units)
 
     def error(self, cls, message: str, obj: Any = None, key: str | None = None, element: str | None = None):
         return cls(message, file=self.path, line=_line(obj, key), element=element)
@@ -120,7 +121,11 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float]) -> Netli
     if not isinstance(elements, list) or not elements:
         raise ctx.error(NetlistError, "'elements:' must be a non-empty list of elements", data, "elements")
     for item in elements:
-        net.add(build_element(ctx, item, scope=""))
+        el = build_element(ctx, item, scope="")
+        try:
+            net.add(el)
+        except RegshockError as exc:
+            raise exc.located(path, _line(item)) from None
     _read_initial(ctx, net, data.get("initial") or {}, data)
     analyses = [_read_analysis(ctx, a) for a in _as_list(ctx, data.get("analyses") or [], "analyses", data)]
     outputs = [str(o) for o in _as_list(ctx, data.get("outputs") or [], "outputs", data)]
@@ -175,7 +180,19 @@ def _read_parameters(ctx: _Context, params: Any, parent: Any) -> None:
             ctx.values[name] = float(ctx.overrides[name])
         else:
             ctx.values[name] = ctx.numeric(value, f"parameter {name}", None, params, name)
+        ctx.dims[name] = _parameter_dimension(ctx, value, params, name)
         ctx.symbols[name] = sp.Symbol(name)
+
+
+def _parameter_dimension(ctx: _Context, value: Any, params: Any, name: str):
+    """Dimension of a parameter: from its unit, or from the parameters its expression uses."""
+    dim = quantity_dimension(value)
+    if dim is not None or not isinstance(value, str):
+        return dim
+    try:
+        return expression_dimension(parse_quantity(value, ctx.symbols), ctx.dims)
+    except RegshockError as exc:
+        raise exc.located(ctx.path, _line(params, name)) from None
 
 
 def _include(ctx: _Context, inc: Any, parent: Any) -> None:
@@ -243,6 +260,9 @@ def build_element(ctx: _Context, item: Any, scope: str, symbols: Mapping[str, sp
                                 f"{', '.join(declared) or 'none'}", item, key, element=name)
             try:
                 values[key] = parse_quantity(value, syms, unit=declared[key].unit, what=f"{typ} field {key}")
+                if isinstance(value, str) and symbols is None:
+                    check_expression_dimension(values[key], ctx.dims, declared[key].unit, value,
+                                               f"{typ} field {key}")
             except RegshockError as exc:
                 exc.element = exc.element or name
                 raise exc.located(ctx.path, _line(item, key)) from None
@@ -372,6 +392,13 @@ def _read_analysis(ctx: _Context, item: Any) -> Analysis:
                  int(get("periods")) if "periods" in item else None, _line(item))
     if a.type == "transient" and a.t_end is None:
         raise ctx.error(NetlistError, "a transient analysis needs 't_end:'", item)
+    if a.t_end is not None and not a.t_end > 0:
+        raise ctx.error(NetlistError, f"t_end must be a positive time, got {a.t_end:g}", item, "t_end")
+    if a.average_from is not None and a.t_end is not None and not 0 <= a.average_from < a.t_end:
+        raise ctx.error(NetlistError, f"average_from ({a.average_from:g}) must lie in [0, t_end)", item,
+                        "average_from")
+    if a.periods is not None and a.periods < 1:
+        raise ctx.error(NetlistError, "periods must be at least 1", item, "periods")
     return a
 
 

@@ -133,3 +133,85 @@ def to_si(text: str | int | float, unit: str | None = None) -> float:
     if not expr.is_number:
         raise NetlistError(f"'{text}' is not a number")
     return float(expr)
+
+
+# --- dimensions of expressions of parameters ------------------------------------------------------
+
+def quantity_dimension(value: object) -> pint.util.UnitsContainer | None:
+    """Dimension of a 'NUMBER UNIT' string; None for a bare number or an expression."""
+    if not isinstance(value, str):
+        return None
+    parts = _split_quantity(value.strip())
+    if parts is None:
+        return None
+    try:
+        return ureg.parse_units(parts[1]).dimensionality
+    except Exception:
+        return None
+
+
+def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> pint.util.UnitsContainer | None:
+    """Dimension of an expression of parameters whose dimensions are `dims` (None where a
+    parameter was given without units: then the result is unknown, None). Raises
+    ParameterError for a sum of unlike dimensions or a function of a dimensioned argument."""
+    one = ureg.dimensionless.dimensionality
+    if not sympy.sympify(expr).free_symbols:
+        return None                      # a bare number: SI, dimension not stated
+
+    def walk(e):
+        if not e.free_symbols:
+            return one                   # numeric factors (2, pi, 0.5) are pure numbers
+        if e.is_Symbol:
+            return dims.get(str(e))
+        if e.is_Add:
+            ds = [walk(a) for a in e.args if a.free_symbols]   # a number term takes the others' unit
+            if any(d is None for d in ds):
+                return None
+            if any(d != ds[0] for d in ds):
+                raise ParameterError(f"'{e}' adds quantities of different dimensions "
+                                     f"({', '.join(sorted({format_dimension(d) for d in ds}))})")
+            return ds[0]
+        if e.is_Mul:
+            out = one
+            for a in e.args:
+                d = walk(a)
+                if d is None:
+                    return None
+                out = out * d
+            return out
+        if e.is_Pow:
+            base, ex = walk(e.args[0]), e.args[1]
+            if base is None:
+                return None
+            if not ex.is_Number:
+                if base != one or walk(ex) not in (one, None):
+                    raise ParameterError(f"'{e}': a non-numeric power needs dimensionless operands")
+                return one
+            return base ** float(ex)
+        if isinstance(e, sympy.Abs):
+            return walk(e.args[0])
+        if e.is_Function:
+            for a in e.args:
+                d = walk(a)
+                if d is not None and d != one:
+                    raise ParameterError(f"'{e}': the argument of {e.func.__name__} must be "
+                                         f"dimensionless, not {format_dimension(d)}")
+            return one
+        return None
+
+    return walk(sympy.sympify(expr))
+
+
+def check_expression_dimension(expr: sympy.Expr, dims: Mapping[str, object], unit: str | None,
+                               text: str, what: str) -> None:
+    """ParameterError if an expression of dimensioned parameters does not fit `unit`."""
+    if unit is None:
+        return
+    got = expression_dimension(expr, dims)
+    if got is None:
+        return
+    expected = dimension_of(unit)
+    if got != expected:
+        field = what.split()[-1] if what else "the value"
+        raise ParameterError(f"{_prefix(what)}'{text}' has dimension {format_dimension(got)} "
+                             f"but {field} expects {unit} ({format_dimension(expected)})")
