@@ -848,37 +848,79 @@ class FrequencyAnalysis:
                     acc(idx[("f", br.name)], one)
             forms.append(("lin", form))
 
-        M = DomainMatrix({r: d for r, d in rows.items() if d}, (n_unk, n_unk), K)
-        bvec = DomainMatrix({r: {0: v} for r, v in rhs.items() if v}, (n_unk, 1), K)
-        needed = any(f[0] == "lin" and f[1] for f in forms)
-        sol = None
-        if needed:
-            sol = self._lu_solve(M, bvec, n_unk, K)
+        return self._cramer(rows, rhs, n_unk, forms, K)
+
+    def _cramer(self, rows, rhs, n: int, forms, K) -> list:
+        """Each output c^T z of M z = r as -det([[M, r], [c^T, 0]]) / det(M).
+
+        The rows are scaled to polynomials (each by the lcm of its denominators, which scales
+        both determinants alike) and the determinants taken fraction-free (Bareiss) over
+        QQ[s, pi, symbols]: no polynomial gcd until the one cancellation of each result, which
+        keeps the exact solve fast where a fraction-field LU would take a gcd at every step.
+        """
+        ring = K.field.ring
+        R = ring.to_domain()
+        zero = K.zero
+
+        def poly_row(entries: Mapping[int, Any]):
+            den = ring.one
+            for v in entries.values():
+                den = den.lcm(v.denom)
+            return {j: v.numer * den.exquo(v.denom) for j, v in entries.items() if v}, den
+
+        prow = []
+        for i in range(n):
+            entries = dict(rows.get(i, {}))
+            if i in rhs:
+                entries[n] = rhs[i]
+            prow.append(poly_row(entries)[0])
         results = []
+        det_m = None
         for kind, form in forms:
             if kind == "const":
                 results.append((form, K))
                 continue
-            val = zero
-            for col, v in form.items():
-                val += v * sol.get(col, zero)
-            results.append((val, K))
+            form = {c: v for c, v in form.items() if v}
+            if not form or not rhs:
+                results.append((zero, K))
+                continue
+            if det_m is None:
+                det_m = _det(prow, n, R, with_rhs=False)
+                if not det_m:
+                    raise AnalysisError("the Laplace-domain network equations are singular in this mode "
+                                        f"{self.mode or ''}; a part of the network is undetermined (an "
+                                        f"isolated transformer port, or a node fixed by nothing)")
+            crow, cden = poly_row(form)
+            bordered = prow + [crow]
+            num = _det(bordered, n + 1, R, with_rhs=True)
+            if not num:
+                results.append((zero, K))
+                continue
+            results.append((K.field.new(-num, det_m * cden), K))
         return results
 
-    def _lu_solve(self, M: DomainMatrix, b: DomainMatrix, n: int, K):
-        from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
-        if n == 0:
-            return {}
-        try:
-            x = M.to_sparse().lu_solve(b.to_sparse())
-        except (DMNonInvertibleMatrixError, ZeroDivisionError):
-            raise AnalysisError("the Laplace-domain network equations are singular in this mode "
-                                f"{self.mode or ''}; a part of the network is undetermined (an isolated "
-                                f"transformer port or a node fixed by nothing)") from None
-        out = {}
-        for (r, c), v in x.to_dok().items():
-            out[r] = v
-        return out
+
+def _det(rows: list[dict], n: int, R, with_rhs: bool):
+    """Determinant by Bareiss of the n x n matrix whose row i is rows[i] ({col: poly}); with
+    with_rhs, column n of rows[:-1] (the right-hand side) is column n-1 of the bordered matrix,
+    so the matrix is [[M, r], [c, 0]] with rows[-1] = c."""
+    if with_rhs:
+        m = n - 1
+        a = [[R.zero] * n for _ in range(n)]
+        for i in range(m):
+            for j, v in rows[i].items():
+                a[i][j if j < m else m] = v
+        for j, v in rows[m].items():
+            a[m][j] = v
+    else:
+        a = [[R.zero] * n for _ in range(n)]
+        for i in range(n):
+            for j, v in rows[i].items():
+                if j < n:
+                    a[i][j] = v
+    # column order as given; Bareiss with a row swap where a pivot vanishes
+    from sympy.polys.matrices.dense import ddm_idet
+    return ddm_idet(a, R)
 
 
 # --- convenience functions -----------------------------------------------------------------------

@@ -71,7 +71,7 @@ class Model:
     def system(self, key: ModeKey) -> ModeSystem:
         if key not in self._systems:
             br, cp = self.branches(key)
-            self._systems[key] = ModeSystem(br, cp, self.nodes, dict(key))
+            self._systems[key] = self.network.mode_system(br, cp, dict(key))
         return self._systems[key]
 
     def augmented(self, key: ModeKey) -> "AugmentedMode":

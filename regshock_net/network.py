@@ -176,6 +176,19 @@ class Network:
             branches += b
             couplings += c
         check_topology(branches, couplings, [e.name for e in els if e.switching])
+        if not any(e.switching for e in els):
+            # dependencies through transformers (a loop of across sources closed by a lead
+            # screw) show only in the reduction; it is cached for the simulation
+            self.mode_system(branches, couplings, {})
+
+    def mode_system(self, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str]):
+        """The reduced system of one mode, cached by structure (reduced on first visit)."""
+        from .reduction import ModeSystem
+        key = (tuple(sorted(mode.items())), repr(branches), repr(couplings))
+        cache = self.__dict__.setdefault("_mode_systems", {})
+        if key not in cache:
+            cache[key] = ModeSystem(branches, couplings, self.nodes(), dict(mode))
+        return cache[key]
 
 
 def _describe(branches: Iterable[Branch]) -> str:

@@ -43,10 +43,12 @@ def _store_names(model: Model) -> list[str]:
 
 
 def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
+    """|s(T) - s(0)| relative to the largest store vector along the orbit."""
     names = list(stores)
     s0 = _store_vector(model, traj, 0.0, names)
     s1 = _store_vector(model, traj, T, names)
-    return float(np.linalg.norm(s1 - s0) / max(np.linalg.norm(s0), np.linalg.norm(s1), 1e-300))
+    scale = max(np.linalg.norm(_store_vector(model, traj, t, names)) for t in np.linspace(0, T, 33))
+    return float(np.linalg.norm(s1 - s0) / max(scale, 1e-300))
 
 
 def _linear_orbit(model: Model, T: float) -> dict[str, float]:

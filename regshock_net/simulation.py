@@ -144,11 +144,12 @@ class Trajectory:
                     dissipated += e
                 elif br.kind in (Kind.ACROSS_SOURCE, Kind.FLOW_SOURCE):
                     sources += e
-        stored_start = self.stored_total(t0)
-        stored_end = self.stored_total(t1)
+        stored = self.stored_totals(np.linspace(t0, t1, 65))
+        stored_start, stored_end = stored[0], stored[-1]
         e_in = -sources
         residual = abs(e_in - dissipated - (stored_end - stored_start))
-        scale = max(abs(dissipated), abs(e_in), abs(stored_start), abs(stored_end), 1e-300)
+        # relative to the energy that moved: dissipated, delivered, or the peak stored
+        scale = max(abs(dissipated), abs(e_in), float(np.max(np.abs(stored))), 1e-300)
         return WindowReport(t0, t1, energy, e_in, dissipated, stored_end - stored_start, residual / scale)
 
     def window_moments(self, names: Sequence[str], t0: float, t1: float) -> dict[str, tuple[float, float]]:
@@ -181,13 +182,14 @@ class Trajectory:
             return rows[0] - (rows[1] if len(rows) > 1 else 0)
         return aug.output(name)
 
-    def stored_total(self, t: float) -> float:
+    def stored_totals(self, times: np.ndarray) -> np.ndarray:
+        """Total stored energy [J] at the given times."""
         names = [f"{el.name}.stored" for el in self.model.elements
                  if any(b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)
                         for b in el.branches(el.modes()[0] if el.switching else None,
                                              self.model.numeric_params[el.name])[0])]
-        vals = self.series(names, np.array([t]))
-        return float(sum(np.nan_to_num(v[0]) for v in vals.values()))
+        vals = self.series(names, np.asarray(times, dtype=float))
+        return np.sum([np.nan_to_num(v) for v in vals.values()], axis=0) if names else np.zeros(len(times))
 
 
 @dataclass

@@ -102,8 +102,7 @@ class SwitchingLogic:
         absG = np.abs(gs.G)
         for _ in range(LEX_ORDER):
             val = gs.G @ w
-            scale = absG @ np.abs(w)
-            big = np.abs(val) > ZERO * scale + 1e-300
+            big = np.abs(val) > _zero_tolerance(absG, w)
             if np.any(undecided & big & (val < 0)):
                 return False
             undecided &= ~big
@@ -139,17 +138,26 @@ class SwitchingLogic:
             return None
         return z, jump
 
+    def _conducting(self, key: ModeKey) -> int:
+        return sum(1 for k, v in key if v in self.model.element_of[k].conducting_states())
+
     def _choose(self, candidates, stores, z_old, n_x_old, allow_jump, current: dict[str, str]):
-        best = None
-        for key in candidates:
+        """Best consistent candidate: no jump, then fewest conducting switches (ties are
+        degenerate: a switch at zero flow and zero gap is taken open), then fewest changes.
+        Candidates are tried by increasing number of conducting switches, stopping after the
+        first level that holds a jump-free consistent mode."""
+        best, level = None, None
+        for key in sorted(candidates, key=self._conducting):
+            n_on = self._conducting(key)
+            if best is not None and n_on != level and best[0][0] == 0:
+                break
+            level = n_on
             got = self._try_mode(key, stores, z_old, n_x_old, allow_jump)
             if got is None:
                 continue
             z, jump = got
             changes = sum(1 for k, v in key if current.get(k) != v)
-            conducting = sum(1 for k, v in key if v in self.model.element_of[k].conducting_states())
-            # ties are degenerate (a switch at zero flow and zero gap): prefer it open
-            rank = (round(abs(jump), 12), conducting, changes)
+            rank = (round(abs(jump), 12), n_on, changes)
             if best is None or rank < best[0]:
                 best = (rank, key, z, jump)
         return best
@@ -194,12 +202,12 @@ class SwitchingLogic:
         absG = np.abs(G)
         zk = z
         gk = G @ zk
-        gk[np.abs(gk) <= ZERO * (absG @ np.abs(zk)) + 1e-300] = 0.0     # starts on its boundary
+        gk[np.abs(gk) <= _zero_tolerance(absG, zk)] = 0.0     # starts on its boundary
         dk = GM @ zk
         for k in range(steps):
             zn = Phi @ zk
             gn, dn = G @ zn, GM @ zn
-            tol = ZERO * (absG @ np.abs(zn)) + 1e-300
+            tol = _zero_tolerance(absG, zn)
             tau_k = k * h
             hit = None
             for i in np.nonzero((gn < -tol) | ((dk < 0) & (dn > 0)))[0]:
@@ -237,9 +245,8 @@ class SwitchingLogic:
         gs = self.guards(key)
         aug = self.model.augmented(key)
         vals = gs.G @ z
-        scale = np.abs(gs.G) @ np.abs(z)
-        boundary = sorted(set().union(*[o for o, v, s in zip(gs.owners, vals, scale)
-                                        if abs(v) <= 1e-7 * s + 1e-300]) or set())
+        tol = _zero_tolerance(np.abs(gs.G), z, 1e-7)
+        boundary = sorted(set().union(*[o for o, v, t_ in zip(gs.owners, vals, tol) if abs(v) <= t_]) or set())
         stores = self.model.store_values(key, z)
         current = dict(key)
         fixed = {k: v for k, v in current.items() if k not in boundary}
@@ -265,6 +272,12 @@ class SwitchingLogic:
             names = sorted({e.element for e in events[-n:]})
             raise SimulationError(f"chattering (Zeno) at t = {t:.12g} s: {n} events within "
                                   f"{events[-1].t - events[-n].t:.2e} s by {', '.join(names)}")
+
+
+def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.ndarray:
+    """Size under which G_i w counts as zero: relative to the terms of the row, with a floor
+    relative to the row and state norms (a sum of terms that all vanish is rounding)."""
+    return rel * (absG @ np.abs(w)) + 1e-3 * rel * absG.max(axis=1, initial=0.0) * np.abs(w).max(initial=0.0) + 1e-300
 
 
 def _eliminate(rows, i):

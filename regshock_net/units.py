@@ -100,6 +100,14 @@ def _quantity_to_si(number: str, unit_text: str, text: str, unit: str | None,
     return sympy.Float(magnitude)
 
 
+def _kind(value: object) -> str:
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    return "nothing" if value is None else type(value).__name__
+
+
 def _number(value: int | float, what: str) -> sympy.Expr:
     if isinstance(value, int):
         return sympy.Integer(value)
@@ -117,7 +125,7 @@ def parse_quantity(value: object, names: Mapping[str, sympy.Expr], *, unit: str 
     """
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
         raise NetlistError(f"{_prefix(what)}expected a number, a quantity like '25 mm' "
-                           f"or an expression, got {type(value).__name__} {value!r}")
+                           f"or an expression, got {_kind(value)} {value!r}")
     if not isinstance(value, str):
         return _number(value, what)
     text = value.strip()

@@ -300,9 +300,6 @@ def test_inertias_on_an_angular_velocity_source_and_behind_a_gear():
     close(s["src.flow"], -(J1 + ratio**2 * J2) * W * np.cos(W * TT), 1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="engine: energy_balance_residual is normalised by the window's "
-                   "net energies only; a lossless network whose window starts and ends at rest "
-                   "reports 1.0 (roundoff / roundoff) instead of ~1e-16")
 def test_energy_residual_of_lossless_network_returning_to_rest():
     """Force F sin on a spring in series with a mass over whole periods: every element's net
     energy over the window is 0 (roundoff), nothing dissipates, the stored energy returns to 0.
@@ -311,3 +308,58 @@ def test_energy_residual_of_lossless_network_returning_to_rest():
                                   Spring("k", ["x", "y"], k=200.0), Mass("m", ["y"], m=M))
     r = simulate(net, T_END)
     assert r.energy_balance_residual < 1e-9
+
+
+def test_steady_state_residual_of_dependent_capacitor_on_voltage_source():
+    from regshock_net.components import Capacitor, Resistor, VoltageSource
+    net = Network("rc").add(VoltageSource("u", ["n0", "n1"], waveform=Sine(amplitude=0.1, frequency=0.2)),
+                            Capacitor("C", ["n1", "n0"], C=0.1), Resistor("R0", ["n0", "ground"], R=0.1),
+                            Resistor("R1", ["n1", "ground"], R=0.1))
+    r = steady_state(net)
+    # the powers are right (the orbit is exact) ...
+    assert r.mean_power("R0") == pytest.approx(0.1**2 / 4 / (2 * 0.1), rel=1e-9)
+    assert abs(r.mean_power("C")) < 1e-12
+    # ... but the reported residual is not
+    assert r.steady_state_residual < 1e-9
+
+
+# --- impulses through transformers and given initial values ------------------------------------
+
+def test_velocity_source_moving_at_t0_spins_inertia_behind_lead_screw():
+    """Cosine velocity source on the nut: the screw inertia starts at (2 pi / l) V0."""
+    lead, J = 0.01, 2e-3
+    n = 2 * math.pi / lead
+    net = Network("jump-screw").add(VelocitySource("src", ["x", "ground"], waveform=Cosine(amplitude=V0, frequency=FREQ)),
+                                    LeadScrew("screw", ["x", "ground", "w", "ground"], l=lead), Inertia("J", ["w"], J=J))
+    r = simulate(net, T_END)
+    close(r.series(["w"], TT)["w"], n * V0 * np.cos(W * TT), 1e-12)
+    assert r.initial_jump_energy == pytest.approx(J * (n * V0) ** 2 / 2, rel=1e-12)
+
+
+def test_inerter_shares_impulse_with_inertia_behind_lead_screw():
+    """Constant v0 from t = 0 through an inerter b into a nut whose screw turns J: the nut sees
+    b_J = (2 pi / l)^2 J, so v_nut(0+) = b v0 / (b + b_J) and w = (2 pi / l) v_nut (no damping)."""
+    lead, J, b, v0 = 0.01, 2e-3, 5.0, 0.4
+    n = 2 * math.pi / lead
+    bJ = n**2 * J
+    net = Network("share-screw").add(VelocitySource("src", ["a", "ground"], waveform=Constant(level=v0)),
+                                     Inerter("b", ["a", "y"], b=b), LeadScrew("screw", ["y", "ground", "w", "ground"], l=lead),
+                                     Inertia("J", ["w"], J=J))
+    r = simulate(net, 2.0)
+    t = np.linspace(0, 2, 9)
+    s = r.series(["y", "w"], t)
+    vy = b * v0 / (b + bJ)
+    close(s["y"], vy + 0 * t, 1e-9)
+    close(s["w"], n * vy + 0 * t, 1e-9)
+    assert r.initial_jump_energy == pytest.approx(0.5 * b * (v0 - vy) ** 2 + 0.5 * bJ * vy**2, rel=1e-9)
+
+
+def test_initial_value_of_a_mass_held_by_a_velocity_source_is_overridden():
+    """A mass moving at 2 m/s before t = 0 on a source that starts at 0: the source wins and the
+    kinetic energy m 2^2 / 2 is lost in the jump."""
+    net = Network("held").add(VelocitySource("src", ["x", "ground"], waveform=Sine(amplitude=V0, frequency=FREQ)),
+                              Mass("m", ["x"], m=M))
+    net.set_initial("m", 2.0)
+    r = simulate(net, T_END)
+    close(r.series(["x"], TT)["x"], V0 * np.sin(W * TT), 1e-12)
+    assert r.initial_jump_energy == pytest.approx(-M * 2.0**2 / 2, rel=1e-12)

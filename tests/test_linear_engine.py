@@ -476,3 +476,108 @@ def test_json_document_of_a_linear_run():
         assert v["mean_power"] == pytest.approx(v["energy"] / 1.0)
     assert doc["switches"] == {} and doc["events"] == []
     assert doc["initial_jump_energy"] == pytest.approx(0.0, abs=1e-15)
+
+
+# ---------------------------------------------------------------------------------------------
+# initial values (DESIGN section 7 'initial:') and tabulated inputs
+# ---------------------------------------------------------------------------------------------
+
+def test_initial_spring_force_free_oscillation():
+    """Spring preloaded to F0, mass at rest: f_k = F0 cos(w0 t), v = -F0 sin(w0 t) / (m w0);
+    node displacement starts at 0: x.x = F0 (cos(w0 t) - 1) / k."""
+    m, k, Fk = 2.0, 50.0, 3.0
+    w0 = math.sqrt(k / m)
+    net = Network("preload").add(Mass("m", ["x"], m=m), Spring("k", ["x", "ground"], k=k))
+    net.set_initial("k", Fk)
+    r = simulate(net, 5.0)
+    t = np.linspace(0, 5, 101)
+    s = r.series(["x", "x.x", "k.flow", "k.stored", "m.stored"], t)
+    close(s["k.flow"], Fk * np.cos(w0 * t), 1e-9)
+    close(s["x"], -Fk * np.sin(w0 * t) / (m * w0), 1e-9)
+    close(s["x.x"], Fk * (np.cos(w0 * t) - 1) / k, 1e-9)
+    close(s["k.stored"] + s["m.stored"], Fk**2 / (2 * k) + 0 * t, 1e-9)
+    assert r.initial_jump_energy == pytest.approx(0.0, abs=1e-12)
+
+
+def test_initial_values_from_yaml_rc_and_rl_discharge():
+    text = """regshock: 1
+name: discharge
+parameters: {C0: 1 mF, R0: 1 kohm, L0: 2 H}
+elements:
+  - {name: C, type: capacitor, nodes: [p, ground], C: C0}
+  - {name: R, type: resistor, nodes: [p, ground], R: R0}
+  - {name: L, type: inductor, nodes: [q, ground], L: L0}
+  - {name: R2, type: resistor, nodes: [q, ground], R: 4 ohm}
+initial: {C: 5 V, L: 1.5}
+analyses:
+  - {type: transient, t_end: 2 s}
+"""
+    nl = loads_netlist(text)
+    r = simulate(nl.network, nl.analyses[0].t_end)
+    t = np.array([0.0, 0.3, 1.0, 2.0])
+    s = r.series(["p", "L.flow", "q"], t)
+    close(s["p"], 5 * np.exp(-t / 1.0), 1e-9)              # tau = R C = 1 s
+    close(s["L.flow"], 1.5 * np.exp(-2 * t), 1e-9)         # tau = L / R = 0.5 s
+    close(s["q"], -4 * 1.5 * np.exp(-2 * t), 1e-9)         # V = L di/dt
+    E_R = 0.5 * 1e-3 * 25 * (1 - math.exp(-4))
+    assert r.energy("R") == pytest.approx(E_R, rel=1e-9)
+    assert r.energy("R2") == pytest.approx(0.5 * 2 * 1.5**2 * (1 - math.exp(-8)), rel=1e-9)
+
+
+def test_table_force_on_free_mass_is_piecewise_exact():
+    """Triangle force 0 -> 2 N -> 0 over [0, 2] s, held at 0 afterwards: v = (int F) / m."""
+    from regshock_net import Table
+    m = 2.0
+    net = Network("table").add(ForceSource("F", ["x", "ground"], waveform=Table(times=[0, 1, 2], values=[0, 2, 0])),
+                               Mass("m", ["x"], m=m))
+    r = simulate(net, 3.0)
+    t = np.linspace(0, 3, 31)
+    impulse = np.where(t < 1, t**2, np.where(t < 2, 4 * t - t**2 - 2, 2.0))
+    close(r.series(["x"], t)["x"], impulse / m, 1e-7)   # an accurate ODE solver is allowed here
+
+
+# ---------------------------------------------------------------------------------------------
+# every shipped linear model with sinusoidal inputs against the phasor reference
+# ---------------------------------------------------------------------------------------------
+
+def _waveform_dict(w):
+    if isinstance(w, (Sine, Cosine)):
+        if w.offset:
+            return None
+        return {"shape": "sine" if isinstance(w, Sine) else "cosine", "amplitude": w.amplitude,
+                "frequency": w.frequency, "phase": w.phase}
+    if isinstance(w, Multisine):
+        comps = [_waveform_dict(c) for c in w.components]
+        if w.offset or any(c is None for c in comps):
+            return None
+        return {"shape": "multisine", "components": comps}
+    return None
+
+
+def reference_dict(network):
+    """The loaded network in the phasor reference's vocabulary (None if it has elements or
+    waveforms the reference does not cover: switches, friction, constants, tables ...)."""
+    import reference.phasor as ph
+    env = network.environment()
+    out = []
+    for e in network.flat_elements():
+        if e.type_name not in ph._KNOWN:
+            return None
+        d = {"name": e.name, "type": e.type_name, "nodes": list(e.nodes)}
+        d.update({p: e.numeric(p, env) for p in e.values})
+        if e.has_waveform:
+            d["waveform"] = _waveform_dict(e.waveform)
+            if d["waveform"] is None:
+                return None
+        out.append(d)
+    return {"elements": out}
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "models").glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_linear_models_against_phasor_reference(path):
+    nl = load_netlist(path)
+    d = reference_dict(nl.network)
+    if d is None:
+        pytest.skip("not a linear network with sinusoidal inputs")
+    ref = steady_state_powers(d)
+    assert_powers_match(steady_state(nl.network), ref)
