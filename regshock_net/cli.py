@@ -205,6 +205,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 1
+    except BrokenPipeError:            # output piped into `head`: not an error of ours
+        sys.stderr.close()
+        return 0
     except Exception as exc:   # an engine bug: still one line, but say so
         if args.debug:
             raise

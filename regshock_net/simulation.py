@@ -81,6 +81,8 @@ class Trajectory:
     def _evaluate(self, aug: AugmentedMode, name: str, Z: np.ndarray) -> np.ndarray:
         base, _, what = name.rpartition(".")
         if what in ("power", "stored"):
+            if base not in self.model.element_of and base not in self.model.network.macro_members():
+                raise KeyError(f"no element '{base}' (quantity '{name}')")
             branches = self._branches_of(aug, base)
             total = np.zeros(Z.shape[1])
             for b in branches:
@@ -92,17 +94,7 @@ class Trajectory:
                 elif b.kind is Kind.FLOW_STORE:
                     total += 0.5 * self.model.coef(b.coef) * (aug.output(f"{b.name}.flow") @ Z) ** 2
             return total
-        if what in ("flow", "across") and base in self.model.element_of and base not in aug.system.by_name:
-            el = self.model.element_of[base]
-            if what == "across" and len(el.nodes) <= 2:
-                a = el.nodes[0]
-                b = el.nodes[1] if len(el.nodes) > 1 else "ground"
-                return self._node(aug, a, Z) - self._node(aug, b, Z)
-            return np.zeros(Z.shape[1])        # an open switch carries no flow
-        return aug.output(name) @ Z
-
-    def _node(self, aug: AugmentedMode, node: str, Z: np.ndarray) -> np.ndarray:
-        return np.zeros(Z.shape[1]) if node == "ground" else aug.output(node) @ Z
+        return self._linear_row(aug, name) @ Z
 
     def _branches_of(self, aug: AugmentedMode, element: str):
         prefix = element + "."
@@ -173,13 +165,18 @@ class Trajectory:
         return {n: (s[0] / T, s[1] / T) for n, s in sums.items()}
 
     def _linear_row(self, aug: AugmentedMode, name: str) -> np.ndarray:
+        """Row over z of a linear quantity; an open switch has zero flow and its terminals'
+        across difference."""
         base, _, what = name.rpartition(".")
         if what in ("flow", "across") and base in self.model.element_of and base not in aug.system.by_name:
             el = self.model.element_of[base]
+            if not el.switching:
+                raise KeyError(f"'{name}' names no quantity: a two-port has '{base}.port1.{what}' and "
+                               f"'{base}.port2.{what}'")
             if what == "flow":
                 return np.zeros(aug.dim)
-            rows = [aug.output(n) if n != "ground" else np.zeros(aug.dim) for n in el.nodes[:2]]
-            return rows[0] - (rows[1] if len(rows) > 1 else 0)
+            a, b = (aug.output(n) if n != "ground" else np.zeros(aug.dim) for n in el.nodes)
+            return a - b
         return aug.output(name)
 
     def stored_totals(self, times: np.ndarray) -> np.ndarray:

@@ -1,0 +1,287 @@
+"""60 s transient of the 2-DOF quarter car (models/quarter_car_2dof.yaml, Table 6-1 car with
+inerter, road displacement X sin(2 pi f t)): regshock_net against a plain scipy solve_ivp of the
+same equations written by hand, at matched accuracy.
+
+Measured quantity: the damper's mean power over the last second, [59 s, 60 s], from rest.
+Reference: an independent closed-form (modal) solution of the same linear ODE in 40-digit
+mpmath arithmetic (steady-state phasor plus the decaying free response, the square integrated
+term by term). The free response has not died out at 59 s (the slowest mode decays at
+0.27 1/s), so the reference is the transient value, not the steady state.
+
+scipy baseline: states v_us, v_s, F_t (tyre force), F_s (suspension spring force) plus the
+damper energy E (dE/dt = c (v_us - v_s)^2, an extra ODE state); road velocity = the exact
+derivative of the sine; mean power = (E(60) - E(59)) / 1 s from one call with t_eval=[59, 60];
+atol = 1e-3 rtol. The matched tolerance is the loosest rtol of the grid whose error, and the error
+of every tighter grid rtol, is at most regshock_net's error.
+
+Every time is the best of `--repeats` runs in this one process; ratios are regshock / scipy.
+
+    python benchmarks/bench_quarter_car.py [--repeats 3] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import mpmath as mp
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm, matrix_balance
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import ROOT, best_of, fmt_time, machine, table  # noqa: E402
+
+import regshock_net as rn  # noqa: E402
+from regshock_net.simulation import run  # noqa: E402
+
+MODEL = os.path.join(ROOT, "models", "quarter_car_2dof.yaml")
+T_END, T_AVG = 60.0, 59.0
+KEYS = ("m_s", "m_us", "k_s", "k_t", "c", "b", "X", "f")
+
+
+# --- independent reference ------------------------------------------------------------------
+
+def _state_matrix(P, num=float):
+    """Hand-written A, B of x = [v_us, v_s, F_t, F_s], input v_r (road velocity).
+    F_t = k_t (x_r - x_us), F_s = k_s (x_us - x_s), G = F_s + c (v_us - v_s):
+    (m_us + b) a_us - b a_s = F_t - G,  -b a_us + (m_s + b) a_s = G."""
+    ms, mu, ks, kt, c, b = (num(P[k]) for k in ("m_s", "m_us", "k_s", "k_t", "c", "b"))
+    det = mu * ms + b * (mu + ms)
+    A = [[-ms * c / det, ms * c / det, (ms + b) / det, -ms / det],
+         [mu * c / det, -mu * c / det, b / det, mu / det],
+         [-kt, 0, 0, 0],
+         [ks, -ks, 0, 0]]
+    B = [0, 0, kt, 0]
+    return A, B
+
+
+def exact_mean_damper_power(P, t0: float, t1: float, dps: int = 40):
+    """(window mean, steady-state mean) of c (v_us - v_s)^2 from rest, in `dps` digits:
+    x = Re(Xp e^{iwt}) + sum_k a_k v_k e^{lambda_k t}, squared and integrated exactly."""
+    with mp.workdps(dps):
+        A_, B_ = _state_matrix(P, mp.mpf)
+        A, B = mp.matrix(A_), mp.matrix(B_)
+        X, f, c = mp.mpf(P["X"]), mp.mpf(P["f"]), mp.mpf(P["c"])
+        w = 2 * mp.pi * f
+        Xp = mp.lu_solve(1j * w * mp.eye(4) - A, B * (X * w))      # v_r = Re(X w e^{iwt})
+        xh0 = -mp.matrix([mp.re(v) for v in Xp])                    # x(0) = 0
+        lam, V = mp.eig(A)
+        a = mp.lu_solve(V, xh0)
+        dv = Xp[0] - Xp[1]
+        terms = [(1j * w, dv / 2), (-1j * w, mp.conj(dv) / 2)] + \
+            [(lam[k], (V[0, k] - V[1, k]) * a[k]) for k in range(4)]
+        tot = mp.mpc(0)
+        T0, T1 = mp.mpf(t0), mp.mpf(t1)
+        for s1, c1 in terms:
+            for s2, c2 in terms:
+                s = s1 + s2
+                if abs(s) < mp.mpf(10) ** (5 - dps):
+                    tot += c1 * c2 * (T1 - T0)
+                else:
+                    tot += c1 * c2 * (mp.exp(s * T1) - mp.exp(s * T0)) / s
+        return float(c * mp.re(tot) / (T1 - T0)), float(c * abs(dv) ** 2 / 2), \
+            [complex(v) for v in lam]
+
+
+# --- scipy baseline ----------------------------------------------------------------------------
+
+def make_rhs(P):
+    ms, mu, ks, kt, c, b, X, f = (float(P[k]) for k in KEYS)
+    w = 2 * math.pi * f
+    det = mu * ms + b * (mu + ms)
+    Xw = X * w
+    cos = math.cos
+
+    def rhs(t, y):
+        vu, vs, Ft, Fs, _ = y
+        dv = vu - vs
+        G = Fs + c * dv
+        return [((ms + b) * Ft - ms * G) / det, (b * Ft + mu * G) / det,
+                kt * (Xw * cos(w * t) - vu), ks * dv, c * dv * dv]
+    return rhs
+
+
+def scipy_mean_power(rhs, method: str, rtol: float):
+    sol = solve_ivp(rhs, (0.0, T_END), [0.0] * 5, method=method, rtol=rtol, atol=rtol * 1e-3,
+                    t_eval=[T_AVG, T_END])
+    if not sol.success:
+        raise RuntimeError(sol.message)
+    return (sol.y[4, 1] - sol.y[4, 0]) / (T_END - T_AVG), sol.nfev
+
+
+# --- regshock_net -----------------------------------------------------------------------------
+
+def regshock_cold():
+    """YAML file -> every element's window energy, nothing cached."""
+    net = rn.load_netlist(MODEL).network
+    r = rn.simulate(net, T_END, average_from=T_AVG)
+    return r.element_energies(), r
+
+
+def fresh():
+    sp.core.cache.clear_cache()
+
+
+def breakdown(repeats: int):
+    """One-off costs and propagation, each the best of `repeats` from scratch."""
+    steps = {}
+
+    def once():
+        out, t = {}, time.perf_counter
+
+        def lap(name, fn):
+            t0 = t()
+            v = fn()
+            out[name] = t() - t0
+            return v
+        net = lap("load YAML", lambda: rn.load_netlist(MODEL).network)
+        model = lap("Model (bind values, topology check)", lambda: rn.Model(net))
+        key = model.mode_key(None)
+        sysm = lap("ModeSystem (structure, dependent stores, M z = K k)", lambda: model.system(key))
+        lap("lambdify M, K", lambda: sysm._lambdas)
+        lap("numeric solve (evaluate M, K; T = M^-1 K)", lambda: sysm.numeric(model.values))
+        lap("augmented matrix (states + node displacements + exosystem)", lambda: model.augmented(key))
+        traj = lap("propagation 0..60 s (run)", lambda: run(model, T_END))
+        lap("exact window energies 59..60 s (Van Loan)", lambda: traj.window(T_AVG, T_END))
+        return out
+    for _ in range(repeats):
+        fresh()
+        for k, v in once().items():
+            steps[k] = min(steps.get(k, math.inf), v)
+    return steps
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", help="write the results here")
+    args = ap.parse_args(argv)
+    R = args.repeats
+
+    nl = rn.load_netlist(MODEL)
+    P = dict(nl.parameters)
+    ref, ref_ss, lam = exact_mean_damper_power(P, T_AVG, T_END)
+    print(f"quarter car 2-DOF, {T_END:g} s from rest, damper mean power over [{T_AVG:g}, {T_END:g}] s")
+    print(f"machine: {machine()}")
+    print(f"reference (40-digit modal solution): {ref:.16g} W   (steady state {ref_ss:.16g} W; "
+          f"slowest decay rate {-max(l.real for l in lam if abs(l) > 1e-9):.4f} 1/s)")
+
+    # regshock_net ----------------------------------------------------------------------------
+    t_cold, (energies, res) = best_of(regshock_cold, R, setup=fresh)
+    p_rs = res.mean_power("damper")
+    err_rs = abs(p_rs - ref) / ref
+    model = res.model
+    key = model.mode_key(None)
+    aug = model.augmented(key)
+
+    def warm_setup():
+        aug._expm.clear()              # no cached exponentials from the previous repeat
+
+    t_warm, res_w = best_of(lambda: rn.simulate(model, T_END, average_from=T_AVG), R, setup=warm_setup)
+    assert res_w.mean_power("damper") == p_rs
+    steps = breakdown(R)
+    n_steps = int(np.ceil((T_END - T_AVG) * aug.norm / 0.5))
+
+    # what-if: the same engine with the Van Loan step count taken from the balanced matrix
+    # (diagonal similarity D^-1 M D, scipy.linalg.matrix_balance), and then also with the
+    # exponentials computed in balanced coordinates; monkeypatched here, engine files untouched
+    Mb, D = matrix_balance(aug.M, permute=False)
+    bal_norm = float(np.linalg.norm(Mb, 1))
+    whatif = {}
+    for label, patch_phi in (("balanced step count", False), ("balanced steps + expm", True)):
+        m2 = rn.Model(rn.load_netlist(MODEL).network)
+        a2 = m2.augmented(m2.mode_key(None))
+        a2.__dict__["norm"] = bal_norm
+        if patch_phi:
+            Mb2, D2 = matrix_balance(a2.M, permute=False)
+            d, dinv = np.diag(D2), 1.0 / np.diag(D2)
+
+            def phi(h, a2=a2, Mb2=Mb2, d=d, dinv=dinv):
+                if h not in a2._expm:
+                    a2._expm[h] = (d[:, None] * expm(Mb2 * h)) * dinv[None, :]
+                return a2._expm[h]
+            a2.phi = phi
+        t, r2 = best_of(lambda: rn.simulate(m2, T_END, average_from=T_AVG), R, setup=a2._expm.clear)
+        whatif[label] = (t, abs(r2.mean_power("damper") - ref) / ref)
+
+    # scipy -----------------------------------------------------------------------------------
+    rhs = make_rhs(P)
+    grids = {"RK45": [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11],
+             "DOP853": [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13]}
+    sweep = {}
+    for method, grid in grids.items():
+        for rtol in grid:
+            t0 = time.perf_counter()
+            p, nfev = scipy_mean_power(rhs, method, rtol)
+            sweep[(method, rtol)] = dict(time=time.perf_counter() - t0, err=abs(p - ref) / ref, nfev=nfev,
+                                         value=p)
+    matched = {}
+    for method, grid in grids.items():
+        ok = [all(sweep[(method, r)]["err"] <= err_rs for r in grid[i:]) for i in range(len(grid))]
+        matched[method] = next((grid[i] for i in range(len(grid)) if ok[i]), None)
+
+    selected = []
+    for method in grids:
+        if matched[method] == 1e-8:
+            selected.append((method, 1e-8, "matched = fixed 1e-8"))
+            continue
+        if matched[method] is not None:
+            selected.append((method, matched[method], "matched"))
+        selected.append((method, 1e-8, "fixed 1e-8"))
+    selected.append(("DOP853", 1e-13, "tightest"))
+    rows, results = [], {}
+    for method, rtol, why in selected:
+        t, (p, nfev) = best_of(lambda: scipy_mean_power(rhs, method, rtol), R)
+        e = abs(p - ref) / ref
+        results[f"{method} rtol={rtol:g} ({why})"] = dict(time=t, err=e, nfev=nfev, value=p)
+        rows.append([f"scipy {method}", f"rtol {rtol:g} ({why})", fmt_time(t), nfev, f"{e:.1e}",
+                     f"{t_cold / t:.3g}", f"{t_warm / t:.3g}"])
+
+    head = ["solver", "setting", "time", "nfev", "rel. error", "cold rs / this", "warm rs / this"]
+    top = [["regshock_net", "cold: YAML -> all energies", fmt_time(t_cold), "-", f"{err_rs:.1e}", "1", "-"],
+           ["regshock_net", "warm: Model reused", fmt_time(t_warm), "-", f"{err_rs:.1e}", "-", "1"],
+           ] + [["regshock_net*", f"warm, {k}", fmt_time(t), "-", f"{e:.1e}", "-", "-"]
+                for k, (t, e) in whatif.items()]
+    print()
+    print(table(head, top + rows))
+    print("  rel. error: |P - P_ref| / P_ref of the damper's mean power over the last second")
+    print("  * what-if, not the engine as shipped: AugmentedMode.norm replaced (monkeypatch) by the 1-norm "
+          f"of the balanced matrix, {bal_norm:.1f} instead of {aug.norm:.0f};\n    second row: also "
+          "AugmentedMode.phi(h) = D expm(D^-1 M D h) D^-1")
+    best_match = min((v["time"] for k, v in results.items() if "matched" in k), default=float("nan"))
+    for k, (t, e) in whatif.items():
+        print(f"    {k}: {t / best_match:.3g} x the fastest matched solve_ivp")
+    print(f"  regshock_net energy-balance residual {res.energy_balance_residual:.1e}; "
+          f"Van Loan steps in the 1 s window: {n_steps} (balanced: "
+          f"{int(np.ceil((T_END - T_AVG) * bal_norm / 0.5))})")
+    print()
+    print("one-off costs vs propagation (regshock_net, each step best of "
+          f"{R}, sympy cache cleared):")
+    print(table(["step", "time"], [[k, fmt_time(v)] for k, v in steps.items()] +
+                [["sum", fmt_time(sum(steps.values()))]]))
+    print()
+    print("solve_ivp sweep (single runs; atol = 1e-3 rtol):")
+    print(table(["method", "rtol", "time", "nfev", "rel. error", "<= regshock error"],
+                [[m, f"{r:g}", fmt_time(v["time"]), v["nfev"], f"{v['err']:.1e}",
+                  "yes" if v["err"] <= err_rs else "no"] for (m, r), v in sweep.items()]))
+    for method in grids:
+        print(f"  matched rtol for {method}: {matched[method] if matched[method] else 'none on the grid'}")
+
+    out = dict(reference=ref, reference_steady_state=ref_ss, regshock=dict(
+        cold=t_cold, warm=t_warm, whatif={k: dict(time=t, err=e) for k, (t, e) in whatif.items()}, err=err_rs,
+        value=p_rs, steps=steps, van_loan_steps=n_steps, norm=aug.norm, balanced_norm=bal_norm),
+        scipy=results, sweep={f"{m} {r:g}": v for (m, r), v in sweep.items()},
+        matched={k: v for k, v in matched.items()})
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(out, fh, indent=2)
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,309 @@
+"""How the reduction scales with network size.
+
+Families (every element has its own parameter symbol, as in a real netlist):
+
+- chain N:  ground -k1,c1- n1 -k2,c2- n2 ... nN, a mass at every node, a force source at nN
+            (2N states);
+- ladder N: two rails of N/2 masses (u_i, l_i), springs + dampers along the rails, to ground at
+            the first rung and across every rung, force source at the last upper mass;
+- mixed N:  the chain, and at every mass a lead screw to a flywheel J_i, a gear (r = 3) to a
+            second flywheel Jq_i and a rotational damper: mass, J_i and Jq_i are locked, so 2 of
+            the 3 inertances per unit are dependent stores (2N states, 2N dependent stores).
+
+Per N: (a) ModeSystem construction (structure, dependent stores, M z = K k), best of 3 with the
+sympy cache cleared; (b) lambdify of M, K (one-off, what the first .numeric pays) and the numeric
+solve .numeric(values) (best of 3, lambdified functions cached); (c) .symbolic_solution;
+(d) state_equations (with (c) cached: substitution of the user parameters, factor/cancel of every
+entry) and printing it (str and LaTeX); the size of A (sum of sympy count_ops over its entries).
+
+What-if columns (clearly not the engine, computed here to size the fixes the README describes):
+(b*) lambdify of the nonzero entries only, with identifier-safe argument symbols; (c*) the same
+DomainMatrix LU solve with the matrices converted to the fraction field in sparse format.
+
+Expensive steps are skipped once the power-law prediction from the two previous sizes exceeds
+--cap seconds, or the run would exceed --budget seconds; a step that runs past --hard-cap is
+interrupted (SIGALRM) and reported as '>cap'.
+
+    python benchmarks/bench_reduction.py            # ~2 min
+    python benchmarks/bench_reduction.py --full     # larger caps, no budget (many minutes)
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+import sympy as sp
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import (Timeout, best_of, fmt_time, loglog_slope, machine, predict, table,  # noqa: E402
+                     time_limit)
+
+import regshock_net as rn  # noqa: E402
+from regshock_net.components import (Damper, ForceSource, Gear, Inertia, LeadScrew, Mass,  # noqa: E402
+                                     RotationalDamper, Spring)
+from regshock_net.equations import state_equations  # noqa: E402
+from regshock_net.reduction import ModeSystem  # noqa: E402
+
+
+# --- networks -----------------------------------------------------------------------------------
+
+def _force(net, node):
+    net.add(ForceSource("F", [node, "ground"], waveform=rn.Sine(amplitude=1.0, frequency=1.0)))
+
+
+def _p(net: rn.Network, name: str, value: float) -> sp.Symbol:
+    """A user parameter: the state equations come out in these symbols."""
+    net.set_parameter(name, value)
+    return sp.Symbol(name)
+
+
+def chain(N: int) -> rn.Network:
+    net = rn.Network(f"chain{N}")
+    prev = "ground"
+    for i in range(1, N + 1):
+        n = f"n{i}"
+        net.add(Mass(f"m{i}", [n], m=_p(net, f"m{i}", 1 + 0.1 * i)),
+                Spring(f"k{i}", [prev, n], k=_p(net, f"k{i}", 1000 + 10 * i)),
+                Damper(f"c{i}", [prev, n], c=_p(net, f"c{i}", 5 + 0.1 * i)))
+        prev = n
+    _force(net, prev)
+    return net
+
+
+def ladder(N: int) -> rn.Network:
+    half = max(1, N // 2)
+    net = rn.Network(f"ladder{N}")
+    for rail in ("u", "l"):
+        prev = "ground"
+        for i in range(1, half + 1):
+            n = f"{rail}{i}"
+            net.add(Mass(f"m{n}", [n], m=_p(net, f"m_{n}", 1 + 0.1 * i)),
+                    Spring(f"k{n}", [prev, n], k=_p(net, f"k_{n}", 1000 + 10 * i)),
+                    Damper(f"c{n}", [prev, n], c=_p(net, f"c_{n}", 5 + 0.1 * i)))
+            prev = n
+    for i in range(1, half + 1):
+        net.add(Spring(f"kr{i}", [f"u{i}", f"l{i}"], k=_p(net, f"kr{i}", 500 + i)),
+                Damper(f"cr{i}", [f"u{i}", f"l{i}"], c=_p(net, f"cr{i}", 2 + 0.1 * i)))
+    _force(net, f"u{half}")
+    return net
+
+
+def mixed(N: int) -> rn.Network:
+    net = rn.Network(f"mixed{N}")
+    prev = "ground"
+    for i in range(1, N + 1):
+        n, w, q = f"n{i}", f"w{i}", f"q{i}"
+        net.add(Mass(f"m{i}", [n], m=_p(net, f"m{i}", 1 + 0.1 * i)),
+                Spring(f"k{i}", [prev, n], k=_p(net, f"k{i}", 1000 + 10 * i)),
+                Damper(f"c{i}", [prev, n], c=_p(net, f"c{i}", 5 + 0.1 * i)),
+                LeadScrew(f"ls{i}", [n, "ground", w, "ground"], l=_p(net, f"l{i}", 0.01)),
+                Inertia(f"J{i}", [w], J=_p(net, f"J{i}", 1e-4)),
+                Gear(f"g{i}", [w, "ground", q, "ground"], r=_p(net, f"r{i}", 3)),
+                Inertia(f"Jq{i}", [q], J=_p(net, f"Jq{i}", 2e-4)),
+                RotationalDamper(f"cq{i}", [q, "ground"], c=_p(net, f"cq{i}", 1e-3)))
+        prev = n
+    _force(net, prev)
+    return net
+
+
+FAMILIES = {"chain": chain, "ladder": ladder, "mixed": mixed}
+
+
+# --- what-if helpers (not the engine) ----------------------------------------------------------------
+
+def sparse_lambdify(sysm: ModeSystem):
+    """Nonzero entries of M and K, lambdified with identifier-safe symbols; returns evaluate()."""
+    safe = sp.symbols(f"p0:{len(sysm.symbols)}")
+    rep = dict(zip(sysm.symbols, safe))
+    parts = []
+    for Mat in (sysm.M, sysm.K):
+        d = Mat.todok()
+        keys = list(d)
+        f = sp.lambdify(safe, [d[k].xreplace(rep) for k in keys], "math")
+        parts.append((f, np.array([k[0] for k in keys], dtype=int), np.array([k[1] for k in keys], dtype=int),
+                      Mat.shape))
+
+    def evaluate(vals):
+        out = []
+        for f, r, c, shape in parts:
+            A = np.zeros(shape)
+            A[r, c] = f(*vals)
+            out.append(A)
+        return np.linalg.solve(out[0], out[1])
+    return evaluate
+
+
+def sparse_symbolic(sysm: ModeSystem) -> sp.Matrix:
+    """The engine's DomainMatrix LU solve, with sparse conversion to the fraction field."""
+    from sympy.polys.matrices import DomainMatrix
+    dom = sp.QQ.frac_field(*([sp.pi] + sysm.symbols))
+    Md = DomainMatrix.from_list_sympy(*sysm.M.shape, sysm.M.tolist()).to_sparse().convert_to(dom)
+    Kd = DomainMatrix.from_list_sympy(*sysm.K.shape, sysm.K.tolist()).to_sparse().convert_to(dom)
+    return Md.lu_solve(Kd).to_Matrix()
+
+
+# --- the run ----------------------------------------------------------------------------------------
+
+COLUMNS = ["construct", "lambdify", "numeric", "symbolic", "equations", "lambdify*", "symbolic*"]
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description="reduction scaling benchmark")
+    ap.add_argument("--sizes", default="2,4,8,16,32,64")
+    ap.add_argument("--families", default="chain,mixed", help="of chain, ladder, mixed")
+    ap.add_argument("--cap", type=float, default=30.0, help="skip a step predicted to take longer [s]")
+    ap.add_argument("--hard-cap", type=float, default=45.0, help="interrupt a step after this [s]")
+    ap.add_argument("--budget", type=float, default=110.0, help="total wall time to stay within [s]")
+    ap.add_argument("--full", action="store_true",
+                    help="all three families, cap 150 s, hard cap 300 s, no budget (tens of minutes)")
+    ap.add_argument("--check", action="store_true", help="check what-if results against the engine")
+    ap.add_argument("--json", help="write the results here")
+    args = ap.parse_args(argv)
+    if args.full:
+        args.cap, args.hard_cap, args.budget = 150.0, 300.0, math.inf
+        args.families = "chain,ladder,mixed"
+    sizes = [int(s) for s in args.sizes.split(",")]
+    start = time.perf_counter()
+    print(f"reduction scaling; machine: {machine()}")
+    print(f"caps: predicted > {args.cap:g} s skipped, interrupted after {args.hard_cap:g} s, "
+          f"budget {args.budget:g} s")
+    results: dict = {}
+
+    for fam in args.families.split(","):
+        build = FAMILIES[fam]
+        rows = results.setdefault(fam, [])
+        hist = {c: ([], []) for c in COLUMNS}
+
+        def attempt(col, N, fn):
+            """Run fn unless predicted too slow; record (time, value) or a skip marker."""
+            ns, ts = hist[col]
+            if ts and not isinstance(ts[-1], float):
+                return "skip", None                     # an earlier size was already skipped
+            pred = predict(ns, ts, N)
+            left = args.budget - (time.perf_counter() - start)
+            if pred > args.cap or pred > left:
+                ts.append("skip")
+                ns.append(N)
+                return f"(~{fmt_time(pred)})", None
+            try:
+                with time_limit(args.hard_cap):
+                    t, v = fn()
+            except Timeout:
+                ts.append("skip")
+                ns.append(N)
+                return f">{args.hard_cap:g} s", None
+            ns.append(N)
+            ts.append(float(t))
+            return float(t), v
+
+        for N in sizes:
+            net = build(N)
+            t_model = time.perf_counter()
+            model = rn.Model(net)
+            t_model = time.perf_counter() - t_model
+            key = model.mode_key(None)
+            br, cp = model.branches(key)
+            row = dict(N=N, elements=len(model.elements), nodes=len(model.nodes), model=t_model)
+
+            def construct():
+                return best_of(lambda: ModeSystem(br, cp, model.nodes, dict(key)), 3,
+                               setup=sp.core.cache.clear_cache)
+            row["construct"], sysm = attempt("construct", N, construct)
+            if sysm is None:
+                rows.append(row)
+                continue
+            model._systems[key] = sysm
+            n_dep = sum(1 for s in sysm.stores if s.state is None)
+            row.update(states=sysm.n_states, dependent=n_dep, unknowns=sysm.M.shape[0],
+                       knowns=sysm.K.shape[1], symbols=len(sysm.symbols),
+                       nnz=sum(1 for v in sysm.M if v != 0))
+
+            row["lambdify"], _ = attempt("lambdify", N, lambda: _timed(lambda: sysm._lambdas))
+            if isinstance(row["lambdify"], float):
+                def numeric():
+                    return best_of(lambda: sysm.numeric(model.values), 3,
+                                   setup=lambda: sysm.__dict__.pop("_numeric_cache", None))
+                row["numeric"], num = attempt("numeric", N, numeric)
+            else:
+                row["numeric"], num = "-", None
+
+            vals = [model.values[s] for s in sysm.symbols]
+            row["lambdify*"], ev = attempt("lambdify*", N, lambda: _timed(lambda: sparse_lambdify(sysm)))
+            if ev is not None:
+                t_ev, T_ev = best_of(lambda: ev(vals), 3)
+                row["numeric*"] = t_ev
+                if num is not None:
+                    row["numeric* agrees"] = bool(np.allclose(T_ev, num.T, rtol=1e-9, atol=1e-12))
+
+            row["symbolic"], T = attempt("symbolic", N, lambda: _timed(lambda: sysm.symbolic_solution))
+            if T is not None:
+                def equations():
+                    t0 = time.perf_counter()
+                    eq = state_equations(model)
+                    t1 = time.perf_counter()
+                    txt, tex = str(eq), eq.latex()
+                    t2 = time.perf_counter()
+                    return t2 - t0, (eq, t1 - t0, t2 - t1, len(txt), len(tex))
+                row["equations"], res = attempt("equations", N, equations)
+                if res is not None:
+                    eq, t_se, t_print, n_txt, n_tex = res
+                    row.update(state_equations=t_se, printing=t_print, chars=n_txt, latex_chars=n_tex,
+                               ops_A=int(sum(sp.count_ops(e) for e in eq.A)),
+                               ops_B=int(sum(sp.count_ops(e) for e in eq.B)))
+            else:
+                row["equations"] = "-"
+            row["symbolic*"], Ts = attempt("symbolic*", N, lambda: _timed(lambda: sparse_symbolic(sysm)))
+            if args.check and T is not None and Ts is not None:
+                row["symbolic* agrees"] = bool((Ts - T).applyfunc(sp.cancel).is_zero_matrix)
+            rows.append(row)
+            agree = {k: v for k, v in row.items() if k.endswith("agrees")}
+            print(f"  {fam} N={N}: " + ", ".join(f"{c} {fmt_time(row.get(c))}" for c in COLUMNS)
+                  + (f", ops(A) {row['ops_A']}" if "ops_A" in row else "")
+                  + (f", {agree}" if agree else "") + f"  [{time.perf_counter() - start:.0f} s]", flush=True)
+
+    # --- report ---------------------------------------------------------------------------------
+    for fam, rows in results.items():
+        print()
+        print(f"{fam}:")
+        head = ["N", "states", "dep.", "M size", "nnz(M)", "symbols", "(a) construct", "(b) lambdify",
+                "(b) numeric", "(c) symbolic", "(d) equations", "ops(A)", "lambdify*", "numeric*",
+                "symbolic*"]
+        body = [[r["N"], r.get("states", "-"), r.get("dependent", "-"),
+                 f"{r.get('unknowns', '-')}x{r.get('unknowns', '-')}", r.get("nnz", "-"), r.get("symbols", "-"),
+                 fmt_time(r.get("construct")), fmt_time(r.get("lambdify")), fmt_time(r.get("numeric")),
+                 fmt_time(r.get("symbolic")), fmt_time(r.get("equations")), r.get("ops_A", "-"),
+                 fmt_time(r.get("lambdify*")), fmt_time(r.get("numeric*")), fmt_time(r.get("symbolic*"))]
+                for r in rows]
+        slopes = ["slope", "", "", "", "", ""]
+        for col in ("construct", "lambdify", "numeric", "symbolic", "equations", "ops_A", "lambdify*",
+                    "numeric*", "symbolic*"):
+            pts = [(r["N"], r.get(col)) for r in rows if isinstance(r.get(col), (int, float))
+                   and not isinstance(r.get(col), bool) and r["N"] >= 4]
+            s = loglog_slope([p[0] for p in pts], [p[1] for p in pts], min_time=0 if col == "ops_A" else 2e-3)
+            slopes.append("-" if not np.isfinite(s) else f"{s:.2f}")
+        print(table(head, body + [slopes]))
+    print()
+    print("times: (a) best of 3, sympy cache cleared; (b) lambdify once, numeric best of 3; (c), (d) once;")
+    print("'(~t)' skipped, predicted time t; slope = least-squares d log t / d log N over N >= 4, t >= 2 ms;")
+    print("* what-if, not the engine: lambdify* = nonzero entries with safe symbols, symbolic* = sparse")
+    print("  conversion before the same LU solve")
+    print(f"total {time.perf_counter() - start:.0f} s")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=2, default=str)
+    return results
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    v = fn()
+    return time.perf_counter() - t0, v
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,419 @@
+"""Write docs/thesis_cases.md: the thesis's chapter 3 and 4 tables reproduced by running the
+framework on the netlists in models/, beside the thesis's numbers and the independent values
+of reference/thesis_cases.json.
+
+    python docs/make_thesis_tables.py > docs/thesis_cases.md          # about a minute
+    python docs/make_thesis_tables.py --no-benchmark > ...            # skip the benchmark run
+
+Every number in the framework columns is computed here, by the same calls a user makes; nothing
+is copied. Cases the engine cannot run print the error instead of a number.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import math
+import subprocess
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import regshock_net as rn
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / "models"
+SHARED = Path("/work/shared/reference/thesis_cases.json")
+K_42 = 0.114 * 0.02 * 2 * math.pi / (0.025 * 10)     # V s/rad: V_max = 0.36004317 f (finding 4)
+
+
+def reference_cases() -> dict:
+    """id -> (thesis, independent, unit, full precision?, verdict): the shared file if present,
+    else the frozen copy in tests/test_thesis_ch3_ch4.py."""
+    if SHARED.exists():
+        return {c["id"]: (c["thesis"], c["independent"], c["unit"], c["precision"].startswith("full"),
+                          c["verdict"]) for c in json.loads(SHARED.read_text())["cases"]}
+    tree = ast.parse((ROOT / "tests" / "test_thesis_ch3_ch4.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", "") == "REFERENCE_CASES":
+            return ast.literal_eval(node.value)
+    raise SystemExit("no reference values found")
+
+
+REF = reference_cases()
+
+
+@lru_cache(maxsize=None)
+def steady(model: str, **ov):
+    """Steady state of a shipped model with --set overrides; an engine error is returned."""
+    try:
+        return rn.steady_state(rn.load_netlist(MODELS / model, ov).network)
+    except rn.RegshockError as exc:
+        return exc
+
+
+def power(model, element, scale=1.0, **ov):
+    r = steady(model, **ov)
+    return r if isinstance(r, Exception) else scale * r.mean_power(element)
+
+
+def sig(x, n=10):
+    if isinstance(x, Exception):
+        return "error (see Engine issues)"
+    if x is None:
+        return "-"
+    if x == 0:
+        return "0"
+    return f"{x:.{n}g}"
+
+
+def rel(got, ref):
+    if isinstance(got, Exception) or ref is None:
+        return "-"
+    if ref == 0:
+        return "exact" if got == 0 else f"{got:.1e} (abs)"
+    return f"{(got - ref) / abs(ref):+.1e}"
+
+
+def pct(got, thesis):
+    if isinstance(got, Exception) or thesis is None:
+        return "-"
+    if thesis == 0:
+        return "0 = 0" if abs(got) < 1e-12 else "differs"
+    return f"{100 * (got - thesis) / abs(thesis):+.2f} %"
+
+
+def row(cells):
+    return "| " + " | ".join(str(c) for c in cells) + " |"
+
+
+def header(cols):
+    return row(cols) + "\n" + row(["---"] * len(cols))
+
+
+def cmd(model, **ov):
+    sets = "".join(f" --set {k}={v:g}" for k, v in ov.items())
+    return f"`regshock simulate models/{model}{sets} --json`"
+
+
+def ref(case_id):
+    th, ind, unit, full, verdict = REF[case_id]
+    return th, ind, full, verdict
+
+
+# ---------------------------------------------------------------------------------------------
+
+def table_velocity(lines, title, key, values, fixed):
+    lines.append(header(["case", "P_e MMR: thesis", "framework", "independent", "fw vs indep.",
+                         "fw vs thesis", "P_e linear: thesis", "framework", "independent",
+                         "fw vs indep.", "command (MMR; linear: `_linear.yaml`)"]))
+    for v in values:
+        ov = {**fixed, key: v}
+        name = {"c_e": "ce", "J_g": "Jg"}[key]
+        mmr_id, lin_id = f"{title}/{name}={v:g}/P_e_MMR", f"{title}/{name}={v:g}/P_e_lin"
+        m = power("mmr_rig_velocity.yaml", "load", **ov)
+        li = power("mmr_rig_velocity_linear.yaml", "load", **ov)
+        tm, im, _, _ = ref(mmr_id)
+        tl, il, _, _ = ref(lin_id)
+        lines.append(row([f"{key} = {v:g}", tm, sig(m), sig(im), rel(m, im), pct(m, tm), tl, sig(li), sig(il),
+                          rel(li, il), cmd("mmr_rig_velocity.yaml", **ov)]))
+
+
+def table_torque(lines, title, key, values, fixed):
+    lines.append(header(["case", "quantity [mW]", "thesis", "framework", "independent", "fw vs indep.",
+                         "fw vs thesis", "command"]))
+    for v in values:
+        ov = {**fixed, key: v}
+        name = {"c_e": "ce", "J_g": "Jg"}[key]
+        for q, model, element in (("P_e_MMR", "mmr_rig_torque.yaml", "electrical"),
+                                  ("P_m_MMR", "mmr_rig_torque.yaml", "mechanical"),
+                                  ("P_e_lin", "mmr_rig_torque_linear.yaml", "electrical"),
+                                  ("P_m_lin", "mmr_rig_torque_linear.yaml", "mechanical")):
+            got = power(model, element, 1e3, **ov)
+            th, ind, _, _ = ref(f"{title}/{name}={v:g}/{q}")
+            label = {"P_e_MMR": "P_e (MMR)", "P_m_MMR": "P_m (MMR)", "P_e_lin": "P_e (linear)",
+                     "P_m_lin": "P_m (linear)"}[q]
+            lines.append(row([f"{key} = {v:g}", label, th, sig(got),
+                              sig(ind), rel(got, ind), pct(got, th), cmd(model, **ov)]))
+
+
+def vdc_eq_4_11(V, D=0.7):
+    if V <= D:
+        return 0.0
+    return 2 / math.pi * (math.sqrt(V * V - D * D) + D * math.asin(D / V)) - D
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--no-benchmark", action="store_true")
+    args = ap.parse_args(argv)
+    L: list[str] = []
+    P = L.append
+    P("# The thesis's chapter 3 and 4 tables, reproduced")
+    P("")
+    P("Generated by `python docs/make_thesis_tables.py > docs/thesis_cases.md` from the netlists in")
+    P("`models/`: every *framework* number below is computed by regshock_net in periodic steady state")
+    P("(`steady_state`: shooting on the event-exact period map, one period averaged). *Thesis* is the")
+    P("number printed in the thesis; *independent* is the value of `reference/thesis_cases.json`,")
+    P("computed without this project (closed forms and a separate event-driven scipy integrator,")
+    P("cross-checked with ngspice), under the interpretation of `reference/thesis_cases.md`. \"fw vs")
+    P("indep.\" is the relative difference to the independent value, \"fw vs thesis\" the percentage")
+    P("difference to the thesis. The same comparisons are asserted by `tests/test_thesis_ch3_ch4.py`")
+    P("(1e-6 relative for full-precision references, rounding to the 6 given figures otherwise).")
+    P("Every row gives the one command that reproduces it (`mean_power` of the named element in the")
+    P("JSON; powers in W, Tables 3-5 and 3-6 in mW).")
+    P("")
+    P("What the thesis really used (reference/thesis_cases.md; the parameters of `models/`):")
+    P("")
+    P("- Velocity source (Tables 3-3, 3-4, 3.3.2): shaft speed 0.55 cos(2 pi t) rad/s, as Appendix")
+    P("  A(i) codes it (`l=1.1/2` used as `(l/2pi)*omega*cos(omega t)`), not 2 pi X omega / l = 15.8 rad/s")
+    P("  from Table 3-1's X = 10 mm and l = 25 mm; c_m = 0; J_g = 1.21 and c_e = 1 unless varied.")
+    P("- Torque source (Tables 3-5, 3-6): T0 = 1 N m at 10 Hz on the primary inertia")
+    P("  J_2 = J_ls + J_s + J_l = 0.105 kg m^2 with c_m = 15 N m s/rad on it in both states, base")
+    P("  generator inertia J_g = 0.221 (Appendix A(ii)), averages in periodic steady state.")
+    P("- Two harmonics (3.4): 1.1 cos(2 pi t) + 1.1 cos(4 pi t) rad/s, J_g = 1.21, c_e = 10.")
+    P("- Rectifier (Table 4-2): V_max = 0.3600432 f volts (Table 4-1's k_e X omega 2 pi / l divided")
+    P("  by ten), whole-bridge drop V_D = 0.7 V (v_f = 0.35 V on each conducting diode), R_L = 1 ohm,")
+    P("  R_i = 0; P_dc = (mean v_out)^2 / R_L (eq 4-13), eta = P_dc / (V_max^2 / 2 R_L) (eq 4-16).")
+    P("")
+
+    # --- Table 3-3 / 3-4 -----------------------------------------------------------------------
+    P("## Table 3-3: velocity source, varying c_e (J_g = 1.21)")
+    P("")
+    table_velocity(L, "T3-3", "c_e", [1, 5, 10, 20], {})
+    P("")
+    P("## Table 3-4: velocity source, varying J_g (c_e = 1)")
+    P("")
+    table_velocity(L, "T3-4", "J_g", [0.121, 1.21, 3.21, 5.21], {"c_e": 1})
+    P("")
+    P("All 16 values reproduce the thesis within 0.03 %. The linear column is c_e W^2 / 2 exactly.")
+    P("")
+
+    # --- 3.3.2 text -------------------------------------------------------------------------------
+    P("## Section 3.3.2: improvement, disengaged fractions, switching instants")
+    P("")
+    P(header(["quantity", "thesis", "framework", "independent", "fw vs indep.", "closed form", "command"]))
+    m = power("mmr_rig_velocity.yaml", "load", c_e=1)
+    li = power("mmr_rig_velocity_linear.yaml", "load", c_e=1)
+    imp = 100 * (m / li - 1)
+    th, ind, _, _ = ref("S3.3.2/improvement/ce=1")
+    P(row(["improvement of P_e, c_e = 1 [%]", th, sig(imp, 7), ind, rel(imp, ind), "-",
+           cmd("mmr_rig_velocity.yaml", c_e=1) + " and `_linear`"]))
+    for f, label in ((1, "1 Hz"), (4, "4 Hz"), (5, "5 Hz")):
+        r = steady("mmr_rig_velocity.yaml", c_e=1, f=f, W=0.55 * f)
+        dis = 1 - sum(s["on_fraction"] for s in r.switch_summary().values())
+        th, ind, _, _ = ref(f"S3.3.2/disfrac/f={f}/ce=1")
+        P(row([f"disengaged fraction, {label}, shaft 0.55 f rad/s", th, sig(dis, 7), ind, rel(dis, ind), "-",
+               cmd("mmr_rig_velocity.yaml", c_e=1, f=f, W=0.55 * f) + " (1 - sum of on_fraction)"]))
+    for ce in (1, 10):
+        (t_off, t_on), *_ = steady("mmr_rig_velocity.yaml", c_e=ce).switching_instants("rectifier")
+        w = 2 * math.pi
+        t1 = math.atan(ce / (w * 1.21)) / w
+        for name, got, closed in (("t1", t_off, t1), ("t2", t_on, None)):
+            _, ind, _, _ = ref(f"S3.3.2/t1t2/ce={ce}/{name}")
+            P(row([f"{name}, c_e = {ce} [s]", "-", sig(got, 12), ind, rel(got, ind),
+                   f"{closed:.12g} (eq 3-43; differs by {abs(got - closed):.1e} s)" if closed else
+                   "eq 3-50 (checked to 1e-10 s in the tests)",
+                   cmd("mmr_rig_velocity.yaml", c_e=ce) + " (events)"]))
+    P("")
+    P("t1 agrees with eq 3-43, t1 = atan(c_e / (omega J_g)) / omega, to rounding here and to 1e-10 s")
+    P("over the cases of `tests/test_switching.py`, which also checks t2 against eq 3-50 (solved")
+    P("independently with brentq) and the energy identity eq 3-69 (the load's energy over a")
+    P("disengaged interval equals 0.5 J_g (w_off^2 - w_on^2), to 1e-11).")
+    P("")
+
+    # --- Table 3-5 / 3-6 ---------------------------------------------------------------------------
+    P("## Table 3-5: torque source, varying c_e (J_g = 0.221)")
+    P("")
+    table_torque(L, "T3-5", "c_e", [1, 5, 10], {})
+    P("")
+    P("## Table 3-6: torque source, varying J_g (c_e = 10)")
+    P("")
+    table_torque(L, "T3-6", "J_g", [0.221, 1.21, 2.21], {"c_e": 10})
+    P("")
+    P("## Section 3.3.3: \"27.5 % better\"")
+    P("")
+    P(header(["quantity", "thesis", "framework", "independent", "fw vs indep."]))
+    pe_m = power("mmr_rig_torque.yaml", "electrical", 1e3, c_e=10)
+    pe_l = power("mmr_rig_torque_linear.yaml", "electrical", 1e3, c_e=10)
+    pm_l = power("mmr_rig_torque_linear.yaml", "mechanical", 1e3, c_e=10)
+    for qid, label, got in (("S3.3.3/gain_rel_MMR", "(P_e MMR - P_e lin) / P_e MMR, c_e = 10 [%]",
+                             100 * (pe_m - pe_l) / pe_m),
+                            ("S3.3.3/gain_rel_lin", "(P_e MMR - P_e lin) / P_e lin, c_e = 10 [%]",
+                             100 * (pe_m - pe_l) / pe_l),
+                            ("S3.3.3/P_m_lin", "P_m linear, c_e = 10 [mW]", pm_l)):
+        th, ind, _, _ = ref(qid)
+        P(row([label, th, sig(got, 7), ind, rel(got, ind)]))
+    P("")
+
+    # --- 3.4 -----------------------------------------------------------------------------------------
+    P("## Section 3.4: two harmonics (1 and 2 Hz, 1.1 rad/s each, in phase)")
+    P("")
+    P(header(["c_e", "quantity", "thesis", "framework", "independent", "fw vs indep.", "command"]))
+    for ce in (10, 1):
+        mm = steady("mmr_rig_two_harmonics.yaml", c_e=ce)
+        ll = steady("mmr_rig_two_harmonics_linear.yaml", c_e=ce)
+        vals = {"P_e_MMR": mm.mean_power("load"), "P_e_lin": ll.mean_power("load")}
+        vals["gain"] = 100 * (vals["P_e_MMR"] / vals["P_e_lin"] - 1)
+        vals["n_dis"] = float(len(mm.switching_instants("rectifier")))
+        for q, label in (("P_e_MMR", "P_e MMR [W]"), ("P_e_lin", "P_e linear [W]"), ("gain", "gain [%]"),
+                         ("n_dis", "disengagements per period")):
+            th, ind, _, _ = ref(f"S3.4/dual/ce={ce}/{q}")
+            P(row([ce, label, "-" if th is None else th, sig(vals[q], 8), ind, rel(vals[q], ind),
+                   cmd("mmr_rig_two_harmonics.yaml", c_e=ce) + (" and `_linear`" if q == "gain" else "")]))
+        inst = mm.switching_instants("rectifier")
+        P(row([ce, "(t_off, t_on) [s]", "-", "; ".join(f"({a:.4f}, {b:.4f})" for a, b in inst), "-", "-", "-"]))
+    P("")
+
+    # --- Table 4-2 -------------------------------------------------------------------------------------
+    P("## Table 4-2: generator + full-wave diode bridge + load")
+    P("")
+    P(header(["f [Hz]", "V_max [V]", "P_dc: thesis [W]", "framework", "independent", "fw vs indep.",
+              "eq 4-11", "fw vs eq 4-11", "eta: thesis [%]", "framework", "independent", "diode events / period"]))
+    for f in (1, 2, 4, 6, 8, 10):
+        r = steady("rectifier_bridge.yaml", f=f, k=K_42)
+        V = K_42 * 2 * math.pi * f
+        vdc = r.mean("dc")
+        p_dc = vdc**2 / 1.0
+        eta = 100 * p_dc / (V**2 / 2)
+        closed = vdc_eq_4_11(V) ** 2
+        tp, ip, _, _ = ref(f"T4-2/Vm10R1/f={f}/P_dc")
+        te, ie, _, _ = ref(f"T4-2/Vm10R1/f={f}/eta")
+        P(row([f, f"{V:.6f}", tp, sig(p_dc), ip, rel(p_dc, ip), sig(closed), rel(p_dc, closed) if closed else
+               ("exact" if p_dc == 0 else "-"), te, sig(eta, 8), ie, len(r.events)]))
+    P("")
+    P("Command for a row (P_dc needs the exact window mean of v_dc, which `simulate --json` does not")
+    P("print; `load.mean_power` there is the total load power, ripple included):")
+    P("")
+    P("```sh")
+    P("python -c \"import math, regshock_net as rn; k = 0.114*0.02*2*math.pi/0.25; "
+      "r = rn.steady_state(rn.load_netlist('models/rectifier_bridge.yaml', {'f': 4, 'k': k}).network); "
+      "print(r.mean('dc')**2)\"")
+    P("regshock simulate models/rectifier_bridge.yaml --set f=4 --set k=0.0573027 --json   # powers, events")
+    P("```")
+    P("")
+    P("The shipped netlist's default `k: 0.360043/(2*pi)` rounds V_max to six figures; near the")
+    P("conduction threshold that matters: at 2 Hz (V_max only 2.9 % above V_D) it gives")
+    shipped = steady("rectifier_bridge.yaml", f=2)
+    p2 = shipped.mean("dc") ** 2
+    P(f"P_dc = {p2:.7g} W, {100 * (p2 / REF['T4-2/Vm10R1/f=2/P_dc'][1] - 1):+.4f} % from the independent")
+    P("value, and at 6 Hz an efficiency that no longer rounds to 23.986 %. The rows above use the")
+    P("unrounded k = 0.114 x 0.02 x 2 pi / (0.025 x 10) = 0.0573027 V s/rad (`--set k=...`).")
+    P("")
+    P("At 1 Hz V_max = 0.36 V < V_D: every diode stays off for the whole period, the AC side floats")
+    P("(its potentials read NaN; the EMF p - n is still k w) and P_dc = 0 exactly.")
+    P("")
+
+    # --- disagreements ----------------------------------------------------------------------------------
+    P("## Disagreements with the thesis, and their causes")
+    P("")
+    P("1. **Tables 3-3, 3-4 input amplitude.** The text's Table 3-1 (X = 10 mm, l = 25 mm) implies a")
+    P("   shaft speed amplitude of 15.8 rad/s; the tables were computed with 0.55 rad/s (Appendix")
+    P("   A(i) uses `l = 1.1/2` inside `(l/2pi) omega cos(omega t)`). With 0.55 rad/s all 16 values")
+    P("   reproduce to 0.03 %.")
+    P("2. **\"53.9 %\" improvement (3.3.2).** The tables' own values give 54.67 % (0.23394 / 0.15125).")
+    P("   The disengaged fractions (0.7216, 0.8576, 87.16 %) use c_e = 1, J_g = 1.21; the framework gives")
+    P("   0.72158, 0.85716, 0.87195 (the 4 Hz and 5 Hz thesis values are 0.05 % and 0.04 % off).")
+    P("3. **Table 3-5, P_m linear at c_e = 1: thesis 10 mW, framework 11.10 mW.** In the linear")
+    P("   system both dampers see the same speed, so P_m = (c_m / c_e) P_e = 15 x 0.740 = 11.10 mW;")
+    P("   the printed 10 is a slip. The other 23 values of Tables 3-5 and 3-6 are within 2 %. The")
+    P("   remaining 0.1-2 % are most likely the thesis's method: Appendix A(ii) integrates a few")
+    P("   half cycles from rest with ode45 on a fixed output grid and switches at the first grid point")
+    P("   past a sign test (`find(F_generator<0&F_generator>-0.0002)`), while the framework and the")
+    P("   reference use the exact periodic orbit (the benchmark below shows the size of the")
+    P("   fixed-grid search's error alone: 0.13 % at dt = 1e-4).")
+    P("4. **\"27.5 % better\" (3.3.3)** is the gain divided by the MMR value (27.58 %); relative to the")
+    P("   linear value, the usual meaning of \"better\", it is 38.08 %.")
+    P("5. **Section 3.4: \"8 %\" improvement.** The framework and the reference give 7.32 % at c_e = 10")
+    P("   (Table 3-1's value), with the thesis's three disengagements per second. At c_e = 1 the gain")
+    P("   would be 118.6 % with two disengagements, so c_e = 10 is what the thesis ran; 8 % is a")
+    P("   rounded or window-averaged figure.")
+    P("6. **Table 4-2 does not follow from Table 4-1.** Table 4-1 gives V_max = 3.60 f volts and")
+    P("   R_L = 10 ohm; every row of Table 4-2 is reproduced by V_max = 0.36004 f, V_D = 0.7 V and")
+    P("   R_L = 1 ohm (R_i = 0), with P_dc the DC part (mean v_out)^2 / R_L. The ratio V_D / V_max is")
+    P("   thus ten times what Table 4-1 implies. Eq 4-11 itself is right (the framework matches it to")
+    P("   1e-10). \"Ideal 81 %\" is 8 / pi^2 = 81.06 %; \"20.25 %\" is the half-wave figure")
+    P("   2 / pi^2 = 20.26 %, not a full-wave one.")
+    P("")
+
+    # --- engine issues ------------------------------------------------------------------------------------
+    P("## Engine issues found while reproducing")
+    P("")
+    P("Found while writing `tests/test_switching.py`, `tests/test_thesis_ch3_ch4.py` and")
+    P("`tests/test_macros.py`. The status is probed each time this page is generated. An open issue")
+    P("is pinned by a test marked `xfail(strict=True)` (it fails loudly once fixed, so the mark can")
+    P("go); a fixed one is covered by ordinary tests.")
+    P("")
+    issues = []
+    bad = [jg for jg in (1.21, 2.21) if isinstance(steady("mmr_rig_torque.yaml", c_e=10, J_g=jg), Exception)]
+    issues.append((
+        "Initial mode of the torque-source MMR from rest",
+        "`regshock simulate models/mmr_rig_torque.yaml --set c_e=10 --set J_g=1.21` (also J_g = 2.21, "
+        "0.3, 1.0)",
+        "forward clutch engaged at t = 0 (T' > 0), P_e = 6.86181 mW (reference)",
+        "'no switching mode is consistent at t = 0'",
+        "`SwitchingLogic._lexicographic` decided whether a guard derivative is zero relative to "
+        "|G_i| @ |M^k z| of that row alone. At rest the backward clutch's gap rate is a rounding "
+        "residue (-4.7e-16) of terms that are themselves ~1e-16, so it counted as negative and the "
+        "consistent mode was rejected. A norm-wise floor (max|G_i| max|M^k z|) accepts it and "
+        "reproduces Table 3-6 to 1e-11.",
+        not bad, "the T3-6 rows of tests/test_thesis_ch3_ch4.py"))
+    try:
+        from regshock_net.components import AngularVelocitySource, Mmr, RotationalDamper
+        net = rn.Network("reversal")
+        net.add(AngularVelocitySource("shaft", ["w_in", "ground"], waveform=rn.Sine(amplitude=0.55, frequency=1)),
+                Mmr("rectifier", ["w_in", "ground", "w_g", "ground"]), RotationalDamper("load", ["w_g", "ground"], c=1))
+        rn.simulate(net, 1.0)
+        fixed = True
+    except rn.RegshockError:
+        fixed = False
+    issues.append((
+        "Events at which every term of a guard vanishes",
+        "an MMR driving a pure damper (both clutches switch at each reversal); a bridge with "
+        "v_f = 0 (four diodes at each zero crossing); Coulomb friction whose slip ends at v = 0",
+        "the simultaneous switch (P = c_e W^2 / 2; P = V_max^2 / 2 R_L), stick or reverse slip",
+        "'at t = 0.5 s no mode is consistent for switches none'",
+        "`SwitchingLogic.transition` counted a switch as 'at its boundary' when |g_i| <= 1e-7 "
+        "|G_i| @ |z|, the same row's own terms; when all of them vanish at the event (a guard "
+        "that is one state, or one input component, crossing zero) that scale is as small as g_i, "
+        "no switch was at its boundary and the run stopped. With a norm-wise floor all three cases "
+        "pass (friction within 1e-10 of solve_ivp).",
+        fixed, "test_both_clutches_switch_at_reversal, test_ideal_bridge_all_four_diodes_at_zero_crossing, "
+        "test_coulomb_stick_slip_against_solve_ivp in tests/test_switching.py"))
+    import numpy as np
+    r = rn.simulate(rn.load_netlist(MODELS / "rectifier_bridge.yaml").network, 0.05)
+    try:
+        got = r.series(["generator.machine.across", "generator.machine.port1.across"], np.array([0.025]))
+        fixed = got["generator.machine.across"][0] == got["generator.machine.port1.across"][0]
+    except KeyError:
+        fixed = True
+    issues.append((
+        "A two-port's `ELEMENT.across` is silently zero",
+        "`r.series(['generator.machine.across'], ...)` (the quantity names are `.port1.across`, "
+        "`.port2.across`)",
+        "a KeyError (as for an unknown name) or the port-1 value", "zeros",
+        "`Trajectory._evaluate` falls through to 'an open switch carries no flow' for any element "
+        "that is not in the mode's branch table.",
+        fixed, "test_two_port_across_without_port_is_not_silently_zero in tests/test_macros.py"))
+    for title, inp, expected, got, cause, fixed, test in issues:
+        status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
+        when = "Got (before the fix)" if fixed else "Got"
+        P(f"- **{title}.** Input: {inp}. Expected: {expected}. {when}: {got}. Cause: {cause} Status: {status}.")
+    P("")
+
+    # --- benchmark --------------------------------------------------------------------------------------
+    if not args.no_benchmark:
+        P("## Benchmark: torque-source MMR, 10 s from rest")
+        P("")
+        P("`python benchmarks/bench_mmr_torque.py` (one run in a fresh process; regshock_net's time includes")
+        P("building the model, i.e. the symbolic reduction of each mode; times depend on the machine):")
+        P("")
+        out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_mmr_torque.py")],
+                             capture_output=True, text=True, check=True).stdout   # a fresh process
+        P(out.rstrip())
+        P("")
+    print("\n".join(L))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,523 @@
+"""Exact hybrid switching (issue 3) against independent references.
+
+References used here share no code with the engine:
+- closed forms of the thesis: the disengagement instant t1 (eq 3-43), the generator's free
+  decay while disengaged (eq 3-49), the re-engagement condition (eq 3-50, solved here with
+  brentq) and the energy identity of eq 3-69;
+- an event-driven scipy ``solve_ivp`` integration of a Coulomb stick-slip oscillator written
+  in this file;
+- the same network built from primitives and from the shipped macros (they must agree to
+  rounding, 1e-12).
+
+The reversal, ideal-bridge and stick-slip tests pinned an engine bug when they were written (a
+guard whose terms all vanish at the event was never "at its boundary"); it was fixed by the
+norm-wise zero floor of ``switching._zero_tolerance``. See docs/thesis_cases.md, "Engine issues".
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+import regshock_net as rn
+from regshock_net import SimulationError
+from regshock_net.components import (AngularVelocitySource, BridgeRectifier, CoulombFriction,
+                                     DcGenerator, Diode, ForceSource, Gear, Inertia, Mass, Mmr,
+                                     Resistor, RotationalDamper, Spring, SpragClutch,
+                                     TorqueSource)
+from regshock_net.model import Model
+from regshock_net.simulation import Event, run
+from regshock_net.switching import SwitchingLogic
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / "models"
+
+def rel_err(got: float, expected: float) -> float:
+    return abs(got - expected) / abs(expected)
+
+
+# ---------------------------------------------------------------------------------------------
+# networks
+# ---------------------------------------------------------------------------------------------
+
+def velocity_rig(W=0.55, f=1.0, J=1.21, c_e=1.0, primitives=False, name="rig") -> rn.Network:
+    """Thesis 3.2.2: shaft speed W cos(2 pi f t) -> MMR -> generator J loaded by c_e."""
+    net = rn.Network(name)
+    net.add(AngularVelocitySource("shaft", ["w_in", "ground"], waveform=rn.Cosine(amplitude=W, frequency=f)))
+    if primitives:
+        net.add(Gear("plus", ["w_in", "ground", "a", "ground"], r=1),
+                SpragClutch("c_plus", ["a", "w_g"]),
+                Gear("minus", ["w_in", "ground", "b", "ground"], r=-1),
+                SpragClutch("c_minus", ["b", "w_g"]))
+    else:
+        net.add(Mmr("rectifier", ["w_in", "ground", "w_g", "ground"]))
+    net.add(Inertia("generator", ["w_g"], J=J), RotationalDamper("load", ["w_g", "ground"], c=c_e))
+    return net
+
+
+def torque_rig(T0=1.0, f=10.0, J_2=0.105, c_m=15.0, J_g=0.221, c_e=1.0, primitives=False) -> rn.Network:
+    """Thesis 3.2.3: T0 sin(2 pi f t) on the primary inertia J_2 (with c_m) -> MMR -> J_g, c_e."""
+    net = rn.Network("torque-rig")
+    net.add(TorqueSource("torque", ["w_in", "ground"], waveform=rn.Sine(amplitude=T0, frequency=f)),
+            Inertia("primary", ["w_in"], J=J_2), RotationalDamper("mechanical", ["w_in", "ground"], c=c_m))
+    if primitives:
+        net.add(Gear("plus", ["w_in", "ground", "a", "ground"], r=1),
+                SpragClutch("c_plus", ["a", "w_g"]),
+                Gear("minus", ["w_in", "ground", "b", "ground"], r=-1),
+                SpragClutch("c_minus", ["b", "w_g"]))
+    else:
+        net.add(Mmr("rectifier", ["w_in", "ground", "w_g", "ground"]))
+    net.add(Inertia("generator", ["w_g"], J=J_g), RotationalDamper("electrical", ["w_g", "ground"], c=c_e))
+    return net
+
+
+K_TABLE_4_1 = 0.114 * 0.02 * 2 * math.pi / (0.025 * 10)   # V s/rad: V_max = 0.3600432 f (thesis_cases.md)
+
+
+def bridge_rig(f=10.0, v_f=0.35, k=K_TABLE_4_1, R_L=1.0, primitives=False) -> rn.Network:
+    """Thesis 4.2: a shaft swinging one radian at f drives a DC machine k into a full-wave
+    diode bridge and a load R_L: EMF k 2 pi f sin(2 pi f t)."""
+    net = rn.Network("bridge-rig")
+    net.add(AngularVelocitySource("shaft", ["w", "ground"], waveform=rn.Sine(amplitude=2 * math.pi * f, frequency=f)),
+            DcGenerator("generator", ["w", "ground", "p", "n"], k=k))
+    if primitives:
+        for name, nodes in {"d1": ["p", "dc"], "d2": ["n", "dc"], "d3": ["ground", "p"],
+                            "d4": ["ground", "n"]}.items():
+            net.add(Diode(name, nodes, v_f=v_f))
+    else:
+        net.add(BridgeRectifier("bridge", ["p", "n", "dc", "ground"], v_f=v_f))
+    net.add(Resistor("load", ["dc", "ground"], R=R_L))
+    return net
+
+
+# ---------------------------------------------------------------------------------------------
+# independent closed forms for the velocity-source MMR (thesis eqs 3-43, 3-49, 3-50)
+# ---------------------------------------------------------------------------------------------
+
+def t1_closed_form(c_e, J, f):
+    """eq 3-43 with k = 0: disengagement instant under a cosine shaft speed."""
+    w = 2 * math.pi * f
+    return math.atan(c_e / (w * J)) / w
+
+
+def t2_closed_form(W, c_e, J, f):
+    """eq 3-50: the generator, decaying from W cos(w t1) (eq 3-49), is caught by |W cos(w t)|."""
+    w = 2 * math.pi * f
+    t1 = t1_closed_form(c_e, J, f)
+    w_off = W * math.cos(w * t1)
+    g = lambda t: w_off * math.exp(-c_e / J * (t - t1)) - abs(W * math.cos(w * t))  # noqa: E731
+    T = 1 / f
+    return brentq(g, T / 4, T / 2, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+
+
+CASES_T1 = [  # (W, f, J, c_e)
+    (0.55, 1.0, 1.21, 1.0),
+    (0.55, 1.0, 1.21, 10.0),
+    (2.2, 4.0, 1.21, 1.0),
+    (0.55, 1.0, 0.121, 1.0),
+    (1.0, 2.0, 3.21, 20.0),
+]
+
+
+@pytest.fixture(scope="module")
+def velocity_runs():
+    """Transients over 2.5 periods (from the consistent start) for CASES_T1."""
+    return {case: rn.simulate(velocity_rig(*case[:1], f=case[1], J=case[2], c_e=case[3]), 2.5 / case[1])
+            for case in CASES_T1}
+
+
+@pytest.mark.parametrize("case", CASES_T1, ids=lambda c: f"W={c[0]},f={c[1]},J={c[2]},ce={c[3]}")
+def test_disengagement_instant_eq_3_43(velocity_runs, case):
+    W, f, J, c_e = case
+    r = velocity_runs[case]
+    t1 = t1_closed_form(c_e, J, f)
+    half = 0.5 / f
+    offs = [e for e in r.events if e.state == "off"]
+    # k-th disengagement at t1 + k pi / w (forward clutch for even k, backward for odd k)
+    assert len(offs) == 5
+    for k, e in enumerate(offs):
+        assert abs(e.t - (t1 + k * half)) <= 1e-10 * max(1.0, e.t), (k, e, t1 + k * half)
+        assert e.element == ("rectifier.forward" if k % 2 == 0 else "rectifier.backward")
+    pairs = r.switching_instants("rectifier")
+    for k, (t_off, _) in enumerate(pairs):
+        assert abs(t_off - (t1 + k * half)) <= 1e-10 * max(1.0, t_off)
+
+
+@pytest.mark.parametrize("case", CASES_T1, ids=lambda c: f"W={c[0]},f={c[1]},J={c[2]},ce={c[3]}")
+def test_reengagement_instant_eq_3_50(velocity_runs, case):
+    W, f, J, c_e = case
+    r = velocity_runs[case]
+    t2 = t2_closed_form(W, c_e, J, f)
+    pairs = r.switching_instants("rectifier")
+    ons = [p[1] for p in pairs if not math.isnan(p[1])]
+    assert len(ons) == 5                            # t2 + k pi / w, k = 0..4, all before 2.5 T
+    for k, t_on in enumerate(ons):
+        assert abs(t_on - (t2 + k * 0.5 / f)) <= 1e-10 * max(1.0, t_on), (k, t_on, t2 + k * 0.5 / f)
+    on_events = [e for e in r.events if e.state == "on"]
+    # after a forward (positive) half cycle the backward clutch catches the generator, and so on
+    assert [e.element for e in on_events] == ["rectifier.backward", "rectifier.forward"] * 2 + \
+        ["rectifier.backward"]
+
+
+def test_consistent_start_generator_jumps_to_shaft_speed(velocity_runs):
+    """DESIGN 4: a generator locked by an engaged clutch to a moving input starts at its speed;
+    the jump's energy 0.5 J W^2 is reported apart."""
+    case = CASES_T1[0]
+    W, f, J, c_e = case
+    r = velocity_runs[case]
+    assert r.trajectory.initial_modes == {"rectifier.forward": "on", "rectifier.backward": "off"}
+    assert r.series(["w_g"], np.array([0.0]))["w_g"][0] == pytest.approx(W, rel=1e-13)
+    assert r.initial_jump_energy == pytest.approx(0.5 * J * W**2, rel=1e-12)
+
+
+def test_energy_while_disengaged_eq_3_69():
+    """The load's energy over one disengaged interval equals the generator's kinetic energy
+    change 0.5 J (w_off^2 - w_on^2) (eq 3-69), and the closed form of the free decay."""
+    W, f, J, c_e = 0.55, 1.0, 1.21, 1.0
+    r = rn.simulate(velocity_rig(W, f, J, c_e), 1.5, average_from=0.5)
+    assert r.energy_balance_residual < 1e-12
+    (t_off, t_on), *_ = r.switching_instants("rectifier")
+    w = 2 * math.pi * f
+    w_off, w_on = W * math.cos(w * t_off), abs(W * math.cos(w * t_on))
+    kinetic = 0.5 * J * (w_off**2 - w_on**2)
+    # free decay (eq 3-49) integrated in closed form: c_e int w_off^2 exp(-2 c_e (t-t1)/J) dt
+    decay = 0.5 * J * w_off**2 * (1 - math.exp(-2 * c_e / J * (t_on - t_off)))
+    assert kinetic == pytest.approx(decay, rel=1e-12)
+    # exact window integral of the engine
+    win = r.trajectory.window(t_off, t_on)
+    assert win.energy["load"] == pytest.approx(kinetic, rel=1e-11)
+    assert win.energy["shaft"] == pytest.approx(0.0, abs=1e-14)     # source disconnected
+    assert win.energy_balance_residual < 1e-11
+    # the same from sampled series: load power and the generator's stored energy
+    ts = np.linspace(t_off, t_on, 4001)
+    s = r.series(["load.power", "generator.stored", "w_g"], ts)
+    from scipy.integrate import simpson
+    assert simpson(s["load.power"], x=ts) == pytest.approx(kinetic, rel=1e-9)
+    assert s["generator.stored"][0] - s["generator.stored"][-1] == pytest.approx(kinetic, rel=1e-9)
+    # generator speed is eq 3-49 inside the interval
+    expected = w_off * np.exp(-c_e / J * (ts[1:-1] - t_off))
+    assert np.max(np.abs(s["w_g"][1:-1] - expected)) <= 1e-12 * W
+    # and eq 3-69's right side: J int_{t2}^{t1+T/2} w_in w_in' dt = 0.5 J (w_in(t1+T/2)^2 - w_in(t2)^2)
+    rhs = 0.5 * J * ((W * math.cos(w * (t_off + 0.5 / f)))**2 - (W * math.cos(w * t_on))**2)
+    assert win.energy["load"] == pytest.approx(rhs, rel=1e-11)
+
+
+def test_energy_balance_across_switching_torque_rig():
+    r = rn.simulate(torque_rig(), 0.6, average_from=0.3)
+    assert len(r.events) > 10
+    assert r.energy_balance_residual < 1e-10
+    # the ideal MMR and the clutches absorb nothing
+    for name in ("rectifier", "rectifier.forward", "rectifier.backward", "rectifier.direct"):
+        assert abs(r.mean_power(name)) < 1e-15
+
+
+# ---------------------------------------------------------------------------------------------
+# primitives vs macros (exact agreement)
+# ---------------------------------------------------------------------------------------------
+
+def _same_run(ra, rb, rename, quantities, t_end, power_names):
+    ev_a = [(e.t, rename.get(e.element, e.element), e.state) for e in ra.events]
+    ev_b = [(e.t, e.element, e.state) for e in rb.events]
+    assert len(ev_a) == len(ev_b) > 0
+    for (ta, na, sa), (tb, nb, sb) in zip(ev_a, ev_b):
+        assert (na, sa) == (nb, sb)
+        assert abs(ta - tb) <= 1e-12 * max(1.0, ta)
+    for n in power_names:
+        pa, pb = ra.mean_power(n), rb.mean_power(n)
+        assert abs(pa - pb) <= 1e-12 * max(abs(pa), 1e-300), n
+    ts = np.linspace(0, t_end, 257)
+    sa, sb = ra.series(quantities, ts), rb.series(quantities, ts)
+    for q in quantities:
+        a, b = sa[q], sb[q]
+        assert np.array_equal(np.isnan(a), np.isnan(b)), q
+        ok = ~np.isnan(a)
+        assert np.max(np.abs(a[ok] - b[ok]), initial=0.0) <= 1e-12 * max(np.max(np.abs(a[ok]), initial=0), 1), q
+
+
+def test_mmr_primitives_equal_macro_velocity_source():
+    ra = rn.simulate(velocity_rig(primitives=True), 3.0, average_from=2.0)
+    rb = rn.simulate(velocity_rig(), 3.0, average_from=2.0)
+    _same_run(ra, rb, {"c_plus": "rectifier.forward", "c_minus": "rectifier.backward"},
+              ["w_g", "w_in", "load.power", "generator.stored"], 3.0, ["load", "shaft", "generator"])
+    assert ra.mean_power("load") == pytest.approx(0.2339402263113461, rel=1e-9)   # T3-3/ce=1
+
+
+def test_mmr_primitives_equal_macro_torque_source():
+    ra = rn.simulate(torque_rig(primitives=True), 0.4, average_from=0.2)
+    rb = rn.simulate(torque_rig(), 0.4, average_from=0.2)
+    _same_run(ra, rb, {"c_plus": "rectifier.forward", "c_minus": "rectifier.backward"},
+              ["w_g", "w_in", "electrical.power"], 0.4, ["electrical", "mechanical", "torque"])
+
+
+def test_bridge_primitives_equal_macro():
+    ra = rn.simulate(bridge_rig(primitives=True), 0.25, average_from=0.05)
+    rb = rn.simulate(bridge_rig(), 0.25, average_from=0.05)
+    _same_run(ra, rb, {f"d{i}": f"bridge.d{i}" for i in range(1, 5)}, ["dc", "p", "n", "load.power"],
+              0.25, ["load", "shaft"])
+
+
+# ---------------------------------------------------------------------------------------------
+# simultaneous events
+# ---------------------------------------------------------------------------------------------
+
+def test_bridge_leg_switches_together():
+    """With v_f > 0 the two diodes of a conducting path (d1 with d4, d2 with d3) turn on and
+    off at the same instant: the thesis's t_lower / t_upper (eqs 4-9, 4-10)."""
+    f, v_f = 10.0, 0.35
+    r = rn.simulate(bridge_rig(f=f, v_f=v_f), 0.1, average_from=0.0)
+    ev = r.events
+    assert len(ev) == 8 and len(ev) % 2 == 0
+    V_max = K_TABLE_4_1 * 2 * math.pi * f
+    w = 2 * math.pi * f
+    t_a = math.asin(2 * v_f / V_max) / w          # |V_max sin(w t)| = 2 v_f (whole-bridge drop)
+    expected = []
+    for k in range(2):
+        base = k * 0.5 / f
+        pair = ("bridge.d1", "bridge.d4") if k == 0 else ("bridge.d2", "bridge.d3")
+        expected += [(base + t_a, pair, "on"), (base + 0.5 / f - t_a, pair, "off")]
+    for (t, pair, state), (e1, e2) in zip(expected, zip(ev[0::2], ev[1::2])):
+        assert e1.t == e2.t                         # handled together: the very same instant
+        assert {e1.element, e2.element} == set(pair)
+        assert e1.state == e2.state == state
+        assert abs(e1.t - t) <= 1e-10
+
+
+def test_both_clutches_switch_at_reversal():
+    """An MMR driving a pure damper never disengages: at every reversal of the shaft both
+    clutches change state at once (forward off + backward on); P = c_e W^2 / 2."""
+    W, f, c_e = 0.55, 1.0, 1.0
+    net = rn.Network("reversal")
+    net.add(AngularVelocitySource("shaft", ["w_in", "ground"], waveform=rn.Sine(amplitude=W, frequency=f)),
+            Mmr("rectifier", ["w_in", "ground", "w_g", "ground"]),
+            RotationalDamper("load", ["w_g", "ground"], c=c_e))
+    r = rn.simulate(net, 1.75, average_from=0.0 + 0.75)
+    assert r.mean_power("load") == pytest.approx(c_e * W**2 / 2, rel=1e-10)
+    by_time: dict[float, set] = {}
+    for e in r.events:
+        by_time.setdefault(round(e.t, 9), set()).add((e.element, e.state))
+    assert by_time[0.5] == {("rectifier.forward", "off"), ("rectifier.backward", "on")}
+    assert by_time[1.0] == {("rectifier.forward", "on"), ("rectifier.backward", "off")}
+    assert by_time[1.5] == {("rectifier.forward", "off"), ("rectifier.backward", "on")}
+
+
+def test_ideal_bridge_all_four_diodes_at_zero_crossing():
+    """v_f = 0: at each EMF zero crossing one path turns off and the other on (4 events at one
+    instant); P = V_max^2 / (2 R_L)."""
+    f = 10.0
+    r = rn.simulate(bridge_rig(f=f, v_f=0.0), 0.2, average_from=0.1)
+    V_max = K_TABLE_4_1 * 2 * math.pi * f
+    assert r.mean_power("load") == pytest.approx(V_max**2 / 2, rel=1e-10)
+    at = [e for e in r.events if abs(e.t - 0.05) < 1e-9]
+    assert {(e.element, e.state) for e in at} == {("bridge.d1", "off"), ("bridge.d4", "off"),
+                                                 ("bridge.d2", "on"), ("bridge.d3", "on")}
+
+
+# ---------------------------------------------------------------------------------------------
+# floating AC side: every diode off
+# ---------------------------------------------------------------------------------------------
+
+def test_bridge_every_diode_off_floats():
+    """V_max = 0.36 V < 2 v_f: the bridge never conducts (Table 4-2, 1 Hz). The all-off mode
+    leaves the AC potentials undetermined: they read NaN; only the DC side is defined."""
+    r = rn.steady_state(bridge_rig(f=1.0))
+    assert r.events == []
+    assert set(r.trajectory.initial_modes.values()) == {"off"}
+    assert r.mean_power("load") == 0.0
+    assert r.mean("dc") == 0.0
+    ts = np.linspace(0, 1, 11)
+    s = r.series(["p", "n", "dc", "load.power", "w", "generator.machine.port2.across"], ts)
+    assert np.all(np.isnan(s["p"])) and np.all(np.isnan(s["n"]))
+    assert np.all(s["dc"] == 0) and np.all(s["load.power"] == 0)
+    w = 2 * math.pi * np.sin(2 * math.pi * ts)
+    assert np.allclose(s["w"], w, atol=1e-12)
+    # the EMF p - n is determined although p and n are not
+    assert np.allclose(s["generator.machine.port2.across"], K_TABLE_4_1 * w, atol=1e-12)
+
+
+def test_bridge_potentials_nan_only_while_all_off():
+    f, v_f = 10.0, 0.35
+    r = rn.steady_state(bridge_rig(f=f, v_f=v_f))
+    V_max = K_TABLE_4_1 * 2 * math.pi * f
+    w = 2 * math.pi * f
+    t_a = math.asin(2 * v_f / V_max) / w
+    conducting = np.array([0.025, 0.075])        # EMF peaks
+    blocked = np.array([0.5 * t_a, 0.05, 0.1 - 0.5 * t_a])
+    s_on = r.series(["p", "n", "dc"], conducting)
+    s_off = r.series(["p", "n", "dc"], blocked)
+    assert np.all(np.isfinite(s_on["p"])) and np.all(np.isfinite(s_on["n"]))
+    emf = V_max * np.sin(w * conducting)
+    assert np.allclose(s_on["p"] - s_on["n"], emf, atol=1e-12)
+    assert np.allclose(s_on["dc"], np.abs(emf) - 2 * v_f, atol=1e-12)
+    assert np.all(np.isnan(s_off["p"])) and np.all(np.isnan(s_off["n"]))
+    assert np.all(s_off["dc"] == 0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Coulomb friction: stick-slip against an independent event-driven solve_ivp integration
+# ---------------------------------------------------------------------------------------------
+
+def friction_reference(m, k, f_c, F0, freq, t_avg, t_end, rtol=1e-11, atol=1e-13):
+    """Mass m on spring k (to ground) with Coulomb friction f_c (to ground) under
+    F0 sin(2 pi freq t), from rest. Returns (mean friction power, mean absorbed force-source
+    power) over [t_avg, t_end] and the event list [(t, new state)]."""
+    w = 2 * math.pi * freq
+    F = lambda t: F0 * math.sin(w * t)  # noqa: E731
+
+    def rhs(mode):
+        s = {"slip+": 1.0, "slip-": -1.0}.get(mode)
+
+        def f(t, y):
+            if s is None:                                   # stick: nothing moves
+                return [0.0, 0.0, 0.0, 0.0]
+            x, v = y[0], y[1]
+            return [v, (F(t) - k * x - s * f_c) / m, f_c * abs(v), -F(t) * v]
+        return f
+
+    t, y, mode, events, marks = 0.0, np.zeros(4), "stick", [], {}
+    while t < t_end:
+        t_stop = t_avg if t < t_avg else t_end
+        if mode == "stick":
+            evs = [lambda t, y: f_c - (F(t) - k * y[0]), lambda t, y: f_c + (F(t) - k * y[0])]
+        else:
+            sgn = 1.0 if mode == "slip+" else -1.0
+            evs = [lambda t, y, sgn=sgn: sgn * y[1]]
+        for e in evs:
+            e.terminal, e.direction = True, -1
+        sol = solve_ivp(rhs(mode), (t, t_stop), y, method="DOP853", rtol=rtol, atol=atol, events=evs,
+                        max_step=0.02 / freq)
+        if sol.status == 1:
+            i = next(j for j, te in enumerate(sol.t_events) if te.size)
+            t, y = float(sol.t_events[i][0]), sol.y_events[i][0].copy()
+            if mode == "stick":
+                mode = "slip+" if i == 0 else "slip-"
+            else:
+                y[1] = 0.0
+                net = F(t) - k * y[0]
+                mode = "stick" if abs(net) <= f_c else ("slip+" if net > 0 else "slip-")
+            events.append((t, mode))
+        else:
+            t, y = t_stop, sol.y[:, -1].copy()
+            marks[t] = y.copy()
+    e0, e1 = marks[t_avg], marks[t_end]
+    return (e1[2] - e0[2]) / (t_end - t_avg), (e1[3] - e0[3]) / (t_end - t_avg), events
+
+
+FRICTION = dict(m=1.0, k=10.0, f_c=0.8, F0=2.0, freq=0.2)   # stick phases every half period
+
+
+def friction_net(m, k, f_c, F0, freq):
+    net = rn.Network("stick-slip")
+    net.add(ForceSource("force", ["x", "ground"], waveform=rn.Sine(amplitude=F0, frequency=freq)),
+            Mass("mass", ["x"], m=m), Spring("spring", ["x", "ground"], k=k),
+            CoulombFriction("friction", ["x", "ground"], f_c=f_c))
+    return net
+
+
+def test_friction_reference_has_stick_phases():
+    """Self-check of the reference: the chosen case really sticks and slips both ways."""
+    _, _, events = friction_reference(**FRICTION, t_avg=10.0, t_end=20.0)
+    states = [s for _, s in events]
+    assert {"stick", "slip+", "slip-"} <= set(states)
+    assert states.count("stick") >= 6
+
+
+def test_coulomb_stick_slip_against_solve_ivp():
+    p_ref, p_in_ref, events = friction_reference(**FRICTION, t_avg=10.0, t_end=20.0)
+    r = rn.simulate(friction_net(**FRICTION), 20.0, average_from=10.0)
+    assert r.trajectory.initial_modes == {"friction": "stick"}
+    assert rel_err(r.mean_power("friction"), p_ref) < 1e-5
+    assert rel_err(-r.mean_power("force"), -p_in_ref) < 1e-5
+    assert r.energy_balance_residual < 1e-10
+    got = [(e.t, e.state) for e in r.events]
+    assert len(got) == len(events)
+    for (tg, sg), (te, se) in zip(got, events):
+        assert sg == ("stick" if se == "stick" else "slip")
+        assert abs(tg - te) < 1e-7
+    ts = np.array([e for e, s in events if s == "stick"]) + 0.05
+    assert np.all(np.abs(r.series(["x"], ts)["x"]) < 1e-12)       # stuck: velocity zero
+
+
+# ---------------------------------------------------------------------------------------------
+# chattering / Zeno detection
+# ---------------------------------------------------------------------------------------------
+
+def test_chatter_budget_raises_with_time_and_elements():
+    """No genuine Zeno network could be built from the DESIGN vocabulary without impacts
+    (which are errors anyway), so the event budget is tested directly ..."""
+    model = Model(velocity_rig())
+    logic = SwitchingLogic(model, chatter_events=5)
+    t = 0.25
+    events = [Event(t + i * 1e-12, name, state) for i, (name, state) in
+              enumerate([("rectifier.forward", "off"), ("rectifier.backward", "on")] * 3)]
+    with pytest.raises(SimulationError) as info:
+        logic.budget(events, events[-1].t)
+    msg = str(info.value)
+    assert "0.25" in msg and "rectifier.forward" in msg and "rectifier.backward" in msg
+    assert "chatter" in msg.lower() or "zeno" in msg.lower()
+    # spread-out events are fine
+    logic.budget([Event(0.1 * i, "rectifier.forward", "off") for i in range(10)], 1.0)
+
+
+def test_chatter_budget_stops_a_run():
+    """... and through a real run: with a budget of 2 events, the bridge's first
+    simultaneous pair (d1 and d4 at one instant) counts as chattering and stops the run with
+    the instant and both elements named, instead of looping."""
+    model = Model(bridge_rig())
+    logic = SwitchingLogic(model, chatter_events=2)
+    with pytest.raises(SimulationError) as info:
+        run(model, 0.1, switching=logic)
+    msg = str(info.value)
+    V_max = K_TABLE_4_1 * 2 * math.pi * 10
+    t_a = math.asin(0.7 / V_max) / (2 * math.pi * 10)
+    stamp = re.search(r"t = ([0-9.eE+-]+) s", msg)
+    assert stamp, msg
+    assert float(stamp.group(1)) == pytest.approx(t_a, abs=1e-10)
+    assert "bridge.d1" in msg and "bridge.d4" in msg
+    # the default budget lets the same run through
+    assert len(run(model, 0.1).events) == 8
+
+
+# ---------------------------------------------------------------------------------------------
+# CLI: simulate --json (DESIGN section 8)
+# ---------------------------------------------------------------------------------------------
+
+def _regshock():
+    exe = Path(sys.executable).with_name("regshock")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "regshock_net"]
+
+
+def test_cli_simulate_json_keys():
+    out = subprocess.run(_regshock() + ["simulate", str(MODELS / "mmr_rig_velocity.yaml"), "--json"],
+                         capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    for key in ("model", "t_end", "window", "elements", "switches", "initial_modes",
+                "energy_balance_residual", "initial_jump_energy", "events"):
+        assert key in doc, key
+    assert doc["model"] == "mmr-rig-velocity"
+    assert set(doc["switches"]) == {"rectifier.forward", "rectifier.backward"}
+    for sw in doc["switches"].values():
+        assert set(sw) >= {"events", "on_fraction"}
+        assert sw["events"] == 2
+        assert 0 < sw["on_fraction"] < 1
+    assert doc["initial_modes"] == {"rectifier.forward": "on", "rectifier.backward": "off"}
+    for name in ("shaft", "rectifier", "rectifier.forward", "rectifier.backward", "rectifier.direct",
+                 "rectifier.reverser", "generator", "load"):
+        assert set(doc["elements"][name]) >= {"mean_power", "energy"}
+    assert doc["elements"]["load"]["mean_power"] == pytest.approx(0.2339402263113461, rel=1e-9)
+    assert doc["elements"]["shaft"]["mean_power"] == pytest.approx(-0.2339402263113461, rel=1e-9)
+    assert doc["energy_balance_residual"] < 1e-10
+    assert len(doc["events"]) == 4
+    for e in doc["events"]:
+        assert set(e) == {"t", "element", "state"} and e["state"] in ("on", "off")
+    t1 = t1_closed_form(1.0, 1.21, 1.0)
+    assert abs(doc["events"][0]["t"] - t1) <= 1e-10
+    assert doc["events"][0]["element"] == "rectifier.forward" and doc["events"][0]["state"] == "off"
