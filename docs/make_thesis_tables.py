@@ -282,23 +282,15 @@ def main(argv=None):
         P(row([f, f"{V:.6f}", tp, sig(p_dc), ip, rel(p_dc, ip), sig(closed), rel(p_dc, closed) if closed else
                ("exact" if p_dc == 0 else "-"), te, sig(eta, 8), ie, len(r.events)]))
     P("")
-    P("Command for a row (P_dc needs the exact window mean of v_dc, which `simulate --json` does not")
-    P("print; `load.mean_power` there is the total load power, ripple included):")
+    P("Command for a row (P_dc = (mean v_dc)^2 / R_L from the exact window mean that `--json` prints")
+    P("under `nodes`; `load.mean_power` is the total load power, ripple included):")
     P("")
     P("```sh")
-    P("python -c \"import math, regshock_net as rn; k = 0.114*0.02*2*math.pi/0.25; "
-      "r = rn.steady_state(rn.load_netlist('models/rectifier_bridge.yaml', {'f': 4, 'k': k}).network); "
-      "print(r.mean('dc')**2)\"")
-    P("regshock simulate models/rectifier_bridge.yaml --set f=4 --set k=0.0573027 --json   # powers, events")
+    P("regshock simulate models/rectifier_bridge.yaml --set f=4 --json   # nodes.dc.mean, powers, events")
     P("```")
     P("")
-    P("The shipped netlist's default `k: 0.360043/(2*pi)` rounds V_max to six figures; near the")
-    P("conduction threshold that matters: at 2 Hz (V_max only 2.9 % above V_D) it gives")
-    shipped = steady("rectifier_bridge.yaml", f=2)
-    p2 = shipped.mean("dc") ** 2
-    P(f"P_dc = {p2:.7g} W, {100 * (p2 / REF['T4-2/Vm10R1/f=2/P_dc'][1] - 1):+.4f} % from the independent")
-    P("value, and at 6 Hz an efficiency that no longer rounds to 23.986 %. The rows above use the")
-    P("unrounded k = 0.114 x 0.02 x 2 pi / (0.025 x 10) = 0.0573027 V s/rad (`--set k=...`).")
+    P("The shipped netlist derives k = k_e X (2 pi / lead) / 10 = 0.0573027 V s/rad from Table 4-1's")
+    P("k_e = 0.114 V s/rad, X = 20 mm and lead 25 mm, with the factor 1/10 that Table 4-2 implies.")
     P("")
     P("At 1 Hz V_max = 0.36 V < V_D: every diode stays off for the whole period, the AC side floats")
     P("(its potentials read NaN; the EMF p - n is still k w) and P_dc = 0 exactly.")

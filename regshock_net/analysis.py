@@ -112,6 +112,13 @@ class Result:
     def events(self):
         return self.trajectory.events
 
+    def node_summary(self) -> dict[str, dict]:
+        """Exact window mean and RMS of every node's across variable (None where it floats)."""
+        names = list(self.model.nodes)
+        moments = self.trajectory.window_moments(names, self.window.t0, self.window.t1)
+        clean = lambda v: None if not np.isfinite(v) else float(v)  # noqa: E731
+        return {n: {"mean": clean(m), "rms": clean(np.sqrt(max(ms, 0.0)))} for n, (m, ms) in moments.items()}
+
     def switch_summary(self) -> dict[str, dict]:
         """Per switch: number of events in the run and on-fraction over the window."""
         out = {}
@@ -136,6 +143,7 @@ class Result:
                "elements": {k: {"mean_power": v / T, "energy": v} for k, v in energies.items()},
                "switches": self.switch_summary(),
                "initial_modes": dict(self.trajectory.initial_modes),
+               "nodes": self.node_summary(),
                "energy_balance_residual": self.energy_balance_residual,
                "initial_jump_energy": self.initial_jump_energy,
                "events": [{"t": e.t, "element": e.element, "state": e.state} for e in self.trajectory.events]}

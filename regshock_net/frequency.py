@@ -565,6 +565,7 @@ class _Equations:
                 entries[self.n] = conv(self.rhs[i])
             prow.append(poly_row(entries)[0])
         has_rhs = any(self.n in r and r[self.n] for r in prow)
+        order = _order(prow, self.n)
         out, det_m = [], None
         for kind, form in self.forms:
             if kind == "const":
@@ -576,29 +577,45 @@ class _Equations:
                 out.append(K.zero)
                 continue
             if det_m is None:
-                det_m = _bareiss(prow, self.n, R, bordered=None)
+                det_m = _bareiss(prow, self.n, R, None, order)
                 if not det_m:
                     raise AnalysisError("the Laplace-domain network equations are singular in this mode "
                                         f"{self.mode or ''}: part of the network is undetermined (an isolated "
                                         f"transformer port, or a node fixed by nothing)")
             crow, cden = poly_row(cform)
-            num = _bareiss(prow, self.n, R, bordered=crow)
+            num = _bareiss(prow, self.n, R, crow, order)
             out.append(K.field.new(-num, det_m * cden) if num else K.zero)
         return out
 
 
-def _bareiss(rows: list[dict], n: int, R, bordered: dict | None):
-    """det M (bordered None) or det [[M, r], [c, 0]] with r = column n of rows, c = bordered;
-    fraction-free (Bareiss) over the polynomial ring R."""
+def _order(rows: list[dict], n: int) -> list[int]:
+    """A symmetric elimination order: unknowns with the fewest couplings first (a static
+    minimum-degree order, which keeps the fraction-free elimination small)."""
+    deg = [set() for _ in range(n)]
+    for i in range(n):
+        for j in rows[i]:
+            if j < n and j != i:
+                deg[i].add(j)
+                deg[j].add(i)
+    return sorted(range(n), key=lambda i: (len(deg[i]), i))
+
+
+def _bareiss(rows: list[dict], n: int, R, bordered: dict | None, order: list[int] | None = None):
+    """det M (bordered None) or det [[M, r], [c, 0]] with r = column n of rows and c =
+    bordered, fraction-free (Bareiss) over the polynomial ring R. `order` permutes rows and
+    columns of M alike, which leaves both determinants unchanged."""
+    order = order if order is not None else list(range(n))
+    pos = {old: new for new, old in enumerate(order)}
+    pos[n] = n
     m = n if bordered is None else n + 1
     a = [[R.zero] * m for _ in range(m)]
     for i in range(n):
         for j, v in rows[i].items():
             if j < n or bordered is not None:
-                a[i][j] = v
+                a[pos[i]][pos[j]] = v
     if bordered is not None:
         for j, v in bordered.items():
-            a[n][j] = v
+            a[n][pos[j]] = v
     return ddm_idet(a, R)
 
 

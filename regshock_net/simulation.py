@@ -158,7 +158,10 @@ class Trajectory:
             one = np.zeros(aug.dim)
             one[aug.xis] = self.model.exo.one_row()
             for n in names:
-                g = np.nan_to_num(self._linear_row(aug, n))
+                g = self._linear_row(aug, n)
+                if np.any(np.isnan(g)):           # floats in this mode: undefined
+                    sums[n] = [np.nan, np.nan]
+                    continue
                 sums[n][0] += float(g @ P @ one)
                 sums[n][1] += float(g @ P @ g)
         T = t1 - t0
