@@ -181,20 +181,10 @@ class AugmentedMode:
 
     def lift(self, row: np.ndarray) -> tuple[np.ndarray, bool]:
         """Row over the mode's knowns -> row over z; True if it depends on a floating potential."""
-        out = np.zeros(self.dim)
         if np.any(np.isnan(row)):
-            return out, True
-        floating = False
-        for lab, c in zip(self.system.known_labels, row):
-            if c == 0:
-                continue
-            if lab[0] == "x":
-                out[lab[1]] += c
-            elif lab[0] == "w":
-                out[self.xis] += c * self.model.exo.row(lab[1], lab[2])
-            elif abs(c) > 1e-12:
-                floating = True
-        return out, floating
+            return np.zeros(self.dim), True
+        out, c = self.lift_floating(row)
+        return out, bool(np.any(np.abs(c) > 1e-12))
 
     def lift_floating(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row over knowns -> (row over z, coefficients of the floating-group potentials)."""

@@ -122,13 +122,7 @@ class Trajectory:
         """Exact per-element energies over [t0, t1] and the energy balance."""
         energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
         sources = dissipated = 0.0
-        for seg in self.segments:
-            a, b = max(seg.t0, t0), min(seg.t1, t1)
-            if b <= a:
-                continue
-            aug = self.model.augmented(seg.key)
-            za = aug.phi(a - seg.t0) @ seg.z0 if a > seg.t0 else seg.z0
-            P, _ = second_moment(aug, za, b - a)
+        for aug, P in self._second_moments(t0, t1):
             for br in aug.system.branches:
                 e = float(np.sum(aug.power_form(br) * P))
                 energy[br.element] += e
@@ -148,13 +142,7 @@ class Trajectory:
         """Exact mean and mean square over [t0, t1] of linear quantities (NODE, NODE.x,
         BRANCH.flow, BRANCH.across)."""
         sums = {n: [0.0, 0.0] for n in names}
-        for seg in self.segments:
-            a, b = max(seg.t0, t0), min(seg.t1, t1)
-            if b <= a:
-                continue
-            aug = self.model.augmented(seg.key)
-            za = aug.phi(a - seg.t0) @ seg.z0 if a > seg.t0 else seg.z0
-            P, _ = second_moment(aug, za, b - a)
+        for aug, P in self._second_moments(t0, t1):
             one = np.zeros(aug.dim)
             one[aug.xis] = self.model.exo.one_row()
             for n in names:
@@ -166,6 +154,16 @@ class Trajectory:
                 sums[n][1] += float(g @ P @ g)
         T = t1 - t0
         return {n: (s[0] / T, s[1] / T) for n, s in sums.items()}
+
+    def _second_moments(self, t0: float, t1: float):
+        """(mode, exact int z z^T dt) for each piece of every segment inside [t0, t1]."""
+        for seg in self.segments:
+            a, b = max(seg.t0, t0), min(seg.t1, t1)
+            if b <= a:
+                continue
+            aug = self.model.augmented(seg.key)
+            za = aug.phi(a - seg.t0) @ seg.z0 if a > seg.t0 else seg.z0
+            yield aug, second_moment(aug, za, b - a)[0]
 
     def _linear_row(self, aug: AugmentedMode, name: str) -> np.ndarray:
         """Row over z of a linear quantity; an open switch has zero flow and its terminals'
