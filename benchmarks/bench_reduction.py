@@ -21,8 +21,8 @@ What-if columns (clearly not the engine, computed here to size the fixes the REA
 DomainMatrix LU solve with the matrices converted to the fraction field in sparse format.
 
 Expensive steps are skipped once the power-law prediction from the two previous sizes exceeds
---cap seconds, or the run would exceed --budget seconds; a step that runs past --hard-cap is
-interrupted (SIGALRM) and reported as '>cap'.
+--cap seconds (--whatif-cap for the what-if columns) or the family's share of --budget; a step
+that runs past --hard-cap is interrupted (SIGALRM) and reported as '>cap'.
 
     python benchmarks/bench_reduction.py            # ~2 min
     python benchmarks/bench_reduction.py --full     # larger caps, no budget (many minutes)
@@ -157,6 +157,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--sizes", default="2,4,8,16,32,64")
     ap.add_argument("--families", default="chain,mixed", help="of chain, ladder, mixed")
     ap.add_argument("--cap", type=float, default=30.0, help="skip a step predicted to take longer [s]")
+    ap.add_argument("--whatif-cap", type=float, default=10.0, help="the same for the what-if columns [s]")
     ap.add_argument("--hard-cap", type=float, default=45.0, help="interrupt a step after this [s]")
     ap.add_argument("--budget", type=float, default=110.0, help="total wall time to stay within [s]")
     ap.add_argument("--full", action="store_true",
@@ -165,7 +166,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     if args.full:
-        args.cap, args.hard_cap, args.budget = 150.0, 300.0, math.inf
+        args.cap, args.whatif_cap, args.hard_cap, args.budget = 150.0, 150.0, 300.0, math.inf
         args.families = "chain,ladder,mixed"
     sizes = [int(s) for s in args.sizes.split(",")]
     start = time.perf_counter()
@@ -174,8 +175,11 @@ def main(argv=None) -> dict:
           f"budget {args.budget:g} s")
     results: dict = {}
 
-    for fam in args.families.split(","):
+    families = args.families.split(",")
+    for fi, fam in enumerate(families):
         build = FAMILIES[fam]
+        fam_start = time.perf_counter()
+        fam_budget = (args.budget - (fam_start - start)) / (len(families) - fi)
         rows = results.setdefault(fam, [])
         hist = {c: ([], []) for c in COLUMNS}
 
@@ -185,8 +189,9 @@ def main(argv=None) -> dict:
             if ts and not isinstance(ts[-1], float):
                 return "skip", None                     # an earlier size was already skipped
             pred = predict(ns, ts, N)
-            left = args.budget - (time.perf_counter() - start)
-            if pred > args.cap or pred > left:
+            left = fam_budget - (time.perf_counter() - fam_start)
+            cap = args.whatif_cap if col.endswith("*") else args.cap
+            if pred > cap or pred > left:
                 ts.append("skip")
                 ns.append(N)
                 return f"(~{fmt_time(pred)})", None
@@ -226,7 +231,7 @@ def main(argv=None) -> dict:
             row["lambdify"], _ = attempt("lambdify", N, lambda: _timed(lambda: sysm._lambdas))
             if isinstance(row["lambdify"], float):
                 def numeric():
-                    return best_of(lambda: sysm.numeric(model.values), 3,
+                    return best_of(lambda: sysm.numeric(model.values), 5,
                                    setup=lambda: sysm.__dict__.pop("_numeric_cache", None))
                 row["numeric"], num = attempt("numeric", N, numeric)
             else:
@@ -235,7 +240,7 @@ def main(argv=None) -> dict:
             vals = [model.values[s] for s in sysm.symbols]
             row["lambdify*"], ev = attempt("lambdify*", N, lambda: _timed(lambda: sparse_lambdify(sysm)))
             if ev is not None:
-                t_ev, T_ev = best_of(lambda: ev(vals), 3)
+                t_ev, T_ev = best_of(lambda: ev(vals), 5)
                 row["numeric*"] = t_ev
                 if num is not None:
                     row["numeric* agrees"] = bool(np.allclose(T_ev, num.T, rtol=1e-9, atol=1e-12))
@@ -288,7 +293,7 @@ def main(argv=None) -> dict:
             slopes.append("-" if not np.isfinite(s) else f"{s:.2f}")
         print(table(head, body + [slopes]))
     print()
-    print("times: (a) best of 3, sympy cache cleared; (b) lambdify once, numeric best of 3; (c), (d) once;")
+    print("times: (a) best of 3, sympy cache cleared; (b) lambdify once, numeric best of 5; (c), (d) once;")
     print("'(~t)' skipped, predicted time t; slope = least-squares d log t / d log N over N >= 4, t >= 2 ms;")
     print("* what-if, not the engine: lambdify* = nonzero entries with safe symbols, symbolic* = sparse")
     print("  conversion before the same LU solve")

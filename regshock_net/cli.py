@@ -103,12 +103,15 @@ def cmd_simulate(args) -> int:
     t_end = _time(args.t_end, "--t-end")
     average_from = _time(args.average_from, "--average-from")
     model = Model(nl.network)
-    if analysis is not None and analysis.type == "steady_state" and t_end is None:
-        result = steady_state(model, periods=analysis.periods or 1, points=args.points)
+    periodic = model.exo.period() not in (None, float("inf"))
+    wants_steady = analysis.type == "steady_state" if analysis else periodic
+    if wants_steady and t_end is None:
+        result = steady_state(model, periods=(analysis.periods if analysis else None) or 1, points=args.points)
     else:
         t_end = t_end if t_end is not None else (analysis.t_end if analysis else None)
         if t_end is None:
-            raise NetlistError("no transient analysis in the netlist; give --t-end", file=args.file)
+            raise NetlistError("no analysis in the netlist and the inputs are not periodic; give --t-end "
+                               "or add 'analyses: [{type: transient, t_end: ...}]'", file=args.file)
         if average_from is None and analysis is not None and args.t_end is None:
             average_from = analysis.average_from
         if average_from is not None and average_from >= t_end:

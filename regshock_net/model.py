@@ -252,24 +252,32 @@ class AugmentedMode:
 
 
 def second_moment(aug: AugmentedMode, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact P = int_0^T z z^T dt and z(T) for dz/dt = M z, z(0) = z0 (Van Loan, in steps
-    short enough that every exponential stays well conditioned)."""
+    """Exact P = int_0^T z z^T dt and z(T) for dz/dt = M z, z(0) = z0.
+
+    Van Loan's block exponential gives P over one step h short enough (|M| h <= 1/2) to be
+    well conditioned; the steps are combined by binary doubling, P(2h) = P(h) + Phi P(h) Phi^T,
+    so a long window costs O(log(T |M|)) matrix products."""
+    d = aug.dim
     if T <= 0:
-        return np.zeros((aug.dim, aug.dim)), z0.copy()
+        return np.zeros((d, d)), z0.copy()
     steps = max(1, int(np.ceil(T * aug.norm / 0.5)))
     h = T / steps
     Phi = aug.phi(h)
-    zs = np.empty((steps, aug.dim))
-    z = z0.copy()
-    for k in range(steps):
-        zs[k] = z
-        z = Phi @ z
-    Z = zs.T @ zs
-    d = aug.dim
     C = np.zeros((2 * d, 2 * d))
     C[:d, :d] = aug.M
-    C[:d, d:] = Z
+    C[:d, d:] = np.outer(z0, z0)
     C[d:, d:] = -aug.M.T
     E = expm(C * h)
-    P = E[:d, d:] @ Phi.T
-    return 0.5 * (P + P.T), z
+    Ph = E[:d, d:] @ Phi.T                       # int over [0, h] of z z^T
+    P, Phi_acc = np.zeros((d, d)), np.eye(d)     # accumulated over the steps taken so far
+    A, S = Phi, Ph                               # 2^j steps: transition and integral
+    n = steps
+    while n:
+        if n & 1:
+            P = P + Phi_acc @ S @ Phi_acc.T
+            Phi_acc = A @ Phi_acc
+        n >>= 1
+        if n:
+            S = S + A @ S @ A.T
+            A = A @ A
+    return 0.5 * (P + P.T), Phi_acc @ z0

@@ -1,0 +1,269 @@
+"""The frequency-domain commands of `regshock` (DESIGN section 8): mobility, impedance,
+transfer, and sir (the source-isolator-receiver analysis of thesis chapter 6).
+
+    regshock mobility  FILE --port A,B [--at F1,F2,...] [--json] [--latex] [--plot bode.png]
+                       [--mode NAME=on|off,...] [--omit NAME,...] [--set k=v]...
+    regshock impedance FILE --port A,B ...                    (the same options)
+    regshock transfer  FILE --input SOURCE --output QUANTITY ...
+    regshock sir       FILE --isolator NAMES [--nodes S,R] [--input SOURCE] [--harvester NAMES]
+                       [--at ...] [--amplitude V] [--json] [--plot fig.png] ...
+
+Frequencies are in Hz. ``--json`` prints exactly one object
+``{"expression": "<sympy-parsable text in s, numbers bound>", "values": [[f_Hz, re, im], ...]}``
+(values at the ``--at`` frequencies; an empty list without ``--at``; a non-finite part, e.g. at
+a pole, is null). ``--symbolic`` puts the expression in the netlist's parameters instead.
+Without ``--json`` the command prints the expression in the parameters, its poles, zeros,
+resonances and a table at the ``--at`` frequencies; ``--latex`` prints the LaTeX form alone.
+``--plot`` writes a Bode magnitude / phase PNG (over ``--range F1,F2``, default a decade
+beyond the poles and zeros), atomically.
+
+Each handler takes the parsed arguments and returns an exit code; user errors are raised as
+``regshock_net.errors.RegshockError`` subclasses for the main CLI to print on one line.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Sequence
+
+import numpy as np
+
+from .errors import AnalysisError, RegshockError
+
+__all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
+
+
+def _usage(message: str) -> Exception:
+    """The main CLI's usage error (exit 2) when available, else an AnalysisError."""
+    try:
+        from .cli import _Usage
+        return _Usage(message)
+    except ImportError:     # pragma: no cover - cli.py always ships
+        return AnalysisError(message)
+
+
+def _overrides(pairs: Sequence[str] | None) -> dict[str, float]:
+    from .units import to_si
+    out = {}
+    for pair in pairs or []:
+        name, sep, value = pair.partition("=")
+        if not sep or not name.strip():
+            raise _usage(f"--set expects NAME=VALUE, got '{pair}'")
+        try:
+            out[name.strip()] = float(to_si(value.strip()))
+        except RegshockError as exc:
+            raise _usage(f"--set {pair}: {exc.message}") from None
+    return out
+
+
+def _frequencies(text: str | None, flag: str = "--at") -> list[float]:
+    if not text:
+        return []
+    from .units import to_si
+    out = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        try:
+            f = float(to_si(part, "Hz"))
+        except RegshockError:
+            raise _usage(f"{flag}: '{part}' is not a frequency (Hz, e.g. 1.5 or '1.5 Hz')") from None
+        if not math.isfinite(f) or f < 0:
+            raise _usage(f"{flag}: frequency {part} must be finite and >= 0 Hz")
+        out.append(f)
+    return out
+
+
+def _range(text: str | None):
+    if not text:
+        return None
+    fs = _frequencies(text, "--range")
+    if len(fs) != 2 or not 0 < fs[0] < fs[1]:
+        raise _usage(f"--range expects F_MIN,F_MAX with 0 < F_MIN < F_MAX, got '{text}'")
+    return fs[0], fs[1]
+
+
+def _load(args):
+    from .netlist import load_netlist
+    return load_netlist(args.file, _overrides(getattr(args, "set", None)))
+
+
+def _analysis(args):
+    from .frequency import FrequencyAnalysis
+    nl = _load(args)
+    return FrequencyAnalysis(nl, getattr(args, "mode", None), omit=getattr(args, "omit", None) or None)
+
+
+def _emit(resp, args, kind: str) -> int:
+    freqs = _frequencies(args.at)
+    rng = _range(getattr(args, "range", None))
+    if args.plot:
+        plot_bode(resp, args.plot, rng, freqs)
+    if args.json:
+        print(json.dumps(resp.to_json(freqs, symbolic=args.symbolic)))
+        return 0
+    if args.latex:
+        print(resp.latex())
+        return 0
+    print(f"{resp.description}:")
+    print(f"  {resp.label}(s) = {resp.text()}")
+    try:
+        num = resp.text("numeric")
+    except RegshockError:
+        return 0
+    print(f"  bound: {num}")
+    poles, zeros = resp.poles_hz(), resp.zeros_hz()
+    print(f"  poles [Hz]: {_fmt_roots(poles)}")
+    print(f"  zeros [Hz]: {_fmt_roots(zeros)}")
+    res, anti = resp.resonances_hz(rng), resp.antiresonances_hz(rng)
+    print(f"  resonances (peaks of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in res) or 'none'}")
+    print(f"  anti-resonances (dips of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in anti) or 'none'}")
+    if freqs:
+        vals = resp.evaluate(np.array(freqs))
+        print(f"  {'f [Hz]':>12} {'|H|':>14} {'phase [deg]':>12} {'re':>14} {'im':>14}")
+        for f, h in zip(freqs, vals):
+            print(f"  {f:>12.6g} {abs(h):>14.6e} {math.degrees(np.angle(h)):>12.3f} {h.real:>14.6e} {h.imag:>14.6e}")
+    return 0
+
+
+def _fmt_roots(r) -> str:
+    if not len(r):
+        return "none"
+    return ", ".join(f"{x.real:.6g}{x.imag:+.6g}j" if abs(x.imag) > 1e-12 * max(1.0, abs(x)) else f"{x.real:.6g}"
+                     for x in r)
+
+
+def plot_bode(resp, path: str, f_range=None, marks: Sequence[float] = ()) -> None:
+    """Bode magnitude and phase of a response, written atomically to a PNG."""
+    from .plotting import _pyplot, save_figure
+    plt = _pyplot()
+    lo, hi = f_range or resp.default_range()
+    f = np.geomspace(lo, hi, 2000)
+    h = resp.evaluate(f)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    a1.loglog(f, np.abs(h))
+    a1.set_ylabel(f"|{resp.label}|")
+    a1.grid(True, which="both", alpha=0.3)
+    a2.semilogx(f, np.degrees(np.unwrap(np.angle(h))))
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("f [Hz]")
+    a2.grid(True, which="both", alpha=0.3)
+    for x in marks:
+        if lo <= x <= hi and x > 0:
+            a1.axvline(x, color="0.6", lw=0.6, ls="--")
+            a2.axvline(x, color="0.6", lw=0.6, ls="--")
+    a1.set_title(resp.description or resp.label)
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+# --- handlers --------------------------------------------------------------------------------------
+
+def cmd_mobility(args) -> int:
+    fa = _analysis(args)
+    return _emit(fa.mobility(args.port), args, "mobility")
+
+
+def cmd_impedance(args) -> int:
+    fa = _analysis(args)
+    return _emit(fa.impedance(args.port), args, "impedance")
+
+
+def cmd_transfer(args) -> int:
+    fa = _analysis(args)
+    return _emit(fa.transfer(args.input, args.output), args, "transfer")
+
+
+def cmd_sir(args) -> int:
+    from .sir import SourceIsolatorReceiver
+    nl = _load(args)
+    sir = SourceIsolatorReceiver(nl, args.isolator, nodes=args.nodes, input=args.input,
+                                 harvester=args.harvester, mode=args.mode, omit=args.omit or None)
+    freqs = _frequencies(args.at)
+    if args.plot:
+        plot_sir(sir, args.plot, _range(args.range), args.amplitude)
+    if args.json:
+        print(json.dumps(sir.to_json(freqs, args.amplitude)))
+        return 0
+    print(sir.summary())
+    for level in (10.0, 1.0, 0.1):
+        xs = sir.crossover_hz(level)
+        print(f"  |(Y_R+Y_I)/Y_S| = {level:g} at [Hz]: {', '.join(f'{x:.6g}' for x in xs) or 'never'}")
+    if freqs:
+        tab = sir.table(freqs, args.amplitude)
+        keys = ["f_Hz", "|(Y_R+Y_I)/Y_S|", "|V_us/V_free|", "|F_I/F_b|", "|V_r/V_o|", "P_e [W]", "source"]
+        print("  " + " ".join(f"{k:>16}" for k in keys))
+        for i in range(len(freqs)):
+            print("  " + " ".join(f"{tab[k][i]:>16}" if k == "source" else f"{tab[k][i]:>16.6g}" for k in keys))
+    return 0
+
+
+def plot_sir(sir, path: str, f_range=None, amplitude: float = 1.0) -> None:
+    """The chapter 6 panels: mobility ratio with the verdict bands, velocity and force ratios,
+    transmissibility and harvested power."""
+    from .plotting import _pyplot, save_figure
+    plt = _pyplot()
+    lo, hi = f_range or (0.1, 100.0)
+    f = np.geomspace(lo, hi, 2000)
+    tab = sir.table(f, amplitude)
+    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
+    panels = [("|(Y_R+Y_I)/Y_S|", ax[0, 0]), ("|V_us/V_free|", ax[0, 1]), ("|F_I/F_b|", ax[1, 0]),
+              ("|V_r/V_o|", ax[1, 1]), ("P_e [W]", ax[2, 0]), ("|(Y_S+Y_I)/Y_R|", ax[2, 1])]
+    for key, a in panels:
+        a.loglog(f, tab[key])
+        a.set_ylabel(key)
+        a.grid(True, which="both", alpha=0.3)
+    ax[0, 0].axhline(10, color="g", lw=0.8, ls="--")
+    ax[0, 0].axhline(0.1, color="r", lw=0.8, ls="--")
+    for a in ax[-1]:
+        a.set_xlabel("f [Hz]")
+    fig.suptitle(f"source / isolator / receiver: {sir.full.network.name}")
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+# --- registration ----------------------------------------------------------------------------------
+
+def add_frequency_commands(subparsers) -> None:
+    """Register mobility, impedance, transfer and sir on the `regshock` subparsers."""
+    def common(p: argparse.ArgumentParser, bode: bool = True) -> None:
+        p.add_argument("file", help="YAML netlist")
+        p.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter")
+        p.add_argument("--mode", help="NAME=on|off,... for a switching network (default: every switch on)")
+        p.add_argument("--omit", help="leave these elements out (opened), e.g. --omit inerter")
+        p.add_argument("--at", metavar="F1,F2,...", help="frequencies [Hz] to evaluate at")
+        p.add_argument("--json", action="store_true", help="print one JSON object")
+        p.add_argument("--plot", metavar="FILE.png", help="write a PNG plot")
+        p.add_argument("--range", metavar="F_MIN,F_MAX", help="frequency range [Hz] of --plot")
+        p.add_argument("--debug", action="store_true", help="show tracebacks")
+        if bode:
+            p.add_argument("--latex", action="store_true", help="print the LaTeX form only")
+            p.add_argument("--symbolic", action="store_true",
+                           help="with --json, the expression in the netlist's parameters")
+
+    m = subparsers.add_parser("mobility", help="driving-point mobility (across/flow) at a port")
+    common(m)
+    m.add_argument("--port", required=True, metavar="A,B", help="port nodes (B defaults to ground)")
+    m.set_defaults(func=cmd_mobility)
+    z = subparsers.add_parser("impedance", help="driving-point impedance (flow/across) at a port")
+    common(z)
+    z.add_argument("--port", required=True, metavar="A,B", help="port nodes (B defaults to ground)")
+    z.set_defaults(func=cmd_impedance)
+    t = subparsers.add_parser("transfer", help="transfer function from a source's waveform to a quantity")
+    common(t)
+    t.add_argument("--input", required=True, metavar="SOURCE", help="source element whose waveform drives")
+    t.add_argument("--output", required=True, metavar="QUANTITY",
+                   help="NODE, NODE.x, ELEMENT.flow or ELEMENT.across")
+    t.set_defaults(func=cmd_transfer)
+    s = subparsers.add_parser("sir", help="source-isolator-receiver analysis (thesis chapter 6)")
+    common(s, bode=False)
+    s.add_argument("--isolator", required=True, metavar="NAMES", help="isolator elements or macro")
+    s.add_argument("--nodes", metavar="S,R", help="source and receiver junction nodes (default: inferred)")
+    s.add_argument("--input", metavar="SOURCE", help="the driving source (default: the only one)")
+    s.add_argument("--harvester", metavar="NAMES", help="harvesting damper(s) (default: the isolator's dampers)")
+    s.add_argument("--amplitude", type=float, default=1.0, help="peak V_o for the harvested power (default 1)")
+    s.set_defaults(func=cmd_sir)
