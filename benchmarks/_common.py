@@ -98,9 +98,23 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[object]]) -> str:
     return "\n".join([line(headers), sep] + [line(r) for r in rows])
 
 
+def revision() -> str:
+    """git commit of the checkout, '+dirty' if the engine sources differ from it."""
+    import subprocess
+    try:
+        head = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--", "regshock_net", "components"],
+                               capture_output=True, text=True).stdout.strip()
+        return head + ("+dirty" if dirty else "")
+    except Exception:
+        return "unknown"
+
+
 def machine() -> str:
     import numpy
     import scipy
     import sympy
-    return (f"python {sys.version.split()[0]}, numpy {numpy.__version__}, scipy {scipy.__version__}, "
-            f"sympy {sympy.__version__}; {os.cpu_count()} CPU(s), {platform.platform()}")
+    return (f"regshock_net {revision()}; python {sys.version.split()[0]}, numpy {numpy.__version__}, scipy {scipy.__version__}, "
+            f"sympy {sympy.__version__}; {os.cpu_count()} CPU(s), BLAS threads "
+            f"{os.environ.get('OPENBLAS_NUM_THREADS', 'default')}; {platform.platform()}")

@@ -20,10 +20,16 @@ Every time is the best of `--repeats` runs in this one process; ratios are regsh
 """
 from __future__ import annotations
 
-import argparse
+import os
+
+# one BLAS thread: on the 2-vCPU machine of the README, multi-threaded OpenBLAS made a 121 x 121
+# SVD take anywhere from 1.6 ms to 500 ms; set OPENBLAS_NUM_THREADS yourself to override
+for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
 import json
 import math
-import os
 import sys
 import time
 
@@ -156,6 +162,33 @@ def breakdown(repeats: int):
     return steps
 
 
+FRESH_SNIPPET = r"""
+import json, os, sys, time
+t0 = time.perf_counter()
+import regshock_net as rn
+t1 = time.perf_counter()
+net = rn.load_netlist(sys.argv[1]).network
+r = rn.simulate(net, %(T_END)r, average_from=%(T_AVG)r)
+r.element_energies()
+t2 = time.perf_counter()
+sys.path.insert(0, sys.argv[2])
+from bench_quarter_car import make_rhs, scipy_mean_power
+P = rn.load_netlist(sys.argv[1]).parameters
+t3 = time.perf_counter()
+scipy_mean_power(make_rhs(P), "DOP853", 1e-8)
+t4 = time.perf_counter()
+print(json.dumps(dict(import_rn=t1 - t0, first_rn=t2 - t1, first_scipy=t4 - t3)))
+""" % dict(T_END=T_END, T_AVG=T_AVG)
+
+
+def fresh_process() -> dict:
+    """First calls in a new interpreter (import of regshock_net timed separately)."""
+    import subprocess
+    out = subprocess.run([sys.executable, "-c", FRESH_SNIPPET, MODEL, os.path.dirname(os.path.abspath(__file__))],
+                         capture_output=True, text=True, check=True, env=dict(os.environ))
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -208,6 +241,7 @@ def main(argv=None) -> dict:
             a2.phi = phi
         t, r2 = best_of(lambda: rn.simulate(m2, T_END, average_from=T_AVG), R, setup=a2._expm.clear)
         whatif[label] = (t, abs(r2.mean_power("damper") - ref) / ref)
+    m_bal = m2                                         # the fully balanced what-if
 
     # scipy -----------------------------------------------------------------------------------
     rhs = make_rhs(P)
@@ -260,6 +294,20 @@ def main(argv=None) -> dict:
           f"Van Loan steps in the 1 s window: {n_steps} (balanced: "
           f"{int(np.ceil((T_END - T_AVG) * bal_norm / 0.5))})")
     print()
+    fp = fresh_process()
+    print(f"first call in a fresh process: import regshock_net {fmt_time(fp['import_rn'])}, then "
+          f"regshock_net cold {fmt_time(fp['first_rn'])} vs scipy DOP853 rtol 1e-8 "
+          f"{fmt_time(fp['first_scipy'])} (ratio {fp['first_rn'] / fp['first_scipy']:.3g})")
+    print()
+    print("regshock_net error against the window length (engine | what-if balanced steps + expm):")
+    wrows = []
+    for t0 in (0.0, 30.0, T_AVG):
+        ex_w = exact_mean_damper_power(P, t0, T_END)[0]
+        e_eng = abs(rn.simulate(model, T_END, average_from=t0).mean_power("damper") - ex_w) / ex_w
+        e_bal = abs(rn.simulate(m_bal, T_END, average_from=t0).mean_power("damper") - ex_w) / ex_w
+        wrows.append([f"[{t0:g}, {T_END:g}] s", f"{e_eng:.1e}", f"{e_bal:.1e}"])
+    print(table(["window", "engine", "balanced*"], wrows))
+    print()
     print("one-off costs vs propagation (regshock_net, each step best of "
           f"{R}, sympy cache cleared):")
     print(table(["step", "time"], [[k, fmt_time(v)] for k, v in steps.items()] +
@@ -275,7 +323,7 @@ def main(argv=None) -> dict:
     out = dict(reference=ref, reference_steady_state=ref_ss, regshock=dict(
         cold=t_cold, warm=t_warm, whatif={k: dict(time=t, err=e) for k, (t, e) in whatif.items()}, err=err_rs,
         value=p_rs, steps=steps, van_loan_steps=n_steps, norm=aug.norm, balanced_norm=bal_norm),
-        scipy=results, sweep={f"{m} {r:g}": v for (m, r), v in sweep.items()},
+        fresh_process=fp, scipy=results, sweep={f"{m} {r:g}": v for (m, r), v in sweep.items()},
         matched={k: v for k, v in matched.items()})
     if args.json:
         with open(args.json, "w") as fh:

@@ -10,9 +10,9 @@ Families (every element has its own parameter symbol, as in a real netlist):
             second flywheel Jq_i and a rotational damper: mass, J_i and Jq_i are locked, so 2 of
             the 3 inertances per unit are dependent stores (2N states, 2N dependent stores).
 
-Per N: (a) ModeSystem construction (structure, dependent stores, M z = K k), best of 3 with the
+Per N: Model(network) (binding the parameter values, topology checks); (a) ModeSystem construction (structure, dependent stores, M z = K k), best of 3 with the
 sympy cache cleared; (b) lambdify of M, K (one-off, what the first .numeric pays) and the numeric
-solve .numeric(values) (best of 3, lambdified functions cached); (c) .symbolic_solution;
+solve .numeric(values) (best of 5, lambdified functions cached); (c) .symbolic_solution;
 (d) state_equations (with (c) cached: substitution of the user parameters, factor/cancel of every
 entry) and printing it (str and LaTeX); the size of A (sum of sympy count_ops over its entries).
 
@@ -21,18 +21,25 @@ What-if columns (clearly not the engine, computed here to size the fixes the REA
 DomainMatrix LU solve with the matrices converted to the fraction field in sparse format.
 
 Expensive steps are skipped once the power-law prediction from the two previous sizes exceeds
---cap seconds (--whatif-cap for the what-if columns) or the family's share of --budget; a step
-that runs past --hard-cap is interrupted (SIGALRM) and reported as '>cap'.
+--cap seconds (--whatif-cap for the what-if columns) or what is left of --budget; a step that
+runs past --hard-cap is interrupted (SIGALRM) and reported as '>cap'. Cheap steps (a) and the
+numeric what-if run first for every size; the expensive ones then run cheapest-predicted first.
 
     python benchmarks/bench_reduction.py            # ~2 min
     python benchmarks/bench_reduction.py --full     # larger caps, no budget (many minutes)
 """
 from __future__ import annotations
 
-import argparse
+import os
+
+# one BLAS thread: on the 2-vCPU machine of the README, multi-threaded OpenBLAS made a 121 x 121
+# SVD take anywhere from 1.6 ms to 500 ms; set OPENBLAS_NUM_THREADS yourself to override
+for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
 import json
 import math
-import os
 import sys
 import time
 
@@ -155,148 +162,161 @@ COLUMNS = ["construct", "lambdify", "numeric", "symbolic", "equations", "lambdif
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description="reduction scaling benchmark")
     ap.add_argument("--sizes", default="2,4,8,16,32,64")
-    ap.add_argument("--families", default="chain,mixed", help="of chain, ladder, mixed")
+    ap.add_argument("--families", default="chain,ladder,mixed")
     ap.add_argument("--cap", type=float, default=30.0, help="skip a step predicted to take longer [s]")
     ap.add_argument("--whatif-cap", type=float, default=10.0, help="the same for the what-if columns [s]")
     ap.add_argument("--hard-cap", type=float, default=45.0, help="interrupt a step after this [s]")
     ap.add_argument("--budget", type=float, default=110.0, help="total wall time to stay within [s]")
     ap.add_argument("--full", action="store_true",
-                    help="all three families, cap 150 s, hard cap 300 s, no budget (tens of minutes)")
+                    help="cap 150 s, hard cap 300 s, no budget (tens of minutes)")
     ap.add_argument("--check", action="store_true", help="check what-if results against the engine")
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     if args.full:
         args.cap, args.whatif_cap, args.hard_cap, args.budget = 150.0, 150.0, 300.0, math.inf
-        args.families = "chain,ladder,mixed"
     sizes = [int(s) for s in args.sizes.split(",")]
+    families = args.families.split(",")
     start = time.perf_counter()
     print(f"reduction scaling; machine: {machine()}")
-    print(f"caps: predicted > {args.cap:g} s skipped, interrupted after {args.hard_cap:g} s, "
-          f"budget {args.budget:g} s")
-    results: dict = {}
+    print(f"caps: predicted > {args.cap:g} s (what-if {args.whatif_cap:g} s) skipped, interrupted after "
+          f"{args.hard_cap:g} s, budget {args.budget:g} s")
+    results: dict = {fam: [] for fam in families}
+    ctx: dict = {}
 
-    families = args.families.split(",")
-    for fi, fam in enumerate(families):
-        build = FAMILIES[fam]
-        fam_start = time.perf_counter()
-        fam_budget = (args.budget - (fam_start - start)) / (len(families) - fi)
-        rows = results.setdefault(fam, [])
-        hist = {c: ([], []) for c in COLUMNS}
-
-        def attempt(col, N, fn):
-            """Run fn unless predicted too slow; record (time, value) or a skip marker."""
-            ns, ts = hist[col]
-            if ts and not isinstance(ts[-1], float):
-                return "skip", None                     # an earlier size was already skipped
-            pred = predict(ns, ts, N)
-            left = fam_budget - (time.perf_counter() - fam_start)
-            cap = args.whatif_cap if col.endswith("*") else args.cap
-            if pred > cap or pred > left:
-                ts.append("skip")
-                ns.append(N)
-                return f"(~{fmt_time(pred)})", None
-            try:
-                with time_limit(args.hard_cap):
-                    t, v = fn()
-            except Timeout:
-                ts.append("skip")
-                ns.append(N)
-                return f">{args.hard_cap:g} s", None
-            ns.append(N)
-            ts.append(float(t))
-            return float(t), v
-
+    # pass 1: cheap for every size -- structure, sparse numeric what-if ---------------------------
+    for fam in families:
         for N in sizes:
-            net = build(N)
-            t_model = time.perf_counter()
-            model = rn.Model(net)
-            t_model = time.perf_counter() - t_model
+            net = FAMILIES[fam](N)
+            t_model, model = _timed(lambda: rn.Model(net))
             key = model.mode_key(None)
             br, cp = model.branches(key)
-            row = dict(N=N, elements=len(model.elements), nodes=len(model.nodes), model=t_model)
-
-            def construct():
-                return best_of(lambda: ModeSystem(br, cp, model.nodes, dict(key)), 3,
-                               setup=sp.core.cache.clear_cache)
-            row["construct"], sysm = attempt("construct", N, construct)
-            if sysm is None:
-                rows.append(row)
-                continue
+            make = lambda: ModeSystem(br, cp, model.nodes, dict(key))  # noqa: E731
+            t1, sysm = _timed(make)
+            if t1 < 1.0:                                 # best of 3 where it is cheap
+                sp.core.cache.clear_cache()
+                t1 = min(t1, best_of(make, 2, setup=sp.core.cache.clear_cache)[0])
             model._systems[key] = sysm
-            n_dep = sum(1 for s in sysm.stores if s.state is None)
-            row.update(states=sysm.n_states, dependent=n_dep, unknowns=sysm.M.shape[0],
-                       knowns=sysm.K.shape[1], symbols=len(sysm.symbols),
-                       nnz=sum(1 for v in sysm.M if v != 0))
+            row = dict(N=N, elements=len(model.elements), nodes=len(model.nodes), model=t_model,
+                       construct=t1, states=sysm.n_states,
+                       dependent=sum(1 for st in sysm.stores if st.state is None),
+                       unknowns=sysm.M.shape[0], knowns=sysm.K.shape[1], symbols=len(sysm.symbols),
+                       nnz=len(sysm.M.todok()))
+            vals = [model.values[x] for x in sysm.symbols]
+            row["lambdify*"], ev = _timed(lambda: sparse_lambdify(sysm))
+            row["numeric*"], T_ev = best_of(lambda: ev(vals), 5)
+            results[fam].append(row)
+            ctx[(fam, N)] = dict(model=model, sysm=sysm, row=row, T_ev=T_ev)
+            print(f"  {fam} N={N}: {sysm.n_states} states, M {sysm.M.shape[0]}x{sysm.M.shape[1]}, "
+                  f"construct {fmt_time(t1)}, lambdify* {fmt_time(row['lambdify*'])}, "
+                  f"numeric* {fmt_time(row['numeric*'])}  [{time.perf_counter() - start:.0f} s]", flush=True)
 
-            row["lambdify"], _ = attempt("lambdify", N, lambda: _timed(lambda: sysm._lambdas))
-            if isinstance(row["lambdify"], float):
-                def numeric():
-                    return best_of(lambda: sysm.numeric(model.values), 5,
-                                   setup=lambda: sysm.__dict__.pop("_numeric_cache", None))
-                row["numeric"], num = attempt("numeric", N, numeric)
-            else:
-                row["numeric"], num = "-", None
+    # pass 2: the expensive steps, cheapest predicted first, until caps or budget stop them --------
+    def do_numeric(c):
+        t_l, _ = _timed(lambda: c["sysm"]._lambdas)
+        t_n, num = best_of(lambda: c["sysm"].numeric(c["model"].values), 5,
+                           setup=lambda: c["sysm"].__dict__.pop("_numeric_cache", None))
+        c["row"].update(lambdify=t_l, numeric=t_n)
+        c["row"]["numeric* agrees"] = bool(np.allclose(c["T_ev"], num.T, rtol=1e-9, atol=1e-12))
+        return t_l + t_n
 
-            vals = [model.values[s] for s in sysm.symbols]
-            row["lambdify*"], ev = attempt("lambdify*", N, lambda: _timed(lambda: sparse_lambdify(sysm)))
-            if ev is not None:
-                t_ev, T_ev = best_of(lambda: ev(vals), 5)
-                row["numeric*"] = t_ev
-                if num is not None:
-                    row["numeric* agrees"] = bool(np.allclose(T_ev, num.T, rtol=1e-9, atol=1e-12))
+    def do_symbolic(c):
+        t_s, T = _timed(lambda: c["sysm"].symbolic_solution)
+        t0 = time.perf_counter()
+        eq = state_equations(c["model"])
+        t1 = time.perf_counter()
+        txt, tex = str(eq), eq.latex()
+        t2 = time.perf_counter()
+        c["row"].update(symbolic=t_s, equations=t2 - t0, state_equations=t1 - t0, printing=t2 - t1,
+                        chars=len(txt), latex_chars=len(tex),
+                        ops_A=int(sum(sp.count_ops(e) for e in eq.A)),
+                        ops_B=int(sum(sp.count_ops(e) for e in eq.B)))
+        c["T"] = T
+        if args.check and "Ts" in c:
+            c["row"]["symbolic* agrees"] = bool((c["Ts"] - T).applyfunc(sp.cancel).is_zero_matrix)
+        return t_s + (t2 - t0)
 
-            row["symbolic"], T = attempt("symbolic", N, lambda: _timed(lambda: sysm.symbolic_solution))
-            if T is not None:
-                def equations():
-                    t0 = time.perf_counter()
-                    eq = state_equations(model)
-                    t1 = time.perf_counter()
-                    txt, tex = str(eq), eq.latex()
-                    t2 = time.perf_counter()
-                    return t2 - t0, (eq, t1 - t0, t2 - t1, len(txt), len(tex))
-                row["equations"], res = attempt("equations", N, equations)
-                if res is not None:
-                    eq, t_se, t_print, n_txt, n_tex = res
-                    row.update(state_equations=t_se, printing=t_print, chars=n_txt, latex_chars=n_tex,
-                               ops_A=int(sum(sp.count_ops(e) for e in eq.A)),
-                               ops_B=int(sum(sp.count_ops(e) for e in eq.B)))
-            else:
-                row["equations"] = "-"
-            row["symbolic*"], Ts = attempt("symbolic*", N, lambda: _timed(lambda: sparse_symbolic(sysm)))
-            if args.check and T is not None and Ts is not None:
-                row["symbolic* agrees"] = bool((Ts - T).applyfunc(sp.cancel).is_zero_matrix)
-            rows.append(row)
-            agree = {k: v for k, v in row.items() if k.endswith("agrees")}
-            print(f"  {fam} N={N}: " + ", ".join(f"{c} {fmt_time(row.get(c))}" for c in COLUMNS)
-                  + (f", ops(A) {row['ops_A']}" if "ops_A" in row else "")
-                  + (f", {agree}" if agree else "") + f"  [{time.perf_counter() - start:.0f} s]", flush=True)
+    def do_sparse_symbolic(c):
+        t, Ts = _timed(lambda: sparse_symbolic(c["sysm"]))
+        c["row"]["symbolic*"] = t
+        c["Ts"] = Ts
+        if args.check and "T" in c:
+            c["row"]["symbolic* agrees"] = bool((Ts - c["T"]).applyfunc(sp.cancel).is_zero_matrix)
+        return t
+
+    groups = {"numeric": (do_numeric, ("lambdify", "numeric"), args.cap),
+              "symbolic": (do_symbolic, ("symbolic", "equations"), args.cap),
+              "symbolic*": (do_sparse_symbolic, ("symbolic*",), args.whatif_cap)}
+    order = {"numeric": 0, "symbolic": 1, "symbolic*": 2}
+    tasks = {(fam, g): dict(i=0, ns=[], ts=[]) for fam in families for g in groups}
+    while True:
+        # smallest size first (every family gets its small cases), then cheapest predicted
+        live = [(sizes[t["i"]], predict(t["ns"], t["ts"], sizes[t["i"]]), order[g], fam, g)
+                for (fam, g), t in tasks.items() if t["i"] < len(sizes)]
+        if not live:
+            break
+        _, pred, _, fam, g = min(live)
+        task = tasks[(fam, g)]
+        N = sizes[task["i"]]
+        fn, cols, cap = groups[g]
+        row = ctx[(fam, N)]["row"]
+        left = args.budget - (time.perf_counter() - start)
+        if pred > cap or pred > left:
+            for c in cols:
+                row[c] = f"(~{fmt_time(pred)})"
+            task["i"] = len(sizes)                      # larger sizes: skipped too
+            print(f"  {fam} N={N} {g}: skipped, predicted {fmt_time(pred)}", flush=True)
+            continue
+        try:
+            with time_limit(args.hard_cap):
+                t = fn(ctx[(fam, N)])
+        except Timeout:
+            for c in cols:
+                row.setdefault(c, f">{args.hard_cap:g} s")
+            task["i"] = len(sizes)
+            continue
+        task["ns"].append(N)
+        task["ts"].append(t)
+        task["i"] += 1
+        print(f"  {fam} N={N} {g}: {fmt_time(t)}  [{time.perf_counter() - start:.0f} s]", flush=True)
+    for fam in families:
+        for row in results[fam]:
+            for c in COLUMNS + ["ops_A"]:
+                row.setdefault(c, "skip")
 
     # --- report ---------------------------------------------------------------------------------
     for fam, rows in results.items():
         print()
         print(f"{fam}:")
-        head = ["N", "states", "dep.", "M size", "nnz(M)", "symbols", "(a) construct", "(b) lambdify",
+        head = ["N", "states", "dep.", "M size", "nnz(M)", "symbols", "Model", "(a) construct", "(b) lambdify",
                 "(b) numeric", "(c) symbolic", "(d) equations", "ops(A)", "lambdify*", "numeric*",
                 "symbolic*"]
         body = [[r["N"], r.get("states", "-"), r.get("dependent", "-"),
                  f"{r.get('unknowns', '-')}x{r.get('unknowns', '-')}", r.get("nnz", "-"), r.get("symbols", "-"),
-                 fmt_time(r.get("construct")), fmt_time(r.get("lambdify")), fmt_time(r.get("numeric")),
+                 fmt_time(r.get("model")), fmt_time(r.get("construct")), fmt_time(r.get("lambdify")), fmt_time(r.get("numeric")),
                  fmt_time(r.get("symbolic")), fmt_time(r.get("equations")), r.get("ops_A", "-"),
                  fmt_time(r.get("lambdify*")), fmt_time(r.get("numeric*")), fmt_time(r.get("symbolic*"))]
                 for r in rows]
         slopes = ["slope", "", "", "", "", ""]
-        for col in ("construct", "lambdify", "numeric", "symbolic", "equations", "ops_A", "lambdify*",
+        for col in ("model", "construct", "lambdify", "numeric", "symbolic", "equations", "ops_A", "lambdify*",
                     "numeric*", "symbolic*"):
-            pts = [(r["N"], r.get(col)) for r in rows if isinstance(r.get(col), (int, float))
+            pts = [(r["N"], r[col]) for r in rows if isinstance(r.get(col), (int, float))
                    and not isinstance(r.get(col), bool) and r["N"] >= 4]
-            s = loglog_slope([p[0] for p in pts], [p[1] for p in pts], min_time=0 if col == "ops_A" else 2e-3)
+            floor = 0 if col == "ops_A" else 1e-4 if col in ("construct", "numeric", "numeric*") else 2e-3
+            s = loglog_slope([p[0] for p in pts], [p[1] for p in pts], min_time=floor)
             slopes.append("-" if not np.isfinite(s) else f"{s:.2f}")
         print(table(head, body + [slopes]))
     print()
-    print("times: (a) best of 3, sympy cache cleared; (b) lambdify once, numeric best of 5; (c), (d) once;")
-    print("'(~t)' skipped, predicted time t; slope = least-squares d log t / d log N over N >= 4, t >= 2 ms;")
+    print("times: (a) best of 3 (once if > 1 s), sympy cache cleared; (b) lambdify once, numeric best of 5;")
+    print("(c), (d) once; '(~t)' skipped, predicted time t; 'skip' skipped after a smaller size was;")
+    print("slope = least-squares d log t / d log N over N >= 4 and t >= 2 ms (>= 0.1 ms for the best-of")
+    print("columns construct, numeric, numeric*; every N >= 4 for ops(A));")
     print("* what-if, not the engine: lambdify* = nonzero entries with safe symbols, symbolic* = sparse")
     print("  conversion before the same LU solve")
+    print("Model = rn.Model(network): parameter binding and topology checks, before (a)")
+    for what in ("numeric* agrees", "symbolic* agrees"):
+        flags = [r[what] for rows in results.values() for r in rows if what in r]
+        if flags:
+            print(f"{what.split()[0]} equal to the engine's result: {sum(flags)} of {len(flags)} sizes")
     print(f"total {time.perf_counter() - start:.0f} s")
     if args.json:
         with open(args.json, "w") as fh:

@@ -1,5 +1,4 @@
 """Element and macro library. Importing it registers every element type by its YAML name."""
-from .linear import *  # noqa: F401,F403
 from .linear import (AngularVelocitySource, Capacitor, CurrentSource, Damper, DisplacementSource,
                      ForceSource, Inductor, Inertia, Inerter, Mass, Resistor, RotationalDamper,
                      RotationalInerter, Spring, TorqueSource, TorsionalSpring, VelocitySource,

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sympy as sp
 
 from regshock_net.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Coupling, Element,
-                                   Kind, Param, register)
+                                   Param, register)
 
 
 class TwoPort(Element):

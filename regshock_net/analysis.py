@@ -4,16 +4,16 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
 import numpy as np
 
 from .errors import SimulationError
+from .fileio import atomic_output
 from .model import Model
 from .network import Network
-from .simulation import Segment, Trajectory, WindowReport, run
+from .simulation import Trajectory, WindowReport, run
 
 
 @dataclass
@@ -65,7 +65,7 @@ class Result:
     def element_energies(self) -> dict[str, float]:
         """Window energy of every primitive element and, under its own name, every macro."""
         out = dict(self.window.energy)
-        for macro, members in self.model.network.macro_members().items():
+        for macro, members in self.model.macro_members.items():
             out[macro] = sum(self.window.energy.get(m, 0.0) for m in members)
         return out
 
@@ -156,19 +156,11 @@ class Result:
         """Write the time series to CSV atomically (no partial file on failure)."""
         data = self.series(names)
         cols = list(data)
-        path = os.fspath(path)
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)) or ".", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(cols)
-                for row in np.column_stack([data[c] for c in cols]):
-                    w.writerow([f"{v:.12g}" for v in row])
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        with atomic_output(path, ".csv") as tmp, open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            for row in np.column_stack([data[c] for c in cols]):
+                w.writerow([f"{v:.12g}" for v in row])
 
 
 def simulate(network: Network | Model, t_end: float, *, average_from: float | None = None,

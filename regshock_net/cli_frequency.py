@@ -30,6 +30,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import AnalysisError, RegshockError
+from .plotting import _pyplot, save_figure
 
 __all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
 
@@ -41,20 +42,6 @@ def _usage(message: str) -> Exception:
         return _Usage(message)
     except ImportError:     # pragma: no cover - cli.py always ships
         return AnalysisError(message)
-
-
-def _overrides(pairs: Sequence[str] | None) -> dict[str, float]:
-    from .units import to_si
-    out = {}
-    for pair in pairs or []:
-        name, sep, value = pair.partition("=")
-        if not sep or not name.strip():
-            raise _usage(f"--set expects NAME=VALUE, got '{pair}'")
-        try:
-            out[name.strip()] = float(to_si(value.strip()))
-        except RegshockError as exc:
-            raise _usage(f"--set {pair}: {exc.message}") from None
-    return out
 
 
 def _frequencies(text: str | None, flag: str = "--at") -> list[float]:
@@ -85,13 +72,9 @@ def _range(text: str | None):
     return fs[0], fs[1]
 
 
-def _load(args):
-    from .netlist import load_netlist
-    return load_netlist(args.file, _overrides(getattr(args, "set", None)))
-
-
 def _analysis(args):
     from .frequency import FrequencyAnalysis
+    from .cli import _load
     nl = _load(args)
     return FrequencyAnalysis(nl, getattr(args, "mode", None), omit=getattr(args, "omit", None) or None)
 
@@ -137,7 +120,6 @@ def _fmt_roots(r) -> str:
 
 def plot_bode(resp, path: str, f_range=None, marks: Sequence[float] = ()) -> None:
     """Bode magnitude and phase of a response, written atomically to a PNG."""
-    from .plotting import _pyplot, save_figure
     plt = _pyplot()
     lo, hi = f_range or resp.default_range()
     f = np.geomspace(lo, hi, 2000)
@@ -179,6 +161,7 @@ def cmd_transfer(args) -> int:
 
 def cmd_sir(args) -> int:
     from .sir import SourceIsolatorReceiver
+    from .cli import _load
     nl = _load(args)
     sir = SourceIsolatorReceiver(nl, args.isolator, nodes=args.nodes, input=args.input,
                                  harvester=args.harvester, mode=args.mode, omit=args.omit or None)
@@ -204,7 +187,6 @@ def cmd_sir(args) -> int:
 def plot_sir(sir, path: str, f_range=None, amplitude: float = 1.0) -> None:
     """The chapter 6 panels: mobility ratio with the verdict bands, velocity and force ratios,
     transmissibility and harvested power."""
-    from .plotting import _pyplot, save_figure
     plt = _pyplot()
     lo, hi = f_range or (0.1, 100.0)
     f = np.geomspace(lo, hi, 2000)

@@ -19,7 +19,6 @@ class Exosystem:
 
     def __init__(self, channels: dict[str, Waveform]):
         self.channels = dict(channels)
-        blocks: list[tuple[str, object]] = []        # ('sin', omega) | ('poly', degree) | ('table', ch)
         self._omega_block: dict[float, int] = {}
         self._poly_degree = 0
         self._base: dict[str, np.ndarray] = {}

@@ -29,6 +29,10 @@ and taken out at b, every source zeroed; the *impedance* is Z = F / u with a uni
 imposed between a and b. Z = 1 / Y, but each is computed directly, so each stays defined where
 the other is infinite (a port shorted by an across source has Y = 0).
 
+In the electrical domain across / flow is V / I, so a "mobility" there is the circuit
+impedance of electrical engineering and our "impedance" its admittance: the names follow the
+force-current analogy throughout.
+
 Quantities use the DESIGN names: ``NODE`` (its across), ``NODE.x`` (its displacement, the
 across divided by s), ``BRANCH.flow``, ``BRANCH.across`` where BRANCH is an element name or,
 for a two-port, ``ELEMENT.port1`` / ``ELEMENT.port2``.
@@ -69,7 +73,7 @@ def _field(symbols: Iterable[sp.Symbol]):
 def _nice_number(c: float) -> sp.Expr:
     if math.isfinite(c) and c == round(c) and abs(c) < 1e15:
         return sp.Integer(int(round(c)))
-    return sp.Float(c, 15)
+    return sp.Float(c)              # 53 bits: the double exactly
 
 
 def _collect_s(expr: sp.Expr) -> sp.Expr:
@@ -101,7 +105,8 @@ def _format_poly(expr: sp.Expr, latex: bool) -> tuple[str, bool]:
     neg = terms[0][1].could_extract_minus_sign()
     if neg:
         terms = [(k, -c) for k, c in terms]
-    pr = sp.latex if latex else sp.sstr
+    def pr(e):                      # floats without trailing zeros: 0.5, not 0.500000000000000
+        return sp.latex(e, full_prec=False) if latex else sp.sstr(e, full_prec=False)
 
     def spow(k):
         if k == 0:
@@ -378,6 +383,13 @@ class FrequencyResponse:
         """Zeros s_k / (2 pi) [Hz], complex, sorted by magnitude."""
         return _sorted(_roots(self.coefficients()[0]) / TWO_PI)
 
+    def natural_frequencies_hz(self) -> tuple[np.ndarray, np.ndarray]:
+        """(f_n, zeta) of the poles in the upper half plane and on the negative real axis:
+        undamped natural frequency |p| / (2 pi) [Hz] and damping ratio -Re(p) / |p|."""
+        p = self.poles_hz()
+        p = p[(p.imag > 0) | ((p.imag == 0) & (p.real != 0))]
+        return np.abs(p), -p.real / np.abs(p)
+
     def default_range(self) -> tuple[float, float]:
         """A frequency range [Hz] that holds every nonzero pole and zero with a decade spare."""
         mags = [abs(x) for x in np.concatenate([self.poles_hz(), self.zeros_hz()]) if abs(x) > 1e-12]
@@ -634,12 +646,14 @@ class FrequencyAnalysis:
                  omit: Iterable[str] | str | None = None):
         self.network, self.env = _resolve(network, overrides)
         net = self.network
-        flat = net.flat_elements()
+        flat, self.macros = net.flat_elements(self.env), net.macro_members(self.env)
+        self.all_elements = flat
         try:
-            self.values: dict[sp.Symbol, float] | None = net.element_values(self.env)
+            self.values: dict[sp.Symbol, float] | None = {
+                el.symbol(p): v for el in flat for p, v in el.validate(self.env).items()}
         except ParameterError:
             self.values = None
-        self.user_values = net.symbolic_values()
+        self.user_values = {el.symbol(p): el.values[p] for el in flat for p in el.values}
         keep = set(self.expand_names(elements)) if elements is not None else {e.name for e in flat}
         drop = set(self.expand_names(omit)) if omit is not None else set()
         self.elements: list[Element] = [e for e in flat if e.name in keep and e.name not in drop]
@@ -673,8 +687,8 @@ class FrequencyAnalysis:
         """Primitive element names of element or macro names (AnalysisError for unknown ones)."""
         if isinstance(names, str):
             names = [n.strip() for n in names.split(",") if n.strip()]
-        flat = [e.name for e in self.network.flat_elements()]
-        macros = self.network.macro_members()
+        flat = [e.name for e in self.all_elements]
+        macros = self.macros
         out: list[str] = []
         for n in names:
             if n in macros:
@@ -686,7 +700,7 @@ class FrequencyAnalysis:
         return out
 
     def _mode(self, mode: dict[str, str]) -> dict[str, str]:
-        switches = {e.name: e for e in self.network.flat_elements() if e.switching}
+        switches = {e.name: e for e in self.all_elements if e.switching}
         out = {}
         for name, state in mode.items():
             if name not in switches:

@@ -7,7 +7,6 @@ z(t) = expm(M t) z(0) is exact for sums of sinusoids and polynomials, with A sin
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 from typing import Mapping
 
@@ -16,7 +15,6 @@ import sympy as sp
 from scipy.linalg import expm, lstsq
 
 from .elements import GROUND, Branch, Element, Kind, constant_waveform
-from .errors import ParameterError, TopologyError
 from .exosystem import Exosystem
 from .network import Network, check_topology
 from .reduction import ModeSystem, NumericMode
@@ -31,10 +29,11 @@ class Model:
         self.network = network
         self.env = network.environment(overrides)
         self.values = network.element_values(self.env)
-        self.elements: list[Element] = network.flat_elements()
+        self.elements: list[Element] = network.flat_elements(self.env)
         self.element_of = {e.name: e for e in self.elements}
-        network.node_domains()
-        self.nodes = network.nodes()
+        self.macro_members = network.macro_members(self.env)
+        network.node_domains(self.env)
+        self.nodes = network.nodes(self.env)
         self.node_index = {n: i for i, n in enumerate(self.nodes)}
         self.numeric_params = {e.name: {p: self.values[e.symbol(p)] for p in e.values} for e in self.elements}
         self.switches = [e for e in self.elements if e.switching]
@@ -71,7 +70,7 @@ class Model:
     def system(self, key: ModeKey) -> ModeSystem:
         if key not in self._systems:
             br, cp = self.branches(key)
-            self._systems[key] = self.network.mode_system(br, cp, dict(key))
+            self._systems[key] = self.network.mode_system(br, cp, dict(key), self.nodes)
         return self._systems[key]
 
     def augmented(self, key: ModeKey) -> "AugmentedMode":

@@ -18,7 +18,7 @@ from .elements import GROUND, REGISTRY, Element
 from .errors import NetlistError, ParameterError, RegshockError
 from .network import Macro, Network
 from .units import check_expression_dimension, expression_dimension, parse_quantity, quantity_dimension
-from .yamlio import LineDict, LineList, load_yaml, load_yaml_file
+from .yamlio import LineDict, load_yaml, load_yaml_file
 
 RESERVED = {"pi", "e", "s", "t", "sqrt", "sin", "cos", "tan", "exp", "log", "abs", GROUND}
 TOP_KEYS = {"regshock", "name", "description", "parameters", "elements", "initial", "analyses",

@@ -1,14 +1,13 @@
 """Network: named nodes joined by elements; domain inference and topology checks."""
 from __future__ import annotations
 
-import itertools
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Iterable, Mapping, Sequence
 
 import networkx as nx
 import sympy as sp
 
 from .elements import GROUND, Branch, Coupling, Element, Kind
-from .errors import ParameterError, TopologyError
+from .errors import TopologyError
 
 
 class Macro(Element):
@@ -41,9 +40,9 @@ class Network:
         self.elements: dict[str, Element] = {}        # as added (macros unexpanded)
         self.parameters: dict[sp.Symbol, float] = {}   # user parameter symbol -> value
         self.initial: dict[str, float] = {}            # element -> initial store value
+        self._flat_cache: dict[tuple, tuple[list[Element], dict[str, list[str]]]] = {}
         for k, v in (parameters or {}).items():
             self.set_parameter(k, v)
-        self._flat: list[Element] | None = None
 
     # --- building --------------------------------------------------------------------------
     def add(self, *elements: Element) -> "Network":
@@ -54,13 +53,13 @@ class Network:
                 raise TopologyError("duplicate element name; give every element a unique name",
                                     element=el.name)
             self.elements[el.name] = el
-        self._flat = None
+        self._flat_cache.clear()
         return self
 
     def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
         self.parameters[sym] = float(value)
-        self._flat = None
+        self._flat_cache.clear()
 
     def set_initial(self, element: str, value: float) -> None:
         """Initial value of an independent store: across of an inerter/mass/inertia/capacitor,
@@ -68,16 +67,27 @@ class Network:
         self.initial[element] = float(value)
 
     # --- structure -------------------------------------------------------------------------
-    def flat_elements(self) -> list[Element]:
-        """Primitive elements, macros expanded recursively."""
-        if self._flat is None:
+    def _env_key(self, env: Mapping[sp.Symbol, float] | None) -> tuple:
+        env = self.environment() if env is None else env
+        return tuple(sorted((str(k), float(v)) for k, v in env.items()))
+
+    def flat_elements(self, env: Mapping[sp.Symbol, float] | None = None) -> list[Element]:
+        """Primitive elements, macros expanded recursively under the parameter values `env`
+        (default: the network's own; an optional macro value of 0 leaves an element out)."""
+        key = self._env_key(env)
+        cache = self._flat_cache
+        if key not in cache:
+            values = dict(key)
+            env_syms = {sp.Symbol(k): v for k, v in values.items()}
             out: list[Element] = []
-            env = self.environment()
+            groups: dict[str, list[str]] = {}
 
             def walk(el: Element):
                 if isinstance(el, Macro):
-                    for inner in el.expand(env):
+                    start = len(out)
+                    for inner in el.expand(env_syms):
                         walk(inner)
+                    groups[el.name] = [e.name for e in out[start:]]
                 else:
                     out.append(el)
             for el in self.elements.values():
@@ -86,22 +96,13 @@ class Network:
             dup = [n for n in names if names.count(n) > 1]
             if dup:
                 raise TopologyError("duplicate element name after macro expansion", element=dup[0])
-            self._flat = out
-        return self._flat
+            cache[key] = (out, groups)
+        return cache[key][0]
 
-    def macro_members(self) -> dict[str, list[str]]:
+    def macro_members(self, env: Mapping[sp.Symbol, float] | None = None) -> dict[str, list[str]]:
         """Macro name -> names of the primitive elements inside it (recursively)."""
-        groups: dict[str, list[str]] = {}
-        flat = [e.name for e in self.flat_elements()]
-
-        def walk(el: Element):
-            if isinstance(el, Macro):
-                groups[el.name] = [n for n in flat if n.startswith(el.name + ".")]
-                for inner in el.expand(self.environment()):
-                    walk(inner)
-        for el in self.elements.values():
-            walk(el)
-        return groups
+        self.flat_elements(env)
+        return self._flat_cache[self._env_key(env)][1]
 
     def element(self, name: str) -> Element:
         for el in self.flat_elements():
@@ -114,19 +115,19 @@ class Network:
     def switches(self) -> list[Element]:
         return [e for e in self.flat_elements() if e.switching]
 
-    def nodes(self) -> list[str]:
+    def nodes(self, env: Mapping[sp.Symbol, float] | None = None) -> list[str]:
         """Non-ground node names in order of first appearance."""
         seen: dict[str, None] = {}
-        for el in self.flat_elements():
+        for el in self.flat_elements(env):
             for n in el.nodes:
                 if n != GROUND:
                     seen.setdefault(n, None)
         return list(seen)
 
-    def node_domains(self) -> dict[str, str]:
+    def node_domains(self, env: Mapping[sp.Symbol, float] | None = None) -> dict[str, str]:
         """Infer each node's domain from the terminals on it; mixed domains are an error."""
         doms: dict[str, tuple[str, str]] = {}
-        for el in self.flat_elements():
+        for el in self.flat_elements(env):
             for node, dom in zip(el.nodes, el.domains):
                 if node == GROUND:
                     continue
@@ -150,24 +151,25 @@ class Network:
     def element_values(self, env: Mapping[sp.Symbol, float]) -> dict[sp.Symbol, float]:
         """Numeric value of every element parameter symbol (validated against its range)."""
         out: dict[sp.Symbol, float] = {}
-        for el in self.flat_elements():
+        for el in self.flat_elements(env):
             vals = el.validate(env)
             for p, v in vals.items():
                 out[el.symbol(p)] = v
         return out
 
-    def symbolic_values(self) -> dict[sp.Symbol, sp.Expr]:
+    def symbolic_values(self, env: Mapping[sp.Symbol, float] | None = None) -> dict[sp.Symbol, sp.Expr]:
         """Element parameter symbol -> its expression in user parameters (or number)."""
-        return {el.symbol(p): el.values[p] for el in self.flat_elements() for p in el.values}
+        return {el.symbol(p): el.values[p] for el in self.flat_elements(env) for p in el.values}
 
     # --- checks ----------------------------------------------------------------------------
     def check(self, env: Mapping[sp.Symbol, float] | None = None) -> None:
         """Raise TopologyError / ParameterError for a network that cannot be solved."""
-        els = self.flat_elements()
+        env = self.environment() if env is None else env
+        els = self.flat_elements(env)
         if not els:
             raise TopologyError("the network has no elements")
-        self.node_domains()
-        values = self.element_values(self.environment() if env is None else env)
+        self.node_domains(env)
+        values = self.element_values(env)
         numeric = {el.name: {p: values[el.symbol(p)] for p in el.values} for el in els}
         branches, couplings = [], []
         for el in els:
@@ -179,15 +181,16 @@ class Network:
         if not any(e.switching for e in els):
             # dependencies through transformers (a loop of across sources closed by a lead
             # screw) show only in the reduction; it is cached for the simulation
-            self.mode_system(branches, couplings, {})
+            self.mode_system(branches, couplings, {}, self.nodes(env))
 
-    def mode_system(self, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str]):
+    def mode_system(self, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str],
+                    nodes: Sequence[str]):
         """The reduced system of one mode, cached by structure (reduced on first visit)."""
         from .reduction import ModeSystem
-        key = (tuple(sorted(mode.items())), repr(branches), repr(couplings))
+        key = (tuple(sorted(mode.items())), repr(branches), repr(couplings), tuple(nodes))
         cache = self.__dict__.setdefault("_mode_systems", {})
         if key not in cache:
-            cache[key] = ModeSystem(branches, couplings, self.nodes(), dict(mode))
+            cache[key] = ModeSystem(branches, couplings, nodes, dict(mode))
         return cache[key]
 
 

@@ -1,11 +1,10 @@
 """Plots (matplotlib, the optional `plot` extra). Files are written atomically."""
 from __future__ import annotations
 
-import os
-import tempfile
 from typing import Sequence
 
 from .errors import AnalysisError
+from .fileio import atomic_output
 
 
 def _pyplot():
@@ -19,16 +18,9 @@ def _pyplot():
 
 
 def save_figure(fig, path: str) -> None:
-    """Save to a temporary file next to `path`, then rename: no half-written PNG."""
-    path = os.fspath(path)
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)) or ".", suffix=".png")
-    os.close(fd)
-    try:
+    """Write a PNG atomically (no half-written file is ever left)."""
+    with atomic_output(path, ".png") as tmp:
         fig.savefig(tmp, dpi=120, format="png")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def plot_series(result, path: str, names: Sequence[str] | None = None) -> None:

@@ -6,15 +6,17 @@ computed from the segments afterwards, exactly (matrix exponentials and Van Loan
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from .elements import Kind
 from .errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey, second_moment
-from .network import Network
+
+if TYPE_CHECKING:
+    from .switching import SwitchingLogic
 
 
 @dataclass
@@ -81,7 +83,7 @@ class Trajectory:
     def _evaluate(self, aug: AugmentedMode, name: str, Z: np.ndarray) -> np.ndarray:
         base, _, what = name.rpartition(".")
         if what in ("power", "stored"):
-            if base not in self.model.element_of and base not in self.model.network.macro_members():
+            if base not in self.model.element_of and base not in self.model.macro_members:
                 raise KeyError(f"no element '{base}' (quantity '{name}')")
             branches = self._branches_of(aug, base)
             total = np.zeros(Z.shape[1])

@@ -41,7 +41,6 @@ checks that the split is what eqs 6-4 to 6-6 assume.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
 import networkx as nx

@@ -18,7 +18,6 @@ from typing import Mapping
 import numpy as np
 from scipy.optimize import brentq
 
-from .elements import GROUND
 from .errors import SimulationError, TopologyError
 from .model import AugmentedMode, Model, ModeKey
 
