@@ -161,7 +161,7 @@ class Element:
     def numeric(self, param: str, env: Mapping[sp.Symbol, float]) -> float:
         """Value of one parameter with the user parameters bound in env."""
         expr = self.values[param]
-        val = expr.subs(env) if expr.free_symbols else expr
+        val = expr.xreplace({s: env[s] for s in expr.free_symbols if s in env}) if expr.free_symbols else expr
         try:
             return float(val)
         except TypeError:

@@ -82,7 +82,8 @@ class Model:
     def coef(self, expr) -> float:
         """Numeric value of a branch coefficient expression."""
         if expr not in self._coef_cache:
-            self._coef_cache[expr] = float(sp.sympify(expr).subs(self.values))
+            e = sp.sympify(expr)
+            self._coef_cache[expr] = float(e.xreplace({s: self.values[s] for s in e.free_symbols}))
         return self._coef_cache[expr]
 
     # --- consistent (impulsive) start ----------------------------------------------------------
@@ -246,28 +247,34 @@ class AugmentedMode:
         return self._expm[h]
 
     @cached_property
-    def norm(self) -> float:
-        return float(np.linalg.norm(self.M, 1))
+    def balanced(self) -> tuple[np.ndarray, np.ndarray]:
+        """(B, d) with B = D^-1 M D, D = diag(d): the same dynamics with balanced scales
+        (a tyre spring next to a body mass makes |M| far larger than its dynamics)."""
+        from scipy.linalg import matrix_balance
+        B, (d, _) = matrix_balance(self.M, permute=False, separate=True)
+        return B, d
 
 
 def second_moment(aug: AugmentedMode, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact P = int_0^T z z^T dt and z(T) for dz/dt = M z, z(0) = z0.
 
-    Van Loan's block exponential gives P over one step h short enough (|M| h <= 1/2) to be
-    well conditioned; the steps are combined by binary doubling, P(2h) = P(h) + Phi P(h) Phi^T,
-    so a long window costs O(log(T |M|)) matrix products."""
+    In balanced coordinates, Van Loan's block exponential gives P over one step h short enough
+    (|B| h <= 1/2) to be well conditioned; the steps are combined by binary doubling,
+    P(2h) = P(h) + Phi P(h) Phi^T, so a long window costs O(log(T |B|)) matrix products."""
     d = aug.dim
     if T <= 0:
         return np.zeros((d, d)), z0.copy()
-    steps = max(1, int(np.ceil(T * aug.norm / 0.5)))
+    B, scale = aug.balanced
+    w0 = z0 / scale
+    steps = max(1, int(np.ceil(T * np.linalg.norm(B, 1) / 0.5)))
     h = T / steps
-    Phi = aug.phi(h)
     C = np.zeros((2 * d, 2 * d))
-    C[:d, :d] = aug.M
-    C[:d, d:] = np.outer(z0, z0)
-    C[d:, d:] = -aug.M.T
+    C[:d, :d] = B
+    C[:d, d:] = np.outer(w0, w0)
+    C[d:, d:] = -B.T
     E = expm(C * h)
-    Ph = E[:d, d:] @ Phi.T                       # int over [0, h] of z z^T
+    Phi = E[:d, :d]
+    Ph = E[:d, d:] @ Phi.T                       # int over [0, h] of w w^T
     P, Phi_acc = np.zeros((d, d)), np.eye(d)     # accumulated over the steps taken so far
     A, S = Phi, Ph                               # 2^j steps: transition and integral
     n = steps
@@ -279,4 +286,5 @@ def second_moment(aug: AugmentedMode, z0: np.ndarray, T: float) -> tuple[np.ndar
         if n:
             S = S + A @ S @ A.T
             A = A @ A
-    return 0.5 * (P + P.T), Phi_acc @ z0
+    P = scale[:, None] * P * scale[None, :]
+    return 0.5 * (P + P.T), scale * (Phi_acc @ w0)

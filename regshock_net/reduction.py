@@ -279,24 +279,36 @@ class ModeSystem:
         return sorted(syms, key=str)
 
     @cached_property
-    def _lambdas(self):
-        return (sp.lambdify(self.symbols, self.M, "numpy"), sp.lambdify(self.symbols, self.K, "numpy"))
+    def _evaluator(self):
+        """One generated function giving the nonzero entries of M and K (plain argument names,
+        so code generation stays linear in the number of entries)."""
+        plain = sp.symbols(f"p0:{len(self.symbols)}")
+        rename = dict(zip(self.symbols, plain))
+        entries = [(0, i, j, v) for (i, j), v in self.M.todok().items()] + \
+                  [(1, i, j, v) for (i, j), v in self.K.todok().items()]
+        f = sp.lambdify(plain, [sp.sympify(v).xreplace(rename) for *_, v in entries], "math")
+        where = [(w, i, j) for w, i, j, _ in entries]
+        return f, where
 
     def numeric(self, values: Mapping[sp.Symbol, float]) -> "NumericMode":
         """Evaluate with element parameter values bound (numeric solve, cached per values)."""
+        import warnings
+        from scipy.linalg import LinAlgError, LinAlgWarning, solve
         key = tuple(float(values[s]) for s in self.symbols)
         cache = self.__dict__.setdefault("_numeric_cache", {})
         if key not in cache:
-            fM, fK = self._lambdas
-            M = np.array(fM(*key), dtype=float)
-            K = np.array(fK(*key), dtype=float)
+            f, where = self._evaluator
+            mats = (np.zeros(self.M.shape), np.zeros(self.K.shape))
+            for (w, i, j), v in zip(where, f(*key)):
+                mats[w][i, j] = v
+            M, K = mats
             try:
-                T = np.linalg.solve(M, K)
-            except np.linalg.LinAlgError:
-                raise TopologyError("the network equations are singular in this mode "
-                                    f"{self.mode or ''}; check for elements that leave a node or a "
-                                    f"two-port undetermined") from None
-            if not np.all(np.isfinite(T)) or np.linalg.cond(M) > 1e14:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("error", LinAlgWarning)   # rcond estimate below eps
+                    T = solve(M, K) if M.size else np.zeros(K.shape)
+            except (LinAlgError, LinAlgWarning, ValueError):
+                T = None
+            if T is None or not np.all(np.isfinite(T)):
                 raise TopologyError("the network equations are singular in this mode "
                                     f"{self.mode or ''}; check for elements that leave a node or a "
                                     f"two-port undetermined")
@@ -305,13 +317,17 @@ class ModeSystem:
 
     @cached_property
     def symbolic_solution(self) -> sp.Matrix:
-        """T with z = T k, exact rational functions of the element symbols."""
+        """T with z = T k, exact rational functions of the element symbols (sparse LU over the
+        field of rational functions)."""
         from sympy.polys.matrices import DomainMatrix
-        gens = [sp.pi] + self.symbols
-        dom = sp.QQ.frac_field(*gens)
-        Md = DomainMatrix.from_list_sympy(*self.M.shape, self.M.tolist()).convert_to(dom)
-        Kd = DomainMatrix.from_list_sympy(*self.K.shape, self.K.tolist()).convert_to(dom)
-        return Md.lu_solve(Kd).to_Matrix()
+        dom = sp.QQ.frac_field(*([sp.pi] + self.symbols))
+
+        def sparse(A: sp.Matrix) -> DomainMatrix:
+            rows: dict[int, dict[int, Any]] = {}
+            for (i, j), v in A.todok().items():
+                rows.setdefault(i, {})[j] = dom.from_sympy(sp.sympify(v))
+            return DomainMatrix(rows, A.shape, dom)
+        return sparse(self.M).to_dense().lu_solve(sparse(self.K).to_dense()).to_Matrix()
 
 
 def _relations(rows: list[list], n_first: int, n_second: int):
