@@ -22,8 +22,9 @@ from __future__ import annotations
 
 import os
 
-# one BLAS thread: on the 2-vCPU machine of the README, multi-threaded OpenBLAS made a 121 x 121
-# SVD take anywhere from 1.6 ms to 500 ms; set OPENBLAS_NUM_THREADS yourself to override
+# one BLAS thread: on the 2-vCPU machine of the README, multi-threaded OpenBLAS made small dense
+# linear algebra (a 121 x 121 SVD) take anywhere from 1.6 ms to 500 ms; set OPENBLAS_NUM_THREADS
+# yourself to override
 for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
@@ -37,7 +38,6 @@ import mpmath as mp
 import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
-from scipy.linalg import expm, matrix_balance
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import ROOT, best_of, fmt_time, machine, table  # noqa: E402
@@ -149,8 +149,8 @@ def breakdown(repeats: int):
         model = lap("Model (bind values, topology check)", lambda: rn.Model(net))
         key = model.mode_key(None)
         sysm = lap("ModeSystem (structure, dependent stores, M z = K k)", lambda: model.system(key))
-        lap("lambdify M, K", lambda: sysm._lambdas)
-        lap("numeric solve (evaluate M, K; T = M^-1 K)", lambda: sysm.numeric(model.values))
+        lap("code generation (ModeSystem._evaluator: nonzeros of M, K)", lambda: sysm._evaluator)
+        lap("numeric solve (evaluate M, K; T = M^-1 K, rcond check)", lambda: sysm.numeric(model.values))
         lap("augmented matrix (states + node displacements + exosystem)", lambda: model.augmented(key))
         traj = lap("propagation 0..60 s (run)", lambda: run(model, T_END))
         lap("exact window energies 59..60 s (Van Loan)", lambda: traj.window(T_AVG, T_END))
@@ -218,30 +218,11 @@ def main(argv=None) -> dict:
     t_warm, res_w = best_of(lambda: rn.simulate(model, T_END, average_from=T_AVG), R, setup=warm_setup)
     assert res_w.mean_power("damper") == p_rs
     steps = breakdown(R)
-    n_steps = int(np.ceil((T_END - T_AVG) * aug.norm / 0.5))
-
-    # what-if: the same engine with the Van Loan step count taken from the balanced matrix
-    # (diagonal similarity D^-1 M D, scipy.linalg.matrix_balance), and then also with the
-    # exponentials computed in balanced coordinates; monkeypatched here, engine files untouched
-    Mb, D = matrix_balance(aug.M, permute=False)
-    bal_norm = float(np.linalg.norm(Mb, 1))
-    whatif = {}
-    for label, patch_phi in (("balanced step count", False), ("balanced steps + expm", True)):
-        m2 = rn.Model(rn.load_netlist(MODEL).network)
-        a2 = m2.augmented(m2.mode_key(None))
-        a2.__dict__["norm"] = bal_norm
-        if patch_phi:
-            Mb2, D2 = matrix_balance(a2.M, permute=False)
-            d, dinv = np.diag(D2), 1.0 / np.diag(D2)
-
-            def phi(h, a2=a2, Mb2=Mb2, d=d, dinv=dinv):
-                if h not in a2._expm:
-                    a2._expm[h] = (d[:, None] * expm(Mb2 * h)) * dinv[None, :]
-                return a2._expm[h]
-            a2.phi = phi
-        t, r2 = best_of(lambda: rn.simulate(m2, T_END, average_from=T_AVG), R, setup=a2._expm.clear)
-        whatif[label] = (t, abs(r2.mean_power("damper") - ref) / ref)
-    m_bal = m2                                         # the fully balanced what-if
+    # Van Loan steps of the 1 s window, as second_moment counts them (1-norm of the balanced
+    # matrix B = D^-1 M D); the 1-norm of M itself is printed for scale
+    bal_norm = float(np.linalg.norm(aug.balanced[0], 1))
+    raw_norm = float(np.linalg.norm(aug.M, 1))
+    n_steps = max(1, int(np.ceil((T_END - T_AVG) * bal_norm / 0.5)))
 
     # scipy -----------------------------------------------------------------------------------
     rhs = make_rhs(P)
@@ -278,35 +259,27 @@ def main(argv=None) -> dict:
 
     head = ["solver", "setting", "time", "nfev", "rel. error", "cold rs / this", "warm rs / this"]
     top = [["regshock_net", "cold: YAML -> all energies", fmt_time(t_cold), "-", f"{err_rs:.1e}", "1", "-"],
-           ["regshock_net", "warm: Model reused", fmt_time(t_warm), "-", f"{err_rs:.1e}", "-", "1"],
-           ] + [["regshock_net*", f"warm, {k}", fmt_time(t), "-", f"{e:.1e}", "-", "-"]
-                for k, (t, e) in whatif.items()]
+           ["regshock_net", "warm: Model reused", fmt_time(t_warm), "-", f"{err_rs:.1e}", "-", "1"]]
     print()
     print(table(head, top + rows))
     print("  rel. error: |P - P_ref| / P_ref of the damper's mean power over the last second")
-    print("  * what-if, not the engine as shipped: AugmentedMode.norm replaced (monkeypatch) by the 1-norm "
-          f"of the balanced matrix, {bal_norm:.1f} instead of {aug.norm:.0f};\n    second row: also "
-          "AugmentedMode.phi(h) = D expm(D^-1 M D h) D^-1")
-    best_match = min((v["time"] for k, v in results.items() if "matched" in k), default=float("nan"))
-    for k, (t, e) in whatif.items():
-        print(f"    {k}: {t / best_match:.3g} x the fastest matched solve_ivp")
     print(f"  regshock_net energy-balance residual {res.energy_balance_residual:.1e}; "
-          f"Van Loan steps in the 1 s window: {n_steps} (balanced: "
-          f"{int(np.ceil((T_END - T_AVG) * bal_norm / 0.5))})")
+          f"Van Loan steps in the 1 s window: {n_steps} (1-norm of the balanced matrix {bal_norm:.1f}; "
+          f"of M itself {raw_norm:.0f})")
     print()
     fp = fresh_process()
     print(f"first call in a fresh process: import regshock_net {fmt_time(fp['import_rn'])}, then "
           f"regshock_net cold {fmt_time(fp['first_rn'])} vs scipy DOP853 rtol 1e-8 "
           f"{fmt_time(fp['first_scipy'])} (ratio {fp['first_rn'] / fp['first_scipy']:.3g})")
     print()
-    print("regshock_net error against the window length (engine | what-if balanced steps + expm):")
-    wrows = []
+    print("regshock_net error against the window length (damper mean power, against the 40-digit reference):")
+    wrows, window_err = [], {}
     for t0 in (0.0, 30.0, T_AVG):
         ex_w = exact_mean_damper_power(P, t0, T_END)[0]
-        e_eng = abs(rn.simulate(model, T_END, average_from=t0).mean_power("damper") - ex_w) / ex_w
-        e_bal = abs(rn.simulate(m_bal, T_END, average_from=t0).mean_power("damper") - ex_w) / ex_w
-        wrows.append([f"[{t0:g}, {T_END:g}] s", f"{e_eng:.1e}", f"{e_bal:.1e}"])
-    print(table(["window", "engine", "balanced*"], wrows))
+        e = abs(rn.simulate(model, T_END, average_from=t0).mean_power("damper") - ex_w) / ex_w
+        window_err[f"{t0:g}-{T_END:g}"] = e
+        wrows.append([f"[{t0:g}, {T_END:g}] s", f"{e:.1e}"])
+    print(table(["window", "rel. error"], wrows))
     print()
     print("one-off costs vs propagation (regshock_net, each step best of "
           f"{R}, sympy cache cleared):")
@@ -321,8 +294,9 @@ def main(argv=None) -> dict:
         print(f"  matched rtol for {method}: {matched[method] if matched[method] else 'none on the grid'}")
 
     out = dict(reference=ref, reference_steady_state=ref_ss, regshock=dict(
-        cold=t_cold, warm=t_warm, whatif={k: dict(time=t, err=e) for k, (t, e) in whatif.items()}, err=err_rs,
-        value=p_rs, steps=steps, van_loan_steps=n_steps, norm=aug.norm, balanced_norm=bal_norm),
+        cold=t_cold, warm=t_warm, err=err_rs, window_errors=window_err, value=p_rs, steps=steps,
+        energy_balance_residual=res.energy_balance_residual, van_loan_steps=n_steps, norm=raw_norm,
+        balanced_norm=bal_norm),
         fresh_process=fp, scipy=results, sweep={f"{m} {r:g}": v for (m, r), v in sweep.items()},
         matched={k: v for k, v in matched.items()})
     if args.json:

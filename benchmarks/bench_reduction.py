@@ -10,20 +10,20 @@ Families (every element has its own parameter symbol, as in a real netlist):
             second flywheel Jq_i and a rotational damper: mass, J_i and Jq_i are locked, so 2 of
             the 3 inertances per unit are dependent stores (2N states, 2N dependent stores).
 
-Per N: Model(network) (binding the parameter values, topology checks); (a) ModeSystem construction (structure, dependent stores, M z = K k), best of 3 with the
-sympy cache cleared; (b) lambdify of M, K (one-off, what the first .numeric pays) and the numeric
-solve .numeric(values) (best of 5, lambdified functions cached); (c) .symbolic_solution;
-(d) state_equations (with (c) cached: substitution of the user parameters, factor/cancel of every
-entry) and printing it (str and LaTeX); the size of A (sum of sympy count_ops over its entries).
+Per N: Model(network) (binding the parameter values, topology checks); (a) ModeSystem
+construction (structure, dependent stores, M z = K k), best of 3 with the sympy cache cleared;
+(b) code generation ModeSystem._evaluator (one-off, what the first .numeric pays: one lambdify
+over the nonzero entries of M and K) and the numeric solve .numeric(values) (best of 5, the
+generated function cached, the per-values cache cleared); (c) .symbolic_solution (sparse
+conversion to the fraction field, then the LU solve); (d) state_equations (with (c) cached:
+substitution of the user parameters, factor/cancel of every entry) and printing it (str and
+LaTeX); the size of A (sum of sympy count_ops over its entries).
 
-What-if columns (clearly not the engine, computed here to size the fixes the README describes):
-(b*) lambdify of the nonzero entries only, with identifier-safe argument symbols; (c*) the same
-DomainMatrix LU solve with the matrices converted to the fraction field in sparse format.
-
-Expensive steps are skipped once the power-law prediction from the two previous sizes exceeds
---cap seconds (--whatif-cap for the what-if columns) or what is left of --budget; a step that
-runs past --hard-cap is interrupted (SIGALRM) and reported as '>cap'. Cheap steps (a) and the
-numeric what-if run first for every size; the expensive ones then run cheapest-predicted first.
+Steps (b)-(d) are skipped once the power-law prediction from the two previous sizes exceeds
+--cap seconds or what is left of --budget; a step that runs past --hard-cap is interrupted
+(SIGALRM) and reported as '>cap'. Model and (a) run first for every size; the other steps then
+run smallest size first, cheapest predicted first. --check compares (c) at the parameter values
+with (b) for every size where both ran.
 
     python benchmarks/bench_reduction.py            # ~2 min
     python benchmarks/bench_reduction.py --full     # larger caps, no budget (many minutes)
@@ -32,8 +32,9 @@ from __future__ import annotations
 
 import os
 
-# one BLAS thread: on the 2-vCPU machine of the README, multi-threaded OpenBLAS made a 121 x 121
-# SVD take anywhere from 1.6 ms to 500 ms; set OPENBLAS_NUM_THREADS yourself to override
+# one BLAS thread: on the 2-vCPU machine of the README, multi-threaded OpenBLAS made small dense
+# linear algebra (a 121 x 121 SVD) take anywhere from 1.6 ms to 500 ms; set OPENBLAS_NUM_THREADS
+# yourself to override
 for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
@@ -121,42 +122,9 @@ def mixed(N: int) -> rn.Network:
 FAMILIES = {"chain": chain, "ladder": ladder, "mixed": mixed}
 
 
-# --- what-if helpers (not the engine) ----------------------------------------------------------------
-
-def sparse_lambdify(sysm: ModeSystem):
-    """Nonzero entries of M and K, lambdified with identifier-safe symbols; returns evaluate()."""
-    safe = sp.symbols(f"p0:{len(sysm.symbols)}")
-    rep = dict(zip(sysm.symbols, safe))
-    parts = []
-    for Mat in (sysm.M, sysm.K):
-        d = Mat.todok()
-        keys = list(d)
-        f = sp.lambdify(safe, [d[k].xreplace(rep) for k in keys], "math")
-        parts.append((f, np.array([k[0] for k in keys], dtype=int), np.array([k[1] for k in keys], dtype=int),
-                      Mat.shape))
-
-    def evaluate(vals):
-        out = []
-        for f, r, c, shape in parts:
-            A = np.zeros(shape)
-            A[r, c] = f(*vals)
-            out.append(A)
-        return np.linalg.solve(out[0], out[1])
-    return evaluate
-
-
-def sparse_symbolic(sysm: ModeSystem) -> sp.Matrix:
-    """The engine's DomainMatrix LU solve, with sparse conversion to the fraction field."""
-    from sympy.polys.matrices import DomainMatrix
-    dom = sp.QQ.frac_field(*([sp.pi] + sysm.symbols))
-    Md = DomainMatrix.from_list_sympy(*sysm.M.shape, sysm.M.tolist()).to_sparse().convert_to(dom)
-    Kd = DomainMatrix.from_list_sympy(*sysm.K.shape, sysm.K.tolist()).to_sparse().convert_to(dom)
-    return Md.lu_solve(Kd).to_Matrix()
-
-
 # --- the run ----------------------------------------------------------------------------------------
 
-COLUMNS = ["construct", "lambdify", "numeric", "symbolic", "equations", "lambdify*", "symbolic*"]
+COLUMNS = ["construct", "codegen", "numeric", "symbolic", "equations"]
 
 
 def main(argv=None) -> dict:
@@ -164,26 +132,26 @@ def main(argv=None) -> dict:
     ap.add_argument("--sizes", default="2,4,8,16,32,64")
     ap.add_argument("--families", default="chain,ladder,mixed")
     ap.add_argument("--cap", type=float, default=30.0, help="skip a step predicted to take longer [s]")
-    ap.add_argument("--whatif-cap", type=float, default=10.0, help="the same for the what-if columns [s]")
     ap.add_argument("--hard-cap", type=float, default=45.0, help="interrupt a step after this [s]")
     ap.add_argument("--budget", type=float, default=110.0, help="total wall time to stay within [s]")
     ap.add_argument("--full", action="store_true",
                     help="cap 150 s, hard cap 300 s, no budget (tens of minutes)")
-    ap.add_argument("--check", action="store_true", help="check what-if results against the engine")
+    ap.add_argument("--check", action="store_true",
+                    help="check the symbolic solution at the parameter values against the numeric one")
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     if args.full:
-        args.cap, args.whatif_cap, args.hard_cap, args.budget = 150.0, 150.0, 300.0, math.inf
+        args.cap, args.hard_cap, args.budget = 150.0, 300.0, math.inf
     sizes = [int(s) for s in args.sizes.split(",")]
     families = args.families.split(",")
     start = time.perf_counter()
     print(f"reduction scaling; machine: {machine()}")
-    print(f"caps: predicted > {args.cap:g} s (what-if {args.whatif_cap:g} s) skipped, interrupted after "
+    print(f"caps: predicted > {args.cap:g} s skipped, interrupted after "
           f"{args.hard_cap:g} s, budget {args.budget:g} s")
     results: dict = {fam: [] for fam in families}
     ctx: dict = {}
 
-    # pass 1: cheap for every size -- structure, sparse numeric what-if ---------------------------
+    # pass 1: cheap for every size -- Model, structure ----------------------------------------------
     for fam in families:
         for N in sizes:
             net = FAMILIES[fam](N)
@@ -201,22 +169,28 @@ def main(argv=None) -> dict:
                        dependent=sum(1 for st in sysm.stores if st.state is None),
                        unknowns=sysm.M.shape[0], knowns=sysm.K.shape[1], symbols=len(sysm.symbols),
                        nnz=len(sysm.M.todok()))
-            vals = [model.values[x] for x in sysm.symbols]
-            row["lambdify*"], ev = _timed(lambda: sparse_lambdify(sysm))
-            row["numeric*"], T_ev = best_of(lambda: ev(vals), 5)
             results[fam].append(row)
-            ctx[(fam, N)] = dict(model=model, sysm=sysm, row=row, T_ev=T_ev)
+            ctx[(fam, N)] = dict(model=model, sysm=sysm, row=row)
             print(f"  {fam} N={N}: {sysm.n_states} states, M {sysm.M.shape[0]}x{sysm.M.shape[1]}, "
-                  f"construct {fmt_time(t1)}, lambdify* {fmt_time(row['lambdify*'])}, "
-                  f"numeric* {fmt_time(row['numeric*'])}  [{time.perf_counter() - start:.0f} s]", flush=True)
+                  f"Model {fmt_time(t_model)}, construct {fmt_time(t1)}  "
+                  f"[{time.perf_counter() - start:.0f} s]", flush=True)
 
     # pass 2: the expensive steps, cheapest predicted first, until caps or budget stop them --------
+    def check(c):
+        """Symbolic T at the parameter values against the numeric T (both must have run)."""
+        if not args.check or "T" not in c or "num" not in c:
+            return
+        env = {x: c["model"].values[x] for x in c["sysm"].symbols}
+        Ts = np.array([[float(sp.sympify(e).xreplace(env)) for e in r] for r in c["T"].tolist()])
+        c["row"]["symbolic = numeric"] = bool(np.allclose(Ts, c["num"].T, rtol=1e-8, atol=1e-10))
+
     def do_numeric(c):
-        t_l, _ = _timed(lambda: c["sysm"]._lambdas)
+        t_l, _ = _timed(lambda: c["sysm"]._evaluator)
         t_n, num = best_of(lambda: c["sysm"].numeric(c["model"].values), 5,
                            setup=lambda: c["sysm"].__dict__.pop("_numeric_cache", None))
-        c["row"].update(lambdify=t_l, numeric=t_n)
-        c["row"]["numeric* agrees"] = bool(np.allclose(c["T_ev"], num.T, rtol=1e-9, atol=1e-12))
+        c["row"].update(codegen=t_l, numeric=t_n)
+        c["num"] = num
+        check(c)
         return t_l + t_n
 
     def do_symbolic(c):
@@ -231,22 +205,12 @@ def main(argv=None) -> dict:
                         ops_A=int(sum(sp.count_ops(e) for e in eq.A)),
                         ops_B=int(sum(sp.count_ops(e) for e in eq.B)))
         c["T"] = T
-        if args.check and "Ts" in c:
-            c["row"]["symbolic* agrees"] = bool((c["Ts"] - T).applyfunc(sp.cancel).is_zero_matrix)
+        check(c)
         return t_s + (t2 - t0)
 
-    def do_sparse_symbolic(c):
-        t, Ts = _timed(lambda: sparse_symbolic(c["sysm"]))
-        c["row"]["symbolic*"] = t
-        c["Ts"] = Ts
-        if args.check and "T" in c:
-            c["row"]["symbolic* agrees"] = bool((Ts - c["T"]).applyfunc(sp.cancel).is_zero_matrix)
-        return t
-
-    groups = {"numeric": (do_numeric, ("lambdify", "numeric"), args.cap),
-              "symbolic": (do_symbolic, ("symbolic", "equations"), args.cap),
-              "symbolic*": (do_sparse_symbolic, ("symbolic*",), args.whatif_cap)}
-    order = {"numeric": 0, "symbolic": 1, "symbolic*": 2}
+    groups = {"numeric": (do_numeric, ("codegen", "numeric"), args.cap),
+              "symbolic": (do_symbolic, ("symbolic", "equations"), args.cap)}
+    order = {"numeric": 0, "symbolic": 1}
     tasks = {(fam, g): dict(i=0, ns=[], ts=[]) for fam in families for g in groups}
     while True:
         # smallest size first (every family gets its small cases), then cheapest predicted
@@ -287,36 +251,32 @@ def main(argv=None) -> dict:
     for fam, rows in results.items():
         print()
         print(f"{fam}:")
-        head = ["N", "states", "dep.", "M size", "nnz(M)", "symbols", "Model", "(a) construct", "(b) lambdify",
-                "(b) numeric", "(c) symbolic", "(d) equations", "ops(A)", "lambdify*", "numeric*",
-                "symbolic*"]
+        head = ["N", "states", "dep.", "M size", "nnz(M)", "symbols", "Model", "(a) construct", "(b) codegen",
+                "(b) numeric", "(c) symbolic", "(d) equations", "ops(A)"]
         body = [[r["N"], r.get("states", "-"), r.get("dependent", "-"),
                  f"{r.get('unknowns', '-')}x{r.get('unknowns', '-')}", r.get("nnz", "-"), r.get("symbols", "-"),
-                 fmt_time(r.get("model")), fmt_time(r.get("construct")), fmt_time(r.get("lambdify")), fmt_time(r.get("numeric")),
-                 fmt_time(r.get("symbolic")), fmt_time(r.get("equations")), r.get("ops_A", "-"),
-                 fmt_time(r.get("lambdify*")), fmt_time(r.get("numeric*")), fmt_time(r.get("symbolic*"))]
+                 fmt_time(r.get("model")), fmt_time(r.get("construct")), fmt_time(r.get("codegen")),
+                 fmt_time(r.get("numeric")), fmt_time(r.get("symbolic")), fmt_time(r.get("equations")),
+                 r.get("ops_A", "-")]
                 for r in rows]
         slopes = ["slope", "", "", "", "", ""]
-        for col in ("model", "construct", "lambdify", "numeric", "symbolic", "equations", "ops_A", "lambdify*",
-                    "numeric*", "symbolic*"):
+        for col in ("model", "construct", "codegen", "numeric", "symbolic", "equations", "ops_A"):
             pts = [(r["N"], r[col]) for r in rows if isinstance(r.get(col), (int, float))
                    and not isinstance(r.get(col), bool) and r["N"] >= 4]
-            floor = 0 if col == "ops_A" else 1e-4 if col in ("construct", "numeric", "numeric*") else 2e-3
+            floor = 0 if col == "ops_A" else 1e-4 if col in ("construct", "numeric") else 2e-3
             s = loglog_slope([p[0] for p in pts], [p[1] for p in pts], min_time=floor)
             slopes.append("-" if not np.isfinite(s) else f"{s:.2f}")
         print(table(head, body + [slopes]))
     print()
-    print("times: (a) best of 3 (once if > 1 s), sympy cache cleared; (b) lambdify once, numeric best of 5;")
-    print("(c), (d) once; '(~t)' skipped, predicted time t; 'skip' skipped after a smaller size was;")
+    print("times: Model once; (a) best of 3 (once if > 1 s), sympy cache cleared; (b) codegen")
+    print("(ModeSystem._evaluator) once, numeric best of 5; (c), (d) once; '(~t)' skipped, predicted")
+    print("time t; 'skip' skipped after a smaller size was;")
     print("slope = least-squares d log t / d log N over N >= 4 and t >= 2 ms (>= 0.1 ms for the best-of")
-    print("columns construct, numeric, numeric*; every N >= 4 for ops(A));")
-    print("* what-if, not the engine: lambdify* = nonzero entries with safe symbols, symbolic* = sparse")
-    print("  conversion before the same LU solve")
+    print("columns construct, numeric; every N >= 4 for ops(A));")
     print("Model = rn.Model(network): parameter binding and topology checks, before (a)")
-    for what in ("numeric* agrees", "symbolic* agrees"):
-        flags = [r[what] for rows in results.values() for r in rows if what in r]
-        if flags:
-            print(f"{what.split()[0]} equal to the engine's result: {sum(flags)} of {len(flags)} sizes")
+    flags = [r["symbolic = numeric"] for rows in results.values() for r in rows if "symbolic = numeric" in r]
+    if flags:
+        print(f"symbolic solution at the values equal to the numeric one: {sum(flags)} of {len(flags)} sizes")
     print(f"total {time.perf_counter() - start:.0f} s")
     if args.json:
         with open(args.json, "w") as fh:

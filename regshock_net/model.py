@@ -243,7 +243,8 @@ class AugmentedMode:
         if h not in self._expm:
             if len(self._expm) > 64:
                 self._expm.clear()
-            self._expm[h] = expm(self.M * h)
+            B, d = self.balanced                   # expm in balanced coordinates
+            self._expm[h] = d[:, None] * expm(B * h) / d[None, :]
         return self._expm[h]
 
     @cached_property
