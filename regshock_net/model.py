@@ -152,10 +152,25 @@ class Model:
                 out[b.name] = float(aug.output(f"{b.name}.flow") @ z)
         return out
 
-    def stored_energy(self, key: ModeKey, stores: Mapping[str, float]) -> float:
-        aug = self.augmented(key)
-        return sum(0.5 * self.coef(b.coef) * stores.get(b.name, 0.0) ** 2 for b in aug.system.branches
-                   if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE))
+    def default_branches(self, element: Element) -> list[Branch]:
+        """An element's branches with every switch in its first state."""
+        mode = element.modes()[0] if element.switching else None
+        return element.branches(mode, self.numeric_params[element.name])[0]
+
+    @cached_property
+    def store_branches(self) -> dict[str, list[Branch]]:
+        """Element -> its energy-store branches (switches store nothing, so every mode has these)."""
+        out = {}
+        for el in self.elements:
+            st = [b for b in self.default_branches(el) if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+            if st:
+                out[el.name] = st
+        return out
+
+    def stored_energy(self, stores: Mapping[str, float]) -> float:
+        """Total energy [J] of store values (across of across stores, flow of flow stores)."""
+        return sum(0.5 * self.coef(b.coef) * stores.get(b.name, 0.0) ** 2
+                   for bs in self.store_branches.values() for b in bs)
 
 
 class AugmentedMode:

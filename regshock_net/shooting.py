@@ -35,13 +35,6 @@ def _store_vector(model: Model, traj: Trajectory, t: float, names: list[str]) ->
     return np.array([vals.get(n, 0.0) for n in names])
 
 
-def _store_names(model: Model) -> list[str]:
-    from .elements import Kind
-    return [b.name for e in model.elements if not e.switching
-            for b in e.branches(None, model.numeric_params[e.name])[0]
-            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
-
-
 def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
     """|s(T) - s(0)| relative to the largest store vector along the orbit."""
     names = list(stores)
@@ -69,7 +62,7 @@ def _period_map(model: Model, T: float, names: list[str], s: np.ndarray) -> np.n
 
 
 def _newton_orbit(model: Model, T: float, max_iter: int = 40) -> dict[str, float]:
-    names = _store_names(model)
+    names = [b.name for bs in model.store_branches.values() for b in bs]
     s = _store_vector(model, run(model, 2 * T), 2 * T, names)
     for _ in range(4):                       # a few plain periods pull toward the orbit
         s = _period_map(model, T, names, s)

@@ -108,14 +108,14 @@ class Trajectory:
         for n in self.model.nodes:
             names += [n, f"{n}.x"]
         for el in self.model.elements:
-            br, _ = el.branches(el.modes()[0] if el.switching else None, self.model.numeric_params[el.name])
+            br = self.model.default_branches(el)
             if len(br) == 1 or el.switching:
                 names += [f"{el.name}.flow", f"{el.name}.across"]
             else:
                 for b in br:
                     names += [f"{b.name}.flow", f"{b.name}.across"]
             names.append(f"{el.name}.power")
-            if any(b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE) for b in br):
+            if el.name in self.model.store_branches:
                 names.append(f"{el.name}.stored")
         return names
 
@@ -184,10 +184,7 @@ class Trajectory:
 
     def stored_totals(self, times: np.ndarray) -> np.ndarray:
         """Total stored energy [J] at the given times."""
-        names = [f"{el.name}.stored" for el in self.model.elements
-                 if any(b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)
-                        for b in el.branches(el.modes()[0] if el.switching else None,
-                                             self.model.numeric_params[el.name])[0])]
+        names = [f"{name}.stored" for name in self.model.store_branches]
         vals = self.series(names, np.asarray(times, dtype=float))
         return np.sum([np.nan_to_num(v) for v in vals.values()], axis=0) if names else np.zeros(len(times))
 
@@ -214,9 +211,7 @@ def initial_stores(model: Model) -> dict[str, float]:
     for name, value in model.network.initial.items():
         if name not in model.element_of:
             raise SimulationError(f"initial value for unknown element '{name}'")
-        el = model.element_of[name]
-        br, _ = el.branches(el.modes()[0] if el.switching else None, model.numeric_params[name])
-        st = [b for b in br if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+        st = model.store_branches.get(name, [])
         if len(st) != 1:
             raise SimulationError("an initial value can only be given to an energy store "
                                   "(inerter, mass, inertia, capacitor, spring, inductor)", element=name)
@@ -238,7 +233,7 @@ def run(model: Model, t_end: float, switching: "SwitchingLogic | None" = None,
     x = model.consistent_state(key, before, xi)
     aug = model.augmented(key)
     z = np.concatenate([x, np.zeros(aug.N), xi])
-    jump = model.stored_energy(key, model.store_values(key, z)) - _energy_before(model, before)
+    jump = model.stored_energy(model.store_values(key, z)) - model.stored_energy(before)
     initial_modes = dict(key)
     segments: list[Segment] = []
     events: list[Event] = []
@@ -261,16 +256,6 @@ def run(model: Model, t_end: float, switching: "SwitchingLogic | None" = None,
         logic.budget(events, t_e)
         t = t_e
     return Trajectory(model, segments, events, initial_modes, jump, t_end)
-
-
-def _energy_before(model: Model, stores: Mapping[str, float]) -> float:
-    total = 0.0
-    for el in model.elements:
-        br, _ = el.branches(el.modes()[0] if el.switching else None, model.numeric_params[el.name])
-        for b in br:
-            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
-                total += 0.5 * model.coef(b.coef) * stores.get(b.name, 0.0) ** 2
-    return total
 
 
 def _rejump(model: Model, key: ModeKey, z: np.ndarray, t: float) -> np.ndarray:

@@ -126,8 +126,7 @@ class SwitchingLogic:
         x = self.model.consistent_state(key, stores, xi)
         z = np.concatenate([x, q, xi])
         after = self.model.store_values(key, z)
-        e_before = self.model.stored_energy(key, stores)
-        jump = self.model.stored_energy(key, after) - e_before
+        jump = self.model.stored_energy(after) - self.model.stored_energy(stores)
         if not allow_jump:
             mismatch = max((abs(after[k] - stores.get(k, 0.0)) for k in after), default=0.0)
             size = max((abs(v) for v in stores.values()), default=0.0)
