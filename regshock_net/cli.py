@@ -178,7 +178,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_simulate)
     e = sub.add_parser("equations", help="print the state equations of a mode")
     common(e)
-    e.add_argument("--mode", help="NAME=on|off,... (default: every switch on)")
+    e.add_argument("--mode", help="NAME=state,... (default: the mode a run starts in; switches not "
+                                  "named take their first state)")
     e.add_argument("--latex", action="store_true", help="print LaTeX")
     e.set_defaults(func=cmd_equations)
     try:

@@ -61,9 +61,15 @@ def _input_expr(channel: str, order: int) -> sp.Expr:
 
 
 def state_equations(network: Network | Model, mode: Mapping[str, str] | None = None) -> StateEquations:
-    """Symbolic state equations of a mode (default: every switch in its first state)."""
+    """Symbolic state equations of a mode; by default the mode a run starts in (switches not
+    named in `mode` take their first state)."""
     model = network if isinstance(network, Model) else Model(network)
-    key = model.mode_key(mode)
+    if mode is None and model.switches:
+        from .simulation import initial_stores
+        from .switching import SwitchingLogic
+        key = SwitchingLogic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
+    else:
+        key = model.mode_key(mode)
     sysm = model.system(key)
     T = sysm.symbolic_solution
     subs = model.network.symbolic_values(model.env)

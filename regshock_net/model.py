@@ -15,6 +15,7 @@ import sympy as sp
 from scipy.linalg import expm, lstsq
 
 from .elements import GROUND, Branch, Element, Kind, constant_waveform
+from .errors import ParameterError
 from .exosystem import Exosystem
 from .network import Network, check_topology
 from .reduction import ModeSystem, NumericMode
@@ -50,7 +51,16 @@ class Model:
 
     # --- modes -------------------------------------------------------------------------------
     def mode_key(self, mode: Mapping[str, str] | None) -> ModeKey:
+        """Canonical key of a mode; switches not named take their first state."""
         mode = dict(mode or {})
+        names = {s.name: s for s in self.switches}
+        for name, state in mode.items():
+            if name not in names:
+                raise ParameterError(f"no switch '{name}' in the network; switches: "
+                                     f"{', '.join(names) or 'none'}")
+            if state not in names[name].modes():
+                raise ParameterError(f"switch '{name}' has no state '{state}'; its states are "
+                                     f"{', '.join(names[name].modes())}", element=name)
         return tuple(sorted((s.name, mode.get(s.name, s.modes()[0])) for s in self.switches))
 
     def branches(self, key: ModeKey) -> tuple[list[Branch], list]:
