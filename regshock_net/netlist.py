@@ -129,6 +129,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float]) -> Netli
     _read_initial(ctx, net, data.get("initial") or {}, data)
     analyses = [_read_analysis(ctx, a) for a in _as_list(ctx, data.get("analyses") or [], "analyses", data)]
     outputs = [str(o) for o in _as_list(ctx, data.get("outputs") or [], "outputs", data)]
+    _check_outputs(ctx, net, outputs, data)
     try:
         net.node_domains()
         net.check(net.environment())
@@ -376,6 +377,21 @@ def _read_initial(ctx: _Context, net: Network, initial: Any, parent: Any) -> Non
         if str(name) not in names:
             raise ctx.error(NetlistError, f"initial value for unknown element '{name}'", initial, name)
         net.set_initial(str(name), ctx.numeric(value, f"initial value of '{name}'", None, initial, name))
+
+
+def _check_outputs(ctx: _Context, net: Network, outputs: list[str], parent: Any) -> None:
+    """Each output names a node (NODE, NODE.x) or an element quantity."""
+    nodes = set(net.nodes())
+    elements = {e.name for e in net.flat_elements()} | set(net.macro_members())
+    for name in outputs:
+        base, _, what = name.rpartition(".")
+        port_base, _, port = base.rpartition(".")
+        ok = (name in nodes or (what == "x" and base in nodes)
+              or (base in elements and what in ("flow", "across", "power", "stored"))
+              or (port_base in elements and port in ("port1", "port2") and what in ("flow", "across")))
+        if not ok:
+            raise ctx.error(NetlistError, f"output '{name}' names no quantity; use NODE, NODE.x, ELEMENT.flow, "
+                            f"ELEMENT.across, ELEMENT.power or ELEMENT.stored", parent, "outputs")
 
 
 def _read_analysis(ctx: _Context, item: Any) -> Analysis:

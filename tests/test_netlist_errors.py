@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+import regshock_net as rn
+
 from regshock_net import (NetlistError, ParameterError, RegshockError, TopologyError, load_netlist,
                           loads_netlist, simulate)
 
@@ -214,3 +216,23 @@ def test_across_source_loop_through_transformer_rejected_at_load_with_line():
     with pytest.raises(TopologyError) as info:
         loads_netlist(XLOOP)
     assert "<string>:8:" in str(info.value) or "<string>:10:" in str(info.value)
+
+
+def test_unknown_output_is_rejected_at_load_with_its_line():
+    text = """regshock: 1
+elements:
+  - {name: F, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: 1, frequency: 1}}
+  - {name: c1, type: damper, nodes: [x, ground], c: 2}
+outputs: [x, c1.power, c2.power]
+"""
+    with pytest.raises(rn.NetlistError) as exc:
+        rn.loads_netlist(text)
+    assert "c2.power" in str(exc.value) and "<string>:5" in str(exc.value)
+
+
+def test_unknown_switch_or_state_in_a_mode_is_a_typed_error():
+    net = rn.load_netlist(Path(__file__).resolve().parents[1] / "models" / "mmr_rig_velocity.yaml").network
+    with pytest.raises(rn.ParameterError, match="has no state 'of'; its states are on, off"):
+        rn.state_equations(net, {"rectifier.forward": "of"})
+    with pytest.raises(rn.ParameterError, match="no switch 'rect'"):
+        rn.state_equations(net, {"rect": "on"})
