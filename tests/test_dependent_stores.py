@@ -15,20 +15,12 @@ import math
 
 import numpy as np
 import pytest
+from helpers import close
 
 from regshock_net import Constant, Cosine, Network, Sine, simulate, steady_state
 from regshock_net.components import (AngularVelocitySource, Damper, DisplacementSource, ForceSource,
                                      Gear, Inerter, Inertia, LeadScrew, Mass, RotationalDamper,
                                      Spring, TorqueSource, VelocitySource)
-
-
-def close(got, expected, rel, scale=None):
-    got, expected = np.asarray(got, float), np.asarray(expected, float)
-    assert np.all(np.isfinite(got)), f"non-finite values: {got}"
-    s = np.max(np.abs(expected)) if scale is None else scale
-    err = np.max(np.abs(got - expected))
-    assert err <= rel * s, f"max error {err:.3e} > {rel:.1e} * {s:.3e}"
-
 
 V0, FREQ, M = 0.3, 1.2, 4.0
 W = 2 * math.pi * FREQ

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import close
 import yaml
 
 from reference.phasor import phasors, steady_state_powers
@@ -23,16 +24,6 @@ from regshock_net.components import (Capacitor, CurrentSource, Damper, ForceSour
 
 ROOT = Path(__file__).resolve().parents[1]
 NETLISTS = Path(__file__).resolve().parent / "netlists"
-
-
-def close(got, expected, rel, scale=None):
-    """|got - expected| <= rel * scale elementwise (scale: max |expected| by default)."""
-    got, expected = np.asarray(got, float), np.asarray(expected, float)
-    assert np.all(np.isfinite(got)), f"non-finite values: {got}"
-    s = np.max(np.abs(expected)) if scale is None else scale
-    err = np.max(np.abs(got - expected))
-    assert err <= rel * s, f"max error {err:.3e} > {rel:.1e} * {s:.3e}"
-
 
 # ---------------------------------------------------------------------------------------------
 # 1. linear clamped rig (thesis 3.1, 3.3.1): b = 10 kg, k = 394 N/m, c_e = 10, c_m = 15 N s/m,

@@ -28,11 +28,11 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import regshock_net as rn
+from helpers import add_mmr
 from regshock_net import SimulationError
 from regshock_net.components import (AngularVelocitySource, BridgeRectifier, CoulombFriction,
-                                     DcGenerator, Diode, ForceSource, Gear, Inertia, Mass, Mmr,
-                                     Resistor, RotationalDamper, Spring, SpragClutch,
-                                     TorqueSource)
+                                     DcGenerator, Diode, ForceSource, Inertia, Mass, Mmr,
+                                     Resistor, RotationalDamper, Spring, TorqueSource)
 from regshock_net.model import Model
 from regshock_net.simulation import Event, run
 from regshock_net.switching import SwitchingLogic
@@ -52,13 +52,7 @@ def velocity_rig(W=0.55, f=1.0, J=1.21, c_e=1.0, primitives=False, name="rig") -
     """Thesis 3.2.2: shaft speed W cos(2 pi f t) -> MMR -> generator J loaded by c_e."""
     net = rn.Network(name)
     net.add(AngularVelocitySource("shaft", ["w_in", "ground"], waveform=rn.Cosine(amplitude=W, frequency=f)))
-    if primitives:
-        net.add(Gear("plus", ["w_in", "ground", "a", "ground"], r=1),
-                SpragClutch("c_plus", ["a", "w_g"]),
-                Gear("minus", ["w_in", "ground", "b", "ground"], r=-1),
-                SpragClutch("c_minus", ["b", "w_g"]))
-    else:
-        net.add(Mmr("rectifier", ["w_in", "ground", "w_g", "ground"]))
+    add_mmr(net, "w_in", "w_g", primitives)
     net.add(Inertia("generator", ["w_g"], J=J), RotationalDamper("load", ["w_g", "ground"], c=c_e))
     return net
 
@@ -68,13 +62,7 @@ def torque_rig(T0=1.0, f=10.0, J_2=0.105, c_m=15.0, J_g=0.221, c_e=1.0, primitiv
     net = rn.Network("torque-rig")
     net.add(TorqueSource("torque", ["w_in", "ground"], waveform=rn.Sine(amplitude=T0, frequency=f)),
             Inertia("primary", ["w_in"], J=J_2), RotationalDamper("mechanical", ["w_in", "ground"], c=c_m))
-    if primitives:
-        net.add(Gear("plus", ["w_in", "ground", "a", "ground"], r=1),
-                SpragClutch("c_plus", ["a", "w_g"]),
-                Gear("minus", ["w_in", "ground", "b", "ground"], r=-1),
-                SpragClutch("c_minus", ["b", "w_g"]))
-    else:
-        net.add(Mmr("rectifier", ["w_in", "ground", "w_g", "ground"]))
+    add_mmr(net, "w_in", "w_g", primitives)
     net.add(Inertia("generator", ["w_g"], J=J_g), RotationalDamper("electrical", ["w_g", "ground"], c=c_e))
     return net
 

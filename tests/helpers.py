@@ -1,0 +1,28 @@
+"""Small helpers shared by the tests."""
+from __future__ import annotations
+
+import numpy as np
+
+import regshock_net as rn
+from regshock_net.components import Gear, SpragClutch
+
+
+def close(got, expected, rel, scale=None):
+    """|got - expected| <= rel * scale elementwise (scale: max |expected| by default)."""
+    got, expected = np.asarray(got, float), np.asarray(expected, float)
+    assert np.all(np.isfinite(got)), f"non-finite values: {got}"
+    s = np.max(np.abs(expected)) if scale is None else scale
+    err = np.max(np.abs(got - expected))
+    assert err <= rel * s, f"max error {err:.3e} > {rel:.1e} * {s:.3e}"
+
+
+def add_mmr(net: rn.Network, w_in: str, w_out: str, primitives: bool) -> None:
+    """An MMR from w_in to w_out: the shipped macro, or built from gears and sprag clutches."""
+    from regshock_net.components import Mmr
+    if primitives:
+        net.add(Gear("plus", [w_in, "ground", "a", "ground"], r=1),
+                SpragClutch("c_plus", ["a", w_out]),
+                Gear("minus", [w_in, "ground", "b", "ground"], r=-1),
+                SpragClutch("c_minus", ["b", w_out]))
+    else:
+        net.add(Mmr("rectifier", [w_in, "ground", w_out, "ground"]))
