@@ -1,0 +1,26 @@
+"""`regshock simulate --json` against the Python API and a closed form (eq 4-11)."""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+MODEL = Path(__file__).resolve().parents[1] / "models" / "rectifier_bridge.yaml"
+
+
+def test_json_node_means_give_the_rectifier_dc_voltage_of_eq_4_11():
+    out = subprocess.run([sys.executable, "-m", "regshock_net", "simulate", str(MODEL), "--set", "f=6", "--json"],
+                         capture_output=True, text=True, check=True).stdout
+    doc = json.loads(out)
+    V = 0.114 * 0.02 * 2 * math.pi / 0.025 / 10 * 2 * math.pi * 6     # V_max = 2 pi f k
+    theta = math.asin(0.7 / V)
+    mean = 2 / math.pi * (V * math.cos(theta) - 0.7 * (math.pi / 2 - theta))   # eq 4-11, V_D = 0.7 V
+    assert doc["nodes"]["dc"]["mean"] == pytest.approx(mean, rel=1e-10)
+    assert doc["nodes"]["p"]["mean"] is None          # the AC side floats while every diode is off
+    # the load's mean power is the mean square over R_L = 1 ohm
+    assert doc["elements"]["load"]["mean_power"] == pytest.approx(doc["nodes"]["dc"]["rms"] ** 2, rel=1e-10)
+    assert doc["energy_balance_residual"] < 1e-10
