@@ -24,3 +24,20 @@ def test_json_node_means_give_the_rectifier_dc_voltage_of_eq_4_11():
     # the load's mean power is the mean square over R_L = 1 ohm
     assert doc["elements"]["load"]["mean_power"] == pytest.approx(doc["nodes"]["dc"]["rms"] ** 2, rel=1e-10)
     assert doc["energy_balance_residual"] < 1e-10
+
+
+def test_design_section_7_example_reproduces_the_design_json():
+    """DESIGN sections 7 and 8: the displacement-driven MMR rig; numbers printed there."""
+    path = Path(__file__).resolve().parent / "netlists" / "design_example.yaml"
+    doc = json.loads(subprocess.run([sys.executable, "-m", "regshock_net", "simulate", str(path), "--json"],
+                                    capture_output=True, text=True, check=True).stdout)
+    assert doc["window"] == [9.0, 10.0]
+    assert doc["elements"]["load"]["mean_power"] == pytest.approx(1276.67, abs=0.005)
+    assert doc["switches"]["rectifier.forward"]["on_fraction"] == pytest.approx(0.365, abs=5e-4)
+    assert doc["initial_modes"] == {"rectifier.forward": "on", "rectifier.backward": "off"}
+    assert doc["initial_jump_energy"] == pytest.approx(150.9, abs=0.05)
+    # the generator starts at the screw speed 2 pi X w / lead: jump energy 1/2 J w0^2 exactly
+    w0 = 2 * math.pi / 0.025 * 0.01 * 2 * math.pi
+    assert doc["initial_jump_energy"] == pytest.approx(0.5 * 1.21 * w0**2, rel=1e-12)
+    assert doc["events"][0] == {"t": pytest.approx(0.1465, abs=5e-5), "element": "rectifier.forward", "state": "off"}
+    assert doc["energy_balance_residual"] < 1e-10
