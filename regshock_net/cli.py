@@ -139,7 +139,8 @@ def _print_summary(result) -> None:
         for name, s in result.switch_summary().items():
             print(f"  switch {name}: {s['events']} events, on {100 * s['on_fraction']:.2f} % of the window")
     print(f"  energy balance residual: {result.energy_balance_residual:.3e}")
-    if result.initial_jump_energy:
+    scale = max((abs(e) for e in result.element_energies().values()), default=0.0)
+    if abs(result.initial_jump_energy) > 1e-9 * scale:       # not rounding noise
         print(f"  initial jump energy: {result.initial_jump_energy:.6g} J")
 
 
