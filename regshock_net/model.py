@@ -235,8 +235,9 @@ class AugmentedMode:
         return self.lift_floating(self.num.row(("e", node)))
 
     @cached_property
-    def spectral_radius(self) -> float:
-        return float(max(np.abs(np.linalg.eigvals(self.M)), default=0.0)) if self.dim else 0.0
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of M (the mode's dynamics, the inputs' frequencies and integrators)."""
+        return np.linalg.eigvals(self.balanced[0]) if self.dim else np.zeros(0)
 
     def output(self, name: str) -> np.ndarray:
         """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""

@@ -191,22 +191,20 @@ class SwitchingLogic:
         if gs is None or not gs.owners:
             return None
         aug = self.model.augmented(key)
-        rho = max(aug.spectral_radius, 1e-9)
-        h = min(0.2 / rho, t1 - t0)
-        steps = int(np.ceil((t1 - t0) / h))
-        h = (t1 - t0) / steps
-        Phi = aug.phi(h)
         G, GM = gs.G, gs.G @ aug.M
         absG = np.abs(G)
         zk = z
         gk = G @ zk
         gk[np.abs(gk) <= _zero_tolerance(absG, zk)] = 0.0     # starts on its boundary
         dk = GM @ zk
-        for k in range(steps):
-            zn = Phi @ zk
+        tau_k, span = 0.0, t1 - t0
+        while tau_k < span:
+            h = min(self._grid_step(aug, tau_k), span - tau_k)
+            if span - tau_k - h < 1e-12 * span:
+                h = span - tau_k
+            zn = aug.phi(h) @ zk
             gn, dn = G @ zn, GM @ zn
             tol = _zero_tolerance(absG, zn)
-            tau_k = k * h
             hit = None
             for i in np.nonzero((gn < -tol) | ((dk < 0) & (dn > 0)))[0]:
                 root = self._root(aug, G[i], GM[i], z, tau_k, tau_k + h, gk[i], gn[i], dk[i], dn[i], t0,
@@ -216,7 +214,23 @@ class SwitchingLogic:
             if hit is not None:
                 return t0 + hit, aug.phi(hit) @ z
             zk, gk, dk = zn, gn, dn
+            tau_k += h
         return None
+
+    @staticmethod
+    def _grid_step(aug: AugmentedMode, tau: float) -> float:
+        """Bracketing step at tau into a segment: 0.2 / |lambda| of the fastest mode still alive
+        (a stable mode is gone once Re(lambda) tau < -40), on a power-of-two ladder so the
+        step exponentials are reused. A fast transient after an event is resolved, then the
+        step grows to the slow dynamics."""
+        lam = aug.eigenvalues
+        if lam.size == 0:
+            return np.inf
+        fastest = float(np.abs(lam).max()) or 1e-9
+        alive = np.abs(lam[lam.real * tau > -40.0]) if tau > 0 else np.abs(lam)
+        rate = max(float(alive.max()) if alive.size else 0.0, 1e-9)
+        h_min = 0.2 / fastest
+        return h_min * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0)))
 
     def _root(self, aug, g, dg, z0, a, b, ga, gb, da, db, t0, tol):
         """First zero of g(tau) = g . expm(M tau) z0 in (a, b] going negative, or None."""

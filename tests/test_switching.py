@@ -509,3 +509,24 @@ def test_cli_simulate_json_keys():
     t1 = t1_closed_form(1.0, 1.21, 1.0)
     assert abs(doc["events"][0]["t"] - t1) <= 1e-10
     assert doc["events"][0]["element"] == "rectifier.forward" and doc["events"][0]["state"] == "off"
+
+
+def test_stiff_bridge_grid_resolves_the_fast_transient_then_grows():
+    """r_on C = 1e-7 s next to a 50 Hz input: the bracketing step starts at the fast time scale
+    after each event and grows to the slow one; events and energy stay exact."""
+    path = Path(__file__).resolve().parent / "netlists" / "switching" / "stiff_bridge.yaml"
+    net = rn.load_netlist(path).network
+    r = rn.simulate(net, 0.1, average_from=0.08)
+    assert r.energy_balance_residual < 1e-9
+    counts = {k: v["events"] for k, v in r.switch_summary().items()}
+    assert counts == {"bridge.d1": 10, "bridge.d2": 10, "bridge.d3": 10, "bridge.d4": 10}
+    model = r.model
+    aug = max((model.augmented(seg.key) for seg in r.trajectory.segments),
+              key=lambda a: np.abs(a.eigenvalues).max())          # a conducting mode: r_on C
+    steps = [SwitchingLogic._grid_step(aug, tau) for tau in (0.0, 1e-7, 1e-6, 1e-5, 1e-3)]
+    assert steps == sorted(steps) and steps[-1] > 100 * steps[0]
+    # guards are tracked exactly: diode currents at the off events are zero
+    for e in r.events:
+        if e.state == "off":
+            i = r.series([f"{e.element}.flow"], np.array([e.t - 1e-12]))[f"{e.element}.flow"][0]
+            assert abs(i) < 1e-6
