@@ -593,7 +593,9 @@ class _Equations:
                 if not det_m:
                     raise AnalysisError("the Laplace-domain network equations are singular in this mode "
                                         f"{self.mode or ''}: part of the network is undetermined (an isolated "
-                                        f"transformer port, or a node fixed by nothing)")
+                                        f"transformer port, a node fixed by nothing, or switches closed in a "
+                                        f"loop such as both clutches of an MMR); pick another mode with "
+                                        f"--mode NAME=off,...")
             crow, cden = poly_row(cform)
             num = _bareiss(prow, self.n, R, crow, order)
             out.append(K.field.new(-num, det_m * cden) if num else K.zero)
