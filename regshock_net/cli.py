@@ -81,8 +81,7 @@ def cmd_check(args) -> int:
     else:
         print("  switches: none (one linear mode)")
     from .simulation import initial_stores
-    from .switching import SwitchingLogic
-    key = SwitchingLogic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
+    key = model.logic.initial_mode(initial_stores(model), model.exo.state_at(0.0))
     sysm = model.system(key)
     label = ", ".join(f"{k}={v}" for k, v in key) if key else "linear"
     print(f"  initial mode ({label}): {sysm.n_states} state(s) "

@@ -66,8 +66,7 @@ def state_equations(network: Network | Model, mode: Mapping[str, str] | None = N
     model = network if isinstance(network, Model) else Model(network)
     if mode is None and model.switches:
         from .simulation import initial_stores
-        from .switching import SwitchingLogic
-        key = SwitchingLogic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
+        key = model.logic.initial_mode(initial_stores(model), model.exo.state_at(0.0))
     else:
         key = model.mode_key(mode)
     sysm = model.system(key)

@@ -96,6 +96,12 @@ class Model:
             self._coef_cache[expr] = float(e.xreplace({s: self.values[s] for s in e.free_symbols}))
         return self._coef_cache[expr]
 
+    @cached_property
+    def logic(self):
+        """The switching logic of this model (guards cached per mode across runs)."""
+        from .switching import SwitchingLogic
+        return SwitchingLogic(self)
+
     # --- consistent (impulsive) start ----------------------------------------------------------
     def consistent_state(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray) -> np.ndarray:
         """States of mode `key` after the jump a real network makes from store values `stores`

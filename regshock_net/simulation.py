@@ -225,8 +225,7 @@ def run(model: Model, t_end: float, switching: "SwitchingLogic | None" = None,
     the network's initial values), made consistent by the jump a real network would make."""
     if not (t_end > 0 and math.isfinite(t_end)):
         raise SimulationError(f"t_end must be a positive time, got {t_end}")
-    from .switching import SwitchingLogic
-    logic = switching or SwitchingLogic(model)
+    logic = switching or model.logic
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
     key = logic.initial_mode(before, xi)

@@ -182,7 +182,6 @@ class SwitchingLogic:
         if best is None:
             raise SimulationError("no switching mode is consistent at t = 0: check the orientation of "
                                   f"the switches ({', '.join(names)}) and the initial values")
-        self._start = best[2]
         return best[1]
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
