@@ -107,6 +107,11 @@ class Model:
         """States of mode `key` after the jump a real network makes from store values `stores`
         (across of across-stores, flow of flow-stores; missing = 0): impulses pass only through
         across stores, across sources and transformers, and balance at every node."""
+        return self.consistent_jump(key, stores, xi)[0]
+
+    def consistent_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray
+                        ) -> tuple[np.ndarray, dict[str, float]]:
+        """(states after the jump, impulse [N s, N m s, C] through every across source)."""
         sysm = self.system(key)
         br = [b for b in sysm.branches if b.kind in (Kind.ACROSS_STORE, Kind.ACROSS_SOURCE) or b.kind is None]
         N = len(self.nodes)
@@ -155,7 +160,8 @@ class Model:
                 x[i] = across(b) @ sol
             else:
                 x[i] = stores.get(b.name, 0.0)
-        return x
+        impulses = {b.name: float(sol[col[b.name]]) for b in br if b.kind is Kind.ACROSS_SOURCE} if rows else {}
+        return x, impulses
 
     def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:
         """Across of every across store, flow of every flow store, in mode `key` at z."""

@@ -172,17 +172,61 @@ class SwitchingLogic:
 
     # --- the three hooks of the simulator ---------------------------------------------------------------
     def initial_mode(self, stores: Mapping[str, float], xi: np.ndarray) -> ModeKey:
-        """The mode at t = 0 consistent with the stores (after the jump) and the inputs."""
+        """The mode a run starts in (see ``start``)."""
+        return self.start(stores, xi)[0]
+
+    def start(self, stores: Mapping[str, float], xi: np.ndarray) -> tuple[ModeKey, np.ndarray]:
+        """Mode and augmented state at t = 0+. The network first makes its impulsive jump in
+        some mode J whose switches carry admissible impulses (a clutch or diode only forward,
+        friction none); from the stores after the jump, the run continues in the jump-free
+        consistent mode C (C may differ from J: a clutch that takes the start-up impulse can
+        overrun at once)."""
+        n_nodes = len(self.model.nodes)
         if not self.switches:
-            return self.model.mode_key(None)
-        default = dict(self.model.mode_key(None))
+            key = self.model.mode_key(None)
+            x = self.model.consistent_state(key, stores, xi)
+            return key, np.concatenate([x, np.zeros(n_nodes), xi])
         names = [s.name for s in self.switches]
-        z_old = np.concatenate([np.zeros(len(self.model.nodes)), xi])
-        best = self._choose(self._combinations(names, {}), stores, z_old, 0, True, default)
+        default = dict(self.model.mode_key(None))
+        best = None
+        for jump_key in sorted(self._combinations(names, {}), key=self._conducting):
+            if best is not None and best[0][0] == 0 and self._conducting(jump_key) > best[0][1]:
+                break
+            if not self._admissible_jump(jump_key, stores, xi):
+                continue
+            x = self.model.consistent_state(jump_key, stores, xi)
+            z_j = np.concatenate([x, np.zeros(n_nodes), xi])
+            after = self.model.store_values(jump_key, z_j)
+            chosen = self._choose(self._combinations(names, {}), after, z_j, len(x), False, dict(jump_key))
+            if chosen is None:
+                continue
+            jump = self.model.stored_energy(after) - self.model.stored_energy(stores)
+            rank = (round(abs(jump), 12), self._conducting(jump_key),
+                    sum(1 for k, v in chosen[1] if default.get(k) != v))
+            if best is None or rank < best[0]:
+                best = (rank, chosen[1], chosen[2])
         if best is None:
             raise SimulationError("no switching mode is consistent at t = 0: check the orientation of "
                                   f"the switches ({', '.join(names)}) and the initial values")
-        return best[1]
+        return best[1], best[2]
+
+    def _admissible_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray) -> bool:
+        """Impulses through closed switches point forward (none through sticking friction)."""
+        try:
+            self.model.augmented(key)
+        except TopologyError:
+            self._valid[key] = False
+            return False
+        _, impulses = self.model.consistent_jump(key, stores, xi)
+        scale = max((abs(v) for v in impulses.values()), default=0.0)
+        for name, state in key:
+            p = impulses.get(name, 0.0)
+            if self.model.element_of[name].conducting_states() == {"stick"}:
+                if state == "stick" and abs(p) > 1e-9 * max(scale, 1e-300):
+                    return False
+            elif p < -1e-9 * max(scale, 1e-300):
+                return False
+        return True
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
@@ -237,6 +281,8 @@ class SwitchingLogic:
         xtol = 1e-13 * max(1.0, t0 + b)
         if gb >= -tol:                               # a dip between grid points?
             fd = lambda tau: float(dg @ (aug.phi(tau) @ z0))  # noqa: E731
+            if not fd(a) < 0 < fd(b):                # rounding flipped a tiny slope: no dip
+                return None
             tm = brentq(fd, a, b, xtol=xtol)
             if f(tm) >= -tol:
                 return None
@@ -249,6 +295,11 @@ class SwitchingLogic:
             if f(a + step) < 0:
                 return a if a > 0 else max(step, 1e-15 * max(1.0, t0))
             a = lo + step
+        fa, fb = f(a), f(b)
+        if fb >= 0:
+            return None
+        if fa <= 0:
+            return a
         return brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps)
 
     def transition(self, key: ModeKey, z: np.ndarray, t: float):

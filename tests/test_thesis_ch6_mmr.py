@@ -1,0 +1,65 @@
+"""Thesis Tables 6-3 and 6-4 (MMR shock absorber in a quarter car under a velocity-source road)
+against the independent values of reference/thesis_cases.json (6 significant figures), with
+models/quarter_car_mmr.yaml and its linear counterpart. Values are copied here so the test
+runs where the shared reference is absent."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import pytest
+
+import regshock_net as rn
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
+# (id, model, c_e [N s/m], b_2 [kg], quantity, independent [W])
+CASES = [
+    ('T6-3/ce=50/ms=240/steady/MMR/P_e', 'MMR', 50.0, 70.0, 'P_e', 8.0819),
+    ('T6-3/ce=50/ms=240/steady/MMR/P_m', 'MMR', 50.0, 70.0, 'P_m', 78.2406),
+    ('T6-3/ce=50/ms=240/steady/lin/P_e', 'lin', 50.0, 70.0, 'P_e', 8.14156),
+    ('T6-3/ce=50/ms=240/steady/lin/P_m', 'lin', 50.0, 70.0, 'P_m', 122.123),
+    ('T6-3/ce=100/ms=240/steady/MMR/P_e', 'MMR', 100.0, 70.0, 'P_e', 13.47),
+    ('T6-3/ce=100/ms=240/steady/MMR/P_m', 'MMR', 100.0, 70.0, 'P_m', 74.7775),
+    ('T6-3/ce=100/ms=240/steady/lin/P_e', 'lin', 100.0, 70.0, 'P_e', 14.5422),
+    ('T6-3/ce=100/ms=240/steady/lin/P_m', 'lin', 100.0, 70.0, 'P_m', 109.067),
+    ('T6-3/ce=200/ms=240/steady/MMR/P_e', 'MMR', 200.0, 70.0, 'P_e', 21.2078),
+    ('T6-3/ce=200/ms=240/steady/MMR/P_m', 'MMR', 200.0, 70.0, 'P_m', 68.1042),
+    ('T6-3/ce=200/ms=240/steady/lin/P_e', 'lin', 200.0, 70.0, 'P_e', 23.5833),
+    ('T6-3/ce=200/ms=240/steady/lin/P_m', 'lin', 200.0, 70.0, 'P_m', 88.4373),
+    ('T6-3/ce=400/ms=240/steady/MMR/P_e', 'MMR', 400.0, 70.0, 'P_e', 30.3508),
+    ('T6-3/ce=400/ms=240/steady/MMR/P_m', 'MMR', 400.0, 70.0, 'P_m', 54.0622),
+    ('T6-3/ce=400/ms=240/steady/lin/P_e', 'lin', 400.0, 70.0, 'P_e', 32.7241),
+    ('T6-3/ce=400/ms=240/steady/lin/P_m', 'lin', 400.0, 70.0, 'P_m', 61.3578),
+    ('T6-4/b2=10/ms=240/steady/MMR/P_e', 'MMR', 400.0, 10.0, 'P_e', 26.6083),
+    ('T6-4/b2=10/ms=240/steady/MMR/P_m', 'MMR', 400.0, 10.0, 'P_m', 49.8759),
+    ('T6-4/b2=10/ms=240/steady/lin/P_e', 'lin', 400.0, 10.0, 'P_e', 26.7031),
+    ('T6-4/b2=10/ms=240/steady/lin/P_m', 'lin', 400.0, 10.0, 'P_m', 50.0683),
+    ('T6-4/b2=70/ms=240/steady/MMR/P_e', 'MMR', 400.0, 70.0, 'P_e', 30.3508),
+    ('T6-4/b2=70/ms=240/steady/MMR/P_m', 'MMR', 400.0, 70.0, 'P_m', 54.0622),
+    ('T6-4/b2=70/ms=240/steady/lin/P_e', 'lin', 400.0, 70.0, 'P_e', 32.7241),
+    ('T6-4/b2=70/ms=240/steady/lin/P_m', 'lin', 400.0, 70.0, 'P_m', 61.3578),
+    ('T6-4/b2=100/ms=240/steady/MMR/P_e', 'MMR', 400.0, 100.0, 'P_e', 31.2787),
+    ('T6-4/b2=100/ms=240/steady/MMR/P_m', 'MMR', 400.0, 100.0, 'P_m', 53.3586),
+    ('T6-4/b2=100/ms=240/steady/lin/P_e', 'lin', 400.0, 100.0, 'P_e', 33.9121),
+    ('T6-4/b2=100/ms=240/steady/lin/P_m', 'lin', 400.0, 100.0, 'P_m', 63.5851),
+    ('T6-4/b2=200/ms=240/steady/MMR/P_e', 'MMR', 400.0, 200.0, 'P_e', 32.7383),
+    ('T6-4/b2=200/ms=240/steady/MMR/P_m', 'MMR', 400.0, 200.0, 'P_m', 49.9812),
+    ('T6-4/b2=200/ms=240/steady/lin/P_e', 'lin', 400.0, 200.0, 'P_e', 26.7711),
+    ('T6-4/b2=200/ms=240/steady/lin/P_m', 'lin', 400.0, 200.0, 'P_m', 50.1959),
+]
+
+
+@lru_cache(maxsize=None)
+def powers(kind: str, c_e: float, b_2: float) -> tuple[float, float]:
+    name = "quarter_car_mmr.yaml" if kind == "MMR" else "quarter_car_mmr_linear.yaml"
+    r = rn.steady_state(rn.load_netlist(MODELS / name, {"c_e": c_e, "b_2": b_2}).network)
+    assert r.steady_state_residual < 1e-9 and r.energy_balance_residual < 1e-9
+    return r.mean_power("electrical"), r.mean_power("mechanical")
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
+def test_table_6_3_and_6_4_against_independent_values(case):
+    _, kind, c_e, b_2, quantity, independent = case
+    p_e, p_m = powers(kind, c_e, b_2)
+    got = p_e if quantity == "P_e" else p_m
+    assert got == pytest.approx(independent, rel=5e-6)
