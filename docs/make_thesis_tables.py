@@ -296,6 +296,32 @@ def main(argv=None):
     P("(its potentials read NaN; the EMF p - n is still k w) and P_dc = 0 exactly.")
     P("")
 
+    # --- Tables 6-3, 6-4 ---------------------------------------------------------------------------------
+    P("## Tables 6-3 and 6-4: MMR shock absorber in a quarter car (velocity-source road)")
+    P("")
+    P("`models/quarter_car_mmr.yaml` (and `_linear`): m_s = 240 kg (Table 6-2), k_s = 16 kN/m,")
+    P("c_m = 750 N s/m, b_1 = 60 kg, road x_o = 0.05 sin(2 pi t); periodic steady state.")
+    P("")
+    P(header(["case", "quantity", "thesis [W]", "framework", "independent", "fw vs indep.", "command"]))
+    for c_e, b_2 in ((50, 70), (100, 70), (200, 70), (400, 70), (400, 10), (400, 100), (400, 200)):
+        table = "T6-3" if b_2 == 70 else "T6-4"
+        for kind, model in (("MMR", "quarter_car_mmr.yaml"), ("lin", "quarter_car_mmr_linear.yaml")):
+            key = f"{table}/ce={c_e}/ms=240/steady/{kind}" if table == "T6-3" else f"T6-4/b2={b_2}/ms=240/steady/{kind}"
+            if f"{key}/P_e" not in REF:
+                continue
+            r = steady(model, c_e=c_e, b_2=b_2)
+            for q, el in (("P_e", "electrical"), ("P_m", "mechanical")):
+                got = r if isinstance(r, Exception) else r.mean_power(el)
+                th, ind, _, _ = ref(f"{key}/{q}")
+                P(row([f"c_e = {c_e}, b_2 = {b_2}, {kind}", q, th, sig(got, 8), ind, rel(got, ind),
+                       cmd(model, c_e=c_e, b_2=b_2)]))
+    P("")
+    P("The start from rest needs a two-stage jump: the road's velocity step reaches the generator")
+    P("through the clutch that takes the impulse, which then overruns at once (initial mode: both")
+    P("off). Table 6-4's b_2 = 70 row repeats another row (the c_e = 400 row of Table 6-3 is the")
+    P("right one) and its b_2 = 200 efficiency is copied too (reference/thesis_cases.md, point 5).")
+    P("")
+
     # --- disagreements ----------------------------------------------------------------------------------
     P("## Disagreements with the thesis, and their causes")
     P("")
