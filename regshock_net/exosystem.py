@@ -122,10 +122,6 @@ class Exosystem:
             xi[i + 1] = float(tab.value(t, 1))
         return xi
 
-    def max_frequency(self) -> float:
-        """Largest angular frequency [rad/s] of the analytic inputs (0 if none)."""
-        return max(self._omegas, default=0.0)
-
     def period(self) -> float | None:
         """Common period of the inputs, inf when constant, None if aperiodic."""
         from .waveforms import common_period

@@ -104,17 +104,6 @@ class Network:
         self.flat_elements(env)
         return self._flat_cache[self._env_key(env)][1]
 
-    def element(self, name: str) -> Element:
-        for el in self.flat_elements():
-            if el.name == name:
-                return el
-        if name in self.elements:
-            return self.elements[name]
-        raise KeyError(name)
-
-    def switches(self) -> list[Element]:
-        return [e for e in self.flat_elements() if e.switching]
-
     def nodes(self, env: Mapping[sp.Symbol, float] | None = None) -> list[str]:
         """Non-ground node names in order of first appearance."""
         seen: dict[str, None] = {}

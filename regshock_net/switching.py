@@ -192,9 +192,9 @@ class SwitchingLogic:
         for jump_key in sorted(self._combinations(names, {}), key=self._conducting):
             if best is not None and best[0][0] == 0 and self._conducting(jump_key) > best[0][1]:
                 break
-            if not self._admissible_jump(jump_key, stores, xi):
+            x = self._admissible_jump(jump_key, stores, xi)
+            if x is None:
                 continue
-            x = self.model.consistent_state(jump_key, stores, xi)
             z_j = np.concatenate([x, np.zeros(n_nodes), xi])
             after = self.model.store_values(jump_key, z_j)
             chosen = self._choose(self._combinations(names, {}), after, z_j, len(x), False, dict(jump_key))
@@ -210,23 +210,25 @@ class SwitchingLogic:
                                   f"the switches ({', '.join(names)}) and the initial values")
         return best[1], best[2]
 
-    def _admissible_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray) -> bool:
-        """Impulses through closed switches point forward (none through sticking friction)."""
+    def _admissible_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray
+                         ) -> np.ndarray | None:
+        """States after the jump in mode `key` if its impulses through closed switches point
+        forward (none through sticking friction), else None."""
         try:
             self.model.augmented(key)
         except TopologyError:
             self._valid[key] = False
-            return False
-        _, impulses = self.model.consistent_jump(key, stores, xi)
+            return None
+        x, impulses = self.model.consistent_jump(key, stores, xi)
         scale = max((abs(v) for v in impulses.values()), default=0.0)
         for name, state in key:
             p = impulses.get(name, 0.0)
             if self.model.element_of[name].conducting_states() == {"stick"}:
                 if state == "stick" and abs(p) > 1e-9 * max(scale, 1e-300):
-                    return False
+                    return None
             elif p < -1e-9 * max(scale, 1e-300):
-                return False
-        return True
+                return None
+        return x
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""

@@ -57,15 +57,6 @@ class Waveform:
     def __call__(self, t):
         return self.value(t)
 
-    def period(self) -> float | None:
-        """Common period [s] if the waveform is periodic (sinusoids with commensurate
-        frequencies and at most a constant), else None."""
-        sines, poly = self.terms()
-        if any(abs(c) > 0 for c in poly.coefficients[1:]):
-            return None
-        omegas = [s.omega for s in sines if s.amplitude != 0 and s.omega > 0]
-        return common_period(omegas)
-
 
 def common_period(omegas: Sequence[float], max_denominator: int = 10000) -> float | None:
     """Smallest T with omega_i T / 2 pi integer for all i (None if incommensurate); inf if empty."""
@@ -173,9 +164,6 @@ class Table(Waveform):
             inside = (t >= self.times[0]) & (t < self.times[-1])
             return np.where(inside, slopes[idx], 0.0)
         return np.zeros_like(t)
-
-    def period(self):
-        return None
 
 
 def iso8608(road_class: str, speed: float, length: float = 100.0, seed: int = 0,

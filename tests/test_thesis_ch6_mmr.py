@@ -63,3 +63,21 @@ def test_table_6_3_and_6_4_against_independent_values(case):
     p_e, p_m = powers(kind, c_e, b_2)
     got = p_e if quantity == "P_e" else p_m
     assert got == pytest.approx(independent, rel=5e-6)
+
+
+def test_start_from_rest_shares_the_road_impulse_by_momentum_then_overruns():
+    """At t = 0 the road steps to v0 = X w. During the impulse the clutch that is driven forward
+    locks the generator b_2 to the suspension stroke, so momentum balance on the body gives
+    v_s = (b_1 + b_2) v0 / (m_s + b_1 + b_2); then the generator's torque would be negative and
+    that clutch overruns at once (initial mode: both off)."""
+    m_s, b_1, b_2, X, w = 240.0, 60.0, 70.0, 0.05, 2 * 3.141592653589793
+    v0 = X * w
+    v_s = (b_1 + b_2) * v0 / (m_s + b_1 + b_2)
+    r = rn.simulate(rn.load_netlist(MODELS / "quarter_car_mmr.yaml", {"c_e": 50}).network, 0.05)
+    assert r.trajectory.initial_modes == {"rectifier.forward": "off", "rectifier.backward": "off"}
+    at0 = r.series(["body", "r", "generator.across"], [0.0])
+    assert at0["r"][0] == pytest.approx(v0, rel=1e-12)
+    assert at0["body"][0] == pytest.approx(v_s, rel=1e-12)
+    assert abs(at0["generator.across"][0]) == pytest.approx(v0 - v_s, rel=1e-12)
+    stored = 0.5 * m_s * v_s**2 + 0.5 * (b_1 + b_2) * (v0 - v_s) ** 2
+    assert r.initial_jump_energy == pytest.approx(stored, rel=1e-12)
