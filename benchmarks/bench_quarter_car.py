@@ -43,7 +43,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import ROOT, best_of, fmt_time, machine, table  # noqa: E402
 
 import regshock_net as rn  # noqa: E402
-from regshock_net.simulation import run  # noqa: E402
+from regshock_net.sim.trajectory import run  # noqa: E402
 
 MODEL = os.path.join(ROOT, "models", "quarter_car_2dof.yaml")
 T_END, T_AVG = 60.0, 59.0

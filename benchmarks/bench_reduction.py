@@ -54,8 +54,8 @@ from _common import (Timeout, best_of, fmt_time, loglog_slope, machine, predict,
 import regshock_net as rn  # noqa: E402
 from regshock_net.components import (Damper, ForceSource, Gear, Inertia, LeadScrew, Mass,  # noqa: E402
                                      RotationalDamper, Spring)
-from regshock_net.equations import state_equations  # noqa: E402
-from regshock_net.reduction import ModeSystem  # noqa: E402
+from regshock_net.analyses.equations import state_equations  # noqa: E402
+from regshock_net.symbolic.reduction import ModeSystem  # noqa: E402
 
 
 # --- networks -----------------------------------------------------------------------------------

@@ -1,11 +1,11 @@
 """Linear one-port elements of the three domains (force-current analogy, DESIGN section 3).
 
 Each is a declarative definition: YAML type, terminal domain, parameter with unit and range,
-and the branch kind it stamps (see ``regshock_net.elements``).
+and the branch kind it stamps (see ``regshock_net.core.elements``).
 """
 from __future__ import annotations
 
-from regshock_net.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Kind, Param, Signal,
+from regshock_net.core.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Kind, Param, Signal,
                                    two_terminal)
 
 _A, _F, _G = Kind.ACROSS_STORE, Kind.FLOW_STORE, Kind.CONDUCTANCE

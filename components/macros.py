@@ -1,8 +1,8 @@
 """Macro components (DESIGN section 3), written as netlists of primitives with scoped names."""
 from __future__ import annotations
 
-from regshock_net.elements import ELECTRICAL, ROTATIONAL, Param, register
-from regshock_net.network import Macro
+from regshock_net.core.elements import ELECTRICAL, ROTATIONAL, Param, register
+from regshock_net.core.network import Macro
 
 from .linear import Inductor, Resistor, RotationalDamper, RotationalInerter
 from .switches import Diode, SpragClutch

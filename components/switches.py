@@ -11,7 +11,7 @@ In each state a switch stamps linear branches; its guards say how long the state
 """
 from __future__ import annotations
 
-from regshock_net.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Element, Guard, Kind,
+from regshock_net.core.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Element, Guard, Kind,
                                    Param, Signal, constant_channel, register)
 
 

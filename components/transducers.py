@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from regshock_net.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Coupling, Element,
+from regshock_net.core.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Coupling, Element,
                                    Param, register)
 
 

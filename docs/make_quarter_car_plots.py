@@ -19,8 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import regshock_net as rn  # noqa: E402
-from regshock_net.cli_frequency import save_figure  # noqa: E402
-from regshock_net.sir import SourceIsolatorReceiver  # noqa: E402
+from regshock_net.io.plotting import save_figure  # noqa: E402
+from regshock_net.analyses.sir import SourceIsolatorReceiver  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "quarter_car_2dof.yaml"

@@ -6,8 +6,8 @@ import inspect
 import sys
 
 import regshock_net  # noqa: F401  (registers the library)
-from regshock_net.elements import REGISTRY, Element
-from regshock_net.network import Macro
+from regshock_net.core.elements import REGISTRY, Element
+from regshock_net.core.network import Macro
 
 RANGE = {"positive": "> 0", "nonnegative": ">= 0", "nonzero": "!= 0", "any": "any"}
 

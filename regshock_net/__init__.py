@@ -3,19 +3,65 @@
 Compose a ``Network`` of elements from ``regshock_net.components`` (or load a YAML netlist),
 then ``simulate`` it exactly, find its periodic ``steady_state``, print its state equations or
 derive impedance / mobility / transfer functions.
+
+The engine is in layers, each a subpackage importing only those below it:
+``core`` <- ``symbolic`` <- ``sim`` <- ``analyses`` <- ``io`` <- ``cli``. Importing this package
+loads none of them: each public name below is resolved on first use.
 """
-from . import components  # noqa: F401  (registers the element library)
-from .analysis import Result, simulate, steady_state
-from .equations import StateEquations, state_equations
-from .errors import (AnalysisError, NetlistError, ParameterError, RegshockError, SimulationError,
-                     TopologyError)
-from .model import Model
-from .netlist import load_netlist, loads_netlist
-from .network import Macro, Network
-from .waveforms import Constant, Cosine, Multisine, Ramp, Sine, Table, iso8608
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
-__all__ = ["Network", "Macro", "Model", "simulate", "steady_state", "Result", "load_netlist",
-           "loads_netlist", "Sine", "Cosine", "Multisine", "Constant", "Ramp", "Table", "iso8608",
-           "RegshockError", "NetlistError", "ParameterError", "TopologyError", "SimulationError",
-           "AnalysisError", "state_equations", "StateEquations"]
+
+_PUBLIC = {
+    "Network": "core.network", "Macro": "core.network",
+    "Sine": "core.waveforms", "Cosine": "core.waveforms", "Multisine": "core.waveforms",
+    "Constant": "core.waveforms", "Ramp": "core.waveforms", "Table": "core.waveforms",
+    "iso8608": "core.waveforms",
+    "RegshockError": "core.errors", "NetlistError": "core.errors", "ParameterError": "core.errors",
+    "TopologyError": "core.errors", "SimulationError": "core.errors", "AnalysisError": "core.errors",
+    "StateEquations": "symbolic.state_equations",
+    "Model": "sim.model",
+    "Result": "analyses.results", "simulate": "analyses.results", "steady_state": "analyses.results",
+    "state_equations": "analyses.equations",
+    "FrequencyAnalysis": "analyses.frequency", "FrequencyResponse": "analyses.frequency",
+    "mobility": "analyses.frequency", "impedance": "analyses.frequency",
+    "transfer": "analyses.frequency", "source_equivalent": "analyses.frequency",
+    "SourceIsolatorReceiver": "analyses.sir",
+    "load_netlist": "io.netlist", "loads_netlist": "io.netlist", "write_csv": "io.tables",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    """Resolve a public name (or the `components` / `models` packages) on first use."""
+    if name in ("components", "models"):
+        return importlib.import_module(f".{name}", __name__)
+    if name not in _PUBLIC:
+        raise AttributeError(f"module 'regshock_net' has no attribute '{name}'")
+    importlib.import_module(".components", __name__)      # fills the element registry
+    value = getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC) | {"components", "models"})
+
+
+if TYPE_CHECKING:       # for type checkers and editors; nothing is imported at run time
+    from .analyses.equations import state_equations
+    from .analyses.frequency import (FrequencyAnalysis, FrequencyResponse, impedance, mobility,
+                                     source_equivalent, transfer)
+    from .analyses.sir import SourceIsolatorReceiver
+    from .analyses.results import Result, simulate, steady_state
+    from .core.errors import (AnalysisError, NetlistError, ParameterError, RegshockError,
+                              SimulationError, TopologyError)
+    from .core.network import Macro, Network
+    from .core.waveforms import Constant, Cosine, Multisine, Ramp, Sine, Table, iso8608
+    from .io.netlist import load_netlist, loads_netlist
+    from .io.tables import write_csv
+    from .sim.model import Model
+    from .symbolic.state_equations import StateEquations

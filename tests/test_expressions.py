@@ -6,10 +6,10 @@ import math
 import pytest
 import sympy
 
-from regshock_net.errors import NetlistError, ParameterError
-from regshock_net.expressions import parse_expression
-from regshock_net.units import format_dimension, parse_quantity, to_si
-from regshock_net.yamlio import LineDict, LineList, load_yaml, load_yaml_file
+from regshock_net.core.errors import NetlistError, ParameterError
+from regshock_net.core.expressions import parse_expression
+from regshock_net.core.units import format_dimension, parse_quantity, to_si
+from regshock_net.io.yaml_reader import LineDict, LineList, load_yaml, load_yaml_file
 
 X, F = sympy.symbols("X f")
 NAMES = {"X": X, "f": F, "a": sympy.Integer(3)}

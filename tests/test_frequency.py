@@ -26,10 +26,10 @@ from hypothesis import strategies as st
 from reference.phasor import phasors
 from reference.random_networks import linear_netlists, log_uniform
 from regshock_net import AnalysisError, Network, RegshockError, Sine, loads_netlist
-from regshock_net.cli_frequency import add_frequency_commands
+from regshock_net.cli.frequency_commands import add_frequency_commands
 from regshock_net.components import (Damper, ForceSource, Gear, Inertia, Inerter, LeadScrew, Mass,
                                      Spring, VelocitySource)
-from regshock_net.frequency import S, FrequencyAnalysis, impedance, mobility, transfer
+from regshock_net.analyses.frequency import S, FrequencyAnalysis, impedance, mobility, transfer
 
 RTOL = 1e-8
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

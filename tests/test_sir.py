@@ -22,9 +22,9 @@ import yaml
 
 from reference.phasor import phasors
 from regshock_net import AnalysisError, load_netlist, loads_netlist
-from regshock_net.cli_frequency import add_frequency_commands
-from regshock_net.frequency import S
-from regshock_net.sir import FORCE, MIXED, VELOCITY, SourceIsolatorReceiver, verdict
+from regshock_net.cli.frequency_commands import add_frequency_commands
+from regshock_net.analyses.frequency import S
+from regshock_net.analyses.sir import FORCE, MIXED, VELOCITY, SourceIsolatorReceiver, verdict
 
 MODEL = os.path.join(os.path.dirname(__file__), "..", "models", "quarter_car_2dof.yaml")
 ISOLATOR = "suspension,damper,inerter"

@@ -33,9 +33,9 @@ from regshock_net import SimulationError
 from regshock_net.components import (AngularVelocitySource, BridgeRectifier, CoulombFriction,
                                      DcGenerator, Diode, ForceSource, Inertia, Mass, Mmr,
                                      Resistor, RotationalDamper, Spring, TorqueSource)
-from regshock_net.model import Model
-from regshock_net.simulation import Event, run
-from regshock_net.switching import SwitchingLogic
+from regshock_net.sim.model import Model
+from regshock_net.sim.trajectory import Event, run
+from regshock_net.sim.switching import SwitchingLogic
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"

@@ -8,6 +8,8 @@ import math
 
 import pytest
 
+import regshock_net as rn
+
 from regshock_net import (Cosine, Network, ParameterError, RegshockError, Sine, TopologyError,
                           simulate, steady_state)
 from regshock_net.components import (AngularVelocitySource, Capacitor, CurrentSource, DcMachine, Damper, ForceSource,
@@ -99,9 +101,12 @@ def test_loop_of_across_sources_through_a_transformer_at_simulate():
     assert "'v1'" in str(info.value) and "'w1'" in str(info.value)
 
 
-def test_loop_of_across_sources_through_a_transformer_at_check():
-    with pytest.raises(TopologyError):
-        loop_through_lead_screw().check()
+def test_loop_of_across_sources_through_a_transformer_when_compiled():
+    """Network.check() sees topology only; the loop closed by the lead screw shows in the
+    reduction, which compiling the network (Model) or loading its netlist runs."""
+    with pytest.raises(TopologyError) as info:
+        rn.Model(loop_through_lead_screw())
+    assert "'v1'" in str(info.value) and "'w1'" in str(info.value)
 
 
 def test_cut_set_of_through_sources_single_node():

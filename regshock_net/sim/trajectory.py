@@ -7,16 +7,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
-from .elements import Kind
-from .errors import SimulationError
+from ..core.elements import Kind
+from ..core.errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey, second_moment
-
-if TYPE_CHECKING:
-    from .switching import SwitchingLogic
+from .switching import SwitchingLogic, switching_logic
 
 
 @dataclass
@@ -219,13 +217,13 @@ def initial_stores(model: Model) -> dict[str, float]:
     return stores
 
 
-def run(model: Model, t_end: float, switching: "SwitchingLogic | None" = None,
+def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
         stores: Mapping[str, float] | None = None) -> Trajectory:
     """Simulate from t = 0 to t_end, starting from store values `stores` (default: rest or
     the network's initial values), made consistent by the jump a real network would make."""
     if not (t_end > 0 and math.isfinite(t_end)):
         raise SimulationError(f"t_end must be a positive time, got {t_end}")
-    logic = switching or model.logic
+    logic = switching or switching_logic(model)
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
     key, z = logic.start(before, xi)

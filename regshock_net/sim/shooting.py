@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lstsq
 
-from .errors import SimulationError
+from ..core.errors import SimulationError
 from .model import Model
-from .simulation import Trajectory, run
+from .trajectory import Trajectory, run
 
 
 def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory, float]:

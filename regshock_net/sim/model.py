@@ -12,13 +12,12 @@ from typing import Mapping
 
 import numpy as np
 import sympy as sp
-from scipy.linalg import expm, lstsq
 
-from .elements import GROUND, Branch, Element, Kind, constant_waveform
-from .errors import ParameterError
+from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
+from ..core.errors import ParameterError
 from .exosystem import Exosystem
-from .network import Network, check_topology
-from .reduction import ModeSystem, NumericMode
+from ..core.network import Network, check_topology
+from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
 
@@ -74,13 +73,16 @@ class Model:
 
     def check(self) -> None:
         """Topology checks with every switch closed (its first mode)."""
-        br, cp = self.branches(self.mode_key(None))
+        key = self.mode_key(None)
+        br, cp = self.branches(key)
         check_topology(br, cp, [s.name for s in self.switches])
+        if not self.switches:
+            self.system(key)    # loops closed through transformers show in the reduction
 
     def system(self, key: ModeKey) -> ModeSystem:
         if key not in self._systems:
             br, cp = self.branches(key)
-            self._systems[key] = self.network.mode_system(br, cp, dict(key), self.nodes)
+            self._systems[key] = mode_system(self.network, br, cp, dict(key), self.nodes)
         return self._systems[key]
 
     def augmented(self, key: ModeKey) -> "AugmentedMode":
@@ -95,12 +97,6 @@ class Model:
             e = sp.sympify(expr)
             self._coef_cache[expr] = float(e.xreplace({s: self.values[s] for s in e.free_symbols}))
         return self._coef_cache[expr]
-
-    @cached_property
-    def logic(self):
-        """The switching logic of this model (guards cached per mode across runs)."""
-        from .switching import SwitchingLogic
-        return SwitchingLogic(self)
 
     # --- consistent (impulsive) start ----------------------------------------------------------
     def consistent_state(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray) -> np.ndarray:
@@ -153,7 +149,7 @@ class Model:
             r[col[p2.name]] = n
             rows.append(r)
             rhs.append(0.0)
-        sol = lstsq(np.array(rows), np.array(rhs))[0] if rows else np.zeros(N)
+        sol = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0] if rows else np.zeros(N)
         x = np.zeros(sysm.n_states)
         for i, b in enumerate(sysm.states):
             if b.kind is Kind.ACROSS_STORE:
@@ -281,6 +277,7 @@ class AugmentedMode:
         if h not in self._expm:
             if len(self._expm) > 64:
                 self._expm.clear()
+            from scipy.linalg import expm          # loaded on first propagation, not by `check`
             B, d = self.balanced                   # expm in balanced coordinates
             self._expm[h] = d[:, None] * expm(B * h) / d[None, :]
         return self._expm[h]
@@ -311,6 +308,7 @@ def second_moment(aug: AugmentedMode, z0: np.ndarray, T: float) -> tuple[np.ndar
     C[:d, :d] = B
     C[:d, d:] = np.outer(w0, w0)
     C[d:, d:] = -B.T
+    from scipy.linalg import expm
     E = expm(C * h)
     Phi = E[:d, :d]
     Ph = E[:d, d:] @ Phi.T                       # int over [0, h] of w w^T

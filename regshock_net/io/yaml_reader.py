@@ -7,7 +7,7 @@ from typing import Any, Iterator
 
 import yaml
 
-from .errors import NetlistError
+from ..core.errors import NetlistError
 
 __all__ = ["LineDict", "LineList", "load_yaml", "load_yaml_file"]
 

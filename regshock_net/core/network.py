@@ -151,36 +151,31 @@ class Network:
         return {el.symbol(p): el.values[p] for el in self.flat_elements(env) for p in el.values}
 
     # --- checks ----------------------------------------------------------------------------
+    def closed_branches(self, env: Mapping[sp.Symbol, float] | None = None
+                        ) -> tuple[list[Branch], list[Coupling]]:
+        """Branches and couplings with every switch closed (its first mode), values bound."""
+        env = self.environment() if env is None else env
+        els = self.flat_elements(env)
+        values = self.element_values(env)
+        branches, couplings = [], []
+        for el in els:
+            mode = el.modes()[0] if el.switching else None
+            b, c = el.branches(mode, {p: values[el.symbol(p)] for p in el.values})
+            branches += b
+            couplings += c
+        return branches, couplings
+
     def check(self, env: Mapping[sp.Symbol, float] | None = None) -> None:
-        """Raise TopologyError / ParameterError for a network that cannot be solved."""
+        """Raise TopologyError / ParameterError for a network whose topology cannot be solved
+        (every switch closed). Dependencies through transformers show only in the reduction
+        (``regshock_net.symbolic.reduction.check_network``)."""
         env = self.environment() if env is None else env
         els = self.flat_elements(env)
         if not els:
             raise TopologyError("the network has no elements")
         self.node_domains(env)
-        values = self.element_values(env)
-        numeric = {el.name: {p: values[el.symbol(p)] for p in el.values} for el in els}
-        branches, couplings = [], []
-        for el in els:
-            mode = el.modes()[0] if el.switching else None   # every switch closed
-            b, c = el.branches(mode, numeric[el.name])
-            branches += b
-            couplings += c
+        branches, couplings = self.closed_branches(env)
         check_topology(branches, couplings, [e.name for e in els if e.switching])
-        if not any(e.switching for e in els):
-            # dependencies through transformers (a loop of across sources closed by a lead
-            # screw) show only in the reduction; it is cached for the simulation
-            self.mode_system(branches, couplings, {}, self.nodes(env))
-
-    def mode_system(self, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str],
-                    nodes: Sequence[str]):
-        """The reduced system of one mode, cached by structure (reduced on first visit)."""
-        from .reduction import ModeSystem
-        key = (tuple(sorted(mode.items())), repr(branches), repr(couplings), tuple(nodes))
-        cache = self.__dict__.setdefault("_mode_systems", {})
-        if key not in cache:
-            cache[key] = ModeSystem(branches, couplings, nodes, dict(mode))
-        return cache[key]
 
 
 def _describe(branches: Iterable[Branch]) -> str:
@@ -233,3 +228,12 @@ def check_topology(branches: list[Branch], couplings: list[Coupling], switches: 
                                     f"overdetermined; put an element with a flow law in the loop",
                                     element=b.element)
             src.add_edge(b.a, b.b, branch=b)
+
+
+def as_network(obj: object) -> Network:
+    """The Network of `obj`: a Network itself, or anything that carries one as ``.network``
+    (a loaded netlist, a compiled Model)."""
+    net = getattr(obj, "network", obj)
+    if not isinstance(net, Network):
+        raise TypeError(f"expected a Network, a loaded netlist or a Model, got {type(obj).__name__}")
+    return net

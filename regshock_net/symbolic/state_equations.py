@@ -1,4 +1,5 @@
-"""Symbolic state equations of one mode: dx/dt = A x + sum_k B_k u^(k), printable as LaTeX."""
+"""Symbolic state equations of one reduced mode: dx/dt = A x + sum_k B_k u^(k), printable as
+LaTeX, in the user's parameters."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -6,9 +7,8 @@ from typing import Mapping
 
 import sympy as sp
 
-from .elements import ELECTRICAL, ROTATIONAL, Kind
-from .model import Model
-from .network import Network
+from ..core.elements import ELECTRICAL, ROTATIONAL, Kind
+from .reduction import ModeSystem
 
 _ACROSS = {ROTATIONAL: r"\omega", ELECTRICAL: "V"}
 _FLOW = {ROTATIONAL: "T", ELECTRICAL: "i"}
@@ -47,8 +47,7 @@ class StateEquations:
         return "\n".join([head] + body)
 
 
-def _state_symbol(model: Model, branch) -> sp.Symbol:
-    domain = model.element_of[branch.element].domains[0]
+def _state_symbol(domain: str, branch) -> sp.Symbol:
     name = branch.name
     if branch.kind is Kind.ACROSS_STORE:
         return sp.Symbol(f"{_ACROSS.get(domain, 'v')}_{{{name}}}")
@@ -60,18 +59,11 @@ def _input_expr(channel: str, order: int) -> sp.Expr:
     return sp.Derivative(f, (_t, order)) if order else f
 
 
-def state_equations(network: Network | Model, mode: Mapping[str, str] | None = None) -> StateEquations:
-    """Symbolic state equations of a mode; by default the mode a run starts in (switches not
-    named in `mode` take their first state)."""
-    model = network if isinstance(network, Model) else Model(network)
-    if mode is None and model.switches:
-        from .simulation import initial_stores
-        key = model.logic.initial_mode(initial_stores(model), model.exo.state_at(0.0))
-    else:
-        key = model.mode_key(mode)
-    sysm = model.system(key)
+def mode_state_equations(sysm: ModeSystem, subs: Mapping[sp.Symbol, sp.Expr],
+                         domain_of: Mapping[str, str]) -> StateEquations:
+    """State equations of the reduced mode `sysm`, element symbols replaced by `subs` (their
+    expressions in the user's parameters); `domain_of` maps an element name to its domain."""
     T = sysm.symbolic_solution
-    subs = model.network.symbolic_values(model.env)
     n = sysm.n_states
     rows = [sysm.unknown_index[("d", i)] for i in range(n)]
     inputs = sysm.input_labels()
@@ -80,5 +72,5 @@ def state_equations(network: Network | Model, mode: Mapping[str, str] | None = N
     B = sp.Matrix(n, len(inputs), lambda i, j: simplify(T[rows[i], sysm.known_index[inputs[j]]]))
     keep = [j for j in range(len(inputs)) if any(B[i, j] != 0 for i in range(n))]
     B = B[:, keep] if keep else sp.zeros(n, 0)
-    return StateEquations(dict(key), [_state_symbol(model, b) for b in sysm.states], sysm.state_names(),
-                          [_input_expr(inputs[j][1], inputs[j][2]) for j in keep], A, B)
+    return StateEquations(dict(sysm.mode), [_state_symbol(domain_of[b.element], b) for b in sysm.states],
+                          sysm.state_names(), [_input_expr(inputs[j][1], inputs[j][2]) for j in keep], A, B)

@@ -13,12 +13,14 @@ from typing import Any, Mapping
 
 import sympy as sp
 
-from . import waveforms as wf
-from .elements import GROUND, REGISTRY, Element
-from .errors import NetlistError, ParameterError, RegshockError
-from .network import Macro, Network
-from .units import check_expression_dimension, expression_dimension, parse_quantity, quantity_dimension
-from .yamlio import LineDict, load_yaml, load_yaml_file
+import regshock_net.components  # noqa: F401  (fills the element registry)
+from ..core import waveforms as wf
+from ..core.elements import GROUND, REGISTRY, Element
+from ..core.errors import NetlistError, ParameterError, RegshockError
+from ..core.network import Macro, Network
+from ..core.units import check_expression_dimension, expression_dimension, parse_quantity, quantity_dimension
+from ..symbolic.reduction import check_network
+from .yaml_reader import LineDict, load_yaml, load_yaml_file
 
 RESERVED = {"pi", "e", "s", "t", "sqrt", "sin", "cos", "tan", "exp", "log", "abs", GROUND}
 TOP_KEYS = {"regshock", "name", "description", "parameters", "elements", "initial", "analyses",
@@ -132,7 +134,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float]) -> Netli
     _check_outputs(ctx, net, outputs, data)
     try:
         net.node_domains()
-        net.check(net.environment())
+        check_network(net, net.environment())
     except RegshockError as exc:
         el = exc.element
         line = _element_line(net, el)

@@ -1,19 +1,36 @@
 """Quantities with units ("25 mm", "1.21 kg*m^2") converted to SI through pint."""
 from __future__ import annotations
 
+import functools
 import math
+import os
 import re
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
-import pint
 import sympy
 
 from .errors import NetlistError, ParameterError
 from .expressions import parse_expression
 
-__all__ = ["ureg", "parse_quantity", "to_si", "dimension_of", "format_dimension"]
+if TYPE_CHECKING:
+    import pint
 
-ureg = pint.UnitRegistry()  # pint accepts '^' as power; radian is dimensionless
+__all__ = ["registry", "parse_quantity", "to_si", "dimension_of", "format_dimension"]
+
+
+@functools.cache
+def registry() -> "pint.UnitRegistry":
+    """pint's unit registry, built on first use. Its parsed definitions are cached on disk
+    (the user cache folder, or $REGSHOCK_CACHE), which makes later builds about 10x faster;
+    an unwritable cache folder only costs that time. pint accepts '^' as a power; radian is
+    dimensionless."""
+    import pint
+    folder = os.environ.get("REGSHOCK_CACHE") or ":auto:"
+    try:
+        return pint.UnitRegistry(cache_folder=folder)
+    except OSError:
+        return pint.UnitRegistry()
 
 _NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
 _DIM_ORDER = ["[mass]", "[length]", "[time]", "[current]", "[temperature]",
@@ -36,8 +53,9 @@ def _split_quantity(text: str) -> tuple[str, str] | None:
 
 
 def _parse_units(unit: str, text: str, what: str) -> pint.Unit:
+    import pint
     try:
-        return ureg.parse_units(unit)
+        return registry().parse_units(unit)
     except pint.UndefinedUnitError as exc:
         bad = ", ".join(exc.unit_names) if getattr(exc, "unit_names", None) else unit
         raise NetlistError(f"{_prefix(what)}unknown unit '{bad}' in '{text}'") from None
@@ -49,9 +67,9 @@ def _parse_units(unit: str, text: str, what: str) -> pint.Unit:
 def dimension_of(unit: str) -> pint.util.UnitsContainer:
     """Dimensionality of a declared SI unit string such as 'N/m' or '1'."""
     if unit.strip() in ("", "1"):
-        return ureg.dimensionless.dimensionality
+        return registry().dimensionless.dimensionality
     try:
-        return ureg.parse_units(unit).dimensionality
+        return registry().parse_units(unit).dimensionality
     except Exception as exc:
         raise ValueError(f"bad declared unit {unit!r}: {exc}") from None
 
@@ -88,7 +106,7 @@ def _check_dimension(quantity: pint.Quantity, unit: str, text: str, what: str) -
 def _quantity_to_si(number: str, unit_text: str, text: str, unit: str | None,
                     what: str) -> sympy.Expr:
     units = _parse_units(unit_text, text, what)
-    quantity = ureg.Quantity(float(number), units)
+    quantity = registry().Quantity(float(number), units)
     if unit is not None:
         _check_dimension(quantity, unit, text, what)
     try:
@@ -153,7 +171,7 @@ def quantity_dimension(value: object) -> pint.util.UnitsContainer | None:
     if parts is None:
         return None
     try:
-        return ureg.parse_units(parts[1]).dimensionality
+        return registry().parse_units(parts[1]).dimensionality
     except Exception:
         return None
 
@@ -162,7 +180,7 @@ def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> pint.u
     """Dimension of an expression of parameters whose dimensions are `dims` (None where a
     parameter was given without units: then the result is unknown, None). Raises
     ParameterError for a sum of unlike dimensions or a function of a dimensioned argument."""
-    one = ureg.dimensionless.dimensionality
+    one = registry().dimensionless.dimensionality
     if not sympy.sympify(expr).free_symbols:
         return None                      # a bare number: SI, dimension not stated
 

@@ -7,7 +7,7 @@ import os
 import tempfile
 from typing import Iterator
 
-from .errors import RegshockError
+from ..core.errors import RegshockError
 
 
 @contextlib.contextmanager

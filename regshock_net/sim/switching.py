@@ -16,9 +16,8 @@ from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
-from scipy.optimize import brentq
 
-from .errors import SimulationError, TopologyError
+from ..core.errors import SimulationError, TopologyError
 from .model import AugmentedMode, Model, ModeKey
 
 LEX_ORDER = 8          # derivatives looked at when a guard starts at zero
@@ -31,6 +30,15 @@ class GuardSet:
     """Rows G over z (g = G z >= 0 keeps the mode) and the switches each row belongs to."""
     G: np.ndarray
     owners: list[frozenset]
+
+
+def switching_logic(model: Model) -> "SwitchingLogic":
+    """The switching logic of `model`, built once and kept with it (guards cached per mode
+    across runs, e.g. of a shooting)."""
+    logic = model.__dict__.get("_switching_logic")
+    if logic is None:
+        logic = model.__dict__["_switching_logic"] = SwitchingLogic(model)
+    return logic
 
 
 class SwitchingLogic:
@@ -285,6 +293,7 @@ class SwitchingLogic:
             fd = lambda tau: float(dg @ (aug.phi(tau) @ z0))  # noqa: E731
             if not fd(a) < 0 < fd(b):                # rounding flipped a tiny slope: no dip
                 return None
+            from scipy.optimize import brentq    # loaded on the first event, not by `check`
             tm = brentq(fd, a, b, xtol=xtol)
             if f(tm) >= -tol:
                 return None
@@ -302,6 +311,7 @@ class SwitchingLogic:
             return None
         if fa <= 0:
             return a
+        from scipy.optimize import brentq
         return brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps)
 
     def transition(self, key: ModeKey, z: np.ndarray, t: float):

@@ -28,8 +28,8 @@ import networkx as nx
 import numpy as np
 import sympy as sp
 
-from .elements import GROUND, Branch, Coupling, Kind
-from .errors import TopologyError
+from ..core.elements import GROUND, Branch, Coupling, Kind
+from ..core.errors import TopologyError
 
 Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
 
@@ -330,39 +330,44 @@ class ModeSystem:
         return sparse(self.M).to_dense().lu_solve(sparse(self.K).to_dense()).to_Matrix()
 
 
+def _field_matrix(M: sp.Matrix):
+    """M as a DomainMatrix over the smallest exact field of its entries (QQ, QQ(pi, l, ...)):
+    exact, and far faster than rref on sympy expressions."""
+    from sympy.polys.matrices import DomainMatrix
+    return DomainMatrix.from_Matrix(M).to_field()
+
+
+def _left_null(R: sp.Matrix) -> sp.Matrix | None:
+    """Rows spanning the left null space of R (y with y^T R = 0), or None."""
+    null = _field_matrix(R.T).nullspace()
+    return null.to_Matrix() if null.shape[0] else None
+
+
 def _relations(rows: list[list], n_first: int, n_second: int):
     """Left null space of the stacked rows, reduced: relations among the first n_first rows
     (stores) and the next ones (sources); transformer rows (beyond) are eliminated."""
     if not rows or n_second == 0:
         return [], [], []
-    R = sp.Matrix(rows)
-    null = R.T.nullspace()
-    if not null:
+    Y = _left_null(sp.Matrix(rows))
+    if Y is None:
         return [], [], []
-    Y = sp.Matrix.hstack(*null).T[:, :n_second]
-    return _reduce(Y, n_first)
+    return _reduce(Y[:, :n_second], n_first)
 
 
 def _flow_relations(free_cols: list[list], cols: list[list], N: int, n_first: int):
     """Relations among flows of `cols` imposed by KCL once the `free_cols` flows are free."""
     if not cols or N == 0:
         return [], [], []
-    if free_cols:
-        A = sp.Matrix(free_cols).T           # N x n_free
-        null = A.T.nullspace()                 # y with y^T A = 0
-    else:
-        null = [sp.eye(N)[:, i] for i in range(N)]
-    if not null:
+    Y = _left_null(sp.Matrix(free_cols).T) if free_cols else sp.eye(N)   # y with y^T A = 0
+    if Y is None:
         return [], [], []
-    Y = sp.Matrix.hstack(*null).T
-    Y = Y * sp.Matrix(cols).T
-    return _reduce(Y, n_first)
+    return _reduce(Y * sp.Matrix(cols).T, n_first)
 
 
 def _reduce(Y: sp.Matrix, n_first: int):
     """rref of relations; pivots in the store part mark dependent stores."""
-    Y = Y.applyfunc(sp.cancel)
-    rref, piv = Y.rref(simplify=True)
+    rref, piv = _field_matrix(Y).rref()
+    rref = rref.to_Matrix()
     pivots, reduced, source_only = [], [], []
     for r, p in enumerate(piv):
         row = [sp.cancel(v) for v in rref.row(r)]
@@ -415,3 +420,25 @@ class NumericMode:
         if ("e", node) in self.system.unknown_index:
             return self.row(("e", node))
         return np.full(len(self.system.known_labels), np.nan)
+
+
+def mode_system(owner: object, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str],
+                nodes: Sequence[str]) -> ModeSystem:
+    """The reduced system of one mode, cached on `owner` (a Network) by structure, so every
+    Model of the same network reduces each mode once."""
+    key = (tuple(sorted(mode.items())), repr(branches), repr(couplings), tuple(nodes))
+    cache = owner.__dict__.setdefault("_mode_systems", {})
+    if key not in cache:
+        cache[key] = ModeSystem(branches, couplings, nodes, dict(mode))
+    return cache[key]
+
+
+def check_network(network, env=None) -> None:
+    """``Network.check`` and, for a network without switches, its reduction (cached for the
+    simulation), which finds loops closed through transformers (across sources joined by a
+    lead screw)."""
+    env = network.environment() if env is None else env
+    network.check(env)
+    if not any(e.switching for e in network.flat_elements(env)):
+        branches, couplings = network.closed_branches(env)
+        mode_system(network, branches, couplings, {}, network.nodes(env))

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .waveforms import Table, Waveform
+from ..core.waveforms import Table, Waveform
 
 
 class Exosystem:
@@ -124,7 +124,7 @@ class Exosystem:
 
     def period(self) -> float | None:
         """Common period of the inputs, inf when constant, None if aperiodic."""
-        from .waveforms import common_period
+        from ..core.waveforms import common_period
         if self._table_block or self._poly_degree > 0:
             nonconst = any(any(abs(c) > 0 for c in w.terms()[1].coefficients[1:])
                            for w in self.channels.values() if w.analytic)

@@ -18,36 +18,24 @@ resonances and a table at the ``--at`` frequencies; ``--latex`` prints the LaTeX
 beyond the poles and zeros), atomically.
 
 Each handler takes the parsed arguments and returns an exit code; user errors are raised as
-``regshock_net.errors.RegshockError`` subclasses for the main CLI to print on one line.
+``RegshockError`` (exit 1) or ``UsageError`` (exit 2) subclasses for the main CLI to print on one line.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
-from typing import Sequence
 
-import numpy as np
-
-from .errors import AnalysisError, RegshockError
-from .plotting import _pyplot, save_figure
+from ..core.errors import RegshockError
+from .common import UsageError, add_file_arguments, load
 
 __all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
-
-
-def _usage(message: str) -> Exception:
-    """The main CLI's usage error (exit 2) when available, else an AnalysisError."""
-    try:
-        from .cli import _Usage
-        return _Usage(message)
-    except ImportError:     # pragma: no cover - cli.py always ships
-        return AnalysisError(message)
 
 
 def _frequencies(text: str | None, flag: str = "--at") -> list[float]:
     if not text:
         return []
-    from .units import to_si
+    from ..core.units import to_si
     out = []
     for part in text.split(","):
         part = part.strip()
@@ -56,9 +44,9 @@ def _frequencies(text: str | None, flag: str = "--at") -> list[float]:
         try:
             f = float(to_si(part, "Hz"))
         except RegshockError:
-            raise _usage(f"{flag}: '{part}' is not a frequency (Hz, e.g. 1.5 or '1.5 Hz')") from None
+            raise UsageError(f"{flag}: '{part}' is not a frequency (Hz, e.g. 1.5 or '1.5 Hz')") from None
         if not math.isfinite(f) or f < 0:
-            raise _usage(f"{flag}: frequency {part} must be finite and >= 0 Hz")
+            raise UsageError(f"{flag}: frequency {part} must be finite and >= 0 Hz")
         out.append(f)
     return out
 
@@ -68,14 +56,13 @@ def _range(text: str | None):
         return None
     fs = _frequencies(text, "--range")
     if len(fs) != 2 or not 0 < fs[0] < fs[1]:
-        raise _usage(f"--range expects F_MIN,F_MAX with 0 < F_MIN < F_MAX, got '{text}'")
+        raise UsageError(f"--range expects F_MIN,F_MAX with 0 < F_MIN < F_MAX, got '{text}'")
     return fs[0], fs[1]
 
 
 def _analysis(args):
-    from .frequency import FrequencyAnalysis
-    from .cli import _load
-    nl = _load(args)
+    from ..analyses.frequency import FrequencyAnalysis
+    nl = load(args)
     return FrequencyAnalysis(nl, getattr(args, "mode", None), omit=getattr(args, "omit", None) or None)
 
 
@@ -83,6 +70,7 @@ def _emit(resp, args, kind: str) -> int:
     freqs = _frequencies(args.at)
     rng = _range(getattr(args, "range", None))
     if args.plot:
+        from ..io.plotting import plot_bode
         plot_bode(resp, args.plot, rng, freqs)
     if args.json:
         print(json.dumps(resp.to_json(freqs, symbolic=args.symbolic)))
@@ -104,6 +92,7 @@ def _emit(resp, args, kind: str) -> int:
     print(f"  resonances (peaks of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in res) or 'none'}")
     print(f"  anti-resonances (dips of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in anti) or 'none'}")
     if freqs:
+        import numpy as np
         vals = resp.evaluate(np.array(freqs))
         print(f"  {'f [Hz]':>12} {'|H|':>14} {'phase [deg]':>12} {'re':>14} {'im':>14}")
         for f, h in zip(freqs, vals):
@@ -117,32 +106,6 @@ def _fmt_roots(r) -> str:
     return ", ".join(f"{x.real:.6g}{x.imag:+.6g}j" if abs(x.imag) > 1e-12 * max(1.0, abs(x)) else f"{x.real:.6g}"
                      for x in r)
 
-
-def plot_bode(resp, path: str, f_range=None, marks: Sequence[float] = ()) -> None:
-    """Bode magnitude and phase of a response, written atomically to a PNG."""
-    plt = _pyplot()
-    lo, hi = f_range or resp.default_range()
-    f = np.geomspace(lo, hi, 2000)
-    h = resp.evaluate(f)
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    a1.loglog(f, np.abs(h))
-    a1.set_ylabel(f"|{resp.label}|")
-    a1.grid(True, which="both", alpha=0.3)
-    a2.semilogx(f, np.degrees(np.unwrap(np.angle(h))))
-    a2.set_ylabel("phase [deg]")
-    a2.set_xlabel("f [Hz]")
-    a2.grid(True, which="both", alpha=0.3)
-    for x in marks:
-        if lo <= x <= hi and x > 0:
-            a1.axvline(x, color="0.6", lw=0.6, ls="--")
-            a2.axvline(x, color="0.6", lw=0.6, ls="--")
-    a1.set_title(resp.description or resp.label)
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-
-
-# --- handlers --------------------------------------------------------------------------------------
 
 def cmd_mobility(args) -> int:
     fa = _analysis(args)
@@ -160,13 +123,13 @@ def cmd_transfer(args) -> int:
 
 
 def cmd_sir(args) -> int:
-    from .sir import SourceIsolatorReceiver
-    from .cli import _load
-    nl = _load(args)
+    from ..analyses.sir import SourceIsolatorReceiver
+    nl = load(args)
     sir = SourceIsolatorReceiver(nl, args.isolator, nodes=args.nodes, input=args.input,
                                  harvester=args.harvester, mode=args.mode, omit=args.omit or None)
     freqs = _frequencies(args.at)
     if args.plot:
+        from ..io.plotting import plot_sir
         plot_sir(sir, args.plot, _range(args.range), args.amplitude)
     if args.json:
         print(json.dumps(sir.to_json(freqs, args.amplitude)))
@@ -184,44 +147,18 @@ def cmd_sir(args) -> int:
     return 0
 
 
-def plot_sir(sir, path: str, f_range=None, amplitude: float = 1.0) -> None:
-    """The chapter 6 panels: mobility ratio with the verdict bands, velocity and force ratios,
-    transmissibility and harvested power."""
-    plt = _pyplot()
-    lo, hi = f_range or (0.1, 100.0)
-    f = np.geomspace(lo, hi, 2000)
-    tab = sir.table(f, amplitude)
-    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
-    panels = [("|(Y_R+Y_I)/Y_S|", ax[0, 0]), ("|V_us/V_free|", ax[0, 1]), ("|F_I/F_b|", ax[1, 0]),
-              ("|V_r/V_o|", ax[1, 1]), ("P_e [W]", ax[2, 0]), ("|(Y_S+Y_I)/Y_R|", ax[2, 1])]
-    for key, a in panels:
-        a.loglog(f, tab[key])
-        a.set_ylabel(key)
-        a.grid(True, which="both", alpha=0.3)
-    ax[0, 0].axhline(10, color="g", lw=0.8, ls="--")
-    ax[0, 0].axhline(0.1, color="r", lw=0.8, ls="--")
-    for a in ax[-1]:
-        a.set_xlabel("f [Hz]")
-    fig.suptitle(f"source / isolator / receiver: {sir.full.network.name}")
-    fig.tight_layout()
-    save_figure(fig, path)
-    plt.close(fig)
-
-
 # --- registration ----------------------------------------------------------------------------------
 
 def add_frequency_commands(subparsers) -> None:
     """Register mobility, impedance, transfer and sir on the `regshock` subparsers."""
     def common(p: argparse.ArgumentParser, bode: bool = True) -> None:
-        p.add_argument("file", help="YAML netlist")
-        p.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter")
+        add_file_arguments(p)
         p.add_argument("--mode", help="NAME=on|off,... for a switching network (default: every switch on)")
         p.add_argument("--omit", help="leave these elements out (opened), e.g. --omit inerter")
         p.add_argument("--at", metavar="F1,F2,...", help="frequencies [Hz] to evaluate at")
         p.add_argument("--json", action="store_true", help="print one JSON object")
         p.add_argument("--plot", metavar="FILE.png", help="write a PNG plot")
         p.add_argument("--range", metavar="F_MIN,F_MAX", help="frequency range [Hz] of --plot")
-        p.add_argument("--debug", action="store_true", help="show tracebacks")
         if bode:
             p.add_argument("--latex", action="store_true", help="print the LaTeX form only")
             p.add_argument("--symbolic", action="store_true",

@@ -1,19 +1,17 @@
 """Time-domain analyses: transient and periodic steady state, with power accounting."""
 from __future__ import annotations
 
-import csv
 import math
-import os
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import SimulationError
-from .fileio import atomic_output
-from .model import Model
-from .network import Network
-from .simulation import Trajectory, WindowReport, run
+from ..core.errors import SimulationError
+from ..core.network import Network
+from ..sim.model import Model
+from ..sim.shooting import periodic_orbit
+from ..sim.trajectory import Trajectory, WindowReport, run
 
 
 @dataclass
@@ -152,16 +150,6 @@ class Result:
             doc["steady_state_residual"] = self.steady_state_residual
         return doc
 
-    def write_csv(self, path: str | os.PathLike, names: Sequence[str] | None = None) -> None:
-        """Write the time series to CSV atomically (no partial file on failure)."""
-        data = self.series(names)
-        cols = list(data)
-        with atomic_output(path, ".csv") as tmp, open(tmp, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(cols)
-            for row in np.column_stack([data[c] for c in cols]):
-                w.writerow([f"{v:.12g}" for v in row])
-
 
 def simulate(network: Network | Model, t_end: float, *, average_from: float | None = None,
              points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
@@ -179,7 +167,6 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
                  points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
     """Periodic orbit under periodic input, found directly (shooting on the exact period map
     over the periodic states); averages over the last of `periods` periods."""
-    from .shooting import periodic_orbit
     model = network if isinstance(network, Model) else Model(network, overrides)
     T = period or model.exo.period()
     if T is None or not math.isfinite(T) or T <= 0:

@@ -46,8 +46,8 @@ from typing import Iterable, Mapping, Sequence
 import networkx as nx
 import numpy as np
 
-from .elements import GROUND, Kind
-from .errors import AnalysisError
+from ..core.elements import GROUND, Kind
+from ..core.errors import AnalysisError
 from .frequency import FrequencyAnalysis, FrequencyResponse
 
 __all__ = ["SourceIsolatorReceiver", "verdict", "VELOCITY", "FORCE", "MIXED"]

@@ -1,0 +1,78 @@
+"""Whole-process start-up of the `regshock` command line (issue 7, item 4).
+
+Each command runs in a fresh process, the best of --repeats wall times, and is compared with
+`python -c "import numpy"` measured in the same run:
+
+- `regshock --help`                                  (target <= 1.5x the numpy import)
+- `regshock check models/mmr_rig_velocity.yaml`      (target <= 4x)
+- `regshock simulate models/mmr_rig_torque.yaml --json`  (reported)
+
+Also prints `import regshock_net` and which heavy modules it loads (none is the contract).
+Usage: python benchmarks/bench_startup.py [--repeats N] [--json FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PY = sys.executable
+REGSHOCK = [PY, "-m", "regshock_net"]
+CASES = [
+    ("python -c 'import numpy'", [PY, "-c", "import numpy"], None),
+    ("python -c 'import regshock_net'", [PY, "-c", "import regshock_net"], None),
+    ("regshock --help", REGSHOCK + ["--help"], 1.5),
+    ("regshock check models/mmr_rig_velocity.yaml", REGSHOCK + ["check", "models/mmr_rig_velocity.yaml"], 4.0),
+    ("regshock simulate models/mmr_rig_torque.yaml --json",
+     REGSHOCK + ["simulate", "models/mmr_rig_torque.yaml", "--json"], None),
+]
+
+
+def wall(cmd: list[str], repeats: int) -> float:
+    """Best wall time [s] of `cmd` over `repeats` fresh processes (output discarded)."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def heavy_modules() -> str:
+    code = ("import regshock_net, sys; print(sorted(m for m in ('sympy', 'pint', 'matplotlib', "
+            "'networkx', 'scipy.optimize', 'scipy.linalg', 'numpy') if m in sys.modules))")
+    return subprocess.run([PY, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--json", help="write every number to this file")
+    args = ap.parse_args()
+    subprocess.run(REGSHOCK + ["check", "models/mmr_rig_velocity.yaml"], cwd=ROOT,
+                   stdout=subprocess.DEVNULL, check=True)   # warm the disk caches (pint, .pyc)
+    times = {label: wall(cmd, args.repeats) for label, cmd, _ in CASES}
+    base = times[CASES[0][0]]
+    print(f"start-up, best of {args.repeats} processes; baseline python -c 'import numpy' = {base * 1e3:.0f} ms")
+    print(f"{'command':<56} {'time [ms]':>10} {'ratio':>7} {'target':>7}")
+    rows = []
+    for label, _, target in CASES:
+        ratio = times[label] / base
+        verdict = "" if target is None else ("ok" if ratio <= target else "MISSED")
+        print(f"{label:<56} {times[label] * 1e3:>10.0f} {ratio:>7.2f} "
+              f"{'' if target is None else f'{target:.1f}x':>7} {verdict}")
+        rows.append({"command": label, "seconds": times[label], "ratio": ratio, "target": target})
+    mods = heavy_modules()
+    print(f"heavy modules after 'import regshock_net': {mods}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"rows": rows, "heavy_modules": mods}, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

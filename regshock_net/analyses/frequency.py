@@ -1,0 +1,356 @@
+"""Frequency domain: symbolic impedance, mobility and transfer functions of one mode.
+
+The Laplace-domain network equations are written straight from the branches of a mode (never
+by inverting sI - A of the state equations), in modified-nodal form:
+
+* unknowns: every node potential X_n(s) and the flow of every branch that has no admittance
+  (across sources, the ports of ideal transformers); the flows of the other branches follow
+  from their admittances;
+* admittances: ACROSS_STORE f = coef s u (inerter, mass, capacitor), FLOW_STORE
+  f = u / (coef s) (spring k/s, inductor 1/(L s)), CONDUCTANCE f = coef u (damper c, 1/R);
+* sources: the driving source keeps its waveform W(s) (times its scale and s^order: a
+  displacement source imposes the velocity s W(s)); every other source is zeroed, across
+  sources (velocity, angular velocity, displacement, voltage) becoming shorts (u = 0) and
+  through sources (force, torque, current) opens (f = 0), as DESIGN section 8 says;
+* couplings (lead screw, gear, machines) as ideal transformers u2 = n u1, f1 = -n f2;
+* KCL at every node: the flows leaving it sum to the flow injected there.
+
+The equations are solved exactly over QQ(s, pi, element symbols) (``.symbolic``, computed on
+first use) and over QQ(s, pi) with the bound numbers as exact rationals (``.evaluate``, the
+numeric coefficients, ``--json``). Each output is c^T M^-1 r = -det([[M, r], [c^T, 0]]) / det M
+with the determinants taken fraction-free (Bareiss, sympy ``DomainMatrix`` machinery) over the
+polynomial ring and one gcd cancellation at the end, so results are rational functions in
+lowest terms. ``.expression`` is the symbolic result with each element symbol replaced by the
+user's expression (the YAML parameters).
+
+Conventions (DESIGN section 2, force-current analogy): a port (a, b) has across
+u = x_a - x_b; the driving-point *mobility* is Y = u / F with a unit flow F injected into a
+and taken out at b, every source zeroed; the *impedance* is Z = F / u with a unit across
+imposed between a and b. Z = 1 / Y, but each is computed directly, so each stays defined where
+the other is infinite (a port shorted by an across source has Y = 0).
+
+In the electrical domain across / flow is V / I, so a "mobility" there is the circuit
+impedance of electrical engineering and our "impedance" its admittance: the names follow the
+force-current analogy throughout.
+
+Quantities use the DESIGN names: ``NODE`` (its across), ``NODE.x`` (its displacement, the
+across divided by s), ``BRANCH.flow``, ``BRANCH.across`` where BRANCH is an element name or,
+for a two-port, ``ELEMENT.port1`` / ``ELEMENT.port2``.
+
+Frequencies are in Hz throughout the public API; s = j 2 pi f on the imaginary axis.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Sequence
+
+import sympy as sp
+
+from ..core.elements import GROUND, Branch, Coupling, Element, Kind, Signal
+from ..core.errors import AnalysisError, ParameterError
+from ..core.network import as_network
+from ..sim.model import Model
+from ..symbolic.nodal import K_NUM, S, NodalEquations, field_of, nodal_equations
+from .frequency_response import FrequencyResponse
+
+__all__ = ["S", "FrequencyResponse", "FrequencyAnalysis", "SourceEquivalent", "impedance", "mobility",
+           "transfer", "source_equivalent", "parse_mode"]
+
+_PORT_DRIVE = "__port_drive__"       # channel of the across driver added for an impedance
+_SHORT = "__port_short__"            # channel of the short added for a blocked flow
+
+
+# --- source equivalents --------------------------------------------------------------------------
+
+@dataclass
+class SourceEquivalent:
+    """A source sub-network seen from a port (a, b), per unit waveform of its driving source.
+
+    Named by physics: ``free_across`` (alias ``free_velocity``: the across at the open port),
+    ``blocked_flow`` (alias ``blocked_force``: the flow the source drives from a to b through a
+    short across the port, i.e. the force on a blocking fixture), and the internal ``mobility``
+    and ``impedance`` with the source zeroed. blocked_flow = impedance * free_across (thesis
+    eq 6-3).
+
+    On the names Thevenin and Norton: in circuit usage of the force-current (mobility) analogy
+    used here, the free-velocity form (an across source V_free in series with the internal
+    mobility) is the Thevenin equivalent and the blocked-force form (a through source F_b in
+    parallel) the Norton one. The thesis thinks force-voltage and uses the reverse words
+    (section 6.2.1: "blocked force F_b in parallel with source impedance Z_s (Thevenin
+    equivalent source)"). The results here are named by what they are so neither reading
+    misleads.
+    """
+    port: tuple[str, str]
+    input: str
+    free_across: FrequencyResponse
+    blocked_flow: FrequencyResponse
+    mobility: FrequencyResponse
+    impedance: FrequencyResponse
+
+    @property
+    def free_velocity(self) -> FrequencyResponse:
+        return self.free_across
+
+    @property
+    def blocked_force(self) -> FrequencyResponse:
+        return self.blocked_flow
+
+
+def parse_mode(text: str | Mapping[str, str] | None) -> dict[str, str]:
+    """'clutch=on,d1=off' -> {'clutch': 'on', 'd1': 'off'} (a mapping passes through)."""
+    if text is None:
+        return {}
+    if isinstance(text, Mapping):
+        return {str(k): str(v) for k, v in text.items()}
+    out = {}
+    for part in str(text).split(","):
+        part = part.strip()
+        if not part:
+            continue
+        name, sep, state = part.partition("=")
+        if not sep or not name.strip() or not state.strip():
+            raise AnalysisError(f"--mode: '{part}' is not NAME=STATE (e.g. rectifier.forward=on)")
+        out[name.strip()] = state.strip()
+    return out
+
+
+def _resolve(network, overrides):
+    """(Network, env) from a Network, a loaded netlist or a Model."""
+    if isinstance(network, Model):
+        env = dict(network.env)
+        for k, v in (overrides or {}).items():
+            env[sp.Symbol(k)] = float(v)
+        return network.network, env
+    network = as_network(network)
+    return network, network.environment(overrides)
+
+
+class FrequencyAnalysis:
+    """The Laplace-domain equations of one mode of a network (or of a subset of its elements).
+
+    network: a ``Network``, ``Netlist`` or ``Model``; mode: {switch: state} or 'NAME=STATE,...'
+    (default: every switch in its first mode, i.e. on); overrides: parameter values;
+    elements: keep only these elements (primitive element names, or macro names for all their
+    members), e.g. a source sub-network on its own; omit: leave these elements out (their
+    branches removed, i.e. opened), e.g. the model without its inerter.
+    """
+
+    def __init__(self, network, mode: Mapping[str, str] | str | None = None,
+                 overrides: Mapping[str, float] | None = None, *, elements: Iterable[str] | str | None = None,
+                 omit: Iterable[str] | str | None = None):
+        self.network, self.env = _resolve(network, overrides)
+        net = self.network
+        flat, self.macros = net.flat_elements(self.env), net.macro_members(self.env)
+        self.all_elements = flat
+        try:
+            self.values: dict[sp.Symbol, float] | None = {
+                el.symbol(p): v for el in flat for p, v in el.validate(self.env).items()}
+        except ParameterError:
+            self.values = None
+        self.user_values = {el.symbol(p): el.values[p] for el in flat for p in el.values}
+        keep = set(self.expand_names(elements)) if elements is not None else {e.name for e in flat}
+        drop = set(self.expand_names(omit)) if omit is not None else set()
+        self.elements: list[Element] = [e for e in flat if e.name in keep and e.name not in drop]
+        if not self.elements:
+            raise AnalysisError("no elements left to analyse (check the element selection)")
+        self.mode = self._mode(parse_mode(mode))
+        self.branches: list[Branch] = []
+        self.couplings: list[Coupling] = []
+        for el in self.elements:
+            numeric = None
+            if self.values is not None:
+                numeric = {p: self.values[el.symbol(p)] for p in el.values}
+            b, c = el.branches(self.mode.get(el.name), numeric)
+            self.branches += b
+            self.couplings += c
+        self.by_name = {b.name: b for b in self.branches}
+        seen: dict[str, None] = {}
+        for b in self.branches:
+            for n in (b.a, b.b):
+                if n != GROUND:
+                    seen.setdefault(n, None)
+        self.nodes = list(seen)
+        self.channels: dict[str, str] = {}
+        for el in self.elements:
+            for ch in el.inputs():
+                self.channels[ch] = el.name
+        self._subs = None if self.values is None else {k: sp.Rational(v) for k, v in self.values.items()}
+
+    # --- naming -----------------------------------------------------------------------------------
+    def expand_names(self, names: Iterable[str] | str) -> list[str]:
+        """Primitive element names of element or macro names (AnalysisError for unknown ones)."""
+        if isinstance(names, str):
+            names = [n.strip() for n in names.split(",") if n.strip()]
+        flat = [e.name for e in self.all_elements]
+        macros = self.macros
+        out: list[str] = []
+        for n in names:
+            if n in macros:
+                out += macros[n]
+            elif n in flat:
+                out.append(n)
+            else:
+                raise AnalysisError(f"no element or macro named '{n}'; elements: {', '.join(flat)}")
+        return out
+
+    def _mode(self, mode: dict[str, str]) -> dict[str, str]:
+        switches = {e.name: e for e in self.all_elements if e.switching}
+        out = {}
+        for name, state in mode.items():
+            if name not in switches:
+                known = ", ".join(sorted(switches)) or "none (the network has no switches)"
+                raise AnalysisError(f"--mode: '{name}' is not a switching element; switches: {known}")
+            if state not in switches[name].modes():
+                raise AnalysisError(f"--mode: switch '{name}' has no state '{state}'; use "
+                                    f"{' or '.join(switches[name].modes())}")
+            out[name] = state
+        for name, el in switches.items():
+            out.setdefault(name, el.modes()[0])
+        return out
+
+    def sources(self) -> list[str]:
+        """Names of the elements whose waveform can drive a transfer function."""
+        return sorted(set(self.channels.values()))
+
+    # --- responses ------------------------------------------------------------------------------
+    def mobility(self, port: Sequence[str] | str) -> FrequencyResponse:
+        """Driving-point mobility Y = (x_a - x_b) / F at port (a, b): unit flow F injected at a
+        and taken out at b, every source zeroed."""
+        a, b = self._port(port)
+        eqs = self._equations(inject={a: 1, b: -1}, outputs=[("across", a, b)])
+        return self._response(eqs, 0, f"Y_{{{a},{b}}}", f"mobility at ({a}, {b})")
+
+    def impedance(self, port: Sequence[str] | str) -> FrequencyResponse:
+        """Driving-point impedance Z = F / (x_a - x_b) at port (a, b): the flow F that a unit
+        across imposed between a and b drives into a, every source zeroed."""
+        a, b = self._port(port)
+        drv = Branch(_PORT_DRIVE, _PORT_DRIVE, a, b, Kind.ACROSS_SOURCE, signal=Signal(_PORT_DRIVE))
+        try:
+            eqs = self._equations(extra=[drv], drive=_PORT_DRIVE, outputs=[("flow", _PORT_DRIVE)], sign=-1)
+        except AnalysisError as exc:
+            if "loop of across sources" in exc.message:
+                raise AnalysisError(f"port ({a}, {b}) is shorted by an across source (a zeroed source is a "
+                                    f"short): its impedance is infinite and its mobility 0") from None
+            raise
+        return self._response(eqs, 0, f"Z_{{{a},{b}}}", f"impedance at ({a}, {b})")
+
+    def transfer(self, input: str, output: str) -> FrequencyResponse:
+        """H = Q(s) / W(s) from source `input`'s waveform W to quantity `output` ('NODE',
+        'NODE.x', 'BRANCH.flow', 'BRANCH.across'), every other source zeroed."""
+        ch = self._input(input)
+        eqs = self._equations(drive=ch, outputs=[self._quantity(output)])
+        return self._response(eqs, 0, f"H_{{{output}/{input}}}", f"transfer {input} -> {output}")
+
+    def source_equivalent(self, port: Sequence[str] | str, input: str | None = None) -> SourceEquivalent:
+        """Free across (free velocity), blocked flow (blocked force) and internal mobility and
+        impedance of this network seen from `port`, per unit waveform of source `input`
+        (default: the only source)."""
+        a, b = self._port(port)
+        if input is None:
+            srcs = self.sources()
+            if len(srcs) != 1:
+                raise AnalysisError(f"source equivalent at ({a}, {b}): name the driving source "
+                                    f"(sources: {', '.join(srcs) or 'none'})")
+            input = srcs[0]
+        ch = self._input(input)
+        free = self._equations(drive=ch, outputs=[("across", a, b)])
+        short = Branch(_SHORT, _SHORT, a, b, Kind.ACROSS_SOURCE, signal=Signal(_SHORT))
+        try:
+            blocked = self._equations(extra=[short], drive=ch, outputs=[("flow", _SHORT)])
+        except AnalysisError as exc:
+            if "loop of across sources" in exc.message:
+                raise AnalysisError(f"port ({a}, {b}) has an across source across it; it cannot be "
+                                    f"blocked") from None
+            raise
+        return SourceEquivalent(
+            (a, b), input,
+            self._response(free, 0, "V_{free}", f"free across at ({a}, {b}) per unit {input}"),
+            self._response(blocked, 0, "F_{b}", f"blocked flow at ({a}, {b}) per unit {input}"),
+            self.mobility((a, b)), self.impedance((a, b)))
+
+    # --- internals ---------------------------------------------------------------------------------
+    def _port(self, port) -> tuple[str, str]:
+        parts = [p.strip() for p in port.split(",")] if isinstance(port, str) else [str(p) for p in (port or ())]
+        if len(parts) == 1:
+            parts.append(GROUND)
+        if len(parts) != 2 or not all(parts):
+            raise AnalysisError(f"a port is two nodes A,B (B defaults to ground); got '{port}'")
+        a, b = parts
+        for n in (a, b):
+            if n != GROUND and n not in self.nodes:
+                raise AnalysisError(f"port ({a}, {b}): no node '{n}' in the network; nodes: "
+                                    f"{', '.join(self.nodes)}, ground")
+        if a == b:
+            raise AnalysisError(f"port ({a}, {b}) joins a node to itself")
+        return a, b
+
+    def _input(self, input: str) -> str:
+        if input in self.channels:
+            return input
+        known = ", ".join(self.sources()) or "none"
+        raise AnalysisError(f"--input: '{input}' is not a source of this network; sources: {known}")
+
+    def _quantity(self, name: str) -> tuple:
+        if name == GROUND or name in self.nodes:
+            return ("node", name)
+        base, _, what = name.rpartition(".")
+        if what == "x" and (base in self.nodes or base == GROUND):
+            return ("disp", base)
+        if base in self.by_name and what in ("flow", "across"):
+            b = self.by_name[base]
+            return ("flow", base) if what == "flow" else ("across", b.a, b.b)
+        if base and what in ("power", "stored"):
+            raise AnalysisError(f"--output: '{name}' is quadratic in the network variables, not a transfer "
+                                f"function; ask for {base}.flow or {base}.across")
+        if base in {e.name for e in self.elements} and what in ("flow", "across"):
+            ports = [b.name for b in self.branches if b.element == base]
+            raise AnalysisError(f"--output: '{base}' has several branches; name one: "
+                                f"{', '.join(p + '.' + what for p in ports)}")
+        raise AnalysisError(f"--output: no quantity '{name}'; use NODE, NODE.x, ELEMENT.flow or "
+                            f"ELEMENT.across (nodes: {', '.join(self.nodes)})")
+
+    def _response(self, eqs: NodalEquations, i: int, label: str, description: str) -> FrequencyResponse:
+        subs = self._subs
+
+        def sym():
+            K = field_of(eqs.symbols)
+            return eqs.solve(K)[i], K
+
+        def num():
+            if subs is None:
+                missing = sorted(str(s) for s in eqs.symbols)
+                raise ParameterError(f"{label}: the network's parameters are not all bound ({', '.join(missing)}); "
+                                     f"set them to evaluate")
+            return eqs.solve(K_NUM, subs)[i]
+        return FrequencyResponse(sym, num, label=label, user_values=self.user_values, values=self.values,
+                                 description=description)
+
+    def _equations(self, *, inject: Mapping[str, Any] | None = None, extra: Sequence[Branch] = (),
+                   drive: str | None = None, outputs: Sequence[tuple], sign: int = 1) -> NodalEquations:
+        """Modified-nodal Laplace equations of this mode for one drive, and the output forms."""
+        return nodal_equations(list(self.branches) + list(extra), self.couplings, self.nodes, self.mode,
+                               inject=inject, drive=drive, outputs=outputs, sign=sign)
+
+
+# --- convenience functions -------------------------------------------------------------------------
+
+def impedance(network, port=None, mode=None, overrides=None, **kw) -> FrequencyResponse:
+    """Driving-point impedance Z(s) at port (a, b) with every source zeroed (module doc)."""
+    return FrequencyAnalysis(network, mode, overrides, **kw).impedance(port)
+
+
+def mobility(network, port=None, mode=None, overrides=None, **kw) -> FrequencyResponse:
+    """Driving-point mobility Y(s) = (x_a - x_b) / F at port (a, b), every source zeroed."""
+    return FrequencyAnalysis(network, mode, overrides, **kw).mobility(port)
+
+
+def transfer(network, input: str, output: str, mode=None, overrides=None, **kw) -> FrequencyResponse:
+    """Transfer function from source `input`'s waveform to quantity `output`."""
+    return FrequencyAnalysis(network, mode, overrides, **kw).transfer(input, output)
+
+
+def source_equivalent(network, port, input: str | None = None, mode=None, overrides=None,
+                      **kw) -> SourceEquivalent:
+    """Free velocity, blocked force and internal mobility / impedance of `network` (or of its
+    `elements=` subset) seen from `port`."""
+    return FrequencyAnalysis(network, mode, overrides, **kw).source_equivalent(port, input)

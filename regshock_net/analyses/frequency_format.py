@@ -1,0 +1,109 @@
+"""Text, LaTeX and JSON forms of frequency responses: rational functions of s printed with
+numerator and denominator in descending powers of s (sympy-parsable as text)."""
+from __future__ import annotations
+
+import math
+from typing import Any, Iterable
+
+import numpy as np
+import sympy as sp
+
+from ..symbolic.nodal import S
+
+
+def nice_number(c: float) -> sp.Expr:
+    if math.isfinite(c) and c == round(c) and abs(c) < 1e15:
+        return sp.Integer(int(round(c)))
+    return sp.Float(c)              # 53 bits: the double exactly
+
+
+def collect_s(expr: sp.Expr) -> sp.Expr:
+    num, den = sp.fraction(sp.cancel(sp.together(expr)))
+    num = sp.collect(sp.expand(num), S)
+    den = sp.collect(sp.expand(den), S)
+    return num if den == 1 else num / den
+
+
+def _s_terms(expr: sp.Expr) -> list[tuple[int, sp.Expr]]:
+    """[(power of s, coefficient)] in descending powers."""
+    expr = sp.expand(expr)
+    if expr == 0:
+        return []
+    out = []
+    for key, c in sp.collect(expr, S, evaluate=False).items():
+        k = sp.degree(key, S) if key != 1 else 0
+        out.append((int(k), sp.factor_terms(c)))
+    return sorted(out, key=lambda t: -t[0])
+
+
+def _format_poly(expr: sp.Expr, latex: bool) -> tuple[str, bool]:
+    """A polynomial in s in descending powers, common power of s and sign taken out.
+    Returns (text, is_single_factor)."""
+    terms = _s_terms(expr)
+    if not terms:
+        return "0", True
+    p = min(k for k, _ in terms)
+    neg = terms[0][1].could_extract_minus_sign()
+    if neg:
+        terms = [(k, -c) for k, c in terms]
+    def pr(e):                      # floats without trailing zeros: 0.5, not 0.500000000000000
+        return sp.latex(e, full_prec=False) if latex else sp.sstr(e, full_prec=False)
+
+    def spow(k):
+        if k == 0:
+            return ""
+        if latex:
+            return "s" if k == 1 else f"s^{{{k}}}"
+        return "s" if k == 1 else f"s**{k}"
+
+    parts = []
+    for i, (k, c) in enumerate(terms):
+        k -= p if len(terms) > 1 else 0
+        sign = " + "
+        if c.could_extract_minus_sign():
+            sign, c = " - ", -c
+        if c == 1:
+            body = spow(k) or "1"
+        else:
+            cs = pr(c)
+            if isinstance(c, sp.Add):
+                cs = (r"\left(" + cs + r"\right)") if latex else f"({cs})"
+            if k:
+                body = f"{cs} {spow(k)}" if latex else f"{cs}*{spow(k)}"
+            else:
+                body = cs
+        parts.append((sign if i else ("-" if sign == " - " else "")) + body)
+    text = "".join(parts)
+    single = len(terms) == 1
+    if len(terms) > 1 and p:
+        text = (f"{spow(p)} \\left({text}\\right)" if latex else f"{spow(p)}*({text})")
+        single = True
+    if neg:
+        text = f"-{text}" if single else (r"-\left(" + text + r"\right)" if latex else f"-({text})")
+        single = True
+    return text, single
+
+
+def format_rational(expr: sp.Expr, latex: bool = False) -> str:
+    """A rational function of s printed with numerator and denominator in descending powers
+    of s (sympy-parsable when latex is False)."""
+    num, den = sp.fraction(sp.together(expr))
+    n, n_single = _format_poly(num, latex)
+    if sp.expand(den) == 1:
+        return n
+    d, d_single = _format_poly(den, latex)
+    if latex:
+        return rf"\frac{{{n}}}{{{d}}}"
+    return f"{n if n_single else '(' + n + ')'}/{d if d_single and '*' not in d else '(' + d + ')'}"
+
+
+def response_json(resp: Any, freqs_hz: Iterable[float] = (), symbolic: bool = False) -> dict:
+    """JSON form of a FrequencyResponse `resp`:
+    {"expression": sympy-parsable text in s (numbers bound; with symbolic=True in the user's
+    parameters), "values": [[f_Hz, re, im], ...]} (non-finite parts as null)."""
+    freqs = [float(f) for f in freqs_hz]
+    text = resp.text("parameters" if symbolic else "numeric")
+    vals = resp.evaluate(np.array(freqs)) if freqs else np.array([], dtype=complex)
+    rows = [[f, float(h.real) if np.isfinite(h.real) else None, float(h.imag) if np.isfinite(h.imag) else None]
+            for f, h in zip(freqs, vals)]
+    return {"expression": text, "values": rows}

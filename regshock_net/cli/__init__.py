@@ -1,0 +1,57 @@
+"""cli: the `regshock` command line (DESIGN section 8), one module per command group and the
+shared helpers in `common`. The top layer: it may import every layer, and nothing imports it.
+
+Exit codes: 0 success, 1 model or simulation error, 2 usage error. Errors print one line;
+``--debug`` shows the traceback. Output files are written atomically, only on success.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Sequence
+
+from ..core.errors import RegshockError
+from .common import UsageError
+from .frequency_commands import add_frequency_commands
+from .model_commands import add_model_commands
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="regshock", description="Regenerative shock absorber networks: "
+                                "check, simulate, state equations, impedance and mobility.")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True)
+    add_model_commands(sub)
+    add_frequency_commands(sub)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(f"regshock {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except RegshockError as exc:
+        if args.debug:
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 1
+    except BrokenPipeError:            # output piped into `head`: not an error of ours
+        sys.stderr.close()
+        return 0
+    except Exception as exc:   # an engine bug: still one line, but say so
+        if args.debug:
+            raise
+        print(f"internal error: {type(exc).__name__}: {exc} (please report; --debug shows the traceback)",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
