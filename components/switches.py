@@ -26,6 +26,12 @@ class OneWaySwitch(Element):
     def conducting_states(self):
         return {"on"}
 
+    def rest_state(self):
+        return "off"
+
+    def pivot(self, state, guard):
+        return "off" if state == "on" else "on"
+
     def _drop(self, numeric) -> tuple[float, float]:
         return numeric.get("v_f", 0.0), numeric.get("r_on", 0.0)
 
@@ -81,6 +87,14 @@ class Friction(Element):
 
     def conducting_states(self):
         return {"stick"}
+
+    def rest_state(self):
+        return "stick"
+
+    def pivot(self, state, guard):
+        if state != "stick":
+            return "stick"
+        return "slip-" if guard == 1 else "slip+"   # guard 0: f <= f_c broken; 1: f >= -f_c
 
     def event_label(self, state):
         return "stick" if state == "stick" else "slip"

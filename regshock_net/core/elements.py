@@ -196,6 +196,16 @@ class Element:
         """Switches: the word an event log uses for entering `state`."""
         return state
 
+    def rest_state(self) -> str:
+        """Switches: the state mode selection tries first for a switch at its boundary (the
+        open one: a switch at zero flow and zero gap is taken open)."""
+        raise NotImplementedError
+
+    def pivot(self, state: str, guard: int | None) -> str:
+        """Switches: the complementary state to try when guard number `guard` of `state` is
+        violated (None: a combined guard of several switches)."""
+        raise NotImplementedError
+
     def constant_inputs(self, numeric: Mapping[str, float]) -> dict[str, float]:
         """Internal constant input channels (a diode's forward drop, a friction force)."""
         return {}

@@ -37,6 +37,7 @@ class Model:
         self.node_index = {n: i for i, n in enumerate(self.nodes)}
         self.numeric_params = {e.name: {p: self.values[e.symbol(p)] for p in e.values} for e in self.elements}
         self.switches = [e for e in self.elements if e.switching]
+        self.switch_index = {e.name: i for i, e in enumerate(self.switches)}
         channels = {}
         for e in self.elements:
             channels.update(e.inputs())

@@ -3,33 +3,36 @@
 Guards are linear in the augmented state z, so along a mode g(t) = G expm(M t) z0 is known in
 closed form: events are bracketed on a grid fine for the mode's fastest dynamics (including
 dips between grid points, found from g') and refined with Brent's method on the exact
-solution. The next mode is chosen by enumerating the states of the switches at their
-boundary and keeping the one that is consistent for all switches at once: every guard
-lexicographically non-negative (g, g', g'', ... first nonzero term positive), no impact.
-Potentials that float in a mode are eliminated from the guards (Fourier-Motzkin), so a mode
-holds while some choice of them keeps every gap >= 0.
+solution. The next mode is the solution of the mode-selection LCP (``mode_selection``),
+cluster by cluster of interacting switches (``interaction``). Potentials that float in a mode
+are eliminated from the guards (Fourier-Motzkin), so a mode holds while some choice of them
+keeps every gap >= 0.
 """
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
 
+from ..core.elements import Kind
 from ..core.errors import SimulationError, TopologyError
+from .interaction import switch_clusters
+from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance
 from .model import AugmentedMode, Model, ModeKey
 
-LEX_ORDER = 8          # derivatives looked at when a guard starts at zero
-ZERO = 1e-9            # relative size under which a guard value counts as zero
-MAX_ENUMERATION = 4096
+MAX_ENUMERATION = 4096   # the enumeration fallback (degenerate pivoting) stops here
+CHATTER_EVENTS = 50      # this many events within CHATTER_WINDOW max(1, t) is chattering (Zeno)
+CHATTER_WINDOW = 1e-9
 
 
 @dataclass
 class GuardSet:
-    """Rows G over z (g = G z >= 0 keeps the mode) and the switches each row belongs to."""
+    """Rows G over z (g = G z >= 0 keeps the mode), the switches each row belongs to, and the
+    row's guard number within its switch's guards (None for a combination of several)."""
     G: np.ndarray
     owners: list[frozenset]
+    numbers: list[int | None]
 
 
 def switching_logic(model: Model) -> "SwitchingLogic":
@@ -44,12 +47,16 @@ def switching_logic(model: Model) -> "SwitchingLogic":
 class SwitchingLogic:
     """Initial mode, event location and transitions for a model."""
 
-    def __init__(self, model: Model, chatter_events: int = 100):
+    def __init__(self, model: Model, chatter_events: int = CHATTER_EVENTS):
         self.model = model
         self.switches = model.switches
+        self.names = [sw.name for sw in model.switches]
         self.chatter_events = chatter_events
         self._guards: dict[ModeKey, GuardSet] = {}
-        self._valid: dict[ModeKey, bool] = {}
+        self.selector = Selector(model, self.guards)
+        br, cp = model.branches(model.mode_key(None))
+        self.clusters = switch_clusters(br, cp, self.names)
+        self.fallbacks = 0                     # pivotings that cycled (enumeration used instead)
 
     # --- guards --------------------------------------------------------------------------------
     def guards(self, key: ModeKey) -> GuardSet:
@@ -76,7 +83,7 @@ class SwitchingLogic:
 
         for sw in self.switches:
             numeric = self.model.numeric_params[sw.name]
-            for g in sw.guards(mode[sw.name], numeric):
+            for number, g in enumerate(sw.guards(mode[sw.name], numeric)):
                 r = g.const * one
                 c: dict[int, float] = {}
                 if g.flow:
@@ -90,93 +97,94 @@ class SwitchingLogic:
                             c[i] = c.get(i, 0.0) + g.across * sign * v
                         if nd in extra:
                             c[extra[nd]] = c.get(extra[nd], 0.0) + g.across * sign
-                rows.append((r, c, frozenset([sw.name])))
+                rows.append((r, c, frozenset([sw.name]), number))
         n_free = groups + len(extra)
-        full = [(r, np.array([c.get(i, 0.0) for i in range(n_free)]), o) for r, c, o in rows]
+        full = [(r, np.array([c.get(i, 0.0) for i in range(n_free)]), o, k) for r, c, o, k in rows]
         for i in range(n_free):
             full = _eliminate(full, i)
         if not full:
-            return GuardSet(np.zeros((0, aug.dim)), [])
-        return GuardSet(np.array([r for r, _, _ in full]), [o for _, _, o in full])
+            return GuardSet(np.zeros((0, aug.dim)), [], [])
+        return GuardSet(np.array([f[0] for f in full]), [f[2] for f in full], [f[3] for f in full])
 
-    # --- consistency -----------------------------------------------------------------------------
-    def _lexicographic(self, aug: AugmentedMode, gs: GuardSet, z: np.ndarray) -> bool:
-        """Every guard's first non-negligible derivative at z is positive."""
-        if not gs.owners:
-            return True
-        undecided = np.ones(len(gs.owners), dtype=bool)
-        w = z.copy()
-        absG = np.abs(gs.G)
-        for _ in range(LEX_ORDER):
-            val = gs.G @ w
-            big = np.abs(val) > _zero_tolerance(absG, w)
-            if np.any(undecided & big & (val < 0)):
-                return False
-            undecided &= ~big
-            if not undecided.any():
-                return True
-            w = aug.M @ w
-        return True
+    # --- mode selection ------------------------------------------------------------------------
+    def _members(self, cluster: int) -> list[str]:
+        return [n for n in self.names if self.clusters.of_switch[n] == cluster]
 
-    def _try_mode(self, key: ModeKey, stores: Mapping[str, float], z_old: np.ndarray, n_x_old: int,
-                  allow_jump: bool):
-        """(z, jump energy) in mode `key` if it is consistent, else None."""
-        if self._valid.get(key) is False:
-            return None
+    def _stores_of(self, cluster: int) -> set[str]:
+        return {b for b, c in self.clusters.of_store.items() if c == cluster}
+
+    def _before(self, key: ModeKey, z: np.ndarray, t: float) -> Before:
+        """The state at an event in mode `key`, as mode selection needs it."""
+        aug = self.model.augmented(key)
+        dz = aug.M @ z
+        stores, rates = {}, {}
+        for b in aug.system.branches:
+            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
+                row = aug.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}")
+                stores[b.name], rates[b.name] = float(row @ z), float(row @ dz)
+        return Before(stores, rates, z[aug.qs], z[aug.xis], t)
+
+    def _select(self, state: dict[str, str], cluster: int, before: Before, start: Mapping[str, str]
+                ) -> Candidate | None:
+        """The consistent states of one cluster's switches (the others as in `state`)."""
+        members = self._members(cluster)
+        stores_of = self._stores_of(cluster)
+        cand = self.selector.pivot(state, members, before, stores_of, start)
+        if cand is not None and cand.consistent:
+            return cand
+        if np.prod([len(self.model.element_of[n].modes()) for n in members]) > MAX_ENUMERATION:
+            return cand
+        self.fallbacks += 1                   # degenerate: pivoting cycled; take the simplest
+        found = self.selector.enumerate(state, members, before, stores_of)
+        rest = {n: self.model.element_of[n].rest_state() for n in members}
+        found.sort(key=lambda c: (sum(dict(c.key)[n] != rest[n] for n in members),
+                                  sum(dict(c.key)[n] != start.get(n, rest[n]) for n in members)))
+        return found[0] if found else cand
+
+    def _solve(self, current: Mapping[str, str], clusters, before: Before, start: Mapping[str, str],
+               what: str) -> tuple[ModeKey, np.ndarray]:
+        """Decide the given clusters one by one (they do not interact); check the result."""
+        state = dict(current)
+        for c in clusters:
+            cand = self._select(state, c, before, start)
+            if cand is None or not cand.consistent:
+                raise self._refusal(cand, c, before, what)
+            state.update({n: dict(cand.key)[n] for n in self._members(c)})
+        key = self.model.mode_key(state)
+        final = self.selector.evaluate(key, before, set(self.names), None)
+        if not final.consistent:                # clusters were not independent after all
+            joint = self.selector.pivot(current, self.names, before, None, start)
+            if joint is None or not joint.consistent:
+                raise self._refusal(joint or final, None, before, what)
+            final = joint
+        return final.key, final.z
+
+    def _refusal(self, cand: Candidate | None, cluster: int | None, before: Before, what: str
+                 ) -> SimulationError:
+        names = self._members(cluster) if cluster is not None else self.names
+        t = before.t
+        if cand is not None and cand.impacts:
+            sw = [n for n in names if dict(cand.key)[n] in self.model.element_of[n].conducting_states()]
+            el = self.model.element_of[sw[-1]] if sw else None
+            speeds = ""
+            if el is not None:
+                vals = [self._potential(cand.key, node, before) for node in el.nodes]
+                speeds = f" while its terminals {el.nodes[0]} and {el.nodes[1]} are at " \
+                         f"{vals[0]:.6g} and {vals[1]:.6g}"
+            return SimulationError(f"impact at t = {t:.12g} s: closing '{el.name if el else '?'}'{speeds} "
+                                   f"would make {', '.join(cand.impacts)} jump; the element does not "
+                                   f"allow impacts", element=el.name if el else None)
+        return SimulationError(f"{what}: no consistent state of switches {', '.join(names)} at t = {t:.12g} s "
+                               f"(check the switch orientations and the initial values)",
+                               element=names[0] if names else None)
+
+    def _potential(self, key: ModeKey, node: str, before: Before) -> float:
         try:
             aug = self.model.augmented(key)
-        except TopologyError:
-            self._valid[key] = False
-            return None
-        self._valid[key] = True
-        xi = z_old[-self.model.exo.size:] if self.model.exo.size else np.zeros(0)
-        q = z_old[n_x_old:n_x_old + aug.N]
-        x = self.model.consistent_state(key, stores, xi)
-        z = np.concatenate([x, q, xi])
-        after = self.model.store_values(key, z)
-        jump = self.model.stored_energy(after) - self.model.stored_energy(stores)
-        if not allow_jump:
-            mismatch = max((abs(after[k] - stores.get(k, 0.0)) for k in after), default=0.0)
-            size = max((abs(v) for v in stores.values()), default=0.0)
-            if mismatch > 1e-7 * max(size, 1e-12):
-                return None
-        if not self._lexicographic(aug, self.guards(key), z):
-            return None
-        return z, jump
-
-    def _conducting(self, key: ModeKey) -> int:
-        return sum(1 for k, v in key if v in self.model.element_of[k].conducting_states())
-
-    def _choose(self, candidates, stores, z_old, n_x_old, allow_jump, current: dict[str, str]):
-        """Best consistent candidate: no jump, then fewest conducting switches (ties are
-        degenerate: a switch at zero flow and zero gap is taken open), then fewest changes.
-        Candidates are tried by increasing number of conducting switches, stopping after the
-        first level that holds a jump-free consistent mode."""
-        best, level = None, None
-        for key in sorted(candidates, key=self._conducting):
-            n_on = self._conducting(key)
-            if best is not None and n_on != level and best[0][0] == 0:
-                break
-            level = n_on
-            got = self._try_mode(key, stores, z_old, n_x_old, allow_jump)
-            if got is None:
-                continue
-            z, jump = got
-            changes = sum(1 for k, v in key if current.get(k) != v)
-            rank = (round(abs(jump), 12), n_on, changes)
-            if best is None or rank < best[0]:
-                best = (rank, key, z, jump)
-        return best
-
-    def _combinations(self, names: list[str], fixed: dict[str, str]):
-        if np.prod([len(self.model.element_of[n].modes()) for n in names] or [1]) > MAX_ENUMERATION:
-            raise SimulationError(f"{len(names)} switches change state at once; more than "
-                                  f"{MAX_ENUMERATION} mode combinations to check")
-        states = [self.model.element_of[n].modes() for n in names]
-        for combo in itertools.product(*states):
-            mode = dict(fixed)
-            mode.update(zip(names, combo))
-            yield self.model.mode_key(mode)
+            z, _ = carried_state(self.model, key, before)
+            return float(aug.output(node) @ z) if node != "ground" else 0.0
+        except (KeyError, TopologyError):
+            return float("nan")
 
     # --- the three hooks of the simulator ---------------------------------------------------------------
     def initial_mode(self, stores: Mapping[str, float], xi: np.ndarray) -> ModeKey:
@@ -185,58 +193,113 @@ class SwitchingLogic:
 
     def start(self, stores: Mapping[str, float], xi: np.ndarray) -> tuple[ModeKey, np.ndarray]:
         """Mode and augmented state at t = 0+. The network first makes its impulsive jump in
-        some mode J whose switches carry admissible impulses (a clutch or diode only forward,
-        friction none); from the stores after the jump, the run continues in the jump-free
-        consistent mode C (C may differ from J: a clutch that takes the start-up impulse can
-        overrun at once)."""
+        the mode J whose closed switches carry forward impulses and whose open ones are not
+        left with a negative gap (an LCP at the impulse level, pivoted like the others); from
+        the stores after it, the run continues in the jump-free consistent mode C (C may
+        differ from J: a clutch that takes the start-up impulse can overrun at once). Where
+        everything starts at rest, C is decided by the inputs' first nonzero derivatives."""
         n_nodes = len(self.model.nodes)
         if not self.switches:
             key = self.model.mode_key(None)
             x = self.model.consistent_state(key, stores, xi)
             return key, np.concatenate([x, np.zeros(n_nodes), xi])
-        names = [s.name for s in self.switches]
-        default = dict(self.model.mode_key(None))
-        best = None
-        for jump_key in sorted(self._combinations(names, {}), key=self._conducting):
-            if best is not None and best[0][0] == 0 and self._conducting(jump_key) > best[0][1]:
-                break
-            x = self._admissible_jump(jump_key, stores, xi)
-            if x is None:
-                continue
-            z_j = np.concatenate([x, np.zeros(n_nodes), xi])
-            after = self.model.store_values(jump_key, z_j)
-            chosen = self._choose(self._combinations(names, {}), after, z_j, len(x), False, dict(jump_key))
-            if chosen is None:
-                continue
-            jump = self.model.stored_energy(after) - self.model.stored_energy(stores)
-            rank = (round(abs(jump), 12), self._conducting(jump_key),
-                    sum(1 for k, v in chosen[1] if default.get(k) != v))
-            if best is None or rank < best[0]:
-                best = (rank, chosen[1], chosen[2])
-        if best is None:
-            raise SimulationError("no switching mode is consistent at t = 0: check the orientation of "
-                                  f"the switches ({', '.join(names)}) and the initial values")
-        return best[1], best[2]
+        rest = {n: self.model.element_of[n].rest_state() for n in self.names}
+        clusters = sorted(set(self.clusters.of_switch.values()))
+        jump_key = self._impulse_mode(rest, clusters, stores, xi)
+        x = self.model.consistent_state(jump_key, stores, xi)
+        z_j = np.concatenate([x, np.zeros(n_nodes), xi])
+        before = Before(self.model.store_values(jump_key, z_j), {}, np.zeros(n_nodes), xi, 0.0)
+        return self._solve(dict(jump_key), clusters, before, dict(jump_key), "at t = 0")
 
-    def _admissible_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray
-                         ) -> np.ndarray | None:
-        """States after the jump in mode `key` if its impulses through closed switches point
-        forward (none through sticking friction), else None."""
+    def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray
+                      ) -> ModeKey:
+        """The impulse-level LCP: least-index pivoting on impulse and post-jump gap signs."""
+        state = dict(rest)
+        for c in clusters:
+            members = self._members(c)
+            seen: set[ModeKey] = set()
+            for _ in range(4 * len(members) + 8):
+                key = self.model.mode_key(state)
+                if key in seen:
+                    break
+                seen.add(key)
+                bad = self._impulse_violation(key, members, stores, xi)
+                if bad is None:
+                    break
+                state[bad[0]] = self.model.element_of[bad[0]].pivot(state[bad[0]], bad[1])
+            else:
+                raise SimulationError("at t = 0: the start-up impulse finds no consistent state of "
+                                      f"switches {', '.join(members)}")
+        return self.model.mode_key(state)
+
+    def _impulse_violation(self, key: ModeKey, members: list[str], stores: Mapping[str, float],
+                           xi: np.ndarray) -> tuple[str, int | None] | None:
+        """(switch, guard) of the least-index switch of `members` whose impulse points
+        backwards (closed) or whose gap the jump leaves negative (open); None if none."""
         try:
-            self.model.augmented(key)
+            aug = self.model.augmented(key)
         except TopologyError:
-            self._valid[key] = False
-            return None
+            return members[0], None
         x, impulses = self.model.consistent_jump(key, stores, xi)
-        scale = max((abs(v) for v in impulses.values()), default=0.0)
-        for name, state in key:
+        z = np.concatenate([x, np.zeros(len(self.model.nodes)), xi])
+        after = self.model.store_values(key, z)
+        momentum = sum(abs(self.model.coef(b.coef)) * (abs(stores.get(b.name, 0.0)) + abs(v))
+                       for b in aug.system.branches if b.kind is Kind.ACROSS_STORE
+                       for v in [after.get(b.name, 0.0)])
+        scale = ZERO * (momentum + max((abs(p) for p in impulses.values()), default=0.0)) + 1e-300
+        gs = self.guards(key)
+        gap_sign = {}
+        vals = gs.G @ z
+        tol = ZERO * (np.abs(gs.G) @ np.abs(z)) + 1e-300
+        for i, owners in enumerate(gs.owners):
+            if vals[i] < -tol[i]:
+                for o in owners:
+                    gap_sign.setdefault(o, gs.numbers[i] if len(owners) == 1 else None)
+        state = dict(key)
+        for name in members:
+            el = self.model.element_of[name]
             p = impulses.get(name, 0.0)
-            if self.model.element_of[name].conducting_states() == {"stick"}:
-                if state == "stick" and abs(p) > 1e-9 * max(scale, 1e-300):
-                    return None
-            elif p < -1e-9 * max(scale, 1e-300):
-                return None
-        return x
+            if state[name] in el.conducting_states():
+                if el.conducting_states() == {"stick"}:
+                    if abs(p) > scale:
+                        return name, 0 if p > 0 else 1
+                elif p < -scale:
+                    return name, None
+            elif name in gap_sign:
+                return name, gap_sign[name]
+        return None
+
+    def transition(self, key: ModeKey, z: np.ndarray, t: float):
+        """Next mode at an event: the LCP over the clusters that have switches at their
+        boundary, solved by least-index pivoting."""
+        gs = self.guards(key)
+        aug = self.model.augmented(key)
+        vals, rates = gs.G @ z, gs.G @ (aug.M @ z)
+        tol = 1e-7 * (np.abs(gs.G) @ np.abs(z)) + 10 * time_tolerance(t) * np.abs(rates) + 1e-300
+        boundary = set().union(*[o for o, v, t_ in zip(gs.owners, vals, tol) if abs(v) <= t_]) or set()
+        current = dict(key)
+        before = self._before(key, z, t)
+        clusters = sorted({self.clusters.of_switch[n] for n in boundary})
+        start = {n: (self.model.element_of[n].rest_state() if n in boundary else current[n])
+                 for n in self.names}
+        new_key, z_new = self._solve(current, clusters, before, start, "at an event")
+        if new_key == key:                     # rounding put the root just short of the crossing
+            new_key, z_new = self._solve(current, sorted(set(self.clusters.of_switch.values())), before,
+                                         {n: self.model.element_of[n].rest_state() for n in self.names},
+                                         "at an event")
+        new = dict(new_key)
+        changed = [(n, self.model.element_of[n].event_label(new[n])) for n in new if new[n] != current.get(n)]
+        return new_key, z_new, changed
+
+    def budget(self, events, t: float) -> None:
+        """Stop chattering (Zeno): too many events in a vanishing time."""
+        n = self.chatter_events
+        if len(events) >= n and events[-1].t - events[-n].t <= CHATTER_WINDOW * max(1.0, t):
+            names = sorted({e.element for e in events[-n:]})
+            raise SimulationError(f"chattering (Zeno) at t = {t:.12g} s: {n} events within "
+                                  f"{events[-1].t - events[-n].t:.2e} s by {', '.join(names)}; the "
+                                  f"switching accumulates there (an input or a model that reverses ever faster)",
+                                  element=names[0])
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
@@ -314,39 +377,6 @@ class SwitchingLogic:
         from scipy.optimize import brentq
         return brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps)
 
-    def transition(self, key: ModeKey, z: np.ndarray, t: float):
-        """Next mode at an event: the consistent one among the switches at their boundary."""
-        gs = self.guards(key)
-        aug = self.model.augmented(key)
-        vals = gs.G @ z
-        tol = _zero_tolerance(np.abs(gs.G), z, 1e-7)
-        boundary = sorted(set().union(*[o for o, v, t_ in zip(gs.owners, vals, tol) if abs(v) <= t_]) or set())
-        stores = self.model.store_values(key, z)
-        current = dict(key)
-        fixed = {k: v for k, v in current.items() if k not in boundary}
-        best = self._choose((k for k in self._combinations(boundary, fixed) if k != key), stores, z, aug.n,
-                            False, current)
-        if best is None:
-            names = [s.name for s in self.switches]
-            best = self._choose((k for k in self._combinations(names, {}) if k != key), stores, z, aug.n,
-                                False, current)
-        if best is None:
-            raise SimulationError(f"at t = {t:.12g} s no mode is consistent for switches "
-                                  f"{', '.join(boundary) or 'none'} (an impact or an overdetermined "
-                                  f"network); check the switch orientations")
-        _, new_key, z_new, _ = best
-        new = dict(new_key)
-        changed = [(n, self.model.element_of[n].event_label(new[n])) for n in new if new[n] != current.get(n)]
-        return new_key, z_new, changed
-
-    def budget(self, events, t: float) -> None:
-        """Stop chattering: too many events in a vanishing time."""
-        n = self.chatter_events
-        if len(events) >= n and events[-1].t - events[-n].t <= 1e-9 * max(1.0, t):
-            names = sorted({e.element for e in events[-n:]})
-            raise SimulationError(f"chattering (Zeno) at t = {t:.12g} s: {n} events within "
-                                  f"{events[-1].t - events[-n].t:.2e} s by {', '.join(names)}")
-
 
 def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.ndarray:
     """Size under which G_i w counts as zero: relative to the terms of the row, with a floor
@@ -355,12 +385,13 @@ def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.nd
 
 
 def _eliminate(rows, i):
-    """Fourier-Motzkin: remove free potential i from the guard set."""
+    """Fourier-Motzkin: remove free potential i from the guard set (rows are (row over z,
+    free-potential coefficients, owners, guard number))."""
     pos = [r for r in rows if r[1][i] > 1e-12]
     neg = [r for r in rows if r[1][i] < -1e-12]
     out = [r for r in rows if abs(r[1][i]) <= 1e-12]
-    for rp, cp, op in pos:
-        for rn, cn, on in neg:
+    for rp, cp, op, _ in pos:
+        for rn, cn, on, _ in neg:
             a, b = -cn[i], cp[i]
-            out.append((a * rp + b * rn, a * cp + b * cn, op | on))
+            out.append((a * rp + b * rn, a * cp + b * cn, op | on, None))
     return out

@@ -1,0 +1,204 @@
+"""Mode selection at an event: a linear complementarity problem solved by principal pivoting.
+
+Each switch at its boundary is a complementary pair: the flow of a closed one-way switch (a
+diode's current, a clutch's torque) or the gap of an open one must be >= 0, and one of the two
+is zero. Seen from the switches, a linear network makes the other variable of each pair an
+affine function of the chosen ones; where that function is degenerate at the value level (a
+capacitor across a diode, an inductor in series with it) the decision moves to the first
+derivative that is not zero (the lexicographic order of g, g', g'', ...). Murty's least-index
+principal pivoting solves this LCP: start from every boundary switch open, evaluate the mode,
+and flip the switch of least index whose complementary variable is lexicographically negative,
+until none is. For the passive networks of this field the LCP matrix is a P-matrix on the
+clusters that matter and the pivoting ends after a few flips; its cost is polynomial in the
+number of switches. Clusters that do not interact (``interaction``) are solved one by one.
+
+Every zero test is judged against the terms that cancel in it: a guard derivative G M^k z
+against |G| |M|^k |z| (its terms) plus the event-time tolerance times the next derivative
+(the root is only known to within that time), and a store that a candidate mode makes
+dependent against the terms of its dependency (the other stores and the sources in the loop
+or cut-set) plus the time tolerance times its rate. Rounding can never read as an impact.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+import numpy as np
+
+from ..core.elements import Kind
+from ..core.errors import TopologyError
+from .model import AugmentedMode, Model, ModeKey
+
+LEX_ORDER = 8          # derivatives looked at when a guard value is zero
+ZERO = 1e-9            # relative size, against the terms that cancel, under which a value is zero
+TIME_TOL = 1e-12       # relative event-time uncertainty (events are located to 1e-13 max(1, t))
+
+
+def time_tolerance(t: float) -> float:
+    """Uncertainty [s] of an event instant t."""
+    return TIME_TOL * max(1.0, abs(t))
+
+
+def lexicographic_signs(M: np.ndarray, G: np.ndarray, z: np.ndarray, dt: float,
+                        levels: int = LEX_ORDER) -> np.ndarray:
+    """Per row of G: the sign (+1, -1) of the first of g, g', ..., g^(levels-1) that is not
+    zero, or 0 if all are. g^(k) = G M^k z; it counts as zero within ZERO |G| |M|^k |z| (its
+    terms) + dt |g^(k+1)| (the event instant is known to within dt)."""
+    if G.shape[0] == 0:
+        return np.zeros(0)
+    absG, absM = np.abs(G), np.abs(M)
+    w, wa = z, np.abs(z)
+    vals, mags = [], []
+    for _ in range(levels + 1):
+        vals.append(G @ w)
+        mags.append(absG @ wa)
+        w, wa = M @ w, absM @ wa
+    sign = np.zeros(G.shape[0])
+    undecided = np.ones(G.shape[0], dtype=bool)
+    for k in range(levels):
+        tol = ZERO * mags[k] + dt * np.abs(vals[k + 1]) + 1e-300
+        big = undecided & (np.abs(vals[k]) > tol)
+        sign[big] = np.sign(vals[k][big])
+        undecided &= ~big
+        if not undecided.any():
+            break
+    return sign
+
+
+@dataclass
+class Candidate:
+    """A mode tried at an event: its state (stores carried over) and what is wrong with it."""
+    key: ModeKey
+    z: np.ndarray | None
+    violated: list[tuple[str, int | None]] = field(default_factory=list)   # (switch, guard)
+    impacts: list[str] = field(default_factory=list)                        # stores forced to jump
+
+    @property
+    def consistent(self) -> bool:
+        return self.z is not None and not self.violated and not self.impacts
+
+
+@dataclass
+class Before:
+    """The network just before the event: its store values and their rates, the node
+    displacements and the exosystem state, and the event instant."""
+    stores: Mapping[str, float]
+    rates: Mapping[str, float]
+    q: np.ndarray
+    xi: np.ndarray
+    t: float
+
+
+def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str] | None = None
+                  ) -> tuple[np.ndarray, list[str]]:
+    """State of mode `key` with every independent store carried over unchanged, and the
+    dependent stores (of `stores_of`, default all) that this mode would force to jump: a store
+    whose dependency (loop or cut-set) does not hold for the values before, beyond the terms
+    of that dependency and the time tolerance times its rate."""
+    aug = model.augmented(key)
+    x = np.array([before.stores.get(b.name, 0.0) for b in aug.system.states])
+    z = np.concatenate([x, before.q, before.xi])
+    absz = np.abs(z)
+    dt = time_tolerance(before.t)
+    rate = aug.M @ z
+    independent = {b.name for b in aug.system.states}
+    jumps = []
+    for b in aug.system.branches:
+        if b.kind not in (Kind.ACROSS_STORE, Kind.FLOW_STORE) or b.name in independent:
+            continue
+        if stores_of is not None and b.name not in stores_of:
+            continue
+        row = aug.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}")
+        if np.isnan(row).any():
+            continue
+        old = before.stores.get(b.name, 0.0)
+        residual = old - row @ z
+        terms = abs(old) + np.abs(row) @ absz
+        tol = ZERO * terms + dt * (abs(before.rates.get(b.name, 0.0)) + abs(row @ rate)) + 1e-300
+        if abs(residual) > tol:
+            jumps.append(b.name)
+    return z, jumps
+
+
+class Selector:
+    """Evaluates candidate modes for the switching logic and pivots to a consistent one."""
+
+    def __init__(self, model: Model, guards: Callable[[ModeKey], "object"]):
+        self.model = model
+        self.guards = guards                 # key -> GuardSet (rows, owners, guard numbers)
+
+    def evaluate(self, key: ModeKey, before: Before, switches: set[str], stores_of: set[str] | None
+                 ) -> Candidate:
+        """Candidate `key`: stores carried over; the guards of `switches` tested
+        lexicographically; jumps of the stores in `stores_of` (None: all) flagged."""
+        try:
+            aug = self.model.augmented(key)
+        except TopologyError:                 # a mode the network cannot take (loop of sources)
+            return Candidate(key, None, [(n, None) for n in sorted(switches, key=self._order)])
+        z, jumps = carried_state(self.model, key, before, stores_of)
+        violated = self.violations(aug, key, z, switches, before.t)
+        return Candidate(key, z, violated, jumps)
+
+    def violations(self, aug: AugmentedMode, key: ModeKey, z: np.ndarray, switches: set[str],
+                   t: float) -> list[tuple[str, int | None]]:
+        """(switch, guard number) of every guard of `switches` lexicographically negative at z."""
+        gs = self.guards(key)
+        rows = [i for i, o in enumerate(gs.owners) if o & switches]
+        if not rows:
+            return []
+        signs = lexicographic_signs(aug.M, gs.G[rows], z, time_tolerance(t))
+        out = []
+        for i, s in zip(rows, signs):
+            if s < 0:
+                owners = sorted(gs.owners[i] & switches, key=self._order)
+                out.append((owners[0], gs.numbers[i] if len(gs.owners[i]) == 1 else None))
+        return out
+
+    def _order(self, name: str) -> int:
+        return self.model.switch_index[name]
+
+    def pivot(self, base: Mapping[str, str], free: list[str], before: Before, stores_of: set[str] | None,
+              start: Mapping[str, str] | None = None, max_flips: int | None = None) -> Candidate | None:
+        """Murty's least-index principal pivoting over the switches `free` (the others keep
+        their state in `base`): start from `start` (default: each at its rest state), flip the
+        least-index switch whose complementary variable is negative, until none is. None if it
+        cycles or runs past `max_flips` (default 4 n + 8)."""
+        state = dict(base)
+        for n in free:
+            state[n] = (start or {}).get(n, self.model.element_of[n].rest_state())
+        free_set = set(free)
+        seen: set[ModeKey] = set()
+        limit = max_flips if max_flips is not None else 4 * len(free) + 8
+        for _ in range(limit + 1):
+            key = self.model.mode_key(state)
+            if key in seen:
+                return None
+            seen.add(key)
+            cand = self.evaluate(key, before, free_set, stores_of)
+            if cand.consistent:
+                return cand
+            if cand.violated:
+                name, guard = min(cand.violated, key=lambda v: self._order(v[0]))
+            else:                               # a jump: reopen the latest-closed free switch
+                closed = [n for n in free if state[n] != self.model.element_of[n].rest_state()]
+                if not closed:
+                    return cand
+                name, guard = max(closed, key=self._order), None
+                state[name] = self.model.element_of[name].rest_state()
+                continue
+            state[name] = self.model.element_of[name].pivot(state[name], guard)
+        return None
+
+    def enumerate(self, base: Mapping[str, str], free: list[str], before: Before,
+                  stores_of: set[str] | None) -> list[Candidate]:
+        """Every consistent assignment of `free` (test oracle: exponential in len(free))."""
+        out = []
+        states = [self.model.element_of[n].modes() for n in free]
+        for combo in itertools.product(*states):
+            state = dict(base)
+            state.update(zip(free, combo))
+            cand = self.evaluate(self.model.mode_key(state), before, set(free), stores_of)
+            if cand.consistent:
+                out.append(cand)
+        return out
