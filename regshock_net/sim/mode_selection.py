@@ -41,13 +41,13 @@ def time_tolerance(t: float) -> float:
 
 
 def lexicographic_signs(M: np.ndarray, G: np.ndarray, z: np.ndarray, dt: float,
-                        levels: int = LEX_ORDER) -> np.ndarray:
+                        levels: int = LEX_ORDER, terms: np.ndarray | None = None) -> np.ndarray:
     """Per row of G: the sign (+1, -1) of the first of g, g', ..., g^(levels-1) that is not
-    zero, or 0 if all are. g^(k) = G M^k z; it counts as zero within ZERO |G| |M|^k |z| (its
-    terms) + dt |g^(k+1)| (the event instant is known to within dt)."""
+    zero, or 0 if all are. g^(k) = G M^k z; it counts as zero within ZERO T |M|^k |z| (its
+    terms; T = `terms`, default |G|) + dt |g^(k+1)| (the event instant is known within dt)."""
     if G.shape[0] == 0:
         return np.zeros(0)
-    absG, absM = np.abs(G), np.abs(M)
+    absG, absM = (np.abs(G) if terms is None else terms), np.abs(M)
     w, wa = z, np.abs(z)
     vals, mags = [], []
     for _ in range(levels + 1):
@@ -112,6 +112,7 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
         row = aug.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}")
         if np.isnan(row).any():
             continue
+        row = np.where(np.abs(row) <= 1e-14 * np.abs(row).max(initial=0.0), 0.0, row)   # rounding dust
         old = before.stores.get(b.name, 0.0)
         residual = old - row @ z
         terms = abs(old) + np.abs(row) @ absz
@@ -147,7 +148,7 @@ class Selector:
         rows = [i for i, o in enumerate(gs.owners) if o & switches]
         if not rows:
             return []
-        signs = lexicographic_signs(aug.M, gs.G[rows], z, time_tolerance(t))
+        signs = lexicographic_signs(aug.M, gs.G[rows], z, time_tolerance(t), terms=gs.terms[rows])
         out = []
         for i, s in zip(rows, signs):
             if s < 0:

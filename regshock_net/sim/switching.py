@@ -33,6 +33,7 @@ class GuardSet:
     G: np.ndarray
     owners: list[frozenset]
     numbers: list[int | None]
+    terms: np.ndarray          # |coefficients| of the terms that were summed into each entry of G
 
 
 def switching_logic(model: Model) -> "SwitchingLogic":
@@ -85,26 +86,32 @@ class SwitchingLogic:
             numeric = self.model.numeric_params[sw.name]
             for number, g in enumerate(sw.guards(mode[sw.name], numeric)):
                 r = g.const * one
+                terms = np.abs(r)
                 c: dict[int, float] = {}
                 if g.flow:
                     fr = aug.output(f"{sw.name}.flow") if sw.name in aug.system.by_name else np.zeros(aug.dim)
                     r = r + g.flow * fr
+                    terms = terms + abs(g.flow) * np.abs(fr)
                 if g.across:
                     for node, sign in ((sw.nodes[0], 1.0), (sw.nodes[1], -1.0)):
                         pr, pc, nd = potential(node)
                         r = r + g.across * sign * pr
+                        terms = terms + abs(g.across) * np.abs(pr)
                         for i, v in enumerate(pc):
                             c[i] = c.get(i, 0.0) + g.across * sign * v
                         if nd in extra:
                             c[extra[nd]] = c.get(extra[nd], 0.0) + g.across * sign
-                rows.append((r, c, frozenset([sw.name]), number))
+                rows.append((r, c, frozenset([sw.name]), number, terms))
         n_free = groups + len(extra)
-        full = [(r, np.array([c.get(i, 0.0) for i in range(n_free)]), o, k) for r, c, o, k in rows]
+        full = [(r, np.array([c.get(i, 0.0) for i in range(n_free)]), o, k, a) for r, c, o, k, a in rows]
         for i in range(n_free):
             full = _eliminate(full, i)
         if not full:
-            return GuardSet(np.zeros((0, aug.dim)), [], [])
-        return GuardSet(np.array([f[0] for f in full]), [f[2] for f in full], [f[3] for f in full])
+            return GuardSet(np.zeros((0, aug.dim)), [], [], np.zeros((0, aug.dim)))
+        G = np.array([f[0] for f in full])
+        terms = np.array([f[4] for f in full])
+        G[_cancelled(G, terms)] = 0.0
+        return GuardSet(G, [f[2] for f in full], [f[3] for f in full], terms)
 
     # --- mode selection ------------------------------------------------------------------------
     def _members(self, cluster: int) -> list[str]:
@@ -386,12 +393,19 @@ def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.nd
 
 def _eliminate(rows, i):
     """Fourier-Motzkin: remove free potential i from the guard set (rows are (row over z,
-    free-potential coefficients, owners, guard number))."""
+    free-potential coefficients, owners, guard number, magnitudes of the row's terms))."""
     pos = [r for r in rows if r[1][i] > 1e-12]
     neg = [r for r in rows if r[1][i] < -1e-12]
     out = [r for r in rows if abs(r[1][i]) <= 1e-12]
-    for rp, cp, op, _ in pos:
-        for rn, cn, on, _ in neg:
+    for rp, cp, op, _, tp in pos:
+        for rn, cn, on, _, tn in neg:
             a, b = -cn[i], cp[i]
-            out.append((a * rp + b * rn, a * cp + b * cn, op | on, None))
+            out.append((a * rp + b * rn, a * cp + b * cn, op | on, None, a * tp + b * tn))
     return out
+
+
+def _cancelled(rows: np.ndarray, terms: np.ndarray) -> np.ndarray:
+    """Entries that are rounding left over from terms that cancel exactly (a combination of
+    two diodes' drops, v_f - v_f): below 1e-12 of their own terms or 1e-14 of the row's."""
+    a = np.abs(rows)
+    return (a <= 1e-12 * terms) | (a <= 1e-14 * terms.max(axis=1, initial=0.0)[:, None])
