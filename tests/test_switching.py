@@ -16,6 +16,7 @@ norm-wise zero floor of ``switching._zero_tolerance``. See docs/thesis_cases.md,
 from __future__ import annotations
 
 import json
+import os
 import math
 import re
 import subprocess
@@ -438,8 +439,7 @@ def test_coulomb_stick_slip_against_solve_ivp():
 # ---------------------------------------------------------------------------------------------
 
 def test_chatter_budget_raises_with_time_and_elements():
-    """No genuine Zeno network could be built from the DESIGN vocabulary without impacts
-    (which are errors anyway), so the event budget is tested directly ..."""
+    """The budget itself: events at distinct instants 1e-12 s apart trip it ..."""
     model = Model(velocity_rig())
     logic = SwitchingLogic(model, chatter_events=5)
     t = 0.25
@@ -454,23 +454,37 @@ def test_chatter_budget_raises_with_time_and_elements():
     logic.budget([Event(0.1 * i, "rectifier.forward", "off") for i in range(10)], 1.0)
 
 
-def test_chatter_budget_stops_a_run():
-    """... and through a real run: with a budget of 2 events, the bridge's first
-    simultaneous pair (d1 and d4 at one instant) counts as chattering and stops the run with
-    the instant and both elements named, instead of looping."""
-    model = Model(bridge_rig())
-    logic = SwitchingLogic(model, chatter_events=2)
+def zeno_network(ratio: float = 0.9):
+    """A genuine accumulation of switching: a diode and a resistor on a voltage whose sign
+    reverses ever faster (a table with breakpoints at 1 - ratio^k, values +-1), so the diode
+    switches in every interval and the switching instants converge on t = 1."""
+    from regshock_net.components import Diode, Resistor, VoltageSource
+    ts, k = [0.0], 1
+    while 1 - ratio ** k - ts[-1] > 4e-16:
+        ts.append(1 - ratio ** k)
+        k += 1
+    vals = [(-1.0) ** i for i in range(len(ts))]
+    return rn.Network("zeno").add(VoltageSource("src", ["a", "ground"], waveform=rn.Table(times=ts, values=vals)),
+                                  Diode("d", ["a", "b"]), Resistor("load", ["b", "ground"], R=1.0))
+
+
+def test_genuine_chattering_stops_with_the_time_and_the_element():
     with pytest.raises(SimulationError) as info:
-        run(model, 0.1, switching=logic)
+        rn.simulate(zeno_network(), 1.5)
     msg = str(info.value)
-    V_max = K_TABLE_4_1 * 2 * math.pi * 10
-    t_a = math.asin(0.7 / V_max) / (2 * math.pi * 10)
     stamp = re.search(r"t = ([0-9.eE+-]+) s", msg)
-    assert stamp, msg
-    assert float(stamp.group(1)) == pytest.approx(t_a, abs=1e-10)
-    assert "bridge.d1" in msg and "bridge.d4" in msg
-    # the default budget lets the same run through
-    assert len(run(model, 0.1).events) == 8
+    assert stamp and 1 - 1e-8 < float(stamp.group(1)) < 1.0, msg
+    assert "'d'" in msg or " d" in msg
+    assert "zeno" in msg.lower()
+
+
+def test_many_legitimate_events_and_simultaneous_switches_never_trip_the_budget():
+    """A long run with hundreds of events, and 8 diodes switching at one instant, run through."""
+    r = rn.simulate(bridge_rig(), 2.0)
+    assert len(r.events) > 70
+    r = rn.loads_netlist(open(os.path.join(os.path.dirname(__file__), "netlists", "switching",
+                                           "stiff_bridge.yaml")).read()).network
+    assert rn.simulate(r, 0.05).events
 
 
 # ---------------------------------------------------------------------------------------------

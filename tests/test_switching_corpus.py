@@ -50,7 +50,8 @@ def half_wave_reference(V=10.0, R_s=1.0, v_f=0.3, r_on=0.0, C=1e-3, R_L=10.0, t_
         "off": Mode(lambda t, y: [-y[0] / (R_L * C)], lambda t, y: [y[0] ** 2 / R_L],
                     [(lambda t, y: src(t) - v_f - y[0], 1, lambda t, y: "on")]),
     }
-    return reference(modes, "off", [0.0], t_end, t0, 1)
+    # from rest: with v_f = 0 the diode conducts from t = 0 (the source rises from 0)
+    return reference(modes, "on" if v_f == 0 else "off", [0.0], t_end, t0, 1)
 
 
 @pytest.mark.parametrize("v_f, r_on", [(0.3, 0.0), (0.0, 0.0), (0.3, 0.05), (0.7, 0.5)])
@@ -59,7 +60,7 @@ def test_half_wave_rectifier_with_smoothing_capacitor(v_f, r_on):
     ref = half_wave_reference(v_f=v_f, r_on=r_on)
     assert rel(r.mean_power("load"), ref.means[0]) < 1e-7
     ons = [e.t for e in r.events if e.element == "d" and e.state == "on"]
-    ref_ons = [t for t, a, b in ref.events if b == "on" and t > 1e-12]   # at 0: the start
+    ref_ons = [t for t, a, b in ref.events if b == "on"]
     assert len(ons) == len(ref_ons) and np.allclose(ons, ref_ons, rtol=0, atol=1e-9)
     assert r.energy_balance_residual < 1e-9
 
@@ -413,3 +414,116 @@ def test_three_bridges_with_a_shared_winding_interact_and_balance_energy():
     r = run("\n".join(lines) + "\n", 0.06, 0.04)
     assert r.energy_balance_residual < 1e-9
     assert all(r.mean_power(f"load{k}") > 0 for k in range(3))
+
+
+# --- odd scales -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("r_scale, v_scale", [(1e-6, 1e-6), (1e6, 1e-6), (1e6, 1e3), (1e-6, 1e3)])
+def test_half_wave_at_extreme_scales_keeps_its_events_and_scales_its_power(r_scale, v_scale):
+    """Resistances x s, capacitance / s, voltages x a: the same dimensionless circuit, so the
+    same switching instants and a load power a^2 / s times the unscaled reference."""
+    ref = half_wave_reference()
+    r = run(HALF_WAVE, 0.1, 0.06, V=10 * v_scale, R_s=r_scale, v_f=0.3 * v_scale, C=1e-3 / r_scale,
+            R_L=10 * r_scale)
+    assert rel(r.mean_power("load"), ref.means[0] * v_scale ** 2 / r_scale) < 1e-7
+    ons = [e.t for e in r.events if e.state == "on"]
+    assert np.allclose(ons, [t for t, a, b in ref.events if b == "on"], rtol=0, atol=1e-9)
+
+
+def test_milliamp_rectifier_next_to_a_kilonewton_suspension():
+    """One netlist holding the quarter car with its MMR (kN, W) and a 10 mV, mA half-wave
+    rectifier (uW): each part gives what it gives alone."""
+    car = QUARTER_CAR.replace("SHAPE", "cosine")
+    small = "\n".join(line for line in HALF_WAVE.splitlines()[3:])          # its elements
+    text = car.replace("parameters: {", "parameters: {V: 10 mV, R_s: 1 ohm, v_f: 3 mV, r_on: 0 ohm, "
+                       "C: 1 mF, R_L: 10 ohm, ") + small.replace("elements:\n", "") + "\n"
+    both = run(text, 3.0, 2.0)
+    alone_car = run(car, 3.0, 2.0)
+    alone_small = run(HALF_WAVE, 3.0, 2.0, V=0.01, v_f=0.003)
+    assert rel(both.mean_power("electrical"), alone_car.mean_power("electrical")) < 1e-9
+    assert rel(both.mean_power("load"), alone_small.mean_power("load")) < 1e-9
+    assert both.mean_power("load") < 1e-4 < 1 < both.mean_power("electrical")
+
+
+# --- random circuits (hypothesis) -------------------------------------------------------------
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(V=st.floats(0.5, 50), R_s=st.floats(0.05, 20), v_f=st.floats(0, 0.8), r_on=st.sampled_from([0.0, 0.01, 0.3]),
+       C=st.floats(1e-5, 5e-3), R_L=st.floats(1, 200))
+def test_random_half_wave_rectifiers_match_the_reference(V, R_s, v_f, r_on, C, R_L):
+    ref = half_wave_reference(V=V, R_s=R_s, v_f=v_f, r_on=r_on, C=C, R_L=R_L, t_end=0.06, t0=0.04)
+    r = run(HALF_WAVE, 0.06, 0.04, V=V, R_s=R_s, v_f=v_f, r_on=r_on, C=C, R_L=R_L)
+    assert abs(r.mean_power("load") - ref.means[0]) <= 1e-6 * max(ref.means[0], 1e-3 * V * V / R_L)
+
+
+def random_switched_netlist(draw) -> str:
+    """A random small switched circuit: a sine source, a series R (and maybe L), then one to
+    three diode branches of random orientation into R (and maybe C) loads, or a bridge."""
+    V = draw(st.floats(1, 20))
+    lines = ["regshock: 1", "name: random-switched", "elements:",
+             f"  - {{name: src, type: voltage_source, nodes: [a, ground], waveform: "
+             f"{{shape: {draw(st.sampled_from(['sine', 'cosine']))}, amplitude: {V}, frequency: 50}}}}",
+             f"  - {{name: rs, type: resistor, nodes: [a, b], R: {draw(st.floats(0.1, 10))}}}"]
+    feed = "b"
+    if draw(st.booleans()):
+        lines.append(f"  - {{name: ls, type: inductor, nodes: [b, c], L: {draw(st.floats(1e-4, 5e-3))}}}")
+        feed = "c"
+    if draw(st.booleans()):
+        v_f, r_on = draw(st.floats(0, 0.7)), draw(st.sampled_from([0.0, 0.02]))
+        lines.append(f"  - {{name: br, type: bridge_rectifier, nodes: [{feed}, ground, dc, dn], v_f: {v_f}, r_on: {r_on}}}")
+        lines.append(f"  - {{name: load, type: resistor, nodes: [dc, dn], R: {draw(st.floats(1, 100))}}}")
+        if draw(st.booleans()):
+            lines.append(f"  - {{name: cap, type: capacitor, nodes: [dc, dn], C: {draw(st.floats(1e-5, 3e-3))}}}")
+    else:
+        for k in range(draw(st.integers(1, 3))):
+            a, c = (feed, f"o{k}") if draw(st.booleans()) else (f"o{k}", feed)
+            lines.append(f"  - {{name: d{k}, type: diode, nodes: [{a}, {c}], v_f: {draw(st.floats(0, 0.7))}, "
+                         f"r_on: {draw(st.sampled_from([0.0, 0.05]))}}}")
+            lines.append(f"  - {{name: load{k}, type: resistor, nodes: [o{k}, ground], R: {draw(st.floats(1, 100))}}}")
+            if draw(st.booleans()):
+                lines.append(f"  - {{name: cap{k}, type: capacitor, nodes: [o{k}, ground], C: {draw(st.floats(1e-5, 3e-3))}}}")
+        if feed == "c":      # an inductor needs a path when every diode is off
+            lines.append("  - {name: bleed, type: resistor, nodes: [c, ground], R: 1000}")
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_random_switched_circuits_are_never_refused_and_conserve_energy(data):
+    text = random_switched_netlist(data.draw)
+    r = run(text, 0.045, 0.02)
+    assert r.energy_balance_residual < 1e-9, text
+
+
+# --- the pivoting against the enumeration oracle ------------------------------------------------
+
+@pytest.mark.parametrize("text", [BRIDGE_L, HALF_WAVE_LC, MMR_TORQUE.replace("WAVE", WAVES["multisine"][0])],
+                         ids=["bridge-LC", "half-wave-LC", "mmr"])
+def test_pivoting_picks_the_mode_that_enumeration_finds(text, monkeypatch):
+    """At every event of these runs the least-index pivoting lands on a state that enumerating
+    every state of the cluster finds consistent; where several are (a diode 'on' that carries
+    zero current in every derivative is the same as 'off'), on the one with fewest closed."""
+    from regshock_net.sim.switching import SwitchingLogic
+    seen = []
+    original = SwitchingLogic._select
+
+    def checked(self, state, cluster, before, start):
+        got = original(self, state, cluster, before, start)
+        members = self._members(cluster)
+        found = self.selector.enumerate(state, members, before, self._stores_of(cluster))
+        keys = [c.key for c in found]
+        assert got.key in keys
+        if len(keys) > 1:       # degenerate: the pivot keeps the fewest switches closed
+            closed = lambda k: sum(dict(k)[n] in self.model.element_of[n].conducting_states() for n in members)  # noqa: E731
+            assert closed(got.key) == min(closed(k) for k in keys)
+        seen.append(len(keys))
+        return got
+    monkeypatch.setattr(SwitchingLogic, "_select", checked)
+    from regshock_net.sim.switching import switching_logic
+    model = rn.Model(rn.loads_netlist(text).network)
+    rn.simulate(model, 0.1)
+    assert len(seen) >= 4
+    assert switching_logic(model).fallbacks == 0         # the pivoting never cycled

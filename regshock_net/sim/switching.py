@@ -22,7 +22,7 @@ from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, ti
 from .model import AugmentedMode, Model, ModeKey
 
 MAX_ENUMERATION = 4096   # the enumeration fallback (degenerate pivoting) stops here
-CHATTER_EVENTS = 50      # this many events within CHATTER_WINDOW max(1, t) is chattering (Zeno)
+CHATTER_EVENTS = 20      # this many switching instants within CHATTER_WINDOW max(1, t): Zeno
 CHATTER_WINDOW = 1e-9
 
 
@@ -299,14 +299,23 @@ class SwitchingLogic:
         return new_key, z_new, changed
 
     def budget(self, events, t: float) -> None:
-        """Stop chattering (Zeno): too many events in a vanishing time."""
+        """Stop chattering (Zeno): `chatter_events` switching instants (a simultaneous switch
+        of many elements is one instant) within CHATTER_WINDOW max(1, t) seconds."""
         n = self.chatter_events
-        if len(events) >= n and events[-1].t - events[-n].t <= CHATTER_WINDOW * max(1.0, t):
-            names = sorted({e.element for e in events[-n:]})
-            raise SimulationError(f"chattering (Zeno) at t = {t:.12g} s: {n} events within "
-                                  f"{events[-1].t - events[-n].t:.2e} s by {', '.join(names)}; the "
-                                  f"switching accumulates there (an input or a model that reverses ever faster)",
-                                  element=names[0])
+        instants: list[float] = []
+        names: set[str] = set()
+        for e in reversed(events):
+            if not instants or e.t != instants[-1]:
+                if len(instants) == n:
+                    break
+                instants.append(e.t)
+            names.add(e.element)
+        if len(instants) == n and instants[0] - instants[-1] <= CHATTER_WINDOW * max(1.0, t):
+            listed = sorted(names)
+            raise SimulationError(f"chattering (Zeno) at t = {t:.12g} s: {n} switching instants within "
+                                  f"{instants[0] - instants[-1]:.2e} s by {', '.join(listed)}; the switching "
+                                  f"accumulates there (an input or a model that reverses ever faster)",
+                                  element=listed[0])
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
