@@ -527,3 +527,15 @@ def test_pivoting_picks_the_mode_that_enumeration_finds(text, monkeypatch):
     rn.simulate(model, 0.1)
     assert len(seen) >= 4
     assert switching_logic(model).fallbacks == 0         # the pivoting never cycled
+
+
+def test_ideal_bridge_with_dc_choke_is_the_limit_of_small_r_on():
+    """With ideal diodes the overlap runs through three conducting diodes (the fourth would
+    close a loop of ideal drops whose circulating current nothing fixes). Its load power is
+    the r_on -> 0 limit of the resistive model (linear in r_on: Richardson extrapolation)."""
+    base = BRIDGE_L.replace("  - {name: cap, type: capacitor, nodes: [dc, dcn], C: C}\n", "").replace(
+        "nodes: [dc, dcn], R: R_L}", "nodes: [m, dcn], R: R_L}\n  - {name: choke, type: inductor, nodes: [dc, m], L: 0.1}")
+    power = {r_on: run(base.replace("v_f: v_f}", f"v_f: v_f, r_on: {r_on}}}"), 0.1, 0.06).mean_power("load")
+             for r_on in (0.0, 1e-4, 1e-3)}
+    limit = power[1e-4] + (power[1e-4] - power[1e-3]) / 9
+    assert rel(power[0.0], limit) < 1e-5

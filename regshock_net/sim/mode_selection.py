@@ -128,6 +128,7 @@ class Selector:
     def __init__(self, model: Model, guards: Callable[[ModeKey], "object"]):
         self.model = model
         self.guards = guards                 # key -> GuardSet (rows, owners, guard numbers)
+        self.singular: str | None = None     # why the last mode the network cannot take failed
 
     def evaluate(self, key: ModeKey, before: Before, switches: set[str], stores_of: set[str] | None
                  ) -> Candidate:
@@ -135,7 +136,8 @@ class Selector:
         lexicographically; jumps of the stores in `stores_of` (None: all) flagged."""
         try:
             aug = self.model.augmented(key)
-        except TopologyError:                 # a mode the network cannot take (loop of sources)
+        except TopologyError as exc:          # a mode the network cannot take (loop of sources)
+            self.singular = exc.message
             return Candidate(key, None, [(n, None) for n in sorted(switches, key=self._order)])
         z, jumps = carried_state(self.model, key, before, stores_of)
         violated = self.violations(aug, key, z, switches, before.t)

@@ -181,9 +181,13 @@ class SwitchingLogic:
             return SimulationError(f"impact at t = {t:.12g} s: closing '{el.name if el else '?'}'{speeds} "
                                    f"would make {', '.join(cand.impacts)} jump; the element does not "
                                    f"allow impacts", element=el.name if el else None)
+        hint = "check the switch orientations and the initial values"
+        if self.selector.singular and "loop" in self.selector.singular:
+            hint = (f"closing them together makes {self.selector.singular.split(';')[0]}, whose "
+                    f"circulating flow ideal switches leave undetermined (diodes commutating "
+                    f"together, as in a bridge with a DC choke); give the diodes r_on > 0")
         return SimulationError(f"{what}: no consistent state of switches {', '.join(names)} at t = {t:.12g} s "
-                               f"(check the switch orientations and the initial values)",
-                               element=names[0] if names else None)
+                               f"({hint})", element=names[0] if names else None)
 
     def _potential(self, key: ModeKey, node: str, before: Before) -> float:
         try:
