@@ -14,33 +14,34 @@ from .common import UsageError, add_file_arguments, load, parse_mode, parse_time
 # --- commands --------------------------------------------------------------------------------------
 
 def cmd_check(args) -> int:
+    """Validate and summarise; everything is computed before anything is printed."""
     from ..sim.model import Model
+    from ..sim.switching import switching_logic
+    from ..sim.trajectory import initial_stores
     nl = load(args)
     net = nl.network
     model = Model(net)
     doms = net.node_domains()
-    print(f"{net.name}: ok")
-    print(f"  nodes ({len(doms)}): " + ", ".join(f"{n} [{d}]" for n, d in doms.items()))
+    key = switching_logic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
+    sysm = model.system(key)
     types: dict[str, int] = {}
     for el in net.flat_elements():
         types[el.type_name] = types.get(el.type_name, 0) + 1
-    print(f"  elements ({len(net.flat_elements())}): " + ", ".join(f"{k} x{v}" if v > 1 else k
-                                                               for k, v in types.items()))
+    lines = [f"{net.name}: ok",
+             f"  nodes ({len(doms)}): " + ", ".join(f"{n} [{d}]" for n, d in doms.items()),
+             f"  elements ({len(net.flat_elements())}): " + ", ".join(f"{k} x{v}" if v > 1 else k
+                                                                     for k, v in types.items())]
     if model.switches:
         n_modes = math.prod(len(s.modes()) for s in model.switches)
-        print(f"  switches ({len(model.switches)}): " + ", ".join(
+        lines.append(f"  switches ({len(model.switches)}): " + ", ".join(
             f"{s.name} [{'/'.join(s.modes())}]" for s in model.switches) + f"; {n_modes} mode combinations")
     else:
-        print("  switches: none (one linear mode)")
-    from ..sim.switching import switching_logic
-    from ..sim.trajectory import initial_stores
-    key = switching_logic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
-    sysm = model.system(key)
+        lines.append("  switches: none (one linear mode)")
     label = ", ".join(f"{k}={v}" for k, v in key) if key else "linear"
-    print(f"  initial mode ({label}): {sysm.n_states} state(s) "
-          f"({', '.join(sysm.state_names()) or 'none'})")
+    lines.append(f"  initial mode ({label}): {sysm.n_states} state(s) ({', '.join(sysm.state_names()) or 'none'})")
     if nl.analyses:
-        print("  analyses: " + ", ".join(a.type for a in nl.analyses))
+        lines.append("  analyses: " + ", ".join(a.type for a in nl.analyses))
+    print("\n".join(lines))
     return 0
 
 
