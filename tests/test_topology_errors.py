@@ -204,7 +204,6 @@ def test_missing_waveform_and_unknown_parameter():
     (lambda: [Mass("m2", ["x"], m=0.0)], "m2", "m"),
     (lambda: [Spring("k2", ["x", "ground"], k=-5.0)], "k2", "k"),
     (lambda: [Damper("c2", ["x", "ground"], c=0.0)], "c2", "c"),
-    (lambda: [Spring("k2", ["x", "ground"], k=float("nan"))], "k2", "k"),
     (lambda: [Gear("g", ["w1", "ground", "w2", "ground"], r=0.0), Inertia("J1", ["w1"], J=1.0),
               Inertia("J2", ["w2"], J=1.0)], "g", "r"),
     (lambda: [LeadScrew("ls", ["x", "ground", "w", "ground"], l=-0.01), Inertia("J", ["w"], J=1.0)], "ls", "l"),
@@ -218,6 +217,13 @@ def test_parameter_outside_its_range(extra, name, param):
     err = raises_on_check(base().add(*extra()), ParameterError, name)
     msg = str(err)
     assert f"parameter {param} " in msg and "range" in msg
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), "1/0", True, None.__class__])
+def test_non_finite_or_non_numeric_values_fail_where_the_element_is_made(bad):
+    with pytest.raises(ParameterError) as info:
+        Spring("k2", ["x", "ground"], k=bad)
+    assert "k2" in str(info.value) and "spring k" in str(info.value)
 
 
 def test_negative_gear_ratio_is_allowed_and_reverses():

@@ -26,7 +26,8 @@ from typing import Any, Callable, ClassVar, Mapping, Sequence
 
 import sympy as sp
 
-from .errors import ParameterError, TopologyError
+from .errors import ParameterError, RegshockError, TopologyError
+from .expressions import api_value
 from .waveforms import Constant, Waveform
 
 TRANSLATIONAL, ROTATIONAL, ELECTRICAL = "translational", "rotational", "electrical"
@@ -131,10 +132,12 @@ class Element:
         self.values: dict[str, Any] = {}
         for p in self.params:
             if p.name in values and values[p.name] is not None:
-                self.values[p.name] = sp.sympify(values[p.name]) if not isinstance(values[p.name], sp.Basic) \
-                    else values[p.name]
+                try:
+                    self.values[p.name] = api_value(values[p.name], f"{self.type_name} {p.name}")
+                except RegshockError as exc:
+                    raise ParameterError(exc.message, element=self.name) from None
             elif p.default is not None:
-                self.values[p.name] = sp.sympify(p.default)
+                self.values[p.name] = api_value(p.default)
             else:
                 raise ParameterError(f"{self.type_name} needs parameter {p.name} [{p.unit}]", element=self.name)
         if self.has_waveform:

@@ -14,7 +14,7 @@ import sympy
 
 from .errors import NetlistError
 
-__all__ = ["parse_expression", "FUNCTIONS", "RESERVED", "MAX_LENGTH", "MAX_EXPONENT"]
+__all__ = ["parse_expression", "api_value", "FUNCTIONS", "RESERVED", "MAX_LENGTH", "MAX_EXPONENT"]
 
 MAX_LENGTH = 1000
 MAX_EXPONENT = 64
@@ -212,3 +212,48 @@ def parse_expression(text: str, names: Mapping[str, sympy.Expr], *, what: str = 
     except (ZeroDivisionError, OverflowError, ValueError, TypeError) as exc:
         raise walker.fail(f"cannot evaluate expression '{walker.text}': {exc}") from None
     return _check_finite(expr, walker)
+
+
+class _FreeSymbols(Mapping):
+    """Every identifier of a Python-API expression is a parameter symbol (bound later with
+    ``Network.set_parameter``); dunder names are refused."""
+
+    def __getitem__(self, ident: str) -> sympy.Expr:
+        if ident.startswith("__"):
+            raise KeyError(ident)
+        return sympy.Symbol(ident)
+
+    def __contains__(self, ident: object) -> bool:
+        return isinstance(ident, str) and not ident.startswith("__")
+
+    def __iter__(self):
+        return iter(())
+
+    def __len__(self) -> int:
+        return 0
+
+
+def api_value(value: object, what: str = "") -> sympy.Expr:
+    """A value given to the Python API (a number, a sympy expression, or text such as "2*k_s")
+    as a sympy expression. Text goes through the same safe parser as YAML: it is never
+    evaluated. Anything else is an error."""
+    if isinstance(value, sympy.Basic):
+        if value.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+            raise NetlistError(f"{what + ': ' if what else ''}value {value} is undefined or infinite")
+        return value
+    if isinstance(value, bool) or value is None:
+        raise NetlistError(f"{what + ': ' if what else ''}expected a number or an expression, got {value!r}")
+    if isinstance(value, int):
+        return sympy.Integer(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise NetlistError(f"{what + ': ' if what else ''}value {value} is not finite")
+        return sympy.Float(value)
+    if isinstance(value, str):
+        return parse_expression(value, _FreeSymbols(), what=what)
+    try:                                        # numpy scalars and the like
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise NetlistError(f"{what + ': ' if what else ''}expected a number or an expression, "
+                           f"got {type(value).__name__}") from None
+    return api_value(number, what)

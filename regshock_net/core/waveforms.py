@@ -14,6 +14,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .errors import ParameterError
+
 
 @dataclass(frozen=True)
 class Sinusoid:
@@ -29,8 +31,28 @@ class Polynomial:
     coefficients: tuple[float, ...]
 
 
+def _finite(value: object, what: str) -> float:
+    """A waveform field as a finite float (ParameterError otherwise; text is never evaluated)."""
+    if isinstance(value, bool) or isinstance(value, str):
+        raise ParameterError(f"waveform {what} must be a number, got {value!r}")
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"waveform {what} must be a number, got {type(value).__name__}") from None
+    if not math.isfinite(x):
+        raise ParameterError(f"waveform {what} must be finite, got {x}")
+    return x
+
+
 class Waveform:
     """Base class: a scalar signal s(t) with exact derivatives."""
+
+    def _validate(self, *names: str, nonnegative: tuple[str, ...] = ()) -> None:
+        for name in names:
+            x = _finite(getattr(self, name), f"{type(self).__name__.lower()} {name}")
+            if name in nonnegative and x < 0:
+                raise ParameterError(f"waveform {type(self).__name__.lower()} {name} must be >= 0, got {x}")
+            object.__setattr__(self, name, x)
 
     def terms(self) -> tuple[list[Sinusoid], Polynomial]:
         """Sinusoids and polynomial whose sum is the waveform (analytic waveforms only)."""
@@ -81,6 +103,9 @@ class Sine(Waveform):
     phase: float = 0.0
     offset: float = 0.0
 
+    def __post_init__(self):
+        self._validate("amplitude", "frequency", "phase", "offset", nonnegative=("frequency",))
+
     def terms(self):
         return [Sinusoid(self.amplitude, 2 * math.pi * self.frequency, self.phase)], Polynomial((self.offset,))
 
@@ -93,6 +118,9 @@ class Cosine(Waveform):
     phase: float = 0.0
     offset: float = 0.0
 
+    def __post_init__(self):
+        self._validate("amplitude", "frequency", "phase", "offset", nonnegative=("frequency",))
+
     def terms(self):
         return ([Sinusoid(self.amplitude, 2 * math.pi * self.frequency, self.phase + math.pi / 2)],
                 Polynomial((self.offset,)))
@@ -103,6 +131,12 @@ class Multisine(Waveform):
     """Sum of sines (and cosines): components are Sine or Cosine waveforms."""
     components: list = field(default_factory=list)
     offset: float = 0.0
+
+    def __post_init__(self):
+        self._validate("offset")
+        for c in self.components:
+            if not isinstance(c, (Sine, Cosine)):
+                raise ParameterError(f"multisine components must be Sine or Cosine waveforms, got {type(c).__name__}")
 
     def terms(self):
         sines: list[Sinusoid] = []
@@ -119,6 +153,9 @@ class Constant(Waveform):
     """A constant value."""
     level: float = 0.0
 
+    def __post_init__(self):
+        self._validate("level", nonnegative=())
+
     def terms(self):
         return [], Polynomial((self.level,))
 
@@ -128,6 +165,9 @@ class Ramp(Waveform):
     """offset + slope * t."""
     slope: float = 1.0
     offset: float = 0.0
+
+    def __post_init__(self):
+        self._validate("slope", "offset", nonnegative=())
 
     def terms(self):
         return [], Polynomial((self.offset, self.slope))
@@ -140,12 +180,19 @@ class Table(Waveform):
     values: Sequence[float] = ()
 
     def __post_init__(self):
-        self.times = np.asarray(self.times, dtype=float)
-        self.values = np.asarray(self.values, dtype=float)
+        try:
+            self.times = np.asarray(self.times, dtype=float)
+            self.values = np.asarray(self.values, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError("table times and values must be numbers") from None
         if self.times.ndim != 1 or self.times.size < 2 or self.times.shape != self.values.shape:
-            raise ValueError("a table needs at least two (time, value) samples of equal length")
+            raise ParameterError("a table needs at least two (time, value) samples of equal length")
+        bad = ~np.isfinite(self.times) | ~np.isfinite(self.values)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ParameterError(f"table sample {i + 1} is not finite (time {self.times[i]}, value {self.values[i]})")
         if np.any(np.diff(self.times) <= 0):
-            raise ValueError("table times must increase strictly")
+            raise ParameterError("table times must increase strictly")
 
     @property
     def analytic(self) -> bool:
@@ -175,8 +222,13 @@ def iso8608(road_class: str, speed: float, length: float = 100.0, seed: int = 0,
     waviness 2 (ISO 8608 Table 1 geometric means).
     """
     classes = "ABCDEFGH"
-    if road_class.upper() not in classes:
-        raise ValueError(f"road class must be one of A-H, got {road_class!r}")
+    if not isinstance(road_class, str) or len(road_class) != 1 or road_class.upper() not in classes:
+        raise ParameterError(f"road class must be one of A-H, got {road_class!r}")
+    speed, length = _finite(speed, "iso8608 speed"), _finite(length, "iso8608 length")
+    if speed <= 0 or length <= 0:
+        raise ParameterError(f"iso8608 speed and length must be > 0, got speed {speed}, length {length}")
+    if not isinstance(n_frequencies, int) or isinstance(n_frequencies, bool) or not 1 <= n_frequencies <= 5000:
+        raise ParameterError(f"iso8608 n_frequencies must be an integer from 1 to 5000, got {n_frequencies!r}")
     gd0 = 16e-6 * 4 ** classes.index(road_class.upper())   # m^3, class A = 16e-6
     n0 = 0.1
     rng = np.random.default_rng(seed)
