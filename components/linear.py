@@ -56,3 +56,9 @@ VoltageSource = two_terminal("voltage_source", ELECTRICAL, Kind.ACROSS_SOURCE, N
 CurrentSource = two_terminal("current_source", ELECTRICAL, Kind.FLOW_SOURCE, None, None,
                              "Current source [a, b]: drives s(t) [A] into node a, out of b "
                              "(the reverse of SPICE's I n+ n-).")
+
+# the unit of each source's waveform (amplitude, offset, level, table values), for YAML checks
+for _cls, _unit in ((VelocitySource, "m/s"), (ForceSource, "N"), (DisplacementSource, "m"),
+                    (AngularVelocitySource, "rad/s"), (TorqueSource, "N*m"), (VoltageSource, "V"),
+                    (CurrentSource, "A")):
+    _cls.waveform_unit = _unit

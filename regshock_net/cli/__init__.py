@@ -35,7 +35,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"regshock {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except RegshockError as exc:
-        if args.debug:
+        if getattr(args, "debug", False):
             raise
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -46,7 +46,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.close()
         return 0
     except Exception as exc:   # an engine bug: still one line, but say so
-        if args.debug:
+        if getattr(args, "debug", False):
             raise
         print(f"internal error: {type(exc).__name__}: {exc} (please report; --debug shows the traceback)",
               file=sys.stderr)

@@ -12,18 +12,15 @@ class UsageError(Exception):
     """A command-line usage error (exit 2)."""
 
 
-def parse_overrides(pairs: Sequence[str] | None) -> dict[str, float]:
-    """--set NAME=VALUE pairs -> {name: SI value}."""
-    from ..core.units import to_si
+def parse_overrides(pairs: Sequence[str] | None) -> dict[str, str]:
+    """--set NAME=VALUE pairs -> {name: value text}; the netlist reader converts each value and
+    checks its unit against the parameter it replaces."""
     out = {}
     for pair in pairs or []:
         name, sep, value = pair.partition("=")
-        if not sep or not name.strip():
+        if not sep or not name.strip() or not value.strip():
             raise UsageError(f"--set expects name=value, got '{pair}'")
-        try:
-            out[name.strip()] = float(to_si(value.strip()))
-        except RegshockError as exc:
-            raise UsageError(f"--set {pair}: {exc.message}") from None
+        out[name.strip()] = value.strip()
     return out
 
 
@@ -54,11 +51,39 @@ def parse_mode(text: str | None) -> dict[str, str] | None:
 def load(args: argparse.Namespace):
     """The netlist named by args.file, with the --set overrides."""
     from ..io.netlist import load_netlist
-    return load_netlist(args.file, parse_overrides(getattr(args, "set", None)))
+    return load_netlist(args.file, parse_overrides(getattr(args, "set", None)),
+                        allow_outside=bool(getattr(args, "allow_outside", False)))
+
+
+def output_path(text: str | None, flag: str, args: argparse.Namespace) -> str | None:
+    """An output file option: not empty, not a folder, and never the input netlist."""
+    import os
+    if text is None:
+        return None
+    if not text.strip():
+        raise UsageError(f"{flag}: empty file name")
+    if os.path.isdir(text):
+        raise UsageError(f"{flag} {text}: is a folder; give a file name")
+    if os.path.exists(text) and os.path.exists(args.file) and os.path.samefile(text, args.file):
+        raise UsageError(f"{flag} {text}: is the input netlist; it would be overwritten")
+    return text
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (a usage error otherwise)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got '{text}'") from None
+    if not 1 <= value <= 10_000_000:
+        raise argparse.ArgumentTypeError(f"must be from 1 to 10000000, got {value}")
+    return value
 
 
 def add_file_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments every command that reads a netlist takes."""
     p.add_argument("file", help="YAML netlist")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter")
-    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    p.add_argument("--allow-outside", action="store_true",
+                   help="let include: and table file: read files outside the netlist's folder")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")

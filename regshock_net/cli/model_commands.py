@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import math
 
-from .common import UsageError, add_file_arguments, load, parse_mode, parse_time
+from .common import UsageError, add_file_arguments, load, output_path, parse_mode, parse_time, positive_int
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -49,15 +49,18 @@ def cmd_simulate(args) -> int:
     from ..analyses.results import simulate, steady_state
     from ..core.errors import NetlistError
     from ..sim.model import Model
+    out = output_path(args.out, "--out", args)
+    plot = output_path(args.plot, "--plot", args)
     nl = load(args)
     analysis = nl.analyses[0] if nl.analyses else None
+    points = args.points or (analysis.points if analysis and analysis.points else 2001)
     t_end = parse_time(args.t_end, "--t-end")
     average_from = parse_time(args.average_from, "--average-from")
     model = Model(nl.network)
     periodic = model.exo.period() not in (None, float("inf"))
     wants_steady = analysis.type == "steady_state" if analysis else periodic
     if wants_steady and t_end is None:
-        result = steady_state(model, periods=(analysis.periods if analysis else None) or 1, points=args.points)
+        result = steady_state(model, periods=(analysis.periods if analysis else None) or 1, points=points)
     else:
         t_end = t_end if t_end is not None else (analysis.t_end if analysis else None)
         if t_end is None:
@@ -67,14 +70,14 @@ def cmd_simulate(args) -> int:
             average_from = analysis.average_from
         if average_from is not None and average_from >= t_end:
             raise UsageError(f"--average-from {average_from:g} must be before t_end {t_end:g}")
-        result = simulate(model, t_end, average_from=average_from, points=args.points)
+        result = simulate(model, t_end, average_from=average_from, points=points)
     names = nl.outputs or None
-    if args.out:
+    if out:
         from ..io.tables import write_csv
-        write_csv(result, args.out, names)
-    if args.plot:
+        write_csv(result, out, names)
+    if plot:
         from ..io.plotting import plot_series
-        plot_series(result, args.plot, names)
+        plot_series(result, plot, names)
     if args.json:
         print(json.dumps(result.to_json(), indent=None, default=float))
     else:
@@ -118,7 +121,8 @@ def add_model_commands(sub) -> None:
     s.add_argument("--out", help="write the time series to this CSV file")
     s.add_argument("--plot", help="write a PNG plot of the time series")
     s.add_argument("--json", action="store_true", help="print the results as one JSON object")
-    s.add_argument("--points", type=int, default=2001, help="output samples (default 2001)")
+    s.add_argument("--points", type=positive_int, default=None,
+                   help="output samples (default: the analysis's points, else 2001)")
     s.set_defaults(func=cmd_simulate)
     e = sub.add_parser("equations", help="print the state equations of a mode")
     add_file_arguments(e)

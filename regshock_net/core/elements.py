@@ -115,6 +115,7 @@ class Element:
     terminals: ClassVar[tuple[str, ...]] = ()
     params: ClassVar[tuple[Param, ...]] = ()
     has_waveform: ClassVar[bool] = False
+    waveform_unit: ClassVar[str | None] = None   # SI unit of the waveform's values (sources)
     switching: ClassVar[bool] = False
 
     def __init__(self, name: str, nodes: Sequence[str], waveform: Waveform | None = None,

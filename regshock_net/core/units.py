@@ -16,7 +16,7 @@ from .expressions import parse_expression
 if TYPE_CHECKING:
     import pint
 
-__all__ = ["registry", "parse_quantity", "to_si", "dimension_of", "format_dimension"]
+__all__ = ["registry", "parse_quantity", "to_si", "frequency_hz", "angle_units", "dimension_of", "format_dimension"]
 
 
 @functools.cache
@@ -151,6 +151,28 @@ def parse_quantity(value: object, names: Mapping[str, sympy.Expr], *, unit: str 
     if parts is None:
         return parse_expression(text, names, what=what)
     return _quantity_to_si(parts[0], parts[1], text, unit, what)
+
+
+def angle_units(text: object) -> bool:
+    """True if `text` is a 'NUMBER UNIT' quantity whose unit holds an angle (rad, deg, rev,
+    rpm): pint treats the radian as dimensionless, so an angular frequency needs care."""
+    if not isinstance(text, str):
+        return False
+    parts = _split_quantity(text.strip())
+    if parts is None:
+        return False
+    try:
+        base = registry().Quantity(1.0, registry().parse_units(parts[1])).to_base_units()
+    except Exception:
+        return False
+    return "radian" in base._units
+
+
+def frequency_hz(text: str) -> float:
+    """A frequency field in Hz: '2 Hz' -> 2, '6.283185307179586 rad/s' -> 1, '60 rpm' -> 1
+    (an angular frequency is divided by 2 pi)."""
+    value = to_si(text, "Hz")
+    return value / (2 * math.pi) if angle_units(text) else value
 
 
 def to_si(text: str | int | float, unit: str | None = None) -> float:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import re
+import stat
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -9,8 +10,11 @@ import yaml
 
 from ..core.errors import NetlistError
 
-__all__ = ["LineDict", "LineList", "load_yaml", "load_yaml_file"]
+__all__ = ["LineDict", "LineList", "load_yaml", "load_yaml_file", "read_text_file"]
 
+MAX_BYTES = 4 * 1024 * 1024      # a netlist larger than this is refused before it is parsed
+MAX_NODES = 200_000               # YAML nodes after aliases are expanded (alias bombs)
+MAX_DEPTH = 64                    # nesting of mappings and sequences
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 _PYTHON_TAG = "tag:yaml.org,2002:python/"
 
@@ -110,25 +114,88 @@ def _syntax_error(exc: yaml.YAMLError, filename: str) -> NetlistError:
     return NetlistError(f"YAML syntax error: {text}", file=filename, line=line)
 
 
+def _check_size(node: yaml.Node, filename: str) -> None:
+    """Refuse documents whose expanded size (every alias counted where it is used) or depth
+    exceed the limits: an alias bomb is refused before anything is built from it."""
+    sizes: dict[int, int] = {}
+    stack = [(node, 1, False)]
+    while stack:
+        n, depth, done = stack.pop()
+        if depth > MAX_DEPTH:
+            raise NetlistError(f"the YAML is nested more than {MAX_DEPTH} levels deep",
+                               file=filename, line=n.start_mark.line + 1)
+        children = [c for pair in n.value for c in pair] if isinstance(n, yaml.MappingNode) else \
+            list(n.value) if isinstance(n, yaml.SequenceNode) else []
+        if id(n) in sizes:
+            continue
+        if not done and children:
+            stack.append((n, depth, True))
+            stack.extend((c, depth + 1, False) for c in children if id(c) not in sizes)
+            continue
+        total = 1 + sum(sizes.get(id(c), 1) for c in children)
+        if total > MAX_NODES:
+            raise NetlistError(f"the YAML expands to more than {MAX_NODES} nodes (anchors and aliases "
+                               f"repeated inside each other); write the values out or use fewer aliases",
+                               file=filename, line=n.start_mark.line + 1)
+        sizes[id(n)] = total
+
+
 def load_yaml(text: str, filename: str = "<string>") -> Any:
-    """Parse YAML *text* safely; mappings are LineDict and sequences LineList."""
-    loader = _Loader(text)
-    loader.filename = filename
+    """Parse YAML *text* safely; mappings are LineDict and sequences LineList. Inputs over
+    MAX_BYTES, nested over MAX_DEPTH or expanding (through aliases) to over MAX_NODES nodes,
+    and control characters such as NUL, are refused with a NetlistError."""
+    if len(text) > MAX_BYTES:
+        raise NetlistError(f"the netlist is {len(text)} characters long; at most {MAX_BYTES} are read",
+                           file=filename)
+    nul = text.find("\0")
+    if nul >= 0:
+        raise NetlistError("the file contains a NUL byte (is it a binary file?)", file=filename,
+                           line=text.count("\n", 0, nul) + 1)
+    loader = None
     try:
-        return loader.get_single_data()
+        loader = _Loader(text)
+        loader.filename = filename
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_size(node, filename)
+        return loader.construct_document(node)
     except NetlistError:
         raise
     except yaml.YAMLError as exc:
         raise _syntax_error(exc, filename) from None
+    except RecursionError:
+        raise NetlistError(f"the YAML is nested too deeply (at most {MAX_DEPTH} levels)", file=filename) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
+
+
+def read_text_file(path: str | Path, limit: int = MAX_BYTES, what: str = "file") -> str:
+    """Text of a regular file of at most `limit` bytes (NetlistError otherwise): devices such
+    as /dev/zero, pipes and directories are refused before a byte is read."""
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError as exc:
+        raise NetlistError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise NetlistError(f"cannot read {what} {path}: not a regular file")
+    if st.st_size > limit:
+        raise NetlistError(f"{what} {path} is {st.st_size} bytes; at most {limit} are read")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise NetlistError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise NetlistError(f"{what} {path} is over {limit} bytes; at most {limit} are read")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise NetlistError(f"cannot read {what} {path}: it is not UTF-8 text") from None
 
 
 def load_yaml_file(path: str | Path) -> Any:
-    """Read and parse the YAML file at *path*."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = getattr(exc, "strerror", None) or str(exc)
-        raise NetlistError(f"cannot read {path}: {reason}") from None
-    return load_yaml(text, str(path))
+    """Read and parse the YAML file at *path* (a regular file of at most MAX_BYTES)."""
+    return load_yaml(read_text_file(path, what="netlist"), str(path))

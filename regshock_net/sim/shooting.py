@@ -15,15 +15,27 @@ from .model import Model
 from .trajectory import Trajectory, run
 
 
+MAX_RESIDUAL = 1e-8     # relative |s(T) - s(0)| above which no periodic orbit was found
+
+
 def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory, float]:
     """Trajectory over `periods` periods starting on the periodic orbit, and the orbit's
-    relative residual |s(T) - s(0)| / |s|."""
+    relative residual |s(T) - s(0)| / |s|. SimulationError if there is no such orbit (an
+    undamped network driven at resonance, a free mass under a force with a mean): the
+    residual is then large or the stores are not finite."""
     if not model.switches:
         stores = _linear_orbit(model, T)
     else:
         stores = _newton_orbit(model, T)
+    if not all(np.isfinite(v) for v in stores.values()):
+        raise SimulationError("steady_state: no periodic orbit (the period map is singular: an undamped "
+                              "resonance or a free body driven with a mean); use a transient")
     traj = run(model, periods * T, stores=stores)
     residual = _residual(model, traj, stores, T)
+    if not residual <= MAX_RESIDUAL:
+        raise SimulationError(f"steady_state: no periodic orbit (residual {residual:.2e} after shooting; "
+                              f"an undamped resonance or a free body driven with a mean grows without "
+                              f"bound); use a transient (simulate --t-end ...)")
     return traj, residual
 
 
@@ -51,7 +63,15 @@ def _linear_orbit(model: Model, T: float) -> dict[str, float]:
     xi0 = model.exo.state_at(0.0)
     A = np.eye(aug.n) - Phi[aug.xs, aug.xs]
     b = Phi[aug.xs, aug.xis] @ xi0
-    x0 = lstsq(A, b)[0] if aug.n else np.zeros(0)
+    x0 = np.zeros(aug.n)
+    if aug.n:                    # I - Phi is judged against its terms (1 and |Phi| ~ 1), not itself
+        U, S, Vt = np.linalg.svd(A)
+        keep = S > 1e-10 * (1.0 + np.linalg.norm(Phi[aug.xs, aug.xs], 2))
+        x0 = Vt[keep].T @ ((U[:, keep].T @ b) / S[keep])
+    if aug.n and np.linalg.norm(A @ x0 - b) > 1e-8 * max(np.linalg.norm(b), 1e-300):
+        raise SimulationError("steady_state: no periodic orbit (the input drives a mode the network does not "
+                              "damp: an undamped resonance, or a free body pushed with a mean); use a "
+                              "transient (simulate --t-end ...)")
     z = np.concatenate([x0, np.zeros(aug.N), xi0])
     return model.store_values(key, z)
 

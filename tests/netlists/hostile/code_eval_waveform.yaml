@@ -1,0 +1,18 @@
+# eval(...) in a waveform amplitude.
+regshock: 1
+name: code-eval-waveform
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+elements:
+  - {name: body, type: mass, nodes: [x], m: m0}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - name: push
+    type: force_source
+    nodes: [x, ground]
+    waveform:
+      shape: sine
+      amplitude: 'eval("__import__(''os'').system(''touch /tmp/PWNED_code_eval_waveform'')")'
+      frequency: f0

@@ -1,0 +1,18 @@
+# exec(...) in a waveform frequency.
+regshock: 1
+name: code-exec-waveform
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+elements:
+  - {name: body, type: mass, nodes: [x], m: m0}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - name: push
+    type: force_source
+    nodes: [x, ground]
+    waveform:
+      shape: sine
+      amplitude: F0
+      frequency: 'exec("import os; os.system(''touch /tmp/PWNED_code_exec_waveform'')")'

@@ -1,0 +1,12 @@
+# Code hidden in the unit part of a quantity (NUMBER UNIT goes to the units library).
+regshock: 1
+name: code-unit-string
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+elements:
+  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - {name: unit_mass, type: mass, nodes: [x], m: "1 kg*__import__('os').system('touch /tmp/PWNED_code_unit_string')"}

@@ -1,0 +1,16 @@
+# 1/(a-b) in an element value, valid as written; --set a=2 makes a = b.
+regshock: 1
+name: div-zero-after-set
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+  a: 3
+  b: 2
+elements:
+  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
+  - {name: body, type: mass, nodes: [x], m: m0}
+  - {name: drag, type: damper, nodes: [x, ground], c: 1/(a-b)}
+analyses:
+  - {type: transient, t_end: 2 s}

@@ -1,0 +1,14 @@
+# An element name with a newline.
+regshock: 1
+name: name-newline
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+elements:
+  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - {name: "first\nsecond", type: mass, nodes: [x], m: m0}
+analyses:
+  - {type: transient, t_end: 2 s}

@@ -1,0 +1,14 @@
+# A mass 1e200*1e200 (finite symbolically, inf as a float).
+regshock: 1
+name: overflow-element-product
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+elements:
+  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - {name: heavy, type: mass, nodes: [x], m: 1e200*1e200}
+analyses:
+  - {type: transient, t_end: 2 s}

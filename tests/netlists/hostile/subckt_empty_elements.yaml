@@ -1,0 +1,19 @@
+# A subcircuit with no elements, used.
+regshock: 1
+name: subckt-empty-elements
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+subcircuits:
+  empty_box:
+    ports: [a]
+    elements: []
+elements:
+  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
+  - {name: body, type: mass, nodes: [x], m: m0}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - {name: unit, type: empty_box, nodes: [x]}
+analyses:
+  - {type: transient, t_end: 2 s}

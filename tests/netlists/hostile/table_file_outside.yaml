@@ -1,0 +1,17 @@
+# A table file outside the netlist's folder (../(...)/etc/passwd).
+regshock: 1
+name: table-file-outside
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+elements:
+  - {name: body, type: mass, nodes: [x], m: m0}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
+  - name: push
+    type: force_source
+    nodes: [x, ground]
+    waveform: {shape: table, file: ../../../../../../../../../../../../etc/passwd}
+analyses:
+  - {type: transient, t_end: 2 s}

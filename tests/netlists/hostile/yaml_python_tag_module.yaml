@@ -1,0 +1,13 @@
+# !!python/module: as a parameter value.
+regshock: 1
+name: yaml-python-tag-module
+parameters:
+  m0: 2 kg
+  c0: 1 N*s/m
+  F0: 1 N
+  f0: 1 Hz
+  mod: !!python/module:os ''
+elements:
+  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
+  - {name: body, type: mass, nodes: [x], m: m0}
+  - {name: drag, type: damper, nodes: [x, ground], c: c0}
