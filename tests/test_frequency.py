@@ -471,8 +471,10 @@ def test_mmr_modes_and_overrides_reach_macro_structure():
     # both overrunning: the input inertia alone
     y = mobility(nl, "w", mode="rect.backward=off,rect.forward=off")
     assert sp.simplify(y.expression - 1 / (J * S)) == 0
-    # both engaged (the default 'every switch on') locks w = g = -g: the input cannot move
-    assert mobility(nl, "w").is_zero
+    # both engaged locks w = g = -g: the input cannot move
+    assert mobility(nl, "w", mode="rect.forward=on,rect.backward=on").is_zero
+    # the default is the engaged direct path (forward on, backward off)
+    assert sp.simplify(mobility(nl, "w").expression - 1 / (2 * J * S + c)) == 0
     # an override of an optional macro value brings its element in (J_in = 0 leaves it out)
     y = mobility(nl, "w", mode="rect.backward=off", overrides={"Jin": 0.5})
     assert sp.simplify(y.expression - 1 / ((2 * J + Jin) * S + c)) == 0

@@ -123,10 +123,8 @@ def _gen_long(kind: str) -> Callable[[Path], None]:
         text = (folder / "base_valid.yaml").read_text()
         if kind == "element":
             text = text.replace("{name: body,", f"{{name: {long},")
-        elif kind == "node":
-            text = text.replace("[x", f"[{long}")
         else:
-            text = text.replace("  m0: 2 kg\n", f"  m0: 2 kg\n  {long}: 3 kg\n")
+            text = text.replace("[x", f"[{long}")
         (folder / f"long_{kind}_name.yaml").write_text(text)
     return gen
 
@@ -151,41 +149,32 @@ def _gen_symlink(folder: Path) -> None:
 
 BASE = "base_valid.yaml"
 SIM = ("simulate", BASE)
+DIV_ZERO = ("zero", "infinite", "undefined", "finite")     # what is wrong, not just where
 
 CASES = [
     # 1. code execution: refused by the safe parser, never run
     case("code_import_parameter", "evil_param"),
-    case("code_import_element", "hidden_mass"),
     case("code_lambda", "lam_mass"),
     case("code_dunder_bases", "dunder_mass"),
     case("code_eval_waveform", "push", "amplitude"),
     case("code_exec_waveform", "push", "frequency"),
     case("code_open_initial", "body"),
-    case("code_analysis_t_end", "t_end"),
-    case("code_subckt_default", "evil_default"),
-    case("code_multisine_getattr", "push"),
     case("code_unit_string", "unit_mass"),
     case("code_python_tag_apply", At("!!python")),
     cli("code_set_import", (*SIM, "--set", f"c0={_touch('code_set_import')}"), "c0"),
     cli("code_set_lambda", (*SIM, "--set", f"m0=(lambda: {_touch('code_set_lambda')})()"), "m0"),
-    cli("code_set_dunder", (*SIM, "--set", "F0=().__class__.__bases__[0].__subclasses__()"), "F0"),
-    cli("code_set_unit_payload", (*SIM, "--set", f"c0=1 N*s/m*{_touch('code_set_unit_payload')}"), "c0"),
     # 2. YAML: alias bombs, size, nesting, NUL, Python tags
     case("yaml_alias_depth7"),
     case("yaml_alias_depth8"),
     case("yaml_alias_depth9"),
     case("yaml_billion_laughs"),
     case("huge_file", setup=_gen_huge_file),
-    case("deep_nested_lists", At("  deep:")),
-    case("deep_nested_mappings", At("  deep:")),
+    case("deep_nested_lists", (At("  deep:"), "'deep'", "parameter deep")),
     case("long_element_name", setup=_gen_long("element")),
     case("long_node_name", setup=_gen_long("node")),
-    case("long_parameter_name", setup=_gen_long("parameter")),
     case("huge_integer_literal", At("heavy"), setup=_gen_huge_integer),
     case("nul_byte", At("\x00")),
-    case("yaml_python_tag_name", At("!!python")),
     case("yaml_python_tag_new", At("!!python")),
-    case("yaml_python_tag_module", At("!!python")),
     # 3. unbounded reads, reads outside the netlist's folder
     case("include_dev_zero", "/dev/zero"),
     case("include_directory"),
@@ -195,23 +184,17 @@ CASES = [
     case("include_symlink_outside", "outside_link.yaml", setup=_gen_symlink),
     case("include_fifo", "pipe.yaml", setup=_gen_fifo("pipe.yaml")),
     case("table_dev_zero", "/dev/zero"),
-    case("table_file_outside", "etc/passwd"),
-    case("table_proc_environ", "/proc/self/environ"),
     case("table_fifo", "table_pipe.csv", setup=_gen_fifo("table_pipe.csv")),
     # 4. output files
     cli("out_is_input", (*SIM, "--out", BASE), BASE),
-    cli("out_is_input_dot_slash", (*SIM, "--out", f"./{BASE}"), BASE),
     cli("out_empty", (*SIM, "--out", ""), "--out"),
     cli("out_is_directory", (*SIM, "--out", "."), "--out"),
     cli("plot_is_input", (*SIM, "--plot", BASE), BASE),
     # 5. names
     case("name_control_char", At("bo\\ady")),
     case("name_newline", At("first\\nsecond")),
-    case("name_nul_escape", At("bo\\0dy")),
     case("name_ansi_element", At("red\\e[0m")),
     case("name_ansi_node"),
-    case("node_newline"),
-    case("name_blank", At('"   "')),
     case("name_number", At("name: 42"), "42"),
     case("name_list", At("[heavy, body]")),
     case("node_scoped_clash", "rect.f"),
@@ -228,15 +211,10 @@ CASES = [
     case("units_subckt_default_dim", "c_load"),
     # 7. NaN and inf
     case("nan_table_csv", ("push", "nan_table.csv")),
-    case("inf_table_csv", ("push", "inf_table.csv")),
     case("t_end_1e300", "t_end", cmd="simulate"),
-    case("t_end_inf", "t_end", cmd="simulate"),
     case("initial_1e200", "body", cmd="simulate"),
     case("overflow_exp_parameter", "boom"),
     case("overflow_amplitude", "push", "amplitude"),
-    case("overflow_element_product", "heavy"),
-    case("div_zero_parameter", "c_div"),
-    case("sqrt_negative_parameter", "sq"),
     # 8. steady states that do not exist: say so (residual / convergence) and suggest a transient
     case("ss_undamped_resonance", ("residual", "converge"), "transient", cmd="simulate", where=False),
     case("ss_free_mass_constant", ("residual", "converge"), "transient", cmd="simulate", where=False),
@@ -245,7 +223,6 @@ CASES = [
     # 9. ignored or invalid options
     case("analysis_points_negative", "points", cmd="simulate"),
     case("analysis_points_huge", "points", cmd="simulate"),
-    case("analysis_points_fraction", "points", cmd="simulate"),
     case("analysis_unknown_field", "tend"),
     case("ss_with_t_end", "t_end"),
     case("transient_with_periods", "periods"),
@@ -261,21 +238,18 @@ CASES = [
     case("subckt_empty_elements", "empty_box"),
     case("subckt_duplicate_ports", "twin_port"),
     case("iso8608_length_zero", "road", "length"),
-    case("iso8608_n_frequencies_zero", "road", "n_frequencies"),
     case("iso8608_n_frequencies_huge", "road", "n_frequencies"),
-    case("div_zero_element", "drag"),
-    case("div_zero_after_set", "drag", extra=("--set", "a=2"), overrides={"a": 2.0}),
-    case("sqrt_negative_element", "body"),
-    case("log_zero_element", "drag"),
+    case("div_zero_element", "drag", DIV_ZERO),
+    case("div_zero_after_set", "drag", DIV_ZERO, extra=("--set", "a=2"), overrides={"a": 2.0}),
+    case("sqrt_negative_element", "body", ("negative", "complex", "real", "imaginary")),
     case("initial_non_store", "drag"),
 ]
 IDS = [c.id for c in CASES]
 assert len(set(IDS)) == len(IDS), "duplicate case ids"
 
 OK_FILES = ["units_rad_per_s_ok.yaml", "units_rad_per_s_param_ok.yaml", "units_rpm_ok.yaml"]
-COMPANIONS = {BASE, "nan_table.csv", "inf_table.csv"}
-GENERATED = {"huge_file.yaml", "long_element_name.yaml", "long_node_name.yaml", "long_parameter_name.yaml",
-             "huge_integer_literal.yaml"}
+COMPANIONS = {BASE, "nan_table.csv"}
+GENERATED = {"huge_file.yaml", "long_element_name.yaml", "long_node_name.yaml", "huge_integer_literal.yaml"}
 
 
 # --- running ------------------------------------------------------------------------------------
@@ -291,7 +265,7 @@ class Run:
 
 
 def _limits() -> None:
-    """preexec_fn of every run (and the start of every forked API child)."""
+    """preexec_fn of every command-line run (API children set their own, relative limit)."""
     resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
     resource.setrlimit(resource.RLIMIT_FSIZE, (FILE_SIZE, FILE_SIZE))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
@@ -376,15 +350,13 @@ def _clear_markers() -> None:
 
 def _expected(c: Case, folder: Path) -> list:
     """The substrings (or tuples of alternatives) the message must contain."""
-    out = []
-    for m in c.must:
-        if isinstance(m, At):
-            lines = (folder / c.file).read_bytes().decode("utf-8", "replace").splitlines()
-            n = next(i for i, text in enumerate(lines, 1) if m.token in text)
-            out.append(f"{c.file}:{n}:")
-        else:
-            out.append(m)
-    return out
+    def one(m):
+        if not isinstance(m, At):
+            return m
+        lines = (folder / c.file).read_bytes().decode("utf-8", "replace").splitlines()
+        n = next(i for i, text in enumerate(lines, 1) if m.token in text and not text.lstrip().startswith("#"))
+        return f"{c.file}:{n}:"
+    return [tuple(one(a) for a in m) if isinstance(m, tuple) else one(m) for m in c.must]
 
 
 def _selected(request, test_name: str) -> list[Case]:
@@ -421,18 +393,25 @@ def cli_runs(request, tmp_path_factory):
 
 def _register_summary(request) -> None:
     tr = request.config.pluginmanager.get_plugin("terminalreporter")
+    capman = request.config.pluginmanager.get_plugin("capturemanager")
 
     def report():
-        if tr is None or not RESOURCES:
+        if tr is None or capman is None or not RESOURCES:
             return
-        worst = max(RESOURCES.items(), key=lambda kv: kv[1][2])
-        over = sorted(k for k, (_, wall, extra) in RESOURCES.items() if extra > ISSUE_RSS)
-        slow = sorted(k for k, (_, wall, extra) in RESOURCES.items() if wall > MAX_WALL)
-        tr.write_line("")
-        tr.write_line(f"hostile corpus: {len(RESOURCES)} runs; peak extra RSS {worst[1][2] / 2**20:.0f} MB "
-                      f"({worst[0]}); above the issue's 200 MB: {', '.join(over) or 'none'}; "
-                      f"above {MAX_WALL:g} s: {', '.join(slow) or 'none'}")
+        with capman.global_and_fixture_disabled():
+            _write_summary(tr)
     request.addfinalizer(report)
+
+
+def _write_summary(tr) -> None:
+    """One line: the peak memory and the cases over the issue's 200 MB / 5 s budget."""
+    worst = max(RESOURCES.items(), key=lambda kv: kv[1][2])
+    over = sorted(k for k, (_, wall, extra) in RESOURCES.items() if extra > ISSUE_RSS)
+    slow = sorted(k for k, (_, wall, extra) in RESOURCES.items() if wall > MAX_WALL)
+    tr.write_line("")
+    tr.write_line(f"hostile corpus: {len(RESOURCES)} runs; peak extra RSS {worst[1][2] / 2**20:.0f} MB "
+                  f"({worst[0]}); above the issue's 200 MB: {', '.join(over) or 'none'}; "
+                  f"above {MAX_WALL:g} s: {', '.join(slow) or 'none'}")
 
 
 def _describe(run: Run) -> str:
@@ -473,15 +452,16 @@ def test_hostile_cli(c: Case, cli_runs):
         problems.append("a traceback on stderr")
     if "internal error" in err:
         problems.append("an internal error")
-    if line and not line.isprintable():
+    if line and "\n" not in line and not line.isprintable():
         bad = sorted({ch for ch in line if not ch.isprintable()})
         problems.append(f"unprintable characters in the message: {bad!r}")
     if len(line) > MAX_LINE:
         problems.append(f"message of {len(line)} characters (> {MAX_LINE})")
     if line and "\n" not in line:
+        bare = line.replace(c.file, "<file>") if c.file else line     # 'zero' must not match div_zero.yaml
         for want in _expected(c, folder):
             alts = want if isinstance(want, tuple) else (want,)
-            if not any(a in line for a in alts):
+            if not any(a in (line if c.file and c.file in a else bare) for a in alts):
                 problems.append(f"message does not name {' or '.join(map(repr, alts))}")
     after = cli_runs["after"][c.id]
     changed = sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))

@@ -153,6 +153,7 @@ class FrequencyAnalysis:
         self.elements: list[Element] = [e for e in flat if e.name in keep and e.name not in drop]
         if not self.elements:
             raise AnalysisError("no elements left to analyse (check the element selection)")
+        self._subs = None if self.values is None else {k: sp.Rational(v) for k, v in self.values.items()}
         self.mode = self._mode(parse_mode(mode))
         self.branches: list[Branch] = []
         self.couplings: list[Coupling] = []
@@ -174,7 +175,6 @@ class FrequencyAnalysis:
         for el in self.elements:
             for ch in el.inputs():
                 self.channels[ch] = el.name
-        self._subs = None if self.values is None else {k: sp.Rational(v) for k, v in self.values.items()}
 
     # --- naming -----------------------------------------------------------------------------------
     def expand_names(self, names: Iterable[str] | str) -> list[str]:
@@ -194,6 +194,10 @@ class FrequencyAnalysis:
         return out
 
     def _mode(self, mode: dict[str, str]) -> dict[str, str]:
+        """The named states, and for every other switch the default: in order, each closed
+        (its first state) unless it drives the same node as a switch already closed (two
+        one-way switches into one node take turns) or the equations would be singular; then
+        open. For an MMR this is the engaged direct path (forward on, backward off)."""
         switches = {e.name: e for e in self.all_elements if e.switching}
         out = {}
         for name, state in mode.items():
@@ -204,9 +208,35 @@ class FrequencyAnalysis:
                 raise AnalysisError(f"--mode: switch '{name}' has no state '{state}'; use "
                                     f"{' or '.join(switches[name].modes())}")
             out[name] = state
-        for name, el in switches.items():
-            out.setdefault(name, el.modes()[0])
-        return out
+        free = [n for n in switches if n not in out]
+        chosen = dict(out)
+        for name in free:
+            el = switches[name]
+            first, rest = el.modes()[0], el.rest_state()
+            driven = el.nodes[-1]
+            parallel = any(chosen.get(o) == switches[o].modes()[0] and switches[o].nodes[-1] == driven
+                           for o in chosen if o != name)
+            trial = {**chosen, name: first,
+                     **{n: switches[n].rest_state() for n in free if n not in chosen and n != name}}
+            chosen[name] = rest if parallel or self._singular(trial) else first
+        return chosen
+
+    def _singular(self, mode: dict[str, str]) -> bool:
+        """True if the Laplace equations of this mode are singular (or the mode is impossible)."""
+        branches, couplings = [], []
+        for el in self.elements:
+            numeric = None if self.values is None else {p: self.values[el.symbol(p)] for p in el.values}
+            b, c = el.branches(mode.get(el.name), numeric)
+            branches += b
+            couplings += c
+        nodes = list(dict.fromkeys(n for b in branches for n in (b.a, b.b) if n != GROUND))
+        try:
+            eqs = nodal_equations(branches, couplings, nodes, mode, outputs=[])
+            if self._subs is not None:
+                return eqs.is_singular(K_NUM, self._subs)
+            return eqs.is_singular(field_of(eqs.symbols))
+        except AnalysisError:
+            return True
 
     def sources(self) -> list[str]:
         """Names of the elements whose waveform can drive a transfer function."""

@@ -180,6 +180,9 @@ class FrequencyResponse:
     def __str__(self) -> str:
         return f"{self.label}(s) = {self.text()}"
 
+    def _repr_latex_(self) -> str:
+        return f"$${self.label}(s) = {self.latex()}$$"
+
     def __repr__(self) -> str:
         return f"<FrequencyResponse {self.label}: {self.description or 'H(s)'}>"
 

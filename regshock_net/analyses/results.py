@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..core.errors import SimulationError
-from ..core.network import Network
+from ..core.errors import AnalysisError, SimulationError
+from ..core.network import Network, as_network
 from ..sim.model import Model
 from ..sim.shooting import periodic_orbit
 from ..sim.trajectory import Trajectory, WindowReport, run
@@ -41,13 +41,40 @@ class Result:
         extra = [e.t for e in self.trajectory.events]
         return np.unique(np.concatenate([base, extra])) if extra else base
 
+    def __repr__(self) -> str:
+        sw = ", ".join(f"{k} {v['events']} events" for k, v in self.switch_summary().items()) if self.model.switches \
+            else "no switches"
+        return (f"<Result {self.analysis} of '{self.model.network.name}': t_end {self.t_end:g} s, window "
+                f"[{self.window.t0:g}, {self.window.t1:g}] s, {len(self.trajectory.events)} events; {sw}>")
+
+    def _known(self, names: Sequence[str]) -> None:
+        """AnalysisError naming the quantities that do not exist, and those that do."""
+        known = set(self.trajectory.quantity_names()) | {f"{n}.x" for n in self.model.nodes}
+        bad = [n for n in names if n not in known]
+        if bad:
+            listing = sorted(known)
+            shown = ", ".join(listing[:40]) + (", ..." if len(listing) > 40 else "")
+            raise AnalysisError(f"no quantity {', '.join(repr(b) for b in bad)}; available: {shown}")
+
     def series(self, names: Sequence[str] | None = None, times: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Time series {'t': times, name: values}; every quantity when names is None."""
         times = self.times if times is None else np.asarray(times, dtype=float)
+        if isinstance(names, str):
+            names = [names]
         names = list(names) if names is not None else self.trajectory.quantity_names()
+        self._known(names)
         out = {"t": times}
         out.update(self.trajectory.series(names, times))
         return out
+
+    def to_pandas(self, names: Sequence[str] | None = None):
+        """The time series as a pandas DataFrame indexed by t [s] (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise AnalysisError("to_pandas needs pandas: pip install pandas") from None
+        data = self.series(names)
+        return pd.DataFrame({k: v for k, v in data.items() if k != "t"}, index=pd.Index(data["t"], name="t"))
 
     def mean_power(self, element: str) -> float:
         """Mean absorbed power [W] over the window (sum over a macro's members)."""
@@ -57,7 +84,7 @@ class Result:
         """Absorbed energy [J] over the window."""
         totals = self.element_energies()
         if element not in totals:
-            raise KeyError(f"no element '{element}'")
+            raise AnalysisError(f"no element '{element}'; elements: {', '.join(totals)}")
         return totals[element]
 
     def element_energies(self) -> dict[str, float]:
@@ -69,10 +96,12 @@ class Result:
 
     def mean(self, quantity: str) -> float:
         """Exact mean over the window of a linear quantity (NODE, NODE.x, ELEMENT.flow/.across)."""
+        self._known([quantity])
         return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][0]
 
     def rms(self, quantity: str) -> float:
         """Exact RMS over the window of a linear quantity."""
+        self._known([quantity])
         return float(np.sqrt(self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][1]))
 
     def switching_instants(self, switch: str) -> list[tuple[float, float]]:
@@ -152,14 +181,18 @@ class Result:
 
 
 def simulate(network: Network | Model, t_end: float, *, average_from: float | None = None,
-             points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
+             points: int = 2001, overrides: Mapping[str, float] | None = None,
+             progress: Callable[[float], None] | None = None) -> Result:
     """Transient from rest (or the network's initial values) to t_end [s]; powers and energies
-    are averaged over [average_from, t_end] (default: the whole run)."""
-    model = network if isinstance(network, Model) else Model(network, overrides)
+    are averaged over [average_from, t_end] (default: the whole run). `progress(t)` is called
+    as the run advances (a progress bar)."""
+    model = network if isinstance(network, Model) else Model(as_network(network), overrides)
+    if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
+        raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     t0 = 0.0 if average_from is None else float(average_from)
     if not 0 <= t0 < t_end:
         raise SimulationError(f"average_from = {t0} must lie in [0, t_end = {t_end})")
-    traj = run(model, float(t_end))
+    traj = run(model, float(t_end), progress=progress)
     return Result(traj, traj.window(t0, float(t_end)), "transient", points=points)
 
 
@@ -167,7 +200,9 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
                  points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
     """Periodic orbit under periodic input, found directly (shooting on the exact period map
     over the periodic states); averages over the last of `periods` periods."""
-    model = network if isinstance(network, Model) else Model(network, overrides)
+    model = network if isinstance(network, Model) else Model(as_network(network), overrides)
+    if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
+        raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     T = period or model.exo.period()
     if T is None or not math.isfinite(T) or T <= 0:
         raise SimulationError("steady_state needs periodic inputs (commensurate sines, constants); "

@@ -87,3 +87,31 @@ def add_file_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--allow-outside", action="store_true",
                    help="let include: and table file: read files outside the netlist's folder")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+
+
+class progress_bar:
+    """A progress bar of simulated time on stderr when it is a terminal (tqdm), silent
+    otherwise; use as a context manager whose value is the callback ``progress(t)``."""
+
+    def __init__(self, t_end: float, label: str):
+        self.t_end, self.label, self.bar = t_end, label, None
+
+    def __enter__(self):
+        import sys
+        if not sys.stderr.isatty():
+            return None
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return None
+        self.bar = tqdm(total=self.t_end, desc=self.label, unit="s", file=sys.stderr, leave=False,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g} of {total:.4g} s [{elapsed}]")
+        return self.update
+
+    def update(self, t: float) -> None:
+        self.bar.n = min(t, self.t_end)
+        self.bar.refresh()
+
+    def __exit__(self, *exc) -> None:
+        if self.bar is not None:
+            self.bar.close()

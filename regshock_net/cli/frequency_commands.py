@@ -67,37 +67,43 @@ def _analysis(args):
 
 
 def _emit(resp, args, kind: str) -> int:
+    """Compute everything first, then print (nothing reaches stdout before an error)."""
     freqs = _frequencies(args.at)
     rng = _range(getattr(args, "range", None))
+    if args.json:
+        text = json.dumps(resp.to_json(freqs, symbolic=args.symbolic))
+    elif args.latex:
+        text = resp.latex()
+    else:
+        text = "\n".join(_summary(resp, freqs, rng))
     if args.plot:
         from ..io.plotting import plot_bode
         plot_bode(resp, args.plot, rng, freqs)
-    if args.json:
-        print(json.dumps(resp.to_json(freqs, symbolic=args.symbolic)))
-        return 0
-    if args.latex:
-        print(resp.latex())
-        return 0
-    print(f"{resp.description}:")
-    print(f"  {resp.label}(s) = {resp.text()}")
+    print(text)
+    return 0
+
+
+def _summary(resp, freqs, rng) -> list[str]:
+    lines = [f"{resp.description}:", f"  {resp.label}(s) = {resp.text()}"]
     try:
         num = resp.text("numeric")
     except RegshockError:
-        return 0
-    print(f"  bound: {num}")
+        return lines
+    lines.append(f"  bound: {num}")
     poles, zeros = resp.poles_hz(), resp.zeros_hz()
-    print(f"  poles [Hz]: {_fmt_roots(poles)}")
-    print(f"  zeros [Hz]: {_fmt_roots(zeros)}")
+    lines.append(f"  poles [Hz]: {_fmt_roots(poles)}")
+    lines.append(f"  zeros [Hz]: {_fmt_roots(zeros)}")
     res, anti = resp.resonances_hz(rng), resp.antiresonances_hz(rng)
-    print(f"  resonances (peaks of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in res) or 'none'}")
-    print(f"  anti-resonances (dips of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in anti) or 'none'}")
+    lines.append(f"  resonances (peaks of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in res) or 'none'}")
+    lines.append(f"  anti-resonances (dips of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in anti) or 'none'}")
     if freqs:
         import numpy as np
         vals = resp.evaluate(np.array(freqs))
-        print(f"  {'f [Hz]':>12} {'|H|':>14} {'phase [deg]':>12} {'re':>14} {'im':>14}")
+        lines.append(f"  {'f [Hz]':>12} {'|H|':>14} {'phase [deg]':>12} {'re':>14} {'im':>14}")
         for f, h in zip(freqs, vals):
-            print(f"  {f:>12.6g} {abs(h):>14.6e} {math.degrees(np.angle(h)):>12.3f} {h.real:>14.6e} {h.imag:>14.6e}")
-    return 0
+            lines.append(f"  {f:>12.6g} {abs(h):>14.6e} {math.degrees(np.angle(h)):>12.3f} {h.real:>14.6e} "
+                         f"{h.imag:>14.6e}")
+    return lines
 
 
 def _fmt_roots(r) -> str:
@@ -153,7 +159,9 @@ def add_frequency_commands(subparsers) -> None:
     """Register mobility, impedance, transfer and sir on the `regshock` subparsers."""
     def common(p: argparse.ArgumentParser, bode: bool = True) -> None:
         add_file_arguments(p)
-        p.add_argument("--mode", help="NAME=on|off,... for a switching network (default: every switch on)")
+        p.add_argument("--mode", help="NAME=on|off,... for a switching network (default: each switch closed "
+                                      "unless it drives a node another closed switch drives, or the network "
+                                      "would be singular: for an MMR the engaged direct path)")
         p.add_argument("--omit", help="leave these elements out (opened), e.g. --omit inerter")
         p.add_argument("--at", metavar="F1,F2,...", help="frequencies [Hz] to evaluate at")
         p.add_argument("--json", action="store_true", help="print one JSON object")

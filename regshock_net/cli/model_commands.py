@@ -8,7 +8,8 @@ from __future__ import annotations
 import json
 import math
 
-from .common import UsageError, add_file_arguments, load, output_path, parse_mode, parse_time, positive_int
+from .common import (UsageError, add_file_arguments, load, output_path, parse_mode, parse_time, positive_int,
+                     progress_bar)
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -70,7 +71,8 @@ def cmd_simulate(args) -> int:
             average_from = analysis.average_from
         if average_from is not None and average_from >= t_end:
             raise UsageError(f"--average-from {average_from:g} must be before t_end {t_end:g}")
-        result = simulate(model, t_end, average_from=average_from, points=points)
+        with progress_bar(t_end, nl.network.name) as progress:
+            result = simulate(model, t_end, average_from=average_from, points=points, progress=progress)
     names = nl.outputs or None
     if out:
         from ..io.tables import write_csv
@@ -85,12 +87,18 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+NOISE_FLOOR = 1e-12      # energies below this fraction of the largest print as 0 (the JSON stays exact)
+
+
 def _print_summary(result) -> None:
     w = result.window
     print(f"{result.model.network.name}: {result.analysis}, t_end = {result.t_end:g} s, "
           f"window [{w.t0:g}, {w.t1:g}] s")
     print(f"  {'element':<28} {'mean power [W]':>16} {'energy [J]':>16}")
-    for name, e in result.element_energies().items():
+    energies = result.element_energies()
+    floor = NOISE_FLOOR * max((abs(e) for e in energies.values()), default=0.0)
+    for name, e in energies.items():
+        e = 0.0 if abs(e) <= floor else e           # rounding noise of an ideal element
         print(f"  {name:<28} {e / (w.t1 - w.t0):>16.8g} {e:>16.8g}")
     if result.model.switches:
         for name, s in result.switch_summary().items():

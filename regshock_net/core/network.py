@@ -1,13 +1,14 @@
 """Network: named nodes joined by elements; domain inference and topology checks."""
 from __future__ import annotations
 
+import math
 from typing import Iterable, Mapping, Sequence
 
 import networkx as nx
 import sympy as sp
 
 from .elements import GROUND, Branch, Coupling, Element, Kind
-from .errors import TopologyError
+from .errors import ParameterError, RegshockError, TopologyError
 
 
 class Macro(Element):
@@ -56,15 +57,40 @@ class Network:
         self._flat_cache.clear()
         return self
 
+    def __repr__(self) -> str:
+        names = [e.name for e in self.elements.values()]
+        try:
+            nodes = self.nodes()
+        except RegshockError:
+            nodes = sorted({n for e in self.elements.values() for n in e.nodes} - {GROUND})
+        def short(items):
+            return ", ".join(items[:8]) + (f", ... ({len(items)})" if len(items) > 8 else "")
+        return (f"<Network '{self.name}': {len(nodes)} nodes ({short(list(nodes))}), "
+                f"{len(names)} elements ({short(names)})>")
+
     def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
+        """Bind a parameter symbol to a finite number."""
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
-        self.parameters[sym] = float(value)
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"parameter {sym}: expected a number, got {value!r}") from None
+        if not math.isfinite(number):
+            raise ParameterError(f"parameter {sym}: {number} is not a finite number")
+        self.parameters[sym] = number
         self._flat_cache.clear()
 
     def set_initial(self, element: str, value: float) -> None:
         """Initial value of an independent store: across of an inerter/mass/inertia/capacitor,
         flow of a spring/inductor."""
-        self.initial[element] = float(value)
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"initial value of '{element}': expected a number, got {value!r}") from None
+        if not math.isfinite(number) or abs(number) > 1e100:
+            raise ParameterError(f"initial value of '{element}': {number} is not a finite number of a "
+                                 f"physical size (|x| <= 1e100)", element=str(element))
+        self.initial[element] = number
 
     # --- structure -------------------------------------------------------------------------
     def _env_key(self, env: Mapping[sp.Symbol, float] | None) -> tuple:

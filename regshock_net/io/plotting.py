@@ -25,27 +25,51 @@ def save_figure(fig, path: str) -> None:
         fig.savefig(tmp, dpi=120, format="png")
 
 
+_ACROSS = {"translational": ("velocity", "m/s"), "rotational": ("angular velocity", "rad/s"),
+           "electrical": ("voltage", "V")}
+
+
+def _label(model, name: str) -> tuple[str, str]:
+    """(quantity, unit) of a plotted name: a node's across, a displacement, a flow, a power."""
+    domains = model.network.node_domains(model.env)
+    base, _, what = name.rpartition(".")
+    if name in domains:
+        return _ACROSS.get(domains[name], ("across", ""))
+    if what == "x" and base in domains:
+        return {"translational": ("displacement", "m"), "rotational": ("angle", "rad"),
+                "electrical": ("flux linkage", "V s")}.get(domains[base], ("displacement", ""))
+    if what in ("power", "stored"):
+        return ("power", "W") if what == "power" else ("stored energy", "J")
+    el = model.element_of.get(base.split(".port")[0]) if base else None
+    domain = el.domains[0] if el is not None else ""
+    if what == "flow":
+        return {"translational": ("force", "N"), "rotational": ("torque", "N m"),
+                "electrical": ("current", "A")}.get(domain, ("flow", ""))
+    if what == "across":
+        return _ACROSS.get(domain, ("across", ""))
+    return (name, "")
+
+
 def plot_series(result, path: str, names: Sequence[str] | None = None) -> None:
-    """Across variables of every node (or the given quantities) and element powers over time."""
+    """One panel per quantity kind (velocity, angular velocity, voltage, force, power, ...),
+    each axis labelled with its quantity and unit; switching events as faint lines."""
     plt = _pyplot()
     model = result.model
-    across = list(names) if names else list(model.nodes)
-    powers = [f"{e.name}.power" for e in model.elements if not names]
-    data = result.series(across + powers)
-    fig, axes = plt.subplots(2 if powers else 1, 1, figsize=(9, 6 if powers else 3.5), sharex=True, squeeze=False)
-    for n in across:
-        axes[0, 0].plot(data["t"], data[n], label=n)
-    axes[0, 0].set_ylabel("across (m/s, rad/s, V)" if not names else "value")
-    axes[0, 0].legend(fontsize=8, ncol=3)
-    if powers:
-        for n in powers:
-            axes[1, 0].plot(data["t"], data[n], label=n[:-6])
-        axes[1, 0].set_ylabel("absorbed power [W]")
-        axes[1, 0].legend(fontsize=8, ncol=3)
-    axes[-1, 0].set_xlabel("t [s]")
-    for e in result.events:
-        for ax in axes[:, 0]:
+    shown = list(names) if names else list(model.nodes) + [f"{e.name}.power" for e in model.elements]
+    data = result.series(shown)
+    panels: dict[tuple[str, str], list[str]] = {}
+    for n in shown:
+        panels.setdefault(_label(model, n), []).append(n)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.6 * len(panels) + 0.8), sharex=True, squeeze=False)
+    for ax, ((quantity, unit), members) in zip(axes[:, 0], panels.items()):
+        for n in members:
+            ax.plot(data["t"], data[n], label=n[:-6] if n.endswith(".power") and not names else n)
+        ax.set_ylabel(f"{quantity} [{unit}]" if unit else quantity)
+        ax.legend(fontsize=8, ncol=3)
+        ax.grid(True, alpha=0.3)
+        for e in result.events:
             ax.axvline(e.t, color="0.85", lw=0.5, zorder=0)
+    axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(f"{model.network.name} ({result.analysis})")
     fig.tight_layout()
     save_figure(fig, path)

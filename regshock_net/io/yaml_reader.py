@@ -49,8 +49,19 @@ class _Loader(yaml.SafeLoader):
 
     filename = "<string>"
 
-    def error(self, message: str, node: yaml.Node) -> NetlistError:
+    def error(self, message: str, node) -> NetlistError:
         return NetlistError(message, file=self.filename, line=node.start_mark.line + 1)
+
+    def compose_node(self, parent, index):
+        """Compose one node, refusing nesting deeper than MAX_DEPTH (with its line) before
+        the recursive composer can exhaust the stack."""
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise self.error(f"the YAML is nested more than {MAX_DEPTH} levels deep", self.peek_event())
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
     def check_duplicates(self, node: yaml.MappingNode) -> None:
         seen: set[Any] = set()

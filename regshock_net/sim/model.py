@@ -16,7 +16,7 @@ import sympy as sp
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
 from ..core.errors import ParameterError
 from .exosystem import Exosystem
-from ..core.network import Network, check_topology
+from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
@@ -26,6 +26,7 @@ class Model:
     """Compiled network: element values bound, modes reduced lazily."""
 
     def __init__(self, network: Network, overrides: Mapping[str, float] | None = None):
+        network = as_network(network)
         self.network = network
         self.env = network.environment(overrides)
         self.values = network.element_values(self.env)

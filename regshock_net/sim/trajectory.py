@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -217,12 +217,17 @@ def initial_stores(model: Model) -> dict[str, float]:
     return stores
 
 
+MAX_T_END = 1e9        # s: beyond it event times lose their resolution
+
+
 def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
-        stores: Mapping[str, float] | None = None) -> Trajectory:
+        stores: Mapping[str, float] | None = None,
+        progress: Callable[[float], None] | None = None) -> Trajectory:
     """Simulate from t = 0 to t_end, starting from store values `stores` (default: rest or
-    the network's initial values), made consistent by the jump a real network would make."""
-    if not (t_end > 0 and math.isfinite(t_end)):
-        raise SimulationError(f"t_end must be a positive time, got {t_end}")
+    the network's initial values), made consistent by the jump a real network would make.
+    `progress(t)` is called as the run advances."""
+    if not (0 < t_end <= MAX_T_END):
+        raise SimulationError(f"t_end must be a positive time of at most {MAX_T_END:g} s, got {t_end}")
     logic = switching or switching_logic(model)
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
@@ -240,15 +245,25 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
             segments.append(Segment(t, t_stop, key, z))
             z = model.augmented(key).phi(t_stop - t) @ z
             t = t_stop
+            if progress is not None:
+                progress(t)
+            if not np.all(np.isfinite(z)):
+                raise SimulationError(f"the state is no longer finite at t = {t:.6g} s (inputs or initial values "
+                                      f"too large, or a network that grows without bound)")
             if t < t_end:                      # a table breakpoint: slopes change
                 z = _rejump(model, key, z, t)
             continue
         t_e, z_e = hit
+        if not np.all(np.isfinite(z_e)):
+            raise SimulationError(f"the state is no longer finite at t = {t_e:.6g} s (inputs or initial values "
+                                  f"too large, or a network that grows without bound)")
         segments.append(Segment(t, t_e, key, z))
         key, z, changed = logic.transition(key, z_e, t_e)
         events += [Event(t_e, name, state) for name, state in changed]
         logic.budget(events, t_e)
         t = t_e
+        if progress is not None:
+            progress(t)
     return Trajectory(model, segments, events, initial_modes, jump, t_end)
 
 

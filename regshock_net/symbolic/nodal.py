@@ -39,8 +39,8 @@ class NodalEquations:
     symbols: set
     mode: dict
 
-    def solve(self, K, subs: Mapping | None = None) -> list:
-        """Every output as an element of field K (element symbols replaced by subs first)."""
+    def _rows(self, K, subs: Mapping | None):
+        """(rows of M | r as dicts of ring polynomials, ring domain, converter to K)."""
         def conv(e):
             e = sp.sympify(e)
             if subs:
@@ -61,6 +61,16 @@ class NodalEquations:
             if i in self.rhs:
                 entries[self.n] = conv(self.rhs[i])
             prow.append(poly_row(entries)[0])
+        return prow, R, conv, poly_row
+
+    def is_singular(self, K, subs: Mapping | None = None) -> bool:
+        """True if det M vanishes identically (part of the network is undetermined)."""
+        prow, R, _, _ = self._rows(K, subs)
+        return not bordered_determinant(prow, self.n, R, None, minimum_degree_order(prow, self.n))
+
+    def solve(self, K, subs: Mapping | None = None) -> list:
+        """Every output as an element of field K (element symbols replaced by subs first)."""
+        prow, R, conv, poly_row = self._rows(K, subs)
         has_rhs = any(self.n in r and r[self.n] for r in prow)
         order = minimum_degree_order(prow, self.n)
         out, det_m = [], None

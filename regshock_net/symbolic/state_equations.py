@@ -37,7 +37,12 @@ class StateEquations:
     def latex(self) -> str:
         r = self.rhs()
         lines = [rf"\dot{{{sp.latex(x)}}} &= {sp.latex(r[i])}" for i, x in enumerate(self.states)]
-        return "\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}" if lines else "(no states)"
+        if not lines:
+            return r"\text{no states (the network is algebraic in this mode)}"
+        return "\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}"
+
+    def _repr_latex_(self) -> str:
+        return f"$${self.latex()}$$"
 
     def __str__(self) -> str:
         r = self.rhs()

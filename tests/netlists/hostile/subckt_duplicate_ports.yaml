@@ -15,6 +15,7 @@ elements:
   - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
   - {name: body, type: mass, nodes: [x], m: m0}
   - {name: drag, type: damper, nodes: [x, ground], c: c0}
-  - {name: unit, type: twin_port, nodes: [x, ground]}
+  - {name: unit, type: twin_port, nodes: [x, y]}
+  - {name: tie, type: damper, nodes: [y, ground], c: 1}
 analyses:
   - {type: transient, t_end: 2 s}

@@ -14,6 +14,7 @@ subcircuits:
 elements:
   - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: F0, frequency: f0}}
   - {name: body, type: mass, nodes: [x], m: m0}
-  - {name: pad, type: grounded_pad, nodes: [x, x]}
+  - {name: pad, type: grounded_pad, nodes: [x, y]}
+  - {name: tie, type: damper, nodes: [y, ground], c: 1}
 analyses:
   - {type: transient, t_end: 2 s}
