@@ -243,6 +243,7 @@ def test_two_port_across_without_port_is_not_silently_zero():
     assert abs(port1[0]) > 1
     try:
         got = r.series(["generator.machine.across"], ts)["generator.machine.across"]
-    except KeyError:
+    except rn.AnalysisError as exc:
+        assert "port1" in str(exc)
         return
     assert got[0] == pytest.approx(port1[0])

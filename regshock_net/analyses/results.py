@@ -48,13 +48,20 @@ class Result:
                 f"[{self.window.t0:g}, {self.window.t1:g}] s, {len(self.trajectory.events)} events; {sw}>")
 
     def _known(self, names: Sequence[str]) -> None:
-        """AnalysisError naming the quantities that do not exist, and those that do."""
+        """AnalysisError naming the quantities that do not exist (with what is wrong with
+        them), and those that do."""
         known = set(self.trajectory.quantity_names()) | {f"{n}.x" for n in self.model.nodes}
         bad = [n for n in names if n not in known]
-        if bad:
-            listing = sorted(known)
-            shown = ", ".join(listing[:40]) + (", ..." if len(listing) > 40 else "")
-            raise AnalysisError(f"no quantity {', '.join(repr(b) for b in bad)}; available: {shown}")
+        if not bad:
+            return
+        try:
+            self.trajectory.series(bad, np.zeros(1))
+            return                                   # quantities the listing does not spell out
+        except KeyError as exc:
+            why = str(exc.args[0]) if exc.args else f"no quantity {bad[0]!r}"
+        listing = sorted(known)
+        shown = ", ".join(listing[:40]) + (", ..." if len(listing) > 40 else "")
+        raise AnalysisError(f"{why}; available: {shown}")
 
     def series(self, names: Sequence[str] | None = None, times: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Time series {'t': times, name: values}; every quantity when names is None."""
@@ -204,6 +211,8 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     T = period or model.exo.period()
+    if T == math.inf:                # constant inputs only: the orbit is the equilibrium, any period
+        T = 1.0
     if T is None or not math.isfinite(T) or T <= 0:
         raise SimulationError("steady_state needs periodic inputs (commensurate sines, constants); "
                               "give 'period:' or use a transient")

@@ -16,9 +16,16 @@ from .frequency_commands import add_frequency_commands
 from .model_commands import add_model_commands
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors (exit 2): 'regshock simulate: error: ...'."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="regshock", description="Regenerative shock absorber networks: "
-                                "check, simulate, state equations, impedance and mobility.")
+    p = _Parser(prog="regshock", description="Regenerative shock absorber networks: "
+                "check, simulate, state equations, impedance and mobility.")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True)
     add_model_commands(sub)

@@ -30,9 +30,14 @@ def parse_time(text: str | None, flag: str) -> float | None:
         return None
     from ..core.units import to_si
     try:
-        return float(to_si(text, "s"))
+        value = float(to_si(text, "s"))
     except RegshockError as exc:
         raise UsageError(f"{flag} {text}: {exc.message}") from None
+    if not 0 <= value <= 1e9:
+        raise UsageError(f"{flag} {text}: a time must be from 0 to 1e9 s")
+    if flag == "--t-end" and value == 0:
+        raise UsageError(f"{flag} {text}: the run must last longer than 0 s")
+    return value
 
 
 def parse_mode(text: str | None) -> dict[str, str] | None:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import enum
 import math
+import re
 from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, Mapping, Sequence
 
@@ -108,6 +109,33 @@ def register(cls: type["Element"]) -> type["Element"]:
     return cls
 
 
+MAX_NAME = 200
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]*\Z")
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+
+
+def check_name(value: object, what: str, scoped: bool = False) -> str:
+    """A user's element or node name: a string of letters, digits, '_' and '-' (at most
+    MAX_NAME), so that a message can never carry control characters or terminal escapes and
+    '.' stays reserved for the names inside macros (`scoped` allows it)."""
+    if not isinstance(value, str):
+        raise ParameterError(f"{what} must be a string, got {type(value).__name__} {value!r}"[:300])
+    if not value:
+        raise ParameterError(f"{what} is empty")
+    if len(value) > MAX_NAME:
+        raise ParameterError(f"{what} is {len(value)} characters long; at most {MAX_NAME}")
+    parts = value.split(".") if scoped else [value]
+    if any(not _NAME.match(p) for p in parts):
+        if _CONTROL.search(value):
+            reason = "control characters (newlines, escapes)"
+        elif "." in value and not scoped:
+            reason = "'.', which is reserved for the names inside macros (rect.forward)"
+        else:
+            reason = "characters other than letters, digits, '_' and '-'"
+        raise ParameterError(f"{what} {value!r} contains {reason}"[:300])
+    return value
+
+
 class Element:
     """Base of every element. Subclasses declare the class attributes and ``branches``."""
     type_name: ClassVar[str] = ""
@@ -120,8 +148,9 @@ class Element:
 
     def __init__(self, name: str, nodes: Sequence[str], waveform: Waveform | None = None,
                  **values: Any):
-        self.name = str(name)
-        self.nodes = [str(n) for n in nodes]
+        self.name = check_name(name, "element name", scoped=True)
+        self.nodes = [check_name(str(n) if isinstance(n, int) and not isinstance(n, bool) else n,
+                                 f"node of element '{self.name}'", scoped=True) for n in nodes]
         if len(self.nodes) != len(self.terminals):
             raise TopologyError(f"{self.type_name} needs {len(self.terminals)} nodes "
                                 f"[{', '.join(self.terminals)}], got {len(self.nodes)}", element=self.name)
@@ -166,11 +195,23 @@ class Element:
         """Value of one parameter with the user parameters bound in env."""
         expr = self.values[param]
         val = expr.xreplace({s: env[s] for s in expr.free_symbols if s in env}) if expr.free_symbols else expr
+        val = sp.sympify(val)
+        if val.free_symbols:
+            missing = ", ".join(sorted(str(s) for s in val.free_symbols))
+            raise ParameterError(f"parameter {param} needs a value for {missing}", element=self.name)
+        if val.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+            raise ParameterError(f"parameter {param} = {expr} is infinite or undefined with the values given "
+                                 f"(a division by zero?)", element=self.name)
         try:
-            return float(val)
-        except TypeError:
-            missing = ", ".join(sorted(str(s) for s in sp.sympify(val).free_symbols))
-            raise ParameterError(f"parameter {param} needs a value for {missing}", element=self.name) from None
+            number = complex(val)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(f"parameter {param} = {expr} does not evaluate to a number", element=self.name) from None
+        if number.imag != 0:
+            raise ParameterError(f"parameter {param} = {expr} is not real with the values given (the square root "
+                                 f"or log of a negative number?)", element=self.name)
+        if not math.isfinite(number.real):
+            raise ParameterError(f"parameter {param} = {expr} is not finite", element=self.name)
+        return number.real
 
     def validate(self, env: Mapping[sp.Symbol, float]) -> dict[str, float]:
         vals = {p.name: self.numeric(p.name, env) for p in self.params}

@@ -7,7 +7,7 @@ from typing import Iterable, Mapping, Sequence
 import networkx as nx
 import sympy as sp
 
-from .elements import GROUND, Branch, Coupling, Element, Kind
+from .elements import GROUND, Branch, Coupling, Element, Kind, check_name
 from .errors import ParameterError, RegshockError, TopologyError
 
 
@@ -49,7 +49,11 @@ class Network:
     def add(self, *elements: Element) -> "Network":
         for el in elements:
             if not isinstance(el, Element):
-                raise TypeError(f"expected an Element, got {el!r}")
+                raise TopologyError(f"Network.add expects elements (from regshock_net.components), got "
+                                    f"{type(el).__name__}")
+            check_name(el.name, "element name", scoped=True)   # dots: names matching a macro's members
+            for n in el.nodes:
+                check_name(n, f"node of element '{el.name}'")
             if el.name in self.elements:
                 raise TopologyError("duplicate element name; give every element a unique name",
                                     element=el.name)

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 import sympy as sp
 
 import regshock_net.components  # noqa: F401  (fills the element registry)
-from ..core.elements import GROUND, REGISTRY, Element
+from ..core.elements import GROUND, REGISTRY, Element, Kind, check_name
 from ..core.errors import NetlistError, ParameterError, RegshockError
 from ..core.network import Macro, Network
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
@@ -77,13 +77,14 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float], allow_ou
     if unknown:
         raise ctx.error(NetlistError, f"unknown top-level key '{unknown[0]}'; allowed: {', '.join(sorted(TOP_KEYS))}",
                         data, unknown[0])
-    if data.get("regshock") != 1:
+    if type(data.get("regshock")) is not int or data.get("regshock") != 1:
         raise ctx.error(NetlistError, "missing or unsupported format: start the file with 'regshock: 1'", data,
                         "regshock" if "regshock" in data else None)
     _read_parameters(ctx, data.get("parameters") or {}, data)
     for inc in _as_list(ctx, data.get("include") or [], "include", data):
         _include(ctx, inc, data)
     _read_subcircuits(ctx, data.get("subcircuits") or {}, data)
+    _check_macro_cycles(ctx)
     net = Network(str(data.get("name") or Path(path).stem))
     for name, value in ctx.values.items():
         net.set_parameter(name, value)
@@ -175,6 +176,14 @@ def _override(ctx: Context, name: str, value: Any) -> float:
     return out
 
 
+def _value_dimension(text: Any, expr: sp.Expr, dims: Mapping[str, object]):
+    """Dimension of a value: from its unit, or from the dimensioned parameters it uses."""
+    dim = quantity_dimension(text)
+    if dim is not None or not isinstance(text, str):
+        return dim
+    return expression_dimension(expr, dims)
+
+
 def _parameter_dimension(ctx: Context, value: Any, params: Any, name: str):
     """Dimension of a parameter: from its unit, or from the parameters its expression uses."""
     dim = quantity_dimension(value)
@@ -211,11 +220,52 @@ def _read_subcircuits(ctx: Context, subs: Any, parent: Any) -> None:
                 or not isinstance(body.get("elements"), list):
             raise ctx.error(NetlistError, f"subcircuit '{name}' needs 'ports:' (list) and 'elements:' (list)",
                             subs, name)
+        for port in body["ports"]:
+            if str(port) == GROUND:
+                raise ctx.error(NetlistError, f"subcircuit '{name}': a port cannot be named 'ground' (ground is "
+                                f"shared by every domain); name the port and connect it to ground where used",
+                                body, "ports")
+            try:
+                check_name(str(port), f"subcircuit '{name}' port")
+            except RegshockError as exc:
+                raise ctx.error(NetlistError, exc.message, body, "ports") from None
+        if len(set(map(str, body["ports"]))) != len(body["ports"]):
+            raise ctx.error(NetlistError, f"subcircuit '{name}': a port is listed twice", body, "ports")
+        if not body["elements"]:
+            raise ctx.error(NetlistError, f"subcircuit '{name}' has no elements", body, "elements")
         params = body.get("parameters") or {}
         if not isinstance(params, dict):
             raise ctx.error(NetlistError, f"subcircuit '{name}': 'parameters:' must be a mapping", body, "parameters")
         ctx.macros[name] = SubcircuitDef(name, [str(p) for p in body["ports"]], dict(params), body["elements"],
                                          ctx.path, line_of(subs, name))
+
+
+def _check_macro_cycles(ctx: Context) -> None:
+    """A subcircuit that uses itself, directly or through others, is an error naming the
+    chain (it would expand forever)."""
+    uses = {name: [str(e.get("type")) for e in d.elements if isinstance(e, dict) and str(e.get("type")) in ctx.macros]
+            for name, d in ctx.macros.items()}
+    state: dict[str, int] = {}
+    for start in uses:
+        stack = [(start, iter(uses[start]))]
+        path = [start]
+        state[start] = 1
+        while stack:
+            node, it = stack[-1]
+            nxt = next(it, None)
+            if nxt is None:
+                state[node] = 2
+                stack.pop()
+                path.pop()
+            elif state.get(nxt) == 1:
+                chain = " -> ".join(path[path.index(nxt):] + [nxt])
+                d = ctx.macros[nxt]
+                raise NetlistError(f"subcircuit '{nxt}' uses itself ({chain}); a subcircuit cannot contain "
+                                   f"itself", file=d.path, line=d.line)
+            elif state.get(nxt) is None:
+                state[nxt] = 1
+                stack.append((nxt, iter(uses[nxt])))
+                path.append(nxt)
 
 
 # --- elements ------------------------------------------------------------------------------------
@@ -225,8 +275,12 @@ def build_element(ctx: Context, item: Any, scope: str, symbols: Mapping[str, sp.
     if not isinstance(item, dict):
         raise ctx.error(NetlistError, "each element is a mapping {name, type, nodes, ...}", item)
     name = item.get("name")
-    if not name:
+    if name is None or name == "":
         raise ctx.error(NetlistError, "element without a 'name:'", item)
+    try:
+        check_name(name, "element name")
+    except RegshockError as exc:
+        raise ctx.error(NetlistError, exc.message, item, "name") from None
     name = f"{scope}{name}"
     typ = item.get("type")
     if typ is None:
@@ -236,6 +290,11 @@ def build_element(ctx: Context, item: Any, scope: str, symbols: Mapping[str, sp.
     if not isinstance(nodes, list) or not all(isinstance(n, (str, int)) for n in nodes):
         raise ctx.error(NetlistError, "'nodes:' must be a list of node names", item, "nodes", element=name)
     nodes = [str(n) for n in nodes]
+    for n in nodes:
+        try:
+            check_name(n, "node name", scoped=bool(scope))
+        except RegshockError as exc:
+            raise ctx.error(NetlistError, exc.message, item, "nodes", element=name) from None
     syms = dict(ctx.symbols) if symbols is None else dict(symbols)
     fields = {k: v for k, v in item.items() if k not in ("name", "type", "nodes", "waveform")}
     if typ in ctx.macros:
@@ -252,9 +311,9 @@ def build_element(ctx: Context, item: Any, scope: str, symbols: Mapping[str, sp.
                                 f"{', '.join(declared) or 'none'}", item, key, element=name)
             try:
                 values[key] = parse_quantity(value, syms, unit=declared[key].unit, what=f"{typ} field {key}")
-                if isinstance(value, str) and symbols is None:
-                    check_expression_dimension(values[key], ctx.dims, declared[key].unit, value,
-                                               f"{typ} field {key}")
+                if isinstance(value, str) and quantity_dimension(value) is None:
+                    named = parse_quantity(value, {k: sp.Symbol(k) for k in syms}, what=f"{typ} field {key}")
+                    check_expression_dimension(named, ctx.dims, declared[key].unit, value, f"{typ} field {key}")
             except RegshockError as exc:
                 exc.element = exc.element or name
                 raise exc.located(ctx.path, line_of(item, key)) from None
@@ -275,14 +334,37 @@ def build_element(ctx: Context, item: Any, scope: str, symbols: Mapping[str, sp.
     return el
 
 
+_STORE_UNITS = {("translational", Kind.ACROSS_STORE): "m/s", ("rotational", Kind.ACROSS_STORE): "rad/s",
+                ("electrical", Kind.ACROSS_STORE): "V", ("translational", Kind.FLOW_STORE): "N",
+                ("rotational", Kind.FLOW_STORE): "N*m", ("electrical", Kind.FLOW_STORE): "A"}
+
+
 def _read_initial(ctx: Context, net: Network, initial: Any, parent: Any) -> None:
+    """initial: {ELEMENT: value}: the across of an inerter, mass, inertia or capacitor, the
+    flow of a spring or inductor, in that quantity's unit."""
     if not isinstance(initial, dict):
         raise ctx.error(NetlistError, "'initial:' must map an element name to its initial value", parent, "initial")
-    names = {e.name for e in net.flat_elements()}
+    elements = {e.name: e for e in net.flat_elements()}
+    env = net.environment()
     for name, value in initial.items():
-        if str(name) not in names:
+        el = elements.get(str(name))
+        if el is None:
             raise ctx.error(NetlistError, f"initial value for unknown element '{name}'", initial, name)
-        net.set_initial(str(name), ctx.numeric(value, f"initial value of '{name}'", None, initial, name))
+        try:
+            numeric = el.validate(env)
+            stores = [b for b in el.branches(el.modes()[0] if el.switching else None, numeric)[0]
+                      if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+        except RegshockError:
+            stores = []
+        if len(stores) != 1:
+            raise ctx.error(NetlistError, f"'{name}' stores no energy of its own: an initial value can only be given "
+                            f"to an inerter, mass, inertia, capacitor, spring or inductor", initial, name, element=el.name)
+        unit = _STORE_UNITS.get((el.domains[0], stores[0].kind))
+        number = ctx.numeric(value, f"initial value of '{name}'", unit, initial, name)
+        try:
+            net.set_initial(str(name), number)
+        except RegshockError as exc:
+            raise exc.located(ctx.path, line_of(initial, name)) from None
 
 
 def _check_outputs(ctx: Context, net: Network, outputs: list[str], parent: Any) -> None:
@@ -303,11 +385,12 @@ def _check_outputs(ctx: Context, net: Network, outputs: list[str], parent: Any) 
 def _read_analysis(ctx: Context, item: Any) -> Analysis:
     if not isinstance(item, dict) or item.get("type") not in ANALYSIS_TYPES:
         raise ctx.error(NetlistError, f"each analysis needs 'type:' {' or '.join(sorted(ANALYSIS_TYPES))}", item)
-    allowed = {"type", "t_end", "average_from", "points", "periods"}
+    allowed = {"transient": {"type", "t_end", "average_from", "points"},
+               "steady_state": {"type", "periods", "points"}}[item["type"]]
     extra = sorted(set(item) - allowed)
     if extra:
-        raise ctx.error(NetlistError, f"analysis has no field '{extra[0]}' (fields: {', '.join(sorted(allowed))})",
-                        item, extra[0])
+        raise ctx.error(NetlistError, f"a {item['type']} analysis has no field '{extra[0]}' (fields: "
+                        f"{', '.join(sorted(allowed - {'type'}))})", item, extra[0])
     get = lambda k, unit=None: ctx.numeric(item[k], f"analysis {k}", unit, item, k) if k in item else None  # noqa
 
     def count(key: str, hi: int) -> int | None:
@@ -353,15 +436,23 @@ class SubcircuitDef:
             raise ctx.error(ParameterError, f"subcircuit {self.name} has no parameter '{extra[0]}' "
                             f"(it takes {', '.join(self.parameters) or 'none'})", item, extra[0], element=name)
         inner: dict[str, sp.Expr] = {}
+        dims: dict[str, object] = {}
         for p, default in self.parameters.items():
             src, obj, syms = (fields[p], item, outer) if p in fields else (default, self.parameters, {**outer, **inner})
             if src is None:
                 raise ctx.error(ParameterError, f"subcircuit {self.name} needs parameter '{p}'", item, element=name)
+            what = f"subcircuit {self.name} parameter {p}"
             try:
-                inner[str(p)] = parse_quantity(src, syms, what=f"subcircuit {self.name} parameter {p}")
+                inner[str(p)] = parse_quantity(src, syms, what=what)
+                dims[str(p)] = _value_dimension(src, inner[str(p)], {**ctx.dims, **dims})
+                declared = quantity_dimension(default)
+                if p in fields and declared is not None and dims[str(p)] is not None and dims[str(p)] != declared:
+                    raise ParameterError(f"{what}: '{src}' has dimension {format_dimension(dims[str(p)])} but the "
+                                         f"subcircuit declares {default} ({format_dimension(declared)})")
             except RegshockError as exc:
+                exc.element = exc.element or name
                 raise exc.located(ctx.path, line_of(obj, p)) from None
-        return SubcircuitMacro(self, ctx, name, nodes, {**outer, **inner})
+        return SubcircuitMacro(self, ctx, name, nodes, {**outer, **inner}, dims)
 
 
 class SubcircuitMacro(Macro):
@@ -369,8 +460,9 @@ class SubcircuitMacro(Macro):
     type_name = "subcircuit"
 
     def __init__(self, definition: SubcircuitDef, ctx: Context, name: str, nodes: list[str],
-                 symbols: Mapping[str, sp.Expr]):
+                 symbols: Mapping[str, sp.Expr], dims: Mapping[str, object] | None = None):
         self.definition, self.ctx, self.scope_symbols = definition, ctx, dict(symbols)
+        self.scope_dims = dict(dims or {})
         self.name, self.nodes, self.values, self.waveform, self.line = name, nodes, {}, None, None
         self.terminals = tuple(definition.ports)
         self.domains = ()
@@ -380,8 +472,13 @@ class SubcircuitMacro(Macro):
         out = []
         for item in self.definition.elements:
             if isinstance(item, dict) and isinstance(item.get("nodes"), list):
+                for n in item["nodes"]:
+                    try:
+                        check_name(str(n) if isinstance(n, int) else n, "node name")
+                    except RegshockError as exc:
+                        raise NetlistError(exc.message, file=self.definition.path, line=line_of(item)) from None
                 mapped = [port_map.get(str(n), n if str(n) == GROUND else f"{self.name}.{n}") for n in item["nodes"]]
                 item = with_line({**item, "nodes": mapped}, item)
-            sub = self.ctx.scoped(self.definition.path, self.scope_symbols)
+            sub = self.ctx.scoped(self.definition.path, self.scope_symbols, self.scope_dims)
             out.append(build_element(sub, item, scope=f"{self.name}.", symbols=self.scope_symbols))
         return out

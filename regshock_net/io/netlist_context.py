@@ -44,12 +44,14 @@ class Context:
     def error(self, cls, message: str, obj: Any = None, key: str | None = None, element: str | None = None):
         return cls(message, file=self.path, line=line_of(obj, key), element=element)
 
-    def scoped(self, path: str, symbols: Mapping[str, sp.Expr] | None = None) -> "Context":
-        """A context for another file or a macro body, sharing this one's parameters."""
+    def scoped(self, path: str, symbols: Mapping[str, sp.Expr] | None = None,
+               dims: Mapping[str, object] | None = None) -> "Context":
+        """A context for another file or a macro body, sharing this one's parameters (a macro
+        body adds its own parameters' symbols and dimensions)."""
         sub = Context(path, {}, self.allow_outside)
         sub.symbols = self.symbols if symbols is None else dict(symbols)
-        sub.values, sub.macros, sub.dims, sub.angular, sub._bound = (self.values, self.macros, self.dims,
-                                                                      self.angular, self._bound)
+        sub.values, sub.macros, sub.angular, sub._bound = self.values, self.macros, self.angular, self._bound
+        sub.dims = self.dims if dims is None else {**self.dims, **dims}
         return sub
 
     def bind(self, name: str, value: float) -> None:

@@ -106,6 +106,15 @@ def _refuse_unknown(loader: _Loader, node: yaml.Node) -> Any:
     raise loader.error(f"unknown YAML tag '{_short_tag(node.tag)}' is not allowed", node)
 
 
+def _construct_int(loader: _Loader, node: yaml.ScalarNode) -> int:
+    try:
+        return yaml.SafeLoader.construct_yaml_int(loader, node)
+    except ValueError:
+        raise loader.error(f"the number '{str(node.value)[:20]}...' has {len(str(node.value))} digits; "
+                           f"write it with an exponent (1e30)", node) from None
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 _Loader.add_constructor("tag:yaml.org,2002:map", _construct_map)
 _Loader.add_constructor("tag:yaml.org,2002:seq", _construct_seq)
 _Loader.add_multi_constructor(_PYTHON_TAG, _refuse_python)
@@ -177,6 +186,8 @@ def load_yaml(text: str, filename: str = "<string>") -> Any:
         raise _syntax_error(exc, filename) from None
     except RecursionError:
         raise NetlistError(f"the YAML is nested too deeply (at most {MAX_DEPTH} levels)", file=filename) from None
+    except ValueError as exc:                   # e.g. an integer of more than 4300 digits
+        raise NetlistError(f"cannot read a value: {str(exc).split(';')[0]}", file=filename) from None
     finally:
         if loader is not None:
             loader.dispose()

@@ -28,14 +28,14 @@ def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory
     else:
         stores = _newton_orbit(model, T)
     if not all(np.isfinite(v) for v in stores.values()):
-        raise SimulationError("steady_state: no periodic orbit (the period map is singular: an undamped "
-                              "resonance or a free body driven with a mean); use a transient")
+        raise SimulationError("steady_state did not converge: no periodic orbit (the residual is not finite: an "
+                              "undamped resonance or a free body driven with a mean); use a transient")
     traj = run(model, periods * T, stores=stores)
     residual = _residual(model, traj, stores, T)
     if not residual <= MAX_RESIDUAL:
-        raise SimulationError(f"steady_state: no periodic orbit (residual {residual:.2e} after shooting; "
-                              f"an undamped resonance or a free body driven with a mean grows without "
-                              f"bound); use a transient (simulate --t-end ...)")
+        raise SimulationError(f"steady_state did not converge: no periodic orbit (residual {residual:.2e} "
+                              f"after shooting; an undamped resonance or a free body driven with a mean grows "
+                              f"without bound); use a transient (simulate --t-end ...)")
     return traj, residual
 
 
@@ -69,9 +69,10 @@ def _linear_orbit(model: Model, T: float) -> dict[str, float]:
         keep = S > 1e-10 * (1.0 + np.linalg.norm(Phi[aug.xs, aug.xs], 2))
         x0 = Vt[keep].T @ ((U[:, keep].T @ b) / S[keep])
     if aug.n and np.linalg.norm(A @ x0 - b) > 1e-8 * max(np.linalg.norm(b), 1e-300):
-        raise SimulationError("steady_state: no periodic orbit (the input drives a mode the network does not "
-                              "damp: an undamped resonance, or a free body pushed with a mean); use a "
-                              "transient (simulate --t-end ...)")
+        residual = np.linalg.norm(A @ x0 - b) / max(np.linalg.norm(b), 1e-300)
+        raise SimulationError(f"steady_state did not converge: no periodic orbit (residual {residual:.2e}; the "
+                              f"input drives a mode the network does not damp: an undamped resonance, or a free "
+                              f"body pushed with a mean); use a transient (simulate --t-end ...)")
     z = np.concatenate([x0, np.zeros(aug.N), xi0])
     return model.store_values(key, z)
 
