@@ -8,6 +8,7 @@ MMR starts from rest under every waveform; many diodes on one source.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -539,3 +540,18 @@ def test_ideal_bridge_with_dc_choke_is_the_limit_of_small_r_on():
              for r_on in (0.0, 1e-4, 1e-3)}
     limit = power[1e-4] + (power[1e-4] - power[1e-3]) / 9
     assert rel(power[0.0], limit) < 1e-5
+
+
+# --- circuits a user writes on day one: never refused, energy conserved ----------------------------
+
+CORPUS = sorted((Path(__file__).parent / "netlists" / "switching" / "corpus").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
+def test_day_one_circuits_run_and_conserve_energy(path):
+    """A stick-slip oscillator on a belt, a voltage doubler, a capacitor across a diode fed by
+    a current source, and the quarter car with an MMR on an ISO 8608 road started from rest."""
+    nl = rn.load_netlist(path)
+    r = rn.simulate(nl, nl.analyses[0].t_end)
+    assert r.events
+    assert r.energy_balance_residual < 1e-9

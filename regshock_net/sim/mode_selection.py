@@ -112,7 +112,6 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
         row = aug.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}")
         if np.isnan(row).any():
             continue
-        row = np.where(np.abs(row) <= 1e-14 * np.abs(row).max(initial=0.0), 0.0, row)   # rounding dust
         old = before.stores.get(b.name, 0.0)
         residual = old - row @ z
         terms = abs(old) + np.abs(row) @ absz

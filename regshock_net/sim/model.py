@@ -14,12 +14,13 @@ import numpy as np
 import sympy as sp
 
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, TopologyError
 from .exosystem import Exosystem
 from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
+DUST = 1e-14     # an output coefficient below this fraction of its row's largest is rounding
 
 
 class Model:
@@ -82,9 +83,18 @@ class Model:
             self.system(key)    # loops closed through transformers show in the reduction
 
     def system(self, key: ModeKey) -> ModeSystem:
+        """The reduced system of a mode; a mode the network cannot take raises its
+        TopologyError, remembered so that it is reduced only once."""
         if key not in self._systems:
+            failed = self.__dict__.setdefault("_failed", {})
+            if key in failed:
+                raise failed[key]
             br, cp = self.branches(key)
-            self._systems[key] = mode_system(self.network, br, cp, dict(key), self.nodes)
+            try:
+                self._systems[key] = mode_system(self.network, br, cp, dict(key), self.nodes)
+            except TopologyError as exc:
+                failed[key] = exc
+                raise
         return self._systems[key]
 
     def augmented(self, key: ModeKey) -> "AugmentedMode":
@@ -264,16 +274,20 @@ class AugmentedMode:
                 r, floating = self.lift(row)
                 if floating:
                     r = np.full(self.dim, np.nan)
+                else:                       # rounding dust of terms that cancelled in the reduction
+                    r = np.where(np.abs(r) <= DUST * np.abs(r).max(initial=0.0), 0.0, r)
             self._out[name] = r
         return self._out[name]
 
     def power_form(self, branch: Branch) -> np.ndarray:
-        """Symmetric Q with p = z^T Q z for one branch (zero for a branch of an open switch)."""
-        f = self.output(f"{branch.name}.flow")
-        u = self.output(f"{branch.name}.across")
-        f = np.nan_to_num(f)
-        u = np.nan_to_num(u)
-        return 0.5 * (np.outer(f, u) + np.outer(u, f))
+        """Symmetric Q with p = z^T Q z for one branch (zero for a branch of an open switch);
+        computed once per mode and branch."""
+        forms = self.__dict__.setdefault("_power_forms", {})
+        if branch.name not in forms:
+            f = np.nan_to_num(self.output(f"{branch.name}.flow"))
+            u = np.nan_to_num(self.output(f"{branch.name}.across"))
+            forms[branch.name] = 0.5 * (np.outer(f, u) + np.outer(u, f))
+        return forms[branch.name]
 
     def phi(self, h: float) -> np.ndarray:
         if h not in self._expm:

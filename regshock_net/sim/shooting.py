@@ -12,12 +12,14 @@ from scipy.linalg import lstsq
 
 from ..core.errors import SimulationError
 from .model import Model
+from .threads import small_matrices
 from .trajectory import Trajectory, run
 
 
 MAX_RESIDUAL = 1e-8     # relative |s(T) - s(0)| above which no periodic orbit was found
 
 
+@small_matrices
 def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory, float]:
     """Trajectory over `periods` periods starting on the periodic orbit, and the orbit's
     relative residual |s(T) - s(0)| / |s|. SimulationError if there is no such orbit (an

@@ -5,7 +5,6 @@ computed from the segments afterwards, exactly (matrix exponentials and Van Loan
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
@@ -15,6 +14,7 @@ from ..core.elements import Kind
 from ..core.errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey, second_moment
 from .switching import SwitchingLogic, switching_logic
+from .threads import small_matrices
 
 
 @dataclass
@@ -118,6 +118,7 @@ class Trajectory:
         return names
 
     # --- window integrals ---------------------------------------------------------------------
+    @small_matrices
     def window(self, t0: float, t1: float) -> "WindowReport":
         """Exact per-element energies over [t0, t1] and the energy balance."""
         energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
@@ -138,6 +139,7 @@ class Trajectory:
         scale = max(abs(dissipated), abs(e_in), float(np.max(np.abs(stored))), 1e-300)
         return WindowReport(t0, t1, energy, e_in, dissipated, stored_end - stored_start, residual / scale)
 
+    @small_matrices
     def window_moments(self, names: Sequence[str], t0: float, t1: float) -> dict[str, tuple[float, float]]:
         """Exact mean and mean square over [t0, t1] of linear quantities (NODE, NODE.x,
         BRANCH.flow, BRANCH.across)."""
@@ -220,6 +222,7 @@ def initial_stores(model: Model) -> dict[str, float]:
 MAX_T_END = 1e9        # s: beyond it event times lose their resolution
 
 
+@small_matrices
 def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
         stores: Mapping[str, float] | None = None,
         progress: Callable[[float], None] | None = None) -> Trajectory:
