@@ -79,3 +79,20 @@ def test_no_text_reaching_the_library_is_evaluated(monkeypatch):
     rn.simulate(nl, 0.05)
     rn.mobility(rn.load_netlist(ROOT / "models" / "quarter_car_2dof.yaml"), "body")
     assert calls == []
+
+
+def test_runs_hold_blas_to_one_thread_and_give_the_setting_back():
+    """Small-matrix kernels run single-threaded inside a run, whatever the environment says
+    (issue 10, item 6); outside a run the user's own setting is untouched."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from regshock_net.sim import threads
+    seen = []
+
+    @threads.small_matrices
+    def probe():
+        seen.append([i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"])
+    before = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+    probe()
+    after = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+    assert seen and all(n == 1 for n in seen[0])
+    assert after == before

@@ -1,0 +1,107 @@
+"""One runner for the speed targets of issue 10 (and the start-up of issue 7): every figure is a
+ratio against a baseline measured in the same run, printed beside its target, with the
+accuracy next to the speed. Targets not yet met say MISSED.
+
+    python benchmarks/run_all.py [--quick]
+
+Measured here (each the best of a few runs in this process unless noted):
+  event loop     torque MMR (Table 3-5, c_e = 1, 10 s, 399 events), warm in-process, against the
+                 hand-written scipy DOP853 event loop of bench_mmr_torque.py    target >= 20x faster
+  steady state   velocity rig steady_state, warm                                 target <= 5 ms
+  BLAS threads   the torque MMR run under the default BLAS threading against the same run with
+                 BLAS limited by the environment to one thread                   target ratio ~1
+  start-up       bench_startup.py: regshock --help and check against python -c 'import numpy'
+                                                                                  targets 1.5x, 4x
+Not yet measured here (no implementation yet): many sines, numeric frequency domain, reduction
+of a 100-section ladder, CLI against ngspice.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import bench_mmr_torque as torque                         # noqa: E402
+import regshock_net as rn                                 # noqa: E402
+
+
+def best(fn, repeats):
+    out, t_best = None, float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        t_best = min(t_best, time.perf_counter() - t0)
+    return t_best, out
+
+
+def row(label, value, target, ok, accuracy=""):
+    print(f"{label:<46} {value:>18} {target:>16} {'ok' if ok else 'MISSED':>7} {accuracy}")
+
+
+def event_loop(repeats):
+    nl = rn.load_netlist(HERE.parent / "models" / "mmr_rig_torque.yaml",
+                         {"T0": torque.T0, "f": torque.F, "J_2": torque.J2, "c_m": torque.CM, "J_g": torque.JG,
+                          "c_e": torque.CE})
+    model = rn.Model(nl.network)
+    rn.simulate(model, torque.T_END, average_from=torque.T_AVG)          # warm: modes reduced
+    t_rs, r = best(lambda: rn.simulate(model, torque.T_END, average_from=torque.T_AVG), repeats)
+    t_ivp, ivp = best(lambda: torque.run_solve_ivp(), max(1, repeats // 2))
+    p_rs, p_ivp = r.mean_power("electrical"), ivp[1]
+    ratio = t_ivp / t_rs
+    row("event loop: scipy DOP853 time / regshock time", f"{ratio:.2f}x ({t_rs * 1e3:.0f} ms)", ">= 20x",
+        ratio >= 20, f"P_e rel. diff {abs(p_rs - p_ivp) / p_ivp:.1e}")
+
+
+def steady(repeats):
+    model = rn.Model(rn.load_netlist(HERE.parent / "models" / "mmr_rig_velocity.yaml").network)
+    rn.steady_state(model)
+    t, r = best(lambda: rn.steady_state(model), repeats)
+    row("steady_state, velocity rig, warm", f"{t * 1e3:.1f} ms", "<= 5 ms", t <= 5e-3,
+        f"residual {r.steady_state_residual:.1e}")
+
+
+def blas(repeats):
+    code = ("import time, regshock_net as rn; m = rn.Model(rn.load_netlist('models/mmr_rig_torque.yaml').network); "
+            "rn.simulate(m, 10); t = time.perf_counter(); rn.simulate(m, 10); print(time.perf_counter() - t)")
+    env_default = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
+    times = {}
+    for label, env in (("default", env_default), ("one", {**env_default, "OPENBLAS_NUM_THREADS": "1"})):
+        runs = [float(subprocess.run([sys.executable, "-c", code], cwd=HERE.parent, env=env, capture_output=True,
+                                     text=True, check=True).stdout) for _ in range(max(1, repeats // 2))]
+        times[label] = min(runs)
+    ratio = times["default"] / times["one"]
+    row("BLAS: default threading / one thread", f"{ratio:.2f}", "<= 1.2", ratio <= 1.2)
+
+
+def startup():
+    out = subprocess.run([sys.executable, str(HERE / "bench_startup.py"), "--repeats", "5"], capture_output=True,
+                         text=True, check=True).stdout
+    for line in out.splitlines():
+        if line.startswith("regshock --help") or line.startswith("regshock check"):
+            parts = line.split()
+            ratio, target = float(parts[-3]), parts[-2]
+            row(f"start-up: {' '.join(parts[:2])}", f"{ratio:.2f}x numpy import", target,
+                ratio <= float(target.rstrip("x")))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats")
+    args = ap.parse_args()
+    repeats = 2 if args.quick else 5
+    print(f"{'figure':<46} {'measured':>18} {'target':>16} {'':>7} accuracy")
+    event_loop(repeats)
+    steady(repeats)
+    blas(repeats)
+    startup()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
