@@ -114,7 +114,7 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
             continue
         old = before.stores.get(b.name, 0.0)
         residual = old - row @ z
-        terms = abs(old) + np.abs(row) @ absz
+        terms = abs(old) + aug.output_terms(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}") @ absz
         tol = ZERO * terms + dt * (abs(before.rates.get(b.name, 0.0)) + abs(row @ rate)) + 1e-300
         if abs(residual) > tol:
             jumps.append(b.name)

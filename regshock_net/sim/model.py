@@ -20,7 +20,8 @@ from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
-DUST = 1e-14     # an output coefficient below this fraction of its row's largest is rounding
+DUST = 1e-14     # a coefficient of an output over the mode's knowns (states, unit inputs) below this
+                 # fraction of its row's largest is under the resolution of the solve that made it
 
 
 class Model:
@@ -246,6 +247,30 @@ class AugmentedMode:
                 c[lab[1]] += v
         return out, c
 
+    def lift_terms(self, row: np.ndarray) -> np.ndarray:
+        """Magnitudes of the terms a lifted row sums, over z: |row| lifted with |input rows|, so
+        that inputs merging into one exosystem state (several diodes' drops) keep their size."""
+        out = np.zeros(self.dim)
+        for lab, v in zip(self.system.known_labels, row):
+            if v == 0 or np.isnan(v):
+                continue
+            if lab[0] == "x":
+                out[lab[1]] += abs(v)
+            elif lab[0] == "w":
+                out[self.xis] += abs(v) * np.abs(self.model.exo.row(lab[1], lab[2]))
+        return out
+
+    def output_terms(self, name: str) -> np.ndarray:
+        """Term magnitudes (``lift_terms``) of a quantity named as for ``output``."""
+        cache = self.__dict__.setdefault("_terms", {})
+        if name not in cache:
+            if ("e", name) in self.system.unknown_index:
+                row = self.num.row(("e", name))
+            else:
+                row = self.num.quantity_row(name)
+            cache[name] = np.zeros(self.dim) if row is None else self.lift_terms(np.abs(row))
+        return cache[name]
+
     def node_potential(self, node: str) -> tuple[np.ndarray, np.ndarray]:
         """Potential of a node as (row over z, floating-potential coefficients)."""
         if node == GROUND:
@@ -271,11 +296,11 @@ class AugmentedMode:
                 row = self.num.quantity_row(name)
                 if row is None:
                     raise KeyError(name)
+                if not np.isnan(row).any():  # below the resolution of the reduction's solve: dust
+                    row = np.where(np.abs(row) <= DUST * np.abs(row).max(initial=0.0), 0.0, row)
                 r, floating = self.lift(row)
                 if floating:
                     r = np.full(self.dim, np.nan)
-                else:                       # rounding dust of terms that cancelled in the reduction
-                    r = np.where(np.abs(r) <= DUST * np.abs(r).max(initial=0.0), 0.0, r)
             self._out[name] = r
         return self._out[name]
 

@@ -90,13 +90,15 @@ class SwitchingLogic:
                 c: dict[int, float] = {}
                 if g.flow:
                     fr = aug.output(f"{sw.name}.flow") if sw.name in aug.system.by_name else np.zeros(aug.dim)
+                    ft = aug.output_terms(f"{sw.name}.flow") if sw.name in aug.system.by_name else np.zeros(aug.dim)
                     r = r + g.flow * fr
-                    terms = terms + abs(g.flow) * np.abs(fr)
+                    terms = terms + abs(g.flow) * np.maximum(np.abs(fr), ft)
                 if g.across:
                     for node, sign in ((sw.nodes[0], 1.0), (sw.nodes[1], -1.0)):
                         pr, pc, nd = potential(node)
                         r = r + g.across * sign * pr
-                        terms = terms + abs(g.across) * np.abs(pr)
+                        pt = aug.output_terms(node) if node != "ground" and nd not in extra else np.zeros(aug.dim)
+                        terms = terms + abs(g.across) * np.maximum(np.abs(pr), pt)
                         for i, v in enumerate(pc):
                             c[i] = c.get(i, 0.0) + g.across * sign * v
                         if nd in extra:
