@@ -352,8 +352,14 @@ class FrequencyAnalysis:
                 raise ParameterError(f"{label}: the network's parameters are not all bound ({', '.join(missing)}); "
                                      f"set them to evaluate")
             return eqs.solve(K_NUM, subs)[i]
+        solver: list = []
+
+        def solve_numerically(s_values):
+            if not solver:
+                solver.append(eqs.numeric(subs))
+            return solver[0](s_values)[:, i]
         return FrequencyResponse(sym, num, label=label, user_values=self.user_values, values=self.values,
-                                 description=description)
+                                 description=description, direct=solve_numerically if subs is not None else None)
 
     def _equations(self, *, inject: Mapping[str, Any] | None = None, extra: Sequence[Branch] = (),
                    drive: str | None = None, outputs: Sequence[tuple], sign: int = 1) -> NodalEquations:

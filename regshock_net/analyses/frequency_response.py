@@ -46,9 +46,11 @@ class FrequencyResponse:
 
     def __init__(self, symbolic: Callable | tuple | None, numeric: Callable | Any | None, label: str = "H",
                  user_values: Mapping[sp.Symbol, sp.Expr] | None = None,
-                 values: Mapping[sp.Symbol, float] | None = None, description: str = ""):
+                 values: Mapping[sp.Symbol, float] | None = None, description: str = "",
+                 direct: Callable[[np.ndarray], np.ndarray] | None = None):
         self._sym_src = symbolic
         self._num_src = numeric
+        self._direct = direct        # s -> H(s) by a numeric solve of the network (numbers bound)
         self.label = label
         self.description = description
         self.user_values = dict(user_values or {})
@@ -92,6 +94,8 @@ class FrequencyResponse:
 
             def num():
                 return op(self._num(), other._num())
+            direct = (lambda s: op(self.evaluate_s(s), other.evaluate_s(s))) \
+                if self._direct is not None and other._direct is not None else None
             uv = {**self.user_values, **other.user_values}
             vals = None if self.values is None or other.values is None else {**self.values, **other.values}
         else:
@@ -105,6 +109,8 @@ class FrequencyResponse:
 
             def num():
                 return op(self._num(), K_NUM.from_sympy(c))
+            cf = complex(c)
+            direct = (lambda s: op(self.evaluate_s(s), cf)) if self._direct is not None else None
             uv, vals = self.user_values, self.values
 
         def guard(f):
@@ -114,7 +120,7 @@ class FrequencyResponse:
                 except ZeroDivisionError:
                     raise AnalysisError(f"{label}: division by a response that is identically zero") from None
             return g
-        return FrequencyResponse(guard(sym), guard(num), label=label, user_values=uv, values=vals)
+        return FrequencyResponse(guard(sym), guard(num), label=label, user_values=uv, values=vals, direct=direct)
 
     def __add__(self, o): return self._combine(o, lambda a, b: a + b, f"({self.label} + {_lab(o)})")
     def __radd__(self, o): return self._combine(o, lambda a, b: b + a, f"({_lab(o)} + {self.label})")
@@ -212,7 +218,12 @@ class FrequencyResponse:
         return n if d == 1 else n / d
 
     def evaluate_s(self, s: Any) -> np.ndarray:
-        """H at complex s (scalar or array), numbers bound."""
+        """H at complex s (scalar or array), numbers bound: by a numeric solve of the network
+        equations at each s where the response came from a network, else from the exact
+        rational function."""
+        if self._direct is not None:
+            s_arr = np.asarray(s, dtype=complex)
+            return self._direct(s_arr.ravel()).reshape(s_arr.shape)
         num, den = self.coefficients()
         s = np.asarray(s, dtype=complex)
         w0 = self._scale()

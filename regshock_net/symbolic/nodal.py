@@ -10,9 +10,10 @@ minimum-degree order, so results are rational functions in lowest terms.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import networkx as nx
+import numpy as np
 import sympy as sp
 from sympy.polys.matrices.dense import ddm_idet
 
@@ -63,6 +64,53 @@ class NodalEquations:
             prow.append(poly_row(entries)[0])
         return prow, R, conv, poly_row
 
+    def numeric(self, subs: Mapping) -> Callable:
+        """The outputs evaluated numerically, vectorised over s: a function of an array of
+        complex s returning an array (len(s), outputs), every element symbol bound by `subs`.
+        One batched LU solve of the nodal matrix per frequency: cheap and well conditioned
+        where the exact rational function has coefficients too large for floating point."""
+        def bind(e):
+            return sp.sympify(e).xreplace(subs)
+        cells = [(i, j, bind(v)) for i, row in self.rows.items() for j, v in row.items()]
+        rhs = [(i, bind(v)) for i, v in self.rhs.items()]
+        forms = [("const", bind(f)) if k == "const" else ("lin", [(c, bind(v)) for c, v in f.items()])
+                 for k, f in self.forms]
+        exprs = [v for *_, v in cells] + [v for _, v in rhs] + \
+                [v for k, f in forms for v in ([f] if k == "const" else [x for _, x in f])]
+        f_all = sp.lambdify([S], exprs, "numpy") if exprs else (lambda s: [])
+        n = self.n
+
+        def evaluate(s_values) -> np.ndarray:
+            s_arr = np.atleast_1d(np.asarray(s_values, dtype=complex))
+            vals = [np.broadcast_to(np.asarray(v, dtype=complex), s_arr.shape) for v in f_all(s_arr)]
+            it = iter(vals)
+            A = np.zeros((s_arr.size, n, n), dtype=complex)
+            b = np.zeros((s_arr.size, n), dtype=complex)
+            for i, j, _ in cells:
+                A[:, i, j] += next(it)
+            for i, _ in rhs:
+                b[:, i] += next(it)
+            with np.errstate(all="ignore"):
+                # equilibrate rows and columns per frequency (stiff springs k/s beside masses m s)
+                r = 1.0 / np.maximum(np.abs(A).max(axis=2), 1e-300)
+                A, b = A * r[:, :, None], b * r
+                c = 1.0 / np.maximum(np.abs(A).max(axis=1), 1e-300)
+                A = A * c[:, None, :]
+                try:
+                    y = np.linalg.solve(A, b[..., None])[..., 0] if n else np.zeros((s_arr.size, 0))
+                except np.linalg.LinAlgError:       # singular at some s (a pole on the grid)
+                    y = np.stack([_solve_or_nan(A[k], b[k]) for k in range(s_arr.size)])
+                x = y * c
+            out = np.zeros((s_arr.size, len(forms)), dtype=complex)
+            for k, (kind, form) in enumerate(forms):
+                if kind == "const":
+                    out[:, k] = next(it)
+                else:
+                    for c, _ in form:
+                        out[:, k] += next(it) * x[:, c]
+            return out
+        return evaluate
+
     def is_singular(self, K, subs: Mapping | None = None) -> bool:
         """True if det M vanishes identically (part of the network is undetermined)."""
         prow, R, _, _ = self._rows(K, subs)
@@ -95,6 +143,13 @@ class NodalEquations:
             num = bordered_determinant(prow, self.n, R, crow, order)
             out.append(K.field.new(-num, det_m * cden) if num else K.zero)
         return out
+
+
+def _solve_or_nan(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    try:
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return np.full(b.shape, np.nan + 0j)
 
 
 def minimum_degree_order(rows: list[dict], n: int) -> list[int]:
