@@ -12,8 +12,12 @@ Measured here (each the best of a few runs in this process unless noted):
                  BLAS limited by the environment to one thread                   target ratio ~1
   start-up       bench_startup.py: regshock --help and check against python -c 'import numpy'
                                                                                   targets 1.5x, 4x
-Not yet measured here (no implementation yet): many sines, numeric frequency domain, reduction
-of a 100-section ladder, CLI against ngspice.
+  frequency      bench_frequency.py: 40-mass chain mobility at 1000 frequencies against a numpy
+                 solve per frequency of the same nodal matrix                    target <= 5x
+  reduction      every mode of the quarter car with MMR, cold (a fresh process, after the
+                 imports and the YAML: reductions and code generation)          target <= 0.3 s
+Not yet measured here (no implementation yet): many sines, the 100-section ladder's symbolic
+state equations (bench_reduction.py), CLI against ngspice.
 """
 from __future__ import annotations
 
@@ -79,6 +83,27 @@ def blas(repeats):
     row("BLAS: default threading / one thread", f"{ratio:.2f}", "<= 1.2", ratio <= 1.2)
 
 
+def frequency():
+    out = subprocess.run([sys.executable, str(HERE / "bench_frequency.py")], capture_output=True, text=True,
+                         check=True).stdout
+    line = out.splitlines()[-1]
+    ratio = float(line.split("ratio ")[1].split()[0])
+    diff = line.split("difference ")[1]
+    row("frequency: 40-mass chain, regshock / numpy", f"{ratio:.2f}x", "<= 5x", ratio <= 5,
+        f"max rel. diff {diff}")
+
+
+def reduction():
+    code = ("import time, itertools, regshock_net as rn; import regshock_net.sim.model; "
+            "nl = rn.load_netlist('models/quarter_car_mmr.yaml'); t = time.perf_counter(); "
+            "m = rn.Model(nl.network); "
+            "[m.augmented(m.mode_key(dict(zip(['rectifier.forward', 'rectifier.backward'], c)))) "
+            "for c in itertools.product(['on', 'off'], repeat=2)]; print(time.perf_counter() - t)")
+    t = min(float(subprocess.run([sys.executable, "-c", code], cwd=HERE.parent, capture_output=True, text=True,
+                                 check=True).stdout) for _ in range(3))
+    row("reduction: every quarter-car-MMR mode, cold", f"{t:.3f} s", "<= 0.3 s", t <= 0.3)
+
+
 def startup():
     out = subprocess.run([sys.executable, str(HERE / "bench_startup.py"), "--repeats", "5"], capture_output=True,
                          text=True, check=True).stdout
@@ -99,6 +124,8 @@ def main() -> int:
     event_loop(repeats)
     steady(repeats)
     blas(repeats)
+    frequency()
+    reduction()
     startup()
     return 0
 
