@@ -555,3 +555,36 @@ def test_day_one_circuits_run_and_conserve_energy(path):
     r = rn.simulate(nl, nl.analyses[0].t_end)
     assert r.events
     assert r.energy_balance_residual < 1e-9
+
+
+def bridges_behind_a_winding(n: int, C_mF, R) -> str:
+    lines = ["regshock: 1", f"name: {n}-bridges", "elements:",
+             "  - {name: src, type: voltage_source, nodes: [a, ground], waveform: {shape: sine, amplitude: 12, frequency: 50}}",
+             "  - {name: rs, type: resistor, nodes: [a, b], R: 0.3}",
+             "  - {name: ls, type: inductor, nodes: [b, p], L: 0.5 mH}"]
+    for k in range(n):
+        c = C_mF(k) if callable(C_mF) else C_mF
+        r = R(k) if callable(R) else R
+        lines += [f"  - {{name: br{k}, type: bridge_rectifier, nodes: [p, ground, dc{k}, n{k}], v_f: 0.35}}",
+                  f"  - {{name: cap{k}, type: capacitor, nodes: [dc{k}, n{k}], C: {c} mF}}",
+                  f"  - {{name: load{k}, type: resistor, nodes: [dc{k}, n{k}], R: {r}}}"]
+    return "\n".join(lines) + "\n"
+
+
+def test_five_identical_bridges_behind_one_winding_equal_one_bridge_with_their_sum():
+    """20 ideal diodes switching together (a degenerate LCP: ties at every event): five
+    identical bridges fed through one winding behave as one bridge with 5 C and R / 5."""
+    five = run(bridges_behind_a_winding(5, 1, 10), 0.06, 0.04)
+    one = run(bridges_behind_a_winding(1, 5, 2), 0.06, 0.04)
+    total = sum(five.mean_power(f"load{k}") for k in range(5))
+    assert rel(total, one.mean_power("load0")) < 1e-9
+    assert five.energy_balance_residual < 1e-9
+
+
+@pytest.mark.parametrize("n", [4, 5])
+def test_sixteen_and_twenty_interacting_diodes_with_winding_inductance(n):
+    """Bridges of different smoothing capacitors behind one winding R and L: each joins the
+    conduction at its own instant; the run balances energy and is never refused."""
+    r = run(bridges_behind_a_winding(n, lambda k: 1 + k, lambda k: 4 + k), 0.06, 0.04)
+    assert r.energy_balance_residual < 1e-9
+    assert all(r.mean_power(f"load{k}") > 0 for k in range(n))

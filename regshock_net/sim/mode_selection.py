@@ -128,6 +128,7 @@ class Selector:
         self.model = model
         self.guards = guards                 # key -> GuardSet (rows, owners, guard numbers)
         self.singular: str | None = None     # why the last mode the network cannot take failed
+        self.implicated: list[str] = []      # switches found violated during the last pivoting
 
     def evaluate(self, key: ModeKey, before: Before, switches: set[str], stores_of: set[str] | None
                  ) -> Candidate:
@@ -171,6 +172,7 @@ class Selector:
             state[n] = (start or {}).get(n, self.model.element_of[n].rest_state())
         free_set = set(free)
         seen: set[ModeKey] = set()
+        self.implicated = []
         limit = max_flips if max_flips is not None else 4 * len(free) + 8
         for _ in range(limit + 1):
             key = self.model.mode_key(state)
@@ -180,6 +182,7 @@ class Selector:
             cand = self.evaluate(key, before, free_set, stores_of)
             if cand.consistent:
                 return cand
+            self.implicated += [n for n, _ in cand.violated if n not in self.implicated]
             if cand.violated:
                 name, guard = min(cand.violated, key=lambda v: self._order(v[0]))
             else:                               # a jump: reopen the latest-closed free switch

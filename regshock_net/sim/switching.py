@@ -141,14 +141,21 @@ class SwitchingLogic:
         cand = self.selector.pivot(state, members, before, stores_of, start)
         if cand is not None and cand.consistent:
             return cand
-        if np.prod([len(self.model.element_of[n].modes()) for n in members]) > MAX_ENUMERATION:
-            return cand
-        self.fallbacks += 1                   # degenerate: pivoting cycled; take the simplest
-        found = self.selector.enumerate(state, members, before, stores_of)
+        # degenerate: the pivoting cycled. Enumerate the switches it found violated (the others
+        # as it started), then, if that is not enough, the whole cluster; take the simplest.
+        self.fallbacks += 1
         rest = {n: self.model.element_of[n].rest_state() for n in members}
-        found.sort(key=lambda c: (sum(dict(c.key)[n] != rest[n] for n in members),
-                                  sum(dict(c.key)[n] != start.get(n, rest[n]) for n in members)))
-        return found[0] if found else cand
+        base = {**state, **{n: start.get(n, rest[n]) for n in members}}
+        implicated = [n for n in members if n in self.selector.implicated]
+        for focus in (implicated, members):
+            if not focus or np.prod([len(self.model.element_of[n].modes()) for n in focus]) > MAX_ENUMERATION:
+                continue
+            found = self.selector.enumerate(base, focus, before, stores_of)
+            if found:
+                found.sort(key=lambda c: (sum(dict(c.key)[n] != rest[n] for n in members),
+                                          sum(dict(c.key)[n] != start.get(n, rest[n]) for n in members)))
+                return found[0]
+        return cand
 
     def _solve(self, current: Mapping[str, str], clusters, before: Before, start: Mapping[str, str],
                what: str) -> tuple[ModeKey, np.ndarray]:

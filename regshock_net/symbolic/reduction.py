@@ -312,6 +312,18 @@ class ModeSystem:
                 raise TopologyError("the network equations are singular in this mode "
                                     f"{self.mode or ''}; check for elements that leave a node or a "
                                     f"two-port undetermined")
+            if M.size:     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
+                Mi = np.abs(np.linalg.inv(M))
+                bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
+                T[np.abs(T) <= 4 * M.shape[0] * np.finfo(float).eps * bound] = 0.0
+                # and below 1e-15 of what the same known does to unknowns of the same kind (a
+                # flow, a potential, a derivative): rounding of coefficients that cancel exactly
+                kinds = np.array([lab[0] for lab in self.unknown_labels])
+                for kind in set(kinds):
+                    rows = kinds == kind
+                    block = T[rows]
+                    block[np.abs(block) <= 1e-15 * np.abs(block).max(axis=0, initial=0.0)] = 0.0
+                    T[rows] = block
             cache[key] = NumericMode(self, T)
         return cache[key]
 
