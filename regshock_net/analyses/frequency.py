@@ -56,6 +56,8 @@ from .frequency_response import FrequencyResponse
 __all__ = ["S", "FrequencyResponse", "FrequencyAnalysis", "SourceEquivalent", "impedance", "mobility",
            "transfer", "source_equivalent", "parse_mode"]
 
+DIRECT_UNKNOWNS = 24   # from this many nodal unknowns, numbers are evaluated by a numeric solve per
+                       # frequency (the exact rational function's coefficients outgrow floating point)
 _PORT_DRIVE = "__port_drive__"       # channel of the across driver added for an impedance
 _SHORT = "__port_short__"            # channel of the short added for a blocked flow
 
@@ -359,7 +361,8 @@ class FrequencyAnalysis:
                 solver.append(eqs.numeric(subs))
             return solver[0](s_values)[:, i]
         return FrequencyResponse(sym, num, label=label, user_values=self.user_values, values=self.values,
-                                 description=description, direct=solve_numerically if subs is not None else None)
+                                 description=description,
+                                 direct=solve_numerically if subs is not None and eqs.n >= DIRECT_UNKNOWNS else None)
 
     def _equations(self, *, inject: Mapping[str, Any] | None = None, extra: Sequence[Branch] = (),
                    drive: str | None = None, outputs: Sequence[tuple], sign: int = 1) -> NodalEquations:

@@ -323,6 +323,20 @@ class AugmentedMode:
             self._expm[h] = d[:, None] * expm(B * h) / d[None, :]
         return self._expm[h]
 
+    def phi_powers(self, h: float, k: int) -> np.ndarray:
+        """The stack [phi(h), phi(2h), ..., phi(kh)], shape (k, dim, dim), cached."""
+        cache = self.__dict__.setdefault("_powers", {})
+        if (h, k) not in cache:
+            if len(cache) > 16:
+                cache.clear()
+            step = self.phi(h)
+            out = np.empty((k, self.dim, self.dim))
+            out[0] = step
+            for j in range(1, k):
+                out[j] = step @ out[j - 1]
+            cache[(h, k)] = out
+        return cache[(h, k)]
+
     @cached_property
     def balanced(self) -> tuple[np.ndarray, np.ndarray]:
         """(B, d) with B = D^-1 M D, D = diag(d): the same dynamics with balanced scales

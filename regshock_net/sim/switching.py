@@ -24,6 +24,8 @@ from .model import AugmentedMode, Model, ModeKey
 MAX_ENUMERATION = 4096   # the enumeration fallback (degenerate pivoting) stops here
 CHATTER_EVENTS = 20      # this many switching instants within CHATTER_WINDOW max(1, t): Zeno
 CHATTER_WINDOW = 1e-9
+CHUNK = 16                # bracketing steps taken in one batched product
+CHUNK_ELEMENTS = 400_000  # ... as long as the stacked step matrices stay this small
 
 
 @dataclass
@@ -331,7 +333,8 @@ class SwitchingLogic:
                                   element=listed[0])
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
-        """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
+        """(t_event, z_event) of the first guard crossing in (t0, t1], or None. The bracketing
+        grid is walked a chunk of equal steps at a time (one batched product per chunk)."""
         gs = self.guards(key) if self.switches else None
         if gs is None or not gs.owners:
             return None
@@ -343,23 +346,32 @@ class SwitchingLogic:
         gk[np.abs(gk) <= _zero_tolerance(absG, zk)] = 0.0     # starts on its boundary
         dk = GM @ zk
         tau_k, span = 0.0, t1 - t0
+        chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
         while tau_k < span:
-            h = min(self._grid_step(aug, tau_k), span - tau_k)
-            if span - tau_k - h < 1e-12 * span:
-                h = span - tau_k
-            zn = aug.phi(h) @ zk
-            gn, dn = G @ zn, GM @ zn
-            tol = _zero_tolerance(absG, zn)
-            hit = None
-            for i in np.nonzero((gn < -tol) | ((dk < 0) & (dn > 0)))[0]:
-                root = self._root(aug, G[i], GM[i], z, tau_k, tau_k + h, gk[i], gn[i], dk[i], dn[i], t0,
-                                  tol[i])
-                if root is not None and (hit is None or root < hit):
-                    hit = root
-            if hit is not None:
-                return t0 + hit, aug.phi(hit) @ z
-            zk, gk, dk = zn, gn, dn
-            tau_k += h
+            h = self._grid_step(aug, tau_k)
+            left = span - tau_k
+            if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
+                h, k = left, 1
+            else:
+                k = int(min(chunk, max(1.0, np.floor(left / h - 1e-9))))
+            Z = aug.phi_powers(h, k) @ zk                      # z at tau_k + h, ..., tau_k + k h
+            Gn, Dn = Z @ G.T, Z @ GM.T
+            tol = ZERO * (np.abs(Z) @ absG.T) + 1e-3 * ZERO * absG.max(axis=1, initial=0.0) * \
+                np.abs(Z).max(axis=1, initial=0.0)[:, None] + 1e-300
+            Gp, Dp = np.vstack([gk, Gn[:-1]]), np.vstack([dk, Dn[:-1]])
+            crossing = (Gn < -tol) | ((Dp < 0) & (Dn > 0))
+            for j in np.nonzero(crossing.any(axis=1))[0]:
+                a = tau_k + j * h
+                hit = None
+                for i in np.nonzero(crossing[j])[0]:
+                    root = self._root(aug, G[i], GM[i], z, a, a + h, Gp[j, i], Gn[j, i], Dp[j, i], Dn[j, i],
+                                      t0, tol[j, i])
+                    if root is not None and (hit is None or root < hit):
+                        hit = root
+                if hit is not None:
+                    return t0 + hit, aug.phi(hit) @ z
+            zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
+            tau_k = span if k == 1 and h == left else tau_k + k * h
         return None
 
     @staticmethod
