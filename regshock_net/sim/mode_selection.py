@@ -48,21 +48,20 @@ def lexicographic_signs(M: np.ndarray, G: np.ndarray, z: np.ndarray, dt: float,
     if G.shape[0] == 0:
         return np.zeros(0)
     absG, absM = (np.abs(G) if terms is None else terms), np.abs(M)
-    w, wa = z, np.abs(z)
-    vals, mags = [], []
-    for _ in range(levels + 1):
-        vals.append(G @ w)
-        mags.append(absG @ wa)
-        w, wa = M @ w, absM @ wa
     sign = np.zeros(G.shape[0])
     undecided = np.ones(G.shape[0], dtype=bool)
-    for k in range(levels):
-        tol = ZERO * mags[k] + dt * np.abs(vals[k + 1]) + 1e-300
-        big = undecided & (np.abs(vals[k]) > tol)
-        sign[big] = np.sign(vals[k][big])
+    w, wa = z, np.abs(z)
+    val, mag = G @ w, absG @ wa
+    for _ in range(levels):                    # one level ahead: g^(k+1) sets the time tolerance
+        w, wa = M @ w, absM @ wa
+        nxt, nxt_mag = G @ w, absG @ wa
+        tol = ZERO * mag + dt * np.abs(nxt) + 1e-300
+        big = undecided & (np.abs(val) > tol)
+        sign[big] = np.sign(val[big])
         undecided &= ~big
         if not undecided.any():
             break
+        val, mag = nxt, nxt_mag
     return sign
 
 
