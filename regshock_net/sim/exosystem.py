@@ -97,8 +97,11 @@ class Exosystem:
 
     def state_at(self, t: float) -> np.ndarray:
         """xi(t) (exact; table slopes as they are on the interval holding t)."""
-        from scipy.linalg import expm
-        xi = expm(self.S * t) @ self.xi0 if t else self.xi0.copy()
+        if t:
+            from scipy.linalg import expm
+            xi = expm(self.S * t) @ self.xi0
+        else:
+            xi = self.xi0.copy()
         for c, i in self._table_block.items():
             tab = self.channels[c]
             xi[i] = float(tab.value(t))

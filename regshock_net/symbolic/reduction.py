@@ -292,8 +292,6 @@ class ModeSystem:
 
     def numeric(self, values: Mapping[sp.Symbol, float]) -> "NumericMode":
         """Evaluate with element parameter values bound (numeric solve, cached per values)."""
-        import warnings
-        from scipy.linalg import LinAlgError, LinAlgWarning, solve
         key = tuple(float(values[s]) for s in self.symbols)
         cache = self.__dict__.setdefault("_numeric_cache", {})
         if key not in cache:
@@ -302,18 +300,22 @@ class ModeSystem:
             for (w, i, j), v in zip(where, f(*key)):
                 mats[w][i, j] = v
             M, K = mats
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("error", LinAlgWarning)   # rcond estimate below eps
-                    T = solve(M, K) if M.size else np.zeros(K.shape)
-            except (LinAlgError, LinAlgWarning, ValueError):
-                T = None
+            T, Mi = np.zeros(K.shape), None
+            if M.size:
+                try:
+                    Mi = np.linalg.inv(M)
+                    T = np.linalg.solve(M, K)
+                except (np.linalg.LinAlgError, ValueError):
+                    T = None
+                # singular to working precision: reciprocal condition number below eps
+                if T is not None and not 1.0 / (np.linalg.norm(M, 1) * np.linalg.norm(Mi, 1)) >= np.finfo(float).eps:
+                    T = None
             if T is None or not np.all(np.isfinite(T)):
                 raise TopologyError("the network equations are singular in this mode "
                                     f"{self.mode or ''}; check for elements that leave a node or a "
                                     f"two-port undetermined")
             if M.size:     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
-                Mi = np.abs(np.linalg.inv(M))
+                Mi = np.abs(Mi)
                 bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
                 T[np.abs(T) <= 4 * M.shape[0] * np.finfo(float).eps * bound] = 0.0
                 # and below 1e-15 of what the same known does to unknowns of the same kind (a
