@@ -9,6 +9,7 @@ import numpy as np
 import sympy as sp
 
 from ..core.errors import AnalysisError, ParameterError
+from ..core.expressions import as_sympy
 from ..symbolic.nodal import K_NUM, S
 from .frequency_format import collect_s, format_rational, nice_number, response_json
 
@@ -99,7 +100,7 @@ class FrequencyResponse:
             uv = {**self.user_values, **other.user_values}
             vals = None if self.values is None or other.values is None else {**self.values, **other.values}
         else:
-            c = sp.nsimplify(other) if isinstance(other, float) else sp.sympify(other)
+            c = sp.nsimplify(other) if isinstance(other, float) else as_sympy(other)
             if c.free_symbols:
                 raise TypeError("combine responses with numbers or other responses")
 

@@ -28,7 +28,7 @@ from typing import Any, Callable, ClassVar, Mapping, Sequence
 import sympy as sp
 
 from .errors import ParameterError, RegshockError, TopologyError
-from .expressions import api_value
+from .expressions import as_sympy, api_value
 from .waveforms import Constant, Waveform
 
 TRANSLATIONAL, ROTATIONAL, ELECTRICAL = "translational", "rotational", "electrical"
@@ -195,7 +195,7 @@ class Element:
         """Value of one parameter with the user parameters bound in env."""
         expr = self.values[param]
         val = expr.xreplace({s: env[s] for s in expr.free_symbols if s in env}) if expr.free_symbols else expr
-        val = sp.sympify(val)
+        val = as_sympy(val)
         if val.free_symbols:
             missing = ", ".join(sorted(str(s) for s in val.free_symbols))
             raise ParameterError(f"parameter {param} needs a value for {missing}", element=self.name)

@@ -14,7 +14,7 @@ import sympy
 
 from .errors import NetlistError
 
-__all__ = ["parse_expression", "api_value", "FUNCTIONS", "RESERVED", "MAX_LENGTH", "MAX_EXPONENT"]
+__all__ = ["parse_expression", "api_value", "as_sympy", "FUNCTIONS", "RESERVED", "MAX_LENGTH", "MAX_EXPONENT"]
 
 MAX_LENGTH = 1000
 MAX_EXPONENT = 64
@@ -257,3 +257,19 @@ def api_value(value: object, what: str = "") -> sympy.Expr:
         raise NetlistError(f"{what + ': ' if what else ''}expected a number or an expression, "
                            f"got {type(value).__name__}") from None
     return api_value(number, what)
+
+
+def as_sympy(value: object) -> sympy.Expr:
+    """An internal value (a sympy expression or a number) as a sympy expression. Text is
+    refused rather than evaluated: user text goes through ``parse_expression``/``api_value``."""
+    if isinstance(value, sympy.Basic):
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            import numpy as np
+            if isinstance(value, np.number):
+                return as_sympy(value.item())
+        except ImportError:                      # pragma: no cover
+            pass
+        raise TypeError(f"expected a sympy expression or a number, got {type(value).__name__}")
+    return sympy.Integer(value) if isinstance(value, int) else sympy.Float(value)

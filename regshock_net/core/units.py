@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import sympy
 
 from .errors import NetlistError, ParameterError
-from .expressions import parse_expression
+from .expressions import as_sympy, parse_expression
 
 if TYPE_CHECKING:
     import pint
@@ -203,7 +203,7 @@ def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> pint.u
     parameter was given without units: then the result is unknown, None). Raises
     ParameterError for a sum of unlike dimensions or a function of a dimensioned argument."""
     one = registry().dimensionless.dimensionality
-    if not sympy.sympify(expr).free_symbols:
+    if not as_sympy(expr).free_symbols:
         return None                      # a bare number: SI, dimension not stated
 
     def walk(e):
@@ -247,7 +247,7 @@ def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> pint.u
             return one
         return None
 
-    return walk(sympy.sympify(expr))
+    return walk(as_sympy(expr))
 
 
 def check_expression_dimension(expr: sympy.Expr, dims: Mapping[str, object], unit: str | None,

@@ -96,8 +96,8 @@ def common_period(omegas: Sequence[float], max_denominator: int = 10000) -> floa
 
 
 @dataclass
-class Sine(Waveform):
-    """amplitude * sin(2 pi frequency t + phase); frequency [Hz], phase [rad]."""
+class _Harmonic(Waveform):
+    """The fields of a sine or cosine: amplitude, frequency [Hz] >= 0, phase [rad], offset."""
     amplitude: float = 1.0
     frequency: float = 1.0
     phase: float = 0.0
@@ -106,24 +106,25 @@ class Sine(Waveform):
     def __post_init__(self):
         self._validate("amplitude", "frequency", "phase", "offset", nonnegative=("frequency",))
 
-    def terms(self):
-        return [Sinusoid(self.amplitude, 2 * math.pi * self.frequency, self.phase)], Polynomial((self.offset,))
+    def _terms(self, shift: float):
+        return ([Sinusoid(self.amplitude, 2 * math.pi * self.frequency, self.phase + shift)],
+                Polynomial((self.offset,)))
 
 
 @dataclass
-class Cosine(Waveform):
-    """amplitude * cos(2 pi frequency t + phase)."""
-    amplitude: float = 1.0
-    frequency: float = 1.0
-    phase: float = 0.0
-    offset: float = 0.0
-
-    def __post_init__(self):
-        self._validate("amplitude", "frequency", "phase", "offset", nonnegative=("frequency",))
+class Sine(_Harmonic):
+    """amplitude * sin(2 pi frequency t + phase) + offset; frequency [Hz], phase [rad]."""
 
     def terms(self):
-        return ([Sinusoid(self.amplitude, 2 * math.pi * self.frequency, self.phase + math.pi / 2)],
-                Polynomial((self.offset,)))
+        return self._terms(0.0)
+
+
+@dataclass
+class Cosine(_Harmonic):
+    """amplitude * cos(2 pi frequency t + phase) + offset."""
+
+    def terms(self):
+        return self._terms(math.pi / 2)
 
 
 @dataclass

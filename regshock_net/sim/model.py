@@ -15,6 +15,7 @@ import sympy as sp
 
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
 from ..core.errors import ParameterError, TopologyError
+from ..core.expressions import as_sympy
 from .exosystem import Exosystem
 from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
@@ -107,7 +108,7 @@ class Model:
     def coef(self, expr) -> float:
         """Numeric value of a branch coefficient expression."""
         if expr not in self._coef_cache:
-            e = sp.sympify(expr)
+            e = as_sympy(expr)
             self._coef_cache[expr] = float(e.xreplace({s: self.values[s] for s in e.free_symbols}))
         return self._coef_cache[expr]
 

@@ -19,6 +19,7 @@ from sympy.polys.matrices.dense import ddm_idet
 
 from ..core.elements import GROUND, Branch, Coupling, Kind
 from ..core.errors import AnalysisError
+from ..core.expressions import as_sympy
 
 S = sp.Symbol("s")
 K_NUM = sp.QQ.frac_field(S, sp.pi)   # the field of bound responses
@@ -43,7 +44,7 @@ class NodalEquations:
     def _rows(self, K, subs: Mapping | None):
         """(rows of M | r as dicts of ring polynomials, ring domain, converter to K)."""
         def conv(e):
-            e = sp.sympify(e)
+            e = as_sympy(e)
             if subs:
                 e = e.xreplace(subs)
             return K.from_sympy(e)
@@ -70,7 +71,7 @@ class NodalEquations:
         One batched LU solve of the nodal matrix per frequency: cheap and well conditioned
         where the exact rational function has coefficients too large for floating point."""
         def bind(e):
-            return sp.sympify(e).xreplace(subs)
+            return as_sympy(e).xreplace(subs)
         cells = [(i, j, bind(v)) for i, row in self.rows.items() for j, v in row.items()]
         rhs = [(i, bind(v)) for i, v in self.rhs.items()]
         forms = [("const", bind(f)) if k == "const" else ("lin", [(c, bind(v)) for c, v in f.items()])
@@ -196,9 +197,9 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
     for b in branches:
         for x in (b.coef, b.signal.scale if b.signal else None):
             if x is not None:
-                syms |= sp.sympify(x).free_symbols
+                syms |= as_sympy(x).free_symbols
     for c in couplings:
-        syms |= sp.sympify(c.ratio).free_symbols
+        syms |= as_sympy(c.ratio).free_symbols
     syms -= {S, sp.pi}
 
     for b in branches:
@@ -228,10 +229,10 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
 
     def source_value(b: Branch):
         if drive is not None and b.signal is not None and b.signal.channel == drive:
-            return sp.sympify(b.signal.scale) * S ** b.signal.order
+            return as_sympy(b.signal.scale) * S ** b.signal.order
         return sp.Integer(0)
 
-    inj = {n: sp.sympify(v) for n, v in (inject or {}).items() if n != GROUND}
+    inj = {n: as_sympy(v) for n, v in (inject or {}).items() if n != GROUND}
     net = [sp.Integer(0)] * len(groups)
     for n, v in inj.items():
         if n in group_of:
@@ -270,11 +271,11 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
     admittance = {}
     for b in branches:
         if b.kind is Kind.ACROSS_STORE:
-            admittance[b.name] = sp.sympify(b.coef) * S
+            admittance[b.name] = as_sympy(b.coef) * S
         elif b.kind is Kind.FLOW_STORE:
-            admittance[b.name] = 1 / (sp.sympify(b.coef) * S)
+            admittance[b.name] = 1 / (as_sympy(b.coef) * S)
         elif b.kind is Kind.CONDUCTANCE:
-            admittance[b.name] = sp.sympify(b.coef)
+            admittance[b.name] = as_sympy(b.coef)
     for b in branches:
         if b.name in admittance:
             y = admittance[b.name]
@@ -323,7 +324,7 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
         p1, p2 = by_name.get(c.port1), by_name.get(c.port2)
         if p1 is None or p2 is None:
             continue
-        n_ratio = sp.sympify(c.ratio)
+        n_ratio = as_sympy(c.ratio)
         r1, r2 = idx[("f", p1.name)], idx[("f", p2.name)]
         across_row(r1, p2.a, p2.b, 1)           # u2 - n u1 = 0
         across_row(r1, p1.a, p1.b, -n_ratio)

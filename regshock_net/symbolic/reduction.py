@@ -30,6 +30,7 @@ import sympy as sp
 
 from ..core.elements import GROUND, Branch, Coupling, Kind
 from ..core.errors import TopologyError
+from ..core.expressions import as_sympy
 
 Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
 
@@ -286,7 +287,7 @@ class ModeSystem:
         rename = dict(zip(self.symbols, plain))
         entries = [(0, i, j, v) for (i, j), v in self.M.todok().items()] + \
                   [(1, i, j, v) for (i, j), v in self.K.todok().items()]
-        f = sp.lambdify(plain, [sp.sympify(v).xreplace(rename) for *_, v in entries], "math")
+        f = sp.lambdify(plain, [as_sympy(v).xreplace(rename) for *_, v in entries], "math")
         where = [(w, i, j) for w, i, j, _ in entries]
         return f, where
 
@@ -339,7 +340,7 @@ class ModeSystem:
         def sparse(A: sp.Matrix) -> DomainMatrix:
             rows: dict[int, dict[int, Any]] = {}
             for (i, j), v in A.todok().items():
-                rows.setdefault(i, {})[j] = dom.from_sympy(sp.sympify(v))
+                rows.setdefault(i, {})[j] = dom.from_sympy(as_sympy(v))
             return DomainMatrix(rows, A.shape, dom)
         return sparse(self.M).to_dense().lu_solve(sparse(self.K).to_dense()).to_Matrix()
 
