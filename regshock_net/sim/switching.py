@@ -242,16 +242,18 @@ class SwitchingLogic:
             seen: set[ModeKey] = set()
             for _ in range(4 * len(members) + 8):
                 key = self.model.mode_key(state)
-                if key in seen:
-                    break
-                seen.add(key)
-                bad = self._impulse_violation(key, members, stores, xi)
+                bad = None if key in seen else self._impulse_violation(key, members, stores, xi)
                 if bad is None:
                     break
+                seen.add(key)
                 state[bad[0]] = self.model.element_of[bad[0]].pivot(state[bad[0]], bad[1])
             else:
                 raise SimulationError("at t = 0: the start-up impulse finds no consistent state of "
                                       f"switches {', '.join(members)}")
+            if key in seen:
+                # degenerate: impulses and gaps all at rounding level, so no impulse passes
+                # through these switches; the continuing mode decides them
+                state.update({n: rest[n] for n in members})
         return self.model.mode_key(state)
 
     def _impulse_violation(self, key: ModeKey, members: list[str], stores: Mapping[str, float],
