@@ -24,18 +24,26 @@ def single_threaded_blas() -> Iterator[None]:
         finally:
             _depth -= 1
         return
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:                              # pragma: no cover - a base dependency
-        limits = contextlib.nullcontext()
-    else:
-        limits = threadpool_limits(limits=1, user_api="blas")
+    controller = _controller()
+    limits = contextlib.nullcontext() if controller is None else controller.limit(limits=1, user_api="blas")
     _depth += 1
     try:
         with limits:
             yield
     finally:
         _depth -= 1
+
+
+@functools.cache
+def _controller():
+    """threadpoolctl's view of the loaded BLAS libraries, inspected once (about 1 ms), after
+    scipy.linalg has loaded its own BLAS (the wheels of numpy and scipy each bring one)."""
+    import scipy.linalg  # noqa: F401
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:                              # pragma: no cover - a base dependency
+        return None
+    return ThreadpoolController()
 
 
 def small_matrices(fn: F) -> F:
