@@ -87,11 +87,11 @@ def _period_map(model: Model, T: float, names: list[str], s: np.ndarray) -> np.n
 def _newton_orbit(model: Model, T: float, max_iter: int = 40) -> dict[str, float]:
     names = [b.name for bs in model.store_branches.values() for b in bs]
     s = _store_vector(model, run(model, 2 * T), 2 * T, names)
-    for _ in range(4):                       # a few plain periods pull toward the orbit
+    for _ in range(1):                       # a plain period pulls toward the orbit
         s = _period_map(model, T, names, s)
     scale = max(np.linalg.norm(s), 1e-12)
+    F = _period_map(model, T, names, s) - s
     for _ in range(max_iter):
-        F = _period_map(model, T, names, s) - s
         if np.linalg.norm(F) <= 1e-13 * scale:
             break
         J = np.empty((len(s), len(s)))
@@ -102,12 +102,13 @@ def _newton_orbit(model: Model, T: float, max_iter: int = 40) -> dict[str, float
             J[:, j] = (_period_map(model, T, names, sp_) - sp_ - F) / h
         step = lstsq(J, -F)[0]
         lam = 1.0
-        while lam > 1e-3:
+        while True:                          # backtracking; the accepted trial's residual is kept
             trial = s + lam * step
-            if np.linalg.norm(_period_map(model, T, names, trial) - trial) < np.linalg.norm(F):
+            F_trial = _period_map(model, T, names, trial) - trial
+            if np.linalg.norm(F_trial) < np.linalg.norm(F) or lam <= 1e-3:
+                s, F = trial, F_trial
                 break
             lam /= 2
-        s = s + lam * step
     else:
         raise SimulationError(f"steady_state: shooting did not converge in {max_iter} iterations "
                               f"(residual {np.linalg.norm(F) / scale:.2e}); try a transient")
