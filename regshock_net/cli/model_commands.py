@@ -14,6 +14,9 @@ from .common import (UsageError, add_file_arguments, load, output_path, parse_mo
 
 # --- commands --------------------------------------------------------------------------------------
 
+LISTED = 24     # check lists at most this many nodes and switches
+
+
 def cmd_check(args) -> int:
     """Validate and summarise; everything is computed before anything is printed."""
     from ..sim.model import Model
@@ -28,18 +31,22 @@ def cmd_check(args) -> int:
     types: dict[str, int] = {}
     for el in net.flat_elements():
         types[el.type_name] = types.get(el.type_name, 0) + 1
+    shown = [f"{n} [{d}]" for n, d in doms.items()]
     lines = [f"{net.name}: ok",
-             f"  nodes ({len(doms)}): " + ", ".join(f"{n} [{d}]" for n, d in doms.items()),
+             f"  nodes ({len(doms)}): " + ", ".join(shown[:LISTED]) + (", ..." if len(shown) > LISTED else ""),
              f"  elements ({len(net.flat_elements())}): " + ", ".join(f"{k} x{v}" if v > 1 else k
                                                                      for k, v in types.items())]
     if model.switches:
         n_modes = math.prod(len(s.modes()) for s in model.switches)
-        lines.append(f"  switches ({len(model.switches)}): " + ", ".join(
-            f"{s.name} [{'/'.join(s.modes())}]" for s in model.switches) + f"; {n_modes} mode combinations")
+        listed = [f"{s.name} [{'/'.join(s.modes())}]" for s in model.switches]
+        lines.append(f"  switches ({len(model.switches)}): " + ", ".join(listed[:LISTED])
+                     + (", ..." if len(listed) > LISTED else "") + f"; {n_modes} mode combinations")
     else:
         lines.append("  switches: none (one linear mode)")
     label = ", ".join(f"{k}={v}" for k, v in key) if key else "linear"
-    lines.append(f"  initial mode ({label}): {sysm.n_states} state(s) ({', '.join(sysm.state_names()) or 'none'})")
+    states = sysm.state_names()
+    lines.append(f"  initial mode ({label}): {sysm.n_states} state(s) ({', '.join(states[:LISTED]) or 'none'}"
+                 f"{', ...' if len(states) > LISTED else ''})")
     if nl.analyses:
         lines.append("  analyses: " + ", ".join(a.type for a in nl.analyses))
     print("\n".join(lines))
