@@ -175,14 +175,8 @@ class Model:
 
     def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:
         """Across of every across store, flow of every flow store, in mode `key` at z."""
-        aug = self.augmented(key)
-        out = {}
-        for b in aug.system.branches:
-            if b.kind is Kind.ACROSS_STORE:
-                out[b.name] = float(aug.output(f"{b.name}.across") @ z)
-            elif b.kind is Kind.FLOW_STORE:
-                out[b.name] = float(aug.output(f"{b.name}.flow") @ z)
-        return out
+        names, rows = self.augmented(key).store_rows
+        return dict(zip(names, (rows @ z).tolist()))
 
     def default_branches(self, element: Element) -> list[Branch]:
         """An element's branches with every switch in its first state."""
@@ -247,6 +241,16 @@ class AugmentedMode:
             else:
                 c[lab[1]] += v
         return out, c
+
+    @cached_property
+    def store_rows(self) -> tuple[list[str], np.ndarray]:
+        """(store branch names, their rows over z: across of across stores, flow of flow stores)."""
+        names, rows = [], []
+        for b in self.system.branches:
+            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
+                names.append(b.name)
+                rows.append(self.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"))
+        return names, (np.array(rows) if rows else np.zeros((0, self.dim)))
 
     def lift_terms(self, row: np.ndarray) -> np.ndarray:
         """Magnitudes of the terms a lifted row sums, over z: |row| lifted with |input rows|, so

@@ -127,12 +127,9 @@ class SwitchingLogic:
     def _before(self, key: ModeKey, z: np.ndarray, t: float) -> Before:
         """The state at an event in mode `key`, as mode selection needs it."""
         aug = self.model.augmented(key)
-        dz = aug.M @ z
-        stores, rates = {}, {}
-        for b in aug.system.branches:
-            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
-                row = aug.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}")
-                stores[b.name], rates[b.name] = float(row @ z), float(row @ dz)
+        names, rows = aug.store_rows
+        stores = dict(zip(names, (rows @ z).tolist()))
+        rates = dict(zip(names, (rows @ (aug.M @ z)).tolist()))
         return Before(stores, rates, z[aug.qs], z[aug.xis], t)
 
     def _select(self, state: dict[str, str], cluster: int, before: Before, start: Mapping[str, str]

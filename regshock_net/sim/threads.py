@@ -38,7 +38,7 @@ def single_threaded_blas() -> Iterator[None]:
 def _controller():
     """threadpoolctl's view of the loaded BLAS libraries, inspected once (about 1 ms), after
     scipy.linalg has loaded its own BLAS (the wheels of numpy and scipy each bring one)."""
-    import scipy.linalg  # noqa: F401
+    import scipy.linalg  # noqa: F401  (loads its BLAS before the controller looks)
     try:
         from threadpoolctl import ThreadpoolController
     except ImportError:                              # pragma: no cover - a base dependency
