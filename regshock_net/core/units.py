@@ -153,19 +153,24 @@ def parse_quantity(value: object, names: Mapping[str, sympy.Expr], *, unit: str 
     return _quantity_to_si(parts[0], parts[1], text, unit, what)
 
 
+def _units_of(value: object) -> "pint.Unit | None":
+    """The unit of a 'NUMBER UNIT' string; None for anything else or an unreadable unit."""
+    if not isinstance(value, str):
+        return None
+    parts = _split_quantity(value.strip())
+    if parts is None:
+        return None
+    try:
+        return registry().parse_units(parts[1])
+    except Exception:
+        return None
+
+
 def angle_units(text: object) -> bool:
     """True if `text` is a 'NUMBER UNIT' quantity whose unit holds an angle (rad, deg, rev,
     rpm): pint treats the radian as dimensionless, so an angular frequency needs care."""
-    if not isinstance(text, str):
-        return False
-    parts = _split_quantity(text.strip())
-    if parts is None:
-        return False
-    try:
-        base = registry().Quantity(1.0, registry().parse_units(parts[1])).to_base_units()
-    except Exception:
-        return False
-    return "radian" in base._units
+    units = _units_of(text)
+    return units is not None and "radian" in registry().Quantity(1.0, units).to_base_units()._units
 
 
 def frequency_hz(text: str) -> float:
@@ -187,15 +192,8 @@ def to_si(text: str | int | float, unit: str | None = None) -> float:
 
 def quantity_dimension(value: object) -> pint.util.UnitsContainer | None:
     """Dimension of a 'NUMBER UNIT' string; None for a bare number or an expression."""
-    if not isinstance(value, str):
-        return None
-    parts = _split_quantity(value.strip())
-    if parts is None:
-        return None
-    try:
-        return registry().parse_units(parts[1]).dimensionality
-    except Exception:
-        return None
+    units = _units_of(value)
+    return None if units is None else units.dimensionality
 
 
 def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> pint.util.UnitsContainer | None:

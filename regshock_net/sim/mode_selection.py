@@ -108,12 +108,13 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
             continue
         if stores_of is not None and b.name not in stores_of:
             continue
-        row = aug.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}")
+        quantity = f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"
+        row = aug.output(quantity)
         if np.isnan(row).any():
             continue
         old = before.stores.get(b.name, 0.0)
         residual = old - row @ z
-        terms = abs(old) + aug.output_terms(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}") @ absz
+        terms = abs(old) + aug.output_terms(quantity) @ absz
         tol = ZERO * terms + dt * (abs(before.rates.get(b.name, 0.0)) + abs(row @ rate)) + 1e-300
         if abs(residual) > tol:
             jumps.append(b.name)

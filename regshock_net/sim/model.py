@@ -21,8 +21,6 @@ from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
-DUST = 1e-14     # a coefficient of an output over the mode's knowns (states, unit inputs) below this
-                 # fraction of its row's largest is under the resolution of the solve that made it
 
 
 class Model:
@@ -301,8 +299,6 @@ class AugmentedMode:
                 row = self.num.quantity_row(name)
                 if row is None:
                     raise KeyError(name)
-                if not np.isnan(row).any():  # below the resolution of the reduction's solve: dust
-                    row = np.where(np.abs(row) <= DUST * np.abs(row).max(initial=0.0), 0.0, row)
                 r, floating = self.lift(row)
                 if floating:
                     r = np.full(self.dim, np.nan)

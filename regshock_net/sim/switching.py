@@ -355,8 +355,7 @@ class SwitchingLogic:
                 k = int(min(chunk, max(1.0, np.floor(left / h - 1e-9))))
             Z = aug.phi_powers(h, k) @ zk                      # z at tau_k + h, ..., tau_k + k h
             Gn, Dn = Z @ G.T, Z @ GM.T
-            tol = ZERO * (np.abs(Z) @ absG.T) + 1e-3 * ZERO * absG.max(axis=1, initial=0.0) * \
-                np.abs(Z).max(axis=1, initial=0.0)[:, None] + 1e-300
+            tol = _zero_tolerance(absG, Z)
             Gp, Dp = np.vstack([gk, Gn[:-1]]), np.vstack([dk, Dn[:-1]])
             crossing = (Gn < -tol) | ((Dp < 0) & (Dn > 0))
             for j in np.nonzero(crossing.any(axis=1))[0]:
@@ -419,9 +418,12 @@ class SwitchingLogic:
 
 
 def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.ndarray:
-    """Size under which G_i w counts as zero: relative to the terms of the row, with a floor
-    relative to the row and state norms (a sum of terms that all vanish is rounding)."""
-    return rel * (absG @ np.abs(w)) + 1e-3 * rel * absG.max(axis=1, initial=0.0) * np.abs(w).max(initial=0.0) + 1e-300
+    """Size under which G_i w counts as zero, for one state w (-> per row) or a stack of states
+    (k, dim) (-> (k, rows)): relative to the terms of the row, with a floor relative to the row
+    and state norms (a sum of terms that all vanish is rounding)."""
+    aw = np.abs(w)
+    return rel * (aw @ absG.T) + 1e-3 * rel * absG.max(axis=1, initial=0.0) * \
+        aw.max(axis=-1, initial=0.0)[..., None] + 1e-300
 
 
 def _eliminate(rows, i):
