@@ -490,3 +490,34 @@ def test_json_nonfinite_values_are_null():
     js = mobility(net, "x").to_json([0.0, 1.0])
     assert js["expression"] == "0.5/s"
     assert js["values"][0] == [0.0, None, None] and js["values"][1][1] == 0.0
+
+
+def test_large_chain_is_evaluated_numerically_and_matches_a_hand_assembled_solve():
+    """From 24 nodal unknowns the response is evaluated by a numeric solve per frequency; a
+    30-mass chain against its nodal matrix written out by hand and solved with numpy."""
+    from regshock_net.components import Damper, ForceSource, Mass, Spring as Spr
+    n, m, k, k0, c = 30, 1.0, 1000.0, 10.0, 0.5
+    net = Network("chain")
+    net.add(ForceSource("F", ["x0", "ground"], waveform=Sine()))
+    for i in range(n):
+        net.add(Mass(f"m{i}", [f"x{i}"], m=m), Spr(f"g{i}", [f"x{i}", "ground"], k=k0))
+        if i:
+            net.add(Spr(f"k{i}", [f"x{i - 1}", f"x{i}"], k=k), Damper(f"c{i}", [f"x{i - 1}", f"x{i}"], c=c))
+    y = mobility(net, "x0")
+    assert y._direct is not None                     # the numeric route is the one taken
+    f = np.geomspace(0.05, 50.0, 40)
+    ref = []
+    for fk in f:
+        s = 2j * math.pi * fk
+        A = np.zeros((n, n), dtype=complex)
+        for i in range(n):
+            A[i, i] += m * s + k0 / s
+            if i:
+                a = k / s + c
+                A[i, i] += a
+                A[i - 1, i - 1] += a
+                A[i, i - 1] -= a
+                A[i - 1, i] -= a
+        ref.append(np.linalg.solve(A, np.eye(n)[0])[0])
+    ref = np.array(ref)
+    assert np.max(np.abs(y.evaluate(f) - ref) / np.abs(ref)) < 1e-9
