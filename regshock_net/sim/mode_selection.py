@@ -40,29 +40,37 @@ def time_tolerance(t: float) -> float:
     return TIME_TOL * max(1.0, abs(t))
 
 
-def lexicographic_signs(M: np.ndarray, G: np.ndarray, z: np.ndarray, dt: float,
-                        levels: int = LEX_ORDER, terms: np.ndarray | None = None) -> np.ndarray:
-    """Per row of G: the sign (+1, -1) of the first of g, g', ..., g^(levels-1) that is not
-    zero, or 0 if all are. g^(k) = G M^k z; it counts as zero within ZERO T |M|^k |z| (its
-    terms; T = `terms`, default |G|) + dt |g^(k+1)| (the event instant is known within dt)."""
-    if G.shape[0] == 0:
-        return np.zeros(0)
-    absG, absM = (np.abs(G) if terms is None else terms), np.abs(M)
-    sign = np.zeros(G.shape[0])
-    undecided = np.ones(G.shape[0], dtype=bool)
-    w, wa = z, np.abs(z)
-    val, mag = G @ w, absG @ wa
-    for _ in range(levels):                    # one level ahead: g^(k+1) sets the time tolerance
-        w, wa = M @ w, absM @ wa
-        nxt, nxt_mag = G @ w, absG @ wa
-        tol = ZERO * mag + dt * np.abs(nxt) + 1e-300
-        big = undecided & (np.abs(val) > tol)
-        sign[big] = np.sign(val[big])
-        undecided &= ~big
-        if not undecided.any():
-            break
-        val, mag = nxt, nxt_mag
-    return sign
+class LexicographicRows:
+    """Lexicographic signs of guard rows G for fixed M: per row, the sign (+1, -1) of the first
+    of g, g', ..., g^(levels-1) that is not zero, or 0 if all are. g^(k) = G M^k z counts as
+    zero within ZERO T |M|^k |z| (its terms; T = `terms`, default |G|) + dt |g^(k+1)| (the
+    event instant is known within dt). The rows G M^k and T |M|^k are stacked once, so each
+    evaluation is two products."""
+
+    def __init__(self, M: np.ndarray, G: np.ndarray, levels: int = LEX_ORDER, terms: np.ndarray | None = None):
+        self.rows, self.levels = G.shape[0], levels
+        absM = np.abs(M)
+        value, size = [G], [np.abs(G) if terms is None else terms]
+        for _ in range(levels):                   # one level ahead: g^(k+1) sets the time tolerance
+            value.append(value[-1] @ M)
+            size.append(size[-1] @ absM)
+        self.value = np.concatenate(value)        # ((levels + 1) rows, dim)
+        self.size = np.concatenate(size[:-1])
+
+    def signs(self, z: np.ndarray, dt: float) -> list[float]:
+        """The signs at state z, the instant known within dt (a row's scalars are walked in
+        Python: there are a few rows, and most are decided at the first level)."""
+        r = self.rows
+        vals = (self.value @ z).tolist()
+        mags = (self.size @ np.abs(z)).tolist()
+        out = [0.0] * r
+        for i in range(r):
+            for k in range(i, self.levels * r, r):
+                v = vals[k]
+                if abs(v) > ZERO * mags[k] + dt * abs(vals[k + r]) + 1e-300:
+                    out[i] = 1.0 if v > 0 else -1.0
+                    break
+        return out
 
 
 @dataclass
@@ -72,6 +80,8 @@ class Candidate:
     z: np.ndarray | None
     violated: list[tuple[str, int | None]] = field(default_factory=list)   # (switch, guard)
     impacts: list[str] = field(default_factory=list)                        # stores forced to jump
+    switches: frozenset = frozenset()        # the switches whose guards were checked
+    stores_of: frozenset | None = None       # the stores whose jumps were checked (None: all)
 
     @property
     def consistent(self) -> bool:
@@ -80,13 +90,61 @@ class Candidate:
 
 @dataclass
 class Before:
-    """The network just before the event: its store values and their rates, the node
-    displacements and the exosystem state, and the event instant."""
-    stores: Mapping[str, float]
-    rates: Mapping[str, float]
+    """The network just before the event: its store values and their rates (arrays over
+    ``Model.store_names`` and a trailing 0 that stands for an absent store), the node
+    displacements and the exosystem state, and the instant."""
+    stores: np.ndarray
+    rates: np.ndarray
     q: np.ndarray
     xi: np.ndarray
     t: float
+
+    @classmethod
+    def of(cls, model: Model, stores: Mapping[str, float], rates: Mapping[str, float] | None,
+           q: np.ndarray, xi: np.ndarray, t: float) -> "Before":
+        """From store values (and rates) by branch name; missing ones are 0."""
+        names = model.store_names
+        rates = rates or {}
+        return cls(np.array([stores.get(n, 0.0) for n in names] + [0.0], dtype=float),
+                   np.array([rates.get(n, 0.0) for n in names] + [0.0], dtype=float), q, xi, t)
+
+
+@dataclass
+class _Carry:
+    """Per mode: where its states come from among the stores, and the rows of the stores it
+    makes dependent (their value over z, the magnitudes of its terms)."""
+    source: np.ndarray        # index into Model.store_names (or Before's trailing zero) per state
+    dependent: np.ndarray     # indices into Model.store_names of dependent stores
+    names: list[str]
+    rows: np.ndarray          # (dependent, dim)
+    terms: np.ndarray         # (dependent, dim)
+
+
+def _carry(model: Model, key: ModeKey) -> _Carry:
+    cache = model.__dict__.setdefault("_carry", {})
+    if key not in cache:
+        aug = model.augmented(key)
+        index = {n: i for i, n in enumerate(model.store_names)}
+        zero = len(model.store_names)
+        source = np.array([index.get(b.name, zero) for b in aug.system.states], dtype=int)
+        independent = {b.name for b in aug.system.states}
+        dep, names, rows, terms = [], [], [], []
+        for b in aug.system.branches:
+            if b.kind not in (Kind.ACROSS_STORE, Kind.FLOW_STORE) or b.name in independent:
+                continue
+            quantity = f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"
+            row = aug.output(quantity)
+            if np.isnan(row).any():
+                continue
+            dep.append(index.get(b.name, zero))
+            names.append(b.name)
+            rows.append(row)
+            terms.append(aug.output_terms(quantity))
+        shape = (0, aug.dim)
+        cache[key] = _Carry(source, np.array(dep, dtype=int), names,
+                            np.array(rows) if rows else np.zeros(shape),
+                            np.array(terms) if terms else np.zeros(shape))
+    return cache[key]
 
 
 def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str] | None = None
@@ -96,29 +154,19 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     whose dependency (loop or cut-set) does not hold for the values before, beyond the terms
     of that dependency and the time tolerance times its rate."""
     aug = model.augmented(key)
-    x = np.array([before.stores.get(b.name, 0.0) for b in aug.system.states])
-    z = np.concatenate([x, before.q, before.xi])
+    carry = _carry(model, key)
+    values, rates = before.stores, before.rates
+    z = np.concatenate([values[carry.source], before.q, before.xi])
+    if not carry.names:
+        return z, []
     absz = np.abs(z)
     dt = time_tolerance(before.t)
-    rate = aug.M @ z
-    independent = {b.name for b in aug.system.states}
-    jumps = []
-    for b in aug.system.branches:
-        if b.kind not in (Kind.ACROSS_STORE, Kind.FLOW_STORE) or b.name in independent:
-            continue
-        if stores_of is not None and b.name not in stores_of:
-            continue
-        quantity = f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"
-        row = aug.output(quantity)
-        if np.isnan(row).any():
-            continue
-        old = before.stores.get(b.name, 0.0)
-        residual = old - row @ z
-        terms = abs(old) + aug.output_terms(quantity) @ absz
-        tol = ZERO * terms + dt * (abs(before.rates.get(b.name, 0.0)) + abs(row @ rate)) + 1e-300
-        if abs(residual) > tol:
-            jumps.append(b.name)
-    return z, jumps
+    old = values[carry.dependent]
+    residual = old - carry.rows @ z
+    tol = ZERO * (np.abs(old) + carry.terms @ absz) + \
+        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ (aug.M @ z))) + 1e-300
+    bad = np.abs(residual) > tol
+    return z, [n for n, b in zip(carry.names, bad) if b and (stores_of is None or n in stores_of)]
 
 
 class Selector:
@@ -129,6 +177,7 @@ class Selector:
         self.guards = guards                 # key -> GuardSet (rows, owners, guard numbers)
         self.singular: str | None = None     # why the last mode the network cannot take failed
         self.implicated: list[str] = []      # switches found violated during the last pivoting
+        self._rows: dict = {}                # (mode, switches) -> the guard rows they own
 
     def evaluate(self, key: ModeKey, before: Before, switches: set[str], stores_of: set[str] | None
                  ) -> Candidate:
@@ -141,16 +190,22 @@ class Selector:
             return Candidate(key, None, [(n, None) for n in sorted(switches, key=self._order)])
         z, jumps = carried_state(self.model, key, before, stores_of)
         violated = self.violations(aug, key, z, switches, before.t)
-        return Candidate(key, z, violated, jumps)
+        return Candidate(key, z, violated, jumps, frozenset(switches),
+                         None if stores_of is None else frozenset(stores_of))
 
     def violations(self, aug: AugmentedMode, key: ModeKey, z: np.ndarray, switches: set[str],
                    t: float) -> list[tuple[str, int | None]]:
         """(switch, guard number) of every guard of `switches` lexicographically negative at z."""
         gs = self.guards(key)
-        rows = [i for i, o in enumerate(gs.owners) if o & switches]
+        cache_key = (key, frozenset(switches))
+        sel = self._rows.get(cache_key)
+        if sel is None:
+            rows = [i for i, o in enumerate(gs.owners) if o & switches]
+            sel = self._rows[cache_key] = (rows, LexicographicRows(aug.M, gs.G[rows], terms=gs.terms[rows]))
+        rows, lex = sel
         if not rows:
             return []
-        signs = lexicographic_signs(aug.M, gs.G[rows], z, time_tolerance(t), terms=gs.terms[rows])
+        signs = lex.signs(z, time_tolerance(t))
         out = []
         for i, s in zip(rows, signs):
             if s < 0:

@@ -55,6 +55,10 @@ class Model:
     # --- modes -------------------------------------------------------------------------------
     def mode_key(self, mode: Mapping[str, str] | None) -> ModeKey:
         """Canonical key of a mode; switches not named take their first state."""
+        if mode is not None and len(mode) == len(self.switches):
+            key = tuple(sorted(mode.items()))
+            if key in self._augmented or key in self._systems:
+                return key                     # a mode already built: names and states are valid
         mode = dict(mode or {})
         names = {s.name: s for s in self.switches}
         for name, state in mode.items():
@@ -192,6 +196,11 @@ class Model:
                 out[el.name] = st
         return out
 
+    @cached_property
+    def store_names(self) -> list[str]:
+        """Every energy-store branch, in a fixed order (the order of ``store_branches``)."""
+        return [b.name for bs in self.store_branches.values() for b in bs]
+
     def stored_energy(self, stores: Mapping[str, float]) -> float:
         """Total energy [J] of store values (across of across stores, flow of flow stores)."""
         return sum(0.5 * self.coef(b.coef) * stores.get(b.name, 0.0) ** 2
@@ -249,6 +258,18 @@ class AugmentedMode:
                 names.append(b.name)
                 rows.append(self.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"))
         return names, (np.array(rows) if rows else np.zeros((0, self.dim)))
+
+    @cached_property
+    def model_store_rows(self) -> np.ndarray:
+        """Rows over z of every store of the model, in ``Model.store_names`` order, and a zero
+        row (for a store absent from a mode's state)."""
+        names, rows = self.store_rows
+        at = {n: i for i, n in enumerate(names)}
+        out = np.zeros((len(self.model.store_names) + 1, self.dim))
+        for j, n in enumerate(self.model.store_names):
+            if n in at:
+                out[j] = rows[at[n]]
+        return out
 
     def lift_terms(self, row: np.ndarray) -> np.ndarray:
         """Magnitudes of the terms a lifted row sums, over z: |row| lifted with |input rows|, so

@@ -18,6 +18,7 @@ import numpy as np
 from ..core.elements import Kind
 from ..core.errors import SimulationError, TopologyError
 from .interaction import switch_clusters
+from .guard_curves import GuardCurves
 from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance
 from .model import AugmentedMode, Model, ModeKey
 
@@ -25,6 +26,7 @@ MAX_ENUMERATION = 4096   # the enumeration fallback (degenerate pivoting) stops 
 CHATTER_EVENTS = 20      # this many switching instants within CHATTER_WINDOW max(1, t): Zeno
 CHATTER_WINDOW = 1e-9
 CHUNK = 16                # bracketing steps taken in one batched product
+MODAL_CHUNK = 64          # ... on the modal form (an exponential of a (chunk, |S|) outer product)
 CHUNK_ELEMENTS = 400_000  # ... as long as the stacked step matrices stay this small
 
 
@@ -50,16 +52,21 @@ def switching_logic(model: Model) -> "SwitchingLogic":
 class SwitchingLogic:
     """Initial mode, event location and transitions for a model."""
 
-    def __init__(self, model: Model, chatter_events: int = CHATTER_EVENTS):
+    def __init__(self, model: Model, chatter_events: int = CHATTER_EVENTS, modal: bool = True):
         self.model = model
         self.switches = model.switches
         self.names = [sw.name for sw in model.switches]
         self.chatter_events = chatter_events
         self._guards: dict[ModeKey, GuardSet] = {}
+        self._kernels: dict[ModeKey, _Kernel] = {}
+        self.modal = modal                     # locate events on the guards' modal form
         self.selector = Selector(model, self.guards)
         br, cp = model.branches(model.mode_key(None))
         self.clusters = switch_clusters(br, cp, self.names)
         self.fallbacks = 0                     # pivotings that cycled (enumeration used instead)
+        self._member_lists: dict[int, list[str]] = {}
+        self._store_sets: dict[int, set[str]] = {}
+        self._all_names, self._all_stores = frozenset(self.names), frozenset(model.store_names)
 
     # --- guards --------------------------------------------------------------------------------
     def guards(self, key: ModeKey) -> GuardSet:
@@ -119,18 +126,25 @@ class SwitchingLogic:
 
     # --- mode selection ------------------------------------------------------------------------
     def _members(self, cluster: int) -> list[str]:
-        return [n for n in self.names if self.clusters.of_switch[n] == cluster]
+        if cluster not in self._member_lists:
+            self._member_lists[cluster] = [n for n in self.names if self.clusters.of_switch[n] == cluster]
+        return self._member_lists[cluster]
 
     def _stores_of(self, cluster: int) -> set[str]:
-        return {b for b, c in self.clusters.of_store.items() if c == cluster}
+        if cluster not in self._store_sets:
+            self._store_sets[cluster] = {b for b, c in self.clusters.of_store.items() if c == cluster}
+        return self._store_sets[cluster]
+
+    def _whole_check(self, cand: Candidate) -> bool:
+        """True if `cand` was evaluated against every switch and every store."""
+        return cand.switches >= self._all_names and (
+            cand.stores_of is None or cand.stores_of >= self._all_stores)
 
     def _before(self, key: ModeKey, z: np.ndarray, t: float) -> Before:
         """The state at an event in mode `key`, as mode selection needs it."""
         aug = self.model.augmented(key)
-        names, rows = aug.store_rows
-        stores = dict(zip(names, (rows @ z).tolist()))
-        rates = dict(zip(names, (rows @ (aug.M @ z)).tolist()))
-        return Before(stores, rates, z[aug.qs], z[aug.xis], t)
+        rows = aug.model_store_rows
+        return Before(rows @ z, rows @ (aug.M @ z), z[aug.qs], z[aug.xis], t)
 
     def _select(self, state: dict[str, str], cluster: int, before: Before, start: Mapping[str, str]
                 ) -> Candidate | None:
@@ -160,12 +174,15 @@ class SwitchingLogic:
                what: str) -> tuple[ModeKey, np.ndarray]:
         """Decide the given clusters one by one (they do not interact); check the result."""
         state = dict(current)
+        cand = None
         for c in clusters:
             cand = self._select(state, c, before, start)
             if cand is None or not cand.consistent:
                 raise self._refusal(cand, c, before, what)
             state.update({n: dict(cand.key)[n] for n in self._members(c)})
         key = self.model.mode_key(state)
+        if len(clusters) == 1 and self._whole_check(cand):
+            return cand.key, cand.z
         final = self.selector.evaluate(key, before, set(self.names), None)
         if not final.consistent:                # clusters were not independent after all
             joint = self.selector.pivot(current, self.names, before, None, start)
@@ -227,7 +244,7 @@ class SwitchingLogic:
         jump_key = self._impulse_mode(rest, clusters, stores, xi)
         x = self.model.consistent_state(jump_key, stores, xi)
         z_j = np.concatenate([x, np.zeros(n_nodes), xi])
-        before = Before(self.model.store_values(jump_key, z_j), {}, np.zeros(n_nodes), xi, 0.0)
+        before = Before.of(self.model, self.model.store_values(jump_key, z_j), None, np.zeros(n_nodes), xi, 0.0)
         return self._solve(dict(jump_key), clusters, before, dict(jump_key), "at t = 0")
 
     def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray
@@ -295,8 +312,9 @@ class SwitchingLogic:
         boundary, solved by least-index pivoting."""
         gs = self.guards(key)
         aug = self.model.augmented(key)
-        vals, rates = gs.G @ z, gs.G @ (aug.M @ z)
-        tol = 1e-7 * (np.abs(gs.G) @ np.abs(z)) + 10 * time_tolerance(t) * np.abs(rates) + 1e-300
+        kern = self._kernel(key, aug, gs)
+        vals, rates = kern.G @ z, kern.GM @ z
+        tol = 1e-7 * (kern.absG @ np.abs(z)) + 10 * time_tolerance(t) * np.abs(rates) + 1e-300
         boundary = set().union(*[o for o, v, t_ in zip(gs.owners, vals, tol) if abs(v) <= t_]) or set()
         current = dict(key)
         before = self._before(key, z, t)
@@ -316,6 +334,8 @@ class SwitchingLogic:
         """Stop chattering (Zeno): `chatter_events` switching instants (a simultaneous switch
         of many elements is one instant) within CHATTER_WINDOW max(1, t) seconds."""
         n = self.chatter_events
+        if len(events) < n or events[-1].t - events[-n].t > CHATTER_WINDOW * max(1.0, t):
+            return                             # the n-th last instant is older still
         instants: list[float] = []
         names: set[str] = set()
         for e in reversed(events):
@@ -333,44 +353,64 @@ class SwitchingLogic:
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None. The bracketing
-        grid is walked a chunk of equal steps at a time (one batched product per chunk)."""
+        grid is walked a chunk of equal steps at a time (one batched evaluation per chunk), on
+        the guards' modal form where it is exact (``guard_curves``), else on exact steps."""
         gs = self.guards(key) if self.switches else None
         if gs is None or not gs.owners:
             return None
         aug = self.model.augmented(key)
-        G, GM = gs.G, gs.G @ aug.M
-        GMM = GM @ aug.M
-        absG = np.abs(G)
-        zk = z
+        kern = self._kernel(key, aug, gs)
+        if kern.curves is not None:
+            cv = kern.curves
+            c = cv.coordinates(z)
+            walker = _ModalWalk(aug, kern, c, z)
+        else:
+            walker = _ExactWalk(aug, kern, z)
+        G, GM, absG = walker.G, walker.GM, walker.absG
+        zk = walker.start
         gk = G @ zk
-        gk[np.abs(gk) <= _zero_tolerance(absG, zk)] = 0.0     # starts on its boundary
+        row_max = absG.max(axis=1, initial=0.0)
+        gk[np.abs(gk) <= _zero_tolerance(absG, zk, row_max=row_max)] = 0.0     # starts on its boundary
         dk = GM @ zk
         tau_k, span = 0.0, t1 - t0
-        chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
         while tau_k < span:
             h = self._grid_step(aug, tau_k)
             left = span - tau_k
             if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
                 h, k = left, 1
             else:
-                k = int(min(chunk, max(1.0, np.floor(left / h - 1e-9))))
-            Z = aug.steps(h, k, zk)                            # z at tau_k + h, ..., tau_k + k h
+                k = int(min(walker.chunk, max(1.0, np.floor(left / h - 1e-9))))
+            Z = walker.steps(tau_k, h, k, zk)                  # at tau_k + h, ..., tau_k + k h
             Gn, Dn = Z @ G.T, Z @ GM.T
-            tol = _zero_tolerance(absG, Z)
+            tol = _zero_tolerance(absG, Z, row_max=row_max)
             Gp, Dp = np.vstack([gk, Gn[:-1]]), np.vstack([dk, Dn[:-1]])
             crossing = (Gn < -tol) | ((Dp < 0) & (Dn > 0))
             for j in np.nonzero(crossing.any(axis=1))[0]:
                 a = tau_k + j * h
-                hit = None
+                hit, row = None, None
                 for i in np.nonzero(crossing[j])[0]:
-                    root = self._root(aug, G[i], GM[i], GMM[i], z, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
+                    curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
+                    root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
                     if root is not None and (hit is None or root < hit):
-                        hit = root
+                        hit, row = root, i
                 if hit is not None:
-                    return t0 + hit, aug.propagate(hit, z)
+                    hit, z_hit = walker.event(hit, row, t0)
+                    return t0 + hit, z_hit
             zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
             tau_k = span if k == 1 and h == left else tau_k + k * h
         return None
+
+    def _kernel(self, key: ModeKey, aug: AugmentedMode, gs: GuardSet) -> "_Kernel":
+        """Per-mode event-location data: guard rows and their derivatives, modal form."""
+        kern = self._kernels.get(key)
+        if kern is None:
+            G = gs.G
+            GM = G @ aug.M
+            h = self._grid_step(aug, 0.0)
+            curves = GuardCurves.build(aug.M, G, aug.phi, h) if self.modal else None
+            GMM = GM @ aug.M
+            kern = self._kernels[key] = _Kernel(G, GM, GMM, np.abs(G), curves, np.stack([G, GM, GMM], axis=1))
+        return kern
 
     @staticmethod
     def _grid_step(aug: AugmentedMode, tau: float) -> float:
@@ -387,24 +427,25 @@ class SwitchingLogic:
         h_min = 0.2 / fastest
         return h_min * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0)))
 
-    def _root(self, aug, g, dg, ddg, z0, a, b, ga, gb, t0, tol):
-        """First zero of g(tau) = g . expm(M tau) z0 in (a, b] going negative, or None
-        (dg, ddg: the rows of its first and second time derivatives)."""
-        states: dict[float, np.ndarray] = {}
+    @staticmethod
+    def _root(at, a, b, ga, gb, t0, tol):
+        """First zero of a guard g(tau) in (a, b] going negative, or None; at(tau) gives
+        (g, g', g'') there."""
+        values: dict[float, np.ndarray] = {}
 
-        def z_at(tau: float) -> np.ndarray:
-            if tau not in states:
-                states[tau] = aug.propagate(tau, z0) if tau else z0
-            return states[tau]
-        f = lambda tau: float(g @ z_at(tau))  # noqa: E731
+        def point(tau: float) -> np.ndarray:
+            if tau not in values:
+                values[tau] = at(tau)
+            return values[tau]
+        f = lambda tau: float(point(tau)[0])  # noqa: E731
         xtol = 1e-13 * max(1.0, t0 + b)
         if gb >= -tol:                               # a dip between grid points?
-            fd = lambda tau: float(dg @ z_at(tau))  # noqa: E731
+            fd = lambda tau: float(point(tau)[1])  # noqa: E731
             if not fd(a) < 0 < fd(b):                # rounding flipped a tiny slope: no dip
                 return None
             # the minimiser only to 1e-6 of the step: the value there is within g'' (1e-6 h)^2 / 2
             # of the minimum, far below the zero tolerance
-            tm = _newton_bisection(lambda tau: (-float(dg @ z_at(tau)), -float(ddg @ z_at(tau))), a, b,
+            tm = _newton_bisection(lambda tau: (-float(point(tau)[1]), -float(point(tau)[2])), a, b,
                                    max(xtol, 1e-6 * (b - a)), -fd(a), -fd(b))
             if f(tm) >= -tol:
                 return None
@@ -422,7 +463,82 @@ class SwitchingLogic:
             return None
         if fa <= 0:
             return a
-        return _newton_bisection(lambda tau: (f(tau), float(dg @ z_at(tau))), a, b, xtol, fa, fb)
+        return _newton_bisection(lambda tau: (f(tau), float(point(tau)[1])), a, b, xtol, fa, fb)
+
+
+@dataclass
+class _Kernel:
+    G: np.ndarray
+    GM: np.ndarray
+    GMM: np.ndarray
+    absG: np.ndarray
+    curves: GuardCurves | None
+    rows: np.ndarray           # (guards, 3, dim): G, G M, G M^2 row by row
+
+
+class _ExactWalk:
+    """Bracketing on exact steps of the mode (any M)."""
+    chunk = CHUNK
+
+    def __init__(self, aug: AugmentedMode, kern: _Kernel, z: np.ndarray):
+        self.aug, self.z = aug, z
+        self.G, self.GM, self.absG = kern.G, kern.GM, kern.absG
+        self.rows = kern.rows
+        self.start = z
+        self.chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
+        self._states: dict[float, np.ndarray] = {}
+
+    def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
+        return self.aug.steps(h, k, zk)
+
+    def _z(self, tau: float) -> np.ndarray:
+        if tau not in self._states:
+            self._states[tau] = self.aug.propagate(tau, self.z) if tau else self.z
+        return self._states[tau]
+
+    def curve(self, i: int, on_boundary: bool = False):
+        rows = self.rows[i]
+        return lambda tau: rows @ self._z(tau)
+
+    def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
+        """(instant, exact state) of the event found at tau on guard `row`."""
+        return tau, self.aug.propagate(tau, self.z)
+
+
+class _ModalWalk(_ExactWalk):
+    """Bracketing on the guards' modal form (``guard_curves``). A guard that starts on its
+    boundary (just switched) is followed on the exact propagation, where its first values are
+    far below the modal form's rounding; the state at an event is propagated exactly, and the
+    instant polished by a Newton step on the exact guard."""
+
+    def __init__(self, aug: AugmentedMode, kern: _Kernel, c: np.ndarray, z: np.ndarray):
+        super().__init__(aug, kern, z)
+        cv = kern.curves
+        self.cv, self.c = cv, c
+        self.G, self.GM = cv.G, cv.GM
+        self.absG = cv.absG
+        self.start = z[cv.S]
+        self.chunk = MODAL_CHUNK
+
+    def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
+        return self.cv.states(self.c, tau + h * np.arange(1, k + 1))
+
+    def curve(self, i: int, on_boundary: bool = False):
+        return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
+
+    def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
+        """(instant, exact state) of the event found at tau on guard `row`: one Newton step on
+        the exactly propagated guard where the modal root is off by more than the root's
+        tolerance (it is within rounding of cond(V) eps)."""
+        z = self.aug.propagate(tau, self.z)
+        zs = z[self.cv.S]
+        g, slope = float(self.G[row] @ zs), float(self.GM[row] @ zs)
+        if slope < 0 and g != 0.0:
+            step = -g / slope
+            if abs(step) > 1e-13 * max(1.0, t0 + tau) and tau + step > 0:
+                tau += step
+                z = self.aug.propagate(tau, self.z)
+        return tau, z
 
 
 def _newton_bisection(value_and_slope, a: float, b: float, xtol: float,
@@ -451,13 +567,15 @@ def _newton_bisection(value_and_slope, a: float, b: float, xtol: float,
     return hi
 
 
-def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.ndarray:
+def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO,
+                    row_max: np.ndarray | None = None) -> np.ndarray:
     """Size under which G_i w counts as zero, for one state w (-> per row) or a stack of states
     (k, dim) (-> (k, rows)): relative to the terms of the row, with a floor relative to the row
-    and state norms (a sum of terms that all vanish is rounding)."""
+    and state norms (a sum of terms that all vanish is rounding). `row_max`: absG's row maxima."""
     aw = np.abs(w)
-    return rel * (aw @ absG.T) + 1e-3 * rel * absG.max(axis=1, initial=0.0) * \
-        aw.max(axis=-1, initial=0.0)[..., None] + 1e-300
+    if row_max is None:
+        row_max = absG.max(axis=1, initial=0.0)
+    return rel * (aw @ absG.T) + (1e-3 * rel) * row_max * aw.max(axis=-1, initial=0.0)[..., None] + 1e-300
 
 
 def _eliminate(rows, i):

@@ -1,0 +1,83 @@
+"""Guards of one mode as exponential polynomials, for locating events cheaply.
+
+Along a mode, z(tau) = expm(M tau) z0, so every guard g = G z is g(tau) = sum_k a_k e^(lam_k tau)
+over the eigenvalues lam_k of M restricted to the states the guards see (the smallest set S of
+states closed under "feeds": the guards' columns and every state whose rate they need). Node
+displacements and unused input states are outside S, so S is small (a clutch rig: 3 or 4
+states). With M_SS = V diag(lam) V^-1 the modal coordinates c = V^-1 z_S give
+
+    z_S(tau) = Re(V (c * e^(lam tau))),    g(tau) = Re(sum_k (G_S V)_k c_k e^(lam_k tau)),
+
+so a whole bracketing chunk is one complex exponential of an outer product and one product,
+and a Newton step on a guard costs one exponential of a short vector: no matrix exponential
+or propagation per evaluation. The modal form is used only where it is exact to rounding: M_SS
+diagonalisable with well-conditioned eigenvectors, checked against the exact exponential
+(a Jordan block, such as a polynomial input or a free mass under a constant force, keeps the
+exact propagation). The state at an event is always propagated exactly.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+MAX_CONDITION = 1e6       # cond(V) above which the eigenvector basis is not trusted
+MATCH = 1e-11             # relative agreement with expm(M_SS h) required at construction
+
+
+def guard_support(M: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """Indices of the states guard rows G depend on along dz/dt = M z (closed under M)."""
+    need = np.any(G != 0, axis=0)
+    while True:
+        more = need | np.any(M[need] != 0, axis=0)
+        if np.array_equal(more, need):
+            return np.nonzero(need)[0]
+        need = more
+
+
+class GuardCurves:
+    """g(tau), g'(tau), g''(tau) and the guard-relevant states along one mode, in modal form."""
+
+    def __init__(self, S: np.ndarray, lam: np.ndarray, V: np.ndarray, Vinv: np.ndarray,
+                 G: np.ndarray, GM: np.ndarray):
+        self.S, self.lam, self.V, self.Vinv = S, lam, V, Vinv
+        self.G, self.GM = G[:, S], GM[:, S]            # rows over z_S
+        self.absG = np.abs(self.G)
+        GV = self.G @ V
+        self._rates = np.stack([GV, GV * lam, GV * lam * lam])   # (3, rows, m): g, g', g''
+
+    @classmethod
+    def build(cls, M: np.ndarray, G: np.ndarray, exact_phi, h: float) -> "GuardCurves | None":
+        """The modal form of guards G of dz/dt = M z, or None where it would not be exact to
+        rounding; `exact_phi(h)` is the mode's exact transition matrix at the grid step h."""
+        if G.shape[0] == 0 or not np.isfinite(h) or h <= 0:
+            return None
+        S = guard_support(M, G)
+        if S.size == 0:
+            return None
+        Ms = M[np.ix_(S, S)]
+        lam, V = np.linalg.eig(Ms)
+        if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > MAX_CONDITION:
+            return None
+        Vinv = np.linalg.inv(V)
+        for tau in (h, 16 * h):
+            exact = exact_phi(tau)[np.ix_(S, S)]
+            modal = np.real((V * np.exp(lam * tau)) @ Vinv)
+            if np.max(np.abs(modal - exact)) > MATCH * (1.0 + np.max(np.abs(exact))):
+                return None
+        return cls(S, lam, V, Vinv, G, G @ M)
+
+    def coordinates(self, z: np.ndarray) -> np.ndarray:
+        """Modal coordinates c = V^-1 z_S of a state z."""
+        return self.Vinv @ z[self.S]
+
+    def states(self, c: np.ndarray, taus: np.ndarray) -> np.ndarray:
+        """z_S at the times taus, shape (len(taus), |S|)."""
+        return np.real((np.exp(np.multiply.outer(taus, self.lam)) * c) @ self.V.T)
+
+    def curve(self, c: np.ndarray, row: int):
+        """tau -> (g, g', g'') of guard `row` from modal coordinates c."""
+        coef = self._rates[:, row, :] * c
+        lam = self.lam
+
+        def at(tau: float) -> np.ndarray:
+            return np.real(coef @ np.exp(lam * tau))
+        return at

@@ -1,0 +1,111 @@
+"""Event location on the guards' modal form (sim.guard_curves) against the exact propagation.
+
+The modal form replaces, inside the bracketing and the root search only, expm(M tau) z by
+Re(V (c e^(lam tau))) over the states the guards see. References here: scipy's expm of the
+same matrix (values), and the same runs with the modal form switched off (event instants,
+powers), which walk the exact propagation as before; the thesis closed forms are checked by
+tests/test_switching.py with the modal form on (the default).
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+import regshock_net as rn
+from regshock_net.sim.guard_curves import GuardCurves, guard_support
+from regshock_net.sim.model import Model
+from regshock_net.sim.switching import SwitchingLogic
+from regshock_net.sim.trajectory import run
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).parent))
+from test_switching_corpus import bridges_behind_a_winding  # noqa: E402
+
+
+def _oscillator_with_sine(w=7.0):
+    """x = [v, u] of a damped oscillator driven by a sine block, plus a displacement q of v
+    that nothing reads and an unused constant state: M is 6 x 6, the guards see 4 states."""
+    M = np.zeros((6, 6))
+    M[0, :2] = [-0.4, -25.0]
+    M[1, 0] = 1.0
+    M[0, 3] = 3.0                       # sine state drives v
+    M[2, 0] = 1.0                       # q' = v
+    M[3, 4], M[4, 3] = w, -w            # (sin, cos) block
+    return M
+
+
+def test_support_is_the_closure_of_the_guard_columns():
+    M = _oscillator_with_sine()
+    G = np.array([[1.0, 0, 0, 0, 0, 0]])
+    assert guard_support(M, G).tolist() == [0, 1, 3, 4]           # q and the constant left out
+    assert guard_support(M, np.array([[0, 0, 1.0, 0, 0, 0]])).tolist() == [0, 1, 2, 3, 4]
+
+
+def test_modal_values_equal_the_matrix_exponential():
+    M = _oscillator_with_sine()
+    G = np.array([[1.0, 0, 0, 0, 0, 0], [0.3, -2.0, 0, 0.5, 0, 0]])
+    cv = GuardCurves.build(M, G, lambda h: expm(M * h), 0.01)
+    assert cv is not None
+    rng = np.random.default_rng(3)
+    z = rng.normal(size=6)
+    c = cv.coordinates(z)
+    taus = np.array([0.0, 1e-6, 0.013, 0.5, 2.0, 7.5])
+    exact = np.array([expm(M * t) @ z for t in taus])
+    np.testing.assert_allclose(cv.states(c, taus), exact[:, cv.S], rtol=0, atol=1e-12 * np.abs(exact).max())
+    for row in range(2):
+        at = cv.curve(c, row)
+        for t in taus:
+            zt = expm(M * t) @ z
+            want = [G[row] @ zt, G[row] @ M @ zt, G[row] @ M @ M @ zt]
+            np.testing.assert_allclose(at(t), want, rtol=1e-11, atol=1e-12)
+
+
+def test_a_jordan_block_keeps_the_exact_propagation():
+    """A ramp input (t as an integrator of the constant) makes M defective: no modal form."""
+    M = np.zeros((3, 3))
+    M[0, 0], M[0, 1] = -2.0, 1.0        # v' = -2 v + t
+    M[1, 2] = 1.0                       # t' = 1
+    G = np.array([[1.0, 0, 0]])
+    assert GuardCurves.build(M, G, lambda h: expm(M * h), 0.05) is None
+
+
+def _compare(model: Model, t_end: float):
+    modal = run(model, t_end, switching=SwitchingLogic(model))
+    exact = run(model, t_end, switching=SwitchingLogic(model, modal=False))
+    return modal, exact
+
+
+def test_torque_rig_events_agree_with_the_exact_walk():
+    """Table 3-5 torque rig, c_e = 1: 399 events in 10 s, each within the root tolerance
+    (1e-13 max(1, t)) of the exact walk, the same modes, and P_e equal to 1e-12."""
+    nl = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"c_e": 1.0})
+    model = Model(nl.network)
+    logic = SwitchingLogic(model)
+    modal = run(model, 10.0, switching=logic)
+    exact = run(model, 10.0, switching=SwitchingLogic(model, modal=False))
+    assert any(k.curves is not None for k in logic._kernels.values())     # the modal path ran
+    assert len(modal.events) == len(exact.events) == 399
+    for a, b in zip(modal.events, exact.events):
+        assert (a.element, a.state) == (b.element, b.state)
+        assert abs(a.t - b.t) <= 2e-13 * max(1.0, b.t)
+    pm, pe = modal.window(9, 10).mean_power("electrical"), exact.window(9, 10).mean_power("electrical")
+    assert abs(pm - pe) <= 1e-12 * abs(pe)
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_bridges_behind_a_winding_agree_with_the_exact_walk(n):
+    """Diode bridges joining the conduction one by one: guards start on their boundary after
+    every commutation (the case where the modal form's rounding would read as a crossing)."""
+    net = rn.loads_netlist(bridges_behind_a_winding(n, lambda k: 1 + k, lambda k: 4 + k)).network
+    model = Model(net)
+    modal, exact = _compare(model, 0.03)
+    assert [(e.element, e.state) for e in modal.events] == [(e.element, e.state) for e in exact.events]
+    for a, b in zip(modal.events, exact.events):
+        assert abs(a.t - b.t) <= 1e-12 * max(1.0, b.t)
+    wm, we = modal.window(0.01, 0.03), exact.window(0.01, 0.03)
+    for k in range(n):
+        assert abs(wm.mean_power(f"load{k}") - we.mean_power(f"load{k}")) <= 1e-11 * abs(we.mean_power(f"load{k}"))
