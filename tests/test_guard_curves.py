@@ -109,3 +109,39 @@ def test_bridges_behind_a_winding_agree_with_the_exact_walk(n):
     wm, we = modal.window(0.01, 0.03), exact.window(0.01, 0.03)
     for k in range(n):
         assert abs(wm.mean_power(f"load{k}") - we.mean_power(f"load{k}")) <= 1e-11 * abs(we.mean_power(f"load{k}"))
+
+
+# --- the core exponential from its eigenbasis (sim.propagator.Propagator.eigenbasis) ---------------
+
+def test_eigenbasis_exponential_equals_scipy_expm_and_falls_back_on_a_jordan_block():
+    from regshock_net.sim.propagator import Propagator
+    M = _oscillator_with_sine()
+    P = Propagator(M, np.array([3, 4]), np.array([7.0]))
+    import mpmath
+    assert P.eigenbasis is not None
+    mpmath.mp.dps = 40
+    for h in (1e-7, 0.01, 0.37, 6.0):
+        ref = np.array(mpmath.expm(mpmath.matrix(P.Mc.tolist()) * h).tolist(), dtype=float)
+        assert np.abs(P.core_expm(h) - ref).max() <= 1e-15 * max(1.0, np.abs(ref).max())
+        assert np.abs(expm(P.Mc * h) - ref).max() <= 1e-13 * max(1.0, np.abs(ref).max())   # scipy: less
+    J = np.zeros((3, 3))
+    J[0, 0], J[0, 1], J[1, 2] = -2.0, 1.0, 1.0            # a ramp: defective
+    assert Propagator(J, np.zeros(0, int), np.zeros(0)).eigenbasis is None
+
+
+def test_torque_rig_with_the_eigenbasis_equals_the_run_with_expm(monkeypatch):
+    """The whole 10 s run (399 events) with expm at every new step against the default, which
+    takes the core's exponential from its eigenbasis: instants within 2e-13 max(1, t), P_e 1e-12."""
+    import regshock_net.sim.propagator as propagator
+    nl = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"c_e": 1.0})
+    fast = run(Model(nl.network), 10.0)
+    monkeypatch.setattr(propagator, "EIGEN_COND", 0.0)
+    model = Model(nl.network)
+    slow = run(model, 10.0)
+    assert all(model.augmented(s.key).propagator.eigenbasis is None for s in slow.segments)
+    assert len(fast.events) == len(slow.events) == 399
+    for a, b in zip(fast.events, slow.events):
+        assert (a.element, a.state) == (b.element, b.state)
+        assert abs(a.t - b.t) <= 2e-13 * max(1.0, b.t)
+    pf, ps = fast.window(9, 10).mean_power("electrical"), slow.window(9, 10).mean_power("electrical")
+    assert abs(pf - ps) <= 1e-12 * abs(ps)

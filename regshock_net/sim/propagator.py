@@ -25,6 +25,8 @@ from functools import cached_property
 import numpy as np
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
+EIGEN_COND = 1e3         # cond(V) of the core's eigenvectors above which expm is used
+EIGEN_MATCH = 1e-12      # agreement with scipy's expm required of the eigenbasis (a sanity check)
 
 
 class Propagator:
@@ -84,14 +86,50 @@ class Propagator:
 
     # --- propagation ---------------------------------------------------------------------
     def core_expm(self, h: float) -> np.ndarray:
-        """expm(Mc h), cached per step."""
+        """expm(Mc h), cached per step: from the core's eigenbasis where that is as exact as
+        scipy's expm (``eigenbasis``), else scipy's expm."""
         if h not in self._expm:
             if len(self._expm) > 64:
                 self._expm.clear()
-            from scipy.linalg import expm          # loaded on first propagation, not by `check`
             B, d = self.balanced
-            self._expm[h] = d[:, None] * expm(B * h) / d[None, :]
+            basis = self.eigenbasis
+            if basis is not None:
+                lam, V, Vinv = basis
+                E = np.real((V * np.exp(lam * h)) @ Vinv)
+            else:
+                from scipy.linalg import expm      # loaded on first propagation, not by `check`
+                E = expm(B * h)
+            self._expm[h] = d[:, None] * E / d[None, :]
         return self._expm[h]
+
+    @cached_property
+    def eigenbasis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(lam, V, V^-1) of the balanced core B = V diag(lam) V^-1, or None. Kept only where
+        V is well conditioned (cond <= EIGEN_COND) and B V = V diag(lam) holds to rounding;
+        then V e^(lam t) V^-1 is within cond(V) eps of e^(B t), as exact as scipy's Pade
+        expm or more (tests/test_guard_curves.py: 2e-16 where expm is off by 6e-14 against
+        40 digits), and an exponential at a new step costs one exp of a vector. As a guard
+        against a basis gone wrong, it must also agree with expm to EIGEN_MATCH over the
+        core's time scales (1e-3 to 30 time constants). A Jordan block (a polynomial input,
+        a free mass under a constant force, a resonance kept in the core) keeps expm."""
+        B = self.balanced[0]
+        if B.size == 0:
+            return None
+        lam, V = np.linalg.eig(B)
+        if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > EIGEN_COND:
+            return None
+        scale = np.linalg.norm(B, 1) * np.linalg.norm(V, 1)
+        if np.linalg.norm(B @ V - V * lam, 1) > 1e-13 * max(scale, 1e-300):
+            return None
+        Vinv = np.linalg.inv(V)
+        from scipy.linalg import expm
+        rate = float(np.abs(lam).max()) or 1.0
+        for t in (1e-3 / rate, 0.2 / rate, 3.0 / rate, 30.0 / rate):
+            exact = expm(B * t)
+            modal = np.real((V * np.exp(lam * t)) @ Vinv)
+            if np.max(np.abs(modal - exact)) > EIGEN_MATCH * max(1.0, np.max(np.abs(exact))):
+                return None
+        return lam, V, Vinv
 
     def rotate(self, xi: np.ndarray, t) -> np.ndarray:
         """Sine states after time t (scalar -> (2K,), array (k,) -> (k, 2K))."""
