@@ -41,6 +41,7 @@ class GuardCurves:
         self.S, self.lam, self.V, self.Vinv = S, lam, V, Vinv
         self.G, self.GM = G[:, S], GM[:, S]            # rows over z_S
         self.absG = np.abs(self.G)
+        self.both = np.vstack([self.G, self.GM])
         GV = self.G @ V
         self._rates = np.stack([GV, GV * lam, GV * lam * lam])   # (3, rows, m): g, g', g''
 

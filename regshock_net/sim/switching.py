@@ -366,12 +366,11 @@ class SwitchingLogic:
             walker = _ModalWalk(aug, kern, c, z)
         else:
             walker = _ExactWalk(aug, kern, z)
-        G, GM, absG = walker.G, walker.GM, walker.absG
+        both, absG, row_max = walker.both, walker.absG, walker.row_max
+        r = absG.shape[0]
         zk = walker.start
-        gk = G @ zk
-        row_max = absG.max(axis=1, initial=0.0)
+        gk, dk = np.split(both @ zk, 2)
         gk[np.abs(gk) <= _zero_tolerance(absG, zk, row_max=row_max)] = 0.0     # starts on its boundary
-        dk = GM @ zk
         tau_k, span = 0.0, t1 - t0
         while tau_k < span:
             h = self._grid_step(aug, tau_k)
@@ -381,10 +380,21 @@ class SwitchingLogic:
             else:
                 k = int(min(walker.chunk, max(1.0, np.floor(left / h - 1e-9))))
             Z = walker.steps(tau_k, h, k, zk)                  # at tau_k + h, ..., tau_k + k h
-            Gn, Dn = Z @ G.T, Z @ GM.T
-            tol = _zero_tolerance(absG, Z, row_max=row_max)
-            Gp, Dp = np.vstack([gk, Gn[:-1]]), np.vstack([dk, Dn[:-1]])
-            crossing = (Gn < -tol) | ((Dp < 0) & (Dn > 0))
+            Y = Z @ both.T
+            Gn, Dn = Y[:, :r], Y[:, r:]
+            Dp = np.concatenate((dk[None], Dn[:-1]))
+            crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
+            negative = Gn < 0
+            if negative.any():
+                tol = _zero_tolerance(absG, Z, row_max=row_max)
+                crossing |= Gn < -tol
+            elif crossing.any():
+                tol = _zero_tolerance(absG, Z, row_max=row_max)
+            else:
+                zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
+                tau_k = span if k == 1 and h == left else tau_k + k * h
+                continue
+            Gp = np.concatenate((gk[None], Gn[:-1]))
             for j in np.nonzero(crossing.any(axis=1))[0]:
                 a = tau_k + j * h
                 hit, row = None, None
@@ -409,7 +419,9 @@ class SwitchingLogic:
             h = self._grid_step(aug, 0.0)
             curves = GuardCurves.build(aug.M, G, aug.phi, h) if self.modal else None
             GMM = GM @ aug.M
-            kern = self._kernels[key] = _Kernel(G, GM, GMM, np.abs(G), curves, np.stack([G, GM, GMM], axis=1))
+            absG = np.abs(G)
+            kern = self._kernels[key] = _Kernel(G, GM, GMM, absG, curves, np.stack([G, GM, GMM], axis=1),
+                                                np.vstack([G, GM]), absG.max(axis=1, initial=0.0))
         return kern
 
     @staticmethod
@@ -421,8 +433,13 @@ class SwitchingLogic:
         lam = aug.eigenvalues
         if lam.size == 0:
             return np.inf
-        fastest = float(np.abs(lam).max()) or 1e-9
-        alive = np.abs(lam[lam.real * tau > -40.0]) if tau > 0 else np.abs(lam)
+        ladder = aug.__dict__.get("_grid_ladder")
+        if ladder is None:
+            ladder = aug.__dict__["_grid_ladder"] = (float(np.abs(lam).max()) or 1e-9, float(lam.real.min()))
+        fastest, min_real = ladder
+        if tau * min_real > -40.0:               # every mode still alive: the finest step
+            return 0.2 / fastest
+        alive = np.abs(lam[lam.real * tau > -40.0])
         rate = max(float(alive.max()) if alive.size else 0.0, 1e-9)
         h_min = 0.2 / fastest
         return h_min * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0)))
@@ -474,6 +491,8 @@ class _Kernel:
     absG: np.ndarray
     curves: GuardCurves | None
     rows: np.ndarray           # (guards, 3, dim): G, G M, G M^2 row by row
+    both: np.ndarray           # (2 guards, dim): G above G M
+    row_max: np.ndarray        # largest |G| of each row (the zero tolerance's floor)
 
 
 class _ExactWalk:
@@ -482,7 +501,7 @@ class _ExactWalk:
 
     def __init__(self, aug: AugmentedMode, kern: _Kernel, z: np.ndarray):
         self.aug, self.z = aug, z
-        self.G, self.GM, self.absG = kern.G, kern.GM, kern.absG
+        self.both, self.absG, self.row_max = kern.both, kern.absG, kern.row_max
         self.rows = kern.rows
         self.start = z
         self.chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
@@ -516,7 +535,7 @@ class _ModalWalk(_ExactWalk):
         cv = kern.curves
         self.cv, self.c = cv, c
         self.G, self.GM = cv.G, cv.GM
-        self.absG = cv.absG
+        self.both, self.absG, self.row_max = cv.both, cv.absG, kern.row_max
         self.start = z[cv.S]
         self.chunk = MODAL_CHUNK
 
