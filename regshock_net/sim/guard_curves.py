@@ -21,6 +21,8 @@ import numpy as np
 
 MAX_CONDITION = 1e6       # cond(V) above which the eigenvector basis is not trusted
 MATCH = 1e-11             # relative agreement with expm(M_SS h) required at construction
+MAX_STATES = 24           # beyond this many guard-relevant states (a many-sine road), the exact walk
+                          # on the split propagator is cheaper than the dense modal products
 
 
 def guard_support(M: np.ndarray, G: np.ndarray) -> np.ndarray:
@@ -52,7 +54,7 @@ class GuardCurves:
         if G.shape[0] == 0 or not np.isfinite(h) or h <= 0:
             return None
         S = guard_support(M, G)
-        if S.size == 0:
+        if S.size == 0 or S.size > MAX_STATES:
             return None
         Ms = M[np.ix_(S, S)]
         lam, V = np.linalg.eig(Ms)

@@ -154,26 +154,33 @@ class Propagator:
         return out
 
     def steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
-        """States at h, 2h, ..., kh from z, shape (k, dim)."""
-        E = self.core_expm(h)
+        """States at h, 2h, ..., kh from z, shape (k, dim): the core at all k times at once
+        from its eigenbasis, else by repeated products with expm(Mc h)."""
         if not self.split:
-            out = np.empty((k, self.dim))
-            cur = z
-            for j in range(k):
-                cur = E @ cur
-                out[j] = cur
-            return out
+            return self._core_steps(h, k, z)
         xi = z[self.si]
         w = z[self.ci] - self.Y @ xi
         Xi = self.rotate(xi, h * np.arange(1, k + 1))
-        W = np.empty((k, w.size))
-        for j in range(k):
-            w = E @ w
-            W[j] = w
+        W = self._core_steps(h, k, w)
         out = np.empty((k, self.dim))
         out[:, self.ci] = W + Xi @ self.Y.T
         out[:, self.si] = Xi
         return out
+
+    def _core_steps(self, h: float, k: int, w: np.ndarray) -> np.ndarray:
+        """expm(Mc j h) w for j = 1..k, shape (k, core size)."""
+        basis = self.eigenbasis
+        if basis is not None:
+            lam, V, Vinv = basis
+            d = self.balanced[1]
+            c = Vinv @ (w / d)
+            return np.real((np.exp(np.multiply.outer(h * np.arange(1, k + 1), lam)) * c) @ V.T) * d
+        E = self.core_expm(h)
+        W = np.empty((k, w.size))
+        for j in range(k):
+            w = E @ w
+            W[j] = w
+        return W
 
     def phi(self, h: float) -> np.ndarray:
         """The dense transition matrix expm(M h)."""
@@ -205,8 +212,10 @@ class Propagator:
         a[0::2] = xi0[0::2] - 1j * xi0[1::2]
         a[1::2] = xi0[1::2] + 1j * xi0[0::2]
         om = np.repeat(self.omega, 2)
-        Pss = 0.5 * np.real(np.outer(a, a) * _exp_integral(om[:, None] + om[None, :], T)
-                            + np.outer(a, a.conj()) * _exp_integral(om[:, None] - om[None, :], T))
+        w = self.omega                           # the integrals depend on the blocks' frequencies only
+        pair = lambda X: np.repeat(np.repeat(X, 2, axis=0), 2, axis=1)  # noqa: E731
+        Pss = 0.5 * np.real(np.outer(a, a) * pair(_exp_integral(w[:, None] + w[None, :], T))
+                            + np.outer(a, a.conj()) * pair(_exp_integral(w[:, None] - w[None, :], T)))
         C = self._core_sine_integral(w0, wT, a, om, T)
         YC = C @ self.Y.T
         Pyy = Pw + YC + YC.T + self.Y @ Pss @ self.Y.T
@@ -227,6 +236,16 @@ class Propagator:
         B, d = self.balanced
         n = B.shape[0]
         cols = np.empty((n, om.size))
+        basis = self.eigenbasis
+        if basis is not None:                    # (B + j w)^-1 = V (lam + j w)^-1 V^-1, every w at once
+            lam, V, Vinv = basis
+            p, q = Vinv @ (wT / d), Vinv @ (w0 / d)
+            Q = (np.multiply.outer(p, np.exp(1j * self.omega * T)) - q[:, None]) / \
+                (lam[:, None] + 1j * self.omega[None, :])
+            v = d[:, None] * (V @ Q)
+            cols[:, 0::2] = np.real(a[0::2] * v)
+            cols[:, 1::2] = np.real(a[1::2] * v)
+            return cols
         for k, w in enumerate(self.omega):
             rhs = (np.exp(1j * w * T) * wT - w0) / d
             v = d * np.linalg.solve(B + 1j * w * np.eye(n), rhs)
