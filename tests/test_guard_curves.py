@@ -87,7 +87,7 @@ def test_torque_rig_events_agree_with_the_exact_walk():
     logic = SwitchingLogic(model)
     modal = run(model, 10.0, switching=logic)
     exact = run(model, 10.0, switching=SwitchingLogic(model, modal=False))
-    assert any(k.curves is not None for k in logic._kernels.values())     # the modal path ran
+    assert any(k.curves is not None for k in logic.locator.kernels.values())     # the modal path ran
     assert len(modal.events) == len(exact.events) == 399
     for a, b in zip(modal.events, exact.events):
         assert (a.element, a.state) == (b.element, b.state)

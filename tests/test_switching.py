@@ -36,6 +36,7 @@ from regshock_net.components import (AngularVelocitySource, BridgeRectifier, Cou
                                      Resistor, RotationalDamper, Spring, TorqueSource)
 from regshock_net.sim.model import Model
 from regshock_net.sim.trajectory import Event, run
+from regshock_net.sim.event_location import grid_step
 from regshock_net.sim.switching import SwitchingLogic
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -537,7 +538,7 @@ def test_stiff_bridge_grid_resolves_the_fast_transient_then_grows():
     model = r.model
     aug = max((model.augmented(seg.key) for seg in r.trajectory.segments),
               key=lambda a: np.abs(a.eigenvalues).max())          # a conducting mode: r_on C
-    steps = [SwitchingLogic._grid_step(aug, tau) for tau in (0.0, 1e-7, 1e-6, 1e-5, 1e-3)]
+    steps = [grid_step(aug, tau) for tau in (0.0, 1e-7, 1e-6, 1e-5, 1e-3)]
     assert steps == sorted(steps) and steps[-1] > 100 * steps[0]
     # guards are tracked exactly: diode currents at the off events are zero
     for e in r.events:

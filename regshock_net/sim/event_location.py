@@ -1,0 +1,280 @@
+"""Event location along one mode: the first instant in (t0, t1] at which a guard g = G z of the
+mode goes negative (or dips below zero between grid points).
+
+Guards are linear in the augmented state, so along a mode g(t) = G expm(M t) z0 is known in
+closed form. Events are bracketed on a grid fine for the mode's fastest dynamics (a power-of-two
+ladder that coarsens once fast transients have died out), a chunk of steps per batched
+evaluation; a dip between grid points shows as a sign change of g' and is found by Newton on
+g' with g''. The crossing is refined by Newton steps on the exact slope inside the bracket
+(bisection where Newton would leave it), to 1e-13 max(1, t). Where the guards' states are few
+and diagonalisable (``guard_curves``), bracketing and Newton steps evaluate the guards as
+exponential polynomials; elsewhere they propagate the state exactly (``propagator``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .guard_curves import GuardCurves
+from .mode_selection import ZERO
+from .model import AugmentedMode, ModeKey
+
+CHUNK = 16                # bracketing steps taken in one batched product
+MODAL_CHUNK = 64          # ... on the modal form (an exponential of a (chunk, |S|) outer product)
+CHUNK_ELEMENTS = 400_000  # ... as long as the stacked step matrices stay this small
+
+
+class EventLocator:
+    """Finds guard crossings along modes; per-mode data (guard derivatives, modal form) is kept
+    across runs. `modal`: use the guards' modal form where it is exact."""
+
+    def __init__(self, modal: bool = True):
+        self.modal = modal
+        self.kernels: dict[ModeKey, Kernel] = {}
+
+    def next_event(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray, z: np.ndarray, t0: float,
+                   t1: float) -> tuple[float, np.ndarray] | None:
+        """(t_event, z_event) of the first crossing of guard rows G of mode `key` in (t0, t1]
+        from state z at t0, or None. The bracketing grid is walked a chunk of equal steps at a
+        time (one batched evaluation per chunk), on the guards' modal form where it is exact,
+        else on exact steps."""
+        kern = self.kernel(key, aug, G)
+        if kern.curves is not None:
+            cv = kern.curves
+            c = cv.coordinates(z)
+            walker = _ModalWalk(aug, kern, c, z)
+        else:
+            walker = _ExactWalk(aug, kern, z)
+        both, absG, row_max = walker.both, walker.absG, walker.row_max
+        r = absG.shape[0]
+        zk = walker.start
+        start = both @ zk
+        gk, dk = start[:r], start[r:]
+        gk[np.abs(gk) <= _zero_tolerance(absG, zk, row_max=row_max)] = 0.0     # starts on its boundary
+        tau_k, span = 0.0, t1 - t0
+        while tau_k < span:
+            h = grid_step(aug, tau_k)
+            left = span - tau_k
+            if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
+                h, k = left, 1
+            else:
+                k = int(min(walker.chunk, max(1.0, np.floor(left / h - 1e-9))))
+            Z = walker.steps(tau_k, h, k, zk)                  # at tau_k + h, ..., tau_k + k h
+            Y = Z @ both.T
+            Gn, Dn = Y[:, :r], Y[:, r:]
+            Dp = np.concatenate((dk[None], Dn[:-1]))
+            crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
+            negative = Gn < 0
+            if negative.any():
+                tol = _zero_tolerance(absG, Z, row_max=row_max)
+                crossing |= Gn < -tol
+            elif crossing.any():
+                tol = _zero_tolerance(absG, Z, row_max=row_max)
+            else:
+                zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
+                tau_k = span if k == 1 and h == left else tau_k + k * h
+                continue
+            Gp = np.concatenate((gk[None], Gn[:-1]))
+            for j in np.nonzero(crossing.any(axis=1))[0]:
+                a = tau_k + j * h
+                hit, row = None, None
+                for i in np.nonzero(crossing[j])[0]:
+                    curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
+                    root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
+                    if root is not None and (hit is None or root < hit):
+                        hit, row = root, i
+                if hit is not None:
+                    hit, z_hit = walker.event(hit, row, t0)
+                    return t0 + hit, z_hit
+            zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
+            tau_k = span if k == 1 and h == left else tau_k + k * h
+        return None
+
+    def kernel(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray) -> "Kernel":
+        """Per-mode event-location data: guard rows and their derivatives, modal form."""
+        kern = self.kernels.get(key)
+        if kern is None:
+            GM = G @ aug.M
+            h = grid_step(aug, 0.0)
+            curves = GuardCurves.build(aug.M, G, aug.phi, h) if self.modal else None
+            GMM = GM @ aug.M
+            absG = np.abs(G)
+            kern = self.kernels[key] = Kernel(G, GM, GMM, absG, curves, np.stack([G, GM, GMM], axis=1),
+                                                np.vstack([G, GM]), absG.max(axis=1, initial=0.0))
+        return kern
+
+    @staticmethod
+    def _root(at, a, b, ga, gb, t0, tol):
+        """First zero of a guard g(tau) in (a, b] going negative, or None; at(tau) gives
+        (g, g', g'') there."""
+        values: dict[float, np.ndarray] = {}
+
+        def point(tau: float) -> np.ndarray:
+            if tau not in values:
+                values[tau] = at(tau)
+            return values[tau]
+        f = lambda tau: float(point(tau)[0])  # noqa: E731
+        xtol = 1e-13 * max(1.0, t0 + b)
+        if gb >= -tol:                               # a dip between grid points?
+            fd = lambda tau: float(point(tau)[1])  # noqa: E731
+            if not fd(a) < 0 < fd(b):                # rounding flipped a tiny slope: no dip
+                return None
+            # the minimiser only to 1e-6 of the step: the value there is within g'' (1e-6 h)^2 / 2
+            # of the minimum, far below the zero tolerance
+            tm = _newton_bisection(lambda tau: (-float(point(tau)[1]), -float(point(tau)[2])), a, b,
+                                   max(xtol, 1e-6 * (b - a)), -fd(a), -fd(b))
+            if f(tm) >= -tol:
+                return None
+            b, gb = tm, f(tm)
+        if ga <= 0:                                  # starts at zero: find where it is still >= 0
+            lo = a
+            step = (b - a) * 1e-6
+            while step > 1e-15 * max(1.0, t0 + a) and f(a + step) < 0:
+                step /= 10
+            if f(a + step) < 0:
+                return a if a > 0 else max(step, 1e-15 * max(1.0, t0))
+            a = lo + step
+        fa, fb = f(a), f(b)
+        if fb >= 0:
+            return None
+        if fa <= 0:
+            return a
+        return _newton_bisection(lambda tau: (f(tau), float(point(tau)[1])), a, b, xtol, fa, fb)
+
+
+def grid_step(aug: AugmentedMode, tau: float) -> float:
+    """Bracketing step at tau into a segment: 0.2 / |lambda| of the fastest mode still alive
+    (a stable mode is gone once Re(lambda) tau < -40), on a power-of-two ladder so the
+    step exponentials are reused. A fast transient after an event is resolved, then the
+    step grows to the slow dynamics."""
+    lam = aug.eigenvalues
+    if lam.size == 0:
+        return np.inf
+    ladder = aug.__dict__.get("_grid_ladder")
+    if ladder is None:
+        ladder = aug.__dict__["_grid_ladder"] = (float(np.abs(lam).max()) or 1e-9, float(lam.real.min()))
+    fastest, min_real = ladder
+    if tau * min_real > -40.0:               # every mode still alive: the finest step
+        return 0.2 / fastest
+    alive = np.abs(lam[lam.real * tau > -40.0])
+    rate = max(float(alive.max()) if alive.size else 0.0, 1e-9)
+    h_min = 0.2 / fastest
+    return h_min * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0)))
+
+
+@dataclass
+class Kernel:
+    """Per-mode event-location data."""
+    G: np.ndarray
+    GM: np.ndarray
+    GMM: np.ndarray
+    absG: np.ndarray
+    curves: GuardCurves | None
+    rows: np.ndarray           # (guards, 3, dim): G, G M, G M^2 row by row
+    both: np.ndarray           # (2 guards, dim): G above G M
+    row_max: np.ndarray        # largest |G| of each row (the zero tolerance's floor)
+
+
+class _ExactWalk:
+    """Bracketing on exact steps of the mode (any M)."""
+    chunk = CHUNK
+
+    def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
+        self.aug, self.z = aug, z
+        self.both, self.absG, self.row_max = kern.both, kern.absG, kern.row_max
+        self.rows = kern.rows
+        self.start = z
+        self.chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
+        self._states: dict[float, np.ndarray] = {}
+
+    def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
+        return self.aug.steps(h, k, zk)
+
+    def _z(self, tau: float) -> np.ndarray:
+        if tau not in self._states:
+            self._states[tau] = self.aug.propagate(tau, self.z) if tau else self.z
+        return self._states[tau]
+
+    def curve(self, i: int, on_boundary: bool = False):
+        rows = self.rows[i]
+        return lambda tau: rows @ self._z(tau)
+
+    def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
+        """(instant, exact state) of the event found at tau on guard `row`."""
+        return tau, self.aug.propagate(tau, self.z)
+
+
+class _ModalWalk(_ExactWalk):
+    """Bracketing on the guards' modal form (``guard_curves``). A guard that starts on its
+    boundary (just switched) is followed on the exact propagation, where its first values are
+    far below the modal form's rounding; the state at an event is propagated exactly, and the
+    instant polished by a Newton step on the exact guard."""
+
+    def __init__(self, aug: AugmentedMode, kern: Kernel, c: np.ndarray, z: np.ndarray):
+        super().__init__(aug, kern, z)
+        cv = kern.curves
+        self.cv, self.c = cv, c
+        self.G, self.GM = cv.G, cv.GM
+        self.both, self.absG, self.row_max = cv.both, cv.absG, kern.row_max
+        self.start = z[cv.S]
+        self.chunk = MODAL_CHUNK
+
+    def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
+        return self.cv.states(self.c, tau + h * np.arange(1, k + 1))
+
+    def curve(self, i: int, on_boundary: bool = False):
+        return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
+
+    def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
+        """(instant, exact state) of the event found at tau on guard `row`: one Newton step on
+        the exactly propagated guard where the modal root is off by more than the root's
+        tolerance (it is within rounding of cond(V) eps)."""
+        z = self.aug.propagate(tau, self.z)
+        zs = z[self.cv.S]
+        g, slope = float(self.G[row] @ zs), float(self.GM[row] @ zs)
+        if slope < 0 and g != 0.0:
+            step = -g / slope
+            if abs(step) > 1e-13 * max(1.0, t0 + tau) and tau + step > 0:
+                tau += step
+                z = self.aug.propagate(tau, self.z)
+        return tau, z
+
+
+def _newton_bisection(value_and_slope, a: float, b: float, xtol: float,
+                      fa: float | None = None, fb: float | None = None) -> float:
+    """Root of g in (a, b] with g(a) > 0 > g(b): Newton steps on the exact slope from the
+    secant point, kept inside the bracket (a bisection wherever Newton would leave it or
+    stall). Converges quadratically at a simple crossing: an event costs a few propagations."""
+    lo, hi = a, b
+    tau = a + (b - a) * fa / (fa - fb) if fa is not None and fb is not None and fa > fb else b
+    g, dg = value_and_slope(tau)
+    for _ in range(200):
+        if g == 0.0:
+            return tau
+        if g > 0:
+            lo = tau
+        else:
+            hi = tau
+        step = -g / dg if dg != 0.0 else np.inf
+        new = tau + step
+        if not lo < new < hi or abs(step) > 0.5 * (hi - lo):
+            new = 0.5 * (lo + hi)
+        if hi - lo <= xtol or abs(new - tau) <= xtol:
+            return new
+        tau = new
+        g, dg = value_and_slope(tau)
+    return hi
+
+
+def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO,
+                    row_max: np.ndarray | None = None) -> np.ndarray:
+    """Size under which G_i w counts as zero, for one state w (-> per row) or a stack of states
+    (k, dim) (-> (k, rows)): relative to the terms of the row, with a floor relative to the row
+    and state norms (a sum of terms that all vanish is rounding). `row_max`: absG's row maxima."""
+    aw = np.abs(w)
+    if row_max is None:
+        row_max = absG.max(axis=1, initial=0.0)
+    if aw.ndim == 1:
+        return rel * (absG @ aw) + (1e-3 * rel * float(aw.max(initial=0.0))) * row_max + 1e-300
+    return rel * (aw @ absG.T) + (1e-3 * rel) * row_max * aw.max(axis=-1, initial=0.0)[..., None] + 1e-300
