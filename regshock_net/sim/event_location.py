@@ -127,6 +127,7 @@ class EventLocator:
             if f(tm) >= -tol:
                 return None
             b, gb = tm, f(tm)
+        fa, fb = ga, gb                              # the grid's values bracket the crossing
         if ga <= 0:                                  # starts at zero: find where it is still >= 0
             lo = a
             step = (b - a) * 1e-6
@@ -135,7 +136,7 @@ class EventLocator:
             if f(a + step) < 0:
                 return a if a > 0 else max(step, 1e-15 * max(1.0, t0))
             a = lo + step
-        fa, fb = f(a), f(b)
+            fa, fb = f(a), f(b)                      # on this (exact) curve
         if fb >= 0:
             return None
         if fa <= 0:

@@ -20,6 +20,7 @@ the core, closed forms for the sine products and for expm(Mc t) w0 times a sine.
 """
 from __future__ import annotations
 
+import math
 from functools import cached_property
 
 import numpy as np
@@ -133,6 +134,12 @@ class Propagator:
 
     def rotate(self, xi: np.ndarray, t) -> np.ndarray:
         """Sine states after time t (scalar -> (2K,), array (k,) -> (k, 2K))."""
+        if self.omega.size <= 4 and np.ndim(t) == 0:           # a few sines: scalar arithmetic
+            out = []
+            for w, sn, cs in zip(self.omega.tolist(), xi[0::2].tolist(), xi[1::2].tolist()):
+                c, s = math.cos(w * t), math.sin(w * t)
+                out += [sn * c + cs * s, cs * c - sn * s]
+            return np.array(out)
         ang = np.multiply.outer(np.asarray(t, dtype=float), self.omega)
         c, s = np.cos(ang), np.sin(ang)
         sn, cs = xi[0::2], xi[1::2]
