@@ -26,6 +26,15 @@ leaves it, never expanded (continued fractions: its size grows linearly along a 
 collected forms grow about 6.5x per mass). From DIRECT_UNKNOWNS unknowns, ``.evaluate`` solves
 the bound equations numerically for the whole batch of frequencies (symbolic/nodal_numeric.py).
 
+A response is *large* when the equations hold more than EXPANDED_SYMBOLS element values (a
+chain of 5 masses with its springs and dampers has 14): the expanded rational function then
+has hundreds to millions of terms (the exact symbolic route costs about 10x per mass), so its
+text, LaTeX and JSON forms are the nested form, it is evaluated by the numeric solve whatever
+the number of unknowns, and its default frequency range comes from the natural frequencies
+of the bound equations (the finite eigenvalues of the matrix polynomial M(s), numerically).
+Up to EXPANDED_SYMBOLS values the exact route takes under about a second and the expanded
+forms are printed.
+
 Conventions (DESIGN section 2, force-current analogy): a port (a, b) has across
 u = x_a - x_b; the driving-point *mobility* is Y = u / F with a unit flow F injected into a
 and taken out at b, every source zeroed; the *impedance* is Z = F / u with a unit across
@@ -47,6 +56,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Sequence
 
+import numpy as np
 import sympy as sp
 
 from ..core.elements import GROUND, Branch, Coupling, Element, Kind, Signal
@@ -54,6 +64,7 @@ from ..core.errors import AnalysisError, ParameterError
 from ..core.network import as_network
 from ..sim.model import Model
 from ..symbolic.nodal import K_NUM, S, NodalEquations, field_of, nodal_equations
+from ..symbolic.nodal_numeric import LaurentSystem, laurent_system
 from .frequency_response import FrequencyResponse
 
 __all__ = ["S", "FrequencyResponse", "FrequencyAnalysis", "SourceEquivalent", "impedance", "mobility",
@@ -61,6 +72,8 @@ __all__ = ["S", "FrequencyResponse", "FrequencyAnalysis", "SourceEquivalent", "i
 
 DIRECT_UNKNOWNS = 24   # from this many nodal unknowns, numbers are evaluated by a numeric solve per
                        # frequency (the exact rational function's coefficients outgrow floating point)
+EXPANDED_SYMBOLS = 12  # above this many element values a response is large: printed nested,
+                       # evaluated numerically (module doc)
 _PORT_DRIVE = "__port_drive__"       # channel of the across driver added for an impedance
 _SHORT = "__port_short__"            # channel of the short added for a blocked flow
 
@@ -346,6 +359,7 @@ class FrequencyAnalysis:
 
     def _response(self, eqs: NodalEquations, i: int, label: str, description: str) -> FrequencyResponse:
         subs = self._subs
+        large = len(eqs.symbols) > EXPANDED_SYMBOLS
 
         def sym():
             K = field_of(eqs.symbols)
@@ -359,20 +373,74 @@ class FrequencyAnalysis:
             return eqs.solve(K_NUM, subs)[i]
         solver: list = []
 
-        def solve_numerically(s_values):
+        def system() -> LaurentSystem:
             if not solver:
-                solver.append(eqs.numeric(subs))
-            return solver[0](s_values)[:, i]
+                solver.append(laurent_system(eqs.n, eqs.rows, eqs.rhs, eqs.forms, subs))
+            return solver[0]
+
+        def solve_numerically(s_values):
+            return system().evaluate(s_values)[:, i]
+        bound = subs is not None
         return FrequencyResponse(sym, num, label=label, user_values=self.user_values, values=self.values,
                                  description=description,
-                                 direct=solve_numerically if subs is not None and eqs.n >= DIRECT_UNKNOWNS else None,
-                                 nested=lambda: eqs.nested()[i])
+                                 direct=solve_numerically if bound and (large or eqs.n >= DIRECT_UNKNOWNS) else None,
+                                 nested=lambda: eqs.nested()[i], large=large,
+                                 natural=(lambda: natural_frequencies(system())) if bound else None)
 
     def _equations(self, *, inject: Mapping[str, Any] | None = None, extra: Sequence[Branch] = (),
                    drive: str | None = None, outputs: Sequence[tuple], sign: int = 1) -> NodalEquations:
         """Modified-nodal Laplace equations of this mode for one drive, and the output forms."""
         return nodal_equations(list(self.branches) + list(extra), self.couplings, self.nodes, self.mode,
                                inject=inject, drive=drive, outputs=outputs, sign=sign)
+
+
+def natural_frequencies(system: LaurentSystem) -> np.ndarray:
+    """The nonzero finite roots s [rad/s] of det M(s) of bound nodal equations (the poles of
+    their responses before any cancellation), numerically: the generalized eigenvalues of the
+    first companion linearization of M(s) = sum_p s^p M_p, with s scaled by a power of two
+    near (|M_0| / |M_d|)^(1/d) and rows and columns equilibrated by powers of two (neither
+    changes an eigenvalue). Infinite eigenvalues (M_d singular), exact zeros and roots beyond
+    1e9 of the scale either way are left out."""
+    from scipy.linalg import eigvals
+    n = system.n
+    mats = {}
+    for k, p in enumerate(system.mpowers.tolist()):
+        a = np.zeros((n, n), dtype=complex)
+        np.add.at(a, (system.rows, system.cols), system.vals[k])
+        if np.any(a):
+            mats[p] = a
+    if not n or len(mats) < 2:
+        return np.zeros(0, dtype=complex)
+    lo, d = min(mats), max(mats)
+    ratio = np.abs(mats[lo]).max() / np.abs(mats[d]).max()
+    w0 = 2.0 ** round(float(np.log2(ratio)) / (d - lo))
+    coef = [mats.get(p, np.zeros((n, n), dtype=complex)) * w0 ** p for p in range(d + 1)]
+    big_x = np.eye(d * n, dtype=complex)
+    big_x[:n, :n] = coef[d]
+    big_y = np.zeros((d * n, d * n), dtype=complex)
+    for j in range(d):
+        big_y[:n, j * n:(j + 1) * n] = coef[d - 1 - j]
+    for j in range(1, d):
+        big_y[j * n:(j + 1) * n, (j - 1) * n:j * n] = -np.eye(n)
+    mag = np.abs(big_x) + np.abs(big_y)
+    r, c = np.ones(d * n), np.ones(d * n)
+    for _ in range(4):
+        r *= _pow2_reciprocal((mag * r[:, None] * c[None, :]).max(axis=1))
+        c *= _pow2_reciprocal((mag * r[:, None] * c[None, :]).max(axis=0))
+    big_x, big_y = big_x * r[:, None] * c[None, :], big_y * r[:, None] * c[None, :]
+    if not (big_x.imag.any() or big_y.imag.any()):
+        big_x, big_y = big_x.real, big_y.real
+    alpha, beta = eigvals(-big_y, big_x, homogeneous_eigvals=True)
+    finite = np.abs(beta) > 0
+    t = alpha[finite] / beta[finite]
+    t = t[(np.abs(t) > 1e-9) & (np.abs(t) < 1e9)]
+    return t * w0
+
+
+def _pow2_reciprocal(x: np.ndarray) -> np.ndarray:
+    """2^-e with x = m 2^e, 0.5 <= m < 1 (1 where x is 0): an exact scale factor."""
+    _, e = np.frexp(np.where(x > 0, x, 1.0))
+    return np.ldexp(1.0, -e)
 
 
 # --- convenience functions -------------------------------------------------------------------------

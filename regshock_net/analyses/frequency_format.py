@@ -1,5 +1,6 @@
 """Text, LaTeX and JSON forms of frequency responses: rational functions of s printed with
-numerator and denominator in descending powers of s (sympy-parsable as text)."""
+numerator and denominator in descending powers of s, or nested forms printed as they stand
+(sympy-parsable as text)."""
 from __future__ import annotations
 
 import math
@@ -7,8 +8,25 @@ from typing import Any, Iterable
 
 import numpy as np
 import sympy as sp
+from sympy.printing.str import StrPrinter
 
 from ..symbolic.nodal import S
+
+
+class _NestedPrinter(StrPrinter):
+    """sympy's text, with every double-precision number printed by its shortest round-trip
+    repr, so the text parses back to exactly the numbers it was printed from."""
+
+    def _print_Float(self, expr):
+        if expr._prec == 53:
+            return repr(float(expr))
+        return super()._print_Float(expr)
+
+
+def nested_text(expr: sp.Expr) -> str:
+    """A nested expression as sympy-parsable text, as it stands (nothing expanded), its
+    numbers exact (53-bit floats by their round-trip repr)."""
+    return _NestedPrinter().doprint(expr)
 
 
 def nice_number(c: float) -> sp.Expr:
@@ -97,12 +115,15 @@ def format_rational(expr: sp.Expr, latex: bool = False) -> str:
     return f"{n if n_single else '(' + n + ')'}/{d if d_single and '*' not in d else '(' + d + ')'}"
 
 
-def response_json(resp: Any, freqs_hz: Iterable[float] = (), symbolic: bool = False) -> dict:
+def response_json(resp: Any, freqs_hz: Iterable[float] = (), symbolic: bool = False,
+                  nested: bool | None = None) -> dict:
     """JSON form of a FrequencyResponse `resp`:
     {"expression": sympy-parsable text in s (numbers bound; with symbolic=True in the user's
-    parameters), "values": [[f_Hz, re, im], ...]} (non-finite parts as null)."""
+    parameters), "values": [[f_Hz, re, im], ...]} (non-finite parts as null). The expression is
+    the nested form where `nested` is True, or None and the response is large (``resp.large``),
+    else the expanded rational function."""
     freqs = [float(f) for f in freqs_hz]
-    text = resp.text("parameters" if symbolic else "numeric")
+    text = resp.text("parameters" if symbolic else "numeric", nested=nested)
     vals = resp.evaluate(np.array(freqs)) if freqs else np.array([], dtype=complex)
     rows = [[f, float(h.real) if np.isfinite(h.real) else None, float(h.imag) if np.isfinite(h.imag) else None]
             for f, h in zip(freqs, vals)]

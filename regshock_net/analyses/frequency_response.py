@@ -11,7 +11,7 @@ import sympy as sp
 from ..core.errors import AnalysisError, ParameterError
 from ..core.expressions import as_sympy
 from ..symbolic.nodal import K_NUM, S, dag_xreplace
-from .frequency_format import collect_s, format_rational, nice_number, response_json
+from .frequency_format import collect_s, format_rational, nested_text, nice_number, response_json
 
 TWO_PI = 2.0 * math.pi
 
@@ -42,7 +42,13 @@ class FrequencyResponse:
       for an undamped network they sit at the imaginary parts of the poles / zeros);
     - ``nested(form)``: H as a nested expression (the elimination's continued fractions, never
       expanded), whose size grows polynomially with the network where the collected forms above
-      grow exponentially; ``text("nested")`` / ``latex("nested")`` print it;
+      grow exponentially; ``text(nested=True)`` / ``latex(nested=True)`` print it;
+    - ``large``: True where the expanded forms would be large (the network has more than
+      ``EXPANDED_SYMBOLS`` element values, see analyses/frequency.py): ``text()``, ``latex()``
+      and ``to_json()`` then print the nested form, ``evaluate`` solves the network numerically
+      and ``default_range()`` comes from the network's natural frequencies (numeric
+      eigenvalues), so nothing forms the expanded rational function unless asked for
+      (``symbolic``, ``expression``, ``coefficients()``, ``poles_hz()``, ...);
     - ``latex()``, ``text()``, ``to_json(freqs)``, ``to_control()``, ``to_state_space()``.
 
     Responses combine with + - * / and numbers (the chapter 6 formulas), exactly.
@@ -51,11 +57,14 @@ class FrequencyResponse:
     def __init__(self, symbolic: Callable | tuple | None, numeric: Callable | Any | None, label: str = "H",
                  user_values: Mapping[sp.Symbol, sp.Expr] | None = None,
                  values: Mapping[sp.Symbol, float] | None = None, description: str = "",
-                 direct: Callable[[np.ndarray], np.ndarray] | None = None, nested: Callable | None = None):
+                 direct: Callable[[np.ndarray], np.ndarray] | None = None, nested: Callable | None = None,
+                 large: bool = False, natural: Callable[[], np.ndarray] | None = None):
         self._sym_src = symbolic
         self._nested_src = nested    # -> H as a nested sympy expression in the element symbols
         self._num_src = numeric
         self._direct = direct        # s -> H(s) by a numeric solve of the network (numbers bound)
+        self._natural = natural      # -> natural frequencies s [rad/s] of the network (numbers bound)
+        self.large = bool(large)     # the expanded forms would be large: print nested, evaluate numerically
         self.label = label
         self.description = description
         self.user_values = dict(user_values or {})
@@ -106,6 +115,9 @@ class FrequencyResponse:
                 return op(self.nested("elements"), other.nested("elements"))
             uv = {**self.user_values, **other.user_values}
             vals = None if self.values is None or other.values is None else {**self.values, **other.values}
+            large = self.large or other.large
+            natural = (lambda: np.concatenate([self._natural(), other._natural()])) \
+                if self._natural is not None and other._natural is not None else None
         else:
             c = sp.nsimplify(other) if isinstance(other, float) else as_sympy(other)
             if c.free_symbols:
@@ -123,6 +135,7 @@ class FrequencyResponse:
             def nested():
                 return op(self.nested("elements"), c)
             uv, vals = self.user_values, self.values
+            large, natural = self.large, self._natural
 
         def guard(f):
             def g():
@@ -132,7 +145,7 @@ class FrequencyResponse:
                     raise AnalysisError(f"{label}: division by a response that is identically zero") from None
             return g
         return FrequencyResponse(guard(sym), guard(num), label=label, user_values=uv, values=vals, direct=direct,
-                                 nested=nested)
+                                 nested=nested, large=large, natural=natural)
 
     def __add__(self, o): return self._combine(o, lambda a, b: a + b, f"({self.label} + {_lab(o)})")
     def __radd__(self, o): return self._combine(o, lambda a, b: b + a, f"({_lab(o)} + {self.label})")
@@ -200,19 +213,28 @@ class FrequencyResponse:
             return dag_xreplace(expr, {k: nice_number(v) for k, v in self.values.items()})
         raise AnalysisError(f"form '{form}' unknown; use parameters, elements or numeric")
 
-    def latex(self, form: str = "parameters") -> str:
-        """LaTeX of H(s), numerator and denominator in descending powers of s; form
-        'parameters' (the user's), 'elements' (element symbols), 'numeric' (numbers bound) or
-        'nested' (the nested form in the user's parameters, as it stands)."""
-        if form == "nested":
-            return sp.latex(self.nested())
+    def latex(self, form: str = "parameters", nested: bool | None = None) -> str:
+        """LaTeX of H(s) in form 'parameters' (the user's), 'elements' (element symbols) or
+        'numeric' (numbers bound): numerator and denominator in descending powers of s, or with
+        nested=True the nested form as it stands (nested=None: nested where the response is
+        ``large``). Form 'nested' is the nested form in the user's parameters."""
+        form, nested = self._printed(form, nested)
+        if nested:
+            return sp.latex(self.nested(form))
         return format_rational(self._form(form), latex=True)
 
-    def text(self, form: str = "parameters") -> str:
-        """H(s) as sympy-parsable text in descending powers of s (forms as for latex)."""
-        if form == "nested":
-            return sp.sstr(self.nested())
+    def text(self, form: str = "parameters", nested: bool | None = None) -> str:
+        """H(s) as sympy-parsable text (forms and nested as for latex); the nested form's
+        numbers are printed exactly (round-trip decimal)."""
+        form, nested = self._printed(form, nested)
+        if nested:
+            return nested_text(self.nested(form))
         return format_rational(self._form(form), latex=False)
+
+    def _printed(self, form: str, nested: bool | None) -> tuple[str, bool]:
+        if form == "nested":
+            return "parameters", True
+        return form, self.large if nested is None else bool(nested)
 
     def _form(self, form: str) -> sp.Expr:
         if form == "parameters":
@@ -302,8 +324,13 @@ class FrequencyResponse:
         return np.abs(p), -p.real / np.abs(p)
 
     def default_range(self) -> tuple[float, float]:
-        """A frequency range [Hz] that holds every nonzero pole and zero with a decade spare."""
-        mags = [abs(x) for x in np.concatenate([self.poles_hz(), self.zeros_hz()]) if abs(x) > 1e-12]
+        """A frequency range [Hz] that holds every nonzero pole and zero with a decade spare; for
+        a large response (``large``), every nonzero natural frequency of the network instead
+        (the numeric eigenvalues of its equations: the poles before any cancellation)."""
+        if self.large and self._natural is not None and self.values is not None:
+            mags = [abs(x) / TWO_PI for x in self._natural() if abs(x) > 0]
+        else:
+            mags = [abs(x) for x in np.concatenate([self.poles_hz(), self.zeros_hz()]) if abs(x) > 1e-12]
         if not mags:
             return 1e-2, 1e2
         return min(mags) / 10.0, max(mags) * 10.0
@@ -338,10 +365,11 @@ class FrequencyResponse:
         return self._extrema(-1.0, f_range, points)
 
     # --- export ---------------------------------------------------------------------------------------
-    def to_json(self, freqs_hz: Iterable[float] = (), symbolic: bool = False) -> dict:
+    def to_json(self, freqs_hz: Iterable[float] = (), symbolic: bool = False, nested: bool | None = None) -> dict:
         """{"expression": sympy-parsable text in s (numbers bound; with symbolic=True in the
-        user's parameters), "values": [[f_Hz, re, im], ...]} (non-finite parts as null)."""
-        return response_json(self, freqs_hz, symbolic)
+        user's parameters; nested as for text()), "values": [[f_Hz, re, im], ...]} (non-finite
+        parts as null)."""
+        return response_json(self, freqs_hz, symbolic, nested)
 
     def to_control(self):
         """python-control ``TransferFunction`` in s (needs the optional extra 'control')."""

@@ -17,6 +17,13 @@ resonances and a table at the ``--at`` frequencies; ``--latex`` prints the LaTeX
 ``--plot`` writes a Bode magnitude / phase PNG (over ``--range F1,F2``, default a decade
 beyond the poles and zeros), atomically.
 
+A large response (more than ``EXPANDED_SYMBOLS`` = 12 element values in the analysed mode, e.g.
+a chain of five or more masses with springs and dampers: see analyses/frequency.py) is printed
+in its nested form (text, ``--json``, ``--latex``), exact but never expanded, and every number
+(``--at`` values, resonances, ``--plot``) comes from the numeric solve of the network
+equations; its poles and zeros are not listed (they would need the expanded form) and the
+default range is a decade beyond the network's natural frequencies.
+
 Each handler takes the parsed arguments and returns an exit code; user errors are raised as
 ``RegshockError`` (exit 1) or ``UsageError`` (exit 2) subclasses for the main CLI to print on one line.
 """
@@ -89,10 +96,18 @@ def _summary(resp, freqs, rng) -> list[str]:
         num = resp.text("numeric")
     except RegshockError:
         return lines
-    lines.append(f"  bound: {num}")
-    poles, zeros = resp.poles_hz(), resp.zeros_hz()
-    lines.append(f"  poles [Hz]: {_fmt_roots(poles)}")
-    lines.append(f"  zeros [Hz]: {_fmt_roots(zeros)}")
+    if resp.large:
+        from ..analyses.frequency import EXPANDED_SYMBOLS
+        if {str(x) for x in resp.nested().free_symbols} - {"s"}:      # named parameters
+            lines.append(f"  bound: {num}")
+        lines.append(f"  (nested form: the network has more than {EXPANDED_SYMBOLS} element values, so the "
+                     f"expanded rational function, its poles and zeros are not formed; the numbers below "
+                     f"come from the numeric solve)")
+    else:
+        lines.append(f"  bound: {num}")
+        poles, zeros = resp.poles_hz(), resp.zeros_hz()
+        lines.append(f"  poles [Hz]: {_fmt_roots(poles)}")
+        lines.append(f"  zeros [Hz]: {_fmt_roots(zeros)}")
     res, anti = resp.resonances_hz(rng), resp.antiresonances_hz(rng)
     lines.append(f"  resonances (peaks of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in res) or 'none'}")
     lines.append(f"  anti-resonances (dips of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in anti) or 'none'}")
