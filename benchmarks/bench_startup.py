@@ -7,7 +7,11 @@ Each command runs in a fresh process, the best of --repeats wall times, and is c
 - `regshock check models/mmr_rig_velocity.yaml`      (target <= 4x)
 - `regshock simulate models/mmr_rig_torque.yaml --json`  (reported)
 
-Also prints `import regshock_net` and which heavy modules it loads (none is the contract).
+Also prints `import regshock_net` and which heavy modules it loads (none is the contract),
+and which of them `check` and `simulate` load (neither networkx nor pint for these netlists,
+whose units are coherent SI: core/units.py reads those without pint). With
+PYTHONDONTWRITEBYTECODE set, regshock's own modules are compiled from source in every process
+(about 50 ms more); the table says so.
 Usage: python benchmarks/bench_startup.py [--repeats N] [--json FILE]
 """
 from __future__ import annotations
@@ -42,9 +46,14 @@ def wall(cmd: list[str], repeats: int) -> float:
     return best
 
 
-def heavy_modules() -> str:
-    code = ("import regshock_net, sys; print(sorted(m for m in ('sympy', 'pint', 'matplotlib', "
-            "'networkx', 'scipy.optimize', 'scipy.linalg', 'numpy') if m in sys.modules))")
+HEAVY = ('sympy', 'pint', 'matplotlib', 'networkx', 'scipy.optimize', 'scipy.linalg', 'numpy')
+
+
+def heavy_modules(argv: list[str] | None = None) -> str:
+    """The heavy modules loaded by `import regshock_net`, or by `regshock ARGV...` run in-process."""
+    run = "" if argv is None else f"from regshock_net.cli import main; main({argv!r}); "
+    code = f"import sys, io, contextlib, regshock_net\nwith contextlib.redirect_stdout(io.StringIO()): {run or 'pass'}\n" \
+           f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
     return subprocess.run([PY, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
 
 
@@ -58,6 +67,8 @@ def main() -> int:
     times = {label: wall(cmd, args.repeats) for label, cmd, _ in CASES}
     base = times[CASES[0][0]]
     print(f"start-up, best of {args.repeats} processes; baseline python -c 'import numpy' = {base * 1e3:.0f} ms")
+    if os.environ.get("PYTHONDONTWRITEBYTECODE"):
+        print("(PYTHONDONTWRITEBYTECODE is set: regshock's modules are compiled in every process)")
     print(f"{'command':<56} {'time [ms]':>10} {'ratio':>7} {'target':>7}")
     rows = []
     for label, _, target in CASES:
@@ -68,9 +79,12 @@ def main() -> int:
         rows.append({"command": label, "seconds": times[label], "ratio": ratio, "target": target})
     mods = heavy_modules()
     print(f"heavy modules after 'import regshock_net': {mods}")
+    by_command = {label: heavy_modules(cmd[len(REGSHOCK):]) for label, cmd, _ in CASES[3:]}
+    for label, loaded in by_command.items():
+        print(f"heavy modules after '{label}': {loaded}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"rows": rows, "heavy_modules": mods}, fh, indent=1)
+            json.dump({"rows": rows, "heavy_modules": mods, "heavy_modules_by_command": by_command}, fh, indent=1)
     return 0
 
 

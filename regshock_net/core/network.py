@@ -2,9 +2,8 @@
 from __future__ import annotations
 
 import math
-from typing import Iterable, Mapping, Sequence
+from typing import Hashable, Iterable, Mapping, Sequence
 
-import networkx as nx
 import sympy as sp
 
 from .elements import GROUND, Branch, Coupling, Element, Kind, check_name
@@ -213,34 +212,111 @@ def _describe(branches: Iterable[Branch]) -> str:
     return ", ".join(f"'{n}'" for n in names)
 
 
+# --- graphs: connectivity without a graph library (networkx costs 0.15 s of every start-up) ---------
+
+class DisjointSets:
+    """Union-find over hashable items (path halving, union by size): which items a set of
+    edges connects. Items are remembered in the order first seen."""
+
+    def __init__(self, items: Iterable[Hashable] = ()):
+        self._parent: dict = {}
+        self._size: dict = {}
+        for x in items:
+            self.add(x)
+
+    def add(self, x: Hashable) -> None:
+        if x not in self._parent:
+            self._parent[x] = x
+            self._size[x] = 1
+
+    def find(self, x: Hashable) -> Hashable:
+        self.add(x)
+        parent = self._parent
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def union(self, a: Hashable, b: Hashable) -> None:
+        ra, rb = self.find(a), self.find(b)
+        if ra != rb:
+            if self._size[ra] < self._size[rb]:
+                ra, rb = rb, ra
+            self._parent[rb] = ra
+            self._size[ra] += self._size[rb]
+
+    def connected(self, a: Hashable, b: Hashable) -> bool:
+        return a in self._parent and b in self._parent and self.find(a) == self.find(b)
+
+    def groups(self) -> list[set]:
+        """The connected sets, in the order of their first-seen item (the order in which
+        networkx.connected_components yields them for a graph built in the same order)."""
+        out: dict = {}
+        for x in self._parent:
+            out.setdefault(self.find(x), set()).add(x)
+        return list(out.values())
+
+
+def connected_components(nodes: Iterable[Hashable], edges: Iterable[tuple[Hashable, Hashable]]) -> list[set]:
+    """Connected sets of the graph of `nodes` and `edges` (edge ends not among the nodes join
+    it, after them), in the order of their first node."""
+    sets = DisjointSets(nodes)
+    for a, b in edges:
+        sets.union(a, b)
+    return sets.groups()
+
+
+class _Forest:
+    """A forest grown edge by edge (each edge joining two trees): the unique path between
+    two connected nodes, as the payloads of its edges."""
+
+    def __init__(self):
+        self.sets = DisjointSets()
+        self.adjacent: dict = {}
+
+    def add_edge(self, a: Hashable, b: Hashable, payload) -> None:
+        self.sets.union(a, b)
+        self.adjacent.setdefault(a, []).append((b, payload))
+        self.adjacent.setdefault(b, []).append((a, payload))
+
+    def path(self, a: Hashable, b: Hashable) -> list | None:
+        """Payloads of the edges from a to b, or None if they are not connected."""
+        if not self.sets.connected(a, b):
+            return None
+        back = {a: None}
+        queue = [a]
+        for node in queue:
+            if node == b:
+                break
+            for nxt, payload in self.adjacent.get(node, ()):
+                if nxt not in back:
+                    back[nxt] = (node, payload)
+                    queue.append(nxt)
+        out = []
+        while back[b] is not None:
+            b, payload = back[b]
+            out.append(payload)
+        return out[::-1]
+
+
 def check_topology(branches: list[Branch], couplings: list[Coupling], switches: Iterable[str] = ()) -> None:
     """Connectivity, across-source loops and flow-source cut-sets of one mode. Branches of
     `switches` count as closed connections (DESIGN: checks apply with every switch closed)."""
     switches = set(switches)
     branches = [Branch(b.name, b.element, b.a, b.b, Kind.CONDUCTANCE) if b.element in switches else b
                 for b in branches]
-    g = nx.MultiGraph()
-    g.add_node(GROUND)
-    for b in branches:
-        g.add_node(b.a)
-        g.add_node(b.b)
+    nodes = list(dict.fromkeys([GROUND] + [n for b in branches for n in (b.a, b.b)]))
     for b in branches:
         if b.a == b.b:
             raise TopologyError(f"both terminals on node '{b.a}'; an element must join two different nodes",
                                 element=b.element)
-        g.add_edge(b.a, b.b, branch=b)
-    for comp in nx.connected_components(g):
+    for comp in connected_components(nodes, ((b.a, b.b) for b in branches)):
         if GROUND not in comp:
             members = [b for b in branches if b.a in comp]
             raise TopologyError(f"nodes {sorted(comp)} have no path to ground (through {_describe(members)}); "
                                 f"connect one of them to ground", element=members[0].element if members else None)
     # potentials must be fixed by something other than flow sources
-    fixing = nx.Graph()
-    fixing.add_nodes_from(g.nodes)
-    for b in branches:
-        if b.kind is not Kind.FLOW_SOURCE:
-            fixing.add_edge(b.a, b.b)
-    for comp in nx.connected_components(fixing):
+    for comp in connected_components(nodes, ((b.a, b.b) for b in branches if b.kind is not Kind.FLOW_SOURCE)):
         if GROUND not in comp:
             srcs = [b for b in branches if b.kind is Kind.FLOW_SOURCE and (b.a in comp or b.b in comp)]
             raise TopologyError(f"cut-set of through sources: node(s) {sorted(comp)} are joined to the "
@@ -248,16 +324,16 @@ def check_topology(branches: list[Branch], couplings: list[Coupling], switches: 
                                 f"nowhere to go and their potential floats; add a spring, damper or "
                                 f"mass to them", element=srcs[0].element)
     # loops made only of across sources
-    src = nx.Graph()
+    src = _Forest()
     for b in branches:
         if b.kind is Kind.ACROSS_SOURCE:
-            if src.has_node(b.a) and src.has_node(b.b) and nx.has_path(src, b.a, b.b):
-                path = nx.shortest_path(src, b.a, b.b)
-                loop = [src.edges[u, v]["branch"] for u, v in zip(path, path[1:])] + [b]
+            path = src.path(b.a, b.b)
+            if path is not None:
+                loop = path + [b]
                 raise TopologyError(f"loop of across sources {_describe(loop)}: their values would be "
                                     f"overdetermined; put an element with a flow law in the loop",
                                     element=b.element)
-            src.add_edge(b.a, b.b, branch=b)
+            src.add_edge(b.a, b.b, b)
 
 
 def as_network(obj: object) -> Network:

@@ -1,4 +1,14 @@
-"""Quantities with units ("25 mm", "1.21 kg*m^2") converted to SI through pint."""
+"""Quantities with units ("25 mm", "1.21 kg*m^2") converted to SI through pint.
+
+pint is the authority on units, but importing it and building its registry costs about a
+fifth of a second of every start-up, so a unit written in coherent SI (the symbols below,
+unprefixed, joined by * and / with integer powers, such as 'N*m*s/rad', 'kg*m^2' or
+'rad/s') is read here: its SI factor is exactly 1 and its dimension is the sum of its
+symbols' (tests/test_startup.py checks both against pint for every symbol and for generated
+expressions). Every other unit text (prefixes such as 'mm' or 'kN/m', 'rpm', 'deg', offset
+units, and anything malformed, with pint's error) goes to pint. Dimensions are ``Dimension``
+objects, which follow pint's dimensionality arithmetic and compare equal to it.
+"""
 from __future__ import annotations
 
 import functools
@@ -6,7 +16,7 @@ import math
 import os
 import re
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterator
 
 import sympy
 
@@ -16,7 +26,8 @@ from .expressions import as_sympy, parse_expression
 if TYPE_CHECKING:
     import pint
 
-__all__ = ["registry", "parse_quantity", "to_si", "frequency_hz", "angle_units", "dimension_of", "format_dimension"]
+__all__ = ["registry", "parse_quantity", "to_si", "frequency_hz", "angle_units", "dimension_of", "format_dimension",
+           "Dimension"]
 
 
 @functools.cache
@@ -31,6 +42,99 @@ def registry() -> "pint.UnitRegistry":
         return pint.UnitRegistry(cache_folder=folder)
     except OSError:
         return pint.UnitRegistry()
+
+
+class Dimension(Mapping):
+    """A dimensionality such as {'[length]': 1, '[time]': -2}, immutable and hashable, with
+    the arithmetic of pint's (a product drops the powers that cancel, a power keeps them);
+    equal to a pint dimensionality or a mapping of the same powers."""
+
+    __slots__ = ("_d",)
+
+    def __init__(self, powers: Mapping | None = None):
+        self._d = dict(powers.items()) if powers is not None else {}
+
+    def __getitem__(self, key: str):
+        return self._d[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._d)
+
+    def __len__(self) -> int:
+        return len(self._d)
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Dimension):
+            return self._d == other._d
+        items = getattr(other, "items", None)
+        if items is None:
+            return NotImplemented
+        return self._d == dict(items())
+
+    def __hash__(self) -> int:
+        return hash(frozenset(self._d.items()))
+
+    def __mul__(self, other: Mapping) -> "Dimension":
+        out = dict(self._d)
+        for key, power in other.items():
+            out[key] = out.get(key, 0) + power
+            if out[key] == 0:
+                del out[key]
+        return Dimension(out)
+
+    def __pow__(self, power: float) -> "Dimension":
+        return Dimension({key: p * power for key, p in self._d.items()})
+
+    def __repr__(self) -> str:
+        return f"Dimension({self._d!r})"
+
+    def __str__(self) -> str:
+        return format_dimension(self)
+
+
+_M, _L, _T, _I = "[mass]", "[length]", "[time]", "[current]"
+# coherent SI symbols: (dimension, power of the radian), one SI unit each (factor exactly 1)
+_COHERENT: dict[str, tuple[dict[str, int], int]] = {
+    "m": ({_L: 1}, 0), "kg": ({_M: 1}, 0), "s": ({_T: 1}, 0), "A": ({_I: 1}, 0),
+    "K": ({"[temperature]": 1}, 0), "mol": ({"[substance]": 1}, 0), "cd": ({"[luminosity]": 1}, 0),
+    "N": ({_M: 1, _L: 1, _T: -2}, 0), "J": ({_M: 1, _L: 2, _T: -2}, 0), "W": ({_M: 1, _L: 2, _T: -3}, 0),
+    "Pa": ({_M: 1, _L: -1, _T: -2}, 0), "Hz": ({_T: -1}, 0), "C": ({_I: 1, _T: 1}, 0),
+    "V": ({_M: 1, _L: 2, _T: -3, _I: -1}, 0), "ohm": ({_M: 1, _L: 2, _T: -3, _I: -2}, 0),
+    "S": ({_M: -1, _L: -2, _T: 3, _I: 2}, 0), "F": ({_M: -1, _L: -2, _T: 4, _I: 2}, 0),
+    "H": ({_M: 1, _L: 2, _T: -2, _I: -2}, 0), "Wb": ({_M: 1, _L: 2, _T: -2, _I: -1}, 0),
+    "T": ({_M: 1, _T: -2, _I: -1}, 0), "rad": ({}, 1), "sr": ({}, 2),
+}
+_UNIT_TERM = re.compile(r"\s*([A-Za-z]+)\s*(?:(?:\^|\*\*)\s*([+-]?[1-9]\d{0,2}))?\s*")   # pint refuses m^0
+_UNIT_OP = re.compile(r"([*/])(?!\*)")
+
+
+@functools.lru_cache(maxsize=512)
+def _coherent(unit: str) -> tuple[Dimension, int] | None:
+    """(dimension, power of the radian) of a coherent SI unit text such as 'N*m*s/rad',
+    'kg*m^2', '1/s' or 'm/s**2' (SI factor exactly 1); None for any other text, which is
+    pint's to read. Products and quotients bind left to right, as in pint."""
+    pos, sign, dims, radian = 0, 1, {}, 0
+    if unit.startswith("1/"):
+        pos, sign = 2, -1
+    while True:
+        term = _UNIT_TERM.match(unit, pos)
+        if term is None or term.group(1) not in _COHERENT:
+            return None
+        powers, rad = _COHERENT[term.group(1)]
+        exponent = sign * int(term.group(2) or 1)
+        for key, p in powers.items():
+            dims[key] = dims.get(key, 0) + p * exponent
+        radian += rad * exponent
+        pos = term.end()
+        if pos == len(unit):
+            break
+        op = _UNIT_OP.match(unit, pos)
+        if op is None:
+            return None
+        sign = -1 if op.group(1) == "/" else 1
+        pos = op.end()
+    return Dimension({k: p for k, p in dims.items() if p}), radian
+
 
 _NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
 _DIM_ORDER = ["[mass]", "[length]", "[time]", "[current]", "[temperature]",
@@ -65,12 +169,15 @@ def _parse_units(unit: str, text: str, what: str) -> pint.Unit:
 
 
 @functools.lru_cache(maxsize=512)
-def dimension_of(unit: str) -> pint.util.UnitsContainer:
+def dimension_of(unit: str) -> Dimension:
     """Dimensionality of a declared SI unit string such as 'N/m' or '1'."""
     if unit.strip() in ("", "1"):
-        return registry().dimensionless.dimensionality
+        return Dimension()
+    coherent = _coherent(unit)
+    if coherent is not None:
+        return coherent[0]
     try:
-        return registry().parse_units(unit).dimensionality
+        return Dimension(registry().parse_units(unit).dimensionality)
     except Exception as exc:
         raise ValueError(f"bad declared unit {unit!r}: {exc}") from None
 
@@ -94,12 +201,15 @@ def format_dimension(dims: Mapping[str, float]) -> str:
     return f"{num}/{den[0]}" if len(den) == 1 else f"{num}/({'*'.join(den)})"
 
 
-_SI_FACTORS: dict[str, tuple[float, object]] = {}       # unit text -> (SI factor, dimensionality)
+_SI_FACTORS: dict[str, tuple[float, Dimension]] = {}    # unit text -> (SI factor, dimensionality)
 
 
-def _si_factor(unit_text: str, text: str, what: str) -> tuple[float, object]:
-    """(SI value of one unit, its dimensionality), parsed by pint once per unit text (a netlist
-    with thousands of '1.5 N*s/m' values asks pint once)."""
+def _si_factor(unit_text: str, text: str, what: str) -> tuple[float, Dimension]:
+    """(SI value of one unit, its dimensionality): 1 for coherent SI, else parsed by pint once
+    per unit text (a netlist with thousands of '1.5 kN*s/m' values asks pint once)."""
+    coherent = _coherent(unit_text)
+    if coherent is not None:
+        return 1.0, coherent[0]
     if unit_text not in _SI_FACTORS:
         units = _parse_units(unit_text, text, what)
         one = registry().Quantity(1.0, units)
@@ -113,9 +223,9 @@ def _si_factor(unit_text: str, text: str, what: str) -> tuple[float, object]:
         except Exception:
             factor = math.nan
         if len(_SI_FACTORS) < 4096:
-            _SI_FACTORS[unit_text] = (factor, one.dimensionality)
+            _SI_FACTORS[unit_text] = (factor, Dimension(one.dimensionality))
         else:
-            return factor, one.dimensionality
+            return factor, Dimension(one.dimensionality)
     return _SI_FACTORS[unit_text]
 
 
@@ -184,9 +294,20 @@ def _units_of(value: object) -> "pint.Unit | None":
         return None
 
 
+def _coherent_of(value: object) -> tuple[Dimension, int] | None:
+    """_coherent of the unit of a 'NUMBER UNIT' string (None for anything else)."""
+    if not isinstance(value, str):
+        return None
+    parts = _split_quantity(value.strip())
+    return None if parts is None else _coherent(parts[1])
+
+
 def angle_units(text: object) -> bool:
     """True if `text` is a 'NUMBER UNIT' quantity whose unit holds an angle (rad, deg, rev,
     rpm): pint treats the radian as dimensionless, so an angular frequency needs care."""
+    coherent = _coherent_of(text)
+    if coherent is not None:
+        return coherent[1] != 0
     units = _units_of(text)
     return units is not None and "radian" in registry().Quantity(1.0, units).to_base_units()._units
 
@@ -208,17 +329,20 @@ def to_si(text: str | int | float, unit: str | None = None) -> float:
 
 # --- dimensions of expressions of parameters ------------------------------------------------------
 
-def quantity_dimension(value: object) -> pint.util.UnitsContainer | None:
+def quantity_dimension(value: object) -> Dimension | None:
     """Dimension of a 'NUMBER UNIT' string; None for a bare number or an expression."""
+    coherent = _coherent_of(value)
+    if coherent is not None:
+        return coherent[0]
     units = _units_of(value)
-    return None if units is None else units.dimensionality
+    return None if units is None else Dimension(units.dimensionality)
 
 
-def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> pint.util.UnitsContainer | None:
+def expression_dimension(expr: sympy.Expr, dims: Mapping[str, object]) -> Dimension | None:
     """Dimension of an expression of parameters whose dimensions are `dims` (None where a
     parameter was given without units: then the result is unknown, None). Raises
     ParameterError for a sum of unlike dimensions or a function of a dimensioned argument."""
-    one = registry().dimensionless.dimensionality
+    one = Dimension()
     if not as_sympy(expr).free_symbols:
         return None                      # a bare number: SI, dimension not stated
 

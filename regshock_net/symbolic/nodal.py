@@ -19,7 +19,6 @@ import random
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-import networkx as nx
 import numpy as np
 import sympy as sp
 from sympy.polys.matrices.dense import ddm_idet
@@ -27,6 +26,7 @@ from sympy.polys.matrices.dense import ddm_idet
 from ..core.elements import GROUND, Branch, Coupling, Kind
 from ..core.errors import AnalysisError
 from ..core.expressions import as_sympy
+from ..core.network import DisjointSets, connected_components
 from .nodal_numeric import laurent_system
 
 S = sp.Symbol("s")
@@ -334,26 +334,22 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
         if b.a == b.b:
             raise AnalysisError(f"element '{b.element}' has both terminals on node '{b.a}'")
     # floating groups: node levels that nothing but through sources ties to ground
-    g = nx.Graph()
-    g.add_nodes_from(nodes + [GROUND])
-    for b in branches:
-        if b.kind is not Kind.FLOW_SOURCE:
-            g.add_edge(b.a, b.b)
     group_of: dict[str, int] = {}
     groups: list[list[str]] = []
-    for comp in nx.connected_components(g):
+    for comp in connected_components(nodes + [GROUND],
+                                     ((b.a, b.b) for b in branches if b.kind is not Kind.FLOW_SOURCE)):
         if GROUND not in comp:
             groups.append(sorted(comp, key=nodes.index))
             for n in comp:
                 group_of[n] = len(groups) - 1
     # loops of across sources (a zeroed one is a short) leave their flows undetermined
-    sg = nx.Graph()
+    sg = DisjointSets()
     for b in branches:
         if b.kind is Kind.ACROSS_SOURCE:
-            if sg.has_node(b.a) and sg.has_node(b.b) and nx.has_path(sg, b.a, b.b):
+            if sg.connected(b.a, b.b):
                 raise AnalysisError(f"loop of across sources through '{b.element}' (zeroed sources are "
                                     f"shorts): the flows in it are undetermined")
-            sg.add_edge(b.a, b.b)
+            sg.union(b.a, b.b)
 
     def source_value(b: Branch):
         if drive is not None and b.signal is not None and b.signal.channel == drive:
