@@ -16,7 +16,8 @@ import pytest
 from scipy.linalg import expm
 
 import regshock_net as rn
-from regshock_net.sim.guard_curves import GuardCurves, guard_support
+from regshock_net.sim.guard_curves import GuardCurves
+from regshock_net.sim.propagator import state_support
 from regshock_net.sim.model import Model
 from regshock_net.sim.switching import SwitchingLogic
 from regshock_net.sim.trajectory import run
@@ -38,11 +39,11 @@ def _oscillator_with_sine(w=7.0):
     return M
 
 
-def test_support_is_the_closure_of_the_guard_columns():
+def test_state_support_is_the_closure_of_the_guard_columns():
     M = _oscillator_with_sine()
     G = np.array([[1.0, 0, 0, 0, 0, 0]])
-    assert guard_support(M, G).tolist() == [0, 1, 3, 4]           # q and the constant left out
-    assert guard_support(M, np.array([[0, 0, 1.0, 0, 0, 0]])).tolist() == [0, 1, 2, 3, 4]
+    assert state_support(M, G).tolist() == [0, 1, 3, 4]           # q and the constant left out
+    assert state_support(M, np.array([[0, 0, 1.0, 0, 0, 0]])).tolist() == [0, 1, 2, 3, 4]
 
 
 def test_modal_values_equal_the_matrix_exponential():

@@ -101,12 +101,22 @@ def _init_worker(evaluator) -> None:
     _WORKER["evaluator"] = evaluator
 
 
-def _evaluate_in_worker(point: Mapping[str, float]) -> dict:
-    return _WORKER["evaluator"].evaluate(point)
+def _evaluate_in_worker(points: Sequence[Mapping[str, float]]) -> list[dict]:
+    return [_WORKER["evaluator"].evaluate(p) for p in points]
 
 
-def _evaluate_on_dask(evaluator, point: Mapping[str, float]) -> dict:
-    return evaluator.evaluate(point)
+def _evaluate_on_dask(evaluator, points: Sequence[Mapping[str, float]]) -> list[dict]:
+    return [evaluator.evaluate(p) for p in points]
+
+
+CHUNK = 16      # points per task at most: a task costs ~0.3 ms of inter-process traffic, a point ~10 ms
+
+
+def _chunks(points: Sequence[Mapping[str, float]], workers: int) -> list[list]:
+    """The points in tasks of up to CHUNK, at least eight tasks per worker while there are
+    enough points (each row is computed alone, so the rows do not depend on the grouping)."""
+    size = max(1, min(CHUNK, len(points) // (8 * workers)))
+    return [list(points[i:i + size]) for i in range(0, len(points), size)]
 
 
 def default_workers() -> int:
@@ -140,10 +150,10 @@ def _run_processes(evaluator, points, workers: int) -> Iterator[dict]:
     ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
     with ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx,
                              initializer=_init_worker, initargs=(evaluator,)) as pool:
-        futures = [pool.submit(_evaluate_in_worker, p) for p in points]
+        futures = [pool.submit(_evaluate_in_worker, chunk) for chunk in _chunks(points, workers)]
         try:
             for f in as_completed(futures):
-                yield f.result()
+                yield from f.result()
         except BaseException:
             for f in futures:
                 f.cancel()
@@ -168,10 +178,11 @@ def _run_dask(evaluator, points, workers: int, scheduler: str | None) -> Iterato
         raise AnalysisError(f"cannot reach the Dask scheduler {scheduler or '(local)'}: {exc}") from None
     try:
         shared = client.scatter(evaluator, broadcast=True)
-        futures = client.map(_evaluate_on_dask, [shared] * len(points), points, pure=False)
+        chunks = _chunks(points, workers)
+        futures = client.map(_evaluate_on_dask, [shared] * len(chunks), chunks, pure=False)
         try:
             for f in as_completed(futures):
-                yield f.result()
+                yield from f.result()
         except BaseException:
             client.cancel(futures)
             raise

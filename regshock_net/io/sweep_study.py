@@ -8,6 +8,7 @@ by structure).
 """
 from __future__ import annotations
 
+import copy
 import os
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
@@ -17,8 +18,8 @@ from ..analyses.sweep_points import point_key
 from ..core.errors import AnalysisError, NetlistError
 from ..core.network import Network
 from ..sim.model import Model
-from .netlist import Netlist, loads_netlist
-from .yaml_reader import read_text_file
+from .netlist import Netlist, build_netlist
+from .yaml_reader import load_yaml, read_text_file
 
 
 def analysis_of(nl: Netlist, requested: AnalysisSpec | None = None) -> AnalysisSpec:
@@ -54,8 +55,12 @@ class NetlistEvaluator:
         return {k: v for k, v in self.__dict__.items() if k != "_state"} | {"_state": kept}
 
     def _load(self, point: Mapping[str, float]) -> Netlist:
+        """``loads_netlist`` of the text with the point's values; the YAML is parsed once per
+        process and each point builds from a copy of the document."""
         values = {**self.overrides, **{k: repr(float(v)) for k, v in point.items()}}
-        return loads_netlist(self.text, values, path=self.path, allow_outside=self.allow_outside)
+        if "document" not in self._state:
+            self._state["document"] = load_yaml(self.text, self.path)
+        return build_netlist(copy.deepcopy(self._state["document"]), self.path, values, self.allow_outside)
 
     @property
     def base(self) -> NetworkEvaluator:

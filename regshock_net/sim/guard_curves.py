@@ -19,20 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .propagator import state_support
+
 MAX_CONDITION = 1e6       # cond(V) above which the eigenvector basis is not trusted
 MATCH = 1e-11             # relative agreement with expm(M_SS h) required at construction
 MAX_STATES = 24           # beyond this many guard-relevant states (a many-sine road), the exact walk
                           # on the split propagator is cheaper than the dense modal products
-
-
-def guard_support(M: np.ndarray, G: np.ndarray) -> np.ndarray:
-    """Indices of the states guard rows G depend on along dz/dt = M z (closed under M)."""
-    need = np.any(G != 0, axis=0)
-    while True:
-        more = need | np.any(M[need] != 0, axis=0)
-        if np.array_equal(more, need):
-            return np.nonzero(need)[0]
-        need = more
 
 
 class GuardCurves:
@@ -53,7 +45,7 @@ class GuardCurves:
         rounding; `exact_phi(h)` is the mode's exact transition matrix at the grid step h."""
         if G.shape[0] == 0 or not np.isfinite(h) or h <= 0:
             return None
-        S = guard_support(M, G)
+        S = state_support(M, G)
         if S.size == 0 or S.size > MAX_STATES:
             return None
         Ms = M[np.ix_(S, S)]

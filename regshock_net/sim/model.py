@@ -7,6 +7,7 @@ z(t) = expm(M t) z(0) is exact for sums of sinusoids and polynomials, with A sin
 """
 from __future__ import annotations
 
+import math
 from functools import cached_property
 from typing import Mapping
 
@@ -16,12 +17,69 @@ import sympy as sp
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
 from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
+from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
+
+
+def _element_values(elements: list[Element], env: Mapping[sp.Symbol, float]
+                    ) -> tuple[dict[sp.Symbol, float], dict[str, dict[str, float]]]:
+    """``Network.element_values`` (symbol -> value, validated) and the values per element,
+    with the common cases read straight: a parameter that is a bare user parameter, or an
+    integer or float. Anything else is evaluated by the element (sympy), as are the errors."""
+    values: dict[sp.Symbol, float] = {}
+    per_element: dict[str, dict[str, float]] = {}
+    for el in elements:
+        vals = {}
+        for p in el.params:
+            expr = el.values[p.name]
+            number = env.get(expr) if isinstance(expr, sp.Symbol) else \
+                float(expr) if isinstance(expr, (sp.Integer, sp.Float)) else None
+            if type(number) is float and math.isfinite(number):
+                vals[p.name] = number
+            else:
+                vals[p.name] = el.numeric(p.name, env)
+        for p in el.params:
+            p.validate(vals[p.name], el.name)
+        per_element[el.name] = {p: vals[p] for p in el.values}
+        for p in el.params:
+            values[_symbol(el, p.name)] = vals[p.name]
+    return values, per_element
+
+
+_SYMBOLS: dict[tuple, sp.Symbol] = {}
+
+
+def _symbol(el: Element, param: str) -> sp.Symbol:
+    """``el.symbol(param)``, remembered by element name and parameter."""
+    if type(el).symbol is not Element.symbol:
+        return el.symbol(param)
+    key = (el.name, param, el.param(param).check == "positive")
+    if key not in _SYMBOLS:
+        if len(_SYMBOLS) > 100_000:
+            _SYMBOLS.clear()
+        _SYMBOLS[key] = el.symbol(param)
+    return _SYMBOLS[key]
+
+
+def _exosystem(network: Network, channels: dict) -> Exosystem:
+    """The inputs' exosystem of `channels` (waveforms, or constant levels: a diode's drop), shared
+    by the Models of one network whose channels are the same waveform objects and the same
+    levels (a sweep over element values); the last eight are kept."""
+    cache = network.__dict__.setdefault("_exosystems", [])
+    for held, exo in cache:
+        if held.keys() == channels.keys() and all(
+                (v is held[c]) if isinstance(v, Waveform) else
+                (not isinstance(held[c], Waveform) and float(v) == float(held[c])) for c, v in channels.items()):
+            return exo
+    exo = Exosystem({c: v if isinstance(v, Waveform) else constant_waveform(v) for c, v in channels.items()})
+    cache.insert(0, (dict(channels), exo))
+    del cache[8:]
+    return exo
 
 
 class Model:
@@ -31,22 +89,21 @@ class Model:
         network = as_network(network)
         self.network = network
         self.env = network.environment(overrides)
-        self.values = network.element_values(self.env)
         self.elements: list[Element] = network.flat_elements(self.env)
+        self.values, self.numeric_params = _element_values(self.elements, self.env)
         self.element_of = {e.name: e for e in self.elements}
         self.macro_members = network.macro_members(self.env)
         network.node_domains(self.env)
         self.nodes = network.nodes(self.env)
         self.node_index = {n: i for i, n in enumerate(self.nodes)}
-        self.numeric_params = {e.name: {p: self.values[e.symbol(p)] for p in e.values} for e in self.elements}
         self.switches = [e for e in self.elements if e.switching]
         self.switch_index = {e.name: i for i, e in enumerate(self.switches)}
         channels = {}
         for e in self.elements:
             channels.update(e.inputs())
             for ch, val in getattr(e, "constant_inputs", lambda num: {})(self.numeric_params[e.name]).items():
-                channels[ch] = constant_waveform(val)
-        self.exo = Exosystem(channels)
+                channels[ch] = val
+        self.exo = _exosystem(network, channels)
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}
         self._coef_cache: dict[sp.Expr, float] = {}
@@ -80,10 +137,18 @@ class Model:
         return br, cp
 
     def check(self) -> None:
-        """Topology checks with every switch closed (its first mode)."""
+        """Topology checks with every switch closed (its first mode), remembered per structure
+        (what they read: the branches' names, elements, nodes and kinds, the couplings' ports,
+        and the switches), so that a sweep over values checks once."""
         key = self.mode_key(None)
         br, cp = self.branches(key)
-        check_topology(br, cp, [s.name for s in self.switches])
+        names = tuple(s.name for s in self.switches)
+        shape = (tuple((b.name, b.element, b.a, b.b, b.kind) for b in br),
+                 tuple((c.port1, c.port2) for c in cp), names)
+        passed = self.network.__dict__.setdefault("_topology_passed", set())
+        if shape not in passed:
+            check_topology(br, cp, list(names))
+            passed.add(shape)
         if not self.switches:
             self.system(key)    # loops closed through transformers show in the reduction
 
@@ -236,18 +301,28 @@ class AugmentedMode:
 
     def lift_floating(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row over knowns -> (row over z, coefficients of the floating-group potentials)."""
-        out = np.zeros(self.dim)
-        c = np.zeros(len(self.system.groups))
-        for lab, v in zip(self.system.known_labels, row):
-            if v == 0:
-                continue
+        out, c = self.lift_rows(row[None, :])
+        return out[0], c[0]
+
+    def lift_rows(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rows over the mode's knowns (states, input derivatives, floating-group potentials)
+        -> (the rows over z, their coefficients of the floating-group potentials)."""
+        to_z, to_group = self._lift_maps
+        return R @ to_z, R @ to_group
+
+    @cached_property
+    def _lift_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        labels = self.system.known_labels
+        to_z = np.zeros((len(labels), self.dim))
+        to_group = np.zeros((len(labels), len(self.system.groups)))
+        for k, lab in enumerate(labels):
             if lab[0] == "x":
-                out[lab[1]] += v
+                to_z[k, lab[1]] = 1.0
             elif lab[0] == "w":
-                out[self.xis] += v * self.model.exo.row(lab[1], lab[2])
+                to_z[k, self.xis] = self.model.exo.row(lab[1], lab[2])
             else:
-                c[lab[1]] += v
-        return out, c
+                to_group[k, lab[1]] = 1.0
+        return to_z, to_group
 
     @cached_property
     def store_rows(self) -> tuple[list[str], np.ndarray]:

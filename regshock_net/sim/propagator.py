@@ -30,6 +30,19 @@ EIGEN_COND = 1e3         # cond(V) of the core's eigenvectors above which expm i
 EIGEN_MATCH = 1e-12      # agreement with scipy's expm required of the eigenbasis (a sanity check)
 
 
+def state_support(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Indices of the states that `rows` (over z) depend on along dz/dt = M z: their columns,
+    closed under "feeds" (every state whose rate a kept state needs). The kept states form an
+    invariant subsystem, so propagating or integrating only them is exact."""
+    need = np.any(rows != 0, axis=0) if rows.size else np.zeros(M.shape[0], dtype=bool)
+    feeds = M != 0
+    while True:
+        grown = need | np.any(feeds[need], axis=0)
+        if np.array_equal(grown, need):
+            return np.flatnonzero(need)
+        need = grown
+
+
 class Propagator:
     """z(t) = expm(M t) z0 for dz/dt = M z, where M[sines, sines] holds rotation blocks."""
 
@@ -205,60 +218,117 @@ class Propagator:
         return out
 
     # --- window integrals ----------------------------------------------------------------
-    def second_moment(self, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-        """Exact P = int_0^T z z^T dt and z(T)."""
-        d = self.dim
-        if T <= 0:
-            return np.zeros((d, d)), z0.copy()
-        if not self.split:
-            return _van_loan(*self.balanced, z0, T)
-        xi0 = z0[self.si]
-        w0 = z0[self.ci] - self.Y @ xi0
-        Pw, wT = _van_loan(*self.balanced, w0, T)
-        a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
-        a[0::2] = xi0[0::2] - 1j * xi0[1::2]
-        a[1::2] = xi0[1::2] + 1j * xi0[0::2]
-        om = np.repeat(self.omega, 2)
-        w = self.omega                           # the integrals depend on the blocks' frequencies only
-        pair = lambda X: np.repeat(np.repeat(X, 2, axis=0), 2, axis=1)  # noqa: E731
-        Pss = 0.5 * np.real(np.outer(a, a) * pair(_exp_integral(w[:, None] + w[None, :], T))
-                            + np.outer(a, a.conj()) * pair(_exp_integral(w[:, None] - w[None, :], T)))
-        C = self._core_sine_integral(w0, wT, a, om, T)
-        YC = C @ self.Y.T
-        Pyy = Pw + YC + YC.T + self.Y @ Pss @ self.Y.T
-        Pys = C + self.Y @ Pss
-        P = np.empty((d, d))
-        P[np.ix_(self.ci, self.ci)] = Pyy
-        P[np.ix_(self.ci, self.si)] = Pys
-        P[np.ix_(self.si, self.ci)] = Pys.T
-        P[np.ix_(self.si, self.si)] = Pss
-        zT = np.empty(d)
-        xiT = self.rotate(xi0, T)
-        zT[self.ci] = wT + self.Y @ xiT
-        zT[self.si] = xiT
-        return 0.5 * (P + P.T), zT
+    def second_moment(self, z0: np.ndarray, T: float, keep: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Exact P = int_0^T z z^T dt and z(T). With `keep`, indices of z closed under M (no
+        kept state depends on one left out: the node displacements feed nothing), P and z(T)
+        of those states alone, from the same split restricted to them (smaller exponentials)."""
+        if keep is not None and keep.size < self.dim:
+            cache = self.__dict__.setdefault("_restrictions", {})
+            part = cache.get(keep.tobytes())
+            if part is None:
+                part = cache[keep.tobytes()] = _Restriction(self, keep)
+            return _second_moment(part, z0[keep], T)
+        return _second_moment(self, z0, T)
 
     def _core_sine_integral(self, w0, wT, a, om, T) -> np.ndarray:
-        """int_0^T expm(Mc t) w0 xi(t)^T dt, column i = Re(a_i (Mc + j w_i)^-1 (e^{j w_i T} w(T) - w0))."""
-        B, d = self.balanced
-        n = B.shape[0]
-        cols = np.empty((n, om.size))
-        basis = self.eigenbasis
-        if basis is not None:                    # (B + j w)^-1 = V (lam + j w)^-1 V^-1, every w at once
-            lam, V, Vinv = basis
-            p, q = Vinv @ (wT / d), Vinv @ (w0 / d)
-            Q = (np.multiply.outer(p, np.exp(1j * self.omega * T)) - q[:, None]) / \
-                (lam[:, None] + 1j * self.omega[None, :])
-            v = d[:, None] * (V @ Q)
-            cols[:, 0::2] = np.real(a[0::2] * v)
-            cols[:, 1::2] = np.real(a[1::2] * v)
-            return cols
-        for k, w in enumerate(self.omega):
-            rhs = (np.exp(1j * w * T) * wT - w0) / d
-            v = d * np.linalg.solve(B + 1j * w * np.eye(n), rhs)
-            cols[:, 2 * k] = np.real(a[2 * k] * v)
-            cols[:, 2 * k + 1] = np.real(a[2 * k + 1] * v)
+        """int_0^T expm(Mc t) w0 xi(t)^T dt (``_core_sine_integral``)."""
+        return _core_sine_integral(self, w0, wT, a, om, T)
+
+
+class _Restriction:
+    """The states `keep` of a propagator alone, an invariant subsystem of its M, for the window
+    integrals: the sine blocks of the split that it holds, the rows of Y of its core (Y of a
+    subsystem is the restriction of Y: Mc Y - Y Ss = -Gs holds row by row over the kept core,
+    and the columns of sines it does not hold vanish there), its core balanced anew."""
+    eigenbasis = None
+
+    def __init__(self, prop: Propagator, keep: np.ndarray):
+        pos = np.full(prop.dim, -1)
+        pos[keep] = np.arange(keep.size)
+        self.dim = keep.size
+        blocks = [k for k in range(prop.omega.size) if pos[prop.si[2 * k]] >= 0] if prop.split else []
+        self.split = bool(blocks)
+        if self.split:
+            core = prop.ci[pos[prop.ci] >= 0]
+            self.ci = pos[core]
+            self.si = pos[np.concatenate([prop.si[2 * k: 2 * k + 2] for k in blocks])]
+            self.omega = prop.omega[blocks]
+            self.Y = prop.Y[np.ix_(np.flatnonzero(pos[prop.ci] >= 0),
+                                   np.concatenate([np.arange(2 * k, 2 * k + 2) for k in blocks]))]
+        else:
+            core = keep
+            self.ci, self.si = np.arange(keep.size), np.zeros(0, dtype=int)
+            self.omega, self.Y = np.zeros(0), np.zeros((keep.size, 0))
+        Mc = prop.M[np.ix_(core, core)]
+        self.balanced = _balance(Mc) if core.size > 1 else (Mc.copy(), np.ones(core.size))   # 1 x 1: balanced
+
+
+def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact P = int_0^T z z^T dt and z(T) of a propagator or a restriction `p`: Van Loan on the
+    core, closed forms for the sine products and for the core's response times a sine."""
+    d = p.dim
+    if T <= 0:
+        return np.zeros((d, d)), z0.copy()
+    if not p.split:
+        return _van_loan(*p.balanced, z0, T)
+    Y = p.Y
+    xi0 = z0[p.si]
+    w0 = z0[p.ci] - Y @ xi0
+    Pw, wT = _van_loan(*p.balanced, w0, T)
+    a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
+    a[0::2] = xi0[0::2] - 1j * xi0[1::2]
+    a[1::2] = xi0[1::2] + 1j * xi0[0::2]
+    om = np.repeat(p.omega, 2)
+    w = p.omega                              # the integrals depend on the blocks' frequencies only
+    E = np.repeat(np.repeat(_exp_integral(np.stack([w[:, None] + w[None, :], w[:, None] - w[None, :]]), T),
+                            2, axis=1), 2, axis=2)                 # per state pair, from the blocks'
+    Pss = 0.5 * np.real(np.outer(a, a) * E[0] + np.outer(a, a.conj()) * E[1])
+    C = _core_sine_integral(p, w0, wT, a, om, T)
+    YPss = Y @ Pss
+    YC = C @ Y.T
+    Pyy = Pw + YC + YC.T + YPss @ Y.T
+    Pys = C + YPss
+    nc = Pyy.shape[0]
+    blocks = np.empty((d, d))                # (core, sines) order, then permuted to z order
+    blocks[:nc, :nc], blocks[:nc, nc:], blocks[nc:, :nc], blocks[nc:, nc:] = Pyy, Pys, Pys.T, Pss
+    inv = np.argsort(np.concatenate([p.ci, p.si]))
+    P = blocks[inv][:, inv]
+    ang = p.omega * T                        # the sines at T: rotations
+    sn, cs = xi0[0::2], xi0[1::2]
+    xiT = np.empty_like(xi0)
+    xiT[0::2] = sn * np.cos(ang) + cs * np.sin(ang)
+    xiT[1::2] = cs * np.cos(ang) - sn * np.sin(ang)
+    zT = np.empty(d)
+    zT[p.ci] = wT + Y @ xiT
+    zT[p.si] = xiT
+    return 0.5 * (P + P.T), zT
+
+
+def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
+    """int_0^T expm(Mc t) w0 xi(t)^T dt, column i = Re(a_i (Mc + j w_i)^-1 (e^{j w_i T} w(T) - w0)):
+    from the core's eigenbasis where `p` has one, else one batched solve over the sines."""
+    B, d = p.balanced
+    n = B.shape[0]
+    cols = np.empty((n, om.size))
+    if n == 0:
         return cols
+    basis = p.eigenbasis
+    if basis is not None:                    # (B + j w)^-1 = V (lam + j w)^-1 V^-1, every w at once
+        lam, V, Vinv = basis
+        pT, q = Vinv @ (wT / d), Vinv @ (w0 / d)
+        Q = (np.multiply.outer(pT, np.exp(1j * p.omega * T)) - q[:, None]) / \
+            (lam[:, None] + 1j * p.omega[None, :])
+        v = d[:, None] * (V @ Q)
+        cols[:, 0::2] = np.real(a[0::2] * v)
+        cols[:, 1::2] = np.real(a[1::2] * v)
+        return cols
+    rhs = (np.exp(1j * p.omega * T)[:, None] * wT[None, :] - w0[None, :]) / d[None, :]     # (K, n)
+    shifted = B[None, :, :] + 1j * p.omega[:, None, None] * np.eye(n)[None, :, :]
+    V = d[None, :] * np.linalg.solve(shifted, rhs[:, :, None])[:, :, 0]                      # (K, n)
+    cols[:, 0::2] = np.real(a[0::2][:, None] * V).T
+    cols[:, 1::2] = np.real(a[1::2][:, None] * V).T
+    return cols
 
 
 def _balance(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -287,6 +357,11 @@ def _van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tup
     if d == 0:
         return np.zeros((0, 0)), z0.copy()
     w0 = z0 / scale
+    if d == 1:                                   # closed form: z0^2 (e^{2 b T} - 1) / (2 b)
+        b = float(B[0, 0])
+        x = 2.0 * b * T
+        growth = float(np.expm1(x) / x) if x != 0.0 else 1.0
+        return np.array([[float(z0[0]) ** 2 * T * growth]]), scale * (float(np.exp(b * T)) * w0)
     steps = max(1, int(np.ceil(T * np.linalg.norm(B, 1) / 0.5)))
     h = T / steps
     C = np.zeros((2 * d, 2 * d))

@@ -3,9 +3,13 @@
 The unknowns are the values of the energy stores at t = 0 (across of inerters/capacitors, flow
 of springs/inductors); positions and the inputs' exosystem are not unknowns (the exosystem is
 periodic by construction). A network without switches needs one linear solve; with switches,
-Newton iterations on the period map with a finite-difference Jacobian.
+the first period from rest is the orbit when its start lands on it (an engaged clutch locks
+the generator to the input), else plain periods and then Newton iterations on the period map
+with a finite-difference Jacobian, each stopping as soon as the stores return to 1e-13.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from scipy.linalg import lstsq
@@ -13,7 +17,7 @@ from scipy.linalg import lstsq
 from ..core.errors import SimulationError
 from .model import Model
 from .threads import small_matrices
-from .trajectory import Trajectory, run
+from .trajectory import WINDOW_SAMPLES, Trajectory, run, store_samples
 
 
 MAX_RESIDUAL = 1e-8     # relative |s(T) - s(0)| above which no periodic orbit was found
@@ -45,17 +49,29 @@ def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory
 def _store_vector(model: Model, traj: Trajectory, t: float, names: list[str]) -> np.ndarray:
     seg = next(s for s in reversed(traj.segments) if s.t0 <= t)
     aug = model.augmented(seg.key)
-    z = aug.propagate(t - seg.t0, seg.z0)
+    z = aug.propagate(t - seg.t0, seg.z0) if t > seg.t0 else seg.z0
     vals = model.store_values(seg.key, z)
     return np.array([vals.get(n, 0.0) for n in names])
 
 
 def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
-    """|s(T) - s(0)| relative to the largest store vector along the orbit."""
+    """|s(T) - s(0)| relative to the largest store vector along the orbit (sampled at the
+    times where the window samples the stored energy, ``WINDOW_SAMPLES``: one sampling
+    serves both)."""
     names = list(stores)
     s0 = _store_vector(model, traj, 0.0, names)
     s1 = _store_vector(model, traj, T, names)
-    scale = max(np.linalg.norm(_store_vector(model, traj, t, names)) for t in np.linspace(0, T, 33))
+    scale = max(np.linalg.norm(s0), np.linalg.norm(s1))
+    col = {n: i for i, n in enumerate(names)}
+    for _, aug, V in store_samples(traj, np.linspace(0, T, WINDOW_SAMPLES)):
+        rows_of = aug.store_rows[0]
+        if rows_of != names:                 # the store vector in the order of `names`
+            pick = [(col[n], k) for k, n in enumerate(rows_of) if n in col]
+            S = np.zeros((len(names), V.shape[1]))
+            S[[i for i, _ in pick]] = V[[k for _, k in pick]]
+            V = S
+        if V.size:
+            scale = max(scale, float(np.sqrt(np.max(np.sum(V * V, axis=0)))))
     return float(np.linalg.norm(s1 - s0) / max(scale, 1e-300))
 
 
@@ -85,15 +101,31 @@ def _period_map(model: Model, T: float, names: list[str], s: np.ndarray) -> tupl
     return _store_vector(model, traj, T, names), traj
 
 
-def _newton_orbit(model: Model, T: float, max_iter: int = 40) -> tuple[dict[str, float], Trajectory]:
-    """The stores on the orbit and the one-period trajectory from them."""
+def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
+                  ) -> tuple[dict[str, float], Trajectory]:
+    """The stores on the orbit and the one-period trajectory from them.
+
+    The first period runs from rest (or the network's initial values): its start's jump makes
+    the stores consistent, s(0+), and if s(T) = s(0+) to 1e-13 that run already is the orbit
+    (a generator an engaged clutch locks to the input from t = 0 on). Otherwise up to `plain`
+    plain periods from s(T) on, stopping as soon as one returns its stores to 1e-13, then
+    Newton on the period map from the last of them."""
     names = [b.name for bs in model.store_branches.values() for b in bs]
-    s = _store_vector(model, run(model, 2 * T), 2 * T, names)
-    for _ in range(1):                       # a plain period pulls toward the orbit
-        s = _period_map(model, T, names, s)[0]
-    scale = max(np.linalg.norm(s), 1e-12)
+    traj = run(model, T)
+    s0 = _store_vector(model, traj, 0.0, names)
+    s = _store_vector(model, traj, T, names)
+    if np.linalg.norm(s - s0) <= 1e-13 * max(np.linalg.norm(s0), 1e-12):
+        # the trajectory from s(0+) itself: a start from stores already consistent jumps by nothing
+        return dict(zip(names, s0)), dataclasses.replace(traj, initial_jump_energy=0.0)
     sT, traj = _period_map(model, T, names, s)
     F = sT - s
+    for _ in range(plain - 1):              # plain periods pull toward the orbit
+        if np.linalg.norm(F) <= 1e-13 * max(np.linalg.norm(s), 1e-12):
+            break
+        s = sT
+        sT, traj = _period_map(model, T, names, s)
+        F = sT - s
+    scale = max(np.linalg.norm(s), 1e-12)
     for _ in range(max_iter):
         if np.linalg.norm(F) <= 1e-13 * scale:
             break

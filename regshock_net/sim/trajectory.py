@@ -10,11 +10,15 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..core.elements import Kind
+from ..core.elements import GROUND, Kind
 from ..core.errors import SimulationError
-from .model import AugmentedMode, Model, ModeKey, second_moment
+from .model import AugmentedMode, Model, ModeKey
+from .propagator import state_support
 from .switching import SwitchingLogic, switching_logic
 from .threads import small_matrices
+
+
+WINDOW_SAMPLES = 65     # times in a window where the stored energy is sampled (its peak scales the balance)
 
 
 @dataclass
@@ -47,24 +51,8 @@ class Trajectory:
         """Per segment: (indices into times, mode, z at those times as columns)."""
         times = np.asarray(times, dtype=float)
         out = []
-        for k, seg in enumerate(self.segments):
-            last = k == len(self.segments) - 1
-            sel = np.nonzero((times >= seg.t0) & ((times < seg.t1) | (last & (times <= seg.t1 + 1e-12))))[0]
-            if sel.size == 0:
-                continue
-            aug = self.model.augmented(seg.key)
-            Z = np.empty((aug.dim, sel.size))
-            ts = times[sel]
-            dts = np.diff(ts)
-            uniform = sel.size > 2 and np.allclose(dts, dts[0], rtol=1e-9, atol=0)
-            z = aug.propagate(ts[0] - seg.t0, seg.z0) if ts[0] > seg.t0 else seg.z0.copy()
-            if uniform:
-                Z[:, 0] = z
-                Z[:, 1:] = aug.steps(float(dts[0]), sel.size - 1, z).T
-            else:
-                for i, t in enumerate(ts):
-                    Z[:, i] = aug.propagate(t - seg.t0, seg.z0)
-            out.append((sel, aug, Z))
+        for sel, seg, aug in _segment_samples(self, times):
+            out.append((sel, aug, _sample(aug, seg.z0, times[sel] - seg.t0)))
         return out
 
     def series(self, names: Sequence[str], times: np.ndarray) -> dict[str, np.ndarray]:
@@ -118,18 +106,23 @@ class Trajectory:
     # --- window integrals ---------------------------------------------------------------------
     @small_matrices
     def window(self, t0: float, t1: float) -> "WindowReport":
-        """Exact per-element energies over [t0, t1] and the energy balance."""
+        """Exact per-element energies over [t0, t1] and the energy balance.
+
+        Per segment, p = f u integrates to f^T P u with P = int z z^T dt taken (Van Loan) over
+        only the states the flows and acrosses depend on: the node displacements feed nothing,
+        so they are left out of the exponential (an invariant subsystem, exact)."""
         energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
         sources = dissipated = 0.0
-        for aug, P in self._second_moments(t0, t1):
-            for br in aug.system.branches:
-                e = float(np.sum(aug.power_form(br) * P))
-                energy[br.element] += e
-                if br.dissipative:
-                    dissipated += e
-                elif br.kind in (Kind.ACROSS_SOURCE, Kind.FLOW_SOURCE):
-                    sources += e
-        stored = self.stored_totals(np.linspace(t0, t1, 65))
+        for seg, aug, a, b in _pieces(self, t0, t1):
+            rows = _power_rows(aug)
+            za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
+            P = aug.propagator.second_moment(za, b - a, rows.support)[0]
+            e = np.einsum("ij,ij->i", rows.flow @ P, rows.across)
+            for name, v in zip(rows.elements, e.tolist()):
+                energy[name] += v
+            dissipated += float(np.sum(e[rows.dissipative]))
+            sources += float(np.sum(e[rows.source]))
+        stored = self.stored_totals(np.linspace(t0, t1, WINDOW_SAMPLES))
         stored_start, stored_end = stored[0], stored[-1]
         e_in = -sources
         residual = abs(e_in - dissipated - (stored_end - stored_start))
@@ -142,28 +135,25 @@ class Trajectory:
         """Exact mean and mean square over [t0, t1] of linear quantities (NODE, NODE.x,
         BRANCH.flow, BRANCH.across)."""
         sums = {n: [0.0, 0.0] for n in names}
-        for aug, P in self._second_moments(t0, t1):
+        for seg, aug, a, b in _pieces(self, t0, t1):
             one = np.zeros(aug.dim)
             one[aug.xis] = self.model.exo.one_row()
-            for n in names:
-                g = self._linear_row(aug, n)
+            rows = {n: self._linear_row(aug, n) for n in names}
+            finite = [g for g in rows.values() if not np.any(np.isnan(g))]
+            keep = state_support(aug.M, np.vstack(finite + [one]))
+            za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
+            P = aug.propagator.second_moment(za, b - a, keep)[0]
+            one_k = one[keep]
+            for n, g in rows.items():
                 if np.any(np.isnan(g)):           # floats in this mode: undefined
                     sums[n] = [np.nan, np.nan]
                     continue
-                sums[n][0] += float(g @ P @ one)
-                sums[n][1] += float(g @ P @ g)
+                gk = g[keep]
+                Pg = P @ gk
+                sums[n][0] += float(one_k @ Pg)
+                sums[n][1] += float(gk @ Pg)
         T = t1 - t0
         return {n: (s[0] / T, s[1] / T) for n, s in sums.items()}
-
-    def _second_moments(self, t0: float, t1: float):
-        """(mode, exact int z z^T dt) for each piece of every segment inside [t0, t1]."""
-        for seg in self.segments:
-            a, b = max(seg.t0, t0), min(seg.t1, t1)
-            if b <= a:
-                continue
-            aug = self.model.augmented(seg.key)
-            za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
-            yield aug, second_moment(aug, za, b - a)[0]
 
     def _linear_row(self, aug: AugmentedMode, name: str) -> np.ndarray:
         """Row over z of a linear quantity; an open switch has zero flow and its terminals'
@@ -181,10 +171,161 @@ class Trajectory:
         return aug.output(name)
 
     def stored_totals(self, times: np.ndarray) -> np.ndarray:
-        """Total stored energy [J] at the given times."""
-        names = [f"{name}.stored" for name in self.model.store_branches]
-        vals = self.series(names, np.asarray(times, dtype=float))
-        return np.sum([np.nan_to_num(v) for v in vals.values()], axis=0) if names else np.zeros(len(times))
+        """Total stored energy [J] at the given times (an element whose stored energy is not
+        defined in a mode, a floating store, counts 0 there)."""
+        times = np.asarray(times, dtype=float)
+        out = np.zeros(times.size)
+        if not self.model.store_branches:
+            return out
+        for sel, aug, V in store_samples(self, times):
+            rows = _stored_rows(aug, self.model)
+            if not rows.element.size:
+                continue
+            terms = rows.half_coef[:, None] * V[rows.store] ** 2
+            if np.all(np.isfinite(terms)):
+                out[sel] = np.sum(terms, axis=0)
+                continue
+            per_element = np.zeros((rows.n_elements, V.shape[1]))
+            np.add.at(per_element, rows.element, terms)
+            out[sel] = np.sum(np.nan_to_num(per_element), axis=0)
+        return out
+
+
+# --- sampling -------------------------------------------------------------------------------------
+
+def _pieces(traj: Trajectory, t0: float, t1: float):
+    """(segment, mode, a, b) for each piece [a, b] of a segment inside [t0, t1]."""
+    for seg in traj.segments:
+        a, b = max(seg.t0, t0), min(seg.t1, t1)
+        if b > a:
+            yield seg, traj.model.augmented(seg.key), a, b
+
+
+def _segment_samples(traj: Trajectory, times: np.ndarray):
+    """(indices into times, segment, mode) of the times each segment holds: [t0, t1), the
+    last segment [t0, t1 + 1e-12]."""
+    last = len(traj.segments) - 1
+    for k, seg in enumerate(traj.segments):
+        sel = np.nonzero((times >= seg.t0) & ((times < seg.t1) | ((k == last) & (times <= seg.t1 + 1e-12))))[0]
+        if sel.size:
+            yield sel, seg, traj.model.augmented(seg.key)
+
+
+def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
+    """Columns z(dt) = expm(M dt) z0 for increasing dts >= 0, `prop` a mode or a propagator
+    (its propagate and steps); a uniform grid by repeated steps of one exponential."""
+    Z = np.empty((z0.size, dts.size))
+    steps = np.diff(dts)
+    uniform = dts.size > 2 and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
+    z = prop.propagate(float(dts[0]), z0) if dts[0] > 0 else z0.copy()
+    if uniform:
+        Z[:, 0] = z
+        Z[:, 1:] = prop.steps(float(steps[0]), dts.size - 1, z).T
+    else:
+        for i, dt in enumerate(dts):
+            Z[:, i] = prop.propagate(float(dt), z0)
+    return Z
+
+
+def store_samples(traj: Trajectory, times: np.ndarray) -> list[tuple[np.ndarray, AugmentedMode, np.ndarray]]:
+    """Per segment: (indices into times, mode, values of the mode's store rows (``store_rows``:
+    across of across stores, flow of flow stores) at those times as columns). The last call is
+    remembered, so the steady-state residual and the window's stored energies share one
+    sampling."""
+    times = np.asarray(times, dtype=float)
+    key = times.tobytes()
+    memo = traj.__dict__.get("_store_samples")
+    if memo is not None and memo[0] == key:
+        return memo[1]
+    out = []
+    for sel, seg, aug in _segment_samples(traj, times):
+        rows = aug.store_rows[1]
+        out.append((sel, aug, rows @ _sample(aug, seg.z0, times[sel] - seg.t0) if rows.size
+                    else np.zeros((0, sel.size))))
+    traj.__dict__["_store_samples"] = (key, out)
+    return out
+
+
+# --- per-mode rows for the window integrals (cached on the mode) ------------------------------
+
+@dataclass
+class _PowerRows:
+    support: np.ndarray          # states the flows and acrosses depend on (closed under M)
+    flow: np.ndarray             # (branches, support): flow rows, 0 where floating
+    across: np.ndarray           # (branches, support): across rows, 0 where floating
+    elements: list[str]          # owning element per branch
+    dissipative: np.ndarray      # mask over branches
+    source: np.ndarray           # mask over branches: sources that are not dissipative
+
+
+@dataclass
+class _StoredRows:
+    store: np.ndarray            # (terms,): index into the mode's store_rows
+    half_coef: np.ndarray        # (terms,): C / 2
+    element: np.ndarray          # (terms,): index of the element whose stored energy it is
+    n_elements: int
+
+
+def _mode_cache(aug: AugmentedMode) -> dict:
+    return aug.__dict__.setdefault("_window_cache", {})
+
+
+def _lifted(aug: AugmentedMode, R: np.ndarray, floating: float) -> np.ndarray:
+    """Rows over the mode's knowns -> rows over z (``AugmentedMode.lift_rows``); a row that
+    depends on a floating potential (or is NaN) becomes `floating` throughout."""
+    if R.shape[0] == 0:
+        return np.zeros((0, aug.dim))
+    bad = np.isnan(R).any(axis=1)
+    out, c = aug.lift_rows(np.where(bad[:, None], 0.0, R))
+    bad |= (np.abs(c) > 1e-12).any(axis=1)
+    out[bad] = floating
+    return out
+
+
+def _power_rows(aug: AugmentedMode) -> _PowerRows:
+    cache = _mode_cache(aug)
+    if "power" not in cache:
+        sysm, num = aug.system, aug.num
+        brs = sysm.branches
+        nodes = set(sysm.unknown_index)
+        plain = all(("e", f"{b.name}.flow") not in nodes and ("e", f"{b.name}.across") not in nodes for b in brs)
+        if plain:
+            T = num.T                # potentials padded with ground (zeros) and absent nodes (NaN)
+            pad = np.vstack([T, np.zeros((1, T.shape[1])), np.full((1, T.shape[1]), np.nan)])
+            ground, absent = T.shape[0], T.shape[0] + 1
+            at = lambda n: ground if n == GROUND else sysm.unknown_index.get(("e", n), absent)  # noqa: E731
+            flows = T[[sysm.unknown_index[("f", b.name)] for b in brs]].reshape(len(brs), -1)
+            acrosses = pad[[at(b.a) for b in brs]] - pad[[at(b.b) for b in brs]]
+            F, U = _lifted(aug, flows, 0.0), _lifted(aug, acrosses.reshape(len(brs), -1), 0.0)   # floating: no power
+        else:                        # a node named like a quantity: the mode's own lookup
+            F = np.array([np.nan_to_num(aug.output(f"{b.name}.flow")) for b in brs]).reshape(len(brs), aug.dim)
+            U = np.array([np.nan_to_num(aug.output(f"{b.name}.across")) for b in brs]).reshape(len(brs), aug.dim)
+        keep = state_support(aug.M, np.vstack([F, U]))
+        cache["power"] = _PowerRows(
+            keep, F[:, keep], U[:, keep], [b.element for b in brs],
+            np.array([b.dissipative for b in brs], dtype=bool),
+            np.array([not b.dissipative and b.kind in (Kind.ACROSS_SOURCE, Kind.FLOW_SOURCE) for b in brs],
+                     dtype=bool))
+    return cache["power"]
+
+
+def _stored_rows(aug: AugmentedMode, model: Model) -> _StoredRows:
+    cache = _mode_cache(aug)
+    if "stored" not in cache:
+        names, _ = aug.store_rows
+        index = {n: i for i, n in enumerate(names)}
+        pick, half, group = [], [], []
+        for g, element in enumerate(model.store_branches):
+            prefix = element + "."
+            for b in aug.system.branches:
+                if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE) and (b.element == element or
+                                                                       b.element.startswith(prefix)):
+                    pick.append(index[b.name])
+                    half.append(0.5 * model.coef(b.coef))
+                    group.append(g)
+        cache["stored"] = _StoredRows(np.array(pick, dtype=int), np.array(half, dtype=float),
+                                      np.array(group, dtype=int), len(model.store_branches))
+    return cache["stored"]
 
 
 @dataclass

@@ -24,13 +24,13 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Mapping, Sequence
 
-import networkx as nx
 import numpy as np
 import sympy as sp
 
 from ..core.elements import GROUND, Branch, Coupling, Kind
 from ..core.errors import TopologyError
 from ..core.expressions import as_sympy
+from ..core.network import connected_components
 from .elimination import SingularSystem, SparseElimination
 
 Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
@@ -85,13 +85,9 @@ class ModeSystem:
         return row
 
     def _floating_groups(self) -> None:
-        g = nx.Graph()
-        g.add_nodes_from(self.nodes + [GROUND])
-        for b in self.branches:
-            if b.kind is not Kind.FLOW_SOURCE:
-                g.add_edge(b.a, b.b)
-        self.groups: list[list[str]] = [sorted(c, key=self.nodes.index) for c in nx.connected_components(g)
-                                        if GROUND not in c]
+        comps = connected_components(self.nodes + [GROUND],
+                                     ((b.a, b.b) for b in self.branches if b.kind is not Kind.FLOW_SOURCE))
+        self.groups: list[list[str]] = [sorted(c, key=self.nodes.index) for c in comps if GROUND not in c]
         self.floating = {n: i for i, c in enumerate(self.groups) for n in c}
 
     def _signal_linear(self, b: Branch, sign: int = 1) -> Linear:
@@ -292,43 +288,61 @@ class ModeSystem:
         where = [(w, i, j) for w, i, j, _ in entries]
         return f, where
 
+    @cached_property
+    def _numeric_layout(self):
+        """Where the generated values go ((rows, cols) in M, in K) and, per kind of unknown (a
+        flow, a potential, a derivative), the rows of T that hold it: structure, computed once."""
+        _, where = self._evaluator
+        w = np.array([x[0] for x in where], dtype=int)
+        ij = np.array([x[1:] for x in where], dtype=int).reshape(len(where), 2)
+        in_m = np.flatnonzero(w == 0)
+        in_k = np.flatnonzero(w == 1)
+        kinds = np.array([lab[0] for lab in self.unknown_labels])
+        rows = [kinds == kind for kind in dict.fromkeys(kinds.tolist())]
+        return (in_m, ij[in_m, 0], ij[in_m, 1]), (in_k, ij[in_k, 0], ij[in_k, 1]), rows
+
+    NUMERIC_CACHE = 64     # numeric modes kept per mode system (a sweep visits each point once)
+
     def numeric(self, values: Mapping[sp.Symbol, float]) -> "NumericMode":
-        """Evaluate with element parameter values bound (numeric solve, cached per values)."""
+        """Evaluate with element parameter values bound (numeric solve, cached per values: the
+        last NUMERIC_CACHE value sets)."""
         key = tuple(float(values[s]) for s in self.symbols)
         cache = self.__dict__.setdefault("_numeric_cache", {})
-        if key not in cache:
-            f, where = self._evaluator
-            mats = (np.zeros(self.M.shape), np.zeros(self.K.shape))
-            for (w, i, j), v in zip(where, f(*key)):
-                mats[w][i, j] = v
-            M, K = mats
-            T, Mi = np.zeros(K.shape), None
-            if M.size:
-                try:
-                    Mi = np.linalg.inv(M)
-                    T = np.linalg.solve(M, K)
-                except (np.linalg.LinAlgError, ValueError):
-                    T = None
-                # singular to working precision: reciprocal condition number below eps
-                if T is not None and not 1.0 / (np.linalg.norm(M, 1) * np.linalg.norm(Mi, 1)) >= np.finfo(float).eps:
-                    T = None
-            if T is None or not np.all(np.isfinite(T)):
-                raise TopologyError("the network equations are singular in this mode "
-                                    f"{self.mode or ''}; check for elements that leave a node or a "
-                                    f"two-port undetermined")
-            if M.size:     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
-                Mi = np.abs(Mi)
-                bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
-                T[np.abs(T) <= 4 * M.shape[0] * np.finfo(float).eps * bound] = 0.0
-                # and below 1e-15 of what the same known does to unknowns of the same kind (a
-                # flow, a potential, a derivative): rounding of coefficients that cancel exactly
-                kinds = np.array([lab[0] for lab in self.unknown_labels])
-                for kind in set(kinds):
-                    rows = kinds == kind
-                    block = T[rows]
-                    block[np.abs(block) <= 1e-15 * np.abs(block).max(axis=0, initial=0.0)] = 0.0
-                    T[rows] = block
-            cache[key] = NumericMode(self, T)
+        if key in cache:
+            return cache[key]
+        f, _ = self._evaluator
+        (m_at, m_i, m_j), (k_at, k_i, k_j), kind_rows = self._numeric_layout
+        generated = np.array(f(*key), dtype=float).reshape(-1)
+        M, K = np.zeros(self.M.shape), np.zeros(self.K.shape)
+        M[m_i, m_j] = generated[m_at]
+        K[k_i, k_j] = generated[k_at]
+        T, Mi = np.zeros(K.shape), None
+        if M.size:
+            try:
+                Mi = np.linalg.inv(M)
+                T = np.linalg.solve(M, K)
+            except (np.linalg.LinAlgError, ValueError):
+                T = None
+            # singular to working precision: reciprocal condition number below eps
+            if T is not None and not 1.0 / (np.linalg.norm(M, 1) * np.linalg.norm(Mi, 1)) >= np.finfo(float).eps:
+                T = None
+        if T is None or not np.all(np.isfinite(T)):
+            raise TopologyError("the network equations are singular in this mode "
+                                f"{self.mode or ''}; check for elements that leave a node or a "
+                                f"two-port undetermined")
+        if M.size:     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
+            Mi = np.abs(Mi)
+            bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
+            T[np.abs(T) <= 4 * M.shape[0] * np.finfo(float).eps * bound] = 0.0
+            # and below 1e-15 of what the same known does to unknowns of the same kind (a
+            # flow, a potential, a derivative): rounding of coefficients that cancel exactly
+            for rows in kind_rows:
+                block = T[rows]
+                block[np.abs(block) <= 1e-15 * np.abs(block).max(axis=0, initial=0.0)] = 0.0
+                T[rows] = block
+        if len(cache) >= self.NUMERIC_CACHE:
+            cache.pop(next(iter(cache)))
+        cache[key] = NumericMode(self, T)
         return cache[key]
 
     @cached_property
