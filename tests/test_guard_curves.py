@@ -49,7 +49,7 @@ def test_state_support_is_the_closure_of_the_guard_columns():
 def test_modal_values_equal_the_matrix_exponential():
     M = _oscillator_with_sine()
     G = np.array([[1.0, 0, 0, 0, 0, 0], [0.3, -2.0, 0, 0.5, 0, 0]])
-    cv = GuardCurves.build(M, G, lambda h: expm(M * h), 0.01)
+    cv = GuardCurves.build(M, G)
     assert cv is not None
     rng = np.random.default_rng(3)
     z = rng.normal(size=6)
@@ -71,7 +71,7 @@ def test_a_jordan_block_keeps_the_exact_propagation():
     M[0, 0], M[0, 1] = -2.0, 1.0        # v' = -2 v + t
     M[1, 2] = 1.0                       # t' = 1
     G = np.array([[1.0, 0, 0]])
-    assert GuardCurves.build(M, G, lambda h: expm(M * h), 0.05) is None
+    assert GuardCurves.build(M, G) is None
 
 
 def _compare(model: Model, t_end: float):

@@ -96,8 +96,7 @@ class EventLocator:
         kern = self.kernels.get(key)
         if kern is None:
             GM = G @ aug.M
-            h = grid_step(aug, 0.0)
-            curves = GuardCurves.build(aug.M, G, aug.phi, h) if self.modal else None
+            curves = GuardCurves.build(aug.M, G) if self.modal else None
             GMM = GM @ aug.M
             absG = np.abs(G)
             kern = self.kernels[key] = Kernel(G, GM, GMM, absG, curves, np.stack([G, GM, GMM], axis=1),

@@ -11,9 +11,9 @@ states). With M_SS = V diag(lam) V^-1 the modal coordinates c = V^-1 z_S give
 so a whole bracketing chunk is one complex exponential of an outer product and one product,
 and a Newton step on a guard costs one exponential of a short vector: no matrix exponential
 or propagation per evaluation. The modal form is used only where it is exact to rounding: M_SS
-diagonalisable with well-conditioned eigenvectors, checked against the exact exponential
-(a Jordan block, such as a polynomial input or a free mass under a constant force, keeps the
-exact propagation). The state at an event is always propagated exactly.
+diagonalisable with well-conditioned eigenvectors and an eigen-decomposition that holds to
+rounding (a Jordan block, such as a polynomial input or a free mass under a constant force,
+keeps the exact propagation). The state at an event is always propagated exactly.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ import numpy as np
 from .propagator import state_support
 
 MAX_CONDITION = 1e6       # cond(V) above which the eigenvector basis is not trusted
-MATCH = 1e-11             # relative agreement with expm(M_SS h) required at construction
+RESIDUAL = 1e-13          # |M_SS V - V diag(lam)| allowed, relative to |M_SS| |V|
 MAX_STATES = 24           # beyond this many guard-relevant states (a many-sine road), the exact walk
                           # on the split propagator is cheaper than the dense modal products
 
@@ -40,10 +40,12 @@ class GuardCurves:
         self._rates = np.stack([GV, GV * lam, GV * lam * lam])   # (3, rows, m): g, g', g''
 
     @classmethod
-    def build(cls, M: np.ndarray, G: np.ndarray, exact_phi, h: float) -> "GuardCurves | None":
+    def build(cls, M: np.ndarray, G: np.ndarray) -> "GuardCurves | None":
         """The modal form of guards G of dz/dt = M z, or None where it would not be exact to
-        rounding; `exact_phi(h)` is the mode's exact transition matrix at the grid step h."""
-        if G.shape[0] == 0 or not np.isfinite(h) or h <= 0:
+        rounding: M_SS must be diagonalisable with eigenvectors of condition <= MAX_CONDITION
+        and M_SS V = V diag(lam) must hold to rounding (then V e^(lam t) V^-1 is within
+        cond(V) eps of e^(M_SS t))."""
+        if G.shape[0] == 0:
             return None
         S = state_support(M, G)
         if S.size == 0 or S.size > MAX_STATES:
@@ -52,13 +54,10 @@ class GuardCurves:
         lam, V = np.linalg.eig(Ms)
         if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > MAX_CONDITION:
             return None
-        Vinv = np.linalg.inv(V)
-        for tau in (h, 16 * h):
-            exact = exact_phi(tau)[np.ix_(S, S)]
-            modal = np.real((V * np.exp(lam * tau)) @ Vinv)
-            if np.max(np.abs(modal - exact)) > MATCH * (1.0 + np.max(np.abs(exact))):
-                return None
-        return cls(S, lam, V, Vinv, G, G @ M)
+        scale = np.linalg.norm(Ms, 1) * np.linalg.norm(V, 1)
+        if np.linalg.norm(Ms @ V - V * lam, 1) > RESIDUAL * max(scale, 1e-300):
+            return None
+        return cls(S, lam, V, np.linalg.inv(V), G, G @ M)
 
     def coordinates(self, z: np.ndarray) -> np.ndarray:
         """Modal coordinates c = V^-1 z_S of a state z."""

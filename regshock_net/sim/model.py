@@ -8,6 +8,7 @@ z(t) = expm(M t) z(0) is exact for sums of sinusoids and polynomials, with A sin
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Mapping
 
@@ -80,6 +81,17 @@ def _exosystem(network: Network, channels: dict) -> Exosystem:
     cache.insert(0, (dict(channels), exo))
     del cache[8:]
     return exo
+
+
+@dataclass
+class _JumpSystem:
+    """A mode's impulse balance at a jump (``Model._jump_system``)."""
+    size: int                    # equations
+    solve: np.ndarray            # pseudo-inverse of the balance matrix
+    store_terms: list            # (equation, store branch, factor of its value before)
+    source_terms: list           # (equation, exosystem row giving the source's value)
+    states: list                 # per state: (row of its across over the solution, None) or (None, store)
+    impulses: list               # (across source, index of its impulse in the solution)
 
 
 class Model:
@@ -189,12 +201,32 @@ class Model:
 
     def consistent_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray
                         ) -> tuple[np.ndarray, dict[str, float]]:
-        """(states after the jump, impulse [N s, N m s, C] through every across source)."""
+        """(states after the jump, impulse [N s, N m s, C] through every across source): the
+        least-squares (minimum-norm) solution of the impulse balance of ``_jump_system``."""
+        jump = self._jump_system(key)
+        rhs = np.zeros(jump.size)
+        for i, name, c in jump.store_terms:
+            rhs[i] = c * stores.get(name, 0.0)
+        for i, row in jump.source_terms:
+            rhs[i] = float(row @ xi)
+        sol = jump.solve @ rhs if jump.size else np.zeros(len(self.nodes))
+        x = np.array([float(r @ sol) if name is None else stores.get(name, 0.0) for r, name in jump.states])
+        return x, {name: float(sol[c]) for name, c in jump.impulses} if jump.size else {}
+
+    def _jump_system(self, key: ModeKey) -> "_JumpSystem":
+        """The impulse balance of mode `key` at a jump, A [potentials after, impulses] = rhs:
+        impulse KCL at every node, P = C (u+ - u-) for across stores, the across sources'
+        values, and transformer ratios; rhs from the stores before and the inputs. Built once
+        per mode, with A's pseudo-inverse (lstsq's minimum-norm solution, its cutoff)."""
+        cache = self.__dict__.setdefault("_jump_systems", {})
+        if key in cache:
+            return cache[key]
         sysm = self.system(key)
         br = [b for b in sysm.branches if b.kind in (Kind.ACROSS_STORE, Kind.ACROSS_SOURCE) or b.kind is None]
         N = len(self.nodes)
         col = {b.name: N + i for i, b in enumerate(br)}
-        rows, rhs = [], []
+        rows: list[np.ndarray] = []
+        store_terms, source_terms = [], []
 
         def across(b: Branch) -> np.ndarray:
             r = np.zeros(N + len(br))
@@ -211,35 +243,29 @@ class Model:
                 if b.b == n:
                     r[col[b.name]] -= 1
             rows.append(r)
-            rhs.append(0.0)
         for b in br:
             if b.kind is Kind.ACROSS_STORE:       # P = C (u+ - u-)
                 r = -self.coef(b.coef) * across(b)
                 r[col[b.name]] += 1
+                store_terms.append((len(rows), b.name, -self.coef(b.coef)))
                 rows.append(r)
-                rhs.append(-self.coef(b.coef) * stores.get(b.name, 0.0))
             elif b.kind is Kind.ACROSS_SOURCE:
+                source_terms.append((len(rows), self.exo.row(b.signal.channel, b.signal.order) * self.coef(b.signal.scale)))
                 rows.append(across(b))
-                rhs.append(float(self.exo.row(b.signal.channel, b.signal.order) @ xi) * self.coef(b.signal.scale))
         for c in sysm.couplings:
             p1, p2 = sysm.by_name[c.port1], sysm.by_name[c.port2]
             n = self.coef(c.ratio)
             rows.append(across(p2) - n * across(p1))
-            rhs.append(0.0)
             r = np.zeros(N + len(br))
             r[col[p1.name]] = 1
             r[col[p2.name]] = n
             rows.append(r)
-            rhs.append(0.0)
-        sol = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0] if rows else np.zeros(N)
-        x = np.zeros(sysm.n_states)
-        for i, b in enumerate(sysm.states):
-            if b.kind is Kind.ACROSS_STORE:
-                x[i] = across(b) @ sol
-            else:
-                x[i] = stores.get(b.name, 0.0)
-        impulses = {b.name: float(sol[col[b.name]]) for b in br if b.kind is Kind.ACROSS_SOURCE} if rows else {}
-        return x, impulses
+        A = np.array(rows)
+        solve = np.linalg.pinv(A, rcond=np.finfo(float).eps * max(A.shape)) if rows else np.zeros((N, 0))
+        states = [(across(b), None) if b.kind is Kind.ACROSS_STORE else (None, b.name) for b in sysm.states]
+        impulses = [(b.name, col[b.name]) for b in br if b.kind is Kind.ACROSS_SOURCE]
+        cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses)
+        return cache[key]
 
     def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:
         """Across of every across store, flow of every flow store, in mode `key` at z."""

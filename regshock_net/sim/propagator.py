@@ -27,7 +27,6 @@ import numpy as np
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
 EIGEN_COND = 1e3         # cond(V) of the core's eigenvectors above which expm is used
-EIGEN_MATCH = 1e-12      # agreement with scipy's expm required of the eigenbasis (a sanity check)
 
 
 def state_support(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -95,7 +94,9 @@ class Propagator:
 
     @cached_property
     def eigenvalues(self) -> np.ndarray:
-        core = np.linalg.eigvals(self.balanced[0]) if self.ci.size else np.zeros(0)
+        basis = self.eigenbasis if self.ci.size else None
+        core = basis[0] if basis is not None else \
+            np.linalg.eigvals(self.balanced[0]) if self.ci.size else np.zeros(0)
         return np.concatenate([core, 1j * self.omega, -1j * self.omega])
 
     # --- propagation ---------------------------------------------------------------------
@@ -122,10 +123,9 @@ class Propagator:
         V is well conditioned (cond <= EIGEN_COND) and B V = V diag(lam) holds to rounding;
         then V e^(lam t) V^-1 is within cond(V) eps of e^(B t), as exact as scipy's Pade
         expm or more (tests/test_guard_curves.py: 2e-16 where expm is off by 6e-14 against
-        40 digits), and an exponential at a new step costs one exp of a vector. As a guard
-        against a basis gone wrong, it must also agree with expm to EIGEN_MATCH over the
-        core's time scales (1e-3 to 30 time constants). A Jordan block (a polynomial input,
-        a free mass under a constant force, a resonance kept in the core) keeps expm."""
+        40 digits), and an exponential at a new step costs one exp of a vector. A Jordan block
+        (a polynomial input, a free mass under a constant force, a resonance kept in the
+        core) keeps expm."""
         B = self.balanced[0]
         if B.size == 0:
             return None
@@ -135,15 +135,7 @@ class Propagator:
         scale = np.linalg.norm(B, 1) * np.linalg.norm(V, 1)
         if np.linalg.norm(B @ V - V * lam, 1) > 1e-13 * max(scale, 1e-300):
             return None
-        Vinv = np.linalg.inv(V)
-        from scipy.linalg import expm
-        rate = float(np.abs(lam).max()) or 1.0
-        for t in (1e-3 / rate, 0.2 / rate, 3.0 / rate, 30.0 / rate):
-            exact = expm(B * t)
-            modal = np.real((V * np.exp(lam * t)) @ Vinv)
-            if np.max(np.abs(modal - exact)) > EIGEN_MATCH * max(1.0, np.max(np.abs(exact))):
-                return None
-        return lam, V, Vinv
+        return lam, V, np.linalg.inv(V)
 
     def rotate(self, xi: np.ndarray, t) -> np.ndarray:
         """Sine states after time t (scalar -> (2K,), array (k,) -> (k, 2K))."""
