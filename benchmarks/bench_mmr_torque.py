@@ -41,6 +41,7 @@ def torque(t):
 
 def run_regshock():
     import regshock_net as rn
+    rn.load_netlist, rn.simulate                 # the package loads these lazily: import before timing
     t = time.perf_counter()
     nl = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml",
                          {"T0": T0, "f": F, "J_2": J2, "c_m": CM, "J_g": JG, "c_e": CE})

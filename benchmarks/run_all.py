@@ -23,8 +23,9 @@ Measured here (each the best of a few runs in this process unless noted):
                  skipped where ngspice is absent                                  target <= 1.0x
   many sines     bench_many_sines.py: quarter car with MMR on a 200-sine iso8608 road against
                  the same run with 10 sines                                       target <= 20x
-  sweep grid     a (c_e, J_g) grid of velocity-rig steady states through rn.sweep on 2 worker
-                 processes, extrapolated to 10,000 points                         target <= 60 s
+  sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
+                 processes, extrapolated to 10,000 points by the marginal cost per
+                 point between two grid sizes                                     target <= 60 s
 """
 from __future__ import annotations
 
@@ -159,18 +160,25 @@ def many_sines(quick):
 
 
 def sweep_grid(quick):
+    """Two (c_e, J_g) grids through rn.sweep on 2 workers; 10,000 points = the smaller run plus
+    the marginal cost per point (the difference of the two runs over the difference of their
+    sizes), so that the pool's start-up is counted once, as in a real 10,000-point sweep."""
     import numpy as np
-    n = 8 if quick else 16
-    grid = {"c_e": list(np.linspace(0.5, 20, n)), "J_g": list(np.geomspace(0.1, 5, n))}
+    sizes = (4, 8) if quick else (8, 16)
     path = HERE.parent / "models" / "mmr_rig_velocity.yaml"
     rn.sweep(path, grid={"c_e": [1.0, 2.0]}, executor="serial")                # imports, pint cache
-    t0 = time.perf_counter()
-    table = rn.sweep(path, grid=grid, metrics=["load.mean_power"], workers=2)
-    t = time.perf_counter() - t0
-    ok = int((table["status"] == "ok").sum())
-    per_10k = t / (n * n) * 10_000
-    row("sweep: 10,000 steady states, 2 workers", f"{per_10k:.0f} s ({n * n} pts)", "<= 60 s", per_10k <= 60,
-        f"{ok}/{n * n} points ok")
+    times, oks = [], 0
+    for n in sizes:
+        grid = {"c_e": list(np.linspace(0.5, 20, n)), "J_g": list(np.geomspace(0.1, 5, n))}
+        t0 = time.perf_counter()
+        table = rn.sweep(path, grid=grid, metrics=["load.mean_power"], workers=2)
+        times.append(time.perf_counter() - t0)
+        oks = int((table["status"] == "ok").sum())
+    (n1, n2), (t1, t2) = [n * n for n in sizes], times
+    marginal = max(t2 - t1, 0.0) / (n2 - n1)
+    per_10k = t1 + marginal * (10_000 - n1)
+    row("sweep: 10,000 steady states, 2 workers", f"{per_10k:.0f} s ({marginal * 1e3:.1f} ms/pt)", "<= 60 s",
+        per_10k <= 60, f"{oks}/{n2} points ok; pool start-up and first points {t1:.1f} s")
 
 
 def main() -> int:
