@@ -125,6 +125,8 @@ class Network:
             dup = [n for n in names if names.count(n) > 1]
             if dup:
                 raise TopologyError("duplicate element name after macro expansion", element=dup[0])
+            if len(cache) >= 256:              # a sweep: keep the latest parameter sets only
+                del cache[next(iter(cache))]
             cache[key] = (out, groups)
         return cache[key][0]
 
