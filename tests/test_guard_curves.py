@@ -146,3 +146,61 @@ def test_torque_rig_with_the_eigenbasis_equals_the_run_with_expm(monkeypatch):
         assert abs(a.t - b.t) <= 2e-13 * max(1.0, b.t)
     pf, ps = fast.window(9, 10).mean_power("electrical"), slow.window(9, 10).mean_power("electrical")
     assert abs(pf - ps) <= 1e-12 * abs(ps)
+
+
+# --- adversarial: the fast paths against the exact walk with expm at odd scales -------------------
+
+def _both_ways(net: rn.Network, t_end: float, monkeypatch):
+    """The same run with the fast paths (modal guards, eigenbasis exponentials) and with both
+    off (exact walk, scipy expm at every new step)."""
+    import regshock_net.sim.propagator as propagator
+    fast = run(Model(net), t_end)
+    with monkeypatch.context() as m:
+        m.setattr(propagator, "EIGEN_COND", 0.0)
+        model = Model(net)
+        slow = run(model, t_end, switching=SwitchingLogic(model, modal=False))
+    return fast, slow
+
+
+def _same_events(fast, slow, rel=2e-12):
+    assert [(e.element, e.state) for e in fast.events] == [(e.element, e.state) for e in slow.events]
+    for a, b in zip(fast.events, slow.events):
+        assert abs(a.t - b.t) <= rel * max(1.0, b.t), (a, b)
+
+
+@pytest.mark.parametrize("values", [
+    {"J_g": 1e3, "c_e": 1e-6, "c_m": 1e-6},        # a heavy flywheel that barely decays
+    {"f": 1e3, "T0": 1e-9},                          # kHz and a nN m torque (a micro harvester)
+    {"f": 1e3, "T0": 1e-9, "J_2": 1e-7, "J_g": 2e-7, "c_m": 1e-5, "c_e": 1e-5},
+])
+def test_torque_rig_at_odd_scales_agrees_with_the_exact_walk(values, monkeypatch):
+    """Until 2026-12-19 the nN m cases stopped with 'no consistent state': the zero tolerance's
+    floor was relative to the exosystem's unit amplitudes, far above guards of 1e-12."""
+    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", values).network
+    period = 1.0 / values.get("f", 10.0)
+    fast, slow = _both_ways(net, 12 * period, monkeypatch)
+    assert fast.events
+    _same_events(fast, slow)
+    wf, ws = fast.window(2 * period, 12 * period), slow.window(2 * period, 12 * period)
+    assert wf.energy_balance_residual < 1e-13             # an engagement off its crossing would show here
+    for name in ("electrical", "mechanical"):
+        assert abs(wf.energy[name] - ws.energy[name]) <= 1e-11 * max(abs(ws.energy[name]), 1e-300)
+
+
+def test_late_events_keep_their_resolution(monkeypatch):
+    """Events near t = 2000 s (the root tolerance is relative to t there)."""
+    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"f": 0.01, "c_e": 5.0}).network
+    fast, slow = _both_ways(net, 2000.0, monkeypatch)
+    assert len(fast.events) > 30 and fast.events[-1].t > 1900
+    _same_events(fast, slow)
+
+
+def test_stiff_bridge_agrees_with_the_exact_walk(monkeypatch):
+    """A diode bridge with r_on C far below the period (tests/netlists/switching/stiff_bridge.yaml)."""
+    net = rn.load_netlist(ROOT / "tests" / "netlists" / "switching" / "stiff_bridge.yaml").network
+    fast, slow = _both_ways(net, 0.05, monkeypatch)
+    _same_events(fast, slow)
+    wf, ws = fast.window(0.02, 0.05), slow.window(0.02, 0.05)
+    scale = max(abs(ws.dissipated), abs(ws.energy_in))       # the energy that moved
+    for name, e in ws.energy.items():
+        assert abs(wf.energy[name] - e) <= 1e-10 * scale, name

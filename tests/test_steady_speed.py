@@ -314,5 +314,6 @@ def test_chunked_local_sweep_gives_the_serial_rows():
     metrics = ["load.mean_power", "rectifier.forward.on_fraction", "steady_state_residual"]
     serial = sweep(str(MODELS / "mmr_rig_velocity.yaml"), grid=grid, metrics=metrics, executor="serial")
     local = sweep(str(MODELS / "mmr_rig_velocity.yaml"), grid=grid, metrics=metrics, executor="local", workers=2)
-    assert local.to_dict("records") == serial.to_dict("records")
-    assert (serial["status"] == "ok").all()
+    rows = lambda table: [dict(zip(table, r)) for r in zip(*(list(table[c]) for c in table))]  # noqa: E731
+    assert rows(local) == rows(serial)                   # a DataFrame, or a dict of lists without pandas
+    assert all(s == "ok" for s in serial["status"])

@@ -46,12 +46,12 @@ class EventLocator:
             walker = _ModalWalk(aug, kern, c, z)
         else:
             walker = _ExactWalk(aug, kern, z)
-        both, absG, row_max = walker.both, walker.absG, walker.row_max
-        r = absG.shape[0]
+        both, size = walker.both, walker.size
+        r = size.shape[0]
         zk = walker.start
         start = both @ zk
         gk, dk = start[:r], start[r:]
-        gk[np.abs(gk) <= _zero_tolerance(absG, zk, row_max=row_max)] = 0.0     # starts on its boundary
+        gk[np.abs(gk) <= _zero_tolerance(size, zk)] = 0.0     # starts on its boundary
         tau_k, span = 0.0, t1 - t0
         while tau_k < span:
             h = grid_step(aug, tau_k)
@@ -67,10 +67,10 @@ class EventLocator:
             crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
             negative = Gn < 0
             if negative.any():
-                tol = _zero_tolerance(absG, Z, row_max=row_max)
+                tol = _zero_tolerance(size, Z)
                 crossing |= Gn < -tol
             elif crossing.any():
-                tol = _zero_tolerance(absG, Z, row_max=row_max)
+                tol = _zero_tolerance(size, Z)
             else:
                 zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
                 tau_k = span if k == 1 and h == left else tau_k + k * h
@@ -99,8 +99,9 @@ class EventLocator:
             curves = GuardCurves.build(aug.M, G) if self.modal else None
             GMM = GM @ aug.M
             absG = np.abs(G)
+            rate = float(np.abs(aug.eigenvalues).max(initial=0.0)) or 1.0
             kern = self.kernels[key] = Kernel(G, GM, GMM, absG, curves, np.stack([G, GM, GMM], axis=1),
-                                                np.vstack([G, GM]), absG.max(axis=1, initial=0.0))
+                                              np.vstack([G, GM]), absG + (1e-3 / rate) * np.abs(GM))
         return kern
 
     @staticmethod
@@ -173,7 +174,7 @@ class Kernel:
     curves: GuardCurves | None
     rows: np.ndarray           # (guards, 3, dim): G, G M, G M^2 row by row
     both: np.ndarray           # (2 guards, dim): G above G M
-    row_max: np.ndarray        # largest |G| of each row (the zero tolerance's floor)
+    size: np.ndarray           # |G| + 1e-3 |G M| / rate: the magnitudes a guard value is judged by
 
 
 class _ExactWalk:
@@ -182,7 +183,7 @@ class _ExactWalk:
 
     def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
         self.aug, self.z = aug, z
-        self.both, self.absG, self.row_max = kern.both, kern.absG, kern.row_max
+        self.both, self.size = kern.both, kern.size
         self.rows = kern.rows
         self.start = z
         self.chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
@@ -216,7 +217,7 @@ class _ModalWalk(_ExactWalk):
         cv = kern.curves
         self.cv, self.c = cv, c
         self.G, self.GM = cv.G, cv.GM
-        self.both, self.absG, self.row_max = cv.both, cv.absG, kern.row_max
+        self.both, self.size = cv.both, kern.size[:, cv.S]
         self.start = z[cv.S]
         self.chunk = MODAL_CHUNK
 
@@ -227,15 +228,17 @@ class _ModalWalk(_ExactWalk):
         return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
-        """(instant, exact state) of the event found at tau on guard `row`: one Newton step on
-        the exactly propagated guard where the modal root is off by more than the root's
-        tolerance (it is within rounding of cond(V) eps)."""
+        """(instant, exact state) of the event found at tau on guard `row`, polished by one
+        Newton step on the exactly propagated guard (the modal root is within cond(V) eps of
+        the exact one; the step makes the instant exact to rounding, which a fast network
+        needs: at a kHz the root tolerance 1e-13 s is 1e-10 of a period, and an engagement
+        that far off the crossing shows as a 1e-10 energy-balance residual)."""
         z = self.aug.propagate(tau, self.z)
         zs = z[self.cv.S]
         g, slope = float(self.G[row] @ zs), float(self.GM[row] @ zs)
         if slope < 0 and g != 0.0:
             step = -g / slope
-            if abs(step) > 1e-13 * max(1.0, t0 + tau) and tau + step > 0:
+            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
                 tau += step
                 z = self.aug.propagate(tau, self.z)
         return tau, z
@@ -267,14 +270,11 @@ def _newton_bisection(value_and_slope, a: float, b: float, xtol: float,
     return hi
 
 
-def _zero_tolerance(absG: np.ndarray, w: np.ndarray, rel: float = ZERO,
-                    row_max: np.ndarray | None = None) -> np.ndarray:
+def _zero_tolerance(size: np.ndarray, w: np.ndarray, rel: float = ZERO) -> np.ndarray:
     """Size under which G_i w counts as zero, for one state w (-> per row) or a stack of states
-    (k, dim) (-> (k, rows)): relative to the terms of the row, with a floor relative to the row
-    and state norms (a sum of terms that all vanish is rounding). `row_max`: absG's row maxima."""
-    aw = np.abs(w)
-    if row_max is None:
-        row_max = absG.max(axis=1, initial=0.0)
-    if aw.ndim == 1:
-        return rel * (absG @ aw) + (1e-3 * rel * float(aw.max(initial=0.0))) * row_max + 1e-300
-    return rel * (aw @ absG.T) + (1e-3 * rel) * row_max * aw.max(axis=-1, initial=0.0)[..., None] + 1e-300
+    (k, dim) (-> (k, rows)): relative to the terms of the row, |G_i| |w|, and, as a floor for a
+    guard whose terms all vanish at once (a sum of vanishing terms is rounding), 1e-3 of the
+    terms of its rate over the mode's fastest time scale, |G_i M| |w| / rate (`size` holds
+    both). The floor scales with the network: a nN m torque at a kHz is judged by its own
+    sizes, not by the unit amplitude of the inputs' exosystem states."""
+    return rel * (np.abs(w) @ size.T) + 1e-300
