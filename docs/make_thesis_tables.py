@@ -418,6 +418,34 @@ def main(argv=None):
         "`Trajectory._evaluate` falls through to 'an open switch carries no flow' for any element "
         "that is not in the mode's branch table.",
         fixed, "test_two_port_across_without_port_is_not_silently_zero in tests/test_macros.py"))
+    def runs(**values) -> bool:
+        try:
+            rn.simulate(rn.load_netlist(MODELS / "mmr_rig_torque.yaml", values).network, 12.0 / values.get("f", 10.0))
+            return True
+        except rn.RegshockError:
+            return False
+    issues.append((
+        "A micro-scale rig stops with 'no consistent state'",
+        "`models/mmr_rig_torque.yaml` with `--set f=1000 --set T0=1e-9` (a nN m torque at a kHz, the "
+        "scale of a MEMS harvester)",
+        "47 events in 12 ms, as at the thesis's scale",
+        "'at an event: no consistent state of switches rectifier.forward, rectifier.backward'",
+        "the zero tolerance of a guard had a floor of 1e-12 max|G_i| max|z|, and max|z| included the "
+        "exosystem's unit-amplitude sine states, so guards of 1e-12 could never read as crossing. The "
+        "floor is now 1e-3 of the guard's rate terms over the mode's fastest time scale, "
+        "|G_i M| |z| / rate, which scales with the network.",
+        runs(f=1000.0, T0=1e-9), "test_torque_rig_at_odd_scales_agrees_with_the_exact_walk in "
+        "tests/test_guard_curves.py (energy balance 4e-15)"))
+    issues.append((
+        "A generator 1e5 times lighter than the thesis's under a 1e4 load",
+        "the same model with `--set J_g=1e-6 --set c_e=1e4` (the generator's own time constant is 1e-10 s)",
+        "a run", "'no consistent state' at the first disengagement, t = 0.05 s",
+        "the engaged mode's numeric reduction gives the locked generator speed as (1 - 1.8e-8) times "
+        "the input's (the solve sees values 1e10 apart), so the carried slip is -1e-20 where the "
+        "velocities are 6e-13, which the lexicographic test reads as negative; `J_g = 1e-6` or "
+        "`c_e = 1e4` alone run. The lock needs to be an exact identity of the reduction, not a "
+        "solved relation.",
+        runs(J_g=1e-6, c_e=1e4), "test_a_light_generator_under_a_heavy_load_runs in tests/test_guard_curves.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"
@@ -428,8 +456,10 @@ def main(argv=None):
     if not args.no_benchmark:
         P("## Benchmark: torque-source MMR, 10 s from rest")
         P("")
-        P("`python benchmarks/bench_mmr_torque.py` (one run in a fresh process; regshock_net's time includes")
-        P("building the model, i.e. the symbolic reduction of each mode; times depend on the machine):")
+        P("`python benchmarks/bench_mmr_torque.py` (one run in a fresh process; regshock_net's")
+        P("time includes building the model, i.e. the symbolic reduction of each mode, but not importing")
+        P("the package; times depend on the machine; warm, with the modes reduced, see")
+        P("`benchmarks/run_all.py`):")
         P("")
         out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_mmr_torque.py")],
                              capture_output=True, text=True, check=True).stdout   # a fresh process

@@ -204,3 +204,11 @@ def test_stiff_bridge_agrees_with_the_exact_walk(monkeypatch):
     scale = max(abs(ws.dissipated), abs(ws.energy_in))       # the energy that moved
     for name, e in ws.energy.items():
         assert abs(wf.energy[name] - e) <= 1e-10 * scale, name
+
+
+@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): the engaged mode's "
+                   "numeric reduction does not keep the clutch lock exact when J_g / c_e is 1e-10 s")
+def test_a_light_generator_under_a_heavy_load_runs():
+    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1e-6, "c_e": 1e4}).network
+    r = rn.simulate(net, 1.2, average_from=1.0)
+    assert r.energy_balance_residual < 1e-9
