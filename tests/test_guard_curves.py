@@ -27,6 +27,13 @@ sys.path.insert(0, str(Path(__file__).parent))
 from test_switching_corpus import bridges_behind_a_winding  # noqa: E402
 
 
+def _same_events(fast, slow, rel=2e-12):
+    """The same switches in the same order, each instant within rel max(1, t)."""
+    assert [(e.element, e.state) for e in fast.events] == [(e.element, e.state) for e in slow.events]
+    for a, b in zip(fast.events, slow.events):
+        assert abs(a.t - b.t) <= rel * max(1.0, b.t), (a, b)
+
+
 def _oscillator_with_sine(w=7.0):
     """x = [v, u] of a damped oscillator driven by a sine block, plus a displacement q of v
     that nothing reads and an unused constant state: M is 6 x 6, the guards see 4 states."""
@@ -89,10 +96,8 @@ def test_torque_rig_events_agree_with_the_exact_walk():
     modal = run(model, 10.0, switching=logic)
     exact = run(model, 10.0, switching=SwitchingLogic(model, modal=False))
     assert any(k.curves is not None for k in logic.locator.kernels.values())     # the modal path ran
-    assert len(modal.events) == len(exact.events) == 399
-    for a, b in zip(modal.events, exact.events):
-        assert (a.element, a.state) == (b.element, b.state)
-        assert abs(a.t - b.t) <= 2e-13 * max(1.0, b.t)
+    assert len(modal.events) == 399
+    _same_events(modal, exact, 2e-13)
     pm, pe = modal.window(9, 10).mean_power("electrical"), exact.window(9, 10).mean_power("electrical")
     assert abs(pm - pe) <= 1e-12 * abs(pe)
 
@@ -104,9 +109,7 @@ def test_bridges_behind_a_winding_agree_with_the_exact_walk(n):
     net = rn.loads_netlist(bridges_behind_a_winding(n, lambda k: 1 + k, lambda k: 4 + k)).network
     model = Model(net)
     modal, exact = _compare(model, 0.03)
-    assert [(e.element, e.state) for e in modal.events] == [(e.element, e.state) for e in exact.events]
-    for a, b in zip(modal.events, exact.events):
-        assert abs(a.t - b.t) <= 1e-12 * max(1.0, b.t)
+    _same_events(modal, exact, 1e-12)
     wm, we = modal.window(0.01, 0.03), exact.window(0.01, 0.03)
     for k in range(n):
         assert abs(wm.mean_power(f"load{k}") - we.mean_power(f"load{k}")) <= 1e-11 * abs(we.mean_power(f"load{k}"))
@@ -140,10 +143,8 @@ def test_torque_rig_with_the_eigenbasis_equals_the_run_with_expm(monkeypatch):
     model = Model(nl.network)
     slow = run(model, 10.0)
     assert all(model.augmented(s.key).propagator.eigenbasis is None for s in slow.segments)
-    assert len(fast.events) == len(slow.events) == 399
-    for a, b in zip(fast.events, slow.events):
-        assert (a.element, a.state) == (b.element, b.state)
-        assert abs(a.t - b.t) <= 2e-13 * max(1.0, b.t)
+    assert len(fast.events) == 399
+    _same_events(fast, slow, 2e-13)
     pf, ps = fast.window(9, 10).mean_power("electrical"), slow.window(9, 10).mean_power("electrical")
     assert abs(pf - ps) <= 1e-12 * abs(ps)
 
@@ -160,12 +161,6 @@ def _both_ways(net: rn.Network, t_end: float, monkeypatch):
         model = Model(net)
         slow = run(model, t_end, switching=SwitchingLogic(model, modal=False))
     return fast, slow
-
-
-def _same_events(fast, slow, rel=2e-12):
-    assert [(e.element, e.state) for e in fast.events] == [(e.element, e.state) for e in slow.events]
-    for a, b in zip(fast.events, slow.events):
-        assert abs(a.t - b.t) <= rel * max(1.0, b.t), (a, b)
 
 
 @pytest.mark.parametrize("values", [

@@ -65,28 +65,21 @@ class EventLocator:
             Gn, Dn = Y[:, :r], Y[:, r:]
             Dp = np.concatenate((dk[None], Dn[:-1]))
             crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
-            negative = Gn < 0
-            if negative.any():
+            if crossing.any() or (Gn < 0).any():               # else nothing to test in this chunk
                 tol = _zero_tolerance(size, Z)
                 crossing |= Gn < -tol
-            elif crossing.any():
-                tol = _zero_tolerance(size, Z)
-            else:
-                zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
-                tau_k = span if k == 1 and h == left else tau_k + k * h
-                continue
-            Gp = np.concatenate((gk[None], Gn[:-1]))
-            for j in np.nonzero(crossing.any(axis=1))[0]:
-                a = tau_k + j * h
-                hit, row = None, None
-                for i in np.nonzero(crossing[j])[0]:
-                    curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
-                    root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
-                    if root is not None and (hit is None or root < hit):
-                        hit, row = root, i
-                if hit is not None:
-                    hit, z_hit = walker.event(hit, row, t0)
-                    return t0 + hit, z_hit
+                Gp = np.concatenate((gk[None], Gn[:-1]))
+                for j in np.nonzero(crossing.any(axis=1))[0]:
+                    a = tau_k + j * h
+                    hit, row = None, None
+                    for i in np.nonzero(crossing[j])[0]:
+                        curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
+                        root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
+                        if root is not None and (hit is None or root < hit):
+                            hit, row = root, i
+                    if hit is not None:
+                        hit, z_hit = walker.event(hit, row, t0)
+                        return t0 + hit, z_hit
             zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
             tau_k = span if k == 1 and h == left else tau_k + k * h
         return None
