@@ -139,19 +139,7 @@ class Propagator:
 
     def rotate(self, xi: np.ndarray, t) -> np.ndarray:
         """Sine states after time t (scalar -> (2K,), array (k,) -> (k, 2K))."""
-        if self.omega.size <= 4 and np.ndim(t) == 0:           # a few sines: scalar arithmetic
-            out = []
-            for w, sn, cs in zip(self.omega.tolist(), xi[0::2].tolist(), xi[1::2].tolist()):
-                c, s = math.cos(w * t), math.sin(w * t)
-                out += [sn * c + cs * s, cs * c - sn * s]
-            return np.array(out)
-        ang = np.multiply.outer(np.asarray(t, dtype=float), self.omega)
-        c, s = np.cos(ang), np.sin(ang)
-        sn, cs = xi[0::2], xi[1::2]
-        out = np.empty(ang.shape[:-1] + (xi.size,))
-        out[..., 0::2] = sn * c + cs * s
-        out[..., 1::2] = cs * c - sn * s
-        return out
+        return _rotate(self.omega, xi, t)
 
     def propagate(self, h: float, z: np.ndarray) -> np.ndarray:
         """z(h) from z(0) = z."""
@@ -223,10 +211,6 @@ class Propagator:
             return _second_moment(part, z0[keep], T)
         return _second_moment(self, z0, T)
 
-    def _core_sine_integral(self, w0, wT, a, om, T) -> np.ndarray:
-        """int_0^T expm(Mc t) w0 xi(t)^T dt (``_core_sine_integral``)."""
-        return _core_sine_integral(self, w0, wT, a, om, T)
-
 
 class _Restriction:
     """The states `keep` of a propagator alone, an invariant subsystem of its M, for the window
@@ -254,6 +238,24 @@ class _Restriction:
             self.omega, self.Y = np.zeros(0), np.zeros((keep.size, 0))
         Mc = prop.M[np.ix_(core, core)]
         self.balanced = _balance(Mc) if core.size > 1 else (Mc.copy(), np.ones(core.size))   # 1 x 1: balanced
+
+
+def _rotate(omega: np.ndarray, xi: np.ndarray, t) -> np.ndarray:
+    """Sine states xi (sin, cos per block of angular frequency omega) after time t (scalar ->
+    (2K,), array (k,) -> (k, 2K)): exact rotations."""
+    if omega.size <= 4 and np.ndim(t) == 0:           # a few sines: scalar arithmetic
+        out = []
+        for w, sn, cs in zip(omega.tolist(), xi[0::2].tolist(), xi[1::2].tolist()):
+            c, s = math.cos(w * t), math.sin(w * t)
+            out += [sn * c + cs * s, cs * c - sn * s]
+        return np.array(out)
+    ang = np.multiply.outer(np.asarray(t, dtype=float), omega)
+    c, s = np.cos(ang), np.sin(ang)
+    sn, cs = xi[0::2], xi[1::2]
+    out = np.empty(ang.shape[:-1] + (xi.size,))
+    out[..., 0::2] = sn * c + cs * s
+    out[..., 1::2] = cs * c - sn * s
+    return out
 
 
 def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
@@ -286,11 +288,7 @@ def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]
     blocks[:nc, :nc], blocks[:nc, nc:], blocks[nc:, :nc], blocks[nc:, nc:] = Pyy, Pys, Pys.T, Pss
     inv = np.argsort(np.concatenate([p.ci, p.si]))
     P = blocks[inv][:, inv]
-    ang = p.omega * T                        # the sines at T: rotations
-    sn, cs = xi0[0::2], xi0[1::2]
-    xiT = np.empty_like(xi0)
-    xiT[0::2] = sn * np.cos(ang) + cs * np.sin(ang)
-    xiT[1::2] = cs * np.cos(ang) - sn * np.sin(ang)
+    xiT = _rotate(p.omega, xi0, T)
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
