@@ -182,8 +182,11 @@ class Element:
 
     # --- symbols -------------------------------------------------------------------------
     def symbol(self, param: str) -> sp.Symbol:
-        """The reduction symbol of one parameter, e.g. ``k_{spring1}``."""
-        return sp.Symbol(f"{param}_{{{self.name}}}", positive=(self.param(param).check == "positive"))
+        """The reduction symbol of one parameter, e.g. ``k_{spring1}`` (made once per element)."""
+        made = self.__dict__.setdefault("_symbols", {})
+        if param not in made:
+            made[param] = sp.Symbol(f"{param}_{{{self.name}}}", positive=(self.param(param).check == "positive"))
+        return made[param]
 
     def param(self, name: str) -> Param:
         return next(p for p in self.params if p.name == name)
@@ -192,8 +195,13 @@ class Element:
         return {p.name: self.symbol(p.name) for p in self.params}
 
     def numeric(self, param: str, env: Mapping[sp.Symbol, float]) -> float:
-        """Value of one parameter with the user parameters bound in env."""
+        """Value of one parameter with the user parameters bound in env (a bare user parameter
+        or a plain number is read straight; anything else, and every error, through sympy)."""
         expr = self.values[param]
+        plain = env.get(expr) if isinstance(expr, sp.Symbol) else \
+            float(expr) if isinstance(expr, (sp.Integer, sp.Float)) else None
+        if type(plain) is float and math.isfinite(plain):
+            return plain
         val = expr.xreplace({s: env[s] for s in expr.free_symbols if s in env}) if expr.free_symbols else expr
         val = as_sympy(val)
         if val.free_symbols:

@@ -7,7 +7,6 @@ z(t) = expm(M t) z(0) is exact for sums of sinusoids and polynomials, with A sin
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Mapping
@@ -25,46 +24,6 @@ from ..core.network import Network, as_network, check_topology
 from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
-
-
-def _element_values(elements: list[Element], env: Mapping[sp.Symbol, float]
-                    ) -> tuple[dict[sp.Symbol, float], dict[str, dict[str, float]]]:
-    """``Network.element_values`` (symbol -> value, validated) and the values per element,
-    with the common cases read straight: a parameter that is a bare user parameter, or an
-    integer or float. Anything else is evaluated by the element (sympy), as are the errors."""
-    values: dict[sp.Symbol, float] = {}
-    per_element: dict[str, dict[str, float]] = {}
-    for el in elements:
-        vals = {}
-        for p in el.params:
-            expr = el.values[p.name]
-            number = env.get(expr) if isinstance(expr, sp.Symbol) else \
-                float(expr) if isinstance(expr, (sp.Integer, sp.Float)) else None
-            if type(number) is float and math.isfinite(number):
-                vals[p.name] = number
-            else:
-                vals[p.name] = el.numeric(p.name, env)
-        for p in el.params:
-            p.validate(vals[p.name], el.name)
-        per_element[el.name] = {p: vals[p] for p in el.values}
-        for p in el.params:
-            values[_symbol(el, p.name)] = vals[p.name]
-    return values, per_element
-
-
-_SYMBOLS: dict[tuple, sp.Symbol] = {}
-
-
-def _symbol(el: Element, param: str) -> sp.Symbol:
-    """``el.symbol(param)``, remembered by element name and parameter."""
-    if type(el).symbol is not Element.symbol:
-        return el.symbol(param)
-    key = (el.name, param, el.param(param).check == "positive")
-    if key not in _SYMBOLS:
-        if len(_SYMBOLS) > 100_000:
-            _SYMBOLS.clear()
-        _SYMBOLS[key] = el.symbol(param)
-    return _SYMBOLS[key]
 
 
 def _exosystem(network: Network, channels: dict) -> Exosystem:
@@ -102,7 +61,8 @@ class Model:
         self.network = network
         self.env = network.environment(overrides)
         self.elements: list[Element] = network.flat_elements(self.env)
-        self.values, self.numeric_params = _element_values(self.elements, self.env)
+        self.values = network.element_values(self.env)
+        self.numeric_params = {e.name: {p: self.values[e.symbol(p)] for p in e.values} for e in self.elements}
         self.element_of = {e.name: e for e in self.elements}
         self.macro_members = network.macro_members(self.env)
         network.node_domains(self.env)
