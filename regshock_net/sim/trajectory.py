@@ -10,7 +10,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..core.elements import GROUND, Kind
+from ..core.elements import Kind
 from ..core.errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
@@ -285,21 +285,11 @@ def _lifted(aug: AugmentedMode, R: np.ndarray, floating: float) -> np.ndarray:
 def _power_rows(aug: AugmentedMode) -> _PowerRows:
     cache = _mode_cache(aug)
     if "power" not in cache:
-        sysm, num = aug.system, aug.num
-        brs = sysm.branches
-        nodes = set(sysm.unknown_index)
-        plain = all(("e", f"{b.name}.flow") not in nodes and ("e", f"{b.name}.across") not in nodes for b in brs)
-        if plain:
-            T = num.T                # potentials padded with ground (zeros) and absent nodes (NaN)
-            pad = np.vstack([T, np.zeros((1, T.shape[1])), np.full((1, T.shape[1]), np.nan)])
-            ground, absent = T.shape[0], T.shape[0] + 1
-            at = lambda n: ground if n == GROUND else sysm.unknown_index.get(("e", n), absent)  # noqa: E731
-            flows = T[[sysm.unknown_index[("f", b.name)] for b in brs]].reshape(len(brs), -1)
-            acrosses = pad[[at(b.a) for b in brs]] - pad[[at(b.b) for b in brs]]
-            F, U = _lifted(aug, flows, 0.0), _lifted(aug, acrosses.reshape(len(brs), -1), 0.0)   # floating: no power
-        else:                        # a node named like a quantity: the mode's own lookup
-            F = np.array([np.nan_to_num(aug.output(f"{b.name}.flow")) for b in brs]).reshape(len(brs), aug.dim)
-            U = np.array([np.nan_to_num(aug.output(f"{b.name}.across")) for b in brs]).reshape(len(brs), aug.dim)
+        brs, num = aug.system.branches, aug.num
+        width = len(aug.system.known_labels)
+        flows = np.array([num.quantity_row(f"{b.name}.flow") for b in brs]).reshape(len(brs), width)
+        acrosses = np.array([num.quantity_row(f"{b.name}.across") for b in brs]).reshape(len(brs), width)
+        F, U = _lifted(aug, flows, 0.0), _lifted(aug, acrosses, 0.0)     # floating: no power
         keep = state_support(aug.M, np.vstack([F, U]))
         cache["power"] = _PowerRows(
             keep, F[:, keep], U[:, keep], [b.element for b in brs],
