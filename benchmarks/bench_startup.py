@@ -10,9 +10,11 @@ Each command runs in a fresh process, the best of --repeats wall times, and is c
 Also prints `import regshock_net` and which heavy modules it loads (none is the contract),
 and which of them `check` and `simulate` load (neither networkx nor pint for these netlists,
 whose units are coherent SI: core/units.py reads those without pint). With
-PYTHONDONTWRITEBYTECODE set, regshock's own modules are compiled from source in every process
-(about 50 ms more); the table says so.
-Usage: python benchmarks/bench_startup.py [--repeats N] [--json FILE]
+Every process (the numpy baseline too) runs with a bytecode cache, as on an ordinary install
+(``bench_cli_ngspice.python_env``): this sandbox sets PYTHONDONTWRITEBYTECODE=1, which would
+compile regshock's own modules from source in every process (about 50 ms more); --as-is keeps
+the caller's environment, and the table then says so.
+Usage: python benchmarks/bench_startup.py [--repeats N] [--as-is] [--json FILE]
 """
 from __future__ import annotations
 
@@ -22,6 +24,8 @@ import os
 import subprocess
 import sys
 import time
+
+from bench_cli_ngspice import python_env
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PY = sys.executable
@@ -36,12 +40,12 @@ CASES = [
 ]
 
 
-def wall(cmd: list[str], repeats: int) -> float:
+def wall(cmd: list[str], repeats: int, env: dict[str, str]) -> float:
     """Best wall time [s] of `cmd` over `repeats` fresh processes (output discarded)."""
     best = float("inf")
     for _ in range(repeats):
         t0 = time.perf_counter()
-        subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
         best = min(best, time.perf_counter() - t0)
     return best
 
@@ -60,14 +64,17 @@ def heavy_modules(argv: list[str] | None = None) -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--as-is", action="store_true", help="keep the caller's environment (no bytecode cache "
+                    "where PYTHONDONTWRITEBYTECODE is set)")
     ap.add_argument("--json", help="write every number to this file")
     args = ap.parse_args()
-    subprocess.run(REGSHOCK + ["check", "models/mmr_rig_velocity.yaml"], cwd=ROOT,
-                   stdout=subprocess.DEVNULL, check=True)   # warm the disk caches (pint, .pyc)
-    times = {label: wall(cmd, args.repeats) for label, cmd, _ in CASES}
+    env = python_env(args.as_is)
+    for _, cmd, _ in CASES:        # warm the disk caches (pint, .pyc)
+        subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, check=True)
+    times = {label: wall(cmd, args.repeats, env) for label, cmd, _ in CASES}
     base = times[CASES[0][0]]
     print(f"start-up, best of {args.repeats} processes; baseline python -c 'import numpy' = {base * 1e3:.0f} ms")
-    if os.environ.get("PYTHONDONTWRITEBYTECODE"):
+    if env.get("PYTHONDONTWRITEBYTECODE"):
         print("(PYTHONDONTWRITEBYTECODE is set: regshock's modules are compiled in every process)")
     print(f"{'command':<56} {'time [ms]':>10} {'ratio':>7} {'target':>7}")
     rows = []

@@ -167,18 +167,47 @@ def sweep_grid(quick):
     sizes = (4, 8) if quick else (8, 16)
     path = HERE.parent / "models" / "mmr_rig_velocity.yaml"
     rn.sweep(path, grid={"c_e": [1.0, 2.0]}, executor="serial")                # imports, pint cache
-    times, oks = [], 0
+    times, oks = {"local": [], "serial": []}, 0
     for n in sizes:
         grid = {"c_e": list(np.linspace(0.5, 20, n)), "J_g": list(np.geomspace(0.1, 5, n))}
+        for executor in times:
+            t0 = time.perf_counter()
+            table = rn.sweep(path, grid=grid, metrics=["load.mean_power"], workers=2, executor=executor)
+            times[executor].append(time.perf_counter() - t0)
+        oks = int((np.asarray(table["status"]) == "ok").sum())
+    n1, n2 = [n * n for n in sizes]
+    marginal = {ex: max(t[1] - t[0], 0.0) / (n2 - n1) for ex, t in times.items()}
+    per_10k = times["local"][0] + marginal["local"] * (10_000 - n1)
+    speedup = marginal["serial"] / max(marginal["local"], 1e-12)
+    row("sweep: 10,000 steady states, 2 workers", f"{per_10k:.0f} s ({marginal['local'] * 1e3:.1f} ms/pt)",
+        "<= 60 s", per_10k <= 60,
+        f"{oks}/{n2} points ok; serial {marginal['serial'] * 1e3:.1f} ms/pt, 2 workers {speedup:.2f}x of it; "
+        f"2 processes of pure Python give {cpu_scaling():.2f}x here")
+
+
+def cpu_scaling() -> float:
+    """How much faster two processes finish two equal pure-Python tasks than one process does
+    them in turn: the machine's own parallel ceiling (2.0 on two full cores; less where the two
+    vCPUs share a core)."""
+    import multiprocessing
+    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    t0 = time.perf_counter()
+    _spin(0)
+    _spin(0)
+    serial = time.perf_counter() - t0
+    with ctx.Pool(2) as pool:
+        pool.map(_spin, [0, 0])                       # start the workers
         t0 = time.perf_counter()
-        table = rn.sweep(path, grid=grid, metrics=["load.mean_power"], workers=2)
-        times.append(time.perf_counter() - t0)
-        oks = int((table["status"] == "ok").sum())
-    (n1, n2), (t1, t2) = [n * n for n in sizes], times
-    marginal = max(t2 - t1, 0.0) / (n2 - n1)
-    per_10k = t1 + marginal * (10_000 - n1)
-    row("sweep: 10,000 steady states, 2 workers", f"{per_10k:.0f} s ({marginal * 1e3:.1f} ms/pt)", "<= 60 s",
-        per_10k <= 60, f"{oks}/{n2} points ok; pool start-up and first points {t1:.1f} s")
+        pool.map(_spin, [0, 1])
+        parallel = time.perf_counter() - t0
+    return serial / parallel
+
+
+def _spin(_):
+    s = 0
+    for i in range(2_000_000):
+        s += i * i
+    return s
 
 
 def main() -> int:

@@ -440,12 +440,16 @@ def main(argv=None):
         "A generator 1e5 times lighter than the thesis's under a 1e4 load",
         "the same model with `--set J_g=1e-6 --set c_e=1e4` (the generator's own time constant is 1e-10 s)",
         "a run", "'no consistent state' at the first disengagement, t = 0.05 s",
-        "the engaged mode's numeric reduction gives the locked generator speed as (1 - 1.8e-8) times "
-        "the input's (the solve sees values 1e10 apart), so the carried slip is -1e-20 where the "
-        "velocities are 6e-13, which the lexicographic test reads as negative; `J_g = 1e-6` or "
-        "`c_e = 1e4` alone run. The lock needs to be an exact identity of the reduction, not a "
-        "solved relation.",
-        runs(J_g=1e-6, c_e=1e4), "test_a_light_generator_under_a_heavy_load_runs in tests/test_guard_curves.py"))
+        "the engaged mode's numeric reduction gave the input speed as 1.0000000000001 times the "
+        "generator's plus 1.7e-17 of the torque input (the dense solve sees values 1e10 apart), so "
+        "the carried slip was -1e-20 where the velocities are 6e-13, which the lexicographic test "
+        "read as negative; `J_g = 1e-6` or `c_e = 1e4` alone ran. Potentials that the across laws "
+        "fix by themselves (a lock, a velocity source) are now solved from those laws alone, by "
+        "Gauss-Jordan elimination on their unit coefficients (`symbolic/numeric_mode.py`), so the "
+        "lock is exact. The mean powers then agree with the rigid-lock closed form "
+        "c T0^2 / 2 / ((c_m + c_e)^2 + ((J_2 + J_g) omega)^2) to 4e-15.",
+        runs(J_g=1e-6, c_e=1e4), "test_a_light_generator_under_a_heavy_load_locks_both_ways in "
+        "tests/test_guard_curves.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"

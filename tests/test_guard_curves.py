@@ -140,6 +140,7 @@ def test_torque_rig_with_the_eigenbasis_equals_the_run_with_expm(monkeypatch):
     nl = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"c_e": 1.0})
     fast = run(Model(nl.network), 10.0)
     monkeypatch.setattr(propagator, "EIGEN_COND", 0.0)
+    nl.network.__dict__.pop("_propagators")          # Models of one network share propagators
     model = Model(nl.network)
     slow = run(model, 10.0)
     assert all(model.augmented(s.key).propagator.eigenbasis is None for s in slow.segments)
@@ -158,6 +159,7 @@ def _both_ways(net: rn.Network, t_end: float, monkeypatch):
     fast = run(Model(net), t_end)
     with monkeypatch.context() as m:
         m.setattr(propagator, "EIGEN_COND", 0.0)
+        net.__dict__.pop("_propagators")              # Models of one network share propagators
         model = Model(net)
         slow = run(model, t_end, switching=SwitchingLogic(model, modal=False))
     return fast, slow
@@ -201,9 +203,15 @@ def test_stiff_bridge_agrees_with_the_exact_walk(monkeypatch):
         assert abs(wf.energy[name] - e) <= 1e-10 * scale, name
 
 
-@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): the engaged mode's "
-                   "numeric reduction does not keep the clutch lock exact when J_g / c_e is 1e-10 s")
-def test_a_light_generator_under_a_heavy_load_runs():
+def test_a_light_generator_under_a_heavy_load_locks_both_ways():
+    """J_g / c_e = 1e-10 s: the generator follows the input within 1e-10 s of each reversal, so
+    the MMR is a linear damper c_e with the inertia J_g on the primary, and the powers are
+    those of J w' = T0 sin(w t) - (c_m + c_e) w with J = J_2 + J_g. The engaged mode once read
+    a 1e-8 slip from rounding in its reduction and stopped at the first reversal."""
     net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1e-6, "c_e": 1e4}).network
     r = rn.simulate(net, 1.2, average_from=1.0)
-    assert r.energy_balance_residual < 1e-9
+    assert r.energy_balance_residual < 1e-12
+    w, c_m, c_e, J = 2 * np.pi * 10, 15.0, 1e4, 0.105 + 1e-6
+    half_square = 0.5 / ((c_m + c_e) ** 2 + (J * w) ** 2)         # |w|^2 / 2 per unit damping, T0 = 1
+    assert r.mean_power("electrical") == pytest.approx(c_e * half_square, rel=1e-10)
+    assert r.mean_power("mechanical") == pytest.approx(c_m * half_square, rel=1e-10)

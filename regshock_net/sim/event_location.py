@@ -253,6 +253,8 @@ def _newton_bisection(value_and_slope, a: float, b: float, xtol: float,
         else:
             hi = tau
         step = -g / dg if dg != 0.0 else np.inf
+        if abs(step) <= xtol:                # converged (tau + step may round back onto tau)
+            return min(max(tau + step, lo), hi)
         new = tau + step
         if not lo < new < hi or abs(step) > 0.5 * (hi - lo):
             new = 0.5 * (lo + hi)

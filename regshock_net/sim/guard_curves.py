@@ -17,11 +17,13 @@ keeps the exact propagation). The state at an event is always propagated exactly
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from .propagator import state_support
 
-MAX_CONDITION = 1e6       # cond(V) above which the eigenvector basis is not trusted
+MAX_CONDITION = 1e6       # cond_1(V) above which the eigenvector basis is not trusted
 RESIDUAL = 1e-13          # |M_SS V - V diag(lam)| allowed, relative to |M_SS| |V|
 MAX_STATES = 24           # beyond this many guard-relevant states (a many-sine road), the exact walk
                           # on the split propagator is cheaper than the dense modal products
@@ -50,14 +52,9 @@ class GuardCurves:
         S = state_support(M, G)
         if S.size == 0 or S.size > MAX_STATES:
             return None
-        Ms = M[np.ix_(S, S)]
-        lam, V = np.linalg.eig(Ms)
-        if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > MAX_CONDITION:
-            return None
-        scale = np.linalg.norm(Ms, 1) * np.linalg.norm(V, 1)
-        if np.linalg.norm(Ms @ V - V * lam, 1) > RESIDUAL * max(scale, 1e-300):
-            return None
-        return cls(S, lam, V, np.linalg.inv(V), G, G @ M)
+        Ms = np.ascontiguousarray(M[np.ix_(S, S)])
+        modal = _modal_form(Ms.tobytes(), S.size)
+        return None if modal is None else cls(S, *modal, G, G @ M)
 
     def coordinates(self, z: np.ndarray) -> np.ndarray:
         """Modal coordinates c = V^-1 z_S of a state z."""
@@ -75,3 +72,27 @@ class GuardCurves:
         def at(tau: float) -> np.ndarray:
             return np.real(coef @ np.exp(lam * tau))
         return at
+
+
+@lru_cache(maxsize=256)
+def _modal_form(matrix: bytes, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(lam, V, V^-1) of the n x n matrix held in `matrix` (its bytes, so that the modes of a
+    sweep whose guard states do not see the swept values decompose once), or None where
+    cond_1(V) > MAX_CONDITION or M V = V diag(lam) does not hold to rounding. The arrays are
+    shared: read only."""
+    Ms = np.frombuffer(matrix, dtype=float).reshape(n, n)
+    lam, V = np.linalg.eig(Ms)
+    if not np.all(np.isfinite(lam)):
+        return None
+    norm_v = np.linalg.norm(V, 1)
+    try:
+        Vinv = np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        return None
+    if norm_v * np.linalg.norm(Vinv, 1) > MAX_CONDITION:      # cond_1(V)
+        return None
+    if np.linalg.norm(Ms @ V - V * lam, 1) > RESIDUAL * max(np.linalg.norm(Ms, 1) * norm_v, 1e-300):
+        return None
+    for a in (lam, V, Vinv):
+        a.setflags(write=False)
+    return lam, V, Vinv

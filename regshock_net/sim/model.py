@@ -21,9 +21,11 @@ from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
-from ..symbolic.reduction import ModeSystem, NumericMode, mode_system
+from ..symbolic.numeric_mode import NumericMode
+from ..symbolic.reduction import ModeSystem, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
+PROPAGATORS = 64  # propagators kept per network (``AugmentedMode.propagator``)
 
 
 def _exosystem(network: Network, channels: dict) -> Exosystem:
@@ -111,16 +113,16 @@ class Model:
     def check(self) -> None:
         """Topology checks with every switch closed (its first mode), remembered per structure
         (what they read: the branches' names, elements, nodes and kinds, the couplings' ports,
-        and the switches), so that a sweep over values checks once."""
+        and the switches; kept as ``structure``), so that a sweep over values checks once."""
         key = self.mode_key(None)
         br, cp = self.branches(key)
         names = tuple(s.name for s in self.switches)
-        shape = (tuple((b.name, b.element, b.a, b.b, b.kind) for b in br),
-                 tuple((c.port1, c.port2) for c in cp), names)
+        self.structure = (tuple((b.name, b.element, b.a, b.b, b.kind) for b in br),
+                          tuple((c.port1, c.port2) for c in cp), names)
         passed = self.network.__dict__.setdefault("_topology_passed", set())
-        if shape not in passed:
+        if self.structure not in passed:
             check_topology(br, cp, list(names))
-            passed.add(shape)
+            passed.add(self.structure)
         if not self.switches:
             self.system(key)    # loops closed through transformers show in the reduction
 
@@ -268,12 +270,13 @@ class AugmentedMode:
         self.dim = n + N + m
         self.xs, self.qs, self.xis = slice(0, n), slice(n, n + N), slice(n + N, n + N + m)
         M = np.zeros((self.dim, self.dim))
-        for i in range(n):
-            M[i] = self.lift(num.row(("d", i)))[0]
-        for j, node in enumerate(model.nodes):
-            row, floating = self.lift(num.node_row(node))
-            if not floating:
-                M[n + j] = row
+        rows = np.array([num.row(("d", i)) for i in range(n)] + [num.node_row(node) for node in model.nodes])
+        if rows.size:
+            bad = np.isnan(rows).any(axis=1)                  # nodes only open switches touch
+            lifted, groups = self.lift_rows(np.where(bad[:, None], 0.0, rows))
+            floating = bad | (np.abs(groups) > 1e-12).any(axis=1)
+            floating[:n] = False                               # a state's rate is never floating
+            M[:n + N] = np.where(floating[:, None], 0.0, lifted)
         M[self.xis, self.xis] = model.exo.S
         self.M = M
         self._out: dict[str, np.ndarray] = {}
@@ -399,10 +402,18 @@ class AugmentedMode:
 
     @cached_property
     def propagator(self) -> Propagator:
-        """Exact propagation of this mode, the inputs' sines split off (sim.propagator)."""
+        """Exact propagation of this mode, the inputs' sines split off (sim.propagator); shared
+        by the Models of one network whose mode matrix is the same to the bit (a sweep over
+        values this mode's dynamics does not involve: a generator locked to a velocity source
+        has no state left), with its step exponentials. The last PROPAGATORS are kept."""
         exo = self.model.exo
-        sines = self.xis.start + np.arange(2 * exo.omegas.size)
-        return Propagator(self.M, sines, exo.omegas)
+        cache = self.model.network.__dict__.setdefault("_propagators", {})
+        key = (self.M.shape, self.M.tobytes(), exo.omegas.tobytes(), self.xis.start)
+        if key not in cache:
+            if len(cache) >= PROPAGATORS:
+                cache.pop(next(iter(cache)))
+            cache[key] = Propagator(self.M, self.xis.start + np.arange(2 * exo.omegas.size), exo.omegas)
+        return cache[key]
 
     def phi(self, h: float) -> np.ndarray:
         """The transition matrix expm(M h)."""

@@ -26,7 +26,7 @@ from functools import cached_property
 import numpy as np
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
-EIGEN_COND = 1e3         # cond(V) of the core's eigenvectors above which expm is used
+EIGEN_COND = 1e3         # cond_1(V) of the core's eigenvectors above which expm is used
 
 
 def state_support(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -48,7 +48,12 @@ class Propagator:
     def __init__(self, M: np.ndarray, sine_states: np.ndarray, omegas: np.ndarray):
         self.M, self.dim = M, M.shape[0]
         self._expm: dict[float, np.ndarray] = {}
-        split = self._solvable(M, np.asarray(sine_states, dtype=int), np.asarray(omegas, dtype=float))
+        sine_states, omegas = np.asarray(sine_states, dtype=int), np.asarray(omegas, dtype=float)
+        modal = self._modal_split(M, sine_states, omegas)
+        if modal is not None:
+            split, self.__dict__["balanced"], self.__dict__["eigenbasis"] = modal
+        else:
+            split = self._solvable(M, sine_states, omegas)
         self.split = split is not None
         if split is None:
             self.ci, self.si = np.arange(self.dim), np.zeros(0, dtype=int)
@@ -59,6 +64,33 @@ class Propagator:
             self.Mc = M[np.ix_(self.ci, self.ci)]
 
     # --- construction --------------------------------------------------------------------
+    @staticmethod
+    def _modal_split(M, sine_states, omegas):
+        """Every sine split off through the core's eigenbasis (each resolvent is then a
+        diagonal): (the split as for ``_solvable``, the balanced core, its eigenbasis), or None
+        where that basis is not trusted or a sine may be near resonance, judged by the bound
+        cond(Mc - j w I) <= (|B| + w) cond(V) / min|lam - j w| (then ``_solvable`` decides,
+        sine by sine)."""
+        si = sine_states[: 2 * omegas.size]
+        ci = np.setdiff1d(np.arange(M.shape[0]), si)
+        if omegas.size == 0 or ci.size == 0:
+            return None
+        B, d = _balance(M[np.ix_(ci, ci)])
+        basis = _eigenbasis(B)
+        if basis is None:
+            return None
+        lam, V, Vinv = basis
+        shift = lam[None, :] - 1j * omegas[:, None]                     # (sines, core)
+        cond_v = np.linalg.norm(V, 1) * np.linalg.norm(Vinv, 1)
+        if np.any((np.linalg.norm(B, 1) + omegas) * cond_v > RESONANCE_COND * np.abs(shift).min(axis=1)):
+            return None
+        Gs = M[np.ix_(ci, si)]
+        g = (Gs[:, 0::2] + 1j * Gs[:, 1::2]) / d[:, None]
+        u = -d[:, None] * (V @ ((Vinv @ g) / shift.T))
+        Y = np.empty((ci.size, si.size))
+        Y[:, 0::2], Y[:, 1::2] = u.real, u.imag
+        return (ci, si, omegas, Y), (B, d), basis
+
     @staticmethod
     def _solvable(M, sine_states, omegas):
         """(core indices, sine indices, their block frequencies, Y), or None if no sine splits off."""
@@ -126,16 +158,7 @@ class Propagator:
         40 digits), and an exponential at a new step costs one exp of a vector. A Jordan block
         (a polynomial input, a free mass under a constant force, a resonance kept in the
         core) keeps expm."""
-        B = self.balanced[0]
-        if B.size == 0:
-            return None
-        lam, V = np.linalg.eig(B)
-        if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > EIGEN_COND:
-            return None
-        scale = np.linalg.norm(B, 1) * np.linalg.norm(V, 1)
-        if np.linalg.norm(B @ V - V * lam, 1) > 1e-13 * max(scale, 1e-300):
-            return None
-        return lam, V, np.linalg.inv(V)
+        return _eigenbasis(self.balanced[0])
 
     def rotate(self, xi: np.ndarray, t) -> np.ndarray:
         """Sine states after time t (scalar -> (2K,), array (k,) -> (k, 2K))."""
@@ -319,6 +342,26 @@ def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
     cols[:, 0::2] = np.real(a[0::2][:, None] * V).T
     cols[:, 1::2] = np.real(a[1::2][:, None] * V).T
     return cols
+
+
+def _eigenbasis(B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(lam, V, V^-1) with B = V diag(lam) V^-1, or None unless cond_1(V) <= EIGEN_COND and
+    the decomposition holds to rounding (see ``Propagator.eigenbasis``)."""
+    if B.size == 0:
+        return None
+    lam, V = np.linalg.eig(B)
+    if not np.all(np.isfinite(lam)):
+        return None
+    norm_v = np.linalg.norm(V, 1)
+    try:
+        Vinv = np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        return None
+    if norm_v * np.linalg.norm(Vinv, 1) > EIGEN_COND:        # cond_1(V)
+        return None
+    if np.linalg.norm(B @ V - V * lam, 1) > 1e-13 * max(np.linalg.norm(B, 1) * norm_v, 1e-300):
+        return None
+    return lam, V, Vinv
 
 
 def _balance(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -55,8 +55,11 @@ class SwitchingLogic:
         self._guards: dict[ModeKey, GuardSet] = {}
         self.locator = EventLocator(modal)     # modal: locate events on the guards' modal form
         self.selector = Selector(model, self.guards)
-        br, cp = model.branches(model.mode_key(None))
-        self.clusters = switch_clusters(br, cp, self.names)
+        shared = model.network.__dict__.setdefault("_clusters", {})    # structural: one per structure
+        if model.structure not in shared:
+            br, cp = model.branches(model.mode_key(None))
+            shared[model.structure] = switch_clusters(br, cp, self.names)
+        self.clusters = shared[model.structure]
         self.fallbacks = 0                     # pivotings that cycled (enumeration used instead)
         self._member_lists: dict[int, list[str]] = {}
         self._store_sets: dict[int, set[str]] = {}

@@ -19,7 +19,6 @@ import random
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-import numpy as np
 import sympy as sp
 from sympy.polys.matrices.dense import ddm_idet
 

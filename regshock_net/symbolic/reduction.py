@@ -32,6 +32,8 @@ from ..core.errors import TopologyError
 from ..core.expressions import as_sympy
 from ..core.network import connected_components
 from .elimination import SingularSystem, SparseElimination
+from .numeric_code import numeric_function
+from .numeric_mode import KinematicRows, NumericMode, solve_mode
 
 Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
 
@@ -278,20 +280,18 @@ class ModeSystem:
 
     @cached_property
     def _evaluator(self):
-        """One generated function giving the nonzero entries of M and K (plain argument names,
-        so code generation stays linear in the number of entries)."""
-        plain = sp.symbols(f"p0:{len(self.symbols)}")
-        rename = dict(zip(self.symbols, plain))
+        """One generated function giving the nonzero entries of M and K (``numeric_code``)."""
         entries = [(0, i, j, v) for (i, j), v in self.M.todok().items()] + \
                   [(1, i, j, v) for (i, j), v in self.K.todok().items()]
-        f = sp.lambdify(plain, [as_sympy(v).xreplace(rename) for *_, v in entries], "math")
+        f = numeric_function(self.symbols, [as_sympy(v) for *_, v in entries])
         where = [(w, i, j) for w, i, j, _ in entries]
         return f, where
 
     @cached_property
     def _numeric_layout(self):
-        """Where the generated values go ((rows, cols) in M, in K) and, per kind of unknown (a
-        flow, a potential, a derivative), the rows of T that hold it: structure, computed once."""
+        """Where the generated values go ((rows, cols) in M, in K), per kind of unknown (a
+        flow, a potential, a derivative) the rows of T that hold it, and the kinematic part
+        (``numeric_mode.Kinematic``): structure, computed once."""
         _, where = self._evaluator
         w = np.array([x[0] for x in where], dtype=int)
         ij = np.array([x[1:] for x in where], dtype=int).reshape(len(where), 2)
@@ -299,7 +299,7 @@ class ModeSystem:
         in_k = np.flatnonzero(w == 1)
         kinds = np.array([lab[0] for lab in self.unknown_labels])
         rows = [kinds == kind for kind in dict.fromkeys(kinds.tolist())]
-        return (in_m, ij[in_m, 0], ij[in_m, 1]), (in_k, ij[in_k, 0], ij[in_k, 1]), rows
+        return (in_m, ij[in_m, 0], ij[in_m, 1]), (in_k, ij[in_k, 0], ij[in_k, 1]), rows, KinematicRows(self)
 
     NUMERIC_CACHE = 64     # numeric modes kept per mode system (a sweep visits each point once)
 
@@ -311,35 +311,12 @@ class ModeSystem:
         if key in cache:
             return cache[key]
         f, _ = self._evaluator
-        (m_at, m_i, m_j), (k_at, k_i, k_j), kind_rows = self._numeric_layout
+        (m_at, m_i, m_j), (k_at, k_i, k_j), kind_rows, kinematic = self._numeric_layout
         generated = np.array(f(*key), dtype=float).reshape(-1)
         M, K = np.zeros(self.M.shape), np.zeros(self.K.shape)
         M[m_i, m_j] = generated[m_at]
         K[k_i, k_j] = generated[k_at]
-        T, Mi = np.zeros(K.shape), None
-        if M.size:
-            try:
-                Mi = np.linalg.inv(M)
-                T = np.linalg.solve(M, K)
-            except (np.linalg.LinAlgError, ValueError):
-                T = None
-            # singular to working precision: reciprocal condition number below eps
-            if T is not None and not 1.0 / (np.linalg.norm(M, 1) * np.linalg.norm(Mi, 1)) >= np.finfo(float).eps:
-                T = None
-        if T is None or not np.all(np.isfinite(T)):
-            raise TopologyError("the network equations are singular in this mode "
-                                f"{self.mode or ''}; check for elements that leave a node or a "
-                                f"two-port undetermined")
-        if M.size:     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
-            Mi = np.abs(Mi)
-            bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
-            T[np.abs(T) <= 4 * M.shape[0] * np.finfo(float).eps * bound] = 0.0
-            # and below 1e-15 of what the same known does to unknowns of the same kind (a
-            # flow, a potential, a derivative): rounding of coefficients that cancel exactly
-            for rows in kind_rows:
-                block = T[rows]
-                block[np.abs(block) <= 1e-15 * np.abs(block).max(axis=0, initial=0.0)] = 0.0
-                T[rows] = block
+        T = solve_mode(M, K, kind_rows, kinematic.rows(M, K), self.mode)
         if len(cache) >= self.NUMERIC_CACHE:
             cache.pop(next(iter(cache)))
         cache[key] = NumericMode(self, T)
@@ -428,54 +405,13 @@ def _reduce(Y: sp.Matrix, n_first: int):
     return pivots, reduced, source_only
 
 
-@dataclass
-class NumericMode:
-    """A mode with numbers bound: every unknown as a row over the knowns."""
-    system: ModeSystem
-    T: np.ndarray
-
-    @cached_property
-    def _x_cols(self) -> np.ndarray:
-        return np.array([self.system.known_index[("x", i)] for i in range(self.system.n_states)], dtype=int)
-
-    def row(self, label: Label) -> np.ndarray:
-        return self.T[self.system.unknown_index[label]]
-
-    @cached_property
-    def A(self) -> np.ndarray:
-        n = self.system.n_states
-        rows = [self.system.unknown_index[("d", i)] for i in range(n)]
-        return self.T[rows][:, self._x_cols] if n else np.zeros((0, 0))
-
-    def quantity_row(self, name: str) -> np.ndarray | None:
-        """Row over knowns of a potential 'NODE', or 'BRANCH.flow' / 'BRANCH.across'."""
-        s = self.system
-        if name == GROUND:
-            return np.zeros(len(s.known_labels))
-        if ("e", name) in s.unknown_index:
-            return self.row(("e", name))
-        base, _, what = name.rpartition(".")
-        if base in s.by_name:
-            b = s.by_name[base]
-            if what == "flow":
-                return self.row(("f", base))
-            if what == "across":
-                return self.node_row(b.a) - self.node_row(b.b)
-        return None
-
-    def node_row(self, node: str) -> np.ndarray:
-        if node == GROUND:
-            return np.zeros(len(self.system.known_labels))
-        if ("e", node) in self.system.unknown_index:
-            return self.row(("e", node))
-        return np.full(len(self.system.known_labels), np.nan)
-
-
 def mode_system(owner: object, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str],
                 nodes: Sequence[str]) -> ModeSystem:
     """The reduced system of one mode, cached on `owner` (a Network) by structure, so every
     Model of the same network reduces each mode once."""
-    key = (tuple(sorted(mode.items())), repr(branches), repr(couplings), tuple(nodes))
+    key = (tuple(sorted(mode.items())),
+           tuple((b.name, b.element, b.a, b.b, b.kind, b.coef, b.signal, b.dissipative) for b in branches),
+           tuple((c.port1, c.port2, c.ratio) for c in couplings), tuple(nodes))
     cache = owner.__dict__.setdefault("_mode_systems", {})
     if key not in cache:
         cache[key] = ModeSystem(branches, couplings, nodes, dict(mode))

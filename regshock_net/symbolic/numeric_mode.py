@@ -1,0 +1,162 @@
+"""The numeric solve of one mode's linear system M z = K k (z = T k), with numbers bound.
+
+The dense solve mixes scales (a 1e-6 kg m^2 generator next to a 1e4 N m s/rad load), so a
+potential that the across laws alone fix (an inertia locked to another by an engaged clutch, a
+node held by a velocity source) could pick up rounding from the rest of the network: an
+engaged clutch whose two sides differed by 1e-13 of their speed, plus 1e-17 of the torque
+input, read as slipping. Those potentials are therefore taken from the across laws by
+themselves (level equations of the state stores, across sources, transformer laws, pins of
+floating groups), a small system of unit incidences and ratios (``KinematicRows``): a lock is
+an identity, and knowns those laws do not involve stay exactly zero.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from ..core.elements import GROUND
+from ..core.errors import TopologyError
+
+EPS = np.finfo(float).eps
+NULL_TOL = 1e-12       # relative size under which an eliminated coefficient of the across laws is zero
+
+
+class KinematicRows:
+    """The potentials that the across laws fix by themselves, as combinations of those laws'
+    right-hand sides: with E the row operations that bring the laws A e = b to reduced row
+    echelon form (E [A | I] = [R | E], Gauss-Jordan with partial pivoting, exact for unit
+    incidences), a pivot row of R that is a unit vector gives its potential as E_k b. A holds
+    incidences and transformer ratios only, so E is kept per distinct A (a sweep over c_e or
+    J_g eliminates once)."""
+
+    CACHE = 16
+
+    def __init__(self, system: Any):
+        """`system`: the reduction.ModeSystem of the mode."""
+        potentials = [i for i, lab in enumerate(system.unknown_labels) if lab[0] == "e"]
+        is_potential = set(potentials)
+        other = {i for (i, j) in system.M.todok() if j not in is_potential}
+        self.laws = np.array([i for i in range(system.M.rows) if i not in other], dtype=int)
+        self.potentials = np.array(potentials, dtype=int)
+        self._eliminated: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def rows(self, M: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(unknowns of the fixed potentials, their rows over the knowns) for the numeric
+        system M z = K k."""
+        if not self.laws.size or not self.potentials.size:
+            return np.zeros(0, dtype=int), np.zeros((0, K.shape[1]))
+        A = M[np.ix_(self.laws, self.potentials)]
+        key = A.tobytes()
+        if key not in self._eliminated:
+            if len(self._eliminated) >= self.CACHE:
+                self._eliminated.pop(next(iter(self._eliminated)))
+            fixed, E = _row_operations(A)
+            self._eliminated[key] = (self.potentials[fixed], E)
+        unknowns, E = self._eliminated[key]
+        return unknowns, E @ K[self.laws]
+
+
+def _row_operations(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(columns of A that the equations fix, the rows of E giving them): Gauss-Jordan on
+    [A | I] with partial pivoting; coefficients below 1e-12 max|A| count as zero."""
+    m, n = A.shape
+    W = np.hstack([A, np.eye(m)])
+    tol = NULL_TOL * np.abs(A).max(initial=0.0)
+    pivots: list[int] = []
+    for j in range(n):
+        r = len(pivots)
+        if r == m:
+            break
+        i = r + int(np.argmax(np.abs(W[r:, j])))
+        if abs(W[i, j]) <= tol:
+            continue
+        W[[r, i]] = W[[i, r]]
+        W[r] /= W[r, j]
+        f = W[:, j].copy()
+        f[r] = 0.0
+        W -= np.outer(f, W[r])
+        pivots.append(j)
+    free = np.ones(n, dtype=bool)
+    free[pivots] = False
+    fixed = [k for k in range(len(pivots)) if not np.any(np.abs(W[k, :n][free]) > tol)]
+    return np.array([pivots[k] for k in fixed], dtype=int), W[fixed, n:]
+
+
+def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact: tuple[np.ndarray, np.ndarray],
+               mode: Any) -> np.ndarray:
+    """T with M T = K, the rows `exact` = (unknowns, their rows) taken as given; raises
+    TopologyError where M is singular to working precision. Entries that are rounding of terms
+    cancelling exactly are set to zero."""
+    if not M.size:
+        return np.zeros(K.shape)
+    try:
+        Mi = np.linalg.inv(M)
+        T = np.linalg.solve(M, K)
+    except (np.linalg.LinAlgError, ValueError):
+        T = None
+    # singular to working precision: reciprocal condition number below eps
+    if T is None or not 1.0 / (np.linalg.norm(M, 1) * np.linalg.norm(Mi, 1)) >= EPS \
+            or not np.all(np.isfinite(T)):
+        raise TopologyError("the network equations are singular in this mode "
+                            f"{mode or ''}; check for elements that leave a node or a "
+                            f"two-port undetermined")
+    # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
+    Mi = np.abs(Mi)
+    bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
+    T[np.abs(T) <= 4 * M.shape[0] * EPS * bound] = 0.0
+    # and below 1e-15 of what the same known does to unknowns of the same kind (a flow, a
+    # potential, a derivative): rounding of coefficients that cancel exactly
+    for rows in kind_rows:
+        block = T[rows]
+        block[np.abs(block) <= 1e-15 * np.abs(block).max(axis=0, initial=0.0)] = 0.0
+        T[rows] = block
+    T[exact[0]] = exact[1]
+    return T
+
+
+@dataclass
+class NumericMode:
+    """A mode with numbers bound: every unknown as a row over the knowns."""
+    system: Any              # the reduction.ModeSystem
+    T: np.ndarray
+
+    @cached_property
+    def _x_cols(self) -> np.ndarray:
+        return np.array([self.system.known_index[("x", i)] for i in range(self.system.n_states)], dtype=int)
+
+    def row(self, label: tuple) -> np.ndarray:
+        return self.T[self.system.unknown_index[label]]
+
+    @cached_property
+    def A(self) -> np.ndarray:
+        n = self.system.n_states
+        rows = [self.system.unknown_index[("d", i)] for i in range(n)]
+        return self.T[rows][:, self._x_cols] if n else np.zeros((0, 0))
+
+    def quantity_row(self, name: str) -> np.ndarray | None:
+        """Row over knowns of a potential 'NODE', or 'BRANCH.flow' / 'BRANCH.across'."""
+        s = self.system
+        if name == GROUND:
+            return np.zeros(len(s.known_labels))
+        if ("e", name) in s.unknown_index:
+            return self.row(("e", name))
+        base, _, what = name.rpartition(".")
+        if base in s.by_name:
+            b = s.by_name[base]
+            if what == "flow":
+                return self.row(("f", base))
+            if what == "across":
+                return self.node_row(b.a) - self.node_row(b.b)
+        return None
+
+    def node_row(self, node: str) -> np.ndarray:
+        if node == GROUND:
+            return np.zeros(len(self.system.known_labels))
+        if ("e", node) in self.system.unknown_index:
+            return self.row(("e", node))
+        return np.full(len(self.system.known_labels), np.nan)
+
+

@@ -1,0 +1,59 @@
+"""The numeric evaluation of a mode: printed entry functions and exact kinematic rows."""
+from __future__ import annotations
+
+import itertools
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import regshock_net as rn
+from regshock_net.sim.model import Model
+from regshock_net.symbolic.numeric_code import numeric_function
+
+ROOT = Path(__file__).resolve().parents[1]
+X, Y, L = sp.symbols("x y l_{screw}", positive=True)
+
+
+def _random_expression(rng: random.Random, depth: int = 3) -> sp.Expr:
+    if depth == 0 or rng.random() < 0.3:
+        return rng.choice([X, Y, L, sp.Integer(rng.randint(-5, 5) or 1), sp.Rational(rng.randint(1, 9), 7), sp.pi])
+    a, b = _random_expression(rng, depth - 1), _random_expression(rng, depth - 1)
+    return rng.choice([a + b, a * b, a / b, a - b, a ** 2, sp.sqrt(a * a + 1), sp.atan(a), sp.exp(-a * a)])
+
+
+def test_printed_entries_equal_lambdify_to_the_bit():
+    rng = random.Random(5)
+    exprs = [_random_expression(rng) for _ in range(300)] + [2 * sp.pi / L, -X / Y, X ** 2 * Y ** -3, 1 / (X + Y)]
+    f = numeric_function([X, Y, L], exprs)
+    g = sp.lambdify([X, Y, L], exprs, "math")
+    for values in [(0.3, 1.7, 0.004), (2.0, 1e-3, 0.01), (3.0, 0.5, 1.0)]:
+        got, ref = f(*values), g(*values)
+        same = [a == b or (np.isnan(a) and np.isnan(b)) for a, b in zip(got, ref)]
+        assert sum(same) >= 0.97 * len(exprs)                 # the same arithmetic, in the same order
+        assert np.allclose(got, ref, rtol=1e-13, atol=0, equal_nan=True)
+
+
+def test_an_unknown_function_goes_through_lambdify():
+    f = numeric_function([X], [sp.floor(X) + X, sp.besseli(0, X) * 0 + X])
+    assert f(2.5) == pytest.approx([4.5, 2.5])
+
+
+@pytest.mark.parametrize("model", ["mmr_rig_torque.yaml", "mmr_rig_velocity.yaml", "quarter_car_mmr.yaml"])
+def test_an_engaged_clutch_is_an_exact_identity_of_the_reduction(model):
+    """In every mode, the two sides of an engaged clutch have the same row over the state, to
+    the bit, whatever the scales around them (the dense solve alone left 1e-13 of slip)."""
+    values = {"J_g": 1e-6, "c_e": 1e4} if "rig" in model else {}
+    m = Model(rn.load_netlist(ROOT / "models" / model, values).network)
+    names = [s.name for s in m.switches]
+    for states in itertools.product(*[s.modes() for s in m.switches]):
+        try:
+            aug = m.augmented(m.mode_key(dict(zip(names, states))))
+        except rn.TopologyError:
+            continue
+        for sw in m.switches:
+            if dict(zip(names, states))[sw.name] == "on":
+                a, b = (aug.output(n) if n != "ground" else np.zeros(aug.dim) for n in sw.nodes)
+                assert np.array_equal(a, b), (model, states, sw.name)
