@@ -450,6 +450,48 @@ def main(argv=None):
         "c T0^2 / 2 / ((c_m + c_e)^2 + ((J_2 + J_g) omega)^2) to 4e-15.",
         runs(J_g=1e-6, c_e=1e4), "test_a_light_generator_under_a_heavy_load_locks_both_ways in "
         "tests/test_guard_curves.py"))
+    def steady_runs(model: str, **values) -> bool:
+        try:
+            rn.steady_state(rn.load_netlist(MODELS / model, values).network)
+            return True
+        except rn.RegshockError:
+            return False
+    issues.append((
+        "The steady state of a light generator under a heavy load stops at t = 0",
+        "`regshock simulate models/mmr_rig_torque.yaml --set J_g=1e-3 --set c_e=1e4` (steady_state)",
+        "the orbit, whose mean powers are those of the rigid lock, c T0^2 / 2 / ((c_m + c_e)^2 + "
+        "((J_2 + J_g) omega)^2)", "'at t = 0: no consistent state of switches'",
+        "the orbit starts at a reversal, so the period map's end holds a slip of 1e-15 rad/s that "
+        "closes within 1e-14 s at the free generator's deceleration. The start judged the "
+        "engagement an impact: its zero tests took the stores' rates as zero, and the time "
+        "tolerance of a dependency counted only the dependent store's rate, not the rates of "
+        "the stores it sums. The start now carries the rates of the mode the impulse leaves, and "
+        "the tolerance adds the drift of the dependency before the event; the powers then agree "
+        "with the closed form to 3e-14.",
+        steady_runs("mmr_rig_torque.yaml", J_g=1e-3, c_e=1e4),
+        "test_steady_state_of_a_light_generator_under_a_heavy_load in tests/test_guard_curves.py"))
+    issues.append((
+        "Element values 1e10 apart read as a singular network",
+        "`models/quarter_car_mmr.yaml` with `--set c_e=1e6 --set b_2=1e-4`",
+        "a run; the generator locks both ways, so the MMR is a linear damper c_e and inerter b_2",
+        "'the network equations are singular in this mode'",
+        "the numeric solve tested the reciprocal condition number of the unscaled network "
+        "matrix, whose rows (a 1e-4 inerter law, a 1e6 damper law) are 1e10 apart. The matrix is "
+        "now equilibrated by powers of two (exact) before the solve and the test; the mean "
+        "generator power agrees with the linear quarter car's closed form to 5e-11.",
+        steady_runs("quarter_car_mmr.yaml", c_e=1e6, b_2=1e-4),
+        "test_a_quarter_car_with_element_values_1e10_apart_is_not_singular in tests/test_numeric_code.py"))
+    issues.append((
+        "Shooting does not converge for a flywheel 1e4 times heavier than the input",
+        "`models/mmr_rig_torque.yaml` with `--set J_g=1000` (c_e <= 1), or `models/quarter_car_mmr.yaml` "
+        "with `--set b_2=1e4`",
+        "the periodic orbit (the generator turning at nearly the input's peak speed, touched twice a period)",
+        "'steady_state: shooting did not converge in 40 iterations (residual 2e-01); try a transient'",
+        "the period map contracts the generator's speed by only 1e-4 per period and is not smooth "
+        "where the input starts to touch it, so Newton with a finite-difference Jacobian steps far "
+        "past the orbit and backtracks without getting there. The error says so and points to a "
+        "transient; an exact monodromy with its saltation matrices, or continuation in J_g, would "
+        "be the remedy.", False, "test_a_heavy_flywheel_reports_that_shooting_failed in tests/test_numeric_code.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"

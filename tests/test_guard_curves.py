@@ -203,6 +203,19 @@ def test_stiff_bridge_agrees_with_the_exact_walk(monkeypatch):
         assert abs(wf.energy[name] - e) <= 1e-10 * scale, name
 
 
+@pytest.mark.parametrize("J_g", [1e-6, 1e-3])
+def test_steady_state_of_a_light_generator_under_a_heavy_load(J_g):
+    """The orbit starts at a reversal, within 1e-14 s of an engagement, so the period map's
+    end stores a slip of 1e-15 that closes at the free generator's deceleration: the start
+    judged it an impact (its rates were taken as zero) and stopped with 'no consistent state'.
+    Against the rigid-lock closed form, J = J_2 + J_g."""
+    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": J_g, "c_e": 1e4}).network
+    r = rn.steady_state(net)
+    w, c_e, J = 2 * np.pi * 10, 1e4, 0.105 + J_g
+    assert r.mean_power("electrical") == pytest.approx(c_e * 0.5 / ((15.0 + c_e) ** 2 + (J * w) ** 2), rel=1e-10)
+    assert r.energy_balance_residual < 1e-12
+
+
 def test_a_light_generator_under_a_heavy_load_locks_both_ways():
     """J_g / c_e = 1e-10 s: the generator follows the input within 1e-10 s of each reversal, so
     the MMR is a linear damper c_e with the inertia J_g on the primary, and the powers are

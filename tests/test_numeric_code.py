@@ -57,3 +57,24 @@ def test_an_engaged_clutch_is_an_exact_identity_of_the_reduction(model):
             if dict(zip(names, states))[sw.name] == "on":
                 a, b = (aug.output(n) if n != "ground" else np.zeros(aug.dim) for n in sw.nodes)
                 assert np.array_equal(a, b), (model, states, sw.name)
+
+
+def test_a_quarter_car_with_element_values_1e10_apart_is_not_singular():
+    """c_e = 1e6 N s/m beside b_2 = 1e-4 kg: the unscaled network matrix has a reciprocal
+    condition number below eps and was refused as 'singular in this mode'; equilibrated, it
+    solves. The generator then locks both ways, so the MMR is a linear damper c_e and inerter
+    b_2 in parallel with c_m and b_1: (m_s + b) y'' + c y' + k_s y = -m_s r'' for the stroke y."""
+    net = rn.load_netlist(ROOT / "models" / "quarter_car_mmr.yaml", {"c_e": 1e6, "b_2": 1e-4}).network
+    r = rn.steady_state(net)
+    w, m_s, k_s, c, b, X = 2 * np.pi, 240.0, 16e3, 750.0 + 1e6, 60.0 + 1e-4, 0.05
+    Y = m_s * w * w * X / complex(k_s - (m_s + b) * w * w, c * w)
+    assert r.mean_power("electrical") == pytest.approx(1e6 * w * w * abs(Y) ** 2 / 2, rel=1e-9)
+    assert r.energy_balance_residual < 1e-10
+
+
+@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): Newton shooting with a "
+                   "finite-difference Jacobian does not reach the orbit of a flywheel 1e4 times the input's")
+def test_a_heavy_flywheel_reports_that_shooting_failed():
+    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1000.0}).network
+    r = rn.steady_state(net)
+    assert r.steady_state_residual < 1e-8 and r.energy_balance_residual < 1e-10

@@ -152,7 +152,8 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     """State of mode `key` with every independent store carried over unchanged, and the
     dependent stores (of `stores_of`, default all) that this mode would force to jump: a store
     whose dependency (loop or cut-set) does not hold for the values before, beyond the terms
-    of that dependency and the time tolerance times its rate."""
+    of that dependency and the time tolerance times its rate (the rates before, of the store
+    and of what the dependency sums, and in this mode)."""
     aug = model.augmented(key)
     carry = _carry(model, key)
     values, rates = before.stores, before.rates
@@ -163,8 +164,10 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     dt = time_tolerance(before.t)
     old = values[carry.dependent]
     residual = old - carry.rows @ z
+    xs, xis = aug.xs, aug.xis
+    drift = np.abs(carry.rows[:, xs] @ rates[carry.source] + carry.rows[:, xis] @ (aug.M[xis, xis] @ before.xi))
     tol = ZERO * (np.abs(old) + carry.terms @ absz) + \
-        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ (aug.M @ z))) + 1e-300
+        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ (aug.M @ z)) + drift) + 1e-300
     bad = np.abs(residual) > tol
     return z, [n for n, b in zip(carry.names, bad) if b and (stores_of is None or n in stores_of)]
 

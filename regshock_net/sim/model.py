@@ -272,9 +272,7 @@ class AugmentedMode:
         M = np.zeros((self.dim, self.dim))
         rows = np.array([num.row(("d", i)) for i in range(n)] + [num.node_row(node) for node in model.nodes])
         if rows.size:
-            bad = np.isnan(rows).any(axis=1)                  # nodes only open switches touch
-            lifted, groups = self.lift_rows(np.where(bad[:, None], 0.0, rows))
-            floating = bad | (np.abs(groups) > 1e-12).any(axis=1)
+            lifted, floating = self.lift_checked(rows)
             floating[:n] = False                               # a state's rate is never floating
             M[:n + N] = np.where(floating[:, None], 0.0, lifted)
         M[self.xis, self.xis] = model.exo.S
@@ -287,6 +285,14 @@ class AugmentedMode:
             return np.zeros(self.dim), True
         out, c = self.lift_floating(row)
         return out, bool(np.any(np.abs(c) > 1e-12))
+
+    def lift_checked(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rows over the mode's knowns -> (rows over z, mask of the rows that are undefined:
+        NaN (a node only open switches touch) or dependent on a floating potential); an
+        undefined row lifts to zeros where it was NaN."""
+        bad = np.isnan(R).any(axis=1)
+        out, c = self.lift_rows(np.where(bad[:, None], 0.0, R))
+        return out, bad | (np.abs(c) > 1e-12).any(axis=1)
 
     def lift_floating(self, row: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row over knowns -> (row over z, coefficients of the floating-group potentials)."""

@@ -241,8 +241,10 @@ class SwitchingLogic:
         jump_key = self._impulse_mode(rest, clusters, stores, xi)
         x = self.model.consistent_state(jump_key, stores, xi)
         z_j = np.concatenate([x, np.zeros(n_nodes), xi])
-        before = Before.of(self.model, self.model.store_values(jump_key, z_j), None, np.zeros(n_nodes), xi, 0.0)
-        return self._solve(dict(jump_key), clusters, before, dict(jump_key), "at t = 0")
+        # with the rates of J: the start is an instant like any event, known within the time
+        # tolerance (a period map's end lands within 1e-14 s of an engagement: its stores are
+        # then that close to the lock, but slip at the rate J gives them)
+        return self._solve(dict(jump_key), clusters, self._before(jump_key, z_j, 0.0), dict(jump_key), "at t = 0")
 
     def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray
                       ) -> ModeKey:

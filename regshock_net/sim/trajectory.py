@@ -271,13 +271,11 @@ def _mode_cache(aug: AugmentedMode) -> dict:
 
 
 def _lifted(aug: AugmentedMode, R: np.ndarray, floating: float) -> np.ndarray:
-    """Rows over the mode's knowns -> rows over z (``AugmentedMode.lift_rows``); a row that
+    """Rows over the mode's knowns -> rows over z (``AugmentedMode.lift_checked``); a row that
     depends on a floating potential (or is NaN) becomes `floating` throughout."""
     if R.shape[0] == 0:
         return np.zeros((0, aug.dim))
-    bad = np.isnan(R).any(axis=1)
-    out, c = aug.lift_rows(np.where(bad[:, None], 0.0, R))
-    bad |= (np.abs(c) > 1e-12).any(axis=1)
+    out, bad = aug.lift_checked(R)
     out[bad] = floating
     return out
 

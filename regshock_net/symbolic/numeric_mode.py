@@ -85,26 +85,40 @@ def _row_operations(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array([pivots[k] for k in fixed], dtype=int), W[fixed, n:]
 
 
+def _power_of_two(size: np.ndarray) -> np.ndarray:
+    """1 / 2^round(log2 size) per entry (1 where size is 0): a scaling that rounds nothing."""
+    out = np.ones_like(size)
+    nz = size > 0
+    out[nz] = np.exp2(-np.round(np.log2(size[nz])))
+    return out
+
+
 def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact: tuple[np.ndarray, np.ndarray],
                mode: Any) -> np.ndarray:
     """T with M T = K, the rows `exact` = (unknowns, their rows) taken as given; raises
-    TopologyError where M is singular to working precision. Entries that are rounding of terms
-    cancelling exactly are set to zero."""
+    TopologyError where M is singular to working precision. M is equilibrated first (rows,
+    then columns, scaled by powers of two to unit largest entries: exact), so that element
+    values far apart (a 1e-4 kg m^2 generator beside a 1e6 N s/m load) neither read as a
+    singular network nor lose digits. Entries that are rounding of terms cancelling exactly
+    are set to zero."""
     if not M.size:
         return np.zeros(K.shape)
+    r = _power_of_two(np.abs(M).max(axis=1))
+    c = _power_of_two(np.abs(M * r[:, None]).max(axis=0))
+    Ms = M * r[:, None] * c[None, :]
     try:
-        Mi = np.linalg.inv(M)
-        T = np.linalg.solve(M, K)
+        Msi = np.linalg.inv(Ms)
+        T = c[:, None] * np.linalg.solve(Ms, K * r[:, None])
     except (np.linalg.LinAlgError, ValueError):
         T = None
-    # singular to working precision: reciprocal condition number below eps
-    if T is None or not 1.0 / (np.linalg.norm(M, 1) * np.linalg.norm(Mi, 1)) >= EPS \
+    # singular to working precision: reciprocal condition number of the equilibrated M below eps
+    if T is None or not 1.0 / (np.linalg.norm(Ms, 1) * np.linalg.norm(Msi, 1)) >= EPS \
             or not np.all(np.isfinite(T)):
         raise TopologyError("the network equations are singular in this mode "
                             f"{mode or ''}; check for elements that leave a node or a "
                             f"two-port undetermined")
     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
-    Mi = np.abs(Mi)
+    Mi = np.abs(c[:, None] * Msi * r[None, :])
     bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
     T[np.abs(T) <= 4 * M.shape[0] * EPS * bound] = 0.0
     # and below 1e-15 of what the same known does to unknowns of the same kind (a flow, a
