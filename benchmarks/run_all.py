@@ -7,7 +7,7 @@ accuracy next to the speed. Targets not yet met say MISSED.
 Measured here (each the best of a few runs in this process unless noted):
   event loop     torque MMR (Table 3-5, c_e = 1, 10 s, 399 events), warm in-process, against the
                  hand-written scipy DOP853 event loop of bench_mmr_torque.py    target >= 20x faster
-  steady state   velocity rig steady_state, warm                                 target <= 5 ms
+  steady state   velocity rig steady_state, warm (best of 20)                    target <= 5 ms
   BLAS threads   the torque MMR run under the default BLAS threading against the same run with
                  BLAS limited by the environment to one thread                   target ratio ~1
   start-up       bench_startup.py: regshock --help and check against python -c 'import numpy'
@@ -26,6 +26,8 @@ Measured here (each the best of a few runs in this process unless noted):
   sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
                  processes, extrapolated to 10,000 points by the marginal cost per
                  point between two grid sizes                                     target <= 60 s
+                 (beside it: the serial cost per point, the speed-up of the 2 workers over it,
+                 and the machine's own ceiling, two processes of pure Python against one)
 """
 from __future__ import annotations
 
@@ -73,7 +75,7 @@ def event_loop(repeats):
 def steady(repeats):
     model = rn.Model(rn.load_netlist(HERE.parent / "models" / "mmr_rig_velocity.yaml").network)
     rn.steady_state(model)
-    t, r = best(lambda: rn.steady_state(model), repeats)
+    t, r = best(lambda: rn.steady_state(model), max(20, repeats))      # a few ms each: best of 20
     row("steady_state, velocity rig, warm", f"{t * 1e3:.1f} ms", "<= 5 ms", t <= 5e-3,
         f"residual {r.steady_state_residual:.1e}")
 

@@ -487,11 +487,11 @@ def main(argv=None):
         "with `--set b_2=1e4`",
         "the periodic orbit (the generator turning at nearly the input's peak speed, touched twice a period)",
         "'steady_state: shooting did not converge in 40 iterations (residual 2e-01); try a transient'",
-        "the period map contracts the generator's speed by only 1e-4 per period and is not smooth "
-        "where the input starts to touch it, so Newton with a finite-difference Jacobian steps far "
-        "past the orbit and backtracks without getting there. The error says so and points to a "
-        "transient; an exact monodromy with its saltation matrices, or continuation in J_g, would "
-        "be the remedy.", False, "test_a_heavy_flywheel_reports_that_shooting_failed in tests/test_numeric_code.py"))
+        "the period map contracts the generator's speed by only 1e-4 per period and has a kink "
+        "where the input starts to touch it, so Newton (with the exact monodromy as with finite "
+        "differences) steps far past the orbit from rest and its backtracking stalls. The error "
+        "says so and points to a transient; continuation in J_g from a lighter generator, or a "
+        "globalised (trust-region) iteration, would be the remedy.", False, "test_a_heavy_flywheel_reports_that_shooting_failed in tests/test_numeric_code.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"

@@ -72,8 +72,8 @@ def test_a_quarter_car_with_element_values_1e10_apart_is_not_singular():
     assert r.energy_balance_residual < 1e-10
 
 
-@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): Newton shooting with a "
-                   "finite-difference Jacobian does not reach the orbit of a flywheel 1e4 times the input's")
+@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): Newton shooting from rest "
+                   "does not reach the orbit of a flywheel 1e4 times the input's (a kinked, barely contracting map)")
 def test_a_heavy_flywheel_reports_that_shooting_failed():
     net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1000.0}).network
     r = rn.steady_state(net)

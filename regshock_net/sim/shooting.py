@@ -5,7 +5,8 @@ of springs/inductors); positions and the inputs' exosystem are not unknowns (the
 periodic by construction). A network without switches needs one linear solve; with switches,
 the first period from rest is the orbit when its start lands on it (an engaged clutch locks
 the generator to the input), else plain periods and then Newton iterations on the period map
-with a finite-difference Jacobian, each stopping as soon as the stores return to 1e-13.
+with the exact monodromy of the switched run (``monodromy``; forward differences where it is
+not defined), each stopping as soon as the stores return to 1e-13.
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from scipy.linalg import lstsq
 
 from ..core.errors import SimulationError
 from .model import Model
+from .monodromy import monodromy
 from .threads import small_matrices
 from .trajectory import WINDOW_SAMPLES, Trajectory, run, store_samples
 
@@ -101,6 +103,24 @@ def _period_map(model: Model, T: float, names: list[str], s: np.ndarray) -> tupl
     return _store_vector(model, traj, T, names), traj
 
 
+def _jacobian(model: Model, T: float, names: list[str], s: np.ndarray, F: np.ndarray, traj: Trajectory,
+              scale: float) -> np.ndarray:
+    """d(s(T) - s)/ds at s: the exact monodromy of the run `traj` from s where it is defined
+    (no jump at the start, transversal single crossings), else forward differences."""
+    start = _store_vector(model, traj, 0.0, names)
+    if np.linalg.norm(start - s) <= 1e-12 * scale:
+        mono = monodromy(model, traj, names)
+        if mono is not None:
+            return mono - np.eye(len(s))
+    J = np.empty((len(s), len(s)))
+    for j in range(len(s)):
+        h = 1e-7 * max(abs(s[j]), scale * 1e-3)
+        shifted = s.copy()
+        shifted[j] += h
+        J[:, j] = (_period_map(model, T, names, shifted)[0] - shifted - F) / h
+    return J
+
+
 def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
                   ) -> tuple[dict[str, float], Trajectory]:
     """The stores on the orbit and the one-period trajectory from them.
@@ -129,12 +149,7 @@ def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
     for _ in range(max_iter):
         if np.linalg.norm(F) <= 1e-13 * scale:
             break
-        J = np.empty((len(s), len(s)))
-        for j in range(len(s)):
-            h = 1e-7 * max(abs(s[j]), scale * 1e-3)
-            sp_ = s.copy()
-            sp_[j] += h
-            J[:, j] = (_period_map(model, T, names, sp_)[0] - sp_ - F) / h
+        J = _jacobian(model, T, names, s, F, traj, scale)
         step = lstsq(J, -F)[0]
         lam = 1.0
         while True:                          # backtracking; the accepted trial's residual is kept
