@@ -1,6 +1,7 @@
 """Whole-process start-up of the `regshock` command line (issue 7, item 4).
 
-Each command runs in a fresh process, the best of --repeats wall times, and is compared with
+Each command runs in a fresh process, the best of --repeats wall times (the commands taken in
+turn, so that each sees the same phases of a shared host), and is compared with
 `python -c "import numpy"` measured in the same run:
 
 - `regshock --help`                                  (target <= 1.5x the numpy import)
@@ -71,7 +72,10 @@ def main() -> int:
     env = python_env(args.as_is)
     for _, cmd, _ in CASES:        # warm the disk caches (pint, .pyc)
         subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, check=True)
-    times = {label: wall(cmd, args.repeats, env) for label, cmd, _ in CASES}
+    times = {label: float("inf") for label, _, _ in CASES}
+    for _ in range(args.repeats):          # interleaved: every command sees the same phases of a noisy host
+        for label, cmd, _ in CASES:
+            times[label] = min(times[label], wall(cmd, 1, env))
     base = times[CASES[0][0]]
     print(f"start-up, best of {args.repeats} processes; baseline python -c 'import numpy' = {base * 1e3:.0f} ms")
     if env.get("PYTHONDONTWRITEBYTECODE"):

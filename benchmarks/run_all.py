@@ -84,11 +84,12 @@ def blas(repeats):
     code = ("import time, regshock_net as rn; m = rn.Model(rn.load_netlist('models/mmr_rig_torque.yaml').network); "
             "rn.simulate(m, 10); t = time.perf_counter(); rn.simulate(m, 10); print(time.perf_counter() - t)")
     env_default = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
-    times = {}
-    for label, env in (("default", env_default), ("one", {**env_default, "OPENBLAS_NUM_THREADS": "1"})):
-        runs = [float(subprocess.run([sys.executable, "-c", code], cwd=HERE.parent, env=env, capture_output=True,
-                                     text=True, check=True).stdout) for _ in range(max(1, repeats // 2))]
-        times[label] = min(runs)
+    times = {"default": float("inf"), "one": float("inf")}
+    for _ in range(max(2, repeats // 2)):          # in turn, so both see the same phases of the host
+        for label, env in (("default", env_default), ("one", {**env_default, "OPENBLAS_NUM_THREADS": "1"})):
+            times[label] = min(times[label], float(subprocess.run(
+                [sys.executable, "-c", code], cwd=HERE.parent, env=env, capture_output=True, text=True,
+                check=True).stdout))
     ratio = times["default"] / times["one"]
     row("BLAS: default threading / one thread", f"{ratio:.2f}", "<= 1.2", ratio <= 1.2)
 

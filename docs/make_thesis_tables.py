@@ -408,7 +408,7 @@ def main(argv=None):
     try:
         got = r.series(["generator.machine.across", "generator.machine.port1.across"], np.array([0.025]))
         fixed = got["generator.machine.across"][0] == got["generator.machine.port1.across"][0]
-    except KeyError:
+    except (KeyError, rn.RegshockError):          # refused by name, as an unknown quantity is
         fixed = True
     issues.append((
         "A two-port's `ELEMENT.across` is silently zero",
@@ -481,6 +481,60 @@ def main(argv=None):
         "generator power agrees with the linear quarter car's closed form to 5e-11.",
         steady_runs("quarter_car_mmr.yaml", c_e=1e6, b_2=1e-4),
         "test_a_quarter_car_with_element_values_1e10_apart_is_not_singular in tests/test_numeric_code.py"))
+    def transient_runs(model: str, t_end: float, **values) -> bool:
+        try:
+            rn.simulate(rn.load_netlist(MODELS / model, values).network, t_end)
+            return True
+        except rn.RegshockError:
+            return False
+    issues.append((
+        "A gap crossing inside its zero tolerance is located a grid step late",
+        "`models/quarter_car_2dof_mmr.yaml` with `--set c_e=1e5 --set b_2=1e-3 --t-end 2` (a generator "
+        "with a 1e-8 s time constant on the ISO road)",
+        "a run whose events hold a guard at zero", "'at an event: no consistent state' at t = 0.913 s",
+        "the backward clutch's gap is the difference of the body's and the wheel's speeds (0.3 m/s "
+        "each) and crossed zero by less than its zero tolerance (1e-9 of those speeds) within one "
+        "grid step; it was flagged a step later, and the root search, seeing a guard already "
+        "below zero, put the event at that grid point, 1.2e-9 s late with the gap at -5e-10: the "
+        "clutch then needed an impact. The bracketing walk now remembers the step in which each "
+        "guard went from above zero to below, and locates the root there.",
+        transient_runs("quarter_car_2dof_mmr.yaml", 2.0, c_e=1e5, b_2=1e-3),
+        "test_a_crossing_inside_the_zero_tolerance_is_located_where_it_happens in tests/test_guard_curves.py"))
+    def coil_bridge_steady() -> bool:
+        text = (ROOT / "tests" / "test_monodromy.py").read_text().split('BRIDGE_WITH_COIL = """')[1].split('"""')[0]
+        try:
+            rn.steady_state(rn.loads_netlist(text).network)
+            return True
+        except rn.RegshockError:
+            return False
+    issues.append((
+        "The steady state of a generator coil feeding a diode bridge is refused",
+        "a DC generator with `l_i: 1 mH` on a `bridge_rectifier` with an RC load, 50 Hz (the netlist "
+        "BRIDGE_WITH_COIL in tests/test_monodromy.py)",
+        "the orbit, equal to a long transient's last period",
+        "'steady_state did not converge: no periodic orbit (residual 6.6e-02 after shooting)'",
+        "each period of the shooting started afresh from its stores, and the start's impulse-level "
+        "LCP, which prefers the rest state, opened the bridge and cut the coil's current to zero: "
+        "s(T) = s held while s(0+) did not. A period now goes on in the mode the last one ended "
+        "in wherever its stores are consistent with it (`run(..., mode=...)`); the steady state "
+        "equals a 1 s transient's last period to 2e-14.",
+        coil_bridge_steady(),
+        "test_a_coil_conducting_through_the_bridge_at_the_period_boundary_is_not_cut in tests/test_monodromy.py"))
+    def coil_current_kept() -> bool:
+        text = (ROOT / "tests" / "test_monodromy.py").read_text().split('BRIDGE_WITH_COIL = """')[1].split('"""')[0]
+        r = rn.simulate(rn.loads_netlist(text + "initial: {generator.coil: 0.5}\n").network, 1e-3)
+        return abs(r.initial_jump_energy) < 1e-12
+    issues.append((
+        "An initial coil current in series with ideal diodes is cut at t = 0",
+        "the netlist BRIDGE_WITH_COIL of tests/test_monodromy.py with `initial: {generator.coil: 0.5}`",
+        "the current goes on through two diodes of the bridge into the capacitor",
+        "the current is zero at 0+ and 1.25e-4 J (L i^2 / 2) is reported as `initial_jump_energy`",
+        "the start's impulse balance carries flow impulses (charge, momentum) through across stores "
+        "and sources, but not their dual, the across (flux) impulse a coil needs to change its "
+        "current: the impulse-level LCP sees no reason for a diode to close and keeps the bridge at "
+        "rest. The periodic steady state is not affected (each period goes on in its mode); a "
+        "transient from such an initial value is.", coil_current_kept(),
+        "test_an_initial_coil_current_through_the_bridge_is_not_cut in tests/test_monodromy.py"))
     issues.append((
         "Shooting does not converge for a flywheel 1e4 times heavier than the input",
         "`models/mmr_rig_torque.yaml` with `--set J_g=1000` (c_e <= 1), or `models/quarter_car_mmr.yaml` "

@@ -228,3 +228,26 @@ def test_a_light_generator_under_a_heavy_load_locks_both_ways():
     half_square = 0.5 / ((c_m + c_e) ** 2 + (J * w) ** 2)         # |w|^2 / 2 per unit damping, T0 = 1
     assert r.mean_power("electrical") == pytest.approx(c_e * half_square, rel=1e-10)
     assert r.mean_power("mechanical") == pytest.approx(c_m * half_square, rel=1e-10)
+
+
+def test_a_crossing_inside_the_zero_tolerance_is_located_where_it_happens():
+    """A gap that is the difference of two large speeds (a stroke of 1e-9 m/s between body and
+    wheel moving at 0.3 m/s) crosses zero by less than its zero tolerance within one grid step
+    and is flagged a step later: the event was put at the grid point, 1.2e-9 s late with the
+    gap at -5e-10, and the next mode needed an impact ('no consistent state', quarter car on
+    a road with a 1e-8 s generator). Each event instant must hold a guard at zero to its
+    slope times 1e-12 s."""
+    from regshock_net.sim.switching import switching_logic
+    net = rn.load_netlist(ROOT / "models" / "quarter_car_2dof_mmr.yaml", {"c_e": 1e5, "b_2": 1e-3}).network
+    model = Model(net)
+    traj = run(model, 2.0)
+    assert len(traj.events) > 20
+    logic = switching_logic(model)
+    for seg in traj.segments[:-1]:
+        aug = model.augmented(seg.key)
+        z = aug.propagate(seg.t1 - seg.t0, seg.z0)
+        G = logic.guards(seg.key).G
+        lag = np.abs(G @ z) / np.maximum(np.abs(G @ (aug.M @ z)), 1e-300)      # time to the crossing [s]
+        assert lag.min() <= 1e-12 * max(1.0, seg.t1), seg.t1
+    r = rn.simulate(net, 2.0)
+    assert r.energy_balance_residual < 1e-10

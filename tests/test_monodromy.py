@@ -24,12 +24,13 @@ def _on_orbit(model: Model):
     return T, names, s, run(model, T, stores=dict(zip(names, s)))
 
 
-def _differences(model, T, names, s, sides):
-    """d s(T)/d s by differences of the period map: central (sides = 0) or one-sided."""
+def _differences(model, T, names, s, sides, step=1e-5):
+    """d s(T)/d s by differences of the period map: central (sides = 0) or one-sided, with
+    steps of `step` times the stores (central: truncation ~step^2, rounding ~1e-16 / step)."""
     scale = max(np.linalg.norm(s), 1e-12)
     J = np.empty((len(s), len(s)))
     for j in range(len(s)):
-        h = 1e-6 * max(abs(s[j]), scale * 1e-3)
+        h = step * max(abs(s[j]), scale * 1e-3)
         up, down = s.copy(), s.copy()
         up[j] += h if sides >= 0 else 0.0
         down[j] -= h if sides <= 0 else 0.0
@@ -56,7 +57,7 @@ def test_monodromy_of_the_quarter_car_is_the_locked_side_derivative():
     m = Model(rn.load_netlist(ROOT / "models" / "quarter_car_mmr.yaml").network)
     T, names, s, traj = _on_orbit(m)
     mono = monodromy(m, traj, names)
-    J = _differences(m, T, names, s, -1)
+    J = _differences(m, T, names, s, -1, step=1e-7)
     assert np.abs(mono - J).max() <= 1e-5 * np.abs(J).max()
 
 
@@ -73,3 +74,38 @@ def test_only_a_single_transversal_crossing_has_a_saltation_matrix():
     z = np.array([1.0, 0.0, 0.0])
     assert _fired(G, z, np.array([0.0, 1.0, 1.0 + 1e-15]), 0.1) is None                       # grazing
     assert _fired(G, z, np.array([0.0, 1.0, 1.5]), 0.1) == 1
+
+
+BRIDGE_WITH_COIL = """
+regshock: 1
+name: generator-coil-bridge
+parameters: {W: 100 rad/s, f: 50 Hz, k: 0.05 V*s/rad, L: 1 mH, R: 1 ohm, C: 1 uF}
+elements:
+  - {name: shaft, type: angular_velocity_source, nodes: [w, ground], waveform: {shape: sine, amplitude: W, frequency: f}}
+  - {name: generator, type: dc_generator, nodes: [w, ground, p, n], k: k, l_i: L, r_i: 0.5}
+  - {name: bridge, type: bridge_rectifier, nodes: [p, n, dc, ground], v_f: 0.3}
+  - {name: cap, type: capacitor, nodes: [dc, ground], C: C}
+  - {name: load, type: resistor, nodes: [dc, ground], R: R}
+"""
+
+
+def test_a_coil_conducting_through_the_bridge_at_the_period_boundary_is_not_cut():
+    """The orbit's state at T- has the coil's current flowing through two diodes; a period
+    started afresh from it chose the rest state of the bridge at the impulse level and cut
+    that current to zero, so s(T) = s held but s(0+) did not: 'no periodic orbit'. Each
+    period now goes on in the mode the last one ended in. Against a 1 s transient (50
+    periods; the slowest time constant is 0.7 ms)."""
+    net = rn.loads_netlist(BRIDGE_WITH_COIL).network
+    st = rn.steady_state(net)
+    tr = rn.simulate(net, 1.0, average_from=0.98)
+    assert st.mean_power("load") == pytest.approx(tr.mean_power("load"), rel=1e-10)
+    assert st.steady_state_residual < 1e-12
+
+
+@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): the start's impulse balance "
+                   "has no voltage (flux) impulses, so ideal diodes in series with a coil open and cut its current")
+def test_an_initial_coil_current_through_the_bridge_is_not_cut():
+    net = rn.loads_netlist(BRIDGE_WITH_COIL + "initial: {generator.coil: 0.5}\n").network
+    r = rn.simulate(net, 1e-3)
+    assert r.series(["generator.coil.flow"], np.array([0.0]))["generator.coil.flow"][0] == pytest.approx(0.5)
+    assert abs(r.initial_jump_energy) < 1e-12

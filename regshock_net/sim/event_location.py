@@ -53,6 +53,7 @@ class EventLocator:
         gk, dk = start[:r], start[r:]
         gk[np.abs(gk) <= _zero_tolerance(size, zk)] = 0.0     # starts on its boundary
         tau_k, span = 0.0, t1 - t0
+        drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         while tau_k < span:
             h = grid_step(aug, tau_k)
             left = span - tau_k
@@ -69,17 +70,32 @@ class EventLocator:
                 tol = _zero_tolerance(size, Z)
                 crossing |= Gn < -tol
                 Gp = np.concatenate((gk[None], Gn[:-1]))
+                G_all = np.concatenate((gk[None], Gn))
                 for j in np.nonzero(crossing.any(axis=1))[0]:
                     a = tau_k + j * h
                     hit, row = None, None
                     for i in np.nonzero(crossing[j])[0]:
-                        curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
-                        root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
+                        drop = None
+                        if Gp[j, i] <= 0:                # below zero already: where did it go there?
+                            drop = _drop(G_all[:j + 1, i], tau_k, h) or drops.get(i)
+                        if drop is not None:             # crossed zero within its tolerance earlier
+                            root = _newton_bisection(_value_and_slope(walker.curve(i)), *drop,
+                                                     1e-13 * max(1.0, t0 + drop[1]))
+                        else:
+                            curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
+                            root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
                         if root is not None and (hit is None or root < hit):
                             hit, row = root, i
                     if hit is not None:
                         hit, z_hit = walker.event(hit, row, t0)
                         return t0 + hit, z_hit
+            low = np.flatnonzero(Gn[-1] <= 0)
+            if low.size:                       # keep where each guard now at or below zero went there
+                G_all = np.concatenate((gk[None], Gn))
+                for i in low.tolist():
+                    drops[i] = _drop(G_all[:, i], tau_k, h) or drops.get(i)
+            for i in [i for i in drops if Gn[-1, i] > 0]:
+                del drops[i]
             zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
             tau_k = span if k == 1 and h == left else tau_k + k * h
         return None
@@ -235,6 +251,24 @@ class _ModalWalk(_ExactWalk):
                 tau += step
                 z = self.aug.propagate(tau, self.z)
         return tau, z
+
+
+def _drop(g: np.ndarray, tau: float, h: float) -> tuple[float, float, float, float] | None:
+    """(a, b, g(a), g(b)) of the last grid step in which the guard values g (at tau, tau + h,
+    ...) went from above zero to zero or below, if it stayed there since; else None."""
+    above = np.flatnonzero(g > 0)
+    if not above.size or above[-1] == g.size - 1:
+        return None
+    m = int(above[-1])
+    return tau + m * h, tau + (m + 1) * h, float(g[m]), float(g[m + 1])
+
+
+def _value_and_slope(curve):
+    """tau -> (g, g') of a curve giving (g, g', g'')."""
+    def at(tau: float) -> tuple[float, float]:
+        v = curve(tau)
+        return float(v[0]), float(v[1])
+    return at
 
 
 def _newton_bisection(value_and_slope, a: float, b: float, xtol: float,

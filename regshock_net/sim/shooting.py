@@ -39,7 +39,8 @@ def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory
     if not all(np.isfinite(v) for v in stores.values()):
         raise SimulationError("steady_state did not converge: no periodic orbit (the residual is not finite: an "
                               "undamped resonance or a free body driven with a mean); use a transient")
-    traj = last if periods == 1 and last is not None else run(model, periods * T, stores=stores)
+    traj = last if periods == 1 and last is not None else \
+        run(model, periods * T, stores=stores, mode=None if last is None else _end(last))
     residual = _residual(model, traj, stores, T)
     if not residual <= MAX_RESIDUAL:
         raise SimulationError(f"steady_state did not converge: no periodic orbit (residual {residual:.2e} "
@@ -98,9 +99,19 @@ def _linear_orbit(model: Model, T: float) -> dict[str, float]:
     return model.store_values(key, z)
 
 
-def _period_map(model: Model, T: float, names: list[str], s: np.ndarray) -> tuple[np.ndarray, Trajectory]:
-    traj = run(model, T, stores=dict(zip(names, s)))
+def _period_map(model: Model, T: float, names: list[str], s: np.ndarray, mode=None
+                ) -> tuple[np.ndarray, Trajectory]:
+    """s(T) and the run of one period from stores s, continuing in `mode` (the mode the last
+    period ended in) where s is consistent with it: on the orbit the state at T- goes on into
+    the next period as it is, so no start-up jump may interrupt it (a coil's current through a
+    conducting bridge would otherwise be cut to zero)."""
+    traj = run(model, T, stores=dict(zip(names, s)), mode=mode)
     return _store_vector(model, traj, T, names), traj
+
+
+def _end(traj: Trajectory):
+    """The mode a run ended in."""
+    return traj.segments[-1].key
 
 
 def _jacobian(model: Model, T: float, names: list[str], s: np.ndarray, F: np.ndarray, traj: Trajectory,
@@ -117,7 +128,7 @@ def _jacobian(model: Model, T: float, names: list[str], s: np.ndarray, F: np.nda
         h = 1e-7 * max(abs(s[j]), scale * 1e-3)
         shifted = s.copy()
         shifted[j] += h
-        J[:, j] = (_period_map(model, T, names, shifted)[0] - shifted - F) / h
+        J[:, j] = (_period_map(model, T, names, shifted, _end(traj))[0] - shifted - F) / h
     return J
 
 
@@ -137,13 +148,13 @@ def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
     if np.linalg.norm(s - s0) <= 1e-13 * max(np.linalg.norm(s0), 1e-12):
         # the trajectory from s(0+) itself: a start from stores already consistent jumps by nothing
         return dict(zip(names, s0)), dataclasses.replace(traj, initial_jump_energy=0.0)
-    sT, traj = _period_map(model, T, names, s)
+    sT, traj = _period_map(model, T, names, s, _end(traj))
     F = sT - s
     for _ in range(plain - 1):              # plain periods pull toward the orbit
         if np.linalg.norm(F) <= 1e-13 * max(np.linalg.norm(s), 1e-12):
             break
         s = sT
-        sT, traj = _period_map(model, T, names, s)
+        sT, traj = _period_map(model, T, names, s, _end(traj))
         F = sT - s
     scale = max(np.linalg.norm(s), 1e-12)
     for _ in range(max_iter):
@@ -154,7 +165,7 @@ def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
         lam = 1.0
         while True:                          # backtracking; the accepted trial's residual is kept
             trial = s + lam * step
-            sT, traj_trial = _period_map(model, T, names, trial)
+            sT, traj_trial = _period_map(model, T, names, trial, _end(traj))
             F_trial = sT - trial
             if np.linalg.norm(F_trial) < np.linalg.norm(F) or lam <= 1e-3:
                 s, F, traj = trial, F_trial, traj_trial

@@ -224,14 +224,22 @@ class SwitchingLogic:
         """The mode a run starts in (see ``start``)."""
         return self.start(stores, xi)[0]
 
-    def start(self, stores: Mapping[str, float], xi: np.ndarray) -> tuple[ModeKey, np.ndarray]:
+    def start(self, stores: Mapping[str, float], xi: np.ndarray, continuing: ModeKey | None = None
+              ) -> tuple[ModeKey, np.ndarray]:
         """Mode and augmented state at t = 0+. The network first makes its impulsive jump in
         the mode J whose closed switches carry forward impulses and whose open ones are not
         left with a negative gap (an LCP at the impulse level, pivoted like the others); from
         the stores after it, the run continues in the jump-free consistent mode C (C may
         differ from J: a clutch that takes the start-up impulse can overrun at once). Where
-        everything starts at rest, C is decided by the inputs' first nonzero derivatives."""
+        everything starts at rest, C is decided by the inputs' first nonzero derivatives. A
+        state `continuing` in a mode (the end of the previous period) keeps that mode where
+        the stores are consistent with it: the run goes on, nothing jumps."""
         n_nodes = len(self.model.nodes)
+        if continuing is not None and self.switches:   # a state going on in its mode: no jump if consistent
+            before = Before.of(self.model, stores, None, np.zeros(n_nodes), xi, 0.0)
+            cand = self.selector.evaluate(continuing, before, set(self.names), None)
+            if cand.consistent:
+                return continuing, cand.z
         if not self.switches:
             key = self.model.mode_key(None)
             x = self.model.consistent_state(key, stores, xi)

@@ -352,16 +352,18 @@ MAX_T_END = 1e9        # s: beyond it event times lose their resolution
 @small_matrices
 def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
         stores: Mapping[str, float] | None = None,
-        progress: Callable[[float], None] | None = None) -> Trajectory:
+        progress: Callable[[float], None] | None = None, mode: ModeKey | None = None) -> Trajectory:
     """Simulate from t = 0 to t_end, starting from store values `stores` (default: rest or
-    the network's initial values), made consistent by the jump a real network would make.
-    `progress(t)` is called as the run advances."""
+    the network's initial values), made consistent by the jump a real network would make;
+    with `mode`, a run that goes on from a state in that mode (a period after the last),
+    which starts in it where the stores are consistent with it. `progress(t)` is called as
+    the run advances."""
     if not (0 < t_end <= MAX_T_END):
         raise SimulationError(f"t_end must be a positive time of at most {MAX_T_END:g} s, got {t_end}")
     logic = switching or switching_logic(model)
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
-    key, z = logic.start(before, xi)
+    key, z = logic.start(before, xi, continuing=mode)
     jump = model.stored_energy(model.store_values(key, z)) - model.stored_energy(before)
     initial_modes = dict(key)
     segments: list[Segment] = []
