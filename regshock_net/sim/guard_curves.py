@@ -21,7 +21,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .propagator import state_support
+from .propagator import eigen_decomposition, state_support
 
 MAX_CONDITION = 1e6       # cond_1(V) above which the eigenvector basis is not trusted
 RESIDUAL = 1e-13          # |M_SS V - V diag(lam)| allowed, relative to |M_SS| |V|
@@ -80,19 +80,10 @@ def _modal_form(matrix: bytes, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     sweep whose guard states do not see the swept values decompose once), or None where
     cond_1(V) > MAX_CONDITION or M V = V diag(lam) does not hold to rounding. The arrays are
     shared: read only."""
-    Ms = np.frombuffer(matrix, dtype=float).reshape(n, n)
-    lam, V = np.linalg.eig(Ms)
-    if not np.all(np.isfinite(lam)):
+    modal = eigen_decomposition(np.frombuffer(matrix, dtype=float).reshape(n, n), MAX_CONDITION, RESIDUAL)
+    if modal is None:
         return None
-    norm_v = np.linalg.norm(V, 1)
-    try:
-        Vinv = np.linalg.inv(V)
-    except np.linalg.LinAlgError:
-        return None
-    if norm_v * np.linalg.norm(Vinv, 1) > MAX_CONDITION:      # cond_1(V)
-        return None
-    if np.linalg.norm(Ms @ V - V * lam, 1) > RESIDUAL * max(np.linalg.norm(Ms, 1) * norm_v, 1e-300):
-        return None
+    lam, V, Vinv = modal
     for a in (lam, V, Vinv):
         a.setflags(write=False)
     return lam, V, Vinv

@@ -345,8 +345,16 @@ def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
 
 
 def _eigenbasis(B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """(lam, V, V^-1) with B = V diag(lam) V^-1, or None unless cond_1(V) <= EIGEN_COND and
-    the decomposition holds to rounding (see ``Propagator.eigenbasis``)."""
+    """The balanced core's eigenbasis as ``Propagator.eigenbasis`` accepts it (cond_1(V) <=
+    EIGEN_COND)."""
+    return eigen_decomposition(B, EIGEN_COND)
+
+
+def eigen_decomposition(B: np.ndarray, max_cond: float, residual: float = 1e-13
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(lam, V, V^-1) with B = V diag(lam) V^-1, or None unless cond_1(V) <= max_cond and
+    B V = V diag(lam) holds to `residual` relative to |B| |V| (then V e^(lam t) V^-1 is within
+    cond(V) eps of e^(B t))."""
     if B.size == 0:
         return None
     lam, V = np.linalg.eig(B)
@@ -357,9 +365,9 @@ def _eigenbasis(B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | No
         Vinv = np.linalg.inv(V)
     except np.linalg.LinAlgError:
         return None
-    if norm_v * np.linalg.norm(Vinv, 1) > EIGEN_COND:        # cond_1(V)
+    if norm_v * np.linalg.norm(Vinv, 1) > max_cond:
         return None
-    if np.linalg.norm(B @ V - V * lam, 1) > 1e-13 * max(np.linalg.norm(B, 1) * norm_v, 1e-300):
+    if np.linalg.norm(B @ V - V * lam, 1) > residual * max(np.linalg.norm(B, 1) * norm_v, 1e-300):
         return None
     return lam, V, Vinv
 
