@@ -54,6 +54,7 @@ class EventLocator:
         gk[np.abs(gk) <= _zero_tolerance(size, zk)] = 0.0     # starts on its boundary
         tau_k, span = 0.0, t1 - t0
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
+        peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
         while tau_k < span:
             h = grid_step(aug, tau_k)
             left = span - tau_k
@@ -76,7 +77,8 @@ class EventLocator:
                     hit, row = None, None
                     for i in np.nonzero(crossing[j])[0]:
                         drop = None
-                        if Gp[j, i] <= 0:                # below zero already: where did it go there?
+                        if Gp[j, i] <= 0 and max(peak[i], G_all[:j + 1, i].max()) > tol[j, i]:
+                            # below zero already, after it had clearly left it: where did it cross?
                             drop = _drop(G_all[:j + 1, i], tau_k, h) or drops.get(i)
                         if drop is not None:             # crossed zero within its tolerance earlier
                             root = _newton_bisection(_value_and_slope(walker.curve(i)), *drop,
@@ -96,6 +98,7 @@ class EventLocator:
                     drops[i] = _drop(G_all[:, i], tau_k, h) or drops.get(i)
             for i in [i for i in drops if Gn[-1, i] > 0]:
                 del drops[i]
+            peak = np.maximum(peak, Gn.max(axis=0))
             zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
             tau_k = span if k == 1 and h == left else tau_k + k * h
         return None
