@@ -543,9 +543,13 @@ def main(argv=None):
         "'steady_state: shooting did not converge in 40 iterations (residual 2e-01); try a transient'",
         "the period map contracts the generator's speed by only 1e-4 per period and has a kink "
         "where the input starts to touch it, so Newton (with the exact monodromy as with finite "
-        "differences) steps far past the orbit from rest and its backtracking stalls. The error "
-        "says so and points to a transient; continuation in J_g from a lighter generator, or a "
-        "globalised (trust-region) iteration, would be the remedy.", False, "test_a_heavy_flywheel_reports_that_shooting_failed in tests/test_numeric_code.py"))
+        "differences) steps far past the orbit from rest and its backtracking stalls. Where "
+        "Newton stalls, a trust-region least-squares iteration (scipy's 'trf') on the same map "
+        "and Jacobian now reaches the orbit of both (1.5 s and 2.1 s); nearly unloaded, the "
+        "torque rig's flywheel turns at the input's free peak speed, P_e = c_e W^2 to 1e-6. The "
+        "quarter car with b_2 = 1e4 and also c_e = 1e-3 (a generator time constant of 1e7 s) is "
+        "still refused, with the message 'shooting did not converge ... try a transient'.",
+        steady_runs("mmr_rig_torque.yaml", J_g=1000.0), "test_a_heavy_flywheel_reaches_its_orbit in tests/test_numeric_code.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"

@@ -72,9 +72,16 @@ def test_a_quarter_car_with_element_values_1e10_apart_is_not_singular():
     assert r.energy_balance_residual < 1e-10
 
 
-@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): Newton shooting from rest "
-                   "does not reach the orbit of a flywheel 1e4 times the input's (a kinked, barely contracting map)")
-def test_a_heavy_flywheel_reports_that_shooting_failed():
-    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1000.0}).network
+def test_a_heavy_flywheel_reaches_its_orbit():
+    """J_g = 1e4 J_2: the period map contracts the flywheel's speed by 1e-4 a period and has a
+    kink where the input starts to touch it, so Newton's line search stalled 20 % off the
+    orbit; the trust-region iteration on the same map reaches it. Nearly unloaded (c_e =
+    1e-6), the flywheel turns at the input's free peak speed W = T0 / |c_m + j w J_2|, so
+    P_e = c_e W^2 (the touches slow it by 1e-6 of W)."""
+    net = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1000.0, "c_e": 1e-6}).network
     r = rn.steady_state(net)
-    assert r.steady_state_residual < 1e-8 and r.energy_balance_residual < 1e-10
+    W = 1.0 / abs(complex(15.0, 2 * np.pi * 10 * 0.105))
+    assert r.mean_power("electrical") == pytest.approx(1e-6 * W * W, rel=1e-5)
+    assert r.steady_state_residual < 1e-12 and r.energy_balance_residual < 1e-12
+    loaded = rn.steady_state(rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1000.0}).network)
+    assert loaded.steady_state_residual < 1e-12 and loaded.energy_balance_residual < 1e-12

@@ -6,7 +6,8 @@ periodic by construction). A network without switches needs one linear solve; wi
 the first period from rest is the orbit when its start lands on it (an engaged clutch locks
 the generator to the input), else plain periods and then Newton iterations on the period map
 with the exact monodromy of the switched run (``monodromy``; forward differences where it is
-not defined), each stopping as soon as the stores return to 1e-13.
+not defined), each stopping as soon as the stores return to 1e-13; where Newton's line search
+stalls, a trust-region least-squares iteration on the same map and Jacobian.
 """
 from __future__ import annotations
 
@@ -171,7 +172,38 @@ def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
                 s, F, traj = trial, F_trial, traj_trial
                 break
             lam /= 2
-    else:
-        raise SimulationError(f"steady_state: shooting did not converge in {max_iter} iterations "
-                              f"(residual {np.linalg.norm(F) / scale:.2e}); try a transient")
+    if np.linalg.norm(F) > 1e-13 * scale:
+        found = _trust_region_orbit(model, T, names, s, _end(traj))
+        if found is None:
+            raise SimulationError(f"steady_state: shooting did not converge (residual "
+                                  f"{np.linalg.norm(F) / scale:.2e} after Newton and a trust-region iteration); "
+                                  f"try a transient")
+        s, traj = found
     return dict(zip(names, s)), traj
+
+
+def _trust_region_orbit(model: Model, T: float, names: list[str], s: np.ndarray, mode, max_maps: int = 200):
+    """(stores, trajectory) of the orbit by a trust-region least-squares iteration on the period
+    map (scipy's 'trf', with the exact monodromy), where Newton's line search stalls: a heavy
+    flywheel whose speed the map contracts by 1e-4 per period, with a kink where the input
+    starts to touch it. None if that does not reach 1e-13 either."""
+    from scipy.optimize import least_squares
+    runs: dict[bytes, tuple[np.ndarray, Trajectory]] = {}
+
+    def period(x: np.ndarray) -> tuple[np.ndarray, Trajectory]:
+        if x.tobytes() not in runs:
+            runs[x.tobytes()] = _period_map(model, T, names, x, mode)
+        return runs[x.tobytes()]
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        return period(x)[0] - x
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        sT, traj = period(x)
+        return _jacobian(model, T, names, x, sT - x, traj, max(np.linalg.norm(x), 1e-12))
+    fit = least_squares(residual, s, jac=jacobian, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        max_nfev=max_maps)
+    x = fit.x
+    if not np.linalg.norm(residual(x)) <= 1e-13 * max(np.linalg.norm(x), 1e-12):
+        return None
+    return x, period(x)[1]
