@@ -529,12 +529,18 @@ def main(argv=None):
         "the netlist BRIDGE_WITH_COIL of tests/test_monodromy.py with `initial: {generator.coil: 0.5}`",
         "the current goes on through two diodes of the bridge into the capacitor",
         "the current is zero at 0+ and 1.25e-4 J (L i^2 / 2) is reported as `initial_jump_energy`",
-        "the start's impulse balance carries flow impulses (charge, momentum) through across stores "
+        "the start's impulse balance carried flow impulses (charge, momentum) through across stores "
         "and sources, but not their dual, the across (flux) impulse a coil needs to change its "
-        "current: the impulse-level LCP sees no reason for a diode to close and keeps the bridge at "
-        "rest. The periodic steady state is not affected (each period goes on in its mode); a "
-        "transient from such an initial value is.", coil_current_kept(),
-        "test_an_initial_coil_current_through_the_bridge_is_not_cut in tests/test_monodromy.py"))
+        "current, so the impulse-level LCP saw no reason for a diode to close. It now also "
+        "computes, for a candidate that makes a flow store jump, the across impulses at the open "
+        "switches (`sim/flux_impulse.py`: node flux potentials, zero across every element with a "
+        "finite across, C (x+ - x-) across the jumping store, minimum norm), and flips an open "
+        "switch that they would forward-bias; where no mode keeps every flow store, the cut stays. "
+        "The start's impulse signs are now judged against the charges of the potentials after the "
+        "jump as well, C |e+|, which the pivoting reached as rounding. The current then flows on "
+        "through d1 and d4 (d2 and d3 for a negative one), with the slope "
+        "L di/dt = -(r_i |i| + 2 v_f) sign(i) to 1e-4.", coil_current_kept(),
+        "test_an_initial_coil_current_flows_on_through_the_bridge in tests/test_monodromy.py"))
     issues.append((
         "Shooting does not converge for a flywheel 1e4 times heavier than the input",
         "`models/mmr_rig_torque.yaml` with `--set J_g=1000` (c_e <= 1), or `models/quarter_car_mmr.yaml` "

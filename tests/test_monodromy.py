@@ -102,10 +102,21 @@ def test_a_coil_conducting_through_the_bridge_at_the_period_boundary_is_not_cut(
     assert st.steady_state_residual < 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason="open engine issue (docs/thesis_cases.md): the start's impulse balance "
-                   "has no voltage (flux) impulses, so ideal diodes in series with a coil open and cut its current")
-def test_an_initial_coil_current_through_the_bridge_is_not_cut():
-    net = rn.loads_netlist(BRIDGE_WITH_COIL + "initial: {generator.coil: 0.5}\n").network
+@pytest.mark.parametrize("current, pair", [(0.5, ("d1", "d4")), (-0.5, ("d2", "d3"))])
+def test_an_initial_coil_current_flows_on_through_the_bridge(current, pair):
+    """A coil's current cannot be cut without an infinite voltage, which forward-biases the
+    diodes that carry it: the start closes that pair instead of cutting the current (which
+    reported L i^2 / 2 = 1.25e-4 J as a start-up jump). Right after t = 0 the coil sees its
+    resistance, two diode drops and the uncharged capacitor at zero EMF:
+    L di/dt = -(r_i |i| + 2 v_f) sign(i)."""
+    net = rn.loads_netlist(BRIDGE_WITH_COIL + f"initial: {{generator.coil: {current}}}\n").network
     r = rn.simulate(net, 1e-3)
-    assert r.series(["generator.coil.flow"], np.array([0.0]))["generator.coil.flow"][0] == pytest.approx(0.5)
-    assert abs(r.initial_jump_energy) < 1e-12
+    assert abs(r.initial_jump_energy) < 1e-15
+    on = sorted(k.split(".")[1] for k, v in r.trajectory.initial_modes.items() if v == "on")
+    assert tuple(on) == pair
+    t = np.array([0.0, 1e-10])
+    i = r.series(["generator.coil.flow"], t)["generator.coil.flow"]
+    assert i[0] == pytest.approx(current, rel=1e-12)
+    slope = (i[1] - i[0]) / t[1]
+    assert slope == pytest.approx(-np.sign(current) * (0.5 * abs(current) + 0.6) / 1e-3, rel=1e-4)
+    assert r.energy_balance_residual < 1e-12

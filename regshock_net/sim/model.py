@@ -162,9 +162,10 @@ class Model:
         return self.consistent_jump(key, stores, xi)[0]
 
     def consistent_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray
-                        ) -> tuple[np.ndarray, dict[str, float]]:
-        """(states after the jump, impulse [N s, N m s, C] through every across source): the
-        least-squares (minimum-norm) solution of the impulse balance of ``_jump_system``."""
+                        ) -> tuple[np.ndarray, dict[str, float], np.ndarray]:
+        """(states after the jump, impulse [N s, N m s, C] through every across source, node
+        potentials after it): the least-squares (minimum-norm) solution of the impulse balance
+        of ``_jump_system``."""
         jump = self._jump_system(key)
         rhs = np.zeros(jump.size)
         for i, name, c in jump.store_terms:
@@ -173,7 +174,7 @@ class Model:
             rhs[i] = float(row @ xi)
         sol = jump.solve @ rhs if jump.size else np.zeros(len(self.nodes))
         x = np.array([float(r @ sol) if name is None else stores.get(name, 0.0) for r, name in jump.states])
-        return x, {name: float(sol[c]) for name, c in jump.impulses} if jump.size else {}
+        return x, {name: float(sol[c]) for name, c in jump.impulses} if jump.size else {}, sol[:len(self.nodes)]
 
     def _jump_system(self, key: ModeKey) -> "_JumpSystem":
         """The impulse balance of mode `key` at a jump, A [potentials after, impulses] = rhs:

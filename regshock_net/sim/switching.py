@@ -17,6 +17,7 @@ from ..core.elements import Kind
 from ..core.errors import SimulationError, TopologyError
 from .interaction import switch_clusters
 from .event_location import EventLocator
+from .flux_impulse import flow_store_jumps, switch_flux
 from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance
 from .model import Model, ModeKey
 
@@ -246,24 +247,32 @@ class SwitchingLogic:
             return key, np.concatenate([x, np.zeros(n_nodes), xi])
         rest = {n: self.model.element_of[n].rest_state() for n in self.names}
         clusters = sorted(set(self.clusters.of_switch.values()))
-        jump_key = self._impulse_mode(rest, clusters, stores, xi)
+        try:
+            return self._start_from(rest, clusters, stores, xi, flux=True)
+        except SimulationError:           # no mode keeps every flow store: the laws cut one
+            return self._start_from(rest, clusters, stores, xi, flux=False)
+
+    def _start_from(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
+                    flux: bool) -> tuple[ModeKey, np.ndarray]:
+        jump_key = self._impulse_mode(rest, clusters, stores, xi, flux)
         x = self.model.consistent_state(jump_key, stores, xi)
-        z_j = np.concatenate([x, np.zeros(n_nodes), xi])
+        z_j = np.concatenate([x, np.zeros(len(self.model.nodes)), xi])
         # with the rates of J: the start is an instant like any event, known within the time
         # tolerance (a period map's end lands within 1e-14 s of an engagement: its stores are
         # then that close to the lock, but slip at the rate J gives them)
         return self._solve(dict(jump_key), clusters, self._before(jump_key, z_j, 0.0), dict(jump_key), "at t = 0")
 
-    def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray
-                      ) -> ModeKey:
-        """The impulse-level LCP: least-index pivoting on impulse and post-jump gap signs."""
+    def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
+                      flux: bool = True) -> ModeKey:
+        """The impulse-level LCP: least-index pivoting on impulse and post-jump gap signs (with
+        `flux`, also on the across impulses of the flow stores a candidate makes jump)."""
         state = dict(rest)
         for c in clusters:
             members = self._members(c)
             seen: set[ModeKey] = set()
             for _ in range(4 * len(members) + 8):
                 key = self.model.mode_key(state)
-                bad = None if key in seen else self._impulse_violation(key, members, stores, xi)
+                bad = None if key in seen else self._impulse_violation(key, members, stores, xi, flux)
                 if bad is None:
                     break
                 seen.add(key)
@@ -278,17 +287,21 @@ class SwitchingLogic:
         return self.model.mode_key(state)
 
     def _impulse_violation(self, key: ModeKey, members: list[str], stores: Mapping[str, float],
-                           xi: np.ndarray) -> tuple[str, int | None] | None:
+                           xi: np.ndarray, flux: bool = True) -> tuple[str, int | None] | None:
         """(switch, guard) of the least-index switch of `members` whose impulse points
-        backwards (closed) or whose gap the jump leaves negative (open); None if none."""
+        backwards (closed) or whose gap the jump leaves negative (open), or, with `flux`, an
+        open one that the across impulse of a jumping flow store (a coil's current cut) would
+        drive forward (``flux_impulse``); None if none. An impulse counts against the momenta
+        and charges of the stores and of the potentials after the jump, C (|u-| + |u+| + |e+|)."""
         try:
             aug = self.model.augmented(key)
         except TopologyError:
             return members[0], None
-        x, impulses = self.model.consistent_jump(key, stores, xi)
+        x, impulses, potentials = self.model.consistent_jump(key, stores, xi)
         z = np.concatenate([x, np.zeros(len(self.model.nodes)), xi])
         after = self.model.store_values(key, z)
-        momentum = sum(abs(self.model.coef(b.coef)) * (abs(stores.get(b.name, 0.0)) + abs(v))
+        reach = float(np.abs(potentials).max(initial=0.0))
+        momentum = sum(abs(self.model.coef(b.coef)) * (abs(stores.get(b.name, 0.0)) + abs(v) + reach)
                        for b in aug.system.branches if b.kind is Kind.ACROSS_STORE
                        for v in [after.get(b.name, 0.0)])
         scale = ZERO * (momentum + max((abs(p) for p in impulses.values()), default=0.0)) + 1e-300
@@ -312,6 +325,23 @@ class SwitchingLogic:
                     return name, None
             elif name in gap_sign:
                 return name, gap_sign[name]
+        return self._flux_violation(key, members, state, stores, after) if flux else None
+
+    def _flux_violation(self, key: ModeKey, members: list[str], state: dict[str, str],
+                        stores: Mapping[str, float], after: Mapping[str, float]) -> tuple[str, int] | None:
+        """(switch, guard) of the least-index open switch of `members` whose gap the across
+        impulse of the flow stores that mode `key` makes jump would drive negative."""
+        jumps = flow_store_jumps(self.model, key, stores, after, ZERO)
+        if not jumps:
+            return None
+        opened = [n for n in members if state[n] not in self.model.element_of[n].conducting_states()]
+        flux = switch_flux(self.model, key, jumps, opened)
+        scale = ZERO * max(abs(v) for v in jumps.values())
+        for name in opened:
+            numeric = self.model.numeric_params[name]
+            for number, g in enumerate(self.model.element_of[name].guards(state[name], numeric)):
+                if g.across and not g.flow and g.across * flux.get(name, 0.0) < -scale:
+                    return name, number
         return None
 
     def transition(self, key: ModeKey, z: np.ndarray, t: float):
