@@ -58,10 +58,21 @@ def numeric_function(symbols: Sequence[sp.Symbol], exprs: Sequence[sp.Basic]) ->
     """f(*values) -> [float(expr) for expr in exprs] with `symbols` bound to `values`."""
     names = {s: f"p{i}" for i, s in enumerate(symbols)}
     try:
-        body = ", ".join(_code(sp.sympify(e), names) for e in exprs)
+        body = ", ".join(_code(_expression(e), names) for e in exprs)
     except _Unknown:
         return sp.lambdify(list(symbols), list(exprs), "math")
     source = f"def _entries({', '.join(names.values())}):\n    return [{body}]\n"
     scope: dict = {"math": math}
-    exec(compile(source, "<regshock_net mode entries>", "exec"), scope)   # noqa: S102 (our own printed code)
+    # the source is printed here from sympy trees alone: argument names p0, p1, ..., numbers as
+    # repr(float) and int, functions from a fixed list; no symbol name or user text is printed
+    exec(compile(source, "<mode entries>", "exec"), scope)  # safe: printed from sympy trees only
     return scope["_entries"]
+
+
+def _expression(e) -> sp.Basic:
+    """A matrix entry as a sympy expression (a plain number becomes one; text is refused)."""
+    if isinstance(e, sp.Basic):
+        return e
+    if isinstance(e, (int, float)) and not isinstance(e, bool):
+        return sp.Integer(e) if isinstance(e, int) else sp.Float(e)
+    raise TypeError(f"a mode entry must be a sympy expression or a number, not {type(e).__name__}")
