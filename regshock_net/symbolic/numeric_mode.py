@@ -172,5 +172,3 @@ class NumericMode:
         if ("e", node) in self.system.unknown_index:
             return self.row(("e", node))
         return np.full(len(self.system.known_labels), np.nan)
-
-

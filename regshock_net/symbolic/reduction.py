@@ -290,8 +290,8 @@ class ModeSystem:
     @cached_property
     def _numeric_layout(self):
         """Where the generated values go ((rows, cols) in M, in K), per kind of unknown (a
-        flow, a potential, a derivative) the rows of T that hold it, and the kinematic part
-        (``numeric_mode.Kinematic``): structure, computed once."""
+        flow, a potential, a derivative) the rows of T that hold it, and the across laws'
+        potentials (``numeric_mode.KinematicRows``): structure, computed once."""
         _, where = self._evaluator
         w = np.array([x[0] for x in where], dtype=int)
         ij = np.array([x[1:] for x in where], dtype=int).reshape(len(where), 2)
