@@ -545,3 +545,36 @@ def test_stiff_bridge_grid_resolves_the_fast_transient_then_grows():
         if e.state == "off":
             i = r.series([f"{e.element}.flow"], np.array([e.t - 1e-12]))[f"{e.element}.flow"][0]
             assert abs(i) < 1e-6
+
+
+SPRING_ON_A_CLUTCH = """
+regshock: 1
+name: spring-clutch
+parameters: {{k: 100 N*m/rad, J: 0.1 kg*m^2}}
+elements:
+  - {{name: spring, type: torsional_spring, nodes: [a, ground], k: k}}
+  - {{name: clutch, type: sprag_clutch, nodes: [a, b]}}
+  - {{name: fly, type: inertia, nodes: [b], J: J}}
+initial: {{spring: {T}}}
+"""
+
+
+def test_a_wound_spring_on_a_clutch_drives_the_flywheel_or_lets_go():
+    """The mechanical dual of a coil on a diode: a torsional spring whose only way out is a
+    sprag clutch. Wound to push the clutch forward (T = -1 N m), releasing it would need the
+    massless node to jump forward, which engages the clutch: T_s = T0 cos(W t), w = -T0 sin(W t)
+    / (J W), W = sqrt(k / J), until the spring is slack at a quarter period and the flywheel
+    coasts at T0 / (J W). Wound the other way the clutch overruns and the spring's energy
+    T0^2 / 2k goes at once (a massless end lets go)."""
+    import regshock_net as rn
+    W = math.sqrt(100 / 0.1)
+    r = rn.simulate(rn.loads_netlist(SPRING_ON_A_CLUTCH.format(T=-1.0)).network, 0.2)
+    assert r.initial_jump_energy == 0.0 and r.trajectory.initial_modes == {"clutch": "on"}
+    t = np.array([1e-3, 0.02, 0.15])
+    s = r.series(["spring.flow", "fly.across"], t)
+    assert s["spring.flow"][:2] == pytest.approx(-np.cos(W * t[:2]), rel=1e-12)
+    assert s["fly.across"][:2] == pytest.approx(np.sin(W * t[:2]) / (0.1 * W), rel=1e-12)
+    assert s["fly.across"][2] == pytest.approx(1 / (0.1 * W), rel=1e-12)
+    loose = rn.simulate(rn.loads_netlist(SPRING_ON_A_CLUTCH.format(T=1.0)).network, 0.2)
+    assert loose.trajectory.initial_modes == {"clutch": "off"}
+    assert loose.initial_jump_energy == pytest.approx(-1 / 200, rel=1e-12)
