@@ -35,6 +35,9 @@ class OneWaySwitch(Element):
     def _drop(self, numeric) -> tuple[float, float]:
         return numeric.get("v_f", 0.0), numeric.get("r_on", 0.0)
 
+    def _has_drop(self) -> bool:
+        return any(p.name == "v_f" for p in self.params)
+
     def constant_inputs(self, numeric):
         return {constant_channel(self.name, "v_f"): self._drop(numeric)[0]}
 
@@ -46,7 +49,9 @@ class OneWaySwitch(Element):
             return [], []
         a, b = self.nodes
         v_f, r_on = self._drop(numeric or {})
-        drop = Signal(constant_channel(self.name, "v_f"), 0, 1)
+        # the drop as an input of its own; an element without one (a sprag clutch) stamps a
+        # structural zero, so its modes' equations carry no input that is always 0
+        drop = Signal(constant_channel(self.name, "v_f"), 0, 1 if self._has_drop() else 0)
         if r_on > 0:
             return [Branch(self.name, self.name, a, b, Kind.CONDUCTANCE, coef=1 / self.symbol("r_on"),
                            signal=drop, dissipative=True)], []

@@ -247,3 +247,27 @@ def test_two_port_across_without_port_is_not_silently_zero():
         assert "port1" in str(exc)
         return
     assert got[0] == pytest.approx(port1[0])
+
+
+def test_a_clutch_brings_no_drop_input_into_the_state_equations():
+    """A sprag clutch has no forward drop: its modes' equations hold the road and nothing else
+    (they once carried the clutch's always-zero drop channel and its derivative, as terms such
+    as b_2 lead u'_{rectifier.backward.v_f} / (2 pi (b_1 + b_2 + m_s))). A diode keeps its drop."""
+    import sympy as sp
+    net = rn.load_netlist(ROOT / "models" / "quarter_car_mmr.yaml").network
+    for forward, backward in (("on", "off"), ("off", "on"), ("off", "off")):
+        eq = rn.state_equations(net, {"rectifier.forward": forward, "rectifier.backward": backward})
+        assert all("rectifier" not in str(u) for u in eq.inputs), eq.inputs
+        assert any("road" in str(u) for u in eq.inputs)
+    halfwave = rn.loads_netlist("""
+regshock: 1
+name: halfwave
+parameters: {R: 10 ohm, C: 1 mF}
+elements:
+  - {name: src, type: voltage_source, nodes: [a, ground], waveform: {shape: sine, amplitude: 5, frequency: 50}}
+  - {name: d, type: diode, nodes: [a, out], v_f: 0.3, r_on: 0.1}
+  - {name: cap, type: capacitor, nodes: [out, ground], C: C}
+  - {name: load, type: resistor, nodes: [out, ground], R: R}
+""").network
+    eq = rn.state_equations(halfwave, {"d": "on"})
+    assert any("d.v_f" in str(u) for u in eq.inputs), eq.inputs
