@@ -120,3 +120,27 @@ def test_an_initial_coil_current_flows_on_through_the_bridge(current, pair):
     slope = (i[1] - i[0]) / t[1]
     assert slope == pytest.approx(-np.sign(current) * (0.5 * abs(current) + 0.6) / 1e-3, rel=1e-4)
     assert r.energy_balance_residual < 1e-12
+
+
+TWO_COILS = """
+regshock: 1
+name: two-coils
+elements:
+  - {name: src, type: voltage_source, nodes: [a, ground], waveform: {shape: sine, amplitude: 1, frequency: 50}}
+  - {name: L1, type: inductor, nodes: [a, b], L: 1 mH}
+  - {name: R1, type: resistor, nodes: [b, ground], R: 1 ohm}
+  - {name: L2, type: inductor, nodes: [a, c], L: 1 mH}
+  - {name: d, type: diode, nodes: [c, ground]}
+"""
+
+
+def test_rounding_in_a_flow_store_is_not_a_jump():
+    """The start's flux check acts on flow stores that jump. Rounding left in a coil that an
+    open diode fixes at zero (1e-17 A), beside a coil carrying 0.5 A, must not count: its flux
+    impulse's sign would be noise. A coil that is cut does count."""
+    from regshock_net.sim.flux_impulse import flow_store_jumps
+    m = Model(rn.loads_netlist(TWO_COILS).network)
+    key = m.mode_key({"d": "off"})
+    assert flow_store_jumps(m, key, {"L1": 0.5, "L2": 0.0}, {"L1": 0.5, "L2": 1e-17}, 1e-9) == {}
+    cut = flow_store_jumps(m, key, {"L1": 0.5, "L2": 0.2}, {"L1": 0.5, "L2": 0.0}, 1e-9)
+    assert cut == {"L2": pytest.approx(-0.2e-3)}

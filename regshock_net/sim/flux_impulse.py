@@ -24,14 +24,14 @@ ZERO_ACROSS = (Kind.ACROSS_STORE, Kind.CONDUCTANCE, Kind.ACROSS_SOURCE)
 def flow_store_jumps(model: Model, key: ModeKey, before: Mapping[str, float], after: Mapping[str, float],
                      rel: float) -> dict[str, float]:
     """{flow-store branch: C (x+ - x-)} of the stores of mode `key` that jump by more than `rel`
-    of their size."""
-    out = {}
-    for b in model.system(key).branches:
-        if b.kind is Kind.FLOW_STORE:
-            x0, x1 = before.get(b.name, 0.0), after.get(b.name, 0.0)
-            if abs(x1 - x0) > rel * max(abs(x0), abs(x1)):
-                out[b.name] = model.coef(b.coef) * (x1 - x0)
-    return out
+    of the flow stores' size, judged in energy, C (x+ - x-)^2 > rel^2 sum C (x-^2 + x+^2), so
+    that rounding left in a store the cut-set fixes at zero (1e-17 beside currents of 1 A)
+    does not read as a jump, whatever the stores' units."""
+    stores = [(b, model.coef(b.coef), before.get(b.name, 0.0), after.get(b.name, 0.0))
+              for b in model.system(key).branches if b.kind is Kind.FLOW_STORE]
+    energy = sum(abs(c) * (x0 * x0 + x1 * x1) for _, c, x0, x1 in stores)
+    return {b.name: c * (x1 - x0) for b, c, x0, x1 in stores
+            if abs(c) * (x1 - x0) ** 2 > rel * rel * energy}
 
 
 def switch_flux(model: Model, key: ModeKey, jumps: Mapping[str, float], switches: list[str]) -> dict[str, float]:
