@@ -367,7 +367,7 @@ def test_cli_json_equals_the_python_report(capsys):
     ([], 2, "the following arguments are required: --node"),
     (["--node", "body", "--stroke", "0.1"], 2, "--stroke needs --element"),
     (["--node", "body", "--element", "suspension", "--stroke", "3 s"], 2, "[length]"),
-    (["--node", "body", "--average-from", "0.5"], 2, "--average-from applies to a transient"),
+    (["--node", "body", "--average-from", "0.5"], 2, "(--average-from) applies to a transient"),
     (["--node", "body", "--t-end", "1", "--average-from", "2"], 2, "must be before t_end"),
 ])
 def test_cli_errors_are_one_line_with_the_right_exit_code(capsys, argv, code, words):

@@ -3,6 +3,7 @@ failing points, point generation and the command line."""
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import signal
@@ -189,3 +190,46 @@ def test_ctrl_c_leaves_a_valid_file_and_a_rerun_finishes_it(tmp_path):
     rows = list(csv.DictReader(out.read_text().splitlines()))
     values = [float(r["c_e"]) for r in rows]
     assert values == list(np.linspace(0.2, 5, 40)) and len(set(values)) == 40
+
+
+# --- which analysis a point runs: one rule for simulate and sweep (AnalysisRequest.resolve) -----
+
+LINEAR = str(ROOT / "models" / "clamped_rig_linear.yaml")      # declares a transient: t_end 60 s, window from 59 s
+
+
+def _linear_power(t_end: float, average_from: float | None) -> float:
+    nl = rn.load_netlist(LINEAR, {"c_e": "2"})
+    return rn.simulate(nl.network, t_end, average_from=average_from).mean_power("electrical")
+
+
+@pytest.mark.parametrize("flags, t_end, average_from", [
+    (["--analysis", "transient"], 60.0, 59.0),      # the netlist's transient, window and all
+    (["--average-from", "50"], 60.0, 50.0),         # its t_end with another window
+    (["--t-end", "30", "--average-from", "29"], 30.0, 29.0),
+])
+def test_a_sweep_runs_the_analysis_simulate_runs(flags, t_end, average_from):
+    """Before, --analysis transient (or --average-from alone) refused a netlist that declares
+    its t_end ("a transient sweep needs t_end")."""
+    out = _cli("sweep", LINEAR, "--grid", "c_e=2", "--metric", "electrical.mean_power", "--workers", "1", *flags)
+    assert out.returncode == 0, out.stderr
+    row = next(csv.DictReader(out.stdout.splitlines()))
+    assert float(row["electrical.mean_power"]) == pytest.approx(_linear_power(t_end, average_from), rel=1e-12)
+    sim = _cli("simulate", LINEAR, "--set", "c_e=2", "--json", *[f for f in flags if f != "--analysis" and f != "transient"])
+    assert sim.returncode == 0, sim.stderr
+    doc = json.loads(sim.stdout)
+    assert doc["t_end"] == t_end and doc["window"] == [average_from, t_end]
+    assert doc["elements"]["electrical"]["mean_power"] == pytest.approx(float(row["electrical.mean_power"]), rel=1e-12)
+
+
+def test_the_python_sweep_takes_the_netlist_transient_and_refuses_a_window_without_one():
+    table = _rows(sweep(LINEAR, grid={"c_e": [2.0]}, analysis="transient", metrics=["electrical.mean_power"],
+                        executor="serial"))
+    assert table[0]["electrical.mean_power"] == pytest.approx(_linear_power(60.0, 59.0), rel=1e-12)
+    # t_end= without analysis= is a transient (it used to be dropped: the netlist's analysis ran)
+    table = _rows(sweep(LINEAR, grid={"c_e": [2.0]}, t_end=30.0, average_from=29.0,
+                        metrics=["electrical.mean_power"], executor="serial"))
+    assert table[0]["electrical.mean_power"] == pytest.approx(_linear_power(30.0, 29.0), rel=1e-12)
+    with pytest.raises(AnalysisError, match=r"mmr_rig_velocity.yaml:\d+: average_from .* applies to a transient"):
+        sweep(RIG, grid={"c_e": [2.0]}, average_from=1.0, executor="serial")
+    with pytest.raises(AnalysisError, match="must be before t_end"):
+        sweep(LINEAR, grid={"c_e": [2.0]}, analysis="transient", t_end=5.0, average_from=6.0, executor="serial")

@@ -42,6 +42,50 @@ class AnalysisSpec:
         return simulate(model, self.t_end, average_from=self.average_from, points=self.points)
 
 
+@dataclass(frozen=True)
+class AnalysisRequest:
+    """What a user asked for (``--analysis``, ``--t-end``, ``--average-from``, or ``sweep()``'s
+    arguments), any of it absent; ``resolve`` completes it from the netlist. The one place
+    that decides which analysis a netlist runs, for ``simulate`` and ``sweep`` alike."""
+    type: str | None = None
+    t_end: float | None = None              # s
+    average_from: float | None = None       # s
+
+    def resolve(self, declared, periodic: bool, points: int | None = None) -> AnalysisSpec:
+        """The analysis to run. `declared`: the netlist's first analysis (with type, t_end,
+        average_from, periods, points) or None; `periodic`: whether the inputs are periodic.
+        Without a type, a given t_end means a transient, else the netlist's analysis, else a
+        steady state for periodic inputs. A transient takes t_end from the request, else from
+        a declared transient, and its averaging window with it (a new t_end drops the declared
+        window). AnalysisError where no t_end is known or the window is not before t_end."""
+        if self.type is not None and self.type not in ANALYSES:
+            raise AnalysisError(f"analysis must be one of {', '.join(ANALYSES)}, got {self.type!r}")
+        kind = self.type or ("transient" if self.t_end is not None else None) or \
+            (declared.type if declared is not None else ("steady_state" if periodic else "transient"))
+        points = points or (declared.points if declared is not None and declared.points else 2001)
+        if kind == "steady_state":
+            if self.t_end is not None:
+                raise AnalysisError("t_end (--t-end) applies to a transient, not to a steady state (it runs "
+                                    "whole periods)")
+            if self.average_from is not None:
+                raise AnalysisError("average_from (--average-from) applies to a transient: give t_end "
+                                    "(--t-end) too")
+            periods = declared.periods if declared is not None and declared.type == kind else None
+            return AnalysisSpec(kind, periods=periods or 1, points=points)
+        same = declared is not None and declared.type == "transient"
+        t_end, average_from = self.t_end, self.average_from
+        if t_end is None and same:
+            t_end = declared.t_end
+            average_from = declared.average_from if average_from is None else average_from
+        if t_end is None:
+            raise AnalysisError("a transient needs its end time: give --t-end (t_end=), or add "
+                                "'analyses: [{type: transient, t_end: ...}]' to the netlist"
+                                + ("" if periodic or declared is not None else "; the inputs are not periodic"))
+        if average_from is not None and not average_from < t_end:
+            raise AnalysisError(f"average_from {average_from:g} s must be before t_end {t_end:g} s")
+        return AnalysisSpec(kind, t_end, average_from, points=points)
+
+
 @dataclass
 class NetworkEvaluator:
     """Evaluates points on one network: a point's values override its parameters (element

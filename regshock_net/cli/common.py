@@ -144,28 +144,20 @@ class progress_bar:
 
 
 def run_first_analysis(args: argparse.Namespace, nl, model, points: int | None = None):
-    """The Result of the netlist's first analysis with --t-end / --average-from applied: a
-    steady state when the analysis asks for one (or, with none, the inputs are periodic) and
-    no --t-end is given; otherwise a transient with a progress bar."""
+    """The Result of the analysis the netlist and --t-end / --average-from ask for
+    (``AnalysisRequest.resolve``); a transient shows a progress bar."""
     from ..analyses.results import simulate, steady_state
-    from ..core.errors import NetlistError
-    analysis = nl.analyses[0] if nl.analyses else None
-    points = points or (analysis.points if analysis and analysis.points else 2001)
-    t_end = parse_time(args.t_end, "--t-end")
-    average_from = parse_time(args.average_from, "--average-from")
-    periodic = model.exo.period() not in (None, float("inf"))
-    wants_steady = analysis.type == "steady_state" if analysis else periodic
-    if wants_steady and t_end is None:
-        if average_from is not None:
-            raise UsageError("--average-from applies to a transient: give --t-end too")
-        return steady_state(model, periods=(analysis.periods if analysis else None) or 1, points=points)
-    t_end = t_end if t_end is not None else (analysis.t_end if analysis else None)
-    if t_end is None:
-        raise NetlistError("no analysis in the netlist and the inputs are not periodic; give --t-end "
-                           "or add 'analyses: [{type: transient, t_end: ...}]'", file=args.file)
-    if average_from is None and analysis is not None and args.t_end is None:
-        average_from = analysis.average_from
-    if average_from is not None and average_from >= t_end:
-        raise UsageError(f"--average-from {average_from:g} must be before t_end {t_end:g}")
-    with progress_bar(t_end, nl.network.name) as progress:
-        return simulate(model, t_end, average_from=average_from, points=points, progress=progress)
+    from ..analyses.sweep import AnalysisRequest
+    from ..core.errors import AnalysisError
+    request = AnalysisRequest(None, parse_time(args.t_end, "--t-end"), parse_time(args.average_from, "--average-from"))
+    declared = nl.analyses[0] if nl.analyses else None
+    try:
+        spec = request.resolve(declared, model.exo.period() not in (None, float("inf")), points)
+    except AnalysisError as exc:
+        if request.t_end is not None or request.average_from is not None:
+            raise UsageError(exc.message) from None       # the flags do not fit the netlist
+        raise exc.located(args.file, declared.line if declared else None) from None
+    if spec.type == "steady_state":
+        return steady_state(model, periods=spec.periods, points=spec.points)
+    with progress_bar(spec.t_end, nl.network.name) as progress:
+        return simulate(model, spec.t_end, average_from=spec.average_from, points=spec.points, progress=progress)

@@ -84,14 +84,10 @@ def _points(args):
 
 
 def _analysis(args):
-    from ..analyses.sweep import AnalysisSpec
-    t_end = parse_time(args.t_end, "--t-end")
-    average_from = parse_time(args.average_from, "--average-from")
-    if args.analysis is None:
-        if t_end is not None or average_from is not None:
-            return AnalysisSpec("transient", t_end, average_from)
-        return None
-    return AnalysisSpec(args.analysis, t_end, average_from)
+    """The request of --analysis / --t-end / --average-from, completed per netlist."""
+    from ..analyses.sweep import AnalysisRequest
+    return AnalysisRequest(args.analysis, parse_time(args.t_end, "--t-end"),
+                           parse_time(args.average_from, "--average-from"))
 
 
 def cmd_sweep(args) -> int:

@@ -13,30 +13,30 @@ import os
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
-from ..analyses.sweep import AnalysisSpec, NetworkEvaluator, evaluate_point, run_points
+from ..analyses.sweep import AnalysisRequest, AnalysisSpec, NetworkEvaluator, evaluate_point, run_points
 from ..analyses.sweep_points import point_key
-from ..core.errors import AnalysisError, NetlistError
+from ..core.errors import AnalysisError
 from ..core.network import Network
 from ..sim.model import Model
 from .netlist import Netlist, build_netlist
 from .yaml_reader import load_yaml, read_text_file
 
 
-def analysis_of(nl: Netlist, requested: AnalysisSpec | None = None) -> AnalysisSpec:
-    """The analysis to run: `requested`, else the netlist's first, else a steady state for
-    periodic inputs."""
-    if requested is not None:
+def analysis_of(nl: Netlist, requested: AnalysisSpec | AnalysisRequest | None = None) -> AnalysisSpec:
+    """The analysis to run on a loaded netlist: `requested` where it is a whole AnalysisSpec,
+    else the request completed from the netlist (``AnalysisRequest.resolve``)."""
+    if isinstance(requested, AnalysisSpec):
         return requested
-    if nl.analyses:
-        a = nl.analyses[0]
-        if a.type == "steady_state":
-            return AnalysisSpec("steady_state", periods=a.periods or 1, points=a.points or 2001)
-        return AnalysisSpec("transient", a.t_end, a.average_from, points=a.points or 2001)
-    period = Model(nl.network).exo.period()
-    if period is None:
-        raise NetlistError("the netlist has no analysis and its inputs are not periodic: give --analysis "
-                           "transient --t-end T", file=nl.path)
-    return AnalysisSpec("steady_state")
+    declared = nl.analyses[0] if nl.analyses else None
+    try:
+        periodic = declared is not None or _periodic(Model(nl.network))      # only read without a declared analysis
+        return (requested or AnalysisRequest()).resolve(declared, periodic)
+    except AnalysisError as exc:
+        raise exc.located(nl.path, declared.line if declared else None) from None
+
+
+def _periodic(model: Model) -> bool:
+    return model.exo.period() not in (None, float("inf"))
 
 
 @dataclass
@@ -45,7 +45,7 @@ class NetlistEvaluator:
     path: str
     text: str
     overrides: dict[str, str]
-    analysis: AnalysisSpec | None
+    analysis: AnalysisSpec | AnalysisRequest | None
     metrics: Sequence[str] = ()
     allow_outside: bool = False
     _state: dict = field(default_factory=dict, repr=False, compare=False)
@@ -127,15 +127,12 @@ def share_reductions(source: Network, target: Network) -> None:
 
 
 def evaluator_for(network_or_file: Network | str | os.PathLike, *, overrides: Mapping[str, str] | None = None,
-                  analysis: AnalysisSpec | None = None, metrics: Sequence[str] = (),
+                  analysis: AnalysisSpec | AnalysisRequest | None = None, metrics: Sequence[str] = (),
                   allow_outside: bool = False):
     """A point evaluator for a netlist file or a Network built in Python."""
     if isinstance(network_or_file, Network):
-        if analysis is None:
-            period = Model(network_or_file).exo.period()
-            if period is None:
-                raise AnalysisError("give analysis=AnalysisSpec('transient', t_end=...): the inputs are not periodic")
-            analysis = AnalysisSpec("steady_state")
+        if not isinstance(analysis, AnalysisSpec):
+            analysis = (analysis or AnalysisRequest()).resolve(None, _periodic(Model(network_or_file)))
         return NetworkEvaluator(network_or_file, analysis, metrics)
     path = str(network_or_file)
     text = read_text_file(path)
@@ -196,8 +193,8 @@ def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Se
         pts = [{k: float(v) for k, v in p.items()} for p in points]
     else:
         pts = latin_hypercube(dict(ranges or {}), random, seed)
-    if isinstance(analysis, str):
-        analysis = AnalysisSpec(analysis, t_end, average_from)
+    if not isinstance(analysis, AnalysisSpec):
+        analysis = AnalysisRequest(analysis, t_end, average_from)
     ev = evaluator_for(network_or_file, overrides={k: repr(float(v)) for k, v in (overrides or {}).items()},
                        analysis=analysis, metrics=metrics)
     rows = resumable_study(ev, pts, out=out, executor=executor, workers=workers, scheduler=scheduler,
