@@ -1,6 +1,7 @@
-"""Atomic output files: written beside the target under a temporary name, then renamed, so a
+"""File helpers. Atomic output files: written beside the target under a temporary name, then renamed, so a
 failure, Ctrl-C or SIGTERM never leaves a partial file (nor the temporary one). A new file gets
-the usual permissions (0666 less umask); a replaced file keeps its own."""
+the usual permissions (0666 less umask); a replaced file keeps its own. And the one test of
+whether a text cell of a CSV file is a number."""
 from __future__ import annotations
 
 import contextlib
@@ -56,3 +57,12 @@ def atomic_output(path: str | os.PathLike, suffix: str = "") -> Iterator[str]:
                 signal.signal(signal.SIGTERM, previous)
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def is_number(text: str) -> bool:
+    """True if the cell `text` reads as a float (a header row tells itself apart from data)."""
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False

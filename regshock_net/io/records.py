@@ -15,7 +15,7 @@ import numpy as np
 
 from ..analyses.identification_records import TIME, Record, RecordError
 from ..core.errors import RegshockError
-from .files import atomic_output
+from .files import atomic_output, is_number
 from .yaml_reader import read_text_file
 
 MAX_RECORD_BYTES = 256 * 1024 * 1024
@@ -54,7 +54,7 @@ def read_record(path: str | os.PathLike) -> Record:
 
 
 def _check_header(path: str, line: int, names: list[str]) -> None:
-    if all(_is_number(n) for n in names):
+    if all(is_number(n) for n in names):
         raise RecordError("the first row holds numbers; a record starts with a header row naming the columns "
                           "(t, load_cell.flow, ...)", file=path, line=line)
     if TIME not in names:
@@ -67,13 +67,6 @@ def _check_header(path: str, line: int, names: list[str]) -> None:
     if dup:
         raise RecordError(f"column '{dup[0]}' appears twice in the header", file=path, line=line)
 
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-        return True
-    except ValueError:
-        return False
 
 
 def write_record(path: str | os.PathLike, times: np.ndarray, columns: Mapping[str, np.ndarray]) -> None:

@@ -8,6 +8,7 @@ import sympy as sp
 
 from ..core import waveforms as wf
 from ..core.errors import NetlistError, RegshockError
+from .files import is_number
 from .netlist_context import Context, resolve_file, with_line
 from .yaml_reader import read_text_file
 
@@ -104,7 +105,7 @@ def _table(ctx: Context, spec: Any, element: str, unit: str | None = None) -> wf
             raise ctx.error(NetlistError, exc.message, spec, "file", element=element) from None
         rows = [r for r in csv.reader(text.splitlines()) if r and not r[0].lstrip().startswith("#")]
         try:
-            start = 0 if _is_number(rows[0][0]) else 1
+            start = 0 if is_number(rows[0][0]) else 1
             times = [float(r[0]) for r in rows[start:]]
             values = [float(r[1]) for r in rows[start:]]
         except (ValueError, IndexError):
@@ -119,10 +120,3 @@ def _table(ctx: Context, spec: Any, element: str, unit: str | None = None) -> wf
         values = [ctx.numeric(x, f"element '{element}' table value", unit, spec, "value") for x in v]
     return wf.Table(times=times, values=values)
 
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-        return True
-    except ValueError:
-        return False
