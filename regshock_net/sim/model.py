@@ -81,6 +81,7 @@ class Model:
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}
         self._coef_cache: dict[sp.Expr, float] = {}
+        self.structure = self._structure()
         self.check()
 
     # --- modes -------------------------------------------------------------------------------
@@ -110,18 +111,22 @@ class Model:
             cp += c
         return br, cp
 
+    def _structure(self) -> tuple:
+        """What the topology checks and the switch clusters read, with every switch closed (its
+        first mode): the branches' names, elements, nodes and kinds, the couplings' ports, and
+        the switches. Values do not enter, so a sweep over values shares it."""
+        br, cp = self.branches(self.mode_key(None))
+        return (tuple((b.name, b.element, b.a, b.b, b.kind) for b in br),
+                tuple((c.port1, c.port2) for c in cp), tuple(s.name for s in self.switches))
+
     def check(self) -> None:
-        """Topology checks with every switch closed (its first mode), remembered per structure
-        (what they read: the branches' names, elements, nodes and kinds, the couplings' ports,
-        and the switches; kept as ``structure``), so that a sweep over values checks once."""
+        """Topology checks with every switch closed, remembered per ``structure``, so that a
+        sweep over values checks once."""
         key = self.mode_key(None)
-        br, cp = self.branches(key)
-        names = tuple(s.name for s in self.switches)
-        self.structure = (tuple((b.name, b.element, b.a, b.b, b.kind) for b in br),
-                          tuple((c.port1, c.port2) for c in cp), names)
         passed = self.network.__dict__.setdefault("_topology_passed", set())
         if self.structure not in passed:
-            check_topology(br, cp, list(names))
+            br, cp = self.branches(key)
+            check_topology(br, cp, list(self.structure[2]))
             passed.add(self.structure)
         if not self.switches:
             self.system(key)    # loops closed through transformers show in the reduction
