@@ -67,6 +67,7 @@ class EventLocator:
             Gn, Dn = Y[:, :r], Y[:, r:]
             Dp = np.concatenate((dk[None], Dn[:-1]))
             crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
+            G_all = None                                       # the guards at tau_k, ..., tau_k + k h
             if crossing.any() or (Gn < 0).any():               # else nothing to test in this chunk
                 tol = _zero_tolerance(size, Z)
                 crossing |= Gn < -tol
@@ -93,7 +94,7 @@ class EventLocator:
                         return t0 + hit, z_hit
             low = np.flatnonzero(Gn[-1] <= 0)
             if low.size:                       # keep where each guard now at or below zero went there
-                G_all = np.concatenate((gk[None], Gn))
+                G_all = np.concatenate((gk[None], Gn)) if G_all is None else G_all
                 for i in low.tolist():
                     drops[i] = _drop(G_all[:, i], tau_k, h) or drops.get(i)
             for i in [i for i in drops if Gn[-1, i] > 0]:
