@@ -22,8 +22,11 @@ from __future__ import annotations
 
 import math
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
+
+from .sine_products import SineProducts
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
 EIGEN_COND = 1e3         # cond_1(V) of the core's eigenvectors above which expm is used
@@ -226,13 +229,37 @@ class Propagator:
         """Exact P = int_0^T z z^T dt and z(T). With `keep`, indices of z closed under M (no
         kept state depends on one left out: the node displacements feed nothing), P and z(T)
         of those states alone, from the same split restricted to them (smaller exponentials)."""
-        if keep is not None and keep.size < self.dim:
-            cache = self.__dict__.setdefault("_restrictions", {})
-            part = cache.get(keep.tobytes())
-            if part is None:
-                part = cache[keep.tobytes()] = _Restriction(self, keep)
-            return _second_moment(part, z0[keep], T)
-        return _second_moment(self, z0, T)
+        part = self._part(keep)
+        return _second_moment(part, z0 if part is self else z0[keep], T)
+
+    def moment_parts(self, z0: np.ndarray, T: float, keep: np.ndarray | None = None) -> "MomentParts":
+        """P = int_0^T z z^T dt (of the states `keep`, as ``second_moment``) without the sine
+        states' products, which a window sums over all its pieces at once (``SineProducts``):
+        the whole P is P + lift P_ss lift^T with P_ss = int xi xi^T dt."""
+        part = self._part(keep)
+        return _moment_parts(part, z0 if part is self else z0[keep], T)
+
+    def _part(self, keep: np.ndarray | None):
+        """This propagator, or its restriction to the states `keep` (cached)."""
+        if keep is None or keep.size >= self.dim:
+            return self
+        cache = self.__dict__.setdefault("_restrictions", {})
+        part = cache.get(keep.tobytes())
+        if part is None:
+            part = cache[keep.tobytes()] = _Restriction(self, keep)
+        return part
+
+
+class MomentParts(NamedTuple):
+    """``Propagator.moment_parts``: P without the sine products, z(T), and the sine blocks'
+    amplitudes a = xi_sin - j xi_cos at the start and the end, their lift into z and their
+    angular frequencies (the last four None without split sines)."""
+    P: np.ndarray
+    zT: np.ndarray
+    start: np.ndarray | None
+    end: np.ndarray | None
+    lift: np.ndarray | None
+    omega: np.ndarray | None
 
 
 class _Restriction:
@@ -282,13 +309,25 @@ def _rotate(omega: np.ndarray, xi: np.ndarray, t) -> np.ndarray:
 
 
 def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact P = int_0^T z z^T dt and z(T) of a propagator or a restriction `p`: Van Loan on the
-    core, closed forms for the sine products and for the core's response times a sine."""
+    """Exact P = int_0^T z z^T dt and z(T) of a propagator or a restriction `p`."""
+    parts = _moment_parts(p, z0, T)
+    if parts.lift is None:
+        return parts.P, parts.zT
+    sines = SineProducts(parts.omega)
+    sines.add(parts.start, parts.end, T)
+    return parts.P + parts.lift @ sines.total() @ parts.lift.T, parts.zT
+
+
+def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
+    """P = int_0^T z z^T dt but for the sine products, and z(T), of a propagator or a
+    restriction `p`: Van Loan on the core, closed forms for the core's response times a sine
+    (with w = y - Y xi, y = w + Y xi: the products of Y xi with w and with the sines are
+    their own terms; those of Y xi with itself are the sine products, lifted by Y)."""
     d = p.dim
     if T <= 0:
-        return np.zeros((d, d)), z0.copy()
+        return MomentParts(np.zeros((d, d)), z0.copy(), None, None, None, None)
     if not p.split:
-        return _van_loan(*p.balanced, z0, T)
+        return MomentParts(*_van_loan(*p.balanced, z0, T), None, None, None, None)
     Y = p.Y
     xi0 = z0[p.si]
     w0 = z0[p.ci] - Y @ xi0
@@ -296,26 +335,30 @@ def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]
     a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
     a[0::2] = xi0[0::2] - 1j * xi0[1::2]
     a[1::2] = xi0[1::2] + 1j * xi0[0::2]
-    om = np.repeat(p.omega, 2)
-    w = p.omega                              # the integrals depend on the blocks' frequencies only
-    E = np.repeat(np.repeat(_exp_integral(np.stack([w[:, None] + w[None, :], w[:, None] - w[None, :]]), T),
-                            2, axis=1), 2, axis=2)                 # per state pair, from the blocks'
-    Pss = 0.5 * np.real(np.outer(a, a) * E[0] + np.outer(a, a.conj()) * E[1])
-    C = _core_sine_integral(p, w0, wT, a, om, T)
-    YPss = Y @ Pss
+    C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T)
     YC = C @ Y.T
-    Pyy = Pw + YC + YC.T + YPss @ Y.T
-    Pys = C + YPss
-    nc = Pyy.shape[0]
-    blocks = np.empty((d, d))                # (core, sines) order, then permuted to z order
-    blocks[:nc, :nc], blocks[:nc, nc:], blocks[nc:, :nc], blocks[nc:, nc:] = Pyy, Pys, Pys.T, Pss
+    nc = Pw.shape[0]
+    blocks = np.zeros((d, d))                # (core, sines) order, then permuted to z order
+    blocks[:nc, :nc], blocks[:nc, nc:], blocks[nc:, :nc] = Pw + YC + YC.T, C, C.T
     inv = np.argsort(np.concatenate([p.ci, p.si]))
     P = blocks[inv][:, inv]
     xiT = _rotate(p.omega, xi0, T)
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
-    return 0.5 * (P + P.T), zT
+    return MomentParts(0.5 * (P + P.T), zT, a[0::2], xiT[0::2] - 1j * xiT[1::2], _sine_lift(p), p.omega)
+
+
+def _sine_lift(p) -> np.ndarray:
+    """(dim, 2K): z = lift xi + (the rest) for the sines' part, Y over the core and I over the
+    sine states (cached on `p`)."""
+    lift = p.__dict__.get("_sine_lift")
+    if lift is None:
+        lift = np.zeros((p.dim, p.si.size))
+        lift[p.ci] = p.Y
+        lift[p.si, np.arange(p.si.size)] = 1.0
+        p.__dict__["_sine_lift"] = lift
+    return lift
 
 
 def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
@@ -380,12 +423,6 @@ def _balance(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     from scipy.linalg import matrix_balance
     B, (d, _) = matrix_balance(M, permute=False, separate=True)
     return B, d
-
-
-def _exp_integral(nu: np.ndarray, T: float) -> np.ndarray:
-    """int_0^T exp(j nu t) dt = T exp(j nu T / 2) sinc(nu T / 2), stable at nu = 0."""
-    x = 0.5 * nu * T
-    return T * np.exp(1j * x) * np.sinc(x / np.pi)
 
 
 def _van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:

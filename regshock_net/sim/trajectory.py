@@ -14,6 +14,7 @@ from ..core.elements import Kind
 from ..core.errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
+from .sine_products import SineProducts
 from .switching import SwitchingLogic, switching_logic
 from .threads import small_matrices
 
@@ -110,13 +111,11 @@ class Trajectory:
 
         Per segment, p = f u integrates to f^T P u with P = int z z^T dt taken (Van Loan) over
         only the states the flows and acrosses depend on: the node displacements feed nothing,
-        so they are left out of the exponential (an invariant subsystem, exact)."""
+        so they are left out of the exponential (an invariant subsystem, exact); the sines'
+        products are summed per mode (``_moment_terms``)."""
         energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
         sources = dissipated = 0.0
-        for seg, aug, a, b in _pieces(self, t0, t1):
-            rows = _power_rows(aug)
-            za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
-            P = aug.propagator.second_moment(za, b - a, rows.support)[0]
+        for rows, P in _moment_terms(self, t0, t1, _power_plan):
             e = np.einsum("ij,ij->i", rows.flow @ P, rows.across)
             for name, v in zip(rows.elements, e.tolist()):
                 energy[name] += v
@@ -135,15 +134,15 @@ class Trajectory:
         """Exact mean and mean square over [t0, t1] of linear quantities (NODE, NODE.x,
         BRANCH.flow, BRANCH.across)."""
         sums = {n: [0.0, 0.0] for n in names}
-        for seg, aug, a, b in _pieces(self, t0, t1):
+
+        def plan(aug: AugmentedMode):
             one = np.zeros(aug.dim)
             one[aug.xis] = self.model.exo.one_row()
             rows = {n: self._linear_row(aug, n) for n in names}
             finite = [g for g in rows.values() if not np.any(np.isnan(g))]
             keep = state_support(aug.M, np.vstack(finite + [one]))
-            za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
-            P = aug.propagator.second_moment(za, b - a, keep)[0]
-            one_k = one[keep]
+            return (rows, keep, one[keep]), keep
+        for (rows, keep, one_k), P in _moment_terms(self, t0, t1, plan):
             for n, g in rows.items():
                 if np.any(np.isnan(g)):           # floats in this mode: undefined
                     sums[n] = [np.nan, np.nan]
@@ -199,6 +198,24 @@ def _pieces(traj: Trajectory, t0: float, t1: float):
         a, b = max(seg.t0, t0), min(seg.t1, t1)
         if b > a:
             yield seg, traj.model.augmented(seg.key), a, b
+
+
+def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
+    """(info, P) whose P sum to int z z^T dt over [t0, t1], each over the states `keep` of
+    its mode, where plan(mode) = (info, keep) (keep: a `support` array): one term per piece
+    of a segment without the sine products, then one per mode with the sine products of all
+    its pieces (``SineProducts``: a many-sine road costs O(K^2) per mode, not per piece)."""
+    sines: dict[ModeKey, tuple] = {}
+    for seg, aug, a, b in _pieces(traj, t0, t1):
+        info, keep = plan(aug)
+        za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
+        parts = aug.propagator.moment_parts(za, b - a, keep)
+        yield info, parts.P
+        if parts.lift is not None:
+            acc = sines.setdefault(seg.key, (info, parts.lift, SineProducts(parts.omega)))
+            acc[2].add(parts.start, parts.end, b - a)
+    for info, lift, acc in sines.values():
+        yield info, lift @ acc.total() @ lift.T
 
 
 def _segment_samples(traj: Trajectory, times: np.ndarray):
@@ -278,6 +295,10 @@ def _lifted(aug: AugmentedMode, R: np.ndarray, floating: float) -> np.ndarray:
     out, bad = aug.lift_checked(R)
     out[bad] = floating
     return out
+
+
+def _power_plan(aug: AugmentedMode) -> tuple[_PowerRows, np.ndarray]:
+    return (rows := _power_rows(aug)), rows.support
 
 
 def _power_rows(aug: AugmentedMode) -> _PowerRows:

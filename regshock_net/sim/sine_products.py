@@ -1,0 +1,63 @@
+"""Window integrals of products of the inputs' sines, int xi xi^T dt, summed over many pieces
+of a run at once.
+
+Within a piece the sine states are rotations, xi_k(t) = Re(a_k e^(j w_k t)), so over a piece
+from amplitudes A (start) to B = A e^(j w T) (end)
+
+    int a_j a_k dt       = (B_j B_k - A_j A_k) / (j (w_j + w_k)),
+    int a_j conj(a_k) dt = (B_j conj(B_k) - A_j conj(A_k)) / (j (w_j - w_k)),
+
+and the sum over the pieces of one mode is two matrix products of the stacked amplitudes,
+(B B^T - A A^T) and (B B^H - A A^H): a window of n pieces costs O(K^2 n) multiply-adds in one
+product instead of K^2 exponentials per piece. The amplitudes come from the propagated sine
+states, whose phases are accurate to eps w T per piece, so an entry carries a relative error
+of about eps (w_j + w_k) / |w_j - w_k|. Pairs of frequencies closer than NEAR of the larger
+(and every diagonal entry) take the closed form per piece instead, T e^(j nu T/2) sinc(nu T/2),
+which is stable at nu = w_j - w_k -> 0.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+NEAR = 1e-2      # |w_j - w_k| / max(w_j, w_k) under which a pair is integrated piece by piece
+
+
+class SineProducts:
+    """Accumulates P = int xi xi^T dt of K sine blocks (states sin, cos per block, angular
+    frequencies `omega` [rad/s]) over pieces given by their complex amplitudes."""
+
+    def __init__(self, omega: np.ndarray):
+        self.omega = np.asarray(omega, dtype=float)
+        self._start: list[np.ndarray] = []
+        self._end: list[np.ndarray] = []
+        self._length: list[float] = []
+
+    def add(self, start: np.ndarray, end: np.ndarray, T: float) -> None:
+        """One piece of length T [s]: amplitudes a_k = xi_sin - j xi_cos at its start and end."""
+        self._start.append(start)
+        self._end.append(end)
+        self._length.append(T)
+
+    def total(self) -> np.ndarray:
+        """P (2K x 2K, the blocks' (sin, cos) order) summed over the pieces added."""
+        K = self.omega.size
+        if not self._start or K == 0:
+            return np.zeros((2 * K, 2 * K))
+        A, B = np.array(self._start).T, np.array(self._end).T          # (K, pieces)
+        w = self.omega
+        plus = (B @ B.T - A @ A.T) / (1j * (w[:, None] + w[None, :]))
+        nu = w[:, None] - w[None, :]
+        near = np.abs(nu) <= NEAR * np.maximum(w[:, None], w[None, :])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            minus = (B @ B.conj().T - A @ A.conj().T) / (1j * nu)
+        j, k = np.nonzero(near)
+        T = np.array(self._length)
+        x = 0.5 * np.multiply.outer(nu[j, k], T)                       # (pairs, pieces)
+        minus[j, k] = np.sum(A[j] * A[k].conj() * T * np.exp(1j * x) * np.sinc(x / np.pi), axis=1)
+        P = np.empty((2 * K, 2 * K))
+        # a_cos = j a_sin for every block, so the four (sin, cos) blocks follow from the two sums
+        P[0::2, 0::2] = 0.5 * np.real(plus + minus)
+        P[0::2, 1::2] = 0.5 * np.real(1j * (plus - minus))
+        P[1::2, 0::2] = 0.5 * np.real(1j * (plus + minus))
+        P[1::2, 1::2] = 0.5 * np.real(minus - plus)
+        return 0.5 * (P + P.T)
