@@ -556,6 +556,27 @@ def main(argv=None):
         "quarter car with b_2 = 1e4 and also c_e = 1e-3 (a generator time constant of 1e7 s) is "
         "still refused, with the message 'shooting did not converge ... try a transient'.",
         steady_runs("mmr_rig_torque.yaml", J_g=1000.0), "test_a_heavy_flywheel_reaches_its_orbit in tests/test_numeric_code.py"))
+    def series_coils_share_flux() -> bool:
+        text = ("regshock: 1\nname: series-coils\nelements:\n"
+                "  - {name: l1, type: inductor, nodes: [a, b], L: 1}\n"
+                "  - {name: l2, type: inductor, nodes: [b, ground], L: 3}\n"
+                "  - {name: r, type: resistor, nodes: [a, ground], R: 1}\n"
+                "initial: {l1: 1, l2: 3}\n")
+        r = rn.simulate(rn.loads_netlist(text).network, 1e-9)
+        return abs(r.initial_jump_energy + 1.5) < 1e-12
+    issues.append((
+        "Coils in series given different currents gain energy at t = 0",
+        "inductors l1 [a, b] (1 H) and l2 [b, ground] (3 H), a resistor [a, ground], `initial: {l1: 1, l2: 3}` "
+        "(found by a scan of day-one circuits; the mechanical dual, springs in series, alike)",
+        "the loop's flux linkage kept: i+ = (L1 i1 + L2 i2) / (L1 + L2) = 2.5 A, `initial_jump_energy` -1.5 J",
+        "i+ = 3 A (l2's current kept, l1's overwritten) and `initial_jump_energy` +4.0 J",
+        "the jump at a start balanced flow impulses (charge, momentum) only; a flow store that the "
+        "mode makes dependent simply took the value of the store it depends on. The start now also "
+        "balances across impulses (`sim/flux_balance.py`: node flux potentials, zero across every "
+        "element with a finite across, C (x+ - x-) across each flow store, and the mode's cut-sets "
+        "after the jump), the dual of the charge two capacitors in parallel share.",
+        series_coils_share_flux(),
+        "test_coils_in_series_with_different_currents_keep_their_flux_linkage in tests/test_dependent_stores.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"

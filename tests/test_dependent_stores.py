@@ -355,3 +355,65 @@ def test_initial_value_of_a_mass_held_by_a_velocity_source_is_overridden():
     r = simulate(net, T_END)
     close(r.series(["x"], TT)["x"], V0 * np.sin(W * TT), 1e-12)
     assert r.initial_jump_energy == pytest.approx(-M * 2.0**2 / 2, rel=1e-12)
+
+
+# --- flow stores in a cut-set with different initial values: the across-impulse balance -------
+
+def _series_coils(L1, L2, i1, i2, R, diode=False):
+    from regshock_net.components import Diode, Inductor, Resistor
+    net = Network("series-coils").add(Inductor("l1", ["a", "b"], L=L1), Inductor("l2", ["b", "c" if diode else "ground"], L=L2),
+                                      Resistor("r", ["a", "ground"], R=R))
+    if diode:
+        net.add(Diode("d", ["c", "ground"]))          # conducts the coils' current from c to ground
+    net.set_initial("l1", i1)
+    net.set_initial("l2", i2)
+    return net
+
+
+@pytest.mark.parametrize("diode", [False, True])
+def test_coils_in_series_with_different_currents_keep_their_flux_linkage(diode):
+    """Coils L1, L2 in series (a cut-set of flow stores) given currents i1, i2 before t = 0: the
+    loop's flux linkage is kept, i+ = (L1 i1 + L2 i2) / (L1 + L2), and then the current decays
+    through R, i = i+ exp(-R t / (L1 + L2)); the jump loses L1 L2 (i1 - i2)^2 / 2 (L1 + L2)
+    (the dual of two capacitors sharing charge). Before, the current of one coil was kept (3 A
+    here) and the jump *gained* 4 J. Through a diode the start is decided by the switching
+    logic, with the same jump."""
+    L1, L2, i1, i2, R = 1.0, 3.0, 1.0, 3.0, 2.0
+    r = simulate(_series_coils(L1, L2, i1, i2, R, diode), 1.0)
+    i0 = (L1 * i1 + L2 * i2) / (L1 + L2)
+    t = np.linspace(0, 1, 11)
+    s = r.series(["l1.flow", "l2.flow"], t)
+    close(s["l1.flow"], i0 * np.exp(-R * t / (L1 + L2)), 1e-12)
+    close(s["l2.flow"], s["l1.flow"], 1e-12)
+    assert r.initial_jump_energy == pytest.approx(-L1 * L2 * (i1 - i2) ** 2 / (2 * (L1 + L2)), rel=1e-12)
+    assert r.energy_balance_residual < 1e-12
+
+
+def test_springs_in_series_with_different_forces_keep_their_total_deflection():
+    """The mechanical dual: springs k1, k2 in series (no mass between) with forces f1, f2: the
+    deflection f1/k1 + f2/k2 is kept, f+ = (f1/k1 + f2/k2) / (1/k1 + 1/k2), and the force
+    then relaxes through the damper with time constant c (1/k1 + 1/k2)."""
+    k1, k2, f1, f2, c = 1.0, 3.0, 1.0, 3.0, 0.5
+    net = Network("series-springs").add(Spring("k1", ["a", "b"], k=k1), Spring("k2", ["b", "ground"], k=k2),
+                                        Damper("d", ["a", "ground"], c=c))
+    net.set_initial("k1", f1)
+    net.set_initial("k2", f2)
+    r = simulate(net, 1.0)
+    compliance = 1 / k1 + 1 / k2
+    f0 = (f1 / k1 + f2 / k2) / compliance
+    t = np.linspace(0, 1, 11)
+    close(r.series(["k1.flow"], t)["k1.flow"], f0 * np.exp(-t / (c * compliance)), 1e-12)
+    before = f1 ** 2 / (2 * k1) + f2 ** 2 / (2 * k2)
+    assert r.initial_jump_energy == pytest.approx(f0 ** 2 * compliance / 2 - before, rel=1e-12)
+
+
+def test_a_spring_given_a_force_its_force_source_contradicts_takes_the_source_value():
+    """A spring in series with a force source carries the source's force from t = 0+ whatever
+    its initial value (the source takes the displacement jump)."""
+    k, F0, c = 50.0, 2.0, 4.0
+    net = Network("held-spring").add(ForceSource("F", ["x", "ground"], waveform=Constant(F0)),
+                                     Spring("k", ["x", "y"], k=k), Damper("d", ["y", "ground"], c=c))
+    net.set_initial("k", 7.0)
+    r = simulate(net, 0.5)
+    close(r.series(["k.flow"], np.linspace(0, 0.5, 6))["k.flow"], np.full(6, F0), 1e-12)
+    assert r.initial_jump_energy == pytest.approx((F0 ** 2 - 7.0 ** 2) / (2 * k), rel=1e-12)

@@ -67,11 +67,12 @@ def reference_mobility(d: dict, a: str, b: str, domain: str, f: float) -> comple
 
 
 def assert_close(got, want, rtol=RTOL, floor=1e-12):
-    """Relative agreement. An exact zero of ours (a port shorted by a zeroed across source,
-    an output cut off by an open) may meet the reference's round-off (up to 1e-9 where a
-    lead screw scales admittances by (2 pi / l)^2 ~ 1e6)."""
+    """Relative agreement. An exact zero of either side (a port shorted by a zeroed across
+    source, an output cut off by an open) may meet the other's round-off (up to 1e-9 where a
+    lead screw scales admittances by (2 pi / l)^2 ~ 1e6: a random geared network once gave
+    6e-12 where the reference's phasor solve gave an exact 0)."""
     got, want = complex(got), complex(want)
-    if got == 0 and abs(want) < 1e-9:
+    if (got == 0 and abs(want) < 1e-9) or (want == 0 and abs(got) < 1e-9):
         return
     assert abs(got - want) <= rtol * abs(want) + floor, f"got {got}, reference {want}"
 
@@ -287,9 +288,14 @@ def _check_network(d, data):
     for f in (0.23, 1.7, 6.1):
         assert_close(y.evaluate(f), reference_mobility(d, a, b, doms[a], f))
         x, el = phasors(silenced(d, keep=src, f_drive=f), 2 * math.pi * f)
-        assert_close(h_node.evaluate(f), x[out_node])
-        assert_close(h_flow.evaluate(f), el[out_el]["flow"])
-        assert_close(h_across.evaluate(f), el[out_el]["across"])
+        # a quantity that is zero is judged against the network's largest response: rounding
+        # of its terms (a lead screw scales them by 2 pi / l) is not a disagreement
+        values = [*x.values()] + [v for e in el.values() for key in ("flow", "across")
+                                  for v in (e[key] if isinstance(e[key], tuple) else (e[key],))]
+        floor = 1e-12 * max(1.0, max(abs(v) for v in values))
+        assert_close(h_node.evaluate(f), x[out_node], floor=floor)
+        assert_close(h_flow.evaluate(f), el[out_el]["flow"], floor=floor)
+        assert_close(h_across.evaluate(f), el[out_el]["across"], floor=floor)
 
 
 @settings(max_examples=12, **SETTINGS)

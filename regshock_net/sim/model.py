@@ -19,6 +19,7 @@ from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
+from .flux_balance import flux_balance
 from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
 from ..symbolic.numeric_mode import NumericMode
@@ -179,7 +180,57 @@ class Model:
             rhs[i] = float(row @ xi)
         sol = jump.solve @ rhs if jump.size else np.zeros(len(self.nodes))
         x = np.array([float(r @ sol) if name is None else stores.get(name, 0.0) for r, name in jump.states])
+        x = self._flux_jump(key, x, stores, xi)
         return x, {name: float(sol[c]) for name, c in jump.impulses} if jump.size else {}, sol[:len(self.nodes)]
+
+    def _flux_jump(self, key: ModeKey, x: np.ndarray, stores: Mapping[str, float], xi: np.ndarray) -> np.ndarray:
+        """States x with the flow-store states after the across impulses of the jump
+        (``flux_balance``) where the values `stores` break a dependency of mode `key` (a coil in
+        series with another, a spring with a force source) beyond 1e-9 of its terms; else x."""
+        flux = self._flux_system(key)
+        if flux is None:
+            return x
+        balance, rows, dependent, positions, order = flux
+        z = np.concatenate([x, np.zeros(len(self.nodes)), xi])
+        before = np.array([stores.get(b.name, 0.0) for b in balance.stores])
+        residual = before[dependent] - rows @ z
+        if np.all(np.abs(residual) <= 1e-9 * (np.abs(before[dependent]) + np.abs(rows) @ np.abs(z)) + 1e-300):
+            return x
+        z[positions] = 0.0
+        y = balance.after(before, z)
+        if y is None:                     # no values obey every law: the stores stay as given
+            return x
+        x = x.copy()
+        x[positions] = y[order]
+        return x
+
+    def _flux_system(self, key: ModeKey):
+        """(FluxBalance, the dependent flow stores' rows over z, their indices, the flow states'
+        positions in x, their indices among the flow stores) of mode `key`, or None where the
+        mode makes no flow store dependent (cached)."""
+        cache = self.__dict__.setdefault("_flux_systems", {})
+        if key not in cache:
+            sysm, aug = self.system(key), self.augmented(key)
+            stores = [b for b in sysm.branches if b.kind is Kind.FLOW_STORE]
+            index = {b.name: i for i, b in enumerate(stores)}
+            flow_states = [(j, index[b.name]) for j, b in enumerate(sysm.states) if b.name in index]
+            positions = np.array([j for j, _ in flow_states], dtype=int)
+            order = np.array([f for _, f in flow_states], dtype=int)
+            dependent, rows = [], []
+            for f, b in enumerate(stores):
+                row = aug.output(f"{b.name}.flow")
+                if b.name in {sysm.states[j].name for j in positions} or np.isnan(row).any():
+                    continue
+                over = np.zeros(len(stores))
+                over[order] = row[positions]
+                rest = row.copy()
+                rest[positions] = 0.0
+                dependent.append((f, over, rest))
+                rows.append(row)
+            cache[key] = None if not dependent else (
+                flux_balance(sysm, self.node_index, self.coef, dependent), np.array(rows),
+                np.array([f for f, _, _ in dependent], dtype=int), positions, order)
+        return cache[key]
 
     def _jump_system(self, key: ModeKey) -> "_JumpSystem":
         """The impulse balance of mode `key` at a jump, A [potentials after, impulses] = rhs:
