@@ -417,3 +417,32 @@ def test_a_spring_given_a_force_its_force_source_contradicts_takes_the_source_va
     r = simulate(net, 0.5)
     close(r.series(["k.flow"], np.linspace(0, 0.5, 6))["k.flow"], np.full(6, F0), 1e-12)
     assert r.initial_jump_energy == pytest.approx((F0 ** 2 - 7.0 ** 2) / (2 * k), rel=1e-12)
+
+
+SCREW_JUMP = """
+regshock: 1
+name: screw-jump
+parameters: {lead: 1e-5 m, b_2: 70 kg}
+elements:
+  - {name: road, type: velocity_source, nodes: [r, ground], waveform: {shape: constant, value: 1}}
+  - {name: primary, type: inerter, nodes: [body, r], b: 60}
+  - {name: screw, type: lead_screw, nodes: [body, r, w, ground], l: lead}
+  - {name: g, type: gear, nodes: [w, ground, w_g, ground], r: 1}
+  - {name: generator, type: rotational_inerter, nodes: [w_g, ground], b: b_2*(lead/(2*pi))**2}
+  - {name: sprung, type: mass, nodes: [body], m: 240}
+"""
+
+
+@pytest.mark.parametrize("lead", [1e-5, 1e-3, 2 * math.pi, 1e4])
+def test_a_velocity_step_through_a_lead_screw_shares_momentum_at_any_lead(lead):
+    """A 1 m/s road step through an inerter (60 kg) and a lead screw turning a flywheel whose
+    reflected inertance is 70 kg whatever the lead: v_body(0+) = 130 / 370 m/s and the stored
+    energy after the jump is the same for every lead. At a 10 um lead (ratio 6e5 rad/m, a
+    1.8e-10 kg m^2 flywheel) the momentum balance used to lose the flywheel (v_body = 1)."""
+    from regshock_net import loads_netlist
+    net = loads_netlist(SCREW_JUMP, {"lead": repr(lead)}).network
+    r = simulate(net, 0.01)
+    v = 130 / 370
+    assert r.series(["body"], np.array([0.0]))["body"][0] == pytest.approx(v, rel=1e-12)
+    stored = 0.5 * 240 * v ** 2 + 0.5 * 60 * (1 - v) ** 2 + 0.5 * 70 * (1 - v) ** 2
+    assert r.initial_jump_energy == pytest.approx(stored, rel=1e-12)

@@ -19,6 +19,7 @@ from typing import Callable
 import numpy as np
 
 from ..core.elements import GROUND, Branch, Kind
+from ..symbolic.numeric_mode import equilibrated_pinv
 
 FINITE_ACROSS = (Kind.ACROSS_STORE, Kind.CONDUCTANCE, Kind.ACROSS_SOURCE)   # take no across impulse
 
@@ -52,7 +53,7 @@ class FluxBalance:
     """A mode's across-impulse balance, A [phi, y] = rhs, y the flow stores after the jump:
     the laws of ``flux_laws`` with Lambda = C (y - x-) moved to the left, then one row per
     flow store that the mode makes dependent, y_d = sum_j D[d, j] y_j + (its row over the
-    other states and the inputs). Its pseudo-inverse gives the minimum-norm potentials."""
+    other states and the inputs). Its equilibrated pseudo-inverse gives the potentials."""
     solve: np.ndarray            # pseudo-inverse of A
     A: np.ndarray
     stores: list[Branch]         # the flow stores, the order of y
@@ -88,5 +89,5 @@ def flux_balance(system, node_index: dict[str, int], coef: Callable, dependent: 
         A[laws.shape[0] + k, N:] = -over_stores
         A[laws.shape[0] + k, N + d] += 1.0
     rest = np.array([r for _, _, r in dependent]).reshape(len(dependent), -1)
-    solve = np.linalg.pinv(A, rcond=np.finfo(float).eps * max(A.shape))
+    solve = equilibrated_pinv(A)
     return FluxBalance(solve, A, stores, coefs, laws.shape[0], rest)

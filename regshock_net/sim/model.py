@@ -22,7 +22,7 @@ from .exosystem import Exosystem
 from .flux_balance import flux_balance
 from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
-from ..symbolic.numeric_mode import NumericMode
+from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
@@ -54,6 +54,7 @@ class _JumpSystem:
     source_terms: list           # (equation, exosystem row giving the source's value)
     states: list                 # per state: (row of its across over the solution, None) or (None, store)
     impulses: list               # (across source, index of its impulse in the solution)
+    A: np.ndarray                # the balance matrix
 
 
 class Model:
@@ -179,6 +180,8 @@ class Model:
         for i, row in jump.source_terms:
             rhs[i] = float(row @ xi)
         sol = jump.solve @ rhs if jump.size else np.zeros(len(self.nodes))
+        for _ in range(2 if jump.size else 0):   # refined: every component to rounding, however far
+            sol = sol + jump.solve @ (rhs - jump.A @ sol)     # apart their sizes (a lead screw's n^2)
         x = np.array([float(r @ sol) if name is None else stores.get(name, 0.0) for r, name in jump.states])
         x = self._flux_jump(key, x, stores, xi)
         return x, {name: float(sol[c]) for name, c in jump.impulses} if jump.size else {}, sol[:len(self.nodes)]
@@ -280,10 +283,10 @@ class Model:
             r[col[p2.name]] = n
             rows.append(r)
         A = np.array(rows)
-        solve = np.linalg.pinv(A, rcond=np.finfo(float).eps * max(A.shape)) if rows else np.zeros((N, 0))
+        solve = equilibrated_pinv(A) if rows else np.zeros((N, 0))
         states = [(across(b), None) if b.kind is Kind.ACROSS_STORE else (None, b.name) for b in sysm.states]
         impulses = [(b.name, col[b.name]) for b in br if b.kind is Kind.ACROSS_SOURCE]
-        cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses)
+        cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses, A)
         return cache[key]
 
     def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:

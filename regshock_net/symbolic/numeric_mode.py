@@ -93,6 +93,19 @@ def _power_of_two(size: np.ndarray) -> np.ndarray:
     return out
 
 
+def equilibrated_pinv(A: np.ndarray) -> np.ndarray:
+    """A generalised inverse of A from the pseudo-inverse of D_r A D_c (rows, then columns,
+    scaled by powers of two to unit largest entries: exact), D_c pinv(D_r A D_c) D_r, so that
+    values far apart (a 1e-12 kg m^2 flywheel behind a lead screw of 6e6 rad/m) do not read as
+    a lost rank. Where A x = b is consistent it gives a solution (of least scaled norm)."""
+    if not A.size:
+        return np.zeros(A.shape[::-1])
+    r = _power_of_two(np.abs(A).max(axis=1))
+    c = _power_of_two(np.abs(A * r[:, None]).max(axis=0))
+    As = A * r[:, None] * c[None, :]
+    return c[:, None] * np.linalg.pinv(As, rcond=np.finfo(float).eps * max(A.shape)) * r[None, :]
+
+
 def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact: tuple[np.ndarray, np.ndarray],
                mode: Any) -> np.ndarray:
     """T with M T = K, the rows `exact` = (unknowns, their rows) taken as given; raises
