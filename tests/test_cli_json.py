@@ -41,3 +41,17 @@ def test_design_section_7_example_reproduces_the_design_json():
     assert doc["initial_jump_energy"] == pytest.approx(0.5 * 1.21 * w0**2, rel=1e-12)
     assert doc["events"][0] == {"t": pytest.approx(0.1465, abs=5e-5), "element": "rectifier.forward", "state": "off"}
     assert doc["energy_balance_residual"] < 1e-10
+
+
+def test_points_below_two_are_a_usage_error_on_the_command_line_and_in_yaml(tmp_path):
+    """A run has at least its two ends as samples: --points 1 used to pass the parser and then
+    fail in the engine with another range ('from 2', exit 1)."""
+    out = subprocess.run([sys.executable, "-m", "regshock_net", "simulate", str(MODEL), "--points", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and "must be from 2 to 10000000" in out.stderr
+    path = tmp_path / "one.yaml"
+    path.write_text(MODEL.read_text().replace("{type: steady_state}", "{type: steady_state, points: 1}"))
+    out = subprocess.run([sys.executable, "-m", "regshock_net", "simulate", str(path)], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 1 and "analysis points must be a whole number from 2 to 10000000" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and f"{path}:" in out.stderr

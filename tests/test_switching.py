@@ -578,3 +578,54 @@ def test_a_wound_spring_on_a_clutch_drives_the_flywheel_or_lets_go():
     loose = rn.simulate(rn.loads_netlist(SPRING_ON_A_CLUTCH.format(T=1.0)).network, 0.2)
     assert loose.trajectory.initial_modes == {"clutch": "off"}
     assert loose.initial_jump_energy == pytest.approx(-1 / 200, rel=1e-12)
+
+
+# --- input tables: a displacement's velocity steps at every sample ----------------------------
+
+TABLE_RIG = """
+regshock: 1
+name: rig-table
+parameters: {lead: 25 mm, J_g: 0.01 kg*m^2, c_e: 10 N*m*s/rad}
+elements:
+  - {name: actuator, type: displacement_source, nodes: [x, ground],
+     waveform: {shape: table, time: [0, 0.5, 1.0, 1.5], value: VALUES}}
+  - {name: screw, type: lead_screw, nodes: [x, ground, w_in, ground], l: lead}
+  - {name: rectifier, type: mmr, nodes: [w_in, ground, w_g, ground]}
+  - {name: generator, type: inertia, nodes: [w_g], J: J_g}
+  - {name: load, type: rotational_damper, nodes: [w_g, ground], c: c_e}
+"""
+
+
+@pytest.mark.parametrize("values, locked", [([0, 0.01, 0.01, 0.01], 0.5),      # stops at 0.5 s
+                                            ([0, 0.01, 0.0, 0.0], 1.0)])       # reverses, stops at 1 s
+def test_a_clutch_whose_table_input_stops_overruns_and_the_flywheel_coasts(values, locked):
+    """An actuator moving at 0.02 m/s (w = 0.02 * 2 pi / 25 mm = 5.03 rad/s through the screw)
+    stops at a table sample, or reverses there and stops later: the engaged clutch overruns (or
+    hands over to the other one at zero slip), and the flywheel coasts down, w_g = w e^(-c t' / J).
+    The load takes c w^2 while the input drives it and J w^2 / 2 afterwards. Before, a sample was
+    made consistent in the mode it was reached in: the flywheel stopped dead with the input
+    (0.126 J lost, an energy-balance residual of 1e-3), and the reversal was refused."""
+    J, c, w = 0.01, 10.0, 0.02 * 2 * math.pi / 0.025
+    r = rn.simulate(rn.loads_netlist(TABLE_RIG.replace("VALUES", str(values))).network, 2.0)
+    assert r.mean_power("load") * 2.0 == pytest.approx(c * w ** 2 * locked + 0.5 * J * w ** 2, rel=1e-12)
+    t = locked + np.array([0.0, 1e-3, 5e-3])
+    assert r.series(["w_g"], t)["w_g"] == pytest.approx(w * np.exp(-c * (t - locked) / J), rel=1e-9)
+    last = [e for e in r.events if e.t == pytest.approx(locked, abs=1e-12)]
+    assert [e.state for e in last] == ["off"]
+    assert r.energy_balance_residual < 1e-12
+
+
+def test_momentum_jumps_at_a_table_road_s_samples_are_set_apart_in_the_balance():
+    """The quarter car with MMR on a road given as a displacement table: the road's velocity
+    steps at each sample, and the primary inerter between road and body makes the network jump
+    (an impulsive loss, in no element's power). The balance sets those jumps apart, so it holds
+    to rounding; before, the residual read 1.4e-2."""
+    text = (ROOT / "models" / "quarter_car_mmr.yaml").read_text()
+    times = [round(0.1 * k, 1) for k in range(21)]
+    values = [round(0.05 * math.sin(2 * math.pi * t), 5) for t in times]
+    text = text.replace("waveform: {shape: sine, amplitude: X, frequency: f}",
+                        f"waveform: {{shape: table, time: {times}, value: {values}}}")
+    r = rn.simulate(rn.loads_netlist(text).network, 2.0)
+    jumps = r.trajectory.breakpoint_jumps
+    assert len(jumps) == 19 and max(abs(e) for _, e in jumps) > 1e-3
+    assert r.energy_balance_residual < 1e-12

@@ -107,6 +107,15 @@ def positive_int(text: str) -> int:
     return value
 
 
+def sample_count(text: str) -> int:
+    """argparse type of --points: the samples of a run, both ends included, 2 to 10^7."""
+    value = positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be from 2 to 10000000 (the run's samples, both ends included), "
+                                         f"got {value}")
+    return value
+
+
 def add_file_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments every command that reads a netlist takes."""
     p.add_argument("file", help="YAML netlist")

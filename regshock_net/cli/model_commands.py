@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import math
 
-from .common import add_file_arguments, load, output_path, parse_mode, positive_int, run_first_analysis
+from .common import add_file_arguments, load, output_path, parse_mode, run_first_analysis, sample_count
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -114,7 +114,7 @@ def add_model_commands(sub) -> None:
     s.add_argument("--out", help="write the time series to this CSV file")
     s.add_argument("--plot", help="write a PNG plot of the time series")
     s.add_argument("--json", action="store_true", help="print the results as one JSON object")
-    s.add_argument("--points", type=positive_int, default=None,
+    s.add_argument("--points", type=sample_count, default=None,
                    help="output samples (default: the analysis's points, else 2001)")
     s.set_defaults(func=cmd_simulate)
     e = sub.add_parser("equations", help="print the state equations of a mode")

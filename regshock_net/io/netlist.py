@@ -398,14 +398,14 @@ def _read_analysis(ctx: Context, item: Any) -> Analysis:
                         f"{', '.join(sorted(allowed - {'type'}))})", item, extra[0])
     get = lambda k, unit=None: ctx.numeric(item[k], f"analysis {k}", unit, item, k) if k in item else None  # noqa
 
-    def count(key: str, hi: int) -> int | None:
+    def count(key: str, lo: int, hi: int) -> int | None:
         value = get(key)
-        if value is not None and not (value == int(value) and 1 <= value <= hi):
-            raise ctx.error(NetlistError, f"analysis {key} must be a whole number from 1 to {hi}, got {value:g}",
+        if value is not None and not (value == int(value) and lo <= value <= hi):
+            raise ctx.error(NetlistError, f"analysis {key} must be a whole number from {lo} to {hi}, got {value:g}",
                             item, key)
         return None if value is None else int(value)
-    a = Analysis(str(item["type"]), get("t_end", "s"), get("average_from", "s"), count("points", 10_000_000),
-                 count("periods", 100_000), line_of(item))
+    a = Analysis(str(item["type"]), get("t_end", "s"), get("average_from", "s"), count("points", 2, 10_000_000),
+                 count("periods", 1, 100_000), line_of(item))
     if a.type == "transient" and a.t_end is None:
         raise ctx.error(NetlistError, "a transient analysis needs 't_end:'", item)
     if a.t_end is not None and not 0 < a.t_end <= MAX_T_END:

@@ -225,8 +225,8 @@ class SwitchingLogic:
         """The mode a run starts in (see ``start``)."""
         return self.start(stores, xi)[0]
 
-    def start(self, stores: Mapping[str, float], xi: np.ndarray, continuing: ModeKey | None = None
-              ) -> tuple[ModeKey, np.ndarray]:
+    def start(self, stores: Mapping[str, float], xi: np.ndarray, continuing: ModeKey | None = None,
+              q: np.ndarray | None = None, t: float = 0.0) -> tuple[ModeKey, np.ndarray]:
         """Mode and augmented state at t = 0+. The network first makes its impulsive jump in
         the mode J whose closed switches carry forward impulses and whose open ones are not
         left with a negative gap (an LCP at the impulse level, pivoted like the others); from
@@ -234,33 +234,37 @@ class SwitchingLogic:
         differ from J: a clutch that takes the start-up impulse can overrun at once). Where
         everything starts at rest, C is decided by the inputs' first nonzero derivatives. A
         state `continuing` in a mode (the end of the previous period) keeps that mode where
-        the stores are consistent with it: the run goes on, nothing jumps."""
+        the stores are consistent with it: the run goes on, nothing jumps. The same start serves
+        a jump mid-run (an input table's breakpoint, where a displacement's velocity steps), at
+        time t from node positions q (default 0)."""
         n_nodes = len(self.model.nodes)
+        q = np.zeros(n_nodes) if q is None else q
         if continuing is not None and self.switches:   # a state going on in its mode: no jump if consistent
-            before = Before.of(self.model, stores, None, np.zeros(n_nodes), xi, 0.0)
+            before = Before.of(self.model, stores, None, q, xi, t)
             cand = self.selector.evaluate(continuing, before, set(self.names), None)
             if cand.consistent:
                 return continuing, cand.z
         if not self.switches:
             key = self.model.mode_key(None)
             x = self.model.consistent_state(key, stores, xi)
-            return key, np.concatenate([x, np.zeros(n_nodes), xi])
+            return key, np.concatenate([x, q, xi])
         rest = {n: self.model.element_of[n].rest_state() for n in self.names}
         clusters = sorted(set(self.clusters.of_switch.values()))
         try:
-            return self._start_from(rest, clusters, stores, xi, flux=True)
+            return self._start_from(rest, clusters, stores, xi, q, t, flux=True)
         except SimulationError:           # no mode keeps every flow store: the laws cut one
-            return self._start_from(rest, clusters, stores, xi, flux=False)
+            return self._start_from(rest, clusters, stores, xi, q, t, flux=False)
 
     def _start_from(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
-                    flux: bool) -> tuple[ModeKey, np.ndarray]:
+                    q: np.ndarray, t: float, flux: bool) -> tuple[ModeKey, np.ndarray]:
         jump_key = self._impulse_mode(rest, clusters, stores, xi, flux)
         x = self.model.consistent_state(jump_key, stores, xi)
-        z_j = np.concatenate([x, np.zeros(len(self.model.nodes)), xi])
+        z_j = np.concatenate([x, q, xi])
         # with the rates of J: the start is an instant like any event, known within the time
         # tolerance (a period map's end lands within 1e-14 s of an engagement: its stores are
         # then that close to the lock, but slip at the rate J gives them)
-        return self._solve(dict(jump_key), clusters, self._before(jump_key, z_j, 0.0), dict(jump_key), "at t = 0")
+        return self._solve(dict(jump_key), clusters, self._before(jump_key, z_j, t), dict(jump_key),
+                           "at t = 0" if t == 0 else f"at the input's breakpoint t = {t:.12g} s")
 
     def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
                       flux: bool = True) -> ModeKey:

@@ -5,7 +5,7 @@ computed from the segments afterwards, exactly (matrix exponentials and Van Loan
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
@@ -46,6 +46,7 @@ class Trajectory:
     initial_modes: dict[str, str]
     initial_jump_energy: float
     t_end: float
+    breakpoint_jumps: list[tuple[float, float]] = field(default_factory=list)   # (t, stored energy gained) at table breakpoints
 
     # --- sampling ----------------------------------------------------------------------------
     def states_at(self, times: np.ndarray) -> list[tuple[np.ndarray, AugmentedMode, np.ndarray]]:
@@ -124,7 +125,10 @@ class Trajectory:
         stored = self.stored_totals(np.linspace(t0, t1, WINDOW_SAMPLES))
         stored_start, stored_end = stored[0], stored[-1]
         e_in = -sources
-        residual = abs(e_in - dissipated - (stored_end - stored_start))
+        # a jump at an input table's breakpoint (a velocity step through an inerter) is impulsive:
+        # its energy is in the stored change but in no element's power, so the balance sets it apart
+        jumps = sum(e for tb, e in self.breakpoint_jumps if t0 < tb <= t1)
+        residual = abs(e_in - dissipated - (stored_end - stored_start - jumps))
         # relative to the energy that moved: dissipated, delivered, or the peak stored
         scale = max(abs(dissipated), abs(e_in), float(np.max(np.abs(stored))), 1e-300)
         return WindowReport(t0, t1, energy, e_in, dissipated, stored_end - stored_start, residual / scale)
@@ -389,6 +393,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     initial_modes = dict(key)
     segments: list[Segment] = []
     events: list[Event] = []
+    breakpoint_jumps: list[tuple[float, float]] = []
     t = 0.0
     breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
     while t < t_end:
@@ -403,8 +408,11 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
             if not np.all(np.isfinite(z)):
                 raise SimulationError(f"the state is no longer finite at t = {t:.6g} s (inputs or initial values "
                                       f"too large, or a network that grows without bound)")
-            if t < t_end:                      # a table breakpoint: slopes change
-                z = _rejump(model, key, z, t)
+            if t < t_end:                      # a table breakpoint: slopes change, the network may jump
+                before_jump = model.stored_energy(model.store_values(key, z))
+                key, z, changed = _rejump(model, logic, key, z, t)
+                events += [Event(t, name, state) for name, state in changed]
+                breakpoint_jumps.append((t, model.stored_energy(model.store_values(key, z)) - before_jump))
             continue
         t_e, z_e = hit
         if not np.all(np.isfinite(z_e)):
@@ -417,14 +425,18 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
         t = t_e
         if progress is not None:
             progress(t)
-    return Trajectory(model, segments, events, initial_modes, jump, t_end)
+    return Trajectory(model, segments, events, initial_modes, jump, t_end, breakpoint_jumps)
 
 
-def _rejump(model: Model, key: ModeKey, z: np.ndarray, t: float) -> np.ndarray:
-    """Reset the table slopes at a breakpoint and make the stores consistent again."""
+def _rejump(model: Model, logic: SwitchingLogic, key: ModeKey, z: np.ndarray, t: float):
+    """(mode, state, switches changed) after a table breakpoint: the inputs' slopes are reset
+    and the network jumps as at a start, from its stores and node positions, into the mode
+    consistent with them (a clutch whose input stops there overruns and lets the flywheel
+    coast; one whose input reverses hands over to the other clutch)."""
     aug = model.augmented(key)
     stores = model.store_values(key, z)
-    z = z.copy()
-    z[aug.xis] = model.exo.reset(z[aug.xis], t)
-    z[aug.xs] = model.consistent_state(key, stores, z[aug.xis])
-    return z
+    xi = model.exo.reset(z[aug.xis].copy(), t)
+    new_key, z_new = logic.start(stores, xi, continuing=key, q=z[aug.qs].copy(), t=t)
+    old = dict(key)
+    changed = [(n, model.element_of[n].event_label(s)) for n, s in new_key if old.get(n) != s]
+    return new_key, z_new, changed
