@@ -56,3 +56,18 @@ def test_multisine_samples_against_phasors():
                                                + np.angle(V)[:, None]), axis=0)
     got = r.series(["x"], t)["x"]
     assert np.max(np.abs(got - exact)) <= 1e-10 * np.max(np.abs(exact))
+
+
+def test_a_given_period_must_hold_whole_periods_of_every_sine():
+    """steady_state(period=T): T = 2 s of a 1 Hz drive is the same orbit (the phasor power);
+    0.3 s or 0.5 s would average a run that is not periodic, and 0 or NaN is no period: each
+    is refused with what is wrong (before, 0.3 s returned a power 5x too small)."""
+    net, freqs, amps = _net(1)
+    V = _velocity_phasors(freqs, amps)
+    base = 1 / freqs[0]
+    r = rn.steady_state(net, period=2 * base)
+    assert r.mean_power("damper") == pytest.approx(0.5 * C * np.sum(np.abs(V) ** 2), rel=1e-10)
+    for bad, words in [(0.3 * base, "not a whole number"), (0.5 * base, "not a whole number"),
+                       (0.0, "positive time"), (float("nan"), "positive time")]:
+        with pytest.raises(rn.AnalysisError, match=words):
+            rn.steady_state(net, period=bad)

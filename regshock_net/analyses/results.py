@@ -203,6 +203,23 @@ def simulate(network: Network | Model, t_end: float, *, average_from: float | No
     return Result(traj, traj.window(t0, float(t_end)), "transient", points=points)
 
 
+def _checked_period(model, period) -> float:
+    """A period [s] given to steady_state: positive and finite, of inputs without tables or
+    ramps, and a whole number of periods of every sine (within 1e-9): else the run would not be
+    periodic and its averages would be wrong."""
+    if isinstance(period, bool) or not isinstance(period, (int, float)) or not (math.isfinite(period) and period > 0):
+        raise AnalysisError(f"period must be a positive time in s, got {period!r}")
+    if model.exo.drifts():
+        raise SimulationError("steady_state needs periodic inputs: a table or a ramp input has no period; "
+                              "use a transient")
+    for w in model.exo.omegas.tolist():
+        cycles = w * period / (2 * math.pi)
+        if abs(cycles - round(cycles)) > 1e-9 * max(1.0, cycles) or round(cycles) < 1:
+            raise AnalysisError(f"period {period:g} s holds {cycles:.6g} periods of the input at "
+                                f"{w / (2 * math.pi):g} Hz, not a whole number: the run would not be periodic")
+    return float(period)
+
+
 def steady_state(network: Network | Model, *, period: float | None = None, periods: int = 1,
                  points: int = 2001, overrides: Mapping[str, float] | None = None) -> Result:
     """Periodic orbit under periodic input, found directly (shooting on the exact period map
@@ -210,12 +227,13 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
-    T = period or model.exo.period()
+    T = model.exo.period() if period is None else _checked_period(model, period)
     if T == math.inf:                # constant inputs only: the orbit is the equilibrium, any period
         T = 1.0
     if T is None or not math.isfinite(T) or T <= 0:
-        raise SimulationError("steady_state needs periodic inputs (commensurate sines, constants); "
-                              "give 'period:' or use a transient")
+        raise SimulationError("steady_state needs periodic inputs (commensurate sines, constants); these "
+                              "have no common period: use a transient (simulate --t-end T), or steady_state("
+                              "period=T) with a T that holds a whole number of every sine's periods")
     traj, residual = periodic_orbit(model, T, periods)
     return Result(traj, traj.window((periods - 1) * T, periods * T), "steady_state", period=T,
                   steady_state_residual=residual, points=points)

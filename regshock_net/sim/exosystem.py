@@ -134,12 +134,15 @@ class Exosystem:
             xi[i + 1] = float(tab.value(t, 1))
         return xi
 
+    def drifts(self) -> bool:
+        """Whether a table or a ramp (a polynomial beyond its constant) is among the inputs: then
+        no period exists."""
+        if self._table_block:
+            return True
+        return self._poly_degree > 0 and any(any(abs(c) > 0 for c in w.terms()[1].coefficients[1:])
+                                             for w in self.channels.values() if w.analytic)
+
     def period(self) -> float | None:
         """Common period of the inputs, inf when constant, None if aperiodic."""
         from ..core.waveforms import common_period
-        if self._table_block or self._poly_degree > 0:
-            nonconst = any(any(abs(c) > 0 for c in w.terms()[1].coefficients[1:])
-                           for w in self.channels.values() if w.analytic)
-            if self._table_block or nonconst:
-                return None
-        return common_period(self._omegas)
+        return None if self.drifts() else common_period(self._omegas)
