@@ -574,3 +574,31 @@ def test_shipped_linear_models_against_phasor_reference(path):
         pytest.skip("not a linear network with sinusoidal inputs")
     ref = steady_state_powers(d)
     assert_powers_match(steady_state(nl.network), ref)
+
+
+RC_MAINS = """
+regshock: 1
+name: rc-mains
+parameters: {A: 325 V, f: 50 Hz, R: 1 ohm, C: 10 nF}
+elements:
+  - {name: src, type: voltage_source, nodes: [in, ground], waveform: {shape: sine, amplitude: A, frequency: f}}
+  - {name: r1, type: resistor, nodes: [in, out], R: R}
+  - {name: c1, type: capacitor, nodes: [out, ground], C: C}
+"""
+
+
+@pytest.mark.parametrize("C", [1e-5, 1e-7, 1e-8, 1e-9, 1e-11])
+def test_a_capacitor_that_follows_its_source_dissipates_the_closed_form(C):
+    """1 ohm and C on 325 V at 50 Hz: P_R = (A w C)^2 R / 2 (1 + (w R C)^2), a power 1e-5 to
+    1e-11 of the capacitor's reactive one (w R C = 3e-3 .. 3e-9). The current is the small
+    difference of the source and the capacitor's voltage; it is now formed once in each row (the
+    window's quadratic forms in the split's coordinates), and the stiff pole (1/RC up to 1e11
+    1/s) no longer keeps the sine in the exponential. Before: 4e-8 wrong at 100 nF, 2e-5 at
+    10 nF, 26 % at 100 pF."""
+    nl = loads_netlist(RC_MAINS, {"C": repr(C)})
+    w, A = 2 * math.pi * 50.0, 325.0
+    exact = (A * w * C) ** 2 / (2 * (1 + (w * C) ** 2))
+    r = steady_state(nl.network)
+    assert r.mean_power("r1") == pytest.approx(exact, rel=1e-12)
+    # (the source's and the capacitor's real powers, second order in w R C, are known only to
+    # eps / (w R C)^2 of their reactive power A^2 w C / 2 from states that follow the source)

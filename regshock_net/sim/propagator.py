@@ -71,9 +71,11 @@ class Propagator:
     def _modal_split(M, sine_states, omegas):
         """Every sine split off through the core's eigenbasis (each resolvent is then a
         diagonal): (the split as for ``_solvable``, the balanced core, its eigenbasis), or None
-        where that basis is not trusted or a sine may be near resonance, judged by the bound
-        cond(Mc - j w I) <= (|B| + w) cond(V) / min|lam - j w| (then ``_solvable`` decides,
-        sine by sine)."""
+        where that basis is not trusted or a sine may be near resonance, judged mode by mode:
+        (|lam_k| + w) cond(V) / |lam_k - j w| <= RESONANCE_COND for every eigenvalue lam_k
+        (then ``_solvable`` decides, sine by sine). Per mode, not with |B| for all: a stiff
+        pole (1/RC = 1e9 1/s beside a 50 Hz drive) is no resonance, and keeping its sine in the
+        exponential made a 100 pF capacitor's resistor power 26 % wrong."""
         si = sine_states[: 2 * omegas.size]
         ci = np.setdiff1d(np.arange(M.shape[0]), si)
         if omegas.size == 0 or ci.size == 0:
@@ -85,7 +87,7 @@ class Propagator:
         lam, V, Vinv = basis
         shift = lam[None, :] - 1j * omegas[:, None]                     # (sines, core)
         cond_v = np.linalg.norm(V, 1) * np.linalg.norm(Vinv, 1)
-        if np.any((np.linalg.norm(B, 1) + omegas) * cond_v > RESONANCE_COND * np.abs(shift).min(axis=1)):
+        if np.any(((np.abs(lam)[None, :] + omegas[:, None]) * cond_v > RESONANCE_COND * np.abs(shift)).any(axis=1)):
             return None
         Gs = M[np.ix_(ci, si)]
         g = (Gs[:, 0::2] + 1j * Gs[:, 1::2]) / d[:, None]
@@ -233,9 +235,12 @@ class Propagator:
         return _second_moment(part, z0 if part is self else z0[keep], T)
 
     def moment_parts(self, z0: np.ndarray, T: float, keep: np.ndarray | None = None) -> "MomentParts":
-        """P = int_0^T z z^T dt (of the states `keep`, as ``second_moment``) without the sine
-        states' products, which a window sums over all its pieces at once (``SineProducts``):
-        the whole P is P + lift P_ss lift^T with P_ss = int xi xi^T dt."""
+        """P = int_0^T u u^T dt over the split's own coordinates u = [w; xi] (z = basis u; of the
+        states `keep`, as ``second_moment``) without the sine states' products, which a window
+        sums over all its pieces at once (``SineProducts``) into the block P[n_core:, n_core:].
+        A quadratic form of z is taken with its rows in u: a small difference of the forced
+        response and the input (a capacitor that follows its source to 3e-6) is then formed
+        once in the row, not out of the products of the large terms."""
         part = self._part(keep)
         return _moment_parts(part, z0 if part is self else z0[keep], T)
 
@@ -251,14 +256,16 @@ class Propagator:
 
 
 class MomentParts(NamedTuple):
-    """``Propagator.moment_parts``: P without the sine products, z(T), and the sine blocks'
-    amplitudes a = xi_sin - j xi_cos at the start and the end, their lift into z and their
-    angular frequencies (the last four None without split sines)."""
+    """``Propagator.moment_parts``: P over u without the sine products, z(T), the basis
+    (z = basis u; None: u = z), the core's size in u, and the sine blocks' amplitudes
+    a = xi_sin - j xi_cos at the start and the end and their angular frequencies (None without
+    split sines)."""
     P: np.ndarray
     zT: np.ndarray
+    basis: np.ndarray | None
+    n_core: int
     start: np.ndarray | None
     end: np.ndarray | None
-    lift: np.ndarray | None
     omega: np.ndarray | None
 
 
@@ -311,23 +318,25 @@ def _rotate(omega: np.ndarray, xi: np.ndarray, t) -> np.ndarray:
 def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact P = int_0^T z z^T dt and z(T) of a propagator or a restriction `p`."""
     parts = _moment_parts(p, z0, T)
-    if parts.lift is None:
+    if parts.basis is None:
         return parts.P, parts.zT
     sines = SineProducts(parts.omega)
     sines.add(parts.start, parts.end, T)
-    return parts.P + parts.lift @ sines.total() @ parts.lift.T, parts.zT
+    Q, nc = parts.P.copy(), parts.n_core
+    Q[nc:, nc:] += sines.total()
+    P = parts.basis @ Q @ parts.basis.T
+    return 0.5 * (P + P.T), parts.zT
 
 
 def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
-    """P = int_0^T z z^T dt but for the sine products, and z(T), of a propagator or a
-    restriction `p`: Van Loan on the core, closed forms for the core's response times a sine
-    (with w = y - Y xi, y = w + Y xi: the products of Y xi with w and with the sines are
-    their own terms; those of Y xi with itself are the sine products, lifted by Y)."""
+    """P = int_0^T u u^T dt, u = [w; xi], but for the sine products, and z(T), of a propagator
+    or a restriction `p`: Van Loan on the core's free response w = y - Y xi, closed forms for
+    w times a sine."""
     d = p.dim
     if T <= 0:
-        return MomentParts(np.zeros((d, d)), z0.copy(), None, None, None, None)
+        return MomentParts(np.zeros((d, d)), z0.copy(), None, d, None, None, None)
     if not p.split:
-        return MomentParts(*_van_loan(*p.balanced, z0, T), None, None, None, None)
+        return MomentParts(*_van_loan(*p.balanced, z0, T), None, d, None, None, None)
     Y = p.Y
     xi0 = z0[p.si]
     w0 = z0[p.ci] - Y @ xi0
@@ -336,29 +345,28 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     a[0::2] = xi0[0::2] - 1j * xi0[1::2]
     a[1::2] = xi0[1::2] + 1j * xi0[0::2]
     C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T)
-    YC = C @ Y.T
     nc = Pw.shape[0]
-    blocks = np.zeros((d, d))                # (core, sines) order, then permuted to z order
-    blocks[:nc, :nc], blocks[:nc, nc:], blocks[nc:, :nc] = Pw + YC + YC.T, C, C.T
-    inv = np.argsort(np.concatenate([p.ci, p.si]))
-    P = blocks[inv][:, inv]
+    P = np.zeros((d, d))
+    P[:nc, :nc], P[:nc, nc:], P[nc:, :nc] = Pw, C, C.T
     xiT = _rotate(p.omega, xi0, T)
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
-    return MomentParts(0.5 * (P + P.T), zT, a[0::2], xiT[0::2] - 1j * xiT[1::2], _sine_lift(p), p.omega)
+    return MomentParts(P, zT, _split_basis(p), nc, a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
 
 
-def _sine_lift(p) -> np.ndarray:
-    """(dim, 2K): z = lift xi + (the rest) for the sines' part, Y over the core and I over the
-    sine states (cached on `p`)."""
-    lift = p.__dict__.get("_sine_lift")
-    if lift is None:
-        lift = np.zeros((p.dim, p.si.size))
-        lift[p.ci] = p.Y
-        lift[p.si, np.arange(p.si.size)] = 1.0
-        p.__dict__["_sine_lift"] = lift
-    return lift
+def _split_basis(p) -> np.ndarray:
+    """(dim, dim): z = basis [w; xi], the core y = w + Y xi and the sine states as they are
+    (cached on `p`)."""
+    basis = p.__dict__.get("_split_basis")
+    if basis is None:
+        nc = p.ci.size
+        basis = np.zeros((p.dim, p.dim))
+        basis[p.ci, np.arange(nc)] = 1.0
+        basis[np.ix_(p.ci, nc + np.arange(p.si.size))] = p.Y
+        basis[p.si, nc + np.arange(p.si.size)] = 1.0
+        p.__dict__["_split_basis"] = basis
+    return basis
 
 
 def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:

@@ -116,8 +116,8 @@ class Trajectory:
         products are summed per mode (``_moment_terms``)."""
         energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
         sources = dissipated = 0.0
-        for rows, P in _moment_terms(self, t0, t1, _power_plan):
-            e = np.einsum("ij,ij->i", rows.flow @ P, rows.across)
+        for rows, (flow, across), P in _moment_terms(self, t0, t1, _power_plan):
+            e = np.einsum("ij,ij->i", flow @ P, across)
             for name, v in zip(rows.elements, e.tolist()):
                 energy[name] += v
             dissipated += float(np.sum(e[rows.dissipative]))
@@ -143,18 +143,18 @@ class Trajectory:
             one = np.zeros(aug.dim)
             one[aug.xis] = self.model.exo.one_row()
             rows = {n: self._linear_row(aug, n) for n in names}
-            finite = [g for g in rows.values() if not np.any(np.isnan(g))]
-            keep = state_support(aug.M, np.vstack(finite + [one]))
-            return (rows, keep, one[keep]), keep
-        for (rows, keep, one_k), P in _moment_terms(self, t0, t1, plan):
-            for n, g in rows.items():
-                if np.any(np.isnan(g)):           # floats in this mode: undefined
-                    sums[n] = [np.nan, np.nan]
-                    continue
-                gk = g[keep]
-                Pg = P @ gk
-                sums[n][0] += float(one_k @ Pg)
-                sums[n][1] += float(gk @ Pg)
+            finite = [n for n, g in rows.items() if not np.any(np.isnan(g))]
+            keep = state_support(aug.M, np.vstack([rows[n] for n in finite] + [one]))
+            G = np.array([rows[n][keep] for n in finite]).reshape(len(finite), keep.size)
+            return ([n for n in names if n not in finite], finite), keep, (G, one[keep][None, :])
+        for (floating, finite), (G, one), P in _moment_terms(self, t0, t1, plan):
+            for n in floating:                    # floats in this mode: undefined
+                sums[n] = [np.nan, np.nan]
+            PG = P @ G.T
+            means, squares = (one @ PG)[0], np.einsum("ij,ji->i", G, PG)
+            for n, m, q in zip(finite, means.tolist(), squares.tolist()):
+                sums[n][0] += m
+                sums[n][1] += q
         T = t1 - t0
         return {n: (s[0] / T, s[1] / T) for n, s in sums.items()}
 
@@ -205,21 +205,27 @@ def _pieces(traj: Trajectory, t0: float, t1: float):
 
 
 def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
-    """(info, P) whose P sum to int z z^T dt over [t0, t1], each over the states `keep` of
-    its mode, where plan(mode) = (info, keep) (keep: a `support` array): one term per piece
-    of a segment without the sine products, then one per mode with the sine products of all
-    its pieces (``SineProducts``: a many-sine road costs O(K^2) per mode, not per piece)."""
+    """(info, rows, P) whose rows[i] P rows[j]^T sum to int (rows[i] z)(rows[j] z)^T dt over
+    [t0, t1], where plan(mode) = (info, keep, rows over z restricted to the states keep): one
+    term per piece of a segment, without the sine products, then one per mode with the sine
+    products of all its pieces (``SineProducts``: a many-sine road costs O(K^2) per mode, not
+    per piece). The rows come in the split's coordinates (``Propagator.moment_parts``)."""
     sines: dict[ModeKey, tuple] = {}
+    in_basis: dict[ModeKey, tuple] = {}
     for seg, aug, a, b in _pieces(traj, t0, t1):
-        info, keep = plan(aug)
+        info, keep, rows = plan(aug)
         za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
         parts = aug.propagator.moment_parts(za, b - a, keep)
-        yield info, parts.P
-        if parts.lift is not None:
-            acc = sines.setdefault(seg.key, (info, parts.lift, SineProducts(parts.omega)))
+        if seg.key not in in_basis:
+            in_basis[seg.key] = rows if parts.basis is None else tuple(r @ parts.basis for r in rows)
+        yield info, in_basis[seg.key], parts.P
+        if parts.basis is not None:
+            acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
             acc[2].add(parts.start, parts.end, b - a)
-    for info, lift, acc in sines.values():
-        yield info, lift @ acc.total() @ lift.T
+    for key, (info, nc, acc) in sines.items():
+        P = np.zeros((in_basis[key][0].shape[1],) * 2)
+        P[nc:, nc:] = acc.total()
+        yield info, in_basis[key], P
 
 
 def _segment_samples(traj: Trajectory, times: np.ndarray):
@@ -301,8 +307,9 @@ def _lifted(aug: AugmentedMode, R: np.ndarray, floating: float) -> np.ndarray:
     return out
 
 
-def _power_plan(aug: AugmentedMode) -> tuple[_PowerRows, np.ndarray]:
-    return (rows := _power_rows(aug)), rows.support
+def _power_plan(aug: AugmentedMode) -> tuple[_PowerRows, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    rows = _power_rows(aug)
+    return rows, rows.support, (rows.flow, rows.across)
 
 
 def _power_rows(aug: AugmentedMode) -> _PowerRows:
