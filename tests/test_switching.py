@@ -629,3 +629,26 @@ def test_momentum_jumps_at_a_table_road_s_samples_are_set_apart_in_the_balance()
     jumps = r.trajectory.breakpoint_jumps
     assert len(jumps) == 19 and max(abs(e) for _, e in jumps) > 1e-3
     assert r.energy_balance_residual < 1e-12
+
+
+def test_a_belt_that_steps_its_speed_drags_the_body_through_friction_not_an_impulse():
+    """A belt (displacement table) at 0.05 m/s steps to 0.2 m/s at t = 1 s; the body (1 kg,
+    damper 0.1 N s/m to ground) rides it through Coulomb friction of 1 N: it slips, with
+    m v' = f_c - c v, v = 10 - 9.95 e^(-0.1 (t - 1)), and sticks again where v = 0.2 m/s,
+    t = 1 + 10 ln(9.95 / 9.8). Before, the step jumped the body to 0.2 m/s at once (an impulse
+    through friction; residual 0.94)."""
+    text = """
+regshock: 1
+name: belt-step
+elements:
+  - {name: belt, type: displacement_source, nodes: [b, ground], waveform: {shape: table, time: [0, 1, 2], value: [0, 0.05, 0.25]}}
+  - {name: fr, type: coulomb_friction, nodes: [v, b], f_c: 1.0}
+  - {name: body, type: mass, nodes: [v], m: 1.0}
+  - {name: d, type: damper, nodes: [v, ground], c: 0.1}
+"""
+    r = rn.simulate(rn.loads_netlist(text).network, 1.5)
+    stick = 1 + 10 * math.log(9.95 / 9.8)
+    assert [(e.state, round(e.t, 9)) for e in r.events if e.t >= 1.0] == [("slip", 1.0), ("stick", round(stick, 9))]
+    t = np.array([1.0, 1.05, 1.1])
+    assert r.series(["v"], t)["v"] == pytest.approx(10 - 9.95 * np.exp(-0.1 * (t - 1)), rel=1e-12)
+    assert r.energy_balance_residual < 1e-12
