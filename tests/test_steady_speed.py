@@ -93,7 +93,8 @@ def test_the_orbit_returns_to_its_stores_after_another_period():
 
 def test_residual_is_the_return_of_the_stores_over_their_largest_sample():
     """On a trajectory that is not periodic (one period from rest) the residual is O(1); it
-    equals |s(T) - s(0)| / max |s(t)| over the 65 window samples, each state propagated alone."""
+    equals |w (s(T) - s(0))| / max |w s(t)| over the 65 window samples, each state propagated
+    alone, with w = sqrt(|C|) per store (so that w s holds sqrt(2 x energy) in each entry)."""
     model = _model("mmr_rig_torque.yaml")
     T = model.exo.period()
     with single_threaded_blas():
@@ -101,10 +102,13 @@ def test_residual_is_the_return_of_the_stores_over_their_largest_sample():
     names = [b.name for bs in model.store_branches.values() for b in bs]
     stores = dict.fromkeys(names, 0.0)
 
+    coef = {b.name: abs(model.coef(b.coef)) for bs in model.store_branches.values() for b in bs}
+    w = np.sqrt([coef[n] for n in names])
+
     def s_at(t):
         seg = next(s for s in reversed(traj.segments) if s.t0 <= t)
         vals = model.store_values(seg.key, model.augmented(seg.key).propagate(t - seg.t0, seg.z0))
-        return np.array([vals[n] for n in names])
+        return w * np.array([vals[n] for n in names])
     scale = max(np.linalg.norm(s_at(t)) for t in np.linspace(0, T, 65))
     want = np.linalg.norm(s_at(T) - s_at(0.0)) / scale
     got = shooting._residual(model, traj, stores, T)
@@ -317,3 +321,37 @@ def test_chunked_local_sweep_gives_the_serial_rows():
     rows = lambda table: [dict(zip(table, r)) for r in zip(*(list(table[c]) for c in table))]  # noqa: E731
     assert rows(local) == rows(serial)                   # a DataFrame, or a dict of lists without pandas
     assert all(s == "ok" for s in serial["status"])
+
+
+# --- stores of very different sizes: the same orbit in other units ----------------------------
+
+SCALED = """
+regshock: 1
+name: scaled
+parameters: {b: 1, sb: sqrt(b)}
+elements:
+  - {name: src, type: voltage_source, nodes: [p, n], waveform: {shape: sine, amplitude: 10*sb, frequency: 50}}
+  - {name: rs, type: resistor, nodes: [n, ground], R: 0.2*b}
+  - {name: ls, type: inductor, nodes: [p, q], L: 2e-3*b}
+BRIDGE
+  - {name: c1, type: capacitor, nodes: [dc, ground], C: 470e-6/b}
+  - {name: load, type: resistor, nodes: [dc, ground], R: 20*b}
+"""
+WITH_BRIDGE = ("  - {name: bridge, type: bridge_rectifier, nodes: [q, ground, dc, m], v_f: 0.7*sb, r_on: 0.05*b}\n"
+               "  - {name: rm, type: resistor, nodes: [m, ground], R: 0.1*b}")
+WITHOUT = "  - {name: rq, type: resistor, nodes: [q, dc], R: 0.1*b}"
+
+
+@pytest.mark.parametrize("bridge", [False, True])
+@pytest.mark.parametrize("b", [1e-12, 1e-6, 1e6, 1e12])
+def test_the_orbit_does_not_depend_on_the_units_of_the_stores(bridge, b):
+    """R -> b R, L -> b L, C -> C / b and the source's volts by sqrt(b) are the same equations
+    in other units: every mean power is independent of b. At b = 1e-12 the coil carries 5e7 A
+    beside a capacitor at 1e-5 V; shooting weighs each store by sqrt(|C|), so neither hides the
+    other. Before, the bridge reached an orbit 3.6 % off at a residual of 5e-14 (b = 1e-12) and
+    the filter without switches was refused as 'no periodic orbit' (b = 1e-12, 1e6, 1e12)."""
+    text = SCALED.replace("BRIDGE", WITH_BRIDGE if bridge else WITHOUT)
+    ref = rn.steady_state(rn.loads_netlist(text).network)
+    got = rn.steady_state(rn.loads_netlist(text, {"b": repr(b)}).network)
+    assert got.mean_power("load") == pytest.approx(ref.mean_power("load"), rel=1e-12)
+    assert got.steady_state_residual < 1e-12

@@ -50,6 +50,17 @@ def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory
     return traj, residual
 
 
+def _weights(model: Model, names: list[str]) -> np.ndarray:
+    """sqrt(|C|) per store (L of a coil, C of a capacitor, m, J, 1/k): a store vector times
+    these holds sqrt(2 x energy) in every entry, so norms and Newton steps weigh a 5e7 A coil
+    current and a 1e-5 V capacitor voltage of one network alike (plain norms let the current
+    hide a wrong voltage: a bridge with its impedances scaled by 1e-12 reached an orbit 3.6 %
+    off at a residual of 5e-14)."""
+    coef = {b.name: abs(model.coef(b.coef)) for bs in model.store_branches.values() for b in bs}
+    w = np.sqrt(np.array([coef[n] for n in names], dtype=float))
+    return np.where(w > 0, w, 1.0)
+
+
 def _store_vector(model: Model, traj: Trajectory, t: float, names: list[str]) -> np.ndarray:
     seg = next(s for s in reversed(traj.segments) if s.t0 <= t)
     aug = model.augmented(seg.key)
@@ -59,12 +70,13 @@ def _store_vector(model: Model, traj: Trajectory, t: float, names: list[str]) ->
 
 
 def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
-    """|s(T) - s(0)| relative to the largest store vector along the orbit (sampled at the
-    times where the window samples the stored energy, ``WINDOW_SAMPLES``: one sampling
-    serves both)."""
+    """|s(T) - s(0)| relative to the largest store vector along the orbit, both weighted by
+    ``_weights`` (sampled at the times where the window samples the stored energy,
+    ``WINDOW_SAMPLES``: one sampling serves both)."""
     names = list(stores)
-    s0 = _store_vector(model, traj, 0.0, names)
-    s1 = _store_vector(model, traj, T, names)
+    w = _weights(model, names)
+    s0 = w * _store_vector(model, traj, 0.0, names)
+    s1 = w * _store_vector(model, traj, T, names)
     scale = max(np.linalg.norm(s0), np.linalg.norm(s1))
     col = {n: i for i, n in enumerate(names)}
     for _, aug, V in store_samples(traj, np.linspace(0, T, WINDOW_SAMPLES)):
@@ -75,6 +87,7 @@ def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
             S[[i for i, _ in pick]] = V[[k for _, k in pick]]
             V = S
         if V.size:
+            V = w[:, None] * V
             scale = max(scale, float(np.sqrt(np.max(np.sum(V * V, axis=0)))))
     return float(np.linalg.norm(s1 - s0) / max(scale, 1e-300))
 
@@ -84,19 +97,24 @@ def _linear_orbit(model: Model, T: float) -> dict[str, float]:
     aug = model.augmented(key)
     Phi = aug.phi(T)
     xi0 = model.exo.state_at(0.0)
-    A = np.eye(aug.n) - Phi[aug.xs, aug.xs]
-    b = Phi[aug.xs, aug.xis] @ xi0
+    # in weighted states (sqrt(|C|) x: sqrt(2 x energy) each, ``_weights``), so a network's
+    # currents and voltages of very different sizes are solved and judged alike
+    w = np.sqrt(np.array([abs(model.coef(b.coef)) for b in model.system(key).states], dtype=float))
+    w = np.where(w > 0, w, 1.0)
+    Phi_w = w[:, None] * Phi[aug.xs, aug.xs] / w[None, :]
+    A = np.eye(aug.n) - Phi_w
+    b = w * (Phi[aug.xs, aug.xis] @ xi0)
     x0 = np.zeros(aug.n)
     if aug.n:                    # I - Phi is judged against its terms (1 and |Phi| ~ 1), not itself
         U, S, Vt = np.linalg.svd(A)
-        keep = S > 1e-10 * (1.0 + np.linalg.norm(Phi[aug.xs, aug.xs], 2))
+        keep = S > 1e-10 * (1.0 + np.linalg.norm(Phi_w, 2))
         x0 = Vt[keep].T @ ((U[:, keep].T @ b) / S[keep])
     if aug.n and np.linalg.norm(A @ x0 - b) > 1e-8 * max(np.linalg.norm(b), 1e-300):
         residual = np.linalg.norm(A @ x0 - b) / max(np.linalg.norm(b), 1e-300)
         raise SimulationError(f"steady_state did not converge: no periodic orbit (residual {residual:.2e}; the "
                               f"input drives a mode the network does not damp: an undamped resonance, or a free "
                               f"body pushed with a mean); use a transient (simulate --t-end ...)")
-    z = np.concatenate([x0, np.zeros(aug.N), xi0])
+    z = np.concatenate([x0 / w if aug.n else x0, np.zeros(aug.N), xi0])
     return model.store_values(key, z)
 
 
@@ -116,17 +134,18 @@ def _end(traj: Trajectory):
 
 
 def _jacobian(model: Model, T: float, names: list[str], s: np.ndarray, F: np.ndarray, traj: Trajectory,
-              scale: float) -> np.ndarray:
+              scale: float, w: np.ndarray) -> np.ndarray:
     """d(s(T) - s)/ds at s: the exact monodromy of the run `traj` from s where it is defined
-    (no jump at the start, transversal single crossings), else forward differences."""
+    (no jump at the start, transversal single crossings), else forward differences; `scale`
+    is the weighted size |w s| (``_weights``)."""
     start = _store_vector(model, traj, 0.0, names)
-    if np.linalg.norm(start - s) <= 1e-12 * scale:
+    if np.linalg.norm(w * (start - s)) <= 1e-12 * scale:
         mono = monodromy(model, traj, names)
         if mono is not None:
             return mono - np.eye(len(s))
     J = np.empty((len(s), len(s)))
     for j in range(len(s)):
-        h = 1e-7 * max(abs(s[j]), scale * 1e-3)
+        h = 1e-7 * max(abs(s[j]), scale * 1e-3 / w[j])
         shifted = s.copy()
         shifted[j] += h
         J[:, j] = (_period_map(model, T, names, shifted, _end(traj))[0] - shifted - F) / h
@@ -143,67 +162,72 @@ def _newton_orbit(model: Model, T: float, max_iter: int = 40, plain: int = 3
     plain periods from s(T) on, stopping as soon as one returns its stores to 1e-13, then
     Newton on the period map from the last of them."""
     names = [b.name for bs in model.store_branches.values() for b in bs]
+    w = _weights(model, names)
+    size = lambda v: float(np.linalg.norm(w * v))          # noqa: E731  (sqrt(2 x energy) units)
     traj = run(model, T)
     s0 = _store_vector(model, traj, 0.0, names)
     s = _store_vector(model, traj, T, names)
-    if np.linalg.norm(s - s0) <= 1e-13 * max(np.linalg.norm(s0), 1e-12):
+    if size(s - s0) <= 1e-13 * max(size(s0), 1e-300):
         # the trajectory from s(0+) itself: a start from stores already consistent jumps by nothing
         return dict(zip(names, s0)), dataclasses.replace(traj, initial_jump_energy=0.0)
     sT, traj = _period_map(model, T, names, s, _end(traj))
     F = sT - s
     for _ in range(plain - 1):              # plain periods pull toward the orbit
-        if np.linalg.norm(F) <= 1e-13 * max(np.linalg.norm(s), 1e-12):
+        if size(F) <= 1e-13 * max(size(s), 1e-300):
             break
         s = sT
         sT, traj = _period_map(model, T, names, s, _end(traj))
         F = sT - s
-    scale = max(np.linalg.norm(s), 1e-12)
+    scale = max(size(s), 1e-300)
     for _ in range(max_iter):
-        if np.linalg.norm(F) <= 1e-13 * scale:
+        if size(F) <= 1e-13 * scale:
             break
-        J = _jacobian(model, T, names, s, F, traj, scale)
-        step = lstsq(J, -F)[0]
+        J = _jacobian(model, T, names, s, F, traj, scale, w)
+        step = lstsq(w[:, None] * J / w[None, :], -w * F)[0] / w       # Newton in weighted stores
         lam = 1.0
         while True:                          # backtracking; the accepted trial's residual is kept
             trial = s + lam * step
             sT, traj_trial = _period_map(model, T, names, trial, _end(traj))
             F_trial = sT - trial
-            if np.linalg.norm(F_trial) < np.linalg.norm(F) or lam <= 1e-3:
+            if size(F_trial) < size(F) or lam <= 1e-3:
                 s, F, traj = trial, F_trial, traj_trial
                 break
             lam /= 2
-    if np.linalg.norm(F) > 1e-13 * scale:
-        found = _trust_region_orbit(model, T, names, s, _end(traj))
+    if size(F) > 1e-13 * scale:
+        found = _trust_region_orbit(model, T, names, s, _end(traj), w)
         if found is None:
             raise SimulationError(f"steady_state: shooting did not converge (residual "
-                                  f"{np.linalg.norm(F) / scale:.2e} after Newton and a trust-region iteration); "
+                                  f"{size(F) / scale:.2e} after Newton and a trust-region iteration); "
                                   f"try a transient")
         s, traj = found
     return dict(zip(names, s)), traj
 
 
-def _trust_region_orbit(model: Model, T: float, names: list[str], s: np.ndarray, mode, max_maps: int = 200):
+def _trust_region_orbit(model: Model, T: float, names: list[str], s: np.ndarray, mode, w: np.ndarray,
+                        max_maps: int = 200):
     """(stores, trajectory) of the orbit by a trust-region least-squares iteration on the period
     map (scipy's 'trf', with the exact monodromy), where Newton's line search stalls: a heavy
     flywheel whose speed the map contracts by 1e-4 per period, with a kink where the input
-    starts to touch it. None if that does not reach 1e-13 either."""
+    starts to touch it. In the weighted stores x = w s (``_weights``). None if that does not
+    reach 1e-13 either."""
     from scipy.optimize import least_squares
     runs: dict[bytes, tuple[np.ndarray, Trajectory]] = {}
 
     def period(x: np.ndarray) -> tuple[np.ndarray, Trajectory]:
         if x.tobytes() not in runs:
-            runs[x.tobytes()] = _period_map(model, T, names, x, mode)
+            runs[x.tobytes()] = _period_map(model, T, names, x / w, mode)
         return runs[x.tobytes()]
 
     def residual(x: np.ndarray) -> np.ndarray:
-        return period(x)[0] - x
+        return w * period(x)[0] - x
 
     def jacobian(x: np.ndarray) -> np.ndarray:
         sT, traj = period(x)
-        return _jacobian(model, T, names, x, sT - x, traj, max(np.linalg.norm(x), 1e-12))
-    fit = least_squares(residual, s, jac=jacobian, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+        J = _jacobian(model, T, names, x / w, sT - x / w, traj, max(np.linalg.norm(x), 1e-300), w)
+        return w[:, None] * J / w[None, :]
+    fit = least_squares(residual, w * s, jac=jacobian, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
                         max_nfev=max_maps)
     x = fit.x
-    if not np.linalg.norm(residual(x)) <= 1e-13 * max(np.linalg.norm(x), 1e-12):
+    if not np.linalg.norm(residual(x)) <= 1e-13 * max(np.linalg.norm(x), 1e-300):
         return None
-    return x, period(x)[1]
+    return x / w, period(x)[1]
