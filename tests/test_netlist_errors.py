@@ -236,3 +236,17 @@ def test_unknown_switch_or_state_in_a_mode_is_a_typed_error():
         rn.state_equations(net, {"rectifier.forward": "of"})
     with pytest.raises(rn.ParameterError, match="no switch 'rect'"):
         rn.state_equations(net, {"rect": "on"})
+
+
+@pytest.mark.parametrize("value", ["1e-320", "1e-200", "1e200"])
+def test_an_element_value_beyond_double_precision_is_refused_by_name(value):
+    """R = 1e-320 passed the '> 0' check (a subnormal) and surfaced as numpy warnings and 'the
+    network equations are singular in this mode ;'. A nonzero value must lie within
+    1e-150 .. 1e150 SI, where products of element values stay in double precision."""
+    from regshock_net import ParameterError, loads_netlist
+    text = ("regshock: 1\nname: rc\nelements:\n"
+            "  - {name: s, type: voltage_source, nodes: [a, ground], waveform: {shape: sine, amplitude: 1, frequency: 1}}\n"
+            f"  - {{name: r1, type: resistor, nodes: [a, b], R: {value}}}\n"
+            "  - {name: c1, type: capacitor, nodes: [b, ground], C: 1}\n")
+    with pytest.raises(ParameterError, match=r":5: element .r1.: parameter R = .* outside the magnitudes"):
+        loads_netlist(text)

@@ -81,6 +81,9 @@ class Guard:
     const: float = 0.0
 
 
+MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-150, 1e150     # SI magnitudes of a nonzero element value
+
+
 @dataclass(frozen=True)
 class Param:
     """A declared parameter: name, SI unit (for docs and YAML unit checks), range, default."""
@@ -98,6 +101,10 @@ class Param:
                     "any": "finite"}[self.check]
             raise ParameterError(f"parameter {self.name} = {value:g} is out of range; it must be {need} "
                                  f"[{self.unit}]", element=element)
+        if value != 0 and not MIN_MAGNITUDE <= abs(value) <= MAX_MAGNITUDE:
+            raise ParameterError(f"parameter {self.name} = {value:g} [{self.unit}] is outside the magnitudes "
+                                 f"{MIN_MAGNITUDE:g} .. {MAX_MAGNITUDE:g} whose products stay in double "
+                                 f"precision; write the network in other units", element=element)
 
 
 REGISTRY: dict[str, type["Element"]] = {}

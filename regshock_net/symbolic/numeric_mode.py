@@ -127,9 +127,9 @@ def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact:
     # singular to working precision: reciprocal condition number of the equilibrated M below eps
     if T is None or not 1.0 / (np.linalg.norm(Ms, 1) * np.linalg.norm(Msi, 1)) >= EPS \
             or not np.all(np.isfinite(T)):
-        raise TopologyError("the network equations are singular in this mode "
-                            f"{mode or ''}; check for elements that leave a node or a "
-                            f"two-port undetermined")
+        raise TopologyError(f"the network equations are singular{f' in mode {mode}' if mode else ''}: an "
+                            f"element leaves a node or a two-port undetermined, or element values lie "
+                            f"too far apart for double precision (time constants beyond 1e15 of each other)")
     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
     Mi = np.abs(c[:, None] * Msi * r[None, :])
     bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
