@@ -285,14 +285,19 @@ def _check_network(d, data):
     h_node = fa.transfer(src, out_node)
     h_flow = fa.transfer(src, f"{out_el}.flow")
     h_across = fa.transfer(src, f"{out_el}.across")
+    # a quantity that is zero is judged against the network's largest response times the
+    # transformers' gain: the rounding of its terms, which a lead screw scales by (2 pi / l)^2,
+    # is not a disagreement (draws met 3e-12 and 6e-12 against 0 or 6e-12 behind l = 5 mm)
+    gain = max([1.0] + [(2 * math.pi / e["l"]) ** 2 for e in d["elements"] if e["type"] == "lead_screw"]
+               + [max(e["r"] ** 2, e["r"] ** -2) for e in d["elements"] if e["type"] == "gear"])
+    rounding = 4 * np.finfo(float).eps * gain
     for f in (0.23, 1.7, 6.1):
-        assert_close(y.evaluate(f), reference_mobility(d, a, b, doms[a], f))
+        assert_close(y.evaluate(f), reference_mobility(d, a, b, doms[a], f), floor=max(1e-12, rounding))
         x, el = phasors(silenced(d, keep=src, f_drive=f), 2 * math.pi * f)
-        # a quantity that is zero is judged against the network's largest response: rounding
-        # of its terms (a lead screw scales them by 2 pi / l) is not a disagreement
         values = [*x.values()] + [v for e in el.values() for key in ("flow", "across")
                                   for v in (e[key] if isinstance(e[key], tuple) else (e[key],))]
-        floor = 1e-12 * max(1.0, max(abs(v) for v in values))
+        scale = max(1.0, max(abs(v) for v in values))
+        floor = max(1e-12, rounding) * scale
         assert_close(h_node.evaluate(f), x[out_node], floor=floor)
         assert_close(h_flow.evaluate(f), el[out_el]["flow"], floor=floor)
         assert_close(h_across.evaluate(f), el[out_el]["across"], floor=floor)

@@ -250,3 +250,42 @@ def test_an_element_value_beyond_double_precision_is_refused_by_name(value):
             "  - {name: c1, type: capacitor, nodes: [b, ground], C: 1}\n")
     with pytest.raises(ParameterError, match=r":5: element .r1.: parameter R = .* outside the magnitudes"):
         loads_netlist(text)
+
+
+def test_parameters_may_use_each_other_in_any_order_but_not_in_a_cycle():
+    """{R2: 2*R1, R1: 3 ohm} used to fail with "undefined name 'R1'; define it under
+    parameters:" though R1 is defined one line later."""
+    from regshock_net import loads_netlist
+    body = ("elements:\n  - {name: s, type: current_source, nodes: [x, ground], waveform: {shape: constant, value: 1}}\n"
+            "  - {name: r, type: resistor, nodes: [x, ground], R: R2}\n")
+    nl = loads_netlist("regshock: 1\nname: fwd\nparameters: {R2: 2*R1, R1: 3 ohm}\n" + body)
+    assert nl.parameters == {"R2": 6.0, "R1": 3.0}
+    with pytest.raises(NetlistError, match=r":3: parameters R1 and R2 are defined through each other"):
+        loads_netlist("regshock: 1\nname: cyc\nparameters: {R2: 2*R1, R1: R2/2}\n" + body)
+    with pytest.raises(NetlistError, match="undefined name 'R3'"):
+        loads_netlist("regshock: 1\nname: missing\nparameters: {R2: 2*R3, R1: 3 ohm}\n" + body)
+
+
+@pytest.mark.parametrize("field, text, hint", [("R", "1k", "write 1e3 or '1 kohm'"), ("R", "2m", "write 2e-3 or '2 mohm'"),
+                                               ("C", "10u", "write 10e-6 or '10 uF'")])
+def test_a_spice_multiplier_is_named_as_such(field, text, hint):
+    """'1k' is read as 1 times the Boltzmann constant and '2m' as 2 metres; the dimension error
+    now says that a SPICE multiplier is not a unit here and what to write."""
+    from regshock_net import loads_netlist
+    kind = {"R": "resistor", "C": "capacitor"}[field]
+    netlist = ("regshock: 1\nname: sp\nelements:\n"
+               "  - {name: s, type: current_source, nodes: [x, ground], waveform: {shape: constant, value: 1}}\n"
+               f"  - {{name: e, type: {kind}, nodes: [x, ground], {field}: {text}}}\n")
+    with pytest.raises(ParameterError, match=f"not a SPICE multiplier: {hint}"):
+        loads_netlist(netlist)
+
+
+def test_python_api_times_and_periods_are_checked_first():
+    """simulate(t_end=nan) said 'average_from = 0.0 must lie in [0, t_end = nan)', and
+    steady_state(periods=0) 't_end must be a positive time'."""
+    net = load_netlist(Path(__file__).resolve().parents[1] / "models" / "rectifier_bridge.yaml").network
+    for bad in (float("nan"), -1.0, 0.0):
+        with pytest.raises(rn.SimulationError, match="t_end must be a positive time"):
+            rn.simulate(net, bad)
+    with pytest.raises(rn.AnalysisError, match="periods must be a whole number from 1"):
+        rn.steady_state(net, periods=0)

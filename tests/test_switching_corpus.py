@@ -451,8 +451,14 @@ def test_milliamp_rectifier_next_to_a_kilonewton_suspension():
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 
 
+def forward_drops(hi: float):
+    """A diode's drop [V]: 0, or a physical value up to hi (a subnormal such as 2e-313 V is refused
+    by name: element values lie within 1e-150 .. 1e150)."""
+    return st.floats(0, hi).map(lambda v: 0.0 if v < 1e-6 else v)
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(V=st.floats(0.5, 50), R_s=st.floats(0.05, 20), v_f=st.floats(0, 0.8), r_on=st.sampled_from([0.0, 0.01, 0.3]),
+@given(V=st.floats(0.5, 50), R_s=st.floats(0.05, 20), v_f=forward_drops(0.8), r_on=st.sampled_from([0.0, 0.01, 0.3]),
        C=st.floats(1e-5, 5e-3), R_L=st.floats(1, 200))
 def test_random_half_wave_rectifiers_match_the_reference(V, R_s, v_f, r_on, C, R_L):
     ref = half_wave_reference(V=V, R_s=R_s, v_f=v_f, r_on=r_on, C=C, R_L=R_L, t_end=0.06, t0=0.04)
@@ -473,7 +479,7 @@ def random_switched_netlist(draw) -> str:
         lines.append(f"  - {{name: ls, type: inductor, nodes: [b, c], L: {draw(st.floats(1e-4, 5e-3))}}}")
         feed = "c"
     if draw(st.booleans()):
-        v_f, r_on = draw(st.floats(0, 0.7)), draw(st.sampled_from([0.0, 0.02]))
+        v_f, r_on = draw(forward_drops(0.7)), draw(st.sampled_from([0.0, 0.02]))
         lines.append(f"  - {{name: br, type: bridge_rectifier, nodes: [{feed}, ground, dc, dn], v_f: {v_f}, r_on: {r_on}}}")
         lines.append(f"  - {{name: load, type: resistor, nodes: [dc, dn], R: {draw(st.floats(1, 100))}}}")
         if draw(st.booleans()):
@@ -481,7 +487,7 @@ def random_switched_netlist(draw) -> str:
     else:
         for k in range(draw(st.integers(1, 3))):
             a, c = (feed, f"o{k}") if draw(st.booleans()) else (f"o{k}", feed)
-            lines.append(f"  - {{name: d{k}, type: diode, nodes: [{a}, {c}], v_f: {draw(st.floats(0, 0.7))}, "
+            lines.append(f"  - {{name: d{k}, type: diode, nodes: [{a}, {c}], v_f: {draw(forward_drops(0.7))}, "
                          f"r_on: {draw(st.sampled_from([0.0, 0.05]))}}}")
             lines.append(f"  - {{name: load{k}, type: resistor, nodes: [o{k}, ground], R: {draw(st.floats(1, 100))}}}")
             if draw(st.booleans()):

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -11,7 +12,7 @@ from ..core.errors import AnalysisError, SimulationError
 from ..core.network import Network, as_network
 from ..sim.model import Model
 from ..sim.shooting import periodic_orbit
-from ..sim.trajectory import Trajectory, WindowReport, run
+from ..sim.trajectory import MAX_T_END, Trajectory, WindowReport, run
 
 
 @dataclass
@@ -196,6 +197,8 @@ def simulate(network: Network | Model, t_end: float, *, average_from: float | No
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
+    if isinstance(t_end, bool) or not isinstance(t_end, numbers.Real) or not 0 < t_end <= MAX_T_END:
+        raise SimulationError(f"t_end must be a positive time of at most {MAX_T_END:g} s, got {t_end!r}")
     t0 = 0.0 if average_from is None else float(average_from)
     if not 0 <= t0 < t_end:
         raise SimulationError(f"average_from = {t0} must lie in [0, t_end = {t_end})")
@@ -227,6 +230,8 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
+    if isinstance(periods, bool) or not isinstance(periods, numbers.Integral) or not 1 <= periods <= 100_000:
+        raise AnalysisError(f"periods must be a whole number from 1 to 100000, got {periods!r}")
     T = model.exo.period() if period is None else _checked_period(model, period)
     if T == math.inf:                # constant inputs only: the orbit is the equilibrium, any period
         T = 1.0

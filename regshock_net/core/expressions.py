@@ -101,8 +101,9 @@ class _Walker:
         if ident in FUNCTIONS:
             raise self.fail(f"function '{ident}' must be called with one argument, "
                             f"e.g. {ident}(x), in '{self.text}'")
-        raise self.fail(f"undefined name '{ident}' in expression '{self.text}'; "
-                        f"define it under parameters:")
+        exc = self.fail(f"undefined name '{ident}' in expression '{self.text}'; define it under parameters:")
+        exc.undefined = ident           # a reader may define it first and try again
+        raise exc
 
     def binop(self, node: ast.BinOp) -> sympy.Expr:
         op = type(node.op)

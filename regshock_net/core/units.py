@@ -229,13 +229,21 @@ def _si_factor(unit_text: str, text: str, what: str) -> tuple[float, Dimension]:
     return _SI_FACTORS[unit_text]
 
 
+_SPICE_SUFFIXES = {"f": ("e-15", "f"), "p": ("e-12", "p"), "n": ("e-9", "n"), "u": ("e-6", "u"),   # SPICE
+                   "m": ("e-3", "m"), "k": ("e3", "k"), "meg": ("e6", "M"), "g": ("e9", "G"),      # multipliers
+                   "t": ("e12", "T")}                                                              # (as pint's)
+
+
 def _quantity_to_si(number: str, unit_text: str, text: str, unit: str | None,
                     what: str) -> sympy.Expr:
     factor, dimensionality = _si_factor(unit_text, text, what)
     if unit is not None and dimensionality != dimension_of(unit):
         field = what.split()[-1] if what else "the value"
+        spice = _SPICE_SUFFIXES.get(unit_text.strip().lower())
+        hint = (f"; '{unit_text.strip()}' reads as a unit, not a SPICE multiplier: write {number}{spice[0]} or "
+                f"'{number} {spice[1]}{unit}'" if spice else "")
         raise ParameterError(f"{_prefix(what)}'{text}' has dimension {format_dimension(dimensionality)} "
-                             f"but {field} expects {unit} ({format_dimension(dimension_of(unit))})")
+                             f"but {field} expects {unit} ({format_dimension(dimension_of(unit))}){hint}")
     if math.isnan(factor):
         magnitude = float(registry().Quantity(float(number), _parse_units(unit_text, text, what))
                           .to_base_units().magnitude)

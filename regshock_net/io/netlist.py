@@ -138,19 +138,37 @@ def _read_parameters(ctx: Context, params: Any, parent: Any) -> None:
             close = difflib.get_close_matches(name, list(params), 1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise NetlistError(f"--set {name}: no such parameter in the netlist{hint}", file=ctx.path)
-    for name, value in params.items():
-        name = str(name)
-        if name in RESERVED or not name.isidentifier():
+    for name in params:
+        if str(name) in RESERVED or not str(name).isidentifier():
             raise ctx.error(NetlistError, f"'{name}' cannot be a parameter name (reserved or not an identifier)",
                             params, name)
-        ctx.dims[name] = _parameter_dimension(ctx, value, params, name)
-        if angle_units(value):
-            ctx.angular.add(name)
-        if name in ctx.overrides:
-            ctx.bind(name, _override(ctx, name, ctx.overrides[name]))
-        else:
-            ctx.bind(name, ctx.numeric(value, f"parameter {name}", None, params, name))
-        ctx.symbols[name] = sp.Symbol(name)
+    pending = [str(n) for n in params]
+    while pending:                         # in any order: one that uses another waits for it
+        waiting: dict[str, RegshockError] = {}
+        for name in pending:
+            try:
+                _read_parameter(ctx, name, params[name], params)
+            except RegshockError as exc:
+                if getattr(exc, "undefined", None) not in pending or exc.undefined == name:
+                    raise
+                waiting[name] = exc
+        if len(waiting) == len(pending):   # no progress: they use each other
+            first = next(iter(waiting))
+            raise ctx.error(NetlistError, f"parameters {' and '.join(sorted(waiting))} are defined through each "
+                            f"other ({first} uses {waiting[first].undefined}); give one of them a value",
+                            params, first)
+        pending = list(waiting)
+
+
+def _read_parameter(ctx: Context, name: str, value: Any, params: Any) -> None:
+    ctx.dims[name] = _parameter_dimension(ctx, value, params, name)
+    if angle_units(value):
+        ctx.angular.add(name)
+    if name in ctx.overrides:
+        ctx.bind(name, _override(ctx, name, ctx.overrides[name]))
+    else:
+        ctx.bind(name, ctx.numeric(value, f"parameter {name}", None, params, name))
+    ctx.symbols[name] = sp.Symbol(name)
 
 
 def _override(ctx: Context, name: str, value: Any) -> float:
