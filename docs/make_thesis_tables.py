@@ -577,6 +577,87 @@ def main(argv=None):
         "after the jump), the dual of the charge two capacitors in parallel share.",
         series_coils_share_flux(),
         "test_coils_in_series_with_different_currents_keep_their_flux_linkage in tests/test_dependent_stores.py"))
+    def table_stop_coasts() -> bool:
+        text = (ROOT / "tests" / "test_switching.py").read_text().split('TABLE_RIG = """')[1].split('"""')[0]
+        r = rn.simulate(rn.loads_netlist(text.replace("VALUES", "[0, 0.01, 0.01, 0.01]")).network, 2.0)
+        w = 0.02 * 2 * math.pi / 0.025
+        return abs(r.mean_power("load") * 2.0 / (10 * w * w * 0.5 + 0.005 * w * w) - 1) < 1e-12
+    issues.append((
+        "A clutch whose table input stops is dragged to a stop with it",
+        "the rig of docs/design.md section 7 driven by a displacement table that stops at t = 0.5 s "
+        "(TABLE_RIG in tests/test_switching.py); also a reversal there, and the quarter car on a "
+        "21-sample table road (found by a scan)",
+        "the sprag overruns and the flywheel coasts: E_load = c w^2 0.5 s + J w^2 / 2 = 126.45727 J",
+        "the flywheel stopped dead with the input (126.33094 J, an energy-balance residual of 1e-3); the "
+        "reversal and the table road: 'no consistent state of switches ... at t = 0.5 s'",
+        "at a table breakpoint the stores were made consistent in the mode the run was in. A "
+        "breakpoint is now a jump like a start (`SwitchingLogic.start` at t, from the stores and "
+        "node positions), and the energy of such jumps is set apart in the balance "
+        "(`Trajectory.breakpoint_jumps`).",
+        table_stop_coasts(),
+        "test_a_clutch_whose_table_input_stops_overruns_and_the_flywheel_coasts in tests/test_switching.py"))
+
+    def screw_jump_kept() -> bool:
+        text = (ROOT / "tests" / "test_dependent_stores.py").read_text().split('SCREW_JUMP = """')[1].split('"""')[0]
+        r = rn.simulate(rn.loads_netlist(text, {"lead": "1e-5"}).network, 0.01)
+        v = float(r.series(["body"], [0.0])["body"][0])
+        return abs(v / (130 / 370) - 1) < 1e-12
+    issues.append((
+        "A velocity step through a fine lead screw loses the flywheel",
+        "a 1 m/s road step through an inerter (60 kg) and a lead screw of 10 um lead (6e5 rad/m) to a "
+        "flywheel of 70 (l / 2 pi)^2 kg m^2 (70 kg reflected; SCREW_JUMP in tests/test_dependent_stores.py)",
+        "momentum shared: v_body(0+) = 130/370 m/s at every lead",
+        "v_body(0+) = 0.99999973 (the flywheel's 1.8e-10 kg m^2 dropped), 120 J instead of 42.16 J; "
+        "the quarter car's P_e 4e-4 off at `--set lead=1e-5`",
+        "the impulse balance's pseudo-inverse cut singular values below eps |A|, and element values 1e16 "
+        "apart put the flywheel's there. It is now equilibrated by powers of two, with two refinement "
+        "steps (every component to rounding). At a 1 um lead (ratio 6e6) the mode reduction still "
+        "loses the primary inerter's across; realistic leads (>= 1 mm) are far from it.",
+        screw_jump_kept(),
+        "test_a_velocity_step_through_a_lead_screw_shares_momentum_at_any_lead in tests/test_dependent_stores.py"))
+
+    def rc_follows_source() -> bool:
+        text = (ROOT / "tests" / "test_linear_engine.py").read_text().split('RC_MAINS = """')[1].split('"""')[0]
+        r = rn.steady_state(rn.loads_netlist(text, {"C": "1e-10"}).network)
+        w = 2 * math.pi * 50
+        exact = (325 * w * 1e-10) ** 2 / (2 * (1 + (w * 1e-10) ** 2))
+        return abs(r.mean_power("r1") / exact - 1) < 1e-12
+    issues.append((
+        "A resistor's power is lost to cancellation beside a capacitor that follows its source",
+        "1 ohm in series with C on 325 V / 50 Hz (RC_MAINS in tests/test_linear_engine.py), C from "
+        "100 nF down to 100 pF (found by a scan)",
+        "P_R = (A w C)^2 R / 2 (1 + (w R C)^2)",
+        "4e-8 off at 100 nF, 2e-5 at 10 nF, 26 % at 100 pF (the energy balance did not show it)",
+        "the window's quadratic forms were taken over the states, where the current is the small "
+        "difference of two large voltages, and a stiff pole (1/RC up to 1e10 1/s) kept the sine in "
+        "the exponential (the resonance test used |B| for every mode). The forms are now taken in the "
+        "split's coordinates (the difference is formed once, in the row), and the resonance bound is "
+        "per mode. The source's and the capacitor's real powers, second order in w R C, stay known only "
+        "to eps / (w R C)^2 of their reactive power.",
+        rc_follows_source(),
+        "test_a_capacitor_that_follows_its_source_dissipates_the_closed_form in tests/test_linear_engine.py"))
+
+    def scaled_orbit() -> bool:
+        text = (ROOT / "tests" / "test_steady_speed.py").read_text()
+        body = text.split('SCALED = """')[1].split('"""')[0]
+        bridge = ("  - {name: bridge, type: bridge_rectifier, nodes: [q, ground, dc, m], v_f: 0.7*sb, r_on: 0.05*b}\n"
+                  "  - {name: rm, type: resistor, nodes: [m, ground], R: 0.1*b}")
+        net = body.replace("BRIDGE", bridge)
+        ref = rn.steady_state(rn.loads_netlist(net).network).mean_power("load")
+        got = rn.steady_state(rn.loads_netlist(net, {"b": "1e-12"}).network).mean_power("load")
+        return abs(got / ref - 1) < 1e-12
+    issues.append((
+        "The steady state of a network with stores of very different sizes is off",
+        "a sine source, R-L, a diode bridge and R||C written with an impedance scale b (SCALED in "
+        "tests/test_steady_speed.py): R -> b R, L -> b L, C -> C / b, volts by sqrt(b) (found by a scan)",
+        "every mean power independent of b (the same equations in other units)",
+        "at b = 1e-12 an orbit 3.6 % off at a residual of 5e-14; without the bridge, 'no periodic orbit' "
+        "at b = 1e-12, 1e6, 1e12",
+        "shooting's norms and steps mixed a 5e7 A coil current with a 1e-5 V capacitor voltage. Every "
+        "store is now weighed by sqrt(|C|) (sqrt(2 x energy) units) in the norms, the Newton and "
+        "trust-region steps and the linear solve.",
+        scaled_orbit(),
+        "test_the_orbit_does_not_depend_on_the_units_of_the_stores in tests/test_steady_speed.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"
