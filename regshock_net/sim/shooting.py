@@ -99,8 +99,7 @@ def _linear_orbit(model: Model, T: float) -> dict[str, float]:
     xi0 = model.exo.state_at(0.0)
     # in weighted states (sqrt(|C|) x: sqrt(2 x energy) each, ``_weights``), so a network's
     # currents and voltages of very different sizes are solved and judged alike
-    w = np.sqrt(np.array([abs(model.coef(b.coef)) for b in model.system(key).states], dtype=float))
-    w = np.where(w > 0, w, 1.0)
+    w = _weights(model, [b.name for b in model.system(key).states])
     Phi_w = w[:, None] * Phi[aug.xs, aug.xs] / w[None, :]
     A = np.eye(aug.n) - Phi_w
     b = w * (Phi[aug.xs, aug.xis] @ xi0)
