@@ -210,7 +210,7 @@ def _checked_period(model, period) -> float:
     """A period [s] given to steady_state: positive and finite, of inputs without tables or
     ramps, and a whole number of periods of every sine (within 1e-9): else the run would not be
     periodic and its averages would be wrong."""
-    if isinstance(period, bool) or not isinstance(period, (int, float)) or not (math.isfinite(period) and period > 0):
+    if isinstance(period, bool) or not isinstance(period, numbers.Real) or not (math.isfinite(period) and period > 0):
         raise AnalysisError(f"period must be a positive time in s, got {period!r}")
     if model.exo.drifts():
         raise SimulationError("steady_state needs periodic inputs: a table or a ramp input has no period; "
