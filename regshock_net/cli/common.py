@@ -161,7 +161,7 @@ def run_first_analysis(args: argparse.Namespace, nl, model, points: int | None =
     request = AnalysisRequest(None, parse_time(args.t_end, "--t-end"), parse_time(args.average_from, "--average-from"))
     declared = nl.analyses[0] if nl.analyses else None
     try:
-        spec = request.resolve(declared, model.exo.period() not in (None, float("inf")), points)
+        spec = request.resolve(declared, model.exo.periodic(), points)
     except AnalysisError as exc:
         if request.t_end is not None or request.average_from is not None:
             raise UsageError(exc.message) from None       # the flags do not fit the netlist

@@ -29,14 +29,10 @@ def analysis_of(nl: Netlist, requested: AnalysisSpec | AnalysisRequest | None = 
         return requested
     declared = nl.analyses[0] if nl.analyses else None
     try:
-        periodic = declared is not None or _periodic(Model(nl.network))      # only read without a declared analysis
+        periodic = declared is not None or Model(nl.network).exo.periodic()     # only read without a declared analysis
         return (requested or AnalysisRequest()).resolve(declared, periodic)
     except AnalysisError as exc:
         raise exc.located(nl.path, declared.line if declared else None) from None
-
-
-def _periodic(model: Model) -> bool:
-    return model.exo.period() not in (None, float("inf"))
 
 
 @dataclass
@@ -132,7 +128,7 @@ def evaluator_for(network_or_file: Network | str | os.PathLike, *, overrides: Ma
     """A point evaluator for a netlist file or a Network built in Python."""
     if isinstance(network_or_file, Network):
         if not isinstance(analysis, AnalysisSpec):
-            analysis = (analysis or AnalysisRequest()).resolve(None, _periodic(Model(network_or_file)))
+            analysis = (analysis or AnalysisRequest()).resolve(None, Model(network_or_file).exo.periodic())
         return NetworkEvaluator(network_or_file, analysis, metrics)
     path = str(network_or_file)
     text = read_text_file(path)

@@ -142,6 +142,10 @@ class Exosystem:
         return self._poly_degree > 0 and any(any(abs(c) > 0 for c in w.terms()[1].coefficients[1:])
                                              for w in self.channels.values() if w.analytic)
 
+    def periodic(self) -> bool:
+        """Whether the inputs repeat with a finite common period (constants alone do not)."""
+        return self.period() not in (None, float("inf"))
+
     def period(self) -> float | None:
         """Common period of the inputs, inf when constant, None if aperiodic."""
         from ..core.waveforms import common_period
