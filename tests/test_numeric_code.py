@@ -85,3 +85,14 @@ def test_a_heavy_flywheel_reaches_its_orbit():
     assert r.steady_state_residual < 1e-12 and r.energy_balance_residual < 1e-12
     loaded = rn.steady_state(rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"J_g": 1000.0}).network)
     assert loaded.steady_state_residual < 1e-12 and loaded.energy_balance_residual < 1e-12
+
+
+def test_a_quarter_car_with_a_heavy_generator_reaches_the_orbit_a_long_transient_does():
+    """b_2 = 1e5 kg (a generator time constant b_2 / c_e of 250 s): shooting was refused
+    ('did not converge, residual 1.9e-3') until the stores were weighed by sqrt(|C|); the orbit's
+    P_e now equals the last second of a 3000 s transient (12,000 events) to 1e-10."""
+    net = rn.load_netlist(ROOT / "models" / "quarter_car_mmr.yaml", {"b_2": 1e5}).network
+    steady = rn.steady_state(net)
+    long = rn.simulate(net, 3000.0, average_from=2999.0)
+    assert steady.mean_power("electrical") == pytest.approx(long.mean_power("electrical"), rel=1e-10)
+    assert steady.steady_state_residual < 1e-12
