@@ -29,6 +29,11 @@ SHARED = Path("/work/shared/reference/thesis_cases.json")
 K_42 = 0.114 * 0.02 * 2 * math.pi / (0.025 * 10)     # V s/rad: V_max = 0.36004317 f (finding 4)
 
 
+
+def netlist_of_test(test_file: str, name: str) -> str:
+    """The netlist text a test module holds as NAME = \"\"\"...\"\"\" (a probe runs the case the test pins)."""
+    return (ROOT / "tests" / test_file).read_text().split(f'{name} = """')[1].split('"""')[0]
+
 def reference_cases() -> dict:
     """id -> (thesis, independent, unit, full precision?, verdict): the shared file if present,
     else the frozen copy in tests/test_thesis_ch3_ch4.py."""
@@ -501,7 +506,7 @@ def main(argv=None):
         transient_runs("quarter_car_2dof_mmr.yaml", 2.0, c_e=1e5, b_2=1e-3),
         "test_a_crossing_inside_the_zero_tolerance_is_located_where_it_happens in tests/test_guard_curves.py"))
     def coil_bridge_steady() -> bool:
-        text = (ROOT / "tests" / "test_monodromy.py").read_text().split('BRIDGE_WITH_COIL = """')[1].split('"""')[0]
+        text = netlist_of_test("test_monodromy.py", "BRIDGE_WITH_COIL")
         try:
             rn.steady_state(rn.loads_netlist(text).network)
             return True
@@ -521,7 +526,7 @@ def main(argv=None):
         coil_bridge_steady(),
         "test_a_coil_conducting_through_the_bridge_at_the_period_boundary_is_not_cut in tests/test_monodromy.py"))
     def coil_current_kept() -> bool:
-        text = (ROOT / "tests" / "test_monodromy.py").read_text().split('BRIDGE_WITH_COIL = """')[1].split('"""')[0]
+        text = netlist_of_test("test_monodromy.py", "BRIDGE_WITH_COIL")
         r = rn.simulate(rn.loads_netlist(text + "initial: {generator.coil: 0.5}\n").network, 1e-3)
         return abs(r.initial_jump_energy) < 1e-12
     issues.append((
@@ -578,7 +583,7 @@ def main(argv=None):
         series_coils_share_flux(),
         "test_coils_in_series_with_different_currents_keep_their_flux_linkage in tests/test_dependent_stores.py"))
     def table_stop_coasts() -> bool:
-        text = (ROOT / "tests" / "test_switching.py").read_text().split('TABLE_RIG = """')[1].split('"""')[0]
+        text = netlist_of_test("test_switching.py", "TABLE_RIG")
         r = rn.simulate(rn.loads_netlist(text.replace("VALUES", "[0, 0.01, 0.01, 0.01]")).network, 2.0)
         w = 0.02 * 2 * math.pi / 0.025
         return abs(r.mean_power("load") * 2.0 / (10 * w * w * 0.5 + 0.005 * w * w) - 1) < 1e-12
@@ -598,7 +603,7 @@ def main(argv=None):
         "test_a_clutch_whose_table_input_stops_overruns_and_the_flywheel_coasts in tests/test_switching.py"))
 
     def screw_jump_kept() -> bool:
-        text = (ROOT / "tests" / "test_dependent_stores.py").read_text().split('SCREW_JUMP = """')[1].split('"""')[0]
+        text = netlist_of_test("test_dependent_stores.py", "SCREW_JUMP")
         r = rn.simulate(rn.loads_netlist(text, {"lead": "1e-5"}).network, 0.01)
         v = float(r.series(["body"], [0.0])["body"][0])
         return abs(v / (130 / 370) - 1) < 1e-12
@@ -617,7 +622,7 @@ def main(argv=None):
         "test_a_velocity_step_through_a_lead_screw_shares_momentum_at_any_lead in tests/test_dependent_stores.py"))
 
     def rc_follows_source() -> bool:
-        text = (ROOT / "tests" / "test_linear_engine.py").read_text().split('RC_MAINS = """')[1].split('"""')[0]
+        text = netlist_of_test("test_linear_engine.py", "RC_MAINS")
         r = rn.steady_state(rn.loads_netlist(text, {"C": "1e-10"}).network)
         w = 2 * math.pi * 50
         exact = (325 * w * 1e-10) ** 2 / (2 * (1 + (w * 1e-10) ** 2))
@@ -638,8 +643,7 @@ def main(argv=None):
         "test_a_capacitor_that_follows_its_source_dissipates_the_closed_form in tests/test_linear_engine.py"))
 
     def scaled_orbit() -> bool:
-        text = (ROOT / "tests" / "test_steady_speed.py").read_text()
-        body = text.split('SCALED = """')[1].split('"""')[0]
+        body = netlist_of_test("test_steady_speed.py", "SCALED")
         bridge = ("  - {name: bridge, type: bridge_rectifier, nodes: [q, ground, dc, m], v_f: 0.7*sb, r_on: 0.05*b}\n"
                   "  - {name: rm, type: resistor, nodes: [m, ground], R: 0.1*b}")
         net = body.replace("BRIDGE", bridge)
