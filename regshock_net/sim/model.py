@@ -492,8 +492,3 @@ class AugmentedMode:
     def steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
         """z at h, 2h, ..., kh, shape (k, dim)."""
         return self.propagator.steps(h, k, z)
-
-
-def second_moment(aug: AugmentedMode, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact P = int_0^T z z^T dt and z(T) for dz/dt = M z, z(0) = z0."""
-    return aug.propagator.second_moment(z0, T)
