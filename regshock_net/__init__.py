@@ -5,8 +5,8 @@ then ``simulate`` it exactly, find its periodic ``steady_state``, print its stat
 derive impedance / mobility / transfer functions.
 
 The engine is in layers, each a subpackage importing only those below it:
-``core`` <- ``symbolic`` <- ``sim`` <- ``analyses`` <- ``io`` <- ``cli``. Importing this package
-loads none of them: each public name below is resolved on first use.
+``core`` <- ``symbolic`` <- ``sim`` <- ``analyses`` <- ``io`` <- ``design`` <- ``cli``.
+Importing this package loads none of them: each public name below is resolved on first use.
 """
 from __future__ import annotations
 
@@ -32,7 +32,6 @@ _PUBLIC = {
     "SourceIsolatorReceiver": "analyses.sir",
     "load_netlist": "io.netlist", "loads_netlist": "io.netlist", "write_csv": "io.tables",
     "sweep": "io.sweep_study",
-    "design": "studies.vehicle_design",
     "random_response": "analyses.random_response", "white_road_response": "analyses.random_response",
     "road_for": "analyses.random_response", "road_convergence": "analyses.random_response",
     "RandomResponse": "analyses.random_response", "RoadProfile": "core.waveforms",
@@ -42,12 +41,12 @@ _PUBLIC = {
     "Record": "analyses.identification_records", "RecordError": "analyses.identification_records",
     "read_record": "io.records", "write_record": "io.records",
 }
-__all__ = sorted(_PUBLIC)
+__all__ = sorted(set(_PUBLIC) | {"design"})
 
 
 def __getattr__(name: str) -> Any:
     """Resolve a public name (or the `components` / `models` packages) on first use."""
-    if name in ("components", "models"):
+    if name in ("components", "models", "design"):      # design: a callable package
         return importlib.import_module(f".{name}", __name__)
     if name not in _PUBLIC:
         raise AttributeError(f"module 'regshock_net' has no attribute '{name}'")
@@ -58,7 +57,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_PUBLIC) | {"components", "models"})
+    return sorted(set(globals()) | set(_PUBLIC) | {"components", "models", "design"})
 
 
 if TYPE_CHECKING:       # for type checkers and editors; nothing is imported at run time
@@ -79,7 +78,7 @@ if TYPE_CHECKING:       # for type checkers and editors; nothing is imported at 
     from .io.netlist import load_netlist, loads_netlist
     from .io.records import read_record, write_record
     from .io.sweep_study import sweep
-    from .studies.vehicle_design import design
+    from . import design
     from .io.tables import write_csv
     from .sim.model import Model
     from .symbolic.state_equations import StateEquations

@@ -16,12 +16,12 @@ import pytest
 import regshock_net as rn
 from regshock_net.cli import main
 from regshock_net.core.errors import ParameterError, RegshockError
-from regshock_net.studies import design_equations as eq
-from regshock_net.studies.design_optimal import design_space, optimise, pareto_front
-from regshock_net.studies.design_performance import linear_performance, wk_gain
-from regshock_net.studies.design_spec import DesignError, load_catalogue, load_spec
-from regshock_net.studies.thesis_ch7 import TABLE_7_3, TABLE_7_4, table_7_3_row, table_7_4_row
-from regshock_net.studies.vehicle_design import design
+from regshock_net.design import equations as eq
+from regshock_net.design.optimal import design_space, optimise, pareto_front
+from regshock_net.design.performance import linear_performance, wk_gain
+from regshock_net.design.spec import DesignError, load_catalogue, load_spec
+from regshock_net.design.thesis_ch7 import TABLE_7_3, TABLE_7_4, table_7_3_row, table_7_4_row
+from regshock_net.design.vehicle_design import design
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "models" / "design_spec_ch7.yaml"

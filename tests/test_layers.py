@@ -16,7 +16,7 @@ import pytest
 import regshock_net as rn
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-LAYERS = ["core", "symbolic", "sim", "analyses", "io", "cli"]
+LAYERS = ["core", "symbolic", "sim", "analyses", "io", "design", "cli"]
 HEAVY = ("sympy", "pint", "matplotlib", "networkx", "scipy.optimize")
 
 
@@ -31,7 +31,7 @@ def test_import_linter_layers_contract_is_kept():
     out = subprocess.run([str(exe) if exe.exists() else "lint-imports", "--config", str(ROOT / "pyproject.toml")],
                          capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
-    assert "1 kept, 0 broken" in out.stdout
+    assert "2 kept, 0 broken" in out.stdout
 
 
 def test_layer_contract_would_catch_an_upward_import():
@@ -113,3 +113,33 @@ def test_unknown_top_level_name_is_an_attribute_error():
 def test_no_engine_file_is_much_over_500_lines():
     for path in (ROOT / "regshock_net").rglob("*.py"):
         assert len(path.read_text().splitlines()) <= 520, path
+
+
+def test_import_regshock_net_does_not_load_the_design_layer():
+    out = _python("import regshock_net as rn, sys; rn.simulate; rn.sweep; "
+                  "print([m for m in sys.modules if m.startswith('regshock_net.design')])")
+    assert out == "[]"
+
+
+def test_design_is_one_name_as_function_and_as_package():
+    """``rn.design(...)`` runs the chapter 7 procedure whether the package was imported first."""
+    out = _python("import regshock_net.design.spec, regshock_net as rn; "
+                  "from regshock_net.design.vehicle_design import design as run; "
+                  "print(callable(rn.design), rn.design is __import__('sys').modules['regshock_net.design'])")
+    assert out == "True True"
+
+
+def test_components_contract_would_catch_an_import_above_core(tmp_path):
+    """The forbidden contract on components/ is not vacuous: a copy of the tree in which a
+    component imports sim breaks it."""
+    import shutil
+    for part in ("regshock_net", "components", "pyproject.toml"):
+        src = ROOT / part
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / part)
+    with open(tmp_path / "components" / "macros.py", "a") as f:
+        f.write("\nfrom regshock_net.sim import model as _model  # noqa\n")
+    exe = pathlib.Path(sys.executable).with_name("lint-imports")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")} | {"PYTHONPATH": str(tmp_path)}
+    out = subprocess.run([str(exe) if exe.exists() else "lint-imports", "--config", str(tmp_path / "pyproject.toml")],
+                         capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert out.returncode != 0 and "Components use the vocabulary (core) alone BROKEN" in out.stdout, out.stdout

@@ -25,7 +25,7 @@ def _verify_count(text: str) -> int:
 
 
 def cmd_design(args) -> int:
-    from ..studies.vehicle_design import DEFAULT_CATALOGUE, design
+    from ..design.vehicle_design import DEFAULT_CATALOGUE, design
     out = output_path(args.out, "--out", args)
     if out and args.catalogue and _same(out, args.catalogue):
         raise UsageError(f"--out {out}: is the catalogue; it would be overwritten")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .design_spec import Road, Vehicle
+from .spec import Road, Vehicle
 
 __all__ = ["AbsorberValues", "netlist_text", "ROAD_NAME", "LOAD_NAME"]
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from . import design_equations as eq
-from .design_spec import Generator
+from . import equations as eq
+from .spec import Generator
 
 __all__ = ["INERTANCE_RATIO", "DAMPING_RATIO_FACTOR", "TABLE_7_3", "TABLE_7_4", "Table73Row", "table_7_3_row",
            "table_7_4_netlist", "table_7_4_row"]
@@ -96,8 +96,8 @@ def table_7_4_row(generator: Generator, zeta: float = ZETA, linear: bool = False
     """Exact periodic steady state of Table 7-4's case [W]: P_e in c_e, P_eL = eta_e P_e in the
     load (eta_e = R_L / (R_L + R_in)), P_m in c_m + c_v, and the thesis's eta_e-m =
     eta_e P_eL / (P_eL + P_m) (the formula that reproduces its column, thesis_cases item 6)."""
-    from regshock_net.analyses.results import steady_state
-    from regshock_net.io.netlist import loads_netlist
+    from ..analyses.results import steady_state
+    from ..io.netlist import loads_netlist
     row = _row(generator, zeta, printed)
     result = steady_state(loads_netlist(table_7_4_netlist(generator, zeta, linear, printed)).network)
     p_e, p_m = result.mean_power("electrical"), result.mean_power("mechanical")

@@ -12,10 +12,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Sequence
 
-from .design_constraints import Candidate, evaluate_candidate, with_performance
-from .design_netlist import netlist_text
-from .design_performance import exact_performance
-from .design_spec import DesignError, DesignSpec
+from .constraints import Candidate, evaluate_candidate, with_performance
+from .netlist import netlist_text
+from .performance import exact_performance
+from .spec import DesignError, DesignSpec
 
 __all__ = ["DesignPoint", "Evaluated", "Optimum", "design_space", "evaluate_points", "optimise", "pareto_front"]
 
@@ -136,7 +136,7 @@ def optimise(spec: DesignSpec, base: Candidate, points: Sequence[DesignPoint], *
     done = evaluate_points(list(points), evaluate, executor)
     if comfort_limit is not None and any(e.comfort is None for e in done):
         raise DesignError("the comfort limit needs a comfort value for every point; with method 'exact' the "
-                          "W_k metric comes from regshock_net.analyses.comfort, which is not available")
+                          "W_k metric comes from ..analyses.comfort, which is not available")
     ranked = sorted(done, key=lambda e: (not e.feasible, -e.power, e.candidate.worst.utilisation))
     front = [e for e in done if e.candidate.feasible and e.comfort is not None]
     return Optimum(ranked, pareto_front(front, maximise=lambda e: e.power, minimise=lambda e: e.comfort))

@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from .design_equations import QuarterCar, sine_response
-from .design_netlist import LOAD_NAME, AbsorberValues, translational_ratio
-from .design_spec import Road, Vehicle
+from .equations import QuarterCar, sine_response
+from .netlist import LOAD_NAME, AbsorberValues, translational_ratio
+from .spec import Road, Vehicle
 
 __all__ = ["Performance", "road_components", "equivalent_car", "linear_performance", "exact_performance",
            "wk_gain", "PEAK_FACTOR_RANDOM"]
@@ -53,7 +53,7 @@ def road_components(road: Road) -> list[tuple[float, float]]:
     """(amplitude [m], angular frequency [rad/s]) of each road sine."""
     if road.is_sine:
         return [(road.amplitude, 2 * math.pi * road.frequency)]
-    from regshock_net.core.waveforms import iso8608
+    from ..core.waveforms import iso8608
     wave = iso8608(road.iso_class, road.speed, road.length, road.seed)
     return [(c.amplitude, 2 * math.pi * c.frequency) for c in wave.components]
 
@@ -95,8 +95,8 @@ def exact_performance(netlist: str, vehicle: Vehicle, points: int = 801, comfort
     Peaks are the largest of `points` samples per window (plus the switching instants): for
     these smooth displacements and velocities that is within (pi / points)^2 / 2 = 8e-6 of
     the true peak at the default 801."""
-    from regshock_net.analyses.results import simulate, steady_state
-    from regshock_net.io.netlist import loads_netlist
+    from ..analyses.results import simulate, steady_state
+    from ..io.netlist import loads_netlist
     nl = loads_netlist(netlist, path="<design>")
     a = nl.analyses[0]
     result = steady_state(nl.network, points=points) if a.type == "steady_state" else \
@@ -118,7 +118,7 @@ def comfort_metric(result, name: str = "wk_rms") -> float | None:
     """COMFORT_METRICS[name](result, 'body') of regshock_net.analyses.comfort, if that module
     and metric exist (it is optional here: None otherwise)."""
     try:
-        from regshock_net.analyses.comfort import COMFORT_METRICS
+        from ..analyses.comfort import COMFORT_METRICS
     except ImportError:
         return None
     metric = COMFORT_METRICS.get(name)

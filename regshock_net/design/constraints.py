@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from . import design_equations as eq
-from .design_netlist import AbsorberValues, translational_ratio
-from .design_performance import Performance, equivalent_car, linear_performance
-from .design_spec import Bearing, DesignSpec, Flywheel, Generator, LeadScrew, MMRModule
+from . import equations as eq
+from .netlist import AbsorberValues, translational_ratio
+from .performance import Performance, equivalent_car, linear_performance
+from .spec import Bearing, DesignSpec, Flywheel, Generator, LeadScrew, MMRModule
 
 __all__ = ["Constraint", "Candidate", "evaluate_candidate", "with_performance", "OPEN_CIRCUIT"]
 

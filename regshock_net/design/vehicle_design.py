@@ -3,7 +3,7 @@ a quarter car: vibration source -> stroke -> lead screw -> MMR gear module -> ge
 flywheel and load resistance (from the damping ratio), every constraint checked with its
 equation, the best feasible catalogue combination chosen, its netlist written.
 
-    from regshock_net.studies.vehicle_design import design
+    from regshock_net.design import design
     d = design("models/design_spec_ch7.yaml", "models/catalogue_ch7.yaml")
     print(d.report()); d.write_netlist("design.yaml")
 
@@ -13,6 +13,7 @@ engaged, as the thesis's own checks assume); `verify=N` then simulates the N bes
 """
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import math
 from collections import Counter
@@ -20,15 +21,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
-from . import design_equations as eq
-from .design_constraints import Candidate, evaluate_candidate, with_performance
-from .design_netlist import netlist_text, translational_ratio
-from .design_performance import Performance, exact_performance, road_components
-from .design_spec import Catalogue, DesignError, DesignSpec, load_catalogue, load_spec
+from . import equations as eq
+from .constraints import Candidate, evaluate_candidate, with_performance
+from .netlist import netlist_text, translational_ratio
+from .performance import Performance, exact_performance, road_components
+from .spec import Catalogue, DesignError, DesignSpec, load_catalogue, load_spec
 
 __all__ = ["design", "Design", "Step", "DEFAULT_CATALOGUE"]
 
-DEFAULT_CATALOGUE = Path(__file__).resolve().parents[1] / "models" / "catalogue_ch7.yaml"
+def _shipped_models() -> Path:
+    """The folder of the shipped netlists (``regshock_net.models``), installed or editable."""
+    spec = importlib.util.find_spec("regshock_net.models")
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+DEFAULT_CATALOGUE = _shipped_models() / "catalogue_ch7.yaml"
 
 
 @dataclass
@@ -68,7 +75,7 @@ class Design:
 
     def write_netlist(self, path: str | Path, linear: bool = False) -> None:
         """Write the netlist atomically (no partial file on failure)."""
-        from regshock_net.io.files import atomic_output
+        from ..io.files import atomic_output
         with atomic_output(path, suffix=".yaml") as tmp:
             Path(tmp).write_text(self.netlist(linear))
 

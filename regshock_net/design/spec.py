@@ -10,12 +10,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from regshock_net.core.errors import RegshockError
-from regshock_net.core.units import angle_units, quantity_dimension, registry
-from regshock_net.io.netlist_context import Context, line_of
-from regshock_net.io.yaml_reader import load_yaml, load_yaml_file
+from ..core.errors import RegshockError
+from ..core.units import angle_units, quantity_dimension, registry
+from ..io.netlist_context import Context, line_of
+from ..io.yaml_reader import load_yaml, load_yaml_file
 
-from .design_equations import END_FIXITY
+from .equations import END_FIXITY
 
 __all__ = ["DesignError", "Vehicle", "Road", "Absorber", "DesignSpec", "LeadScrew", "Bearing",
            "MMRModule", "Generator", "Flywheel", "Catalogue", "load_spec", "load_catalogue",
