@@ -29,7 +29,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..core.elements import GROUND, ROTATIONAL, TRANSLATIONAL, Kind
+from ..core.elements import GROUND, ROTATIONAL, TRANSLATIONAL
+from ..core.laws import stored
 from ..core.errors import AnalysisError
 from .exact_signals import Piece, Signal, has_nan, mean, mean_square, peak, power_integrals, signal_cache, window
 from .results import Result
@@ -72,7 +73,7 @@ def _check_element(model, element: str) -> list[str]:
 
 def _spring_branch(model, element: str):
     stores = model.store_branches.get(element, [])
-    return stores[0] if len(stores) == 1 and stores[0].kind is Kind.FLOW_STORE else None
+    return stores[0] if len(stores) == 1 and stored(stores[0]) == "flow" else None
 
 
 def _load_element(model, element: str) -> str:

@@ -8,6 +8,7 @@ import sympy as sp
 
 from .elements import GROUND, Branch, Coupling, Element, Kind, check_name
 from .errors import ParameterError, RegshockError, TopologyError
+from .laws import fixes
 
 
 class Macro(Element):
@@ -318,24 +319,31 @@ def check_topology(branches: list[Branch], couplings: list[Coupling], switches: 
             raise TopologyError(f"nodes {sorted(comp)} have no path to ground (through {_describe(members)}); "
                                 f"connect one of them to ground", element=members[0].element if members else None)
     # potentials must be fixed by something other than flow sources
-    for comp in connected_components(nodes, ((b.a, b.b) for b in branches if b.kind is not Kind.FLOW_SOURCE)):
+    for comp in connected_components(nodes, ((b.a, b.b) for b in branches if fixes(b) != "flow")):
         if GROUND not in comp:
-            srcs = [b for b in branches if b.kind is Kind.FLOW_SOURCE and (b.a in comp or b.b in comp)]
+            srcs = [b for b in branches if fixes(b) == "flow" and (b.a in comp or b.b in comp)]
             raise TopologyError(f"cut-set of through sources: node(s) {sorted(comp)} are joined to the "
                                 f"rest only by through sources ({_describe(srcs)}), so their flow has "
                                 f"nowhere to go and their potential floats; add a spring, damper or "
                                 f"mass to them", element=srcs[0].element)
-    # loops made only of across sources
+    loop = across_source_loop(branches)
+    if loop:
+        raise TopologyError(f"loop of across sources {_describe(loop)}: their values would be "
+                            f"overdetermined; put an element with a flow law in the loop",
+                            element=loop[-1].element)
+
+
+def across_source_loop(branches: Iterable[Branch]) -> list[Branch] | None:
+    """The first loop made only of branches that fix their across (sources, closed ideal
+    switches), closing branch last; None if there is none."""
     src = _Forest()
     for b in branches:
-        if b.kind is Kind.ACROSS_SOURCE:
+        if fixes(b) == "across":
             path = src.path(b.a, b.b)
             if path is not None:
-                loop = path + [b]
-                raise TopologyError(f"loop of across sources {_describe(loop)}: their values would be "
-                                    f"overdetermined; put an element with a flow law in the loop",
-                                    element=b.element)
+                return path + [b]
             src.add_edge(b.a, b.b, b)
+    return None
 
 
 def as_network(obj: object) -> Network:

@@ -15,7 +15,8 @@ from typing import Any, Mapping
 import sympy as sp
 
 import regshock_net.components  # noqa: F401  (fills the element registry)
-from ..core.elements import GROUND, REGISTRY, Element, Kind, check_name
+from ..core.elements import GROUND, REGISTRY, Element, check_name
+from ..core.laws import stored
 from ..core.errors import NetlistError, ParameterError, RegshockError
 from ..core.network import Macro, Network
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
@@ -357,9 +358,9 @@ def build_element(ctx: Context, item: Any, scope: str, symbols: Mapping[str, sp.
     return el
 
 
-_STORE_UNITS = {("translational", Kind.ACROSS_STORE): "m/s", ("rotational", Kind.ACROSS_STORE): "rad/s",
-                ("electrical", Kind.ACROSS_STORE): "V", ("translational", Kind.FLOW_STORE): "N",
-                ("rotational", Kind.FLOW_STORE): "N*m", ("electrical", Kind.FLOW_STORE): "A"}
+_STORE_UNITS = {("translational", "across"): "m/s", ("rotational", "across"): "rad/s",
+                ("electrical", "across"): "V", ("translational", "flow"): "N",
+                ("rotational", "flow"): "N*m", ("electrical", "flow"): "A"}
 
 
 def _read_initial(ctx: Context, net: Network, initial: Any, parent: Any) -> None:
@@ -376,13 +377,13 @@ def _read_initial(ctx: Context, net: Network, initial: Any, parent: Any) -> None
         try:
             numeric = el.validate(env)
             stores = [b for b in el.branches(el.modes()[0] if el.switching else None, numeric)[0]
-                      if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+                      if stored(b)]
         except RegshockError:
             stores = []
         if len(stores) != 1:
             raise ctx.error(NetlistError, f"'{name}' stores no energy of its own: an initial value can only be given "
                             f"to an inerter, mass, inertia, capacitor, spring or inductor", initial, name, element=el.name)
-        unit = _STORE_UNITS.get((el.domains[0], stores[0].kind))
+        unit = _STORE_UNITS.get((el.domains[0], stored(stores[0])))
         number = ctx.numeric(value, f"initial value of '{name}'", unit, initial, name)
         try:
             net.set_initial(str(name), number)

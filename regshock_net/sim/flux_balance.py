@@ -18,34 +18,41 @@ from typing import Callable
 
 import numpy as np
 
-from ..core.elements import GROUND, Branch, Kind
+from ..core.elements import Branch
+from ..core.laws import incidence
 from ..symbolic.numeric_mode import equilibrated_pinv
-
-FINITE_ACROSS = (Kind.ACROSS_STORE, Kind.CONDUCTANCE, Kind.ACROSS_SOURCE)   # take no across impulse
+from ..symbolic.stamps import coupled_ports, flux_stamp, transformer_stamp
 
 
 def across_row(a: str, b: str, node_index: dict[str, int]) -> np.ndarray:
     """Row over the nodes of the across (or flux) difference from node a to node b."""
     r = np.zeros(len(node_index))
-    if a != GROUND:
-        r[node_index[a]] += 1.0
-    if b != GROUND:
-        r[node_index[b]] -= 1.0
+    for n, v in incidence(a, b).items():
+        r[node_index[n]] += v
     return r
 
 
-def flux_laws(system, node_index: dict[str, int], coef: Callable) -> tuple[np.ndarray, list[Branch]]:
-    """(rows over the node flux potentials, the flow stores): first no across impulse over each
-    branch of `system` with a finite across and the transformer ratios (right-hand side 0),
-    then the across impulse over each flow store, in the order returned (its Lambda);
-    coef(expression) is its number."""
-    rows = [across_row(b.a, b.b, node_index) for b in system.branches if b.kind in FINITE_ACROSS]
-    for c in system.couplings:
-        p1, p2 = system.by_name[c.port1], system.by_name[c.port2]
-        rows.append(across_row(p2.a, p2.b, node_index) - coef(c.ratio) * across_row(p1.a, p1.b, node_index))
-    stores = [b for b in system.branches if b.kind is Kind.FLOW_STORE]
-    rows += [across_row(b.a, b.b, node_index) for b in stores]
-    return np.array(rows).reshape(len(rows), len(node_index)), stores
+def flux_laws(system, node_index: dict[str, int], coef: Callable
+              ) -> tuple[np.ndarray, list[Branch], np.ndarray]:
+    """(rows over the node flux potentials, the flow stores, their laws' coefficients): first
+    no across impulse over each branch of `system` whose across stays bounded and the
+    transformer ratios (right-hand side 0), then each flow store's across impulse
+    (``flux_stamp``: across Lambda + rate (y - x-) = 0), in the order returned, each row times
+    its `across` coefficient; the third item is each store's `rate`. coef(expression) is its
+    number."""
+    laws = {b.name: flux_stamp(b) for b in system.branches if b.kind is not None}
+    bounded = [b for b in system.branches if laws.get(b.name) and laws[b.name].form == "none"]
+    rows = [across_row(b.a, b.b, node_index) for b in bounded]
+    for p1, p2, ratio in coupled_ports(system.couplings, system.by_name):
+        across, _ = transformer_stamp(p1, p2, coef(ratio))
+        r = np.zeros(len(node_index))
+        for (_, n), v in across.items():
+            r[node_index[n]] += v
+        rows.append(r)
+    stores = [b for b in system.branches if laws.get(b.name) and laws[b.name].form == "store"]
+    rows += [coef(laws[b.name].across) * across_row(b.a, b.b, node_index) for b in stores]
+    rates = np.array([coef(laws[b.name].rate) for b in stores], dtype=float)
+    return np.array(rows).reshape(len(rows), len(node_index)), stores, rates
 
 
 @dataclass
@@ -57,7 +64,7 @@ class FluxBalance:
     solve: np.ndarray            # pseudo-inverse of A
     A: np.ndarray
     stores: list[Branch]         # the flow stores, the order of y
-    coefs: np.ndarray            # C of each
+    rates: np.ndarray            # each store's rate coefficient in its law (-C)
     n_laws: int                  # rows before the dependency rows (right-hand side 0 or -C x-)
     rest: np.ndarray             # (dependent, dim): each dependency's row over z without the flow states
 
@@ -66,7 +73,7 @@ class FluxBalance:
         their own jump, the inputs; the flow states 0); None where no y obeys every law."""
         rhs = np.zeros(self.A.shape[0])
         n_stores = len(self.stores)
-        rhs[self.n_laws - n_stores:self.n_laws] = -self.coefs * before
+        rhs[self.n_laws - n_stores:self.n_laws] = self.rates * before
         rhs[self.n_laws:] = self.rest @ z_rest
         u = self.solve @ rhs
         if np.linalg.norm(self.A @ u - rhs) > 1e-9 * max(np.linalg.norm(rhs), 1e-300):
@@ -78,16 +85,15 @@ def flux_balance(system, node_index: dict[str, int], coef: Callable, dependent: 
                  ) -> FluxBalance:
     """The balance of a mode: `dependent` lists (index of the flow store in ``flux_laws``' order,
     its coefficients over every flow store (F,), its row over z without them)."""
-    laws, stores = flux_laws(system, node_index, coef)
+    laws, stores, rates = flux_laws(system, node_index, coef)
     N, F = len(node_index), len(stores)
-    coefs = np.array([coef(b.coef) for b in stores], dtype=float)
     A = np.zeros((laws.shape[0] + len(dependent), N + F))
     A[:laws.shape[0], :N] = laws
     first = laws.shape[0] - F
-    A[first + np.arange(F), N + np.arange(F)] = -coefs
+    A[first + np.arange(F), N + np.arange(F)] = rates
     for k, (d, over_stores, _) in enumerate(dependent):
         A[laws.shape[0] + k, N:] = -over_stores
         A[laws.shape[0] + k, N + d] += 1.0
     rest = np.array([r for _, _, r in dependent]).reshape(len(dependent), -1)
     solve = equilibrated_pinv(A)
-    return FluxBalance(solve, A, stores, coefs, laws.shape[0], rest)
+    return FluxBalance(solve, A, stores, rates, laws.shape[0], rest)

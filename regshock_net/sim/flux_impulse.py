@@ -11,7 +11,6 @@ from typing import Mapping
 
 import numpy as np
 
-from ..core.elements import Kind
 from .flux_balance import across_row, flux_laws
 from .model import Model, ModeKey
 
@@ -22,8 +21,8 @@ def flow_store_jumps(model: Model, key: ModeKey, before: Mapping[str, float], af
     of the flow stores' size, judged in energy, C (x+ - x-)^2 > rel^2 sum C (x-^2 + x+^2), so
     that rounding left in a store the cut-set fixes at zero (1e-17 beside currents of 1 A)
     does not read as a jump, whatever the stores' units."""
-    stores = [(b, model.coef(b.coef), before.get(b.name, 0.0), after.get(b.name, 0.0))
-              for b in model.system(key).branches if b.kind is Kind.FLOW_STORE]
+    _, branches, rates = flux_laws(model.system(key), model.node_index, model.coef)
+    stores = [(b, -rate, before.get(b.name, 0.0), after.get(b.name, 0.0)) for b, rate in zip(branches, rates)]
     energy = sum(abs(c) * (x0 * x0 + x1 * x1) for _, c, x0, x1 in stores)
     return {b.name: c * (x1 - x0) for b, c, x0, x1 in stores
             if abs(c) * (x1 - x0) ** 2 > rel * rel * energy}
@@ -34,7 +33,7 @@ def switch_flux(model: Model, key: ModeKey, jumps: Mapping[str, float], switches
     (open ones) in mode `key` when the flow stores jump by `jumps`: the minimum-norm node flux
     potentials (a group of nodes that no law ties to the rest floats; its offset is taken as
     small as the laws allow). {} where the jumps are inconsistent with the laws."""
-    A, stores = flux_laws(model.system(key), model.node_index, model.coef)
+    A, stores, _ = flux_laws(model.system(key), model.node_index, model.coef)
     if not A.shape[0]:
         return {}
     c = np.zeros(A.shape[0])

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..core.elements import GROUND, Branch, Coupling, Kind
+from ..core.elements import GROUND, Branch, Coupling
+from ..core.laws import fixes, stored
 
 
 class _UnionFind:
@@ -62,7 +63,7 @@ def switch_clusters(branches: list[Branch], couplings: list[Coupling], switches:
     pin = _UnionFind()                       # nodes whose potential difference is fixed
     pin.find(GROUND)
     for b in branches:
-        if b.kind is Kind.ACROSS_SOURCE and b.element not in switch_set:
+        if fixes(b) == "across" and b.element not in switch_set:
             pin.union(b.a, b.b)
     changed = True
     while changed:                           # a transformer with one side fixed fixes the other
@@ -85,7 +86,7 @@ def switch_clusters(branches: list[Branch], couplings: list[Coupling], switches:
         for r in roots[:1]:
             link.find(r)
     for b in branches:
-        if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE, Kind.CONDUCTANCE) or b.element in switch_set:
+        if (b.kind is not None and fixes(b) is None) or b.element in switch_set:     # stores, conductances
             join((b.a, b.b))
     for c in couplings:
         p1, p2 = by_name.get(c.port1), by_name.get(c.port2)
@@ -107,5 +108,5 @@ def switch_clusters(branches: list[Branch], couplings: list[Coupling], switches:
         nodes = [n for b in branches if b.element == name for n in (b.a, b.b)]
         of_switch[name] = cluster_of(nodes, f"#switch:{name}")
     of_store = {b.name: cluster_of((b.a, b.b), "") for b in branches
-                if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)}
+                if stored(b)}
     return Clusters(of_switch, of_store)

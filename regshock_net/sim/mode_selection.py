@@ -26,7 +26,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from ..core.elements import Kind
+from ..core.laws import store_quantity, stored
 from ..core.errors import TopologyError
 from .model import AugmentedMode, Model, ModeKey
 
@@ -130,9 +130,9 @@ def _carry(model: Model, key: ModeKey) -> _Carry:
         independent = {b.name for b in aug.system.states}
         dep, names, rows, terms = [], [], [], []
         for b in aug.system.branches:
-            if b.kind not in (Kind.ACROSS_STORE, Kind.FLOW_STORE) or b.name in independent:
+            if not stored(b) or b.name in independent:
                 continue
-            quantity = f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"
+            quantity = store_quantity(b)
             row = aug.output(quantity)
             if np.isnan(row).any():
                 continue

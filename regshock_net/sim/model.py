@@ -14,9 +14,10 @@ from typing import Mapping
 import numpy as np
 import sympy as sp
 
-from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
+from ..core.elements import GROUND, Branch, Element, constant_waveform
 from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
+from ..core.laws import incidence, store_quantity, stored
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .flux_balance import flux_balance
@@ -24,6 +25,7 @@ from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
 from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
+from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
 PROPAGATORS = 64  # propagators kept per network (``AugmentedMode.propagator``)
@@ -214,7 +216,7 @@ class Model:
         cache = self.__dict__.setdefault("_flux_systems", {})
         if key not in cache:
             sysm, aug = self.system(key), self.augmented(key)
-            stores = [b for b in sysm.branches if b.kind is Kind.FLOW_STORE]
+            stores = [b for b in sysm.branches if stored(b) == "flow"]
             index = {b.name: i for i, b in enumerate(stores)}
             flow_states = [(j, index[b.name]) for j, b in enumerate(sysm.states) if b.name in index]
             positions = np.array([j for j, _ in flow_states], dtype=int)
@@ -244,48 +246,39 @@ class Model:
         if key in cache:
             return cache[key]
         sysm = self.system(key)
-        br = [b for b in sysm.branches if b.kind in (Kind.ACROSS_STORE, Kind.ACROSS_SOURCE) or b.kind is None]
+        laws = {b.name: impulse_stamp(b) for b in sysm.branches if b.kind is not None}
+        br = [b for b in sysm.branches if b.kind is None or laws[b.name] is not None]
         N = len(self.nodes)
-        col = {b.name: N + i for i, b in enumerate(br)}
+        col = {("e", n): i for n, i in self.node_index.items()} | {("P", b.name): N + i for i, b in enumerate(br)}
         rows: list[np.ndarray] = []
         store_terms, source_terms = [], []
 
-        def across(b: Branch) -> np.ndarray:
+        def dense(row: dict) -> np.ndarray:
             r = np.zeros(N + len(br))
-            if b.a != GROUND:
-                r[self.node_index[b.a]] += 1
-            if b.b != GROUND:
-                r[self.node_index[b.b]] -= 1
+            for lab, v in row.items():
+                r[col[lab]] += v
             return r
         for n in self.nodes:                      # impulse KCL
-            r = np.zeros(N + len(br))
-            for b in br:
-                if b.a == n:
-                    r[col[b.name]] += 1
-                if b.b == n:
-                    r[col[b.name]] -= 1
-            rows.append(r)
+            rows.append(dense({("P", b.name): v for b in br for m, v in incidence(b.a, b.b).items() if m == n}))
         for b in br:
-            if b.kind is Kind.ACROSS_STORE:       # P = C (u+ - u-)
-                r = -self.coef(b.coef) * across(b)
-                r[col[b.name]] += 1
-                store_terms.append((len(rows), b.name, -self.coef(b.coef)))
-                rows.append(r)
-            elif b.kind is Kind.ACROSS_SOURCE:
-                source_terms.append((len(rows), self.exo.row(b.signal.channel, b.signal.order) * self.coef(b.signal.scale)))
-                rows.append(across(b))
-        for c in sysm.couplings:
-            p1, p2 = sysm.by_name[c.port1], sysm.by_name[c.port2]
-            n = self.coef(c.ratio)
-            rows.append(across(p2) - n * across(p1))
-            r = np.zeros(N + len(br))
-            r[col[p1.name]] = 1
-            r[col[p2.name]] = n
-            rows.append(r)
+            law = laws.get(b.name)
+            if law is None:
+                continue
+            if law.form == "store":               # flow P + rate (u+ - u-) = 0
+                rate = self.coef(law.rate)
+                store_terms.append((len(rows), b.name, rate))
+                rows.append(dense(merge({("P", b.name): law.flow}, scaled(across_of(b), rate))))
+            else:                                 # across u+ = signal s
+                source_terms.append((len(rows), self.exo.row(b.signal.channel, b.signal.order)
+                                     * law.signal * self.coef(b.signal.scale)))
+                rows.append(dense(scaled(across_of(b), law.across)))
+        for p1, p2, ratio in coupled_ports(sysm.couplings, sysm.by_name):
+            rows += [dense(r) for r in transformer_stamp(p1, p2, self.coef(ratio), flow_label="P")]
         A = np.array(rows)
         solve = equilibrated_pinv(A) if rows else np.zeros((N, 0))
-        states = [(across(b), None) if b.kind is Kind.ACROSS_STORE else (None, b.name) for b in sysm.states]
-        impulses = [(b.name, col[b.name]) for b in br if b.kind is Kind.ACROSS_SOURCE]
+        states = [(dense(across_of(b)), None) if stored(b) == "across" else (None, b.name)
+                  for b in sysm.states]
+        impulses = [(b.name, col[("P", b.name)]) for b in br if laws.get(b.name) and laws[b.name].form == "across"]
         cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses, A)
         return cache[key]
 
@@ -304,7 +297,7 @@ class Model:
         """Element -> its energy-store branches (switches store nothing, so every mode has these)."""
         out = {}
         for el in self.elements:
-            st = [b for b in self.default_branches(el) if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE)]
+            st = [b for b in self.default_branches(el) if stored(b)]
             if st:
                 out[el.name] = st
         return out
@@ -384,9 +377,9 @@ class AugmentedMode:
         """(store branch names, their rows over z: across of across stores, flow of flow stores)."""
         names, rows = [], []
         for b in self.system.branches:
-            if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
+            if stored(b):
                 names.append(b.name)
-                rows.append(self.output(f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}"))
+                rows.append(self.output(store_quantity(b)))
         return names, (np.array(rows) if rows else np.zeros((0, self.dim)))
 
     @cached_property

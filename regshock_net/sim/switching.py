@@ -13,7 +13,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..core.elements import Kind
+from ..core.laws import energy_coefficient, stored
 from ..core.errors import SimulationError, TopologyError
 from .interaction import switch_clusters
 from .event_location import EventLocator
@@ -305,8 +305,8 @@ class SwitchingLogic:
         z = np.concatenate([x, np.zeros(len(self.model.nodes)), xi])
         after = self.model.store_values(key, z)
         reach = float(np.abs(potentials).max(initial=0.0))
-        momentum = sum(abs(self.model.coef(b.coef)) * (abs(stores.get(b.name, 0.0)) + abs(v) + reach)
-                       for b in aug.system.branches if b.kind is Kind.ACROSS_STORE
+        momentum = sum(abs(self.model.coef(energy_coefficient(b))) * (abs(stores.get(b.name, 0.0)) + abs(v) + reach)
+                       for b in aug.system.branches if stored(b) == "across"
                        for v in [after.get(b.name, 0.0)])
         scale = ZERO * (momentum + max((abs(p) for p in impulses.values()), default=0.0)) + 1e-300
         gs = self.guards(key)

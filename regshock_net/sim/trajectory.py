@@ -10,7 +10,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..core.elements import Kind
+from ..core.laws import energy_coefficient, fixes, store_quantity, stored
 from ..core.errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
@@ -77,10 +77,8 @@ class Trajectory:
                 if what == "power":
                     total += (np.nan_to_num(aug.output(f"{b.name}.flow")) @ Z) * \
                         (np.nan_to_num(aug.output(f"{b.name}.across")) @ Z)
-                elif b.kind is Kind.ACROSS_STORE:
-                    total += 0.5 * self.model.coef(b.coef) * (aug.output(f"{b.name}.across") @ Z) ** 2
-                elif b.kind is Kind.FLOW_STORE:
-                    total += 0.5 * self.model.coef(b.coef) * (aug.output(f"{b.name}.flow") @ Z) ** 2
+                elif stored(b):
+                    total += 0.5 * self.model.coef(energy_coefficient(b)) * (aug.output(store_quantity(b)) @ Z) ** 2
             return total
         return self._linear_row(aug, name) @ Z
 
@@ -324,7 +322,7 @@ def _power_rows(aug: AugmentedMode) -> _PowerRows:
         cache["power"] = _PowerRows(
             keep, F[:, keep], U[:, keep], [b.element for b in brs],
             np.array([b.dissipative for b in brs], dtype=bool),
-            np.array([not b.dissipative and b.kind in (Kind.ACROSS_SOURCE, Kind.FLOW_SOURCE) for b in brs],
+            np.array([not b.dissipative and fixes(b) is not None for b in brs],
                      dtype=bool))
     return cache["power"]
 
@@ -338,10 +336,9 @@ def _stored_rows(aug: AugmentedMode, model: Model) -> _StoredRows:
         for g, element in enumerate(model.store_branches):
             prefix = element + "."
             for b in aug.system.branches:
-                if b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE) and (b.element == element or
-                                                                       b.element.startswith(prefix)):
+                if stored(b) and (b.element == element or b.element.startswith(prefix)):
                     pick.append(index[b.name])
-                    half.append(0.5 * model.coef(b.coef))
+                    half.append(0.5 * model.coef(energy_coefficient(b)))
                     group.append(g)
         cache["stored"] = _StoredRows(np.array(pick, dtype=int), np.array(half, dtype=float),
                                       np.array(group, dtype=int), len(model.store_branches))

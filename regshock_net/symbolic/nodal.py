@@ -22,11 +22,13 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import sympy as sp
 from sympy.polys.matrices.dense import ddm_idet
 
-from ..core.elements import GROUND, Branch, Coupling, Kind
+from ..core.elements import GROUND, Branch, Coupling
 from ..core.errors import AnalysisError
 from ..core.expressions import as_sympy
-from ..core.network import DisjointSets, connected_components
+from ..core.laws import incidence
+from ..core.network import across_source_loop
 from .nodal_numeric import laurent_system
+from .stamps import across_of, coupled_ports, floating_groups, laplace_stamp, scaled, transformer_stamp
 
 S = sp.Symbol("s")
 K_NUM = sp.QQ.frac_field(S, sp.pi)   # the field of bound responses
@@ -332,41 +334,32 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
     for b in branches:
         if b.a == b.b:
             raise AnalysisError(f"element '{b.element}' has both terminals on node '{b.a}'")
-    # floating groups: node levels that nothing but through sources ties to ground
-    group_of: dict[str, int] = {}
-    groups: list[list[str]] = []
-    for comp in connected_components(nodes + [GROUND],
-                                     ((b.a, b.b) for b in branches if b.kind is not Kind.FLOW_SOURCE)):
-        if GROUND not in comp:
-            groups.append(sorted(comp, key=nodes.index))
-            for n in comp:
-                group_of[n] = len(groups) - 1
-    # loops of across sources (a zeroed one is a short) leave their flows undetermined
-    sg = DisjointSets()
-    for b in branches:
-        if b.kind is Kind.ACROSS_SOURCE:
-            if sg.connected(b.a, b.b):
-                raise AnalysisError(f"loop of across sources through '{b.element}' (zeroed sources are "
-                                    f"shorts): the flows in it are undetermined")
-            sg.union(b.a, b.b)
+    groups = floating_groups(nodes, branches)     # levels that nothing but flow sources fix
+    group_of = {n: gi for gi, g in enumerate(groups) for n in g}
+    loop = across_source_loop(branches)           # a zeroed across source is a short
+    if loop:
+        raise AnalysisError(f"loop of across sources through '{loop[-1].element}' (zeroed sources are "
+                            f"shorts): the flows in it are undetermined")
 
     def source_value(b: Branch):
         if drive is not None and b.signal is not None and b.signal.channel == drive:
             return as_sympy(b.signal.scale) * S ** b.signal.order
         return sp.Integer(0)
 
+    laws = {b.name: laplace_stamp(b, S) for b in branches if b.kind is not None}
     inj = {n: as_sympy(v) for n, v in (inject or {}).items() if n != GROUND}
     net = [sp.Integer(0)] * len(groups)
     for n, v in inj.items():
         if n in group_of:
             net[group_of[n]] += v
     for b in branches:
-        if b.kind is Kind.FLOW_SOURCE:
-            val = source_value(b)          # the flow a -> b through the source is -val
+        law = laws.get(b.name)
+        if law is not None and law.form != "across":      # the flow a -> b it sets, injected at b
+            val = law.source * source_value(b)
             if b.a in group_of:
-                net[group_of[b.a]] += val
+                net[group_of[b.a]] -= val
             if b.b in group_of:
-                net[group_of[b.b]] -= val
+                net[group_of[b.b]] += val
     for gi, v in enumerate(net):
         if sp.simplify(v) != 0:
             raise AnalysisError(f"node(s) {', '.join(groups[gi])} are joined to the rest only through "
@@ -374,7 +367,7 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
                                 f"(the response is infinite)")
 
     idx = {("e", n): i for i, n in enumerate(nodes)}
-    flow_branches = [b for b in branches if b.kind is Kind.ACROSS_SOURCE or b.kind is None]
+    flow_branches = [b for b in branches if b.kind is None or laws[b.name].form == "across"]
     for b in flow_branches:
         idx[("f", b.name)] = len(idx)
     rows: dict[int, dict[int, Any]] = {}
@@ -391,34 +384,24 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
     def kcl(n):
         return None if n == GROUND or n in pinned else idx[("e", n)]
 
-    admittance = {}
+    admittance = {name: law.admittance for name, law in laws.items() if law.form == "admittance"}
     for b in branches:
-        if b.kind is Kind.ACROSS_STORE:
-            admittance[b.name] = as_sympy(b.coef) * S
-        elif b.kind is Kind.FLOW_STORE:
-            admittance[b.name] = 1 / (as_sympy(b.coef) * S)
-        elif b.kind is Kind.CONDUCTANCE:
-            admittance[b.name] = as_sympy(b.coef)
-    for b in branches:
-        if b.name in admittance:
-            y = admittance[b.name]
-            for n, sn in ((b.a, 1), (b.b, -1)):
+        law = laws.get(b.name)
+        ends = incidence(b.a, b.b)
+        if law is not None and law.form != "across":      # f = Y u + w: w's share of KCL moves right
+            y, w = law.admittance, law.source * source_value(b)
+            for n, sn in ends.items():
                 r = kcl(n)
                 if r is None:
                     continue
-                for m, sm in ((b.a, 1), (b.b, -1)):
-                    if m != GROUND:
+                for m, sm in ends.items():
+                    if y != 0:
                         add(r, idx[("e", m)], sn * sm * y)
-        elif b.kind is Kind.FLOW_SOURCE:
-            val = source_value(b)
-            if val != 0:
-                for n, sn in ((b.a, 1), (b.b, -1)):
-                    r = kcl(n)
-                    if r is not None:
-                        addrhs(r, sn * val)
+                if w != 0:
+                    addrhs(r, -sn * w)
         else:
             col = idx[("f", b.name)]
-            for n, sn in ((b.a, 1), (b.b, -1)):
+            for n, sn in ends.items():
                 r = kcl(n)
                 if r is not None:
                     add(r, col, sn)
@@ -429,30 +412,23 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
     for n in pinned:
         add(idx[("e", n)], idx[("e", n)], 1)
 
-    def across_row(r, a, b, coef):
-        if a != GROUND:
-            add(r, idx[("e", a)], coef)
-        if b != GROUND:
-            add(r, idx[("e", b)], -coef)
+    def put(r, row: dict):
+        for lab, v in row.items():
+            add(r, idx[lab], v)
 
     for b in flow_branches:
-        if b.kind is Kind.ACROSS_SOURCE:
+        law = laws.get(b.name)
+        if law is not None:                                  # across * u = source S
             r = idx[("f", b.name)]
-            across_row(r, b.a, b.b, 1)
-            val = source_value(b)
+            put(r, scaled(across_of(b), law.across_coef))
+            val = law.source * source_value(b)
             if val != 0:
                 addrhs(r, val)
     coupled = set()
-    for c in couplings:
-        p1, p2 = by_name.get(c.port1), by_name.get(c.port2)
-        if p1 is None or p2 is None:
-            continue
-        n_ratio = as_sympy(c.ratio)
-        r1, r2 = idx[("f", p1.name)], idx[("f", p2.name)]
-        across_row(r1, p2.a, p2.b, 1)           # u2 - n u1 = 0
-        across_row(r1, p1.a, p1.b, -n_ratio)
-        add(r2, r1, 1)                          # f1 + n f2 = 0
-        add(r2, r2, n_ratio)
+    for p1, p2, ratio in coupled_ports(couplings, by_name):
+        across_row, flow_row = transformer_stamp(p1, p2, as_sympy(ratio))
+        put(idx[("f", p1.name)], across_row)                 # u2 - n u1 = 0
+        put(idx[("f", p2.name)], flow_row)                   # f1 + n f2 = 0
         coupled |= {p1.name, p2.name}
     for b in flow_branches:
         if b.kind is None and b.name not in coupled:
@@ -490,8 +466,8 @@ def nodal_equations(branches: Sequence[Branch], couplings: Sequence[Coupling], n
                     acc(idx[("e", br.a)], y)
                 if br.b != GROUND:
                     acc(idx[("e", br.b)], -y)
-            elif br.kind is Kind.FLOW_SOURCE:
-                forms.append(("const", -sign * source_value(br)))
+            elif br.name in laws and laws[br.name].form == "flow":
+                forms.append(("const", sign * laws[br.name].source * source_value(br)))
                 continue
             else:
                 acc(idx[("f", br.name)], 1)

@@ -27,13 +27,14 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from ..core.elements import GROUND, Branch, Coupling, Kind
+from ..core.elements import GROUND, Branch, Coupling
 from ..core.errors import TopologyError
 from ..core.expressions import as_sympy
-from ..core.network import connected_components
+from ..core.laws import fixes, incidence, law_of, store_quantity, stored
 from .elimination import SingularSystem, SparseElimination
 from .numeric_code import numeric_function
 from .numeric_mode import KinematicRows, NumericMode, solve_mode
+from .stamps import floating_groups, merge, time_stamp, transformer_stamp
 
 Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
 
@@ -79,17 +80,10 @@ class ModeSystem:
 
     # --- structure -------------------------------------------------------------------------
     def _incidence_row(self, b: Branch) -> dict[int, int]:
-        row = {}
-        if b.a != GROUND:
-            row[self.node_index[b.a]] = 1
-        if b.b != GROUND:
-            row[self.node_index[b.b]] = row.get(self.node_index[b.b], 0) - 1
-        return row
+        return {self.node_index[n]: v for n, v in incidence(b.a, b.b).items()}
 
     def _floating_groups(self) -> None:
-        comps = connected_components(self.nodes + [GROUND],
-                                     ((b.a, b.b) for b in self.branches if b.kind is not Kind.FLOW_SOURCE))
-        self.groups: list[list[str]] = [sorted(c, key=self.nodes.index) for c in comps if GROUND not in c]
+        self.groups: list[list[str]] = floating_groups(self.nodes, self.branches)
         self.floating = {n: i for i, c in enumerate(self.groups) for n in c}
 
     def _signal_linear(self, b: Branch, sign: int = 1) -> Linear:
@@ -103,11 +97,10 @@ class ModeSystem:
         N = len(self.nodes)
         # pivots (dependent stores) fall on the leftmost columns: list floating inerters before
         # grounded masses so that masses stay states
-        caps = sorted((b for b in self.branches if b.kind is Kind.ACROSS_STORE),
-                      key=lambda b: GROUND in (b.a, b.b))
-        inds = [b for b in self.branches if b.kind is Kind.FLOW_STORE]
-        esrc = [b for b in self.branches if b.kind is Kind.ACROSS_SOURCE]
-        fsrc = [b for b in self.branches if b.kind is Kind.FLOW_SOURCE]
+        caps = sorted((b for b in self.branches if stored(b) == "across"), key=lambda b: GROUND in (b.a, b.b))
+        inds = [b for b in self.branches if stored(b) == "flow"]
+        esrc = [b for b in self.branches if fixes(b) == "across"]
+        fsrc = [b for b in self.branches if fixes(b) == "flow"]
 
         def vec(row: dict[int, Any], scale=1) -> list:
             v = [0] * N
@@ -125,8 +118,7 @@ class ModeSystem:
             rows.append(v)
         cap_rel = _relations(rows, len(caps), len(caps) + len(esrc))
         # flow side: columns of KCL whose flows stay free
-        free_cols = [vec(self._incidence_row(b)) for b in self.branches
-                     if b.kind in (Kind.CONDUCTANCE, Kind.ACROSS_STORE, Kind.ACROSS_SOURCE)]
+        free_cols = [vec(self._incidence_row(b)) for b in self.branches if b.kind is not None and law_of(b).flow_is_free]
         for c in self.couplings:
             v = vec(self._incidence_row(self.by_name[c.port2]))
             for i, x in self._incidence_row(self.by_name[c.port1]).items():
@@ -181,70 +173,23 @@ class ModeSystem:
         self.unknown_index = {u: i for i, u in enumerate(unknowns)}
         knowns: dict[Label, int] = {("x", i): i for i in range(len(self.states))}
         eqs: list[tuple[dict, dict]] = []   # ({unknown: coef}, {known: coef}) meaning lhs = rhs
-
-        def across(b: Branch) -> dict:
-            d = {}
-            if b.a != GROUND:
-                d[("e", b.a)] = 1
-            if b.b != GROUND:
-                d[("e", b.b)] = d.get(("e", b.b), 0) - 1
-            return d
-
-        def scaled(d: dict, c) -> dict:
-            return {k: c * v for k, v in d.items()}
-
-        def merge(*ds: dict) -> dict:
-            out: dict = {}
-            for d in ds:
-                for k, v in d.items():
-                    out[k] = out.get(k, 0) + v
-            return out
-
-        def derivative(lin: Linear) -> tuple[dict, dict]:
-            """d/dt of a linear combination of knowns: (unknown part, known part)."""
-            unk, kn = {}, {}
-            for lab, c in lin.terms.items():
-                if lab[0] == "x":
-                    unk[("d", lab[1])] = c
-                elif lab[0] == "w":
-                    kn[("w", lab[1], lab[2] + 1)] = c
-            return unk, kn
-
         dropped = {g[0] for g in self.groups}
-        for n in self.nodes:
+        for n in self.nodes:                # KCL: the flows leaving each node sum to zero
             if n in dropped:
                 continue
-            row = {}
-            for b in self.branches:
-                if b.a == n:
-                    row[("f", b.name)] = row.get(("f", b.name), 0) + 1
-                if b.b == n:
-                    row[("f", b.name)] = row.get(("f", b.name), 0) - 1
-            eqs.append((row, {}))
+            eqs.append((merge(*({("f", b.name): v} for b in self.branches
+                                for m, v in incidence(b.a, b.b).items() if m == n)), {}))
         for gi, g in enumerate(self.groups):
             eqs.append(({("e", g[0]): 1}, {("c", gi): 1}))
         for b in self.branches:
-            f = {("f", b.name): 1}
-            if b.kind is Kind.CONDUCTANCE:
-                offset = scaled(self._signal_linear(b).terms, -b.coef) if b.signal else {}
-                eqs.append((merge(f, scaled(across(b), -b.coef)), offset))
-            elif b.kind is Kind.ACROSS_SOURCE:
-                eqs.append((across(b), self._signal_linear(b).terms))
-            elif b.kind is Kind.FLOW_SOURCE:
-                eqs.append((f, self._signal_linear(b, -1).terms))
-            elif b.kind in (Kind.ACROSS_STORE, Kind.FLOW_STORE):
-                st = self.store_of[b.name]
-                level, rate = (across(b), f) if b.kind is Kind.ACROSS_STORE else (f, across(b))
-                if st.state is not None:
-                    eqs.append((level, {("x", st.state): 1}))
-                    eqs.append((merge(rate, {("d", st.state): -b.coef}), {}))
-                else:
-                    unk, kn = derivative(st.value)
-                    eqs.append((merge(rate, scaled(unk, -b.coef)), scaled(kn, b.coef)))
+            if b.kind is None:
+                continue                    # a transformer port: its law is its coupling
+            signal = self._signal_linear(b).terms if b.signal else {}
+            st = self.store_of.get(b.name)
+            rate = _derivative(st.value) if st is not None and st.state is None else None
+            eqs += time_stamp(b, signal, st.state if st is not None else None, rate)
         for c in self.couplings:
-            p1, p2 = self.by_name[c.port1], self.by_name[c.port2]
-            eqs.append((merge(across(p2), scaled(across(p1), -c.ratio)), {}))
-            eqs.append(({("f", p1.name): 1, ("f", p2.name): c.ratio}, {}))
+            eqs += [(row, {}) for row in transformer_stamp(self.by_name[c.port1], self.by_name[c.port2], c.ratio)]
         if len(eqs) != len(unknowns):
             raise TopologyError(f"internal: {len(eqs)} equations for {len(unknowns)} unknowns")
         for _, kn in eqs:
@@ -268,7 +213,7 @@ class ModeSystem:
         return len(self.states)
 
     def state_names(self) -> list[str]:
-        return [f"{b.name}.{'across' if b.kind is Kind.ACROSS_STORE else 'flow'}" for b in self.states]
+        return [store_quantity(b) for b in self.states]
 
     def input_labels(self) -> list[Label]:
         return [k for k in self.known_labels if k[0] == "w"]
@@ -354,6 +299,17 @@ class ModeSystem:
             for k, v in row.items():
                 T[i, k] = v
         return T
+
+
+def _derivative(lin: Linear) -> tuple[dict, dict]:
+    """d/dt of a linear combination of knowns: (unknown part, known part)."""
+    unk, kn = {}, {}
+    for lab, c in lin.terms.items():
+        if lab[0] == "x":
+            unk[("d", lab[1])] = c
+        elif lab[0] == "w":
+            kn[("w", lab[1], lab[2] + 1)] = c
+    return unk, kn
 
 
 def _field_matrix(M: sp.Matrix):

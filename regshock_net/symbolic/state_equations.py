@@ -8,7 +8,8 @@ from typing import Mapping
 import sympy as sp
 
 from ..core.expressions import as_sympy
-from ..core.elements import ELECTRICAL, ROTATIONAL, Kind
+from ..core.elements import ELECTRICAL, ROTATIONAL
+from ..core.laws import stored
 from .reduction import ModeSystem
 
 _ACROSS = {ROTATIONAL: r"\omega", ELECTRICAL: "V"}
@@ -55,7 +56,7 @@ class StateEquations:
 
 def _state_symbol(domain: str, branch) -> sp.Symbol:
     name = branch.name
-    if branch.kind is Kind.ACROSS_STORE:
+    if stored(branch) == "across":
         return sp.Symbol(f"{_ACROSS.get(domain, 'v')}_{{{name}}}")
     return sp.Symbol(f"{_FLOW.get(domain, 'F')}_{{{name}}}")
 
