@@ -1,6 +1,6 @@
-"""Switching elements with exact complementarity semantics (DESIGN section 4).
+"""Switching elements with exact complementarity semantics (DESIGN section 4), each declared
+through the switch protocol (``regshock_net.core.switch``):
 
-In each state a switch stamps linear branches; its guards say how long the state holds:
 - diode [anode, cathode] (v_f, r_on): on -> u = v_f + r_on i, guard i >= 0; off -> open,
   guard v_f - u >= 0.
 - sprag_clutch [driving, driven]: the rotational one-way clutch, a diode with v_f = r_on = 0:
@@ -11,56 +11,17 @@ In each state a switch stamps linear branches; its guards say how long the state
 """
 from __future__ import annotations
 
-from regshock_net.core.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Element, Guard, Kind,
-                                   Param, Signal, constant_channel, register)
+from regshock_net.core.elements import ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Param, register
+from regshock_net.core.switch import AcrossLaw, FlowLaw, Guard, Open, Switch, SwitchState
 
 
-class OneWaySwitch(Element):
-    """Ideal one-way element between a (anode / driving) and b (cathode / driven)."""
+class OneWaySwitch(Switch):
+    """Ideal one-way element between a (anode / driving) and b (cathode / driven): the
+    complementary pair flow >= 0 (on) and level - u >= 0 (off)."""
     terminals = ("a", "b")
-    switching = True
-
-    def modes(self):
-        return ("on", "off")
-
-    def conducting_states(self):
-        return {"on"}
-
-    def rest_state(self):
-        return "off"
-
-    def pivot(self, state, guard):
-        return "off" if state == "on" else "on"
-
-    def _drop(self, numeric) -> tuple[float, float]:
-        return numeric.get("v_f", 0.0), numeric.get("r_on", 0.0)
-
-    def _has_drop(self) -> bool:
-        return any(p.name == "v_f" for p in self.params)
-
-    def constant_inputs(self, numeric):
-        return {constant_channel(self.name, "v_f"): self._drop(numeric)[0]}
-
-    def branches(self, mode=None, numeric=None):
-        mode = mode or "on"
-        if mode not in self.modes():
-            raise ValueError(f"{self.type_name} {self.name} has no state {mode!r}")
-        if mode == "off":
-            return [], []
-        a, b = self.nodes
-        v_f, r_on = self._drop(numeric or {})
-        # the drop as an input of its own; an element without one (a sprag clutch) stamps a
-        # structural zero, so its modes' equations carry no input that is always 0
-        drop = Signal(constant_channel(self.name, "v_f"), 0, 1 if self._has_drop() else 0)
-        if r_on > 0:
-            return [Branch(self.name, self.name, a, b, Kind.CONDUCTANCE, coef=1 / self.symbol("r_on"),
-                           signal=drop, dissipative=True)], []
-        return [Branch(self.name, self.name, a, b, Kind.ACROSS_SOURCE, signal=drop, dissipative=True)], []
-
-    def guards(self, state, numeric):
-        if state == "on":
-            return [Guard(flow=1.0)]
-        return [Guard(across=-1.0, const=self._drop(numeric)[0])]
+    level, rest = "v_f", "off"
+    states = (SwitchState("on", AcrossLaw(resistance="r_on"), (Guard(flow=1.0),), ("off",), conducting=True),
+              SwitchState("off", Open(), (Guard(across=-1.0, level=1.0),), ("on",)))
 
 
 @register
@@ -81,48 +42,15 @@ class SpragClutch(OneWaySwitch):
     params = ()
 
 
-class Friction(Element):
-    """Coulomb friction [a, b] with level f_c: stick (u = 0, |f| <= f_c) or slip (f = f_c sgn u)."""
+class Friction(Switch):
+    """Coulomb friction [a, b] with level f_c: stick (u = 0, |f| <= f_c) or slip (f = f_c sgn u);
+    a stick whose f <= f_c breaks slips forward, one whose f >= -f_c breaks slips back."""
     terminals = ("a", "b")
-    switching = True
-    level = "f_c"
-
-    def modes(self):
-        return ("stick", "slip+", "slip-")
-
-    def conducting_states(self):
-        return {"stick"}
-
-    def rest_state(self):
-        return "stick"
-
-    def pivot(self, state, guard):
-        if state != "stick":
-            return "stick"
-        return "slip-" if guard == 1 else "slip+"   # guard 0: f <= f_c broken; 1: f >= -f_c
-
-    def event_label(self, state):
-        return "stick" if state == "stick" else "slip"
-
-    def constant_inputs(self, numeric):
-        return {constant_channel(self.name, self.level): numeric[self.level]}
-
-    def branches(self, mode=None, numeric=None):
-        mode = mode or "stick"
-        a, b = self.nodes
-        ch = constant_channel(self.name, self.level)
-        if mode == "stick":
-            return [Branch(self.name, self.name, a, b, Kind.ACROSS_SOURCE, signal=Signal(ch, 0, 0),
-                           dissipative=True)], []
-        scale = -1 if mode == "slip+" else 1          # flow source: f = -signal
-        return [Branch(self.name, self.name, a, b, Kind.FLOW_SOURCE, signal=Signal(ch, 0, scale),
-                       dissipative=True)], []
-
-    def guards(self, state, numeric):
-        fc = numeric[self.level]
-        if state == "stick":
-            return [Guard(flow=-1.0, const=fc), Guard(flow=1.0, const=fc)]
-        return [Guard(across=1.0 if state == "slip+" else -1.0)]
+    level, rest = "f_c", "stick"
+    states = (SwitchState("stick", AcrossLaw(level_scale=0.0), (Guard(flow=-1.0, level=1.0), Guard(flow=1.0, level=1.0)),
+                          ("slip+", "slip-"), conducting=True),
+              SwitchState("slip+", FlowLaw(+1.0), (Guard(across=1.0),), ("stick",), label="slip"),
+              SwitchState("slip-", FlowLaw(-1.0), (Guard(across=-1.0),), ("stick",), label="slip"))
 
 
 @register

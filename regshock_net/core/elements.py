@@ -15,7 +15,8 @@ FLOW_SOURCE    f = -signal        (injects into node a)   -
 =============  =========================================  ===================
 
 plus ``Coupling`` (an ideal transformer joining two branches: u2 = n u1, f1 = -n f2) and
-switching elements, whose ``branches(mode)`` depend on their state.
+switching elements, whose ``branches(mode)`` depend on their state (``core.switch``). The laws
+themselves are written once, in ``core.laws``.
 """
 from __future__ import annotations
 
@@ -70,15 +71,6 @@ class Coupling:
     port1: str
     port2: str
     ratio: Any
-
-
-@dataclass(frozen=True)
-class Guard:
-    """A complementarity guard of a switch state: g = flow * f + across * u + const >= 0,
-    with f the switch's flow (0 when open) and u = x_a - x_b."""
-    flow: float = 0.0
-    across: float = 0.0
-    const: float = 0.0
 
 
 MIN_MAGNITUDE, MAX_MAGNITUDE = 1e-150, 1e150     # SI magnitudes of a nonzero element value
@@ -240,35 +232,6 @@ class Element:
         """Branches (and couplings) in terms of ``self.symbols()``; ``mode`` for switches;
         ``numeric`` gives parameter values where the structure depends on them (0 = absent)."""
         raise NotImplementedError
-
-    def modes(self) -> tuple[str, ...]:
-        return ()
-
-    def guards(self, state: str, numeric: Mapping[str, float]) -> list[Guard]:
-        """Switches: the guards that keep `state` valid."""
-        return []
-
-    def conducting_states(self) -> set[str]:
-        """Switches: the states counted as 'on' (on_fraction)."""
-        return set()
-
-    def event_label(self, state: str) -> str:
-        """Switches: the word an event log uses for entering `state`."""
-        return state
-
-    def rest_state(self) -> str:
-        """Switches: the state mode selection tries first for a switch at its boundary (the
-        open one: a switch at zero flow and zero gap is taken open)."""
-        raise NotImplementedError
-
-    def pivot(self, state: str, guard: int | None) -> str:
-        """Switches: the complementary state to try when guard number `guard` of `state` is
-        violated (None: a combined guard of several switches)."""
-        raise NotImplementedError
-
-    def constant_inputs(self, numeric: Mapping[str, float]) -> dict[str, float]:
-        """Internal constant input channels (a diode's forward drop, a friction force)."""
-        return {}
 
     def inputs(self) -> dict[str, Waveform]:
         """Input channels this element feeds (its waveform)."""

@@ -79,8 +79,8 @@ class Model:
         channels = {}
         for e in self.elements:
             channels.update(e.inputs())
-            for ch, val in getattr(e, "constant_inputs", lambda num: {})(self.numeric_params[e.name]).items():
-                channels[ch] = val
+            if e.switching:
+                channels.update(e.constant_inputs(self.numeric_params[e.name]))
         self.exo = _exosystem(network, channels)
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}

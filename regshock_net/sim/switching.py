@@ -13,6 +13,7 @@ from typing import Mapping
 
 import numpy as np
 
+from ..core.elements import GROUND
 from ..core.laws import energy_coefficient, stored
 from ..core.errors import SimulationError, TopologyError
 from .interaction import switch_clusters
@@ -100,11 +101,18 @@ class SwitchingLogic:
                     ft = aug.output_terms(f"{sw.name}.flow") if sw.name in aug.system.by_name else np.zeros(aug.dim)
                     r = r + g.flow * fr
                     terms = terms + abs(g.flow) * np.maximum(np.abs(fr), ft)
+                if g.gap:                         # displacement of the terminals since the start
+                    for node, sign in ((sw.nodes[0], 1.0), (sw.nodes[1], -1.0)):
+                        if node != GROUND:
+                            r = r.copy()
+                            r[aug.qs.start + self.model.node_index[node]] += g.gap * sign
+                            terms = terms.copy()
+                            terms[aug.qs.start + self.model.node_index[node]] += abs(g.gap)
                 if g.across:
                     for node, sign in ((sw.nodes[0], 1.0), (sw.nodes[1], -1.0)):
                         pr, pc, nd = potential(node)
                         r = r + g.across * sign * pr
-                        pt = aug.output_terms(node) if node != "ground" and nd not in extra else np.zeros(aug.dim)
+                        pt = aug.output_terms(node) if node != GROUND and nd not in extra else np.zeros(aug.dim)
                         terms = terms + abs(g.across) * np.maximum(np.abs(pr), pt)
                         for i, v in enumerate(pc):
                             c[i] = c.get(i, 0.0) + g.across * sign * v
@@ -216,7 +224,7 @@ class SwitchingLogic:
         try:
             aug = self.model.augmented(key)
             z, _ = carried_state(self.model, key, before)
-            return float(aug.output(node) @ z) if node != "ground" else 0.0
+            return float(aug.output(node) @ z) if node != GROUND else 0.0
         except (KeyError, TopologyError):
             return float("nan")
 
@@ -257,7 +265,7 @@ class SwitchingLogic:
 
     def _start_from(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
                     q: np.ndarray, t: float, flux: bool) -> tuple[ModeKey, np.ndarray]:
-        jump_key = self._impulse_mode(rest, clusters, stores, xi, flux)
+        jump_key = self._impulse_mode(rest, clusters, stores, xi, q, flux)
         x = self.model.consistent_state(jump_key, stores, xi)
         z_j = np.concatenate([x, q, xi])
         # with the rates of J: the start is an instant like any event, known within the time
@@ -267,7 +275,7 @@ class SwitchingLogic:
                            "at t = 0" if t == 0 else f"at the input's breakpoint t = {t:.12g} s")
 
     def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
-                      flux: bool = True) -> ModeKey:
+                      q: np.ndarray, flux: bool = True) -> ModeKey:
         """The impulse-level LCP: least-index pivoting on impulse and post-jump gap signs (with
         `flux`, also on the across impulses of the flow stores a candidate makes jump)."""
         state = dict(rest)
@@ -276,7 +284,7 @@ class SwitchingLogic:
             seen: set[ModeKey] = set()
             for _ in range(4 * len(members) + 8):
                 key = self.model.mode_key(state)
-                bad = None if key in seen else self._impulse_violation(key, members, stores, xi, flux)
+                bad = None if key in seen else self._impulse_violation(key, members, stores, xi, q, flux)
                 if bad is None:
                     break
                 seen.add(key)
@@ -291,7 +299,7 @@ class SwitchingLogic:
         return self.model.mode_key(state)
 
     def _impulse_violation(self, key: ModeKey, members: list[str], stores: Mapping[str, float],
-                           xi: np.ndarray, flux: bool = True) -> tuple[str, int | None] | None:
+                           xi: np.ndarray, q: np.ndarray, flux: bool = True) -> tuple[str, int | None] | None:
         """(switch, guard) of the least-index switch of `members` whose impulse points
         backwards (closed) or whose gap the jump leaves negative (open), or, with `flux`, an
         open one that the across impulse of a jumping flow store (a coil's current cut) would
@@ -302,7 +310,7 @@ class SwitchingLogic:
         except TopologyError:
             return members[0], None
         x, impulses, potentials = self.model.consistent_jump(key, stores, xi)
-        z = np.concatenate([x, np.zeros(len(self.model.nodes)), xi])
+        z = np.concatenate([x, q, xi])          # node positions: gaps
         after = self.model.store_values(key, z)
         reach = float(np.abs(potentials).max(initial=0.0))
         momentum = sum(abs(self.model.coef(energy_coefficient(b))) * (abs(stores.get(b.name, 0.0)) + abs(v) + reach)
@@ -320,13 +328,10 @@ class SwitchingLogic:
         state = dict(key)
         for name in members:
             el = self.model.element_of[name]
-            p = impulses.get(name, 0.0)
-            if state[name] in el.conducting_states():
-                if el.conducting_states() == {"stick"}:
-                    if abs(p) > scale:
-                        return name, 0 if p > 0 else 1
-                elif p < -scale:
-                    return name, None
+            if el.holds_across(state[name]):      # the impulse rule: flow guards without constants
+                broken = el.impulse_guard(state[name], impulses.get(name, 0.0), scale)
+                if broken is not None:
+                    return name, broken
             elif name in gap_sign:
                 return name, gap_sign[name]
         return self._flux_violation(key, members, state, stores, after) if flux else None
@@ -338,7 +343,7 @@ class SwitchingLogic:
         jumps = flow_store_jumps(self.model, key, stores, after, ZERO)
         if not jumps:
             return None
-        opened = [n for n in members if state[n] not in self.model.element_of[n].conducting_states()]
+        opened = [n for n in members if not self.model.element_of[n].holds_across(state[n])]
         flux = switch_flux(self.model, key, jumps, opened)
         scale = ZERO * max(abs(v) for v in jumps.values())
         for name in opened:

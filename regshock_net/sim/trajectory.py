@@ -10,6 +10,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
+from ..core.elements import GROUND
 from ..core.laws import energy_coefficient, fixes, store_quantity, stored
 from ..core.errors import SimulationError
 from .model import AugmentedMode, Model, ModeKey
@@ -167,7 +168,7 @@ class Trajectory:
                                f"'{base}.port2.{what}'")
             if what == "flow":
                 return np.zeros(aug.dim)
-            a, b = (aug.output(n) if n != "ground" else np.zeros(aug.dim) for n in el.nodes)
+            a, b = (aug.output(n) if n != GROUND else np.zeros(aug.dim) for n in el.nodes)
             return a - b
         return aug.output(name)
 

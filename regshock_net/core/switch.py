@@ -1,0 +1,182 @@
+"""The switch protocol: a switching element declares its states, and the engine reads nothing
+else about it.
+
+Complementarity is written once here. Each ``SwitchState`` says what the element is between
+its terminals a, b in that state (open, an across law ``u = level`` with an optional
+resistance, a flow law ``f = +-level``, or a linear branch such as a contact spring), which
+guards keep the state valid and which state to try when guard k is broken. A guard is
+
+    g = flow * f + across * u + gap * (x_a - x_b) + const + level * L  >= 0
+
+with f the element's flow a -> b (0 when open), u = v_a - v_b its across, x_a - x_b the
+displacement of its terminals since the start of the run and L the value of its level
+parameter (a diode's forward drop, a friction force, an end stop's gap). From the same
+declaration follow:
+
+* the impulse rule at a jump: a state whose guards bound the flow (``holds_across``) passes a
+  flow impulse P only where the homogeneous part of those guards, flow * P >= 0, holds (an
+  impulse is an unbounded flow over an instant, so the constants drop out): a one-way switch
+  takes forward impulses, a sticking friction none;
+* the impact rule: ``restitution`` (None: an engagement at unequal speeds is an error; a
+  number e in [0, 1]: Newton's law, the closing relative velocity reverses times e).
+
+A concrete switch is then a few declarative lines (``components/switches.py``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar, Mapping
+
+from .elements import Branch, Element, Kind, Signal, constant_channel
+
+
+@dataclass(frozen=True)
+class Guard:
+    """g = flow f + across u + gap (x_a - x_b) + const + level L >= 0 (see the module)."""
+    flow: float = 0.0
+    across: float = 0.0
+    gap: float = 0.0
+    const: float = 0.0
+    level: float = 0.0
+
+    def bound(self, level: float) -> "Guard":
+        """This guard with the level parameter's value folded into const."""
+        return Guard(self.flow, self.across, self.gap, self.const + self.level * level, 0.0)
+
+
+@dataclass(frozen=True)
+class Open:
+    """No branch: the terminals are disconnected."""
+
+
+@dataclass(frozen=True)
+class AcrossLaw:
+    """u = level (level_scale 1) or u = 0 (level_scale 0), plus r i where the element's
+    `resistance` parameter is declared and positive."""
+    level_scale: float = 1.0
+    resistance: str | None = None
+
+
+@dataclass(frozen=True)
+class FlowLaw:
+    """f = sign * level."""
+    sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class LinearLaw:
+    """A linear branch of `kind` whose coef is coef(symbol of `param`) (a contact spring:
+    FLOW_STORE, 1 / k)."""
+    kind: Kind
+    param: str
+    coef: Callable[[Any], Any] = field(default=lambda p: p)
+    dissipative: bool = False
+
+
+Law = Open | AcrossLaw | FlowLaw | LinearLaw
+
+
+@dataclass(frozen=True)
+class SwitchState:
+    """One state: its law, its guards, the state to try when guard k breaks (``next[k]``;
+    ``next[0]`` for a broken combination of several switches' guards), whether it counts as
+    conducting (on_fraction) and the word its events use."""
+    name: str
+    law: Law
+    guards: tuple[Guard, ...]
+    next: tuple[str, ...]
+    conducting: bool = False
+    label: str | None = None
+
+    def __post_init__(self):
+        if len(self.next) not in (1, len(self.guards)):
+            raise ValueError(f"state {self.name}: one next state, or one per guard")
+
+
+class Switch(Element):
+    """Base of every switching element: subclasses declare ``states`` (the first is the state
+    a mode takes when none is named; ``rest`` is tried first at a boundary), ``level`` (the
+    parameter L of the guards and laws; absent means 0) and optionally ``restitution``."""
+    switching: ClassVar[bool] = True
+    states: ClassVar[tuple[SwitchState, ...]] = ()
+    rest: ClassVar[str] = ""
+    level: ClassVar[str] = ""
+
+    # --- declarations read ------------------------------------------------------------------
+    def modes(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.states)
+
+    def state(self, name: str) -> SwitchState:
+        for s in self.states:
+            if s.name == name:
+                return s
+        raise ValueError(f"{self.type_name} {self.name} has no state {name!r}")
+
+    def rest_state(self) -> str:
+        """The state tried first for a switch at its boundary."""
+        return self.rest
+
+    def conducting_states(self) -> set[str]:
+        return {s.name for s in self.states if s.conducting}
+
+    def event_label(self, state: str) -> str:
+        return self.state(state).label or state
+
+    def pivot(self, state: str, guard: int | None) -> str:
+        """The state to try when guard `guard` of `state` is broken (None: a combination)."""
+        nxt = self.state(state).next
+        return nxt[guard] if guard is not None and len(nxt) > 1 else nxt[0]
+
+    def _has_level(self) -> bool:
+        return any(p.name == self.level for p in self.params)
+
+    def level_value(self, numeric: Mapping[str, float]) -> float:
+        return float(numeric.get(self.level, 0.0)) if self._has_level() else 0.0
+
+    def guards(self, state: str, numeric: Mapping[str, float]) -> list[Guard]:
+        """The guards of `state`, the level's value bound."""
+        level = self.level_value(numeric)
+        return [g.bound(level) for g in self.state(state).guards]
+
+    def holds_across(self, state: str) -> bool:
+        """True if `state`'s guards bound the flow (a closed contact, a sticking friction)."""
+        return any(g.flow for g in self.state(state).guards)
+
+    def impulse_guard(self, state: str, impulse: float, scale: float) -> int | None:
+        """The guard of `state` that a flow impulse [flow x s] through the element breaks
+        beyond `scale` (flow * impulse < -scale), or None."""
+        for k, g in enumerate(self.state(state).guards):
+            if g.flow and g.flow * impulse < -scale:
+                return k
+        return None
+
+    def restitution(self, numeric: Mapping[str, float]) -> float | None:
+        """Newton's coefficient e of an impact on closing, or None: impacts are refused."""
+        return None
+
+    # --- what the engine stamps -------------------------------------------------------------
+    def constant_inputs(self, numeric: Mapping[str, float]) -> dict[str, float]:
+        """The level as an internal constant input channel (absent: 0)."""
+        return {constant_channel(self.name, self.level or "level"): self.level_value(numeric)}
+
+    def branches(self, mode: str | None = None, numeric: Mapping[str, float] | None = None):
+        law = self.state(mode or self.states[0].name).law
+        numeric = numeric or {}
+        a, b = self.nodes[:2]
+        channel = constant_channel(self.name, self.level or "level")
+        if isinstance(law, Open):
+            return [], []
+        if isinstance(law, FlowLaw):          # flow source: f = -signal
+            signal = Signal(channel, 0, -law.sign if self._has_level() else 0)
+            return [Branch(self.name, self.name, a, b, Kind.FLOW_SOURCE, signal=signal, dissipative=True)], []
+        if isinstance(law, LinearLaw):
+            return [Branch(self.name, self.name, a, b, law.kind, coef=law.coef(self.symbol(law.param)),
+                           dissipative=law.dissipative)], []
+        # an across law: the level as an input of its own; an element without one stamps a
+        # structural zero, so its modes' equations carry no input that is always 0
+        drop = Signal(channel, 0, law.level_scale if self._has_level() else 0)
+        r = law.resistance
+        if r is not None and numeric.get(r, 0.0) > 0:
+            return [Branch(self.name, self.name, a, b, Kind.CONDUCTANCE, coef=1 / self.symbol(r),
+                           signal=drop, dissipative=True)], []
+        return [Branch(self.name, self.name, a, b, Kind.ACROSS_SOURCE, signal=drop, dissipative=True)], []
