@@ -5,7 +5,7 @@ from __future__ import annotations
 import inspect
 import sys
 
-import regshock_net  # noqa: F401  (registers the library)
+import regshock_net.components  # noqa: F401  (registers the library)
 from regshock_net.core.elements import REGISTRY, Element
 from regshock_net.core.network import Macro
 

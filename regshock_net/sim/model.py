@@ -294,12 +294,14 @@ class Model:
 
     @cached_property
     def store_branches(self) -> dict[str, list[Branch]]:
-        """Element -> its energy-store branches (switches store nothing, so every mode has these)."""
+        """Element -> its energy-store branches; a switch's are those of any of its states (a
+        contact spring), absent, with value 0, from the modes of its other states."""
         out = {}
         for el in self.elements:
-            st = [b for b in self.default_branches(el) if stored(b)]
-            if st:
-                out[el.name] = st
+            states = el.modes() if el.switching else (None,)
+            found = {b.name: b for s in states for b in el.branches(s, self.numeric_params[el.name])[0] if stored(b)}
+            if found:
+                out[el.name] = list(found.values())
         return out
 
     @cached_property
