@@ -61,6 +61,7 @@ import sympy as sp
 
 from ..core.elements import GROUND, Branch, Coupling, Element, Kind, Signal
 from ..core.errors import AnalysisError, ParameterError
+from ..core.switch import parse_mode
 from ..core.network import as_network
 from ..sim.model import Model
 from ..symbolic.nodal import K_NUM, S, NodalEquations, field_of, nodal_equations
@@ -68,7 +69,7 @@ from ..symbolic.nodal_numeric import LaurentSystem, laurent_system
 from .frequency_response import FrequencyResponse
 
 __all__ = ["S", "FrequencyResponse", "FrequencyAnalysis", "SourceEquivalent", "impedance", "mobility",
-           "transfer", "source_equivalent", "parse_mode"]
+           "transfer", "source_equivalent"]
 
 DIRECT_UNKNOWNS = 24   # from this many nodal unknowns, numbers are evaluated by a numeric solve per
                        # frequency (the exact rational function's coefficients outgrow floating point)
@@ -112,24 +113,6 @@ class SourceEquivalent:
     @property
     def blocked_force(self) -> FrequencyResponse:
         return self.blocked_flow
-
-
-def parse_mode(text: str | Mapping[str, str] | None) -> dict[str, str]:
-    """'clutch=on,d1=off' -> {'clutch': 'on', 'd1': 'off'} (a mapping passes through)."""
-    if text is None:
-        return {}
-    if isinstance(text, Mapping):
-        return {str(k): str(v) for k, v in text.items()}
-    out = {}
-    for part in str(text).split(","):
-        part = part.strip()
-        if not part:
-            continue
-        name, sep, state = part.partition("=")
-        if not sep or not name.strip() or not state.strip():
-            raise AnalysisError(f"--mode: '{part}' is not NAME=STATE (e.g. rectifier.forward=on)")
-        out[name.strip()] = state.strip()
-    return out
 
 
 def _resolve(network, overrides):

@@ -43,16 +43,13 @@ def parse_time(text: str | None, flag: str) -> float | None:
 
 
 def parse_mode(text: str | None) -> dict[str, str] | None:
-    """--mode NAME=state,... -> {name: state}, or None."""
-    if not text:
-        return None
-    out = {}
-    for part in text.split(","):
-        name, sep, state = part.partition("=")
-        if not sep:
-            raise UsageError(f"--mode expects NAME=state,..., got '{part}'")
-        out[name.strip()] = state.strip()
-    return out
+    """--mode NAME=state,... -> {name: state}, or None (core.switch.parse_mode; a malformed
+    part is a usage error)."""
+    from ..core.switch import parse_mode as parse
+    try:
+        return parse(text) or None
+    except RegshockError as exc:
+        raise UsageError(f"--mode: {exc.message}") from None
 
 
 def load(args: argparse.Namespace):

@@ -34,7 +34,7 @@ import json
 import math
 
 from ..core.errors import RegshockError
-from .common import UsageError, add_file_arguments, load
+from .common import UsageError, add_file_arguments, load, parse_mode
 
 __all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
 
@@ -70,7 +70,7 @@ def _range(text: str | None):
 def _analysis(args):
     from ..analyses.frequency import FrequencyAnalysis
     nl = load(args)
-    return FrequencyAnalysis(nl, getattr(args, "mode", None), omit=getattr(args, "omit", None) or None)
+    return FrequencyAnalysis(nl, parse_mode(getattr(args, "mode", None)), omit=getattr(args, "omit", None) or None)
 
 
 def _emit(resp, args, kind: str) -> int:
@@ -147,7 +147,7 @@ def cmd_sir(args) -> int:
     from ..analyses.sir import SourceIsolatorReceiver
     nl = load(args)
     sir = SourceIsolatorReceiver(nl, args.isolator, nodes=args.nodes, input=args.input,
-                                 harvester=args.harvester, mode=args.mode, omit=args.omit or None)
+                                 harvester=args.harvester, mode=parse_mode(args.mode), omit=args.omit or None)
     freqs = _frequencies(args.at)
     if args.plot:
         from ..io.plotting import plot_sir

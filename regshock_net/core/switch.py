@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, ClassVar, Mapping
 
 from .elements import Branch, Element, Kind, Signal, constant_channel
+from .errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -180,3 +181,22 @@ class Switch(Element):
             return [Branch(self.name, self.name, a, b, Kind.CONDUCTANCE, coef=1 / self.symbol(r),
                            signal=drop, dissipative=True)], []
         return [Branch(self.name, self.name, a, b, Kind.ACROSS_SOURCE, signal=drop, dissipative=True)], []
+
+
+def parse_mode(text: str | Mapping[str, str] | None) -> dict[str, str]:
+    """A mode named as text, 'rectifier.forward=on,d1=off', -> {switch: state} (a mapping
+    passes through, None is {}); ParameterError for a part that is not NAME=STATE."""
+    if text is None:
+        return {}
+    if isinstance(text, Mapping):
+        return {str(k): str(v) for k, v in text.items()}
+    out = {}
+    for part in str(text).split(","):
+        part = part.strip()
+        if not part:
+            continue
+        name, sep, state = part.partition("=")
+        if not sep or not name.strip() or not state.strip():
+            raise ParameterError(f"mode '{part}' is not NAME=STATE (e.g. rectifier.forward=on)")
+        out[name.strip()] = state.strip()
+    return out
