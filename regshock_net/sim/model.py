@@ -17,6 +17,7 @@ import sympy as sp
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
 from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
+from ..core.quantities import NODE_WHATS, resolve_quantity
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .flux_balance import flux_balance
@@ -441,10 +442,11 @@ class AugmentedMode:
     def output(self, name: str) -> np.ndarray:
         """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""
         if name not in self._out:
-            if name.endswith(".x") and name[:-2] in self.model.node_index:
+            q = resolve_quantity(name, self.model.node_index, whats=NODE_WHATS)
+            if q is not None and q.what == "x":
                 r = np.zeros(self.dim)
-                r[self.n + self.model.node_index[name[:-2]]] = 1.0
-                if self.lift(self.num.node_row(name[:-2]))[1]:
+                r[self.n + self.model.node_index[q.subject]] = 1.0
+                if self.lift(self.num.node_row(q.subject))[1]:
                     r[:] = np.nan
             else:
                 row = self.num.quantity_row(name)

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..core.elements import Kind
 from ..core.errors import SimulationError
+from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, split_quantity_name
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
 from .sine_products import SineProducts
@@ -67,8 +68,8 @@ class Trajectory:
         return res
 
     def _evaluate(self, aug: AugmentedMode, name: str, Z: np.ndarray) -> np.ndarray:
-        base, _, what = name.rpartition(".")
-        if what in ("power", "stored"):
+        base, what = split_quantity_name(name, ENERGY_WHATS, self.model.node_index)
+        if what is not None:
             if base not in self.model.element_of and base not in self.model.macro_members:
                 raise KeyError(f"no element '{base}' (quantity '{name}')")
             branches = self._branches_of(aug, base)
@@ -161,8 +162,8 @@ class Trajectory:
     def _linear_row(self, aug: AugmentedMode, name: str) -> np.ndarray:
         """Row over z of a linear quantity; an open switch has zero flow and its terminals'
         across difference."""
-        base, _, what = name.rpartition(".")
-        if what in ("flow", "across") and base in self.model.element_of and base not in aug.system.by_name:
+        base, what = split_quantity_name(name, BRANCH_WHATS, self.model.node_index)
+        if what is not None and base in self.model.element_of and base not in aug.system.by_name:
             el = self.model.element_of[base]
             if not el.switching:
                 raise KeyError(f"'{name}' names no quantity: a two-port has '{base}.port1.{what}' and "

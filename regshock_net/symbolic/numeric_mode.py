@@ -19,6 +19,7 @@ import numpy as np
 
 from ..core.elements import GROUND
 from ..core.errors import TopologyError
+from ..core.quantities import BRANCH_WHATS, resolve_quantity
 
 EPS = np.finfo(float).eps
 NULL_TOL = 1e-12       # relative size under which an eliminated coefficient of the across laws is zero
@@ -168,16 +169,20 @@ class NumericMode:
         s = self.system
         if name == GROUND:
             return np.zeros(len(s.known_labels))
-        if ("e", name) in s.unknown_index:
+        q = resolve_quantity(name, self.node_names, branches=s.by_name, whats=BRANCH_WHATS)
+        if q is None:
+            return None
+        if q.what is None:
             return self.row(("e", name))
-        base, _, what = name.rpartition(".")
-        if base in s.by_name:
-            b = s.by_name[base]
-            if what == "flow":
-                return self.row(("f", base))
-            if what == "across":
-                return self.node_row(b.a) - self.node_row(b.b)
-        return None
+        if q.what == "flow":
+            return self.row(("f", q.subject))
+        b = s.by_name[q.subject]
+        return self.node_row(b.a) - self.node_row(b.b)
+
+    @cached_property
+    def node_names(self) -> frozenset:
+        """The nodes whose potentials are unknowns of this mode."""
+        return frozenset(label[1] for label in self.system.unknown_index if label[0] == "e")
 
     def node_row(self, node: str) -> np.ndarray:
         if node == GROUND:
