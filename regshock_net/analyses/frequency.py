@@ -62,6 +62,7 @@ import sympy as sp
 from ..core.elements import GROUND, Branch, Coupling, Element, Kind, Signal
 from ..core.errors import AnalysisError, ParameterError
 from ..core.network import as_network
+from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, LINEAR_WHATS, resolve_quantity, split_quantity_name
 from ..sim.model import Model
 from ..symbolic.nodal import K_NUM, S, NodalEquations, field_of, nodal_equations
 from ..symbolic.nodal_numeric import LaurentSystem, laurent_system
@@ -339,18 +340,17 @@ class FrequencyAnalysis:
         raise AnalysisError(f"--input: '{input}' is not a source of this network; sources: {known}")
 
     def _quantity(self, name: str) -> tuple:
-        if name == GROUND or name in self.nodes:
-            return ("node", name)
-        base, _, what = name.rpartition(".")
-        if what == "x" and (base in self.nodes or base == GROUND):
-            return ("disp", base)
-        if base in self.by_name and what in ("flow", "across"):
-            b = self.by_name[base]
-            return ("flow", base) if what == "flow" else ("across", b.a, b.b)
-        if base and what in ("power", "stored"):
+        q = resolve_quantity(name, {*self.nodes, GROUND}, branches=self.by_name, whats=LINEAR_WHATS)
+        if q is not None and q.kind == "node":
+            return ("node", name) if q.what is None else ("disp", q.subject)
+        if q is not None:
+            b = self.by_name[q.subject]
+            return ("flow", b.name) if q.what == "flow" else ("across", b.a, b.b)
+        base, what = split_quantity_name(name)
+        if base and what in ENERGY_WHATS:
             raise AnalysisError(f"--output: '{name}' is quadratic in the network variables, not a transfer "
                                 f"function; ask for {base}.flow or {base}.across")
-        if base in {e.name for e in self.elements} and what in ("flow", "across"):
+        if base in {e.name for e in self.elements} and what in BRANCH_WHATS:
             ports = [b.name for b in self.branches if b.element == base]
             raise AnalysisError(f"--output: '{base}' has several branches; name one: "
                                 f"{', '.join(p + '.' + what for p in ports)}")

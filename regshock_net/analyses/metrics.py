@@ -19,11 +19,12 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..core.errors import AnalysisError
+from ..core.quantities import LINEAR_WHATS, STATISTICS, resolve_quantity, split_metric_name
 from .results import Result
 
-ELEMENT_STATS = ("mean_power", "energy")
-SWITCH_STATS = ("on_fraction", "events")
-QUANTITY_STATS = ("mean", "rms", "peak", "min", "max")
+ELEMENT_STATS, SWITCH_STATS, QUANTITY_STATS = (tuple(k for k, v in STATISTICS.items() if v.subject == kind)
+                                               for kind in ("element", "switch", "quantity"))
+COMFORT_SUBJECTS = {"node": "node", "two-terminal element": "element", "one-branch element": "tyre"}
 GLOBALS = ("energy_balance_residual", "steady_state_residual", "initial_jump_energy")
 
 
@@ -50,23 +51,19 @@ def _check_one(model, name: str) -> None:
         raise AnalysisError(f"a metric is a name such as 'load.mean_power', got {name!r}")
     if name in GLOBALS:
         return
-    subject, _, stat = name.rpartition(".")
+    metric = split_metric_name(name)
+    subject, stat = (metric.subject, metric.stat) if metric else ("", "")
     elements = set(model.element_of) | set(model.macro_members)
-    switches = {s.name for s in model.switches} | {s.name.rpartition(".")[0] for s in model.switches}
+    switches = {s.name for s in model.switches}
     if stat in ELEMENT_STATS and subject in elements:
         return
-    if stat in SWITCH_STATS and subject in {s.name for s in model.switches}:
+    if stat in SWITCH_STATS and subject in switches:
         return
     if stat in QUANTITY_STATS and _is_quantity(model, subject):
         return
     if subject and stat in comfort_metrics():
         from .comfort import check_subjects
-        if stat.startswith("travel"):
-            check_subjects(model, element=subject)
-        elif stat.startswith("load"):
-            check_subjects(model, tyre=subject)
-        else:
-            check_subjects(model, node=subject)
+        check_subjects(model, **{COMFORT_SUBJECTS[STATISTICS[stat].subject]: subject})
         return
     raise AnalysisError(
         f"unknown metric '{name}': use ELEMENT.{'|'.join(ELEMENT_STATS)}, SWITCH.{'|'.join(SWITCH_STATS)}, "
@@ -78,13 +75,7 @@ def _check_one(model, name: str) -> None:
 
 
 def _is_quantity(model, name: str) -> bool:
-    if name in model.node_index:
-        return True
-    base, _, what = name.rpartition(".")
-    if what == "x":
-        return base in model.node_index
-    return what in ("flow", "across") and bool(base) and (base in model.element_of or
-                                                          base.rpartition(".")[0] in model.element_of)
+    return resolve_quantity(name, model.node_index, model.element_of, whats=LINEAR_WHATS) is not None
 
 
 def metric_value(result: Result, name: str) -> float:
@@ -93,7 +84,8 @@ def metric_value(result: Result, name: str) -> float:
         return float(result.steady_state_residual) if result.steady_state_residual is not None else float("nan")
     if name in GLOBALS:
         return float(getattr(result, name))
-    subject, _, stat = name.rpartition(".")
+    metric = split_metric_name(name)
+    subject, stat = (metric.subject, metric.stat) if metric else (name, "")
     if stat == "mean_power":
         return result.mean_power(subject)
     if stat == "energy":

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..core.errors import AnalysisError, TopologyError
 from ..core.network import as_network
+from ..core.quantities import ACCELERATION_WHATS, resolve_quantity, split_metric_name
 from ..core.waveforms import (ISO8608_BAND, ISO8608_N0, ROAD_SOURCES, RoadProfile, iso8608, iso8608_psd,
                               iso8608_roughness, iso8608_velocity_psd)
 from ..sim.model import Model
@@ -45,7 +46,6 @@ from .frequency import FrequencyAnalysis
 __all__ = ["RandomResponse", "random_response", "white_road_response", "road_for", "road_peaks",
            "multisine_means", "road_convergence", "ROAD_SOURCES"]
 
-ACCELERATION = (".a", ".acceleration")
 _GL = [np.polynomial.legendre.leggauss(k) for k in (10, 20)]      # the rule and its check
 MAX_INTERVALS = 20000
 
@@ -195,9 +195,10 @@ def _responses(fa: FrequencyAnalysis, source: str, quantities: Sequence[str]):
                 for b in fa.branches]
     outs = []
     for q in quantities:
-        suffix = next((s for s in ACCELERATION if q.endswith(s) and q[:-len(s)] in fa.nodes), None)
+        acc = resolve_quantity(q, fa.nodes, whats=ACCELERATION_WHATS)
+        acc = acc.subject if acc is not None and acc.what else None
         try:
-            outs.append((q, fa.transfer(source, q[:-len(suffix)] if suffix else q), bool(suffix)))
+            outs.append((q, fa.transfer(source, acc or q), acc is not None))
         except AnalysisError as exc:
             raise AnalysisError(f"quantity '{q}': {exc.message.replace('--output: ', '')} (or NODE.a for an "
                                 f"acceleration)") from None
@@ -393,8 +394,8 @@ def _metric_values(model: Model, el, waveform, metrics, t_end, average_from) -> 
         fa = _linear_analysis(model.network, None, overrides)
         if any(not isinstance(m, str) for m in metrics):
             raise AnalysisError("without t_end, metrics are names ('ELEMENT.mean_power', 'Q.rms')")
-        powers, rms = multisine_means(fa, *_responses(fa, el.name, [m[:-4] for m in metrics if m.endswith(".rms")]),
-                                      waveform)
+        rms_of = [m.subject for m in map(split_metric_name, metrics) if m is not None and m.stat == "rms"]
+        powers, rms = multisine_means(fa, *_responses(fa, el.name, rms_of), waveform)
         known = {**{f"{k}.mean_power": v for k, v in powers.items()}, **{f"{k}.rms": v for k, v in rms.items()}}
         missing = [m for m in metrics if m not in known]
         if missing:
@@ -405,11 +406,11 @@ def _metric_values(model: Model, el, waveform, metrics, t_end, average_from) -> 
 
 
 def _result_metric(result, metric: str) -> float:
-    base, _, what = metric.rpartition(".")
-    if what == "mean_power":
-        return result.mean_power(base)
-    if what in ("rms", "mean"):
-        return getattr(result, what)(base)
+    m = split_metric_name(metric, ("mean_power", "rms", "mean"))
+    if m is not None and m.stat == "mean_power":
+        return result.mean_power(m.subject)
+    if m is not None:
+        return getattr(result, m.stat)(m.subject)
     raise AnalysisError(f"metric '{metric}': use ELEMENT.mean_power, QUANTITY.rms or QUANTITY.mean")
 
 
@@ -493,8 +494,9 @@ def _white_moments(num, channel: str, order: int, scale: float, q: float):
         return np.where(mag <= CHOP * ref, 0.0, c), (0.0 if abs(d) * a_scale <= CHOP * ref else d)
 
     def linear(name: str) -> tuple[np.ndarray, float]:
-        suffix = next((x for x in ACCELERATION if name.endswith(x) and ("e", name[:-len(x)]) in s.unknown_index), None)
-        row = num.row(("e", name[:-len(suffix)])) if suffix else num.quantity_row(name)
+        acc = resolve_quantity(name, num.node_names, whats=ACCELERATION_WHATS)
+        suffix = acc is not None and acc.what is not None
+        row = num.row(("e", acc.subject)) if suffix else num.quantity_row(name)
         if row is None:
             raise AnalysisError(f"no quantity '{name}' for the white-road closed form; use NODE, NODE.a, "
                                 f"BRANCH.flow or BRANCH.across")

@@ -19,8 +19,8 @@ from .errors import AnalysisError
 
 
 class Suffix(NamedTuple):
-    subject: str      # what the name before it must be: 'node', 'branch', 'element', 'switch', 'quantity'
-    meaning: str
+    subject: str      # what the name before it is: 'node', 'branch', 'element' (or macro), 'switch',
+    meaning: str      # 'quantity' (a linear one), 'two-terminal element', 'one-branch element'
 
 
 SUFFIXES: dict[str, Suffix] = {
@@ -46,9 +46,10 @@ STATISTICS: dict[str, Suffix] = {
     "max": Suffix("quantity", "largest value at the result's points"),
     **{s: Suffix("node", "ride comfort (analyses.comfort)") for s in
        ("accel_rms", "accel_peak", "wk_rms", "wd_rms", "vdv", "jerk_rms", "jerk_peak", "accel_step")},
-    **{s: Suffix("element", "suspension travel of a two-terminal element (analyses.comfort)")
+    **{s: Suffix("two-terminal element", "suspension travel (analyses.comfort)")
        for s in ("travel_rms", "travel_peak")},
-    **{s: Suffix("tyre", "load of a one-branch element (analyses.comfort)") for s in ("load_rms", "load_peak")},
+    **{s: Suffix("one-branch element", "tyre load: the element's flow (analyses.comfort)")
+       for s in ("load_rms", "load_peak")},
 }
 """STAT of a metric ``SUBJECT.STAT`` (analyses.metrics)."""
 
