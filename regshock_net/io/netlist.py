@@ -18,6 +18,7 @@ import regshock_net.components  # noqa: F401  (fills the element registry)
 from ..core.elements import GROUND, REGISTRY, Element, Kind, check_name
 from ..core.errors import NetlistError, ParameterError, RegshockError
 from ..core.network import Macro, Network
+from ..core.quantities import resolve_quantity
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
                           parse_quantity, quantity_dimension)
 from ..symbolic.reduction import check_network
@@ -395,12 +396,7 @@ def _check_outputs(ctx: Context, net: Network, outputs: list[str], parent: Any) 
     nodes = set(net.nodes())
     elements = {e.name for e in net.flat_elements()} | set(net.macro_members())
     for name in outputs:
-        base, _, what = name.rpartition(".")
-        port_base, _, port = base.rpartition(".")
-        ok = (name in nodes or (what == "x" and base in nodes)
-              or (base in elements and what in ("flow", "across", "power", "stored"))
-              or (port_base in elements and port in ("port1", "port2") and what in ("flow", "across")))
-        if not ok:
+        if resolve_quantity(name, nodes, elements) is None:
             raise ctx.error(NetlistError, f"output '{name}' names no quantity; use NODE, NODE.x, ELEMENT.flow, "
                             f"ELEMENT.across, ELEMENT.power or ELEMENT.stored", parent, "outputs")
 

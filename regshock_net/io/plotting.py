@@ -6,6 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from ..core.errors import AnalysisError
+from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS, resolve_quantity, split_quantity_name
 from .files import atomic_output
 
 
@@ -32,16 +33,16 @@ _ACROSS = {"translational": ("velocity", "m/s"), "rotational": ("angular velocit
 def _label(model, name: str) -> tuple[str, str]:
     """(quantity, unit) of a plotted name: a node's across, a displacement, a flow, a power."""
     domains = model.network.node_domains(model.env)
-    base, _, what = name.rpartition(".")
+    base, what = split_quantity_name(name, QUANTITY_WHATS, domains)
     if name in domains:
         return _ACROSS.get(domains[name], ("across", ""))
     if what == "x" and base in domains:
         return {"translational": ("displacement", "m"), "rotational": ("angle", "rad"),
                 "electrical": ("flux linkage", "V s")}.get(domains[base], ("displacement", ""))
-    if what in ("power", "stored"):
+    if what in ENERGY_WHATS:
         return ("power", "W") if what == "power" else ("stored energy", "J")
-    el = model.element_of.get(base.split(".port")[0]) if base else None
-    domain = el.domains[0] if el is not None else ""
+    q = resolve_quantity(name, domains, model.element_of, whats=BRANCH_WHATS)
+    domain = model.element_of[q.element].domains[0] if q is not None and q.element else ""
     if what == "flow":
         return {"translational": ("force", "N"), "rotational": ("torque", "N m"),
                 "electrical": ("current", "A")}.get(domain, ("flow", ""))
@@ -63,7 +64,7 @@ def plot_series(result, path: str, names: Sequence[str] | None = None) -> None:
     fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.6 * len(panels) + 0.8), sharex=True, squeeze=False)
     for ax, ((quantity, unit), members) in zip(axes[:, 0], panels.items()):
         for n in members:
-            ax.plot(data["t"], data[n], label=n[:-6] if n.endswith(".power") and not names else n)
+            ax.plot(data["t"], data[n], label=n if names else split_quantity_name(n, ("power",), model.node_index)[0])
         ax.set_ylabel(f"{quantity} [{unit}]" if unit else quantity)
         ax.legend(fontsize=8, ncol=3)
         ax.grid(True, alpha=0.3)

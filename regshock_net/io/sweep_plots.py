@@ -7,6 +7,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..core.errors import AnalysisError
+from ..core.quantities import split_metric_name
 from .plotting import _pyplot, save_figure
 
 
@@ -25,8 +26,8 @@ def pareto_front(power: np.ndarray, discomfort: np.ndarray) -> np.ndarray:
 
 
 def _comfort_pair(metrics: Sequence[str]) -> tuple[str, str] | None:
-    power = [m for m in metrics if m.endswith(".mean_power")]
-    comfort = [m for m in metrics if m.endswith((".wk_rms", ".wd_rms", ".accel_rms", ".vdv"))]
+    power = [m for m in metrics if split_metric_name(m, ("mean_power",))]
+    comfort = [m for m in metrics if split_metric_name(m, ("wk_rms", "wd_rms", "accel_rms", "vdv"))]
     return (power[0], comfort[0]) if power and comfort else None
 
 
