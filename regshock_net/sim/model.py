@@ -17,12 +17,12 @@ import sympy as sp
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
 from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
-from ..core.quantities import NODE_WHATS, resolve_quantity
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .flux_balance import flux_balance
 from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
+from ..core.quantities import NODE_WHATS, resolve_quantity
 from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
 
