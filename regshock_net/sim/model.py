@@ -23,6 +23,7 @@ from .exosystem import Exosystem
 from .flux_balance import flux_balance
 from .propagator import Propagator
 from ..core.network import Network, as_network, check_topology
+from ..core.quantities import NODE_WHATS, resolve_quantity
 from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
 from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
@@ -436,10 +437,11 @@ class AugmentedMode:
     def output(self, name: str) -> np.ndarray:
         """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""
         if name not in self._out:
-            if name.endswith(".x") and name[:-2] in self.model.node_index:
+            q = resolve_quantity(name, self.model.node_index, whats=NODE_WHATS)
+            if q is not None and q.what == "x":
                 r = np.zeros(self.dim)
-                r[self.n + self.model.node_index[name[:-2]]] = 1.0
-                if self.lift(self.num.node_row(name[:-2]))[1]:
+                r[self.n + self.model.node_index[q.subject]] = 1.0
+                if self.lift(self.num.node_row(q.subject))[1]:
                     r[:] = np.nan
             else:
                 row = self.num.quantity_row(name)
