@@ -140,7 +140,7 @@ def test_torque_rig_with_the_eigenbasis_equals_the_run_with_expm(monkeypatch):
     nl = rn.load_netlist(ROOT / "models" / "mmr_rig_torque.yaml", {"c_e": 1.0})
     fast = run(Model(nl.network), 10.0)
     monkeypatch.setattr(propagator, "EIGEN_COND", 0.0)
-    nl.network.__dict__.pop("_propagators")          # Models of one network share propagators
+    nl.network.cache.propagators.clear()             # Models of one network share propagators
     model = Model(nl.network)
     slow = run(model, 10.0)
     assert all(model.augmented(s.key).propagator.eigenbasis is None for s in slow.segments)
@@ -159,7 +159,7 @@ def _both_ways(net: rn.Network, t_end: float, monkeypatch):
     fast = run(Model(net), t_end)
     with monkeypatch.context() as m:
         m.setattr(propagator, "EIGEN_COND", 0.0)
-        net.__dict__.pop("_propagators")              # Models of one network share propagators
+        net.cache.propagators.clear()                 # Models of one network share propagators
         model = Model(net)
         slow = run(model, t_end, switching=SwitchingLogic(model, modal=False))
     return fast, slow

@@ -6,6 +6,7 @@ from typing import Hashable, Iterable, Mapping, Sequence
 
 import sympy as sp
 
+from .cache import NetworkCache
 from .elements import GROUND, Branch, Coupling, Element, Kind, check_name
 from .errors import ParameterError, RegshockError, TopologyError
 
@@ -41,6 +42,7 @@ class Network:
         self.parameters: dict[sp.Symbol, float] = {}   # user parameter symbol -> value
         self.initial: dict[str, float] = {}            # element -> initial store value
         self._flat_cache: dict[tuple, tuple[list[Element], dict[str, list[str]]]] = {}
+        self.cache = NetworkCache()                    # what its Models share (core.cache)
         for k, v in (parameters or {}).items():
             self.set_parameter(k, v)
 

@@ -14,6 +14,7 @@ from typing import Mapping
 import numpy as np
 import sympy as sp
 
+from ..core.cache import NetworkCache
 from ..core.elements import GROUND, Branch, Element, Kind, constant_waveform
 from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
@@ -26,14 +27,13 @@ from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
-PROPAGATORS = 64  # propagators kept per network (``AugmentedMode.propagator``)
 
 
-def _exosystem(network: Network, channels: dict) -> Exosystem:
+def _exosystem(shared: NetworkCache, channels: dict) -> Exosystem:
     """The inputs' exosystem of `channels` (waveforms, or constant levels: a diode's drop), shared
-    by the Models of one network whose channels are the same waveform objects and the same
-    levels (a sweep over element values); the last eight are kept."""
-    cache = network.__dict__.setdefault("_exosystems", [])
+    by the Models of one cache whose channels are the same waveform objects and the same
+    levels (a sweep over element values); the last EXOSYSTEMS are kept."""
+    cache = shared.exosystems
     for held, exo in cache:
         if held.keys() == channels.keys() and all(
                 (v is held[c]) if isinstance(v, Waveform) else
@@ -41,7 +41,7 @@ def _exosystem(network: Network, channels: dict) -> Exosystem:
             return exo
     exo = Exosystem({c: v if isinstance(v, Waveform) else constant_waveform(v) for c, v in channels.items()})
     cache.insert(0, (dict(channels), exo))
-    del cache[8:]
+    del cache[shared.EXOSYSTEMS:]
     return exo
 
 
@@ -58,11 +58,14 @@ class _JumpSystem:
 
 
 class Model:
-    """Compiled network: element values bound, modes reduced lazily."""
+    """Compiled network: element values bound, modes reduced lazily. What does not depend on
+    the values is shared through `cache` (core.cache.NetworkCache; default the network's own)."""
 
-    def __init__(self, network: Network, overrides: Mapping[str, float] | None = None):
+    def __init__(self, network: Network, overrides: Mapping[str, float] | None = None,
+                 cache: NetworkCache | None = None):
         network = as_network(network)
         self.network = network
+        self.cache: NetworkCache = network.cache if cache is None else cache
         self.env = network.environment(overrides)
         self.elements: list[Element] = network.flat_elements(self.env)
         self.values = network.element_values(self.env)
@@ -79,7 +82,7 @@ class Model:
             channels.update(e.inputs())
             for ch, val in getattr(e, "constant_inputs", lambda num: {})(self.numeric_params[e.name]).items():
                 channels[ch] = val
-        self.exo = _exosystem(network, channels)
+        self.exo = _exosystem(self.cache, channels)
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}
         self._coef_cache: dict[sp.Expr, float] = {}
@@ -125,7 +128,7 @@ class Model:
         """Topology checks with every switch closed, remembered per ``structure``, so that a
         sweep over values checks once."""
         key = self.mode_key(None)
-        passed = self.network.__dict__.setdefault("_topology_passed", set())
+        passed = self.cache.topology_passed
         if self.structure not in passed:
             br, cp = self.branches(key)
             check_topology(br, cp, list(self.structure[2]))
@@ -142,7 +145,7 @@ class Model:
                 raise failed[key]
             br, cp = self.branches(key)
             try:
-                self._systems[key] = mode_system(self.network, br, cp, dict(key), self.nodes)
+                self._systems[key] = mode_system(self.cache, br, cp, dict(key), self.nodes)
             except TopologyError as exc:
                 failed[key] = exc
                 raise
@@ -471,12 +474,12 @@ class AugmentedMode:
         """Exact propagation of this mode, the inputs' sines split off (sim.propagator); shared
         by the Models of one network whose mode matrix is the same to the bit (a sweep over
         values this mode's dynamics does not involve: a generator locked to a velocity source
-        has no state left), with its step exponentials. The last PROPAGATORS are kept."""
+        has no state left), with its step exponentials. The last NetworkCache.PROPAGATORS are kept."""
         exo = self.model.exo
-        cache = self.model.network.__dict__.setdefault("_propagators", {})
+        cache = self.model.cache.propagators
         key = (self.M.shape, self.M.tobytes(), exo.omegas.tobytes(), self.xis.start)
         if key not in cache:
-            if len(cache) >= PROPAGATORS:
+            if len(cache) >= self.model.cache.PROPAGATORS:
                 cache.pop(next(iter(cache)))
             cache[key] = Propagator(self.M, self.xis.start + np.arange(2 * exo.omegas.size), exo.omegas)
         return cache[key]

@@ -56,7 +56,7 @@ class SwitchingLogic:
         self._guards: dict[ModeKey, GuardSet] = {}
         self.locator = EventLocator(modal)     # modal: locate events on the guards' modal form
         self.selector = Selector(model, self.guards)
-        shared = model.network.__dict__.setdefault("_clusters", {})    # structural: one per structure
+        shared = model.cache.clusters    # structural: one per structure
         if model.structure not in shared:
             br, cp = model.branches(model.mode_key(None))
             shared[model.structure] = switch_clusters(br, cp, self.names)

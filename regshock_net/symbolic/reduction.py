@@ -27,6 +27,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import sympy as sp
 
+from ..core.cache import NetworkCache
 from ..core.elements import GROUND, Branch, Coupling, Kind
 from ..core.errors import TopologyError
 from ..core.expressions import as_sympy
@@ -405,14 +406,15 @@ def _reduce(Y: sp.Matrix, n_first: int):
     return pivots, reduced, source_only
 
 
-def mode_system(owner: object, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str],
+def mode_system(shared: NetworkCache, branches: list[Branch], couplings: list[Coupling], mode: Mapping[str, str],
                 nodes: Sequence[str]) -> ModeSystem:
-    """The reduced system of one mode, cached on `owner` (a Network) by structure, so every
-    Model of the same network reduces each mode once."""
+    """The reduced system of one mode, kept in `shared` (``NetworkCache.mode_systems``, a
+    network's own or one passed to its Models) by structure, so every Model sharing it reduces
+    each mode once."""
     key = (tuple(sorted(mode.items())),
            tuple((b.name, b.element, b.a, b.b, b.kind, b.coef, b.signal, b.dissipative) for b in branches),
            tuple((c.port1, c.port2, c.ratio) for c in couplings), tuple(nodes))
-    cache = owner.__dict__.setdefault("_mode_systems", {})
+    cache = shared.mode_systems
     if key not in cache:
         cache[key] = ModeSystem(branches, couplings, nodes, dict(mode))
     return cache[key]
@@ -426,4 +428,4 @@ def check_network(network, env=None) -> None:
     network.check(env)
     if not any(e.switching for e in network.flat_elements(env)):
         branches, couplings = network.closed_branches(env)
-        mode_system(network, branches, couplings, {}, network.nodes(env))
+        mode_system(network.cache, branches, couplings, {}, network.nodes(env))
