@@ -204,7 +204,7 @@ def main(argv=None) -> dict:
     def do_numeric(c):
         t_l, _ = _timed(lambda: c["sysm"]._evaluator)
         t_n, num = best_of(lambda: c["sysm"].numeric(c["model"].values), 5,
-                           setup=lambda: c["sysm"].__dict__.pop("_numeric_cache", None))
+                           setup=lambda: c["sysm"]._numeric_cache.clear())
         c["row"].update(codegen=t_l, numeric=t_n)
         c["num"] = num
         check(c)

@@ -259,7 +259,7 @@ def test_numeric_mode_equals_a_direct_solve_and_its_cache_is_bounded(name):
         assert np.allclose(num.T, T, rtol=1e-12, atol=1e-12 * np.max(np.abs(T)))
         for i in range(2 * system.NUMERIC_CACHE):
             system.numeric({s: model.values[s] * (2 + i) for s in system.symbols})
-        assert len(system.__dict__["_numeric_cache"]) <= system.NUMERIC_CACHE
+        assert len(system._numeric_cache) <= system.NUMERIC_CACHE
         assert np.array_equal(system.numeric(values).T, num.T)             # evicted, recomputed alike
 
 

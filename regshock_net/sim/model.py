@@ -86,6 +86,9 @@ class Model:
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}
         self._coef_cache: dict[sp.Expr, float] = {}
+        self._failed: dict[ModeKey, TopologyError] = {}     # modes the network cannot take
+        self._flux_systems: dict[ModeKey, tuple | None] = {}
+        self._jump_systems: dict[ModeKey, _JumpSystem] = {}
         self.structure = self._structure()
         self.check()
 
@@ -140,7 +143,7 @@ class Model:
         """The reduced system of a mode; a mode the network cannot take raises its
         TopologyError, remembered so that it is reduced only once."""
         if key not in self._systems:
-            failed = self.__dict__.setdefault("_failed", {})
+            failed = self._failed
             if key in failed:
                 raise failed[key]
             br, cp = self.branches(key)
@@ -214,7 +217,7 @@ class Model:
         """(FluxBalance, the dependent flow stores' rows over z, their indices, the flow states'
         positions in x, their indices among the flow stores) of mode `key`, or None where the
         mode makes no flow store dependent (cached)."""
-        cache = self.__dict__.setdefault("_flux_systems", {})
+        cache = self._flux_systems
         if key not in cache:
             sysm, aug = self.system(key), self.augmented(key)
             stores = [b for b in sysm.branches if b.kind is Kind.FLOW_STORE]
@@ -243,7 +246,7 @@ class Model:
         impulse KCL at every node, P = C (u+ - u-) for across stores, the across sources'
         values, and transformer ratios; rhs from the stores before and the inputs. Built once
         per mode, with A's pseudo-inverse (lstsq's minimum-norm solution, its cutoff)."""
-        cache = self.__dict__.setdefault("_jump_systems", {})
+        cache = self._jump_systems
         if key in cache:
             return cache[key]
         sysm = self.system(key)
@@ -341,6 +344,8 @@ class AugmentedMode:
         M[self.xis, self.xis] = model.exo.S
         self.M = M
         self._out: dict[str, np.ndarray] = {}
+        self._terms: dict[str, np.ndarray] = {}          # ``output_terms``
+        self._power_forms: dict[str, np.ndarray] = {}    # ``power_form``
 
     def lift(self, row: np.ndarray) -> tuple[np.ndarray, bool]:
         """Row over the mode's knowns -> row over z; True if it depends on a floating potential."""
@@ -419,7 +424,7 @@ class AugmentedMode:
 
     def output_terms(self, name: str) -> np.ndarray:
         """Term magnitudes (``lift_terms``) of a quantity named as for ``output``."""
-        cache = self.__dict__.setdefault("_terms", {})
+        cache = self._terms
         if name not in cache:
             if ("e", name) in self.system.unknown_index:
                 row = self.num.row(("e", name))
@@ -462,7 +467,7 @@ class AugmentedMode:
     def power_form(self, branch: Branch) -> np.ndarray:
         """Symmetric Q with p = z^T Q z for one branch (zero for a branch of an open switch);
         computed once per mode and branch."""
-        forms = self.__dict__.setdefault("_power_forms", {})
+        forms = self._power_forms
         if branch.name not in forms:
             f = np.nan_to_num(self.output(f"{branch.name}.flow"))
             u = np.nan_to_num(self.output(f"{branch.name}.across"))

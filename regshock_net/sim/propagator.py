@@ -51,10 +51,11 @@ class Propagator:
     def __init__(self, M: np.ndarray, sine_states: np.ndarray, omegas: np.ndarray):
         self.M, self.dim = M, M.shape[0]
         self._expm: dict[float, np.ndarray] = {}
+        self._restrictions: dict[bytes, _Restriction] = {}     # ``_part``, per states kept
         sine_states, omegas = np.asarray(sine_states, dtype=int), np.asarray(omegas, dtype=float)
         modal = self._modal_split(M, sine_states, omegas)
         if modal is not None:
-            split, self.__dict__["balanced"], self.__dict__["eigenbasis"] = modal
+            split, self.balanced, self.eigenbasis = modal     # the cached properties' values, given
         else:
             split = self._solvable(M, sine_states, omegas)
         self.split = split is not None
@@ -248,7 +249,7 @@ class Propagator:
         """This propagator, or its restriction to the states `keep` (cached)."""
         if keep is None or keep.size >= self.dim:
             return self
-        cache = self.__dict__.setdefault("_restrictions", {})
+        cache = self._restrictions
         part = cache.get(keep.tobytes())
         if part is None:
             part = cache[keep.tobytes()] = _Restriction(self, keep)

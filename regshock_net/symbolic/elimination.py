@@ -104,6 +104,7 @@ class SparseElimination:
                 self.col_rows[j].add(i)
         self.pivots: list[Pivot] = []
         self.step_of: dict[int, int] = {}
+        self._solution: dict[int, Row] = {}       # ``solve``: rows of z = T k found so far
         self._eliminate()
 
     # --- forward elimination -------------------------------------------------------------------
@@ -177,7 +178,7 @@ class SparseElimination:
     def solve(self, wanted: Iterable[int]) -> dict[int, Row]:
         """Rows of z = T k for the unknowns `wanted` (and what they depend on): {unknown:
         {known: coefficient}} with only nonzero coefficients, each in lowest terms."""
-        cache = self.__dict__.setdefault("_solution", {})
+        cache = self._solution
         need, stack = set(), [c for c in wanted if c not in cache]
         while stack:
             c = stack.pop()

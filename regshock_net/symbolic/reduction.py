@@ -74,6 +74,7 @@ class ModeSystem:
         self.nodes = [n for n in nodes if n in used] + sorted(used - set(nodes))
         self.all_nodes = list(nodes)
         self.node_index = {n: i for i, n in enumerate(self.nodes)}
+        self._numeric_cache: dict[tuple[float, ...], NumericMode] = {}    # ``numeric``, per values
         self._floating_groups()
         self._select_stores()
         self._assemble()
@@ -308,7 +309,7 @@ class ModeSystem:
         """Evaluate with element parameter values bound (numeric solve, cached per values: the
         last NUMERIC_CACHE value sets)."""
         key = tuple(float(values[s]) for s in self.symbols)
-        cache = self.__dict__.setdefault("_numeric_cache", {})
+        cache = self._numeric_cache
         if key in cache:
             return cache[key]
         f, _ = self._evaluator
