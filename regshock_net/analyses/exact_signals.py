@@ -242,7 +242,6 @@ class SignalCache:
 
 def signal_cache(result: Result) -> SignalCache:
     """The result's SignalCache (made on first use and kept on the result)."""
-    cache = result.__dict__.get("_signal_cache")
-    if cache is None:
-        cache = result.__dict__["_signal_cache"] = SignalCache(result)
-    return cache
+    if result._signal_cache is None:
+        result._signal_cache = SignalCache(result)
+    return result._signal_cache

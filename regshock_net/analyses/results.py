@@ -25,6 +25,7 @@ class Result:
     steady_state_residual: float | None = None
     points: int = 2001
     _series: dict | None = field(default=None, repr=False)
+    _signal_cache: object | None = field(default=None, init=False, repr=False, compare=False)  # exact_signals.signal_cache
 
     # --- quantities ------------------------------------------------------------------------
     @property

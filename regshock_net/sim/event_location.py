@@ -165,10 +165,7 @@ def grid_step(aug: AugmentedMode, tau: float) -> float:
     lam = aug.eigenvalues
     if lam.size == 0:
         return np.inf
-    ladder = aug.__dict__.get("_grid_ladder")
-    if ladder is None:
-        ladder = aug.__dict__["_grid_ladder"] = (float(np.abs(lam).max()) or 1e-9, float(lam.real.min()))
-    fastest, min_real = ladder
+    fastest, min_real = aug.grid_ladder
     if tau * min_real > -40.0:               # every mode still alive: the finest step
         return 0.2 / fastest
     alive = np.abs(lam[lam.real * tau > -40.0])

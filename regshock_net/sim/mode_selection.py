@@ -121,7 +121,7 @@ class _Carry:
 
 
 def _carry(model: Model, key: ModeKey) -> _Carry:
-    cache = model.__dict__.setdefault("_carry", {})
+    cache = model.carries
     if key not in cache:
         aug = model.augmented(key)
         index = {n: i for i, n in enumerate(model.store_names)}

@@ -89,6 +89,8 @@ class Model:
         self._failed: dict[ModeKey, TopologyError] = {}     # modes the network cannot take
         self._flux_systems: dict[ModeKey, tuple | None] = {}
         self._jump_systems: dict[ModeKey, _JumpSystem] = {}
+        self.logic = None          # sim.switching.SwitchingLogic, made once by switching_logic()
+        self.carries: dict[ModeKey, object] = {}     # sim.mode_selection._Carry per mode
         self.structure = self._structure()
         self.check()
 
@@ -346,6 +348,7 @@ class AugmentedMode:
         self._out: dict[str, np.ndarray] = {}
         self._terms: dict[str, np.ndarray] = {}          # ``output_terms``
         self._power_forms: dict[str, np.ndarray] = {}    # ``power_form``
+        self.window_rows: dict[str, object] = {}        # sim.trajectory's per-mode window rows
 
     def lift(self, row: np.ndarray) -> tuple[np.ndarray, bool]:
         """Row over the mode's knowns -> row over z; True if it depends on a floating potential."""
@@ -445,6 +448,13 @@ class AugmentedMode:
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of M (the mode's dynamics, the inputs' frequencies and integrators)."""
         return self.propagator.eigenvalues if self.dim else np.zeros(0)
+
+    @cached_property
+    def grid_ladder(self) -> tuple[float, float]:
+        """(largest |lambda| [1/s], 1e-9 if 0; least Re lambda [1/s]) of the eigenvalues (not
+        empty): the ladder of ``event_location.grid_step``."""
+        lam = self.eigenvalues
+        return float(np.abs(lam).max()) or 1e-9, float(lam.real.min())
 
     def output(self, name: str) -> np.ndarray:
         """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""

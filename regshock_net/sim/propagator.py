@@ -131,6 +131,11 @@ class Propagator:
         return _balance(self.Mc)
 
     @cached_property
+    def split_basis(self) -> np.ndarray:
+        """z = basis [w; xi] (``_split_basis``), formed once."""
+        return _split_basis(self)
+
+    @cached_property
     def eigenvalues(self) -> np.ndarray:
         basis = self.eigenbasis if self.ci.size else None
         core = basis[0] if basis is not None else \
@@ -277,6 +282,11 @@ class _Restriction:
     and the columns of sines it does not hold vanish there), its core balanced anew."""
     eigenbasis = None
 
+    @cached_property
+    def split_basis(self) -> np.ndarray:
+        """z = basis [w; xi] (``_split_basis``), formed once."""
+        return _split_basis(self)
+
     def __init__(self, prop: Propagator, keep: np.ndarray):
         pos = np.full(prop.dim, -1)
         pos[keep] = np.arange(keep.size)
@@ -353,20 +363,17 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
-    return MomentParts(P, zT, _split_basis(p), nc, a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
+    return MomentParts(P, zT, p.split_basis, nc, a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
 
 
 def _split_basis(p) -> np.ndarray:
-    """(dim, dim): z = basis [w; xi], the core y = w + Y xi and the sine states as they are
-    (cached on `p`)."""
-    basis = p.__dict__.get("_split_basis")
-    if basis is None:
-        nc = p.ci.size
-        basis = np.zeros((p.dim, p.dim))
-        basis[p.ci, np.arange(nc)] = 1.0
-        basis[np.ix_(p.ci, nc + np.arange(p.si.size))] = p.Y
-        basis[p.si, nc + np.arange(p.si.size)] = 1.0
-        p.__dict__["_split_basis"] = basis
+    """(dim, dim): z = basis [w; xi], the core y = w + Y xi and the sine states as they are, of
+    a propagator or a restriction `p` (kept as its ``split_basis``)."""
+    nc = p.ci.size
+    basis = np.zeros((p.dim, p.dim))
+    basis[p.ci, np.arange(nc)] = 1.0
+    basis[np.ix_(p.ci, nc + np.arange(p.si.size))] = p.Y
+    basis[p.si, nc + np.arange(p.si.size)] = 1.0
     return basis
 
 

@@ -39,10 +39,9 @@ class GuardSet:
 def switching_logic(model: Model) -> "SwitchingLogic":
     """The switching logic of `model`, built once and kept with it (guards cached per mode
     across runs, e.g. of a shooting)."""
-    logic = model.__dict__.get("_switching_logic")
-    if logic is None:
-        logic = model.__dict__["_switching_logic"] = SwitchingLogic(model)
-    return logic
+    if model.logic is None:
+        model.logic = SwitchingLogic(model)
+    return model.logic
 
 
 class SwitchingLogic:

@@ -47,6 +47,7 @@ class Trajectory:
     initial_jump_energy: float
     t_end: float
     breakpoint_jumps: list[tuple[float, float]] = field(default_factory=list)   # (t, stored energy gained) at table breakpoints
+    _store_samples: tuple | None = field(default=None, init=False, repr=False, compare=False)  # ``store_samples``
 
     # --- sampling ----------------------------------------------------------------------------
     def states_at(self, times: np.ndarray) -> list[tuple[np.ndarray, AugmentedMode, np.ndarray]]:
@@ -261,7 +262,7 @@ def store_samples(traj: Trajectory, times: np.ndarray) -> list[tuple[np.ndarray,
     sampling."""
     times = np.asarray(times, dtype=float)
     key = times.tobytes()
-    memo = traj.__dict__.get("_store_samples")
+    memo = traj._store_samples
     if memo is not None and memo[0] == key:
         return memo[1]
     out = []
@@ -269,7 +270,7 @@ def store_samples(traj: Trajectory, times: np.ndarray) -> list[tuple[np.ndarray,
         rows = aug.store_rows[1]
         out.append((sel, aug, rows @ _sample(aug, seg.z0, times[sel] - seg.t0) if rows.size
                     else np.zeros((0, sel.size))))
-    traj.__dict__["_store_samples"] = (key, out)
+    traj._store_samples = (key, out)
     return out
 
 
@@ -294,7 +295,7 @@ class _StoredRows:
 
 
 def _mode_cache(aug: AugmentedMode) -> dict:
-    return aug.__dict__.setdefault("_window_cache", {})
+    return aug.window_rows
 
 
 def _lifted(aug: AugmentedMode, R: np.ndarray, floating: float) -> np.ndarray:
