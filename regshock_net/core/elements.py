@@ -23,6 +23,7 @@ import enum
 import math
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Callable, ClassVar, Mapping, Sequence
 
 import sympy as sp
@@ -188,9 +189,15 @@ class Element:
         self.line: int | None = None     # netlist line, for messages
 
     # --- symbols -------------------------------------------------------------------------
+    @cached_property
+    def _symbols(self) -> dict[str, sp.Symbol]:
+        """The reduction symbols made so far, by parameter (``symbol``); a class-level lazy
+        attribute, so that subclasses that skip ``Element.__init__`` (SubcircuitMacro) have it."""
+        return {}
+
     def symbol(self, param: str) -> sp.Symbol:
         """The reduction symbol of one parameter, e.g. ``k_{spring1}`` (made once per element)."""
-        made = self.__dict__.setdefault("_symbols", {})
+        made = self._symbols
         if param not in made:
             made[param] = sp.Symbol(f"{param}_{{{self.name}}}", positive=(self.param(param).check == "positive"))
         return made[param]
