@@ -102,9 +102,8 @@ class NetlistEvaluator:
         base = self.base
         if self._state.get("element_only"):
             return base.prepare(point)
-        nl = self._load(point)
-        share_reductions(base.network, nl.network)
-        return Model(nl.network), analysis_of(nl, self.analysis)
+        nl = self._load(point)                  # its modes reduce once, in the base network's cache
+        return Model(nl.network, cache=base.network.cache), analysis_of(nl, self.analysis)
 
     def evaluate(self, point: Mapping[str, float]) -> dict:
         self.base
@@ -115,11 +114,6 @@ class NetlistEvaluator:
 
 def _inputs(net: Network) -> list:
     return [(e.name, repr(sorted(e.inputs().items()))) for e in net.flat_elements()]
-
-
-def share_reductions(source: Network, target: Network) -> None:
-    """Let `target` reuse the modes `source` has reduced (the cache is keyed by structure)."""
-    target.__dict__["_mode_systems"] = source.__dict__.setdefault("_mode_systems", {})
 
 
 def evaluator_for(network_or_file: Network | str | os.PathLike, *, overrides: Mapping[str, str] | None = None,

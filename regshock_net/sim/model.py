@@ -14,6 +14,7 @@ from typing import Mapping
 import numpy as np
 import sympy as sp
 
+from ..core.cache import NetworkCache
 from ..core.elements import GROUND, Branch, Element, constant_waveform
 from ..core.errors import ParameterError, TopologyError
 from ..core.expressions import as_sympy
@@ -29,14 +30,13 @@ from ..symbolic.reduction import ModeSystem, mode_system
 from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
-PROPAGATORS = 64  # propagators kept per network (``AugmentedMode.propagator``)
 
 
-def _exosystem(network: Network, channels: dict) -> Exosystem:
+def _exosystem(shared: NetworkCache, channels: dict) -> Exosystem:
     """The inputs' exosystem of `channels` (waveforms, or constant levels: a diode's drop), shared
-    by the Models of one network whose channels are the same waveform objects and the same
-    levels (a sweep over element values); the last eight are kept."""
-    cache = network.__dict__.setdefault("_exosystems", [])
+    by the Models of one cache whose channels are the same waveform objects and the same
+    levels (a sweep over element values); the last EXOSYSTEMS are kept."""
+    cache = shared.exosystems
     for held, exo in cache:
         if held.keys() == channels.keys() and all(
                 (v is held[c]) if isinstance(v, Waveform) else
@@ -44,7 +44,7 @@ def _exosystem(network: Network, channels: dict) -> Exosystem:
             return exo
     exo = Exosystem({c: v if isinstance(v, Waveform) else constant_waveform(v) for c, v in channels.items()})
     cache.insert(0, (dict(channels), exo))
-    del cache[8:]
+    del cache[shared.EXOSYSTEMS:]
     return exo
 
 
@@ -61,11 +61,14 @@ class _JumpSystem:
 
 
 class Model:
-    """Compiled network: element values bound, modes reduced lazily."""
+    """Compiled network: element values bound, modes reduced lazily. What does not depend on
+    the values is shared through `cache` (core.cache.NetworkCache; default the network's own)."""
 
-    def __init__(self, network: Network, overrides: Mapping[str, float] | None = None):
+    def __init__(self, network: Network, overrides: Mapping[str, float] | None = None,
+                 cache: NetworkCache | None = None):
         network = as_network(network)
         self.network = network
+        self.cache: NetworkCache = network.cache if cache is None else cache
         self.env = network.environment(overrides)
         self.elements: list[Element] = network.flat_elements(self.env)
         self.values = network.element_values(self.env)
@@ -82,10 +85,15 @@ class Model:
             channels.update(e.inputs())
             if e.switching:
                 channels.update(e.constant_inputs(self.numeric_params[e.name]))
-        self.exo = _exosystem(network, channels)
+        self.exo = _exosystem(self.cache, channels)
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}
         self._coef_cache: dict[sp.Expr, float] = {}
+        self._failed: dict[ModeKey, TopologyError] = {}     # modes the network cannot take
+        self._flux_systems: dict[ModeKey, tuple | None] = {}
+        self._jump_systems: dict[ModeKey, _JumpSystem] = {}
+        self.logic = None          # sim.switching.SwitchingLogic, made once by switching_logic()
+        self.carries: dict[ModeKey, object] = {}     # sim.mode_selection._Carry per mode
         self.structure = self._structure()
         self.check()
 
@@ -128,7 +136,7 @@ class Model:
         """Topology checks with every switch closed, remembered per ``structure``, so that a
         sweep over values checks once."""
         key = self.mode_key(None)
-        passed = self.network.__dict__.setdefault("_topology_passed", set())
+        passed = self.cache.topology_passed
         if self.structure not in passed:
             br, cp = self.branches(key)
             check_topology(br, cp, list(self.structure[2]))
@@ -140,12 +148,12 @@ class Model:
         """The reduced system of a mode; a mode the network cannot take raises its
         TopologyError, remembered so that it is reduced only once."""
         if key not in self._systems:
-            failed = self.__dict__.setdefault("_failed", {})
+            failed = self._failed
             if key in failed:
                 raise failed[key]
             br, cp = self.branches(key)
             try:
-                self._systems[key] = mode_system(self.network, br, cp, dict(key), self.nodes)
+                self._systems[key] = mode_system(self.cache, br, cp, dict(key), self.nodes)
             except TopologyError as exc:
                 failed[key] = exc
                 raise
@@ -214,7 +222,7 @@ class Model:
         """(FluxBalance, the dependent flow stores' rows over z, their indices, the flow states'
         positions in x, their indices among the flow stores) of mode `key`, or None where the
         mode makes no flow store dependent (cached)."""
-        cache = self.__dict__.setdefault("_flux_systems", {})
+        cache = self._flux_systems
         if key not in cache:
             sysm, aug = self.system(key), self.augmented(key)
             stores = [b for b in sysm.branches if stored(b) == "flow"]
@@ -243,7 +251,7 @@ class Model:
         impulse KCL at every node, P = C (u+ - u-) for across stores, the across sources'
         values, and transformer ratios; rhs from the stores before and the inputs. Built once
         per mode, with A's pseudo-inverse (lstsq's minimum-norm solution, its cutoff)."""
-        cache = self.__dict__.setdefault("_jump_systems", {})
+        cache = self._jump_systems
         if key in cache:
             return cache[key]
         sysm = self.system(key)
@@ -334,6 +342,9 @@ class AugmentedMode:
         M[self.xis, self.xis] = model.exo.S
         self.M = M
         self._out: dict[str, np.ndarray] = {}
+        self._terms: dict[str, np.ndarray] = {}          # ``output_terms``
+        self._power_forms: dict[str, np.ndarray] = {}    # ``power_form``
+        self.window_rows: dict[str, object] = {}        # sim.trajectory's per-mode window rows
 
     def lift(self, row: np.ndarray) -> tuple[np.ndarray, bool]:
         """Row over the mode's knowns -> row over z; True if it depends on a floating potential."""
@@ -412,7 +423,7 @@ class AugmentedMode:
 
     def output_terms(self, name: str) -> np.ndarray:
         """Term magnitudes (``lift_terms``) of a quantity named as for ``output``."""
-        cache = self.__dict__.setdefault("_terms", {})
+        cache = self._terms
         if name not in cache:
             if ("e", name) in self.system.unknown_index:
                 row = self.num.row(("e", name))
@@ -433,6 +444,13 @@ class AugmentedMode:
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of M (the mode's dynamics, the inputs' frequencies and integrators)."""
         return self.propagator.eigenvalues if self.dim else np.zeros(0)
+
+    @cached_property
+    def grid_ladder(self) -> tuple[float, float]:
+        """(largest |lambda| [1/s], 1e-9 if 0; least Re lambda [1/s]) of the eigenvalues (not
+        empty): the ladder of ``event_location.grid_step``."""
+        lam = self.eigenvalues
+        return float(np.abs(lam).max()) or 1e-9, float(lam.real.min())
 
     def output(self, name: str) -> np.ndarray:
         """Row over z of a quantity: NODE, NODE.x, BRANCH.flow, BRANCH.across (NaN if floating)."""
@@ -456,7 +474,7 @@ class AugmentedMode:
     def power_form(self, branch: Branch) -> np.ndarray:
         """Symmetric Q with p = z^T Q z for one branch (zero for a branch of an open switch);
         computed once per mode and branch."""
-        forms = self.__dict__.setdefault("_power_forms", {})
+        forms = self._power_forms
         if branch.name not in forms:
             f = np.nan_to_num(self.output(f"{branch.name}.flow"))
             u = np.nan_to_num(self.output(f"{branch.name}.across"))
@@ -468,12 +486,12 @@ class AugmentedMode:
         """Exact propagation of this mode, the inputs' sines split off (sim.propagator); shared
         by the Models of one network whose mode matrix is the same to the bit (a sweep over
         values this mode's dynamics does not involve: a generator locked to a velocity source
-        has no state left), with its step exponentials. The last PROPAGATORS are kept."""
+        has no state left), with its step exponentials. The last NetworkCache.PROPAGATORS are kept."""
         exo = self.model.exo
-        cache = self.model.network.__dict__.setdefault("_propagators", {})
+        cache = self.model.cache.propagators
         key = (self.M.shape, self.M.tobytes(), exo.omegas.tobytes(), self.xis.start)
         if key not in cache:
-            if len(cache) >= PROPAGATORS:
+            if len(cache) >= self.model.cache.PROPAGATORS:
                 cache.pop(next(iter(cache)))
             cache[key] = Propagator(self.M, self.xis.start + np.arange(2 * exo.omegas.size), exo.omegas)
         return cache[key]

@@ -51,10 +51,11 @@ class Propagator:
     def __init__(self, M: np.ndarray, sine_states: np.ndarray, omegas: np.ndarray):
         self.M, self.dim = M, M.shape[0]
         self._expm: dict[float, np.ndarray] = {}
+        self._restrictions: dict[bytes, _Restriction] = {}     # ``_part``, per states kept
         sine_states, omegas = np.asarray(sine_states, dtype=int), np.asarray(omegas, dtype=float)
         modal = self._modal_split(M, sine_states, omegas)
         if modal is not None:
-            split, self.__dict__["balanced"], self.__dict__["eigenbasis"] = modal
+            split, self.balanced, self.eigenbasis = modal     # the cached properties' values, given
         else:
             split = self._solvable(M, sine_states, omegas)
         self.split = split is not None
@@ -128,6 +129,11 @@ class Propagator:
     def balanced(self) -> tuple[np.ndarray, np.ndarray]:
         """(B, d): the core in balanced coordinates, B = D^-1 Mc D."""
         return _balance(self.Mc)
+
+    @cached_property
+    def split_basis(self) -> np.ndarray:
+        """z = basis [w; xi] (``_split_basis``), formed once."""
+        return _split_basis(self)
 
     @cached_property
     def eigenvalues(self) -> np.ndarray:
@@ -248,7 +254,7 @@ class Propagator:
         """This propagator, or its restriction to the states `keep` (cached)."""
         if keep is None or keep.size >= self.dim:
             return self
-        cache = self.__dict__.setdefault("_restrictions", {})
+        cache = self._restrictions
         part = cache.get(keep.tobytes())
         if part is None:
             part = cache[keep.tobytes()] = _Restriction(self, keep)
@@ -275,6 +281,11 @@ class _Restriction:
     subsystem is the restriction of Y: Mc Y - Y Ss = -Gs holds row by row over the kept core,
     and the columns of sines it does not hold vanish there), its core balanced anew."""
     eigenbasis = None
+
+    @cached_property
+    def split_basis(self) -> np.ndarray:
+        """z = basis [w; xi] (``_split_basis``), formed once."""
+        return _split_basis(self)
 
     def __init__(self, prop: Propagator, keep: np.ndarray):
         pos = np.full(prop.dim, -1)
@@ -352,20 +363,17 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
-    return MomentParts(P, zT, _split_basis(p), nc, a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
+    return MomentParts(P, zT, p.split_basis, nc, a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
 
 
 def _split_basis(p) -> np.ndarray:
-    """(dim, dim): z = basis [w; xi], the core y = w + Y xi and the sine states as they are
-    (cached on `p`)."""
-    basis = p.__dict__.get("_split_basis")
-    if basis is None:
-        nc = p.ci.size
-        basis = np.zeros((p.dim, p.dim))
-        basis[p.ci, np.arange(nc)] = 1.0
-        basis[np.ix_(p.ci, nc + np.arange(p.si.size))] = p.Y
-        basis[p.si, nc + np.arange(p.si.size)] = 1.0
-        p.__dict__["_split_basis"] = basis
+    """(dim, dim): z = basis [w; xi], the core y = w + Y xi and the sine states as they are, of
+    a propagator or a restriction `p` (kept as its ``split_basis``)."""
+    nc = p.ci.size
+    basis = np.zeros((p.dim, p.dim))
+    basis[p.ci, np.arange(nc)] = 1.0
+    basis[np.ix_(p.ci, nc + np.arange(p.si.size))] = p.Y
+    basis[p.si, nc + np.arange(p.si.size)] = 1.0
     return basis
 
 

@@ -40,10 +40,9 @@ class GuardSet:
 def switching_logic(model: Model) -> "SwitchingLogic":
     """The switching logic of `model`, built once and kept with it (guards cached per mode
     across runs, e.g. of a shooting)."""
-    logic = model.__dict__.get("_switching_logic")
-    if logic is None:
-        logic = model.__dict__["_switching_logic"] = SwitchingLogic(model)
-    return logic
+    if model.logic is None:
+        model.logic = SwitchingLogic(model)
+    return model.logic
 
 
 class SwitchingLogic:
@@ -57,7 +56,7 @@ class SwitchingLogic:
         self._guards: dict[ModeKey, GuardSet] = {}
         self.locator = EventLocator(modal)     # modal: locate events on the guards' modal form
         self.selector = Selector(model, self.guards)
-        shared = model.network.__dict__.setdefault("_clusters", {})    # structural: one per structure
+        shared = model.cache.clusters    # structural: one per structure
         if model.structure not in shared:
             br, cp = model.branches(model.mode_key(None))
             shared[model.structure] = switch_clusters(br, cp, self.names)
