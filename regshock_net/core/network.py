@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from typing import Hashable, Iterable, Mapping, Sequence
 
 import sympy as sp
 
-from .elements import GROUND, Branch, Coupling, Element, Kind, check_name
+from .elements import GROUND, REGISTRY, Branch, Coupling, Element, Kind, check_name
 from .errors import ParameterError, RegshockError, TopologyError
+from .waveforms import Waveform
 
 
 class Macro(Element):
@@ -30,6 +32,62 @@ class Macro(Element):
 
     def branches(self, mode=None, numeric=None):
         raise TypeError("macros are expanded before reduction")
+
+
+@dataclass(frozen=True)
+class ElementRecord:
+    """One element inside a Subcircuit, as plain data: its type (a key of ``REGISTRY``, or
+    'subcircuit' for a nested subcircuit), scoped name, nodes (mapped), values (sympy
+    expressions of the user parameters), waveform, netlist line; a nested subcircuit's ports
+    and records. A shipped macro (mmr, dc_generator) stays a macro record: its expand makes
+    its structural choices from the parameter values of each flattening."""
+    type_name: str
+    name: str
+    nodes: tuple[str, ...]
+    values: Mapping[str, sp.Expr] = field(default_factory=dict)
+    waveform: Waveform | None = None
+    line: int | None = None
+    ports: tuple[str, ...] = ()
+    records: tuple["ElementRecord", ...] = ()
+
+    @classmethod
+    def of(cls, el: Element) -> "ElementRecord":
+        """The record of a built element (a registered type or a Subcircuit)."""
+        if isinstance(el, Subcircuit):
+            return cls(Subcircuit.type_name, el.name, tuple(el.nodes), {}, None, el.line, el.terminals, el.records)
+        if REGISTRY.get(el.type_name) is not type(el):
+            raise TypeError(f"{type(el).__name__} is not a registered element type; a subcircuit holds those only")
+        return cls(el.type_name, el.name, tuple(el.nodes), dict(el.values), el.waveform, el.line)
+
+    @property
+    def cls(self) -> type[Element]:
+        return Subcircuit if self.type_name == Subcircuit.type_name else REGISTRY[self.type_name]
+
+    def build(self) -> Element:
+        """A fresh element from the record."""
+        if self.type_name == Subcircuit.type_name:
+            el: Element = Subcircuit(self.name, self.nodes, self.ports, self.records)
+        else:
+            el = REGISTRY[self.type_name](self.name, list(self.nodes), waveform=self.waveform, **self.values)
+        el.line = self.line
+        return el
+
+
+class Subcircuit(Macro):
+    """A use of a user subcircuit (YAML ``subcircuits:``): its inner elements as records,
+    read and checked once when the netlist is loaded; ``expand`` instantiates them, with no
+    parser involved. Terminals are the subcircuit's ports."""
+    type_name = "subcircuit"
+
+    def __init__(self, name: str, nodes: Sequence[str], ports: Sequence[str], records: Iterable[ElementRecord],
+                 line: int | None = None):
+        self.name, self.nodes, self.values, self.waveform, self.line = name, list(nodes), {}, None, line
+        self.terminals = tuple(ports)
+        self.domains = ()
+        self.records = tuple(records)
+
+    def expand(self, env: Mapping[sp.Symbol, float] | None = None) -> list[Element]:
+        return [r.build() for r in self.records]
 
 
 class Network:
