@@ -17,7 +17,7 @@ import sympy as sp
 import regshock_net.components  # noqa: F401  (fills the element registry)
 from ..core.elements import GROUND, REGISTRY, Element, Kind, check_name
 from ..core.errors import NetlistError, ParameterError, RegshockError
-from ..core.network import Macro, Network
+from ..core.network import ElementRecord, Network, Subcircuit
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
                           parse_quantity, quantity_dimension)
 from ..symbolic.reduction import check_network
@@ -450,7 +450,7 @@ class SubcircuitDef:
     line: int | None
 
     def instantiate(self, ctx: Context, name: str, nodes: list[str], fields: dict, outer: Mapping[str, sp.Expr],
-                    item: Any) -> "SubcircuitMacro":
+                    item: Any) -> Subcircuit:
         if len(nodes) != len(self.ports):
             raise ctx.error(NetlistError, f"subcircuit {self.name} has ports [{', '.join(self.ports)}]; "
                             f"got {len(nodes)} nodes", item, "nodes", element=name)
@@ -475,33 +475,26 @@ class SubcircuitDef:
             except RegshockError as exc:
                 exc.element = exc.element or name
                 raise exc.located(ctx.path, line_of(obj, p)) from None
-        return SubcircuitMacro(self, ctx, name, nodes, {**outer, **inner}, dims)
+        return Subcircuit(name, nodes, self.ports, self._records(ctx, name, nodes, {**outer, **inner}, dims))
 
-
-class SubcircuitMacro(Macro):
-    """A use of a YAML subcircuit; expands into its elements with scoped names."""
-    type_name = "subcircuit"
-
-    def __init__(self, definition: SubcircuitDef, ctx: Context, name: str, nodes: list[str],
-                 symbols: Mapping[str, sp.Expr], dims: Mapping[str, object] | None = None):
-        self.definition, self.ctx, self.scope_symbols = definition, ctx, dict(symbols)
-        self.scope_dims = dict(dims or {})
-        self.name, self.nodes, self.values, self.waveform, self.line = name, nodes, {}, None, None
-        self.terminals = tuple(definition.ports)
-        self.domains = ()
-
-    def expand(self, env=None) -> list[Element]:
-        port_map = dict(zip(self.definition.ports, self.nodes))
+    def _records(self, ctx: Context, name: str, nodes: list[str], symbols: Mapping[str, sp.Expr],
+                 dims: Mapping[str, object]) -> list[ElementRecord]:
+        """The body of one use, checked and read once: each item built in the subcircuit's file
+        and scope (ports mapped, values in the user parameters), kept as a record."""
+        port_map = dict(zip(self.ports, nodes))
+        sub = ctx.scoped(self.path, symbols, dims)
         out = []
-        for item in self.definition.elements:
+        for item in self.elements:
             if isinstance(item, dict) and isinstance(item.get("nodes"), list):
                 for n in item["nodes"]:
                     try:
                         check_name(str(n) if isinstance(n, int) else n, "node name")
                     except RegshockError as exc:
-                        raise NetlistError(exc.message, file=self.definition.path, line=line_of(item)) from None
-                mapped = [port_map.get(str(n), n if str(n) == GROUND else f"{self.name}.{n}") for n in item["nodes"]]
+                        raise NetlistError(exc.message, file=self.path, line=line_of(item)) from None
+                mapped = [port_map.get(str(n), n if str(n) == GROUND else f"{name}.{n}") for n in item["nodes"]]
                 item = with_line({**item, "nodes": mapped}, item)
-            sub = self.ctx.scoped(self.definition.path, self.scope_symbols, self.scope_dims)
-            out.append(build_element(sub, item, scope=f"{self.name}.", symbols=self.scope_symbols))
+            out.append(ElementRecord.of(build_element(sub, item, scope=f"{name}.", symbols=symbols)))
         return out
+
+
+SubcircuitMacro = Subcircuit     # the name this class had when it lived here (core.network.Subcircuit)
