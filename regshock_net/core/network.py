@@ -14,7 +14,8 @@ from .waveforms import Waveform
 
 class Macro(Element):
     """A sub-network used as one element; ``expand`` returns its elements with scoped names
-    ('macro.inner', nodes 'macro.node' for internal nodes)."""
+    ('macro.inner', nodes 'macro.node' for internal nodes). It is pure: a shipped macro builds
+    its elements from its values, a YAML subcircuit (``Subcircuit``) from its records."""
 
     def expand(self, env: Mapping[sp.Symbol, float] | None = None) -> list[Element]:
         """Inner elements; `env` gives the user parameter values for structural choices

@@ -441,7 +441,8 @@ def _read_analysis(ctx: Context, item: Any) -> Analysis:
 
 @dataclass
 class SubcircuitDef:
-    """A macro defined in YAML: ports, parameters with defaults, elements."""
+    """A macro defined in YAML: ports, parameters with defaults, elements. ``instantiate``
+    reads one use into a core ``Subcircuit`` of records, at load time."""
     name: str
     ports: list[str]
     parameters: dict[str, Any]
