@@ -139,8 +139,8 @@ def test_the_cache_pickles_empty_and_the_symbols_with_their_element():
     assert mmr.symbol("J_in") is made and mmr._symbols == {"J_in": made}
     assert pickle.loads(pickle.dumps(mmr))._symbols == {"J_in": made}
     wrapped = rn.loads_netlist(SUBCIRCUIT).network
-    unit = wrapped.elements["gen"]                                  # a SubcircuitMacro: no Element.__init__
-    assert type(unit).__name__ == "SubcircuitMacro" and unit.symbols() == {} and unit._symbols == {}
+    unit = wrapped.elements["gen"]                                  # a Subcircuit (core.network)
+    assert type(unit).__name__ == "Subcircuit" and unit.symbols() == {} and unit._symbols == {}
     assert rn.steady_state(wrapped).mean_power("gen.load") > 0
 
 

@@ -62,6 +62,7 @@ import sympy as sp
 from ..core.elements import GROUND, Branch, Coupling, Element, Kind, Signal
 from ..core.errors import AnalysisError, ParameterError
 from ..core.switch import parse_mode
+from ..symbolic.structure import Structure
 from ..core.network import as_network
 from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, LINEAR_WHATS, resolve_quantity, split_quantity_name
 from ..sim.model import Model
@@ -116,15 +117,18 @@ class SourceEquivalent:
         return self.blocked_flow
 
 
-def _resolve(network, overrides):
-    """(Network, env) from a Network, a loaded netlist or a Model."""
+def _structure(network, overrides) -> Structure:
+    """The structure of a Network, a loaded netlist or a Model (a Model's own where no
+    overrides are given)."""
     if isinstance(network, Model):
+        if not overrides:
+            return network.structure
         env = dict(network.env)
-        for k, v in (overrides or {}).items():
+        for k, v in overrides.items():
             env[sp.Symbol(k)] = float(v)
-        return network.network, env
+        return Structure(network.network, env)
     network = as_network(network)
-    return network, network.environment(overrides)
+    return Structure(network, network.environment(overrides))
 
 
 class FrequencyAnalysis:
@@ -140,15 +144,11 @@ class FrequencyAnalysis:
     def __init__(self, network, mode: Mapping[str, str] | str | None = None,
                  overrides: Mapping[str, float] | None = None, *, elements: Iterable[str] | str | None = None,
                  omit: Iterable[str] | str | None = None):
-        self.network, self.env = _resolve(network, overrides)
-        net = self.network
-        flat, self.macros = net.flat_elements(self.env), net.macro_members(self.env)
+        self.structure = _structure(network, overrides)
+        self.network, self.env = self.structure.network, self.structure.env
+        flat, self.macros = self.structure.elements, self.structure.macro_members
         self.all_elements = flat
-        try:
-            self.values: dict[sp.Symbol, float] | None = {
-                el.symbol(p): v for el in flat for p, v in el.validate(self.env).items()}
-        except ParameterError:
-            self.values = None
+        self.values: dict[sp.Symbol, float] | None = self.structure.values
         self.user_values = {el.symbol(p): el.values[p] for el in flat for p in el.values}
         keep = set(self.expand_names(elements)) if elements is not None else {e.name for e in flat}
         drop = set(self.expand_names(omit)) if omit is not None else set()
@@ -157,22 +157,9 @@ class FrequencyAnalysis:
             raise AnalysisError("no elements left to analyse (check the element selection)")
         self._subs = None if self.values is None else {k: sp.Rational(v) for k, v in self.values.items()}
         self.mode = self._mode(parse_mode(mode))
-        self.branches: list[Branch] = []
-        self.couplings: list[Coupling] = []
-        for el in self.elements:
-            numeric = None
-            if self.values is not None:
-                numeric = {p: self.values[el.symbol(p)] for p in el.values}
-            b, c = el.branches(self.mode.get(el.name), numeric)
-            self.branches += b
-            self.couplings += c
+        self.branches, self.couplings = self.structure.branches(self.mode, self.elements)
         self.by_name = {b.name: b for b in self.branches}
-        seen: dict[str, None] = {}
-        for b in self.branches:
-            for n in (b.a, b.b):
-                if n != GROUND:
-                    seen.setdefault(n, None)
-        self.nodes = list(seen)
+        self.nodes = self.structure.used_nodes(self.branches)
         self.channels: dict[str, str] = {}
         for el in self.elements:
             for ch in el.inputs():
@@ -225,13 +212,8 @@ class FrequencyAnalysis:
 
     def _singular(self, mode: dict[str, str]) -> bool:
         """True if the Laplace equations of this mode are singular (or the mode is impossible)."""
-        branches, couplings = [], []
-        for el in self.elements:
-            numeric = None if self.values is None else {p: self.values[el.symbol(p)] for p in el.values}
-            b, c = el.branches(mode.get(el.name), numeric)
-            branches += b
-            couplings += c
-        nodes = list(dict.fromkeys(n for b in branches for n in (b.a, b.b) if n != GROUND))
+        branches, couplings = self.structure.branches(mode, self.elements)
+        nodes = self.structure.used_nodes(branches)
         try:
             eqs = nodal_equations(branches, couplings, nodes, mode, outputs=[])
             if self._subs is not None:

@@ -32,7 +32,7 @@ class NetworkCache:
     # (channels, Exosystem) pairs of the inputs (sim.model._exosystem), newest first; the last
     # EXOSYSTEMS are kept
     exosystems: list[tuple[dict, object]] = field(default_factory=list)
-    # structures (``Model.structure``) whose topology checks passed (``Model.check``)
+    # structures (``Model.topology``) whose topology checks passed (``Model.check``)
     topology_passed: set[Hashable] = field(default_factory=set)
     # Propagator (sim.propagator) per (shape and bytes of a mode's matrix M, the sines' angular
     # frequencies [rad/s], its first sine state): at most PROPAGATORS

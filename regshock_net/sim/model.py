@@ -16,17 +16,18 @@ import sympy as sp
 
 from ..core.cache import NetworkCache
 from ..core.elements import GROUND, Branch, Element, constant_waveform
-from ..core.errors import ParameterError, TopologyError
+from ..core.errors import TopologyError
 from ..core.expressions import as_sympy
 from ..core.laws import incidence, store_quantity, stored
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .flux_balance import flux_balance
 from .propagator import Propagator
-from ..core.network import Network, as_network, check_topology
+from ..core.network import Network, as_network
 from ..core.quantities import NODE_WHATS, resolve_quantity
 from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
+from ..symbolic.structure import Structure
 from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
@@ -70,16 +71,13 @@ class Model:
         self.network = network
         self.cache: NetworkCache = network.cache if cache is None else cache
         self.env = network.environment(overrides)
-        self.elements: list[Element] = network.flat_elements(self.env)
-        self.values = network.element_values(self.env)
-        self.numeric_params = {e.name: {p: self.values[e.symbol(p)] for p in e.values} for e in self.elements}
-        self.element_of = {e.name: e for e in self.elements}
-        self.macro_members = network.macro_members(self.env)
-        network.node_domains(self.env)
-        self.nodes = network.nodes(self.env)
-        self.node_index = {n: i for i, n in enumerate(self.nodes)}
-        self.switches = [e for e in self.elements if e.switching]
-        self.switch_index = {e.name: i for i, e in enumerate(self.switches)}
+        self.structure = st = Structure(network, self.env)       # flattened, values validated
+        self.values = st.require_values()
+        st.check_domains()
+        self.elements: list[Element] = st.elements
+        self.numeric_params, self.element_of, self.macro_members = st.numeric_params, st.element_of, st.macro_members
+        self.nodes, self.node_index = st.nodes, st.node_index
+        self.switches, self.switch_index = st.switches, st.switch_index
         channels = {}
         for e in self.elements:
             channels.update(e.inputs())
@@ -94,7 +92,7 @@ class Model:
         self._jump_systems: dict[ModeKey, _JumpSystem] = {}
         self.logic = None          # sim.switching.SwitchingLogic, made once by switching_logic()
         self.carries: dict[ModeKey, object] = {}     # sim.mode_selection._Carry per mode
-        self.structure = self._structure()
+        self.topology: tuple = ()  # the structural key of the topology checks and switch clusters
         self.check()
 
     # --- modes -------------------------------------------------------------------------------
@@ -104,45 +102,17 @@ class Model:
             key = tuple(sorted(mode.items()))
             if key in self._augmented or key in self._systems:
                 return key                     # a mode already built: names and states are valid
-        mode = dict(mode or {})
-        names = {s.name: s for s in self.switches}
-        for name, state in mode.items():
-            if name not in names:
-                raise ParameterError(f"no switch '{name}' in the network; switches: "
-                                     f"{', '.join(names) or 'none'}")
-            if state not in names[name].modes():
-                raise ParameterError(f"switch '{name}' has no state '{state}'; its states are "
-                                     f"{', '.join(names[name].modes())}", element=name)
-        return tuple(sorted((s.name, mode.get(s.name, s.modes()[0])) for s in self.switches))
+        return self.structure.mode_key(mode)
 
     def branches(self, key: ModeKey) -> tuple[list[Branch], list]:
-        mode = dict(key)
-        br, cp = [], []
-        for e in self.elements:
-            b, c = e.branches(mode.get(e.name), self.numeric_params[e.name])
-            br += b
-            cp += c
-        return br, cp
-
-    def _structure(self) -> tuple:
-        """What the topology checks and the switch clusters read, with every switch closed (its
-        first mode): the branches' names, elements, nodes and kinds, the couplings' ports, and
-        the switches. Values do not enter, so a sweep over values shares it."""
-        br, cp = self.branches(self.mode_key(None))
-        return (tuple((b.name, b.element, b.a, b.b, b.kind) for b in br),
-                tuple((c.port1, c.port2) for c in cp), tuple(s.name for s in self.switches))
+        return self.structure.branches(key)
 
     def check(self) -> None:
-        """Topology checks with every switch closed, remembered per ``structure``, so that a
-        sweep over values checks once."""
-        key = self.mode_key(None)
-        passed = self.cache.topology_passed
-        if self.structure not in passed:
-            br, cp = self.branches(key)
-            check_topology(br, cp, list(self.structure[2]))
-            passed.add(self.structure)
+        """Topology checks with every switch closed, remembered per topology in the cache, so
+        that a sweep over values checks once."""
+        self.topology = self.structure.check_topology(self.cache)
         if not self.switches:
-            self.system(key)    # loops closed through transformers show in the reduction
+            self.system(self.mode_key(None))    # loops closed through transformers show in the reduction
 
     def system(self, key: ModeKey) -> ModeSystem:
         """The reduced system of a mode; a mode the network cannot take raises its
@@ -298,8 +268,7 @@ class Model:
 
     def default_branches(self, element: Element) -> list[Branch]:
         """An element's branches with every switch in its first state."""
-        mode = element.modes()[0] if element.switching else None
-        return element.branches(mode, self.numeric_params[element.name])[0]
+        return self.structure.element_branches(element)[0]
 
     @cached_property
     def store_branches(self) -> dict[str, list[Branch]]:

@@ -57,10 +57,10 @@ class SwitchingLogic:
         self.locator = EventLocator(modal)     # modal: locate events on the guards' modal form
         self.selector = Selector(model, self.guards)
         shared = model.cache.clusters    # structural: one per structure
-        if model.structure not in shared:
+        if model.topology not in shared:
             br, cp = model.branches(model.mode_key(None))
-            shared[model.structure] = switch_clusters(br, cp, self.names)
-        self.clusters = shared[model.structure]
+            shared[model.topology] = switch_clusters(br, cp, self.names)
+        self.clusters = shared[model.topology]
         self.fallbacks = 0                     # pivotings that cycled (enumeration used instead)
         self._member_lists: dict[int, list[str]] = {}
         self._store_sets: dict[int, set[str]] = {}
