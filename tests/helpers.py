@@ -1,10 +1,18 @@
-"""Small helpers shared by the tests."""
+"""Small helpers and paths shared by the tests (importable from every test folder: tests/conftest.py
+puts tests/ on sys.path)."""
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 import regshock_net as rn
 from regshock_net.components import Gear, SpragClutch
+
+TESTS = Path(__file__).resolve().parent        # tests/
+ROOT = TESTS.parent                            # the repository
+MODELS = ROOT / "models"                       # the shipped netlists
+NETLISTS = TESTS / "netlists"                  # the tests' own netlists (hostile/, switching/, ...)
 
 
 def close(got, expected, rel, scale=None):

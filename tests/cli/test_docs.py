@@ -1,0 +1,69 @@
+"""The docs stay true: the element reference is generated from the library, and the README's
+commands name files that exist and run."""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from helpers import ROOT
+
+
+def test_element_reference_is_current():
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        import make_reference
+    finally:
+        sys.path.pop(0)
+    assert make_reference.table() in (ROOT / "docs" / "reference.md").read_text(), \
+        "docs/reference.md is stale: run python docs/make_reference.py and paste the table"
+
+
+def test_readme_opens_with_the_two_setup_commands():
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"```sh\n(.*?)```", text, re.S).group(1).strip().splitlines()
+    assert "regshock simulate models/" in block[0] and "pip install" in block[0]
+    assert "pytest" in block[1]
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert block[1].split("&&")[-1].strip() in ci
+
+
+def test_readme_models_exist_and_run_from_the_cli():
+    text = (ROOT / "README.md").read_text()
+    models = set(re.findall(r"models/[\w.]+\.yaml", text))
+    assert models
+    for m in sorted(models):
+        assert (ROOT / m).exists(), m
+    out = subprocess.run([sys.executable, "-m", "regshock_net", "check", str(ROOT / "models/mmr_rig_velocity.yaml")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "ok" in out.stdout
+
+
+def test_thesis_tables_as_sweeps_are_what_the_commands_print():
+    """Every `regshock sweep` command of docs/thesis_cases.md prints the rows the page shows, and
+    those rows are the single runs (Table 3-3's c_e = 10 MMR row: rn.steady_state directly)."""
+    import csv
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        import make_sweep_tables as mst
+    finally:
+        sys.path.pop(0)
+    page = (ROOT / "docs" / "thesis_cases.md").read_text()
+    block = page[page.index(mst.BEGIN):page.index(mst.END)]
+    commands = re.findall(r"```sh\n(regshock sweep [^\n]+)\n```", block)
+    assert len(commands) == len(mst.SWEEPS)
+    for command in commands[:4] + commands[-1:]:           # the rig tables and one quarter-car table
+        rows = mst.run(command)
+        table = block[block.index(command):].split("\n\n", 2)[1]
+        shown = [[float(v) for v in line.strip("| ").split(" | ")] for line in table.splitlines()[2:]]
+        got = [[float(r[c]) for c in r if c not in ("status", "error")] for r in rows]
+        assert len(got) == len(shown)
+        for g, s in zip(got, shown):
+            assert g == pytest.approx(s, rel=1e-9), command
+    import regshock_net as rn
+    r = rn.steady_state(rn.load_netlist(ROOT / "models" / "mmr_rig_velocity.yaml", {"c_e": "10"}).network)
+    row = mst.run("regshock sweep models/mmr_rig_velocity.yaml --grid c_e=10 --metric load.mean_power")[0]
+    assert float(row["load.mean_power"]) == pytest.approx(r.mean_power("load"), rel=1e-12)

@@ -1,0 +1,100 @@
+"""Window integrals of sine products summed over many pieces (``sim/sine_products``): against
+40-digit quadrature-free closed forms, and, through a switching run on a many-sine road,
+against the monolithic block exponential (every sine kept in the mode's core)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+import regshock_net as rn
+from regshock_net.sim import propagator
+from regshock_net.sim.sine_products import SineProducts
+
+from helpers import ROOT
+
+
+def _exact(omega, xi0, pieces):
+    """sum over pieces [a, b] of int xi xi^T dt, xi the sine states rotated from xi0 at t = 0,
+    in 40 digits: int sin(p t + f) sin(q t + g) dt and friends in closed form."""
+    mp.mp.dps = 40
+    K = len(omega)
+    amp = [mp.sqrt(mp.mpf(xi0[2 * k]) ** 2 + mp.mpf(xi0[2 * k + 1]) ** 2) for k in range(K)]
+    ph = [mp.atan2(mp.mpf(xi0[2 * k + 1]), mp.mpf(xi0[2 * k])) for k in range(K)]
+
+    def state(k, c):           # (frequency, phase) of xi_sin = A sin(w t - th + pi/2), xi_cos = A sin(w t - th + pi)
+        return mp.mpf(omega[k]), -ph[k] + (mp.pi / 2 if c == 0 else mp.pi)
+
+    def prim(p, f, q, g, t):   # antiderivative of sin(p t + f) sin(q t + g)
+        d, s = p - q, p + q
+        first = (t / 2) * mp.cos(f - g) if d == 0 else mp.sin(d * t + f - g) / (2 * d)
+        return first - mp.sin(s * t + f + g) / (2 * s)
+    P = np.zeros((2 * K, 2 * K))
+    for i in range(2 * K):
+        for j in range(2 * K):
+            (p, f), (q, g) = state(i // 2, i % 2), state(j // 2, j % 2)
+            total = mp.mpf(0)
+            for a, b in pieces:
+                total += prim(p, f, q, g, mp.mpf(b)) - prim(p, f, q, g, mp.mpf(a))
+            P[i, j] = float(amp[i // 2] * amp[j // 2] * total)
+    return P
+
+
+def _amplitudes(omega, xi0, t):
+    """a_k = xi_sin - j xi_cos at time t (xi rotated from xi0, as the propagator rotates)."""
+    xi = propagator._rotate(np.asarray(omega), np.asarray(xi0), t)
+    return xi[0::2] - 1j * xi[1::2]
+
+
+def test_sine_state_convention():
+    """xi_sin(t) = s cos(w t) + c sin(w t), xi_cos(t) = c cos(w t) - s sin(w t): with
+    s + j c = A e^(j th), xi_sin = A sin(w t - th + pi/2) and xi_cos = A sin(w t - th + pi),
+    the phases _exact integrates."""
+    w, s, c, t = 3.0, 0.3, -0.7, 1.9
+    xi = propagator._rotate(np.array([w]), np.array([s, c]), t)
+    A, th = np.hypot(s, c), np.arctan2(c, s)
+    assert xi[0] == pytest.approx(A * np.sin(w * t - th + np.pi / 2), abs=1e-15)
+    assert xi[1] == pytest.approx(A * np.sin(w * t - th + np.pi), abs=1e-15)
+
+
+@pytest.mark.parametrize("omega", [
+    [2.0],                                            # one sine
+    [0.3, 1.7, 42.0, 600.0],                          # spread over three decades
+    [5.0, 5.0, 9.0],                                  # two blocks at the same frequency
+    [100.0, 100.0 * (1 + 1e-7), 100.0 * (1 + 3e-3), 250.0],   # near pairs: piece by piece
+])
+def test_products_over_pieces_equal_the_closed_form(omega):
+    rng = np.random.default_rng(len(omega))
+    xi0 = rng.uniform(-1, 1, 2 * len(omega))
+    edges = np.sort(rng.uniform(0.0, 20.0, 13))       # pieces late in a run, of uneven length
+    pieces = list(zip(edges[:-1:2], edges[1::2]))
+    acc = SineProducts(np.array(omega))
+    for a, b in pieces:
+        acc.add(_amplitudes(omega, xi0, a), _amplitudes(omega, xi0, b), b - a)
+    got, exact = acc.total(), _exact(omega, xi0, pieces)
+    assert np.max(np.abs(got - exact)) <= 1e-13 * np.max(np.abs(exact))
+
+
+def test_a_switching_run_on_a_many_sine_road_equals_the_monolithic_exponential():
+    """The quarter car with MMR on a 40-sine road, 1 s from rest (dozens of clutch events):
+    every element's energy with the sine products summed per mode, against the same run with
+    every sine inside the mode's exponential (Van Loan of the whole block matrix per piece)."""
+    text = (ROOT / "models" / "quarter_car_mmr.yaml").read_text().replace(
+        "waveform: {shape: sine, amplitude: X, frequency: f}",
+        "waveform: {shape: iso8608, road_class: C, speed: 20, n_frequencies: 40}")
+    split = rn.simulate(rn.loads_netlist(text).network, 1.0, average_from=0.3)
+    saved = propagator.RESONANCE_COND
+    propagator.RESONANCE_COND = 0.0
+    try:
+        whole = rn.simulate(rn.loads_netlist(text).network, 1.0, average_from=0.3)
+    finally:
+        propagator.RESONANCE_COND = saved
+    assert len(split.events) >= 10 and [e.t for e in split.events] == pytest.approx([e.t for e in whole.events],
+                                                                                    abs=1e-12)
+    names = [el.name for el in split.model.elements]
+    scale = max(abs(whole.mean_power(n)) for n in names)
+    for n in names:
+        assert split.mean_power(n) == pytest.approx(whole.mean_power(n), abs=1e-11 * scale), n
+    assert split.energy_balance_residual <= 1e-12
