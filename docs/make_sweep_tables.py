@@ -3,7 +3,7 @@ command and prints a markdown section with the command and the rows it gives.
 
     python docs/make_sweep_tables.py            # the section (make_thesis_tables.py includes it)
 
-tests/test_docs.py reruns every command of the section and compares the rows with the page.
+tests/cli/test_docs.py reruns every command of the section and compares the rows with the page.
 """
 from __future__ import annotations
 

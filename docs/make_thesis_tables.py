@@ -36,11 +36,11 @@ def netlist_of_test(test_file: str, name: str) -> str:
 
 def reference_cases() -> dict:
     """id -> (thesis, independent, unit, full precision?, verdict): the shared file if present,
-    else the frozen copy in tests/test_thesis_ch3_ch4.py."""
+    else the frozen copy in tests/thesis/test_thesis_ch3_ch4.py."""
     if SHARED.exists():
         return {c["id"]: (c["thesis"], c["independent"], c["unit"], c["precision"].startswith("full"),
                           c["verdict"]) for c in json.loads(SHARED.read_text())["cases"]}
-    tree = ast.parse((ROOT / "tests" / "test_thesis_ch3_ch4.py").read_text())
+    tree = ast.parse((ROOT / "tests" / "thesis" / "test_thesis_ch3_ch4.py").read_text())
     for node in tree.body:
         if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", "") == "REFERENCE_CASES":
             return ast.literal_eval(node.value)
@@ -165,7 +165,7 @@ def main(argv=None):
     P("computed without this project (closed forms and a separate event-driven scipy integrator,")
     P("cross-checked with ngspice), under the interpretation of `reference/thesis_cases.md`. \"fw vs")
     P("indep.\" is the relative difference to the independent value, \"fw vs thesis\" the percentage")
-    P("difference to the thesis. The same comparisons are asserted by `tests/test_thesis_ch3_ch4.py`")
+    P("difference to the thesis. The same comparisons are asserted by `tests/thesis/test_thesis_ch3_ch4.py`")
     P("(1e-6 relative for full-precision references, rounding to the 6 given figures otherwise).")
     P("Every row gives the one command that reproduces it (`mean_power` of the named element in the")
     P("JSON; powers in W, Tables 3-5 and 3-6 in mW).")
@@ -224,7 +224,7 @@ def main(argv=None):
                    cmd("mmr_rig_velocity.yaml", c_e=ce) + " (events)"]))
     P("")
     P("t1 agrees with eq 3-43, t1 = atan(c_e / (omega J_g)) / omega, to rounding here and to 1e-10 s")
-    P("over the cases of `tests/test_switching.py`, which also checks t2 against eq 3-50 (solved")
+    P("over the cases of `tests/sim/test_switching.py`, which also checks t2 against eq 3-50 (solved")
     P("independently with brentq) and the energy identity eq 3-69 (the load's energy over a")
     P("disengaged interval equals 0.5 J_g (w_off^2 - w_on^2), to 1e-11).")
     P("")
@@ -367,8 +367,8 @@ def main(argv=None):
     # --- engine issues ------------------------------------------------------------------------------------
     P("## Engine issues found while reproducing")
     P("")
-    P("Found while writing `tests/test_switching.py`, `tests/test_thesis_ch3_ch4.py` and")
-    P("`tests/test_macros.py`. The status is probed each time this page is generated. An open issue")
+    P("Found while writing `tests/sim/test_switching.py`, `tests/thesis/test_thesis_ch3_ch4.py` and")
+    P("`tests/components/test_macros.py`. The status is probed each time this page is generated. An open issue")
     P("is pinned by a test marked `xfail(strict=True)` (it fails loudly once fixed, so the mark can")
     P("go); a fixed one is covered by ordinary tests.")
     P("")
@@ -385,7 +385,7 @@ def main(argv=None):
         "residue (-4.7e-16) of terms that are themselves ~1e-16, so it counted as negative and the "
         "consistent mode was rejected. A norm-wise floor (max|G_i| max|M^k z|) accepts it and "
         "reproduces Table 3-6 to 1e-11.",
-        not bad, "the T3-6 rows of tests/test_thesis_ch3_ch4.py"))
+        not bad, "the T3-6 rows of tests/thesis/test_thesis_ch3_ch4.py"))
     try:
         from regshock_net.components import AngularVelocitySource, Mmr, RotationalDamper
         net = rn.Network("reversal")
@@ -407,7 +407,7 @@ def main(argv=None):
         "no switch was at its boundary and the run stopped. With a norm-wise floor all three cases "
         "pass (friction within 1e-10 of solve_ivp).",
         fixed, "test_both_clutches_switch_at_reversal, test_ideal_bridge_all_four_diodes_at_zero_crossing, "
-        "test_coulomb_stick_slip_against_solve_ivp in tests/test_switching.py"))
+        "test_coulomb_stick_slip_against_solve_ivp in tests/sim/test_switching.py"))
     import numpy as np
     r = rn.simulate(rn.load_netlist(MODELS / "rectifier_bridge.yaml").network, 0.05)
     try:
@@ -422,7 +422,7 @@ def main(argv=None):
         "a KeyError (as for an unknown name) or the port-1 value", "zeros",
         "`Trajectory._evaluate` falls through to 'an open switch carries no flow' for any element "
         "that is not in the mode's branch table.",
-        fixed, "test_two_port_across_without_port_is_not_silently_zero in tests/test_macros.py"))
+        fixed, "test_two_port_across_without_port_is_not_silently_zero in tests/components/test_macros.py"))
     def runs(**values) -> bool:
         try:
             rn.simulate(rn.load_netlist(MODELS / "mmr_rig_torque.yaml", values).network, 12.0 / values.get("f", 10.0))
@@ -440,7 +440,7 @@ def main(argv=None):
         "floor is now 1e-3 of the guard's rate terms over the mode's fastest time scale, "
         "|G_i M| |z| / rate, which scales with the network.",
         runs(f=1000.0, T0=1e-9), "test_torque_rig_at_odd_scales_agrees_with_the_exact_walk in "
-        "tests/test_guard_curves.py (energy balance 4e-15)"))
+        "tests/sim/test_guard_curves.py (energy balance 4e-15)"))
     issues.append((
         "A generator 1e5 times lighter than the thesis's under a 1e4 load",
         "the same model with `--set J_g=1e-6 --set c_e=1e4` (the generator's own time constant is 1e-10 s)",
@@ -454,7 +454,7 @@ def main(argv=None):
         "lock is exact. The mean powers then agree with the rigid-lock closed form "
         "c T0^2 / 2 / ((c_m + c_e)^2 + ((J_2 + J_g) omega)^2) to 4e-15.",
         runs(J_g=1e-6, c_e=1e4), "test_a_light_generator_under_a_heavy_load_locks_both_ways in "
-        "tests/test_guard_curves.py"))
+        "tests/sim/test_guard_curves.py"))
     def steady_runs(model: str, **values) -> bool:
         try:
             rn.steady_state(rn.load_netlist(MODELS / model, values).network)
@@ -474,7 +474,7 @@ def main(argv=None):
         "the tolerance adds the drift of the dependency before the event; the powers then agree "
         "with the closed form to 3e-14.",
         steady_runs("mmr_rig_torque.yaml", J_g=1e-3, c_e=1e4),
-        "test_steady_state_of_a_light_generator_under_a_heavy_load in tests/test_guard_curves.py"))
+        "test_steady_state_of_a_light_generator_under_a_heavy_load in tests/sim/test_guard_curves.py"))
     issues.append((
         "Element values 1e10 apart read as a singular network",
         "`models/quarter_car_mmr.yaml` with `--set c_e=1e6 --set b_2=1e-4`",
@@ -485,7 +485,7 @@ def main(argv=None):
         "now equilibrated by powers of two (exact) before the solve and the test; the mean "
         "generator power agrees with the linear quarter car's closed form to 5e-11.",
         steady_runs("quarter_car_mmr.yaml", c_e=1e6, b_2=1e-4),
-        "test_a_quarter_car_with_element_values_1e10_apart_is_not_singular in tests/test_numeric_code.py"))
+        "test_a_quarter_car_with_element_values_1e10_apart_is_not_singular in tests/symbolic/test_numeric_code.py"))
     def transient_runs(model: str, t_end: float, **values) -> bool:
         try:
             rn.simulate(rn.load_netlist(MODELS / model, values).network, t_end)
@@ -504,9 +504,9 @@ def main(argv=None):
         "clutch then needed an impact. The bracketing walk now remembers the step in which each "
         "guard went from above zero to below, and locates the root there.",
         transient_runs("quarter_car_2dof_mmr.yaml", 2.0, c_e=1e5, b_2=1e-3),
-        "test_a_crossing_inside_the_zero_tolerance_is_located_where_it_happens in tests/test_guard_curves.py"))
+        "test_a_crossing_inside_the_zero_tolerance_is_located_where_it_happens in tests/sim/test_guard_curves.py"))
     def coil_bridge_steady() -> bool:
-        text = netlist_of_test("test_monodromy.py", "BRIDGE_WITH_COIL")
+        text = netlist_of_test("sim/test_monodromy.py", "BRIDGE_WITH_COIL")
         try:
             rn.steady_state(rn.loads_netlist(text).network)
             return True
@@ -515,7 +515,7 @@ def main(argv=None):
     issues.append((
         "The steady state of a generator coil feeding a diode bridge is refused",
         "a DC generator with `l_i: 1 mH` on a `bridge_rectifier` with an RC load, 50 Hz (the netlist "
-        "BRIDGE_WITH_COIL in tests/test_monodromy.py)",
+        "BRIDGE_WITH_COIL in tests/sim/test_monodromy.py)",
         "the orbit, equal to a long transient's last period",
         "'steady_state did not converge: no periodic orbit (residual 6.6e-02 after shooting)'",
         "each period of the shooting started afresh from its stores, and the start's impulse-level "
@@ -524,14 +524,14 @@ def main(argv=None):
         "in wherever its stores are consistent with it (`run(..., mode=...)`); the steady state "
         "equals a 1 s transient's last period to 2e-14.",
         coil_bridge_steady(),
-        "test_a_coil_conducting_through_the_bridge_at_the_period_boundary_is_not_cut in tests/test_monodromy.py"))
+        "test_a_coil_conducting_through_the_bridge_at_the_period_boundary_is_not_cut in tests/sim/test_monodromy.py"))
     def coil_current_kept() -> bool:
-        text = netlist_of_test("test_monodromy.py", "BRIDGE_WITH_COIL")
+        text = netlist_of_test("sim/test_monodromy.py", "BRIDGE_WITH_COIL")
         r = rn.simulate(rn.loads_netlist(text + "initial: {generator.coil: 0.5}\n").network, 1e-3)
         return abs(r.initial_jump_energy) < 1e-12
     issues.append((
         "An initial coil current in series with ideal diodes is cut at t = 0",
-        "the netlist BRIDGE_WITH_COIL of tests/test_monodromy.py with `initial: {generator.coil: 0.5}`",
+        "the netlist BRIDGE_WITH_COIL of tests/sim/test_monodromy.py with `initial: {generator.coil: 0.5}`",
         "the current goes on through two diodes of the bridge into the capacitor",
         "the current is zero at 0+ and 1.25e-4 J (L i^2 / 2) is reported as `initial_jump_energy`",
         "the start's impulse balance carried flow impulses (charge, momentum) through across stores "
@@ -545,7 +545,7 @@ def main(argv=None):
         "jump as well, C |e+|, which the pivoting reached as rounding. The current then flows on "
         "through d1 and d4 (d2 and d3 for a negative one), with the slope "
         "L di/dt = -(r_i |i| + 2 v_f) sign(i) to 1e-4.", coil_current_kept(),
-        "test_an_initial_coil_current_flows_on_through_the_bridge in tests/test_monodromy.py"))
+        "test_an_initial_coil_current_flows_on_through_the_bridge in tests/sim/test_monodromy.py"))
     issues.append((
         "Shooting does not converge for a flywheel 1e4 times heavier than the input",
         "`models/mmr_rig_torque.yaml` with `--set J_g=1000` (c_e <= 1), or `models/quarter_car_mmr.yaml` "
@@ -560,7 +560,7 @@ def main(argv=None):
         "torque rig's flywheel turns at the input's free peak speed, P_e = c_e W^2 to 1e-6. The "
         "quarter car with b_2 = 1e4 and also c_e = 1e-3 (a generator time constant of 1e7 s) is "
         "still refused, with the message 'shooting did not converge ... try a transient'.",
-        steady_runs("mmr_rig_torque.yaml", J_g=1000.0), "test_a_heavy_flywheel_reaches_its_orbit in tests/test_numeric_code.py"))
+        steady_runs("mmr_rig_torque.yaml", J_g=1000.0), "test_a_heavy_flywheel_reaches_its_orbit in tests/symbolic/test_numeric_code.py"))
     def series_coils_share_flux() -> bool:
         text = ("regshock: 1\nname: series-coils\nelements:\n"
                 "  - {name: l1, type: inductor, nodes: [a, b], L: 1}\n"
@@ -581,16 +581,16 @@ def main(argv=None):
         "element with a finite across, C (x+ - x-) across each flow store, and the mode's cut-sets "
         "after the jump), the dual of the charge two capacitors in parallel share.",
         series_coils_share_flux(),
-        "test_coils_in_series_with_different_currents_keep_their_flux_linkage in tests/test_dependent_stores.py"))
+        "test_coils_in_series_with_different_currents_keep_their_flux_linkage in tests/sim/test_dependent_stores.py"))
     def table_stop_coasts() -> bool:
-        text = netlist_of_test("test_switching.py", "TABLE_RIG")
+        text = netlist_of_test("sim/test_switching.py", "TABLE_RIG")
         r = rn.simulate(rn.loads_netlist(text.replace("VALUES", "[0, 0.01, 0.01, 0.01]")).network, 2.0)
         w = 0.02 * 2 * math.pi / 0.025
         return abs(r.mean_power("load") * 2.0 / (10 * w * w * 0.5 + 0.005 * w * w) - 1) < 1e-12
     issues.append((
         "A clutch whose table input stops is dragged to a stop with it",
         "the rig of docs/design.md section 7 driven by a displacement table that stops at t = 0.5 s "
-        "(TABLE_RIG in tests/test_switching.py); also a reversal there, and the quarter car on a "
+        "(TABLE_RIG in tests/sim/test_switching.py); also a reversal there, and the quarter car on a "
         "21-sample table road (found by a scan)",
         "the sprag overruns and the flywheel coasts: E_load = c w^2 0.5 s + J w^2 / 2 = 126.45727 J",
         "the flywheel stopped dead with the input (126.33094 J, an energy-balance residual of 1e-3); the "
@@ -600,17 +600,17 @@ def main(argv=None):
         "node positions), and the energy of such jumps is set apart in the balance "
         "(`Trajectory.breakpoint_jumps`).",
         table_stop_coasts(),
-        "test_a_clutch_whose_table_input_stops_overruns_and_the_flywheel_coasts in tests/test_switching.py"))
+        "test_a_clutch_whose_table_input_stops_overruns_and_the_flywheel_coasts in tests/sim/test_switching.py"))
 
     def screw_jump_kept() -> bool:
-        text = netlist_of_test("test_dependent_stores.py", "SCREW_JUMP")
+        text = netlist_of_test("sim/test_dependent_stores.py", "SCREW_JUMP")
         r = rn.simulate(rn.loads_netlist(text, {"lead": "1e-5"}).network, 0.01)
         v = float(r.series(["body"], [0.0])["body"][0])
         return abs(v / (130 / 370) - 1) < 1e-12
     issues.append((
         "A velocity step through a fine lead screw loses the flywheel",
         "a 1 m/s road step through an inerter (60 kg) and a lead screw of 10 um lead (6e5 rad/m) to a "
-        "flywheel of 70 (l / 2 pi)^2 kg m^2 (70 kg reflected; SCREW_JUMP in tests/test_dependent_stores.py)",
+        "flywheel of 70 (l / 2 pi)^2 kg m^2 (70 kg reflected; SCREW_JUMP in tests/sim/test_dependent_stores.py)",
         "momentum shared: v_body(0+) = 130/370 m/s at every lead",
         "v_body(0+) = 0.99999973 (the flywheel's 1.8e-10 kg m^2 dropped), 120 J instead of 42.16 J; "
         "the quarter car's P_e 4e-4 off at `--set lead=1e-5`",
@@ -619,17 +619,17 @@ def main(argv=None):
         "steps (every component to rounding). At a 1 um lead (ratio 6e6) the mode reduction still "
         "loses the primary inerter's across; realistic leads (>= 1 mm) are far from it.",
         screw_jump_kept(),
-        "test_a_velocity_step_through_a_lead_screw_shares_momentum_at_any_lead in tests/test_dependent_stores.py"))
+        "test_a_velocity_step_through_a_lead_screw_shares_momentum_at_any_lead in tests/sim/test_dependent_stores.py"))
 
     def rc_follows_source() -> bool:
-        text = netlist_of_test("test_linear_engine.py", "RC_MAINS")
+        text = netlist_of_test("sim/test_linear_engine.py", "RC_MAINS")
         r = rn.steady_state(rn.loads_netlist(text, {"C": "1e-10"}).network)
         w = 2 * math.pi * 50
         exact = (325 * w * 1e-10) ** 2 / (2 * (1 + (w * 1e-10) ** 2))
         return abs(r.mean_power("r1") / exact - 1) < 1e-12
     issues.append((
         "A resistor's power is lost to cancellation beside a capacitor that follows its source",
-        "1 ohm in series with C on 325 V / 50 Hz (RC_MAINS in tests/test_linear_engine.py), C from "
+        "1 ohm in series with C on 325 V / 50 Hz (RC_MAINS in tests/sim/test_linear_engine.py), C from "
         "100 nF down to 100 pF (found by a scan)",
         "P_R = (A w C)^2 R / 2 (1 + (w R C)^2)",
         "4e-8 off at 100 nF, 2e-5 at 10 nF, 26 % at 100 pF (the energy balance did not show it)",
@@ -640,10 +640,10 @@ def main(argv=None):
         "per mode. The source's and the capacitor's real powers, second order in w R C, stay known only "
         "to eps / (w R C)^2 of their reactive power.",
         rc_follows_source(),
-        "test_a_capacitor_that_follows_its_source_dissipates_the_closed_form in tests/test_linear_engine.py"))
+        "test_a_capacitor_that_follows_its_source_dissipates_the_closed_form in tests/sim/test_linear_engine.py"))
 
     def scaled_orbit() -> bool:
-        body = netlist_of_test("test_steady_speed.py", "SCALED")
+        body = netlist_of_test("sim/test_steady_speed.py", "SCALED")
         bridge = ("  - {name: bridge, type: bridge_rectifier, nodes: [q, ground, dc, m], v_f: 0.7*sb, r_on: 0.05*b}\n"
                   "  - {name: rm, type: resistor, nodes: [m, ground], R: 0.1*b}")
         net = body.replace("BRIDGE", bridge)
@@ -653,7 +653,7 @@ def main(argv=None):
     issues.append((
         "The steady state of a network with stores of very different sizes is off",
         "a sine source, R-L, a diode bridge and R||C written with an impedance scale b (SCALED in "
-        "tests/test_steady_speed.py): R -> b R, L -> b L, C -> C / b, volts by sqrt(b) (found by a scan)",
+        "tests/sim/test_steady_speed.py): R -> b R, L -> b L, C -> C / b, volts by sqrt(b) (found by a scan)",
         "every mean power independent of b (the same equations in other units)",
         "at b = 1e-12 an orbit 3.6 % off at a residual of 5e-14; without the bridge, 'no periodic orbit' "
         "at b = 1e-12, 1e6, 1e12",
@@ -661,7 +661,7 @@ def main(argv=None):
         "store is now weighed by sqrt(|C|) (sqrt(2 x energy) units) in the norms, the Newton and "
         "trust-region steps and the linear solve.",
         scaled_orbit(),
-        "test_the_orbit_does_not_depend_on_the_units_of_the_stores in tests/test_steady_speed.py"))
+        "test_the_orbit_does_not_depend_on_the_units_of_the_stores in tests/sim/test_steady_speed.py"))
     for title, inp, expected, got, cause, fixed, test in issues:
         status = f"**fixed**; covered by {test}" if fixed else f"**open**; pinned (xfail strict) by {test}"
         when = "Got (before the fix)" if fixed else "Got"

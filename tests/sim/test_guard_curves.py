@@ -4,7 +4,7 @@ The modal form replaces, inside the bracketing and the root search only, expm(M 
 Re(V (c e^(lam tau))) over the states the guards see. References here: scipy's expm of the
 same matrix (values), and the same runs with the modal form switched off (event instants,
 powers), which walk the exact propagation as before; the thesis closed forms are checked by
-tests/test_switching.py with the modal form on (the default).
+tests/sim/test_switching.py with the modal form on (the default).
 """
 from __future__ import annotations
 
