@@ -11,6 +11,15 @@ turn, so that each sees the same phases of a shared host), and is compared with
 Also prints `import regshock_net` and which heavy modules it loads (none is the contract),
 and which of them `check` and `simulate` load (neither networkx nor pint for these netlists,
 whose units are coherent SI: core/units.py reads those without pint). With
+Then the wall-time budgets that tests used to assert (tests assert no wall time; tests/README.md),
+each the best of --repeats fresh processes on an input generated here, its ratio to the numpy
+import of the same run, and ok / MISSED against the budget:
+
+- `regshock mobility` (--json, and the text summary) and `regshock transfer --json` on the 20-mass
+  chain of tests/cli/test_mobility_cli_large.py (budget 10 s each: it took 50 s and ended in an
+  OverflowError before the nested form)
+- `regshock check` on a netlist of 3000 parameters (tests/io/test_hostile.py; the issue's 5 s)
+
 Every process (the numpy baseline too) runs with a bytecode cache, as on an ordinary install
 (``bench_cli_ngspice.python_env``): this sandbox sets PYTHONDONTWRITEBYTECODE=1, which would
 compile regshock's own modules from source in every process (about 50 ms more); --as-is keeps
@@ -24,6 +33,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 from bench_cli_ngspice import python_env
@@ -49,6 +59,56 @@ def wall(cmd: list[str], repeats: int, env: dict[str, str]) -> float:
         subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def chain20(n: int = 20) -> dict:
+    """The chain of tests/cli/test_mobility_cli_large.py (chain_netlist): a force source at x0, n
+    masses joined by springs and dampers, the last one on a spring and damper to a base node moved
+    by a velocity source."""
+    mass = [1.0 + 0.1 * i for i in range(n)]
+    spring = [1000.0 + 25.0 * i for i in range(n)]
+    damper = [0.5 + 0.03 * i for i in range(n)]
+    els = [{"name": "push", "type": "force_source", "nodes": ["x0", "ground"],
+            "waveform": {"shape": "sine", "amplitude": 1.0, "frequency": 1.0}}]
+    for i in range(n):
+        els.append({"name": f"m{i}", "type": "mass", "nodes": [f"x{i}"], "m": mass[i]})
+        if i:
+            els.append({"name": f"k{i}", "type": "spring", "nodes": [f"x{i - 1}", f"x{i}"], "k": spring[i]})
+            els.append({"name": f"c{i}", "type": "damper", "nodes": [f"x{i - 1}", f"x{i}"], "c": damper[i]})
+    els += [{"name": "kb", "type": "spring", "nodes": [f"x{n - 1}", "base"], "k": "40.0 N/m"},
+            {"name": "cb", "type": "damper", "nodes": [f"x{n - 1}", "base"], "c": 2.0},
+            {"name": "shaker", "type": "velocity_source", "nodes": ["base", "ground"],
+             "waveform": {"shape": "sine", "amplitude": 0.01, "frequency": 2.0}}]
+    return {"regshock": 1, "name": f"chain-{n}", "elements": els}
+
+
+def many_parameters(n: int = 3000) -> str:
+    """The netlist of tests/io/test_hostile.py::test_3000_parameters_are_checked."""
+    lines = ["regshock: 1", "name: many-parameters", "parameters:"]
+    for i in range(n):
+        lines.append(f"  p{i}: {1 + i / 1000:g} N*s/m" if i % 2 == 0 or i < 2 else f"  p{i}: 0.5*p{i - 1} + 0.5*p{i - 2}")
+    lines += ["elements:",
+              "  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: 1, frequency: 1}}",
+              "  - {name: body, type: mass, nodes: [x], m: 1}",
+              "  - {name: drag, type: damper, nodes: [x, ground], c: p%d}" % (n - 1),
+              "analyses:", "  - {type: transient, t_end: 1}"]
+    return "\n".join(lines) + "\n"
+
+
+def budgets(folder: str) -> list[tuple[str, list[str], float]]:
+    """(label, command, budget [s]) of the commands whose wall time tests used to assert."""
+    import yaml
+    chain, many = os.path.join(folder, "chain20.yaml"), os.path.join(folder, "many.yaml")
+    with open(chain, "w") as fh:
+        yaml.safe_dump(chain20(), fh)
+    with open(many, "w") as fh:
+        fh.write(many_parameters())
+    at = ",".join(map(str, [0.05, 0.37, 1.3, 4.1, 9.7]))
+    return [("mobility, 20-mass chain, --json", REGSHOCK + ["mobility", chain, "--port", "x0", "--at", at, "--json"], 10.0),
+            ("mobility, 20-mass chain, text", REGSHOCK + ["mobility", chain, "--port", "x0,ground", "--at", at], 10.0),
+            ("transfer, 20-mass chain, --json", REGSHOCK + ["transfer", chain, "--input", "shaker", "--output", "x0",
+                                                           "--at", at, "--json"], 10.0),
+            ("check, 3000 parameters", REGSHOCK + ["check", many], 5.0)]
 
 
 HEAVY = ('sympy', 'pint', 'matplotlib', 'networkx', 'scipy.optimize', 'scipy.linalg', 'numpy')
@@ -88,6 +148,19 @@ def main() -> int:
         print(f"{label:<56} {times[label] * 1e3:>10.0f} {ratio:>7.2f} "
               f"{'' if target is None else f'{target:.1f}x':>7} {verdict}")
         rows.append({"command": label, "seconds": times[label], "ratio": ratio, "target": target})
+    with tempfile.TemporaryDirectory() as folder:
+        jobs = budgets(folder)
+        spent = {label: float("inf") for label, _, _ in jobs}
+        for _ in range(args.repeats):
+            for label, cmd, _ in jobs:
+                spent[label] = min(spent[label], wall(cmd, 1, env))
+    print(f"budgets (wall time the tests no longer assert), best of {args.repeats} processes:")
+    print(f"{'command':<56} {'time [ms]':>10} {'ratio':>7} {'budget':>7}")
+    budget_rows = []
+    for label, _, budget in jobs:
+        ok = "ok" if spent[label] <= budget else "MISSED"
+        print(f"{label:<56} {spent[label] * 1e3:>10.0f} {spent[label] / base:>7.2f} {budget:>6.0f}s {ok}")
+        budget_rows.append({"command": label, "seconds": spent[label], "ratio": spent[label] / base, "budget": budget})
     mods = heavy_modules()
     print(f"heavy modules after 'import regshock_net': {mods}")
     by_command = {label: heavy_modules(cmd[len(REGSHOCK):]) for label, cmd, _ in CASES[3:]}
@@ -95,7 +168,7 @@ def main() -> int:
         print(f"heavy modules after '{label}': {loaded}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"rows": rows, "heavy_modules": mods, "heavy_modules_by_command": by_command}, fh, indent=1)
+            json.dump({"rows": rows, "budgets": budget_rows, "heavy_modules": mods, "heavy_modules_by_command": by_command}, fh, indent=1)
     return 0
 
 

@@ -1,6 +1,7 @@
 """The frequency commands on a long chain with numeric parameters (a 20-mass chain took 50 s and
 ended in an OverflowError while the CLI formed the expanded rational function): the command
-prints the nested form, fast, and what it prints is the right function.
+prints the nested form (its size linear in the chain's length) and what it prints is the right
+function. How long the commands take is benchmarks/bench_startup.py's, not this file's.
 
 Reference, sharing no code with regshock_net: the chain's nodal admittance matrix written out
 here by hand and solved with numpy.linalg.solve at each frequency.
@@ -11,7 +12,6 @@ import json
 import math
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -86,13 +86,11 @@ def netlist(tmp_path_factory):
     return path
 
 
-def regshock(*argv) -> tuple[str, float]:
-    t0 = time.perf_counter()
+def regshock(*argv) -> str:
     out = subprocess.run([sys.executable, "-m", "regshock_net", *map(str, argv)], capture_output=True, text=True,
                          timeout=60)
-    elapsed = time.perf_counter() - t0
     assert out.returncode == 0, out.stderr
-    return out.stdout, elapsed
+    return out.stdout
 
 
 def evaluate(text: str, freqs) -> np.ndarray:
@@ -109,8 +107,8 @@ def assert_rel(got, want, rtol=1e-9):
 
 
 def test_json_prints_the_nested_form_fast_and_it_is_the_mobility(netlist):
-    out, elapsed = regshock("mobility", netlist, "--port", "x0", "--at", ",".join(map(str, FREQS)), "--json")
-    assert elapsed < 10.0, elapsed                      # took 50 s and an OverflowError before
+    # took 50 s and an OverflowError before; the wall time is benchmarks/bench_startup.py's (budget 10 s)
+    out = regshock("mobility", netlist, "--port", "x0", "--at", ",".join(map(str, FREQS)), "--json")
     js = json.loads(out)
     assert set(js) == {"expression", "values"}
     want = np.array([reference_mobility(f) for f in FREQS])
@@ -121,8 +119,7 @@ def test_json_prints_the_nested_form_fast_and_it_is_the_mobility(netlist):
 
 
 def test_text_summary_prints_the_nested_form_values_and_resonances(netlist):
-    out, elapsed = regshock("mobility", netlist, "--port", "x0,ground", "--at", ",".join(map(str, FREQS)))
-    assert elapsed < 10.0, elapsed
+    out = regshock("mobility", netlist, "--port", "x0,ground", "--at", ",".join(map(str, FREQS)))
     lines = out.splitlines()
     assert lines[0] == "mobility at (x0, ground):"
     label, _, text = lines[1].partition("(s) = ")
@@ -139,14 +136,13 @@ def test_text_summary_prints_the_nested_form_values_and_resonances(netlist):
 
 
 def test_transfer_from_the_velocity_source_and_latex(netlist):
-    out, elapsed = regshock("transfer", netlist, "--input", "shaker", "--output", "x0", "--at",
-                            ",".join(map(str, FREQS)), "--json")
-    assert elapsed < 10.0, elapsed
+    out = regshock("transfer", netlist, "--input", "shaker", "--output", "x0", "--at",
+                   ",".join(map(str, FREQS)), "--json")
     js = json.loads(out)
     want = np.array([reference_transmissibility(f) for f in FREQS])
     assert_rel(evaluate(js["expression"], FREQS), want)
     assert_rel([complex(re, im) for _, re, im in js["values"]], want)
-    out, _ = regshock("impedance", netlist, "--port", "x0", "--latex")
+    out = regshock("impedance", netlist, "--port", "x0", "--latex")
     assert out.count(r"\frac") > N and "s^{" not in out      # a continued fraction, no powers of s
 
 

@@ -3,9 +3,10 @@ either right or an error".
 
 Each case of the corpus in ``tests/netlists/hostile/`` (plus a few generated here: a 64 MB file,
 100k-character names, named pipes, a symlink) is run as ``python -m regshock_net ...`` in a fresh
-copy of the corpus, under resource limits (address space 2 GB, a 10 s kill), and must
+copy of the corpus, under resource limits (address space 2 GB, a 10 s kill: a hang fails), and must
 
-- exit with the expected code (1 model error, 2 usage error) within 5 s,
+- exit with the expected code (1 model error, 2 usage error) (the issue's budget is 5 s: the
+  terminal summary lists the cases above it; no test asserts on a wall time),
 - print exactly one non-empty, printable line of at most 1000 characters on stderr that names the
   culprit (file:line, the element, parameter or option), with no traceback and no
   "internal error", and nothing on stdout,
@@ -18,8 +19,8 @@ copy of the corpus, under resource limits (address space 2 GB, a 10 s kill), and
 The same netlists go through the Python API (``load_netlist``, and for ``simulate`` cases the
 first analysis) in forked children: they must raise a subclass of ``RegshockError``, nothing
 else. Two tests of correct behaviour sit beside them: a frequency given in rad/s (or rpm) is
-converted to Hz (the steady-state period is 1 s), and a netlist with 3000 parameters is checked in
-under 5 s.
+converted to Hz (the steady-state period is 1 s), and a netlist with 3000 parameters is checked
+(its wall time against the 5 s budget is benchmarks/bench_startup.py's).
 
 Many cases fail while the library is being fixed; the expectations are the issue's, not today's.
 Set REGSHOCK_HOSTILE_JOBS to change how many cases run at once (default: the number of CPUs).
@@ -432,8 +433,6 @@ def test_hostile_cli(c: Case, cli_runs):
         problems.append(f"no answer within {KILL_AFTER:g} s (killed)")
     elif run.code not in c.codes:
         problems.append(f"exit code {run.code}, expected {' or '.join(map(str, c.codes))}")
-    if run.wall > MAX_WALL and not run.timed_out:
-        problems.append(f"took {run.wall:.1f} s (> {MAX_WALL:g} s)")
     if extra > MAX_EXTRA_RSS:
         problems.append(f"peak RSS {extra / 2**20:.0f} MB above the baseline (> {MAX_EXTRA_RSS / 2**20:.0f} MB)")
     if run.stdout:
@@ -614,7 +613,7 @@ def test_angular_frequency_parameter_is_right_or_an_error(tmp_path):
         assert run.code == 1 and "\n" not in line and "w0" in line and not run.stdout, _describe(run)
 
 
-def test_3000_parameters_are_checked_quickly(tmp_path):
+def test_3000_parameters_are_checked(tmp_path):
     """A netlist with 3000 parameters (values with units and expressions of earlier ones)."""
     lines = ["regshock: 1", "name: many-parameters", "parameters:"]
     for i in range(3000):
@@ -630,8 +629,7 @@ def test_3000_parameters_are_checked_quickly(tmp_path):
     (tmp_path / "many.yaml").write_text("\n".join(lines) + "\n")
     run = _run_many([("many", [sys.executable, "-m", "regshock_net", "check", "many.yaml"], tmp_path,
                       tmp_path / "io")])["many"]
-    assert run.code == 0 and not run.timed_out, _describe(run)
-    assert run.wall < MAX_WALL, f"check took {run.wall:.1f} s (> {MAX_WALL:g} s)"
+    assert run.code == 0 and not run.timed_out, _describe(run)       # the time: benchmarks/bench_startup.py
 
 
 def test_corpus_files_are_all_used():
