@@ -422,6 +422,7 @@ def _describe(run: Run) -> str:
     return f"{how}, {run.wall:.1f} s, stderr {len(err.splitlines())} line(s): {tail[:300]!r}"
 
 
+@pytest.mark.slow          # the corpus's fixture runs every case in a process of its own: ~65 s in all
 @pytest.mark.parametrize("c", CASES, ids=IDS)
 def test_hostile_cli(c: Case, cli_runs):
     run = cli_runs["runs"][c.id]

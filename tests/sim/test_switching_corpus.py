@@ -458,6 +458,7 @@ def forward_drops(hi: float):
     return st.floats(0, hi).map(lambda v: 0.0 if v < 1e-6 else v)
 
 
+@pytest.mark.slow          # 25 hypothesis examples of a rectifier against the hand-written reference: ~45 s
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(V=st.floats(0.5, 50), R_s=st.floats(0.05, 20), v_f=forward_drops(0.8), r_on=st.sampled_from([0.0, 0.01, 0.3]),
        C=st.floats(1e-5, 5e-3), R_L=st.floats(1, 200))
