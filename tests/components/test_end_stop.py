@@ -12,6 +12,7 @@ import pytest
 import regshock_net as rn
 from regshock_net.components import (AngularVelocitySource, EndStop, Mass, RotationalDamper, RotationalEndStop,
                                      TorsionalSpring)
+from regshock_net.components.contacts import ElasticStop
 from regshock_net.core.errors import ParameterError
 
 
@@ -69,6 +70,11 @@ def test_a_rotational_stop_holds_a_driven_shaft_against_its_spring():
     s = r.series(["n.x", "stop.flow", "shaft.flow"], times=np.array([1.0]))
     assert s["stop.flow"][0] == pytest.approx(s["shaft.flow"][0], rel=1e-3)
     assert s["n.x"][0] == pytest.approx(gap + s["stop.flow"][0] / k_stop, rel=1e-6)
+
+
+def test_both_stops_are_one_declaration():
+    assert issubclass(EndStop, ElasticStop) and issubclass(RotationalEndStop, ElasticStop)
+    assert EndStop.states is RotationalEndStop.states and EndStop("s", ["a", "b"], gap=0.0, k=1.0).rest_state() == "open"
 
 
 def test_a_negative_gap_is_refused_by_name():

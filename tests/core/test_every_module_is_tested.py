@@ -21,19 +21,17 @@ NOT_YET_IMPORTED_BY_NAME = {
     "regshock_net.__main__",                                   # run as `python -m regshock_net`
     "regshock_net.analyses.equations", "regshock_net.analyses.exact_signals",
     "regshock_net.analyses.frequency_format", "regshock_net.analyses.frequency_response",
-    "regshock_net.analyses.metrics", "regshock_net.analyses.results",
+    "regshock_net.analyses.results",
     "regshock_net.cli.comfort_commands", "regshock_net.cli.common", "regshock_net.cli.design_commands",
     "regshock_net.cli.fit_commands", "regshock_net.cli.model_commands", "regshock_net.cli.road_commands",
     "regshock_net.cli.study_commands",
-    "regshock_net.components.linear", "regshock_net.components.macros", "regshock_net.components.switches",
+    "regshock_net.components.linear", "regshock_net.components.macros",
     "regshock_net.components.transducers",
     "regshock_net.design.constraints", "regshock_net.design.netlist",
-    "regshock_net.io.files", "regshock_net.io.netlist", "regshock_net.io.netlist_context",
-    "regshock_net.io.plotting", "regshock_net.io.road_reader", "regshock_net.io.sweep_plots",
+    "regshock_net.io.files", "regshock_net.io.netlist", "regshock_net.io.road_reader", "regshock_net.io.sweep_plots",
     "regshock_net.io.sweep_table", "regshock_net.io.waveform_reader",
     "regshock_net.sim.exosystem", "regshock_net.sim.flux_balance", "regshock_net.sim.interaction",
-    "regshock_net.symbolic.numeric_mode", "regshock_net.symbolic.reduction",
-    "regshock_net.symbolic.state_equations",
+    "regshock_net.symbolic.numeric_mode", "regshock_net.symbolic.state_equations",
 }
 
 

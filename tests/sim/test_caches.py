@@ -5,7 +5,6 @@ hold and the cache pickles."""
 from __future__ import annotations
 
 import pickle
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,7 +18,7 @@ from regshock_net.core.waveforms import Sine
 from regshock_net.sim.model import Model, _exosystem
 from regshock_net.symbolic.reduction import ModeSystem
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers import ROOT  # noqa: E402
 RIG = ROOT / "models" / "mmr_rig_velocity.yaml"
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 import csv
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ from regshock_net.core.errors import AnalysisError, NetlistError
 from regshock_net.core.quantities import (STATISTICS, SUFFIXES, Quantity, QuantityError, parse_quantity_name,
                                           resolve_quantity, split_metric_name)
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers import ROOT  # noqa: E402
 
 # node `m` at the top and a macro `m` whose inner node `x` is `m.x`, whose inner element is named
 # `flow` (`m.flow`) and which holds a two-port (`m.screw.port1`, `m.screw.port2`)
