@@ -43,6 +43,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import ROOT, best_of, fmt_time, machine, table  # noqa: E402
 
 import regshock_net as rn  # noqa: E402
+from regshock_net.sim.numeric_mode import numeric_mode  # noqa: E402
 from regshock_net.sim.trajectory import run  # noqa: E402
 
 MODEL = os.path.join(ROOT, "models", "quarter_car_2dof.yaml")
@@ -150,7 +151,7 @@ def breakdown(repeats: int):
         key = model.mode_key(None)
         sysm = lap("ModeSystem (structure, dependent stores, M z = K k)", lambda: model.system(key))
         lap("code generation (ModeSystem._evaluator: nonzeros of M, K)", lambda: sysm._evaluator)
-        lap("numeric solve (evaluate M, K; T = M^-1 K, rcond check)", lambda: sysm.numeric(model.values))
+        lap("numeric solve (evaluate M, K; T = M^-1 K, rcond check)", lambda: numeric_mode(sysm, model.values, {}))
         lap("augmented matrix (states + node displacements + exosystem)", lambda: model.augmented(key))
         traj = lap("propagation 0..60 s (run)", lambda: run(model, T_END))
         lap("exact window energies 59..60 s (Van Loan)", lambda: traj.window(T_AVG, T_END))

@@ -64,6 +64,7 @@ import regshock_net as rn  # noqa: E402
 from regshock_net.components import (Damper, ForceSource, Gear, Inertia, LeadScrew, Mass,  # noqa: E402
                                      RotationalDamper, Spring)
 from regshock_net.analyses.equations import state_equations  # noqa: E402
+from regshock_net.sim.numeric_mode import numeric_mode  # noqa: E402
 from regshock_net.symbolic.reduction import ModeSystem  # noqa: E402
 
 
@@ -203,8 +204,7 @@ def main(argv=None) -> dict:
 
     def do_numeric(c):
         t_l, _ = _timed(lambda: c["sysm"]._evaluator)
-        t_n, num = best_of(lambda: c["sysm"].numeric(c["model"].values), 5,
-                           setup=lambda: c["sysm"]._numeric_cache.clear())
+        t_n, num = best_of(lambda: numeric_mode(c["sysm"], c["model"].values, {}), 5)
         c["row"].update(codegen=t_l, numeric=t_n)
         c["num"] = num
         check(c)
@@ -332,7 +332,7 @@ def target_accuracy(model, eq) -> float:
     rows (element symbols) and A (user parameters) at the parameter values and the numeric
     solve of the same mode."""
     sysm = model.system(model.mode_key(None))
-    num = sysm.numeric(model.values)
+    num = model.numeric(model.mode_key(None))
     rows = [sysm.unknown_index[("d", i)] for i in range(sysm.n_states)]
     T = sp.zeros(len(rows), len(sysm.known_labels))
     for i, row in enumerate(sysm.symbolic_rows([("d", i) for i in range(sysm.n_states)])):

@@ -450,7 +450,7 @@ def main(argv=None):
         "the carried slip was -1e-20 where the velocities are 6e-13, which the lexicographic test "
         "read as negative; `J_g = 1e-6` or `c_e = 1e4` alone ran. Potentials that the across laws "
         "fix by themselves (a lock, a velocity source) are now solved from those laws alone, by "
-        "Gauss-Jordan elimination on their unit coefficients (`symbolic/numeric_mode.py`), so the "
+        "Gauss-Jordan elimination on their unit coefficients (`sim/numeric_mode.py`), so the "
         "lock is exact. The mean powers then agree with the rigid-lock closed form "
         "c T0^2 / 2 / ((c_m + c_e)^2 + ((J_2 + J_g) omega)^2) to 4e-15.",
         runs(J_g=1e-6, c_e=1e4), "test_a_light_generator_under_a_heavy_load_locks_both_ways in "

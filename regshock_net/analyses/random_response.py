@@ -178,7 +178,7 @@ def road_peaks(network, mode: Mapping[str, str] | None = None, overrides: Mappin
     out: set[tuple[float, float]] = set()
     for key in keys:
         try:
-            A = model.system(key).numeric(model.values).A
+            A = model.numeric(key).A
         except TopologyError:
             continue
         for lam in np.linalg.eigvals(A) if A.size else ():
@@ -430,7 +430,7 @@ def white_road_response(network, source: str | None = None, *, road_class: str |
                             f"give mode={{...}} to analyse one mode")
     el, derivative = _road_source(model.elements, source)
     road_class, speed, _, _ = _road_parameters(el, derivative, road_class, speed, None)
-    num = model.system(model.mode_key(mode)).numeric(model.values)
+    num = model.numeric(model.mode_key(mode))
     q = iso8608_velocity_psd(road_class, speed) / 2          # two-sided intensity [m^2/s^2 s]
     signal = model.default_branches(el)[0].signal
     linear, B, P = _white_moments(num, el.name, signal.order, model.coef(signal.scale), q)

@@ -26,9 +26,11 @@ class NetworkCache:
     PROPAGATORS: ClassVar[int] = 64    # propagators kept, the oldest dropped first
 
     # ModeSystem (symbolic.reduction) per (mode, branches, couplings, nodes): the reduction with
-    # the values left symbolic; one per mode visited (each keeps at most NUMERIC_CACHE = 64
-    # numeric modes, ``ModeSystem.numeric``)
+    # the values left symbolic; one per mode visited
     mode_systems: dict[Hashable, object] = field(default_factory=dict)
+    # sim.numeric_mode.BoundModes per ModeSystem: its numeric modes, at most NUMERIC_CACHE = 64
+    # value sets each (``sim.numeric_mode.numeric_mode``)
+    numeric_modes: dict[object, object] = field(default_factory=dict)
     # (channels, Exosystem) pairs of the inputs (sim.model._exosystem), newest first; the last
     # EXOSYSTEMS are kept
     exosystems: list[tuple[dict, object]] = field(default_factory=list)
@@ -43,6 +45,7 @@ class NetworkCache:
     def clear(self) -> None:
         """Forget every entry (the Models made so far keep what they already hold)."""
         self.mode_systems.clear()
+        self.numeric_modes.clear()
         self.exosystems.clear()
         self.topology_passed.clear()
         self.propagators.clear()

@@ -20,8 +20,8 @@ import numpy as np
 
 from ..core.elements import Branch
 from ..core.laws import incidence
-from ..symbolic.numeric_mode import equilibrated_pinv
 from ..symbolic.stamps import coupled_ports, flux_stamp, transformer_stamp
+from .numeric_mode import equilibrated_pinv
 
 
 def across_row(a: str, b: str, node_index: dict[str, int]) -> np.ndarray:

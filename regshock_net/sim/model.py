@@ -22,10 +22,10 @@ from ..core.laws import incidence, store_quantity, stored
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .flux_balance import flux_balance
+from .numeric_mode import NumericMode, equilibrated_pinv, numeric_mode
 from .propagator import Propagator
 from ..core.network import Network, as_network
 from ..core.quantities import NODE_WHATS, resolve_quantity
-from ..symbolic.numeric_mode import NumericMode, equilibrated_pinv
 from ..symbolic.reduction import ModeSystem, mode_system
 from ..symbolic.structure import Structure
 from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
@@ -131,9 +131,13 @@ class Model:
 
     def augmented(self, key: ModeKey) -> "AugmentedMode":
         if key not in self._augmented:
-            num = self.system(key).numeric(self.values)
+            num = self.numeric(key)
             self._augmented[key] = AugmentedMode(self, num)
         return self._augmented[key]
+
+    def numeric(self, key: ModeKey) -> NumericMode:
+        """Mode `key` with this model's values bound and solved (cached in the network's cache)."""
+        return numeric_mode(self.system(key), self.values, self.cache.numeric_modes)
 
     def coef(self, expr) -> float:
         """Numeric value of a branch coefficient expression."""

@@ -34,7 +34,6 @@ from ..core.expressions import as_sympy
 from ..core.laws import fixes, incidence, law_of, store_quantity, stored
 from .elimination import SingularSystem, SparseElimination
 from .numeric_code import numeric_function
-from .numeric_mode import KinematicRows, NumericMode, solve_mode
 from .stamps import floating_groups, merge, time_stamp, transformer_stamp
 
 Label = tuple  # ('x', i) | ('w', channel, order) | ('c', group) | ('e', node) | ('f', branch) | ('d', i)
@@ -75,7 +74,6 @@ class ModeSystem:
         self.nodes = [n for n in nodes if n in used] + sorted(used - set(nodes))
         self.all_nodes = list(nodes)
         self.node_index = {n: i for i, n in enumerate(self.nodes)}
-        self._numeric_cache: dict[tuple[float, ...], NumericMode] = {}    # ``numeric``, per values
         self._floating_groups()
         self._select_stores()
         self._assemble()
@@ -236,38 +234,30 @@ class ModeSystem:
 
     @cached_property
     def _numeric_layout(self):
-        """Where the generated values go ((rows, cols) in M, in K), per kind of unknown (a
-        flow, a potential, a derivative) the rows of T that hold it, and the across laws'
-        potentials (``numeric_mode.KinematicRows``): structure, computed once."""
+        """Where the generated values go: (positions, rows, cols) in M and in K."""
         _, where = self._evaluator
         w = np.array([x[0] for x in where], dtype=int)
         ij = np.array([x[1:] for x in where], dtype=int).reshape(len(where), 2)
         in_m = np.flatnonzero(w == 0)
         in_k = np.flatnonzero(w == 1)
+        return (in_m, ij[in_m, 0], ij[in_m, 1]), (in_k, ij[in_k, 0], ij[in_k, 1])
+
+    @cached_property
+    def kind_rows(self) -> list[np.ndarray]:
+        """Per kind of unknown (a potential, a flow, a derivative), the mask of its rows."""
         kinds = np.array([lab[0] for lab in self.unknown_labels])
-        rows = [kinds == kind for kind in dict.fromkeys(kinds.tolist())]
-        return (in_m, ij[in_m, 0], ij[in_m, 1]), (in_k, ij[in_k, 0], ij[in_k, 1]), rows, KinematicRows(self)
+        return [kinds == kind for kind in dict.fromkeys(kinds.tolist())]
 
-    NUMERIC_CACHE = 64     # numeric modes kept per mode system (a sweep visits each point once)
-
-    def numeric(self, values: Mapping[sp.Symbol, float]) -> "NumericMode":
-        """Evaluate with element parameter values bound (numeric solve, cached per values: the
-        last NUMERIC_CACHE value sets)."""
-        key = tuple(float(values[s]) for s in self.symbols)
-        cache = self._numeric_cache
-        if key in cache:
-            return cache[key]
+    def numeric_matrices(self, values: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """M and K with the element symbols (in ``symbols`` order) bound to `values`, by the
+        generated code (the numeric solve is sim.numeric_mode's)."""
         f, _ = self._evaluator
-        (m_at, m_i, m_j), (k_at, k_i, k_j), kind_rows, kinematic = self._numeric_layout
-        generated = np.array(f(*key), dtype=float).reshape(-1)
+        (m_at, m_i, m_j), (k_at, k_i, k_j) = self._numeric_layout
+        generated = np.array(f(*values), dtype=float).reshape(-1)
         M, K = np.zeros(self.M.shape), np.zeros(self.K.shape)
         M[m_i, m_j] = generated[m_at]
         K[k_i, k_j] = generated[k_at]
-        T = solve_mode(M, K, kind_rows, kinematic.rows(M, K), self.mode)
-        if len(cache) >= self.NUMERIC_CACHE:
-            cache.pop(next(iter(cache)))
-        cache[key] = NumericMode(self, T)
-        return cache[key]
+        return M, K
 
     @cached_property
     def _elimination(self) -> SparseElimination:

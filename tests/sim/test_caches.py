@@ -16,6 +16,7 @@ from regshock_net.core.cache import NetworkCache
 from regshock_net.core.network import Network
 from regshock_net.core.waveforms import Sine
 from regshock_net.sim.model import Model, _exosystem
+from regshock_net.sim.numeric_mode import NUMERIC_CACHE
 from regshock_net.symbolic.reduction import ModeSystem
 
 from helpers import ROOT  # noqa: E402
@@ -91,7 +92,7 @@ def test_the_bounds_hold():
     assert len(net.cache.propagators) == NetworkCache.PROPAGATORS == 64
     assert len(net.cache.mode_systems) == 1                        # one structure, one reduction
     system = next(iter(net.cache.mode_systems.values()))
-    assert len(system._numeric_cache) == ModeSystem.NUMERIC_CACHE == 64
+    assert len(net.cache.numeric_modes[system].modes) == NUMERIC_CACHE == 64
     newest = Model(net, {"k": 169.0})
     assert newest.augmented(newest.mode_key(None)).propagator in net.cache.propagators.values()
     cache = NetworkCache()

@@ -15,6 +15,7 @@ import regshock_net as rn
 from regshock_net.core.errors import ParameterError, TopologyError
 from regshock_net.io.sweep_study import sweep
 from regshock_net.sim import shooting
+from regshock_net.sim.numeric_mode import NUMERIC_CACHE, numeric_mode
 from regshock_net.sim.propagator import _van_loan
 from regshock_net.sim.threads import single_threaded_blas
 from regshock_net.sim.trajectory import _power_rows, run
@@ -252,15 +253,16 @@ def test_numeric_mode_equals_a_direct_solve_and_its_cache_is_bounded(name):
     for aug in augs:
         system = aug.system
         values = {s: model.values[s] * 1.37 for s in system.symbols}
-        num = system.numeric(values)
+        cache: dict = {}
+        num = numeric_mode(system, values, cache)
         M = np.array(system.M.xreplace(values).evalf(), dtype=float)
         K = np.array(system.K.xreplace(values).evalf(), dtype=float)
         T = np.linalg.solve(M, K)
         assert np.allclose(num.T, T, rtol=1e-12, atol=1e-12 * np.max(np.abs(T)))
-        for i in range(2 * system.NUMERIC_CACHE):
-            system.numeric({s: model.values[s] * (2 + i) for s in system.symbols})
-        assert len(system._numeric_cache) <= system.NUMERIC_CACHE
-        assert np.array_equal(system.numeric(values).T, num.T)             # evicted, recomputed alike
+        for i in range(2 * NUMERIC_CACHE):
+            numeric_mode(system, {s: model.values[s] * (2 + i) for s in system.symbols}, cache)
+        assert len(cache[system].modes) <= NUMERIC_CACHE
+        assert np.array_equal(numeric_mode(system, values, cache).T, num.T)     # evicted, recomputed alike
 
 
 @pytest.mark.parametrize("path", sorted(p.name for p in MODELS.glob("*.yaml") if "spec" not in p.name))

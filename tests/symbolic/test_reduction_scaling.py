@@ -186,7 +186,7 @@ def test_exact_solution_equals_dense_lu_and_numeric_solve(label, mode):
     assert T.shape == sysm.K.shape
     assert T == dense_lu_solution(sysm)                          # identical entries, same canonical form
     env = {s: model.values[s] for s in sysm.symbols}
-    close(numbers(T, env), sysm.numeric(model.values).T, 1e-12)  # numpy LU, a different solver
+    close(numbers(T, env), model.numeric(model.mode_key(mode)).T, 1e-12)  # numpy LU, a different solver
 
 
 def test_geared_network_state_equations_closed_form():

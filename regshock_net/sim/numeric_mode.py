@@ -1,4 +1,6 @@
-"""The numeric solve of one mode's linear system M z = K k (z = T k), with numbers bound.
+"""The numeric solve of one mode's linear system M z = K k (z = T k), with numbers bound: the
+reduced mode (symbolic.reduction.ModeSystem) evaluated at the element values and solved
+(``numeric_mode``, cached per mode system and values in the network's cache).
 
 The dense solve mixes scales (a 1e-6 kg m^2 generator next to a 1e4 N m s/rad load), so a
 potential that the across laws alone fix (an inertia locked to another by an engaged clutch, a
@@ -11,7 +13,7 @@ an identity, and knowns those laws do not involve stay exactly zero.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
 
@@ -190,3 +192,32 @@ class NumericMode:
         if ("e", node) in self.system.unknown_index:
             return self.row(("e", node))
         return np.full(len(self.system.known_labels), np.nan)
+
+
+NUMERIC_CACHE = 64     # numeric modes kept per mode system (a sweep visits each point once)
+
+
+@dataclass
+class BoundModes:
+    """The numeric modes of one mode system: its across laws' eliminations and the last
+    NUMERIC_CACHE value sets solved."""
+    kinematic: KinematicRows
+    modes: dict[tuple[float, ...], NumericMode] = field(default_factory=dict)
+
+
+def numeric_mode(system: Any, values: dict, cache: dict) -> NumericMode:
+    """The mode `system` (a reduction.ModeSystem) with the element values `values` {symbol:
+    number} bound and solved; `cache` ({ModeSystem: BoundModes}, ``NetworkCache.numeric_modes``)
+    keeps the last NUMERIC_CACHE value sets per mode system."""
+    key = tuple(float(values[s]) for s in system.symbols)
+    bound = cache.get(system)
+    if bound is None:
+        bound = cache[system] = BoundModes(KinematicRows(system))
+    if key in bound.modes:
+        return bound.modes[key]
+    M, K = system.numeric_matrices(key)
+    T = solve_mode(M, K, system.kind_rows, bound.kinematic.rows(M, K), system.mode)
+    if len(bound.modes) >= NUMERIC_CACHE:
+        bound.modes.pop(next(iter(bound.modes)))
+    bound.modes[key] = NumericMode(system, T)
+    return bound.modes[key]
