@@ -9,9 +9,10 @@ guards keep the state valid and which state to try when guard k is broken. A gua
     g = flow * f + across * u + gap * (x_a - x_b) + const + level * L  >= 0
 
 with f the element's flow a -> b (0 when open), u = v_a - v_b its across, x_a - x_b the
-displacement of its terminals since the start of the run and L the value of its level
-parameter (a diode's forward drop, a friction force, an end stop's gap). From the same
-declaration follow:
+displacement of its terminals since the start of the run and L the value of a level parameter
+(by default the switch's ``level``: a diode's forward drop, a friction force, an end stop's gap;
+a guard or a law may name another, ``param=``, e.g. a Zener diode's reverse voltage). From the
+same declaration follow:
 
 * the impulse rule at a jump: a state whose guards bound the flow (``holds_across``) passes a
   flow impulse P only where the homogeneous part of those guards, flow * P >= 0, holds (an
@@ -33,12 +34,14 @@ from .errors import ParameterError
 
 @dataclass(frozen=True)
 class Guard:
-    """g = flow f + across u + gap (x_a - x_b) + const + level L >= 0 (see the module)."""
+    """g = flow f + across u + gap (x_a - x_b) + const + level L >= 0 (see the module); L is
+    parameter `param` (default: the switch's level)."""
     flow: float = 0.0
     across: float = 0.0
     gap: float = 0.0
     const: float = 0.0
     level: float = 0.0
+    param: str = ""
 
     def bound(self, level: float) -> "Guard":
         """This guard with the level parameter's value folded into const."""
@@ -52,16 +55,18 @@ class Open:
 
 @dataclass(frozen=True)
 class AcrossLaw:
-    """u = level (level_scale 1) or u = 0 (level_scale 0), plus r i where the element's
-    `resistance` parameter is declared and positive."""
+    """u = level_scale L (0: u = 0), plus r i where the element's `resistance` parameter is
+    declared and positive; L is parameter `param` (default: the switch's level)."""
     level_scale: float = 1.0
     resistance: str | None = None
+    param: str = ""
 
 
 @dataclass(frozen=True)
 class FlowLaw:
-    """f = sign * level."""
+    """f = sign L; L is parameter `param` (default: the switch's level)."""
     sign: float = 1.0
+    param: str = ""
 
 
 @dataclass(frozen=True)
@@ -128,16 +133,23 @@ class Switch(Element):
         nxt = self.state(state).next
         return nxt[guard] if guard is not None and len(nxt) > 1 else nxt[0]
 
-    def _has_level(self) -> bool:
-        return any(p.name == self.level for p in self.params)
+    def _level_param(self, name: str = "") -> str:
+        return name or self.level
 
-    def level_value(self, numeric: Mapping[str, float]) -> float:
-        return float(numeric.get(self.level, 0.0)) if self._has_level() else 0.0
+    def _has_level(self, name: str = "") -> bool:
+        name = self._level_param(name)
+        return bool(name) and any(p.name == name for p in self.params)
+
+    def level_value(self, numeric: Mapping[str, float], name: str = "") -> float:
+        """The value of level parameter `name` (default the switch's level; absent: 0)."""
+        return float(numeric.get(self._level_param(name), 0.0)) if self._has_level(name) else 0.0
+
+    def _channel(self, name: str = "") -> str:
+        return constant_channel(self.name, self._level_param(name) or "level")
 
     def guards(self, state: str, numeric: Mapping[str, float]) -> list[Guard]:
-        """The guards of `state`, the level's value bound."""
-        level = self.level_value(numeric)
-        return [g.bound(level) for g in self.state(state).guards]
+        """The guards of `state`, the levels' values bound."""
+        return [g.bound(self.level_value(numeric, g.param)) for g in self.state(state).guards]
 
     def holds_across(self, state: str) -> bool:
         """True if `state`'s guards bound the flow (a closed contact, a sticking friction)."""
@@ -157,25 +169,25 @@ class Switch(Element):
 
     # --- what the engine stamps -------------------------------------------------------------
     def constant_inputs(self, numeric: Mapping[str, float]) -> dict[str, float]:
-        """The level as an internal constant input channel (absent: 0)."""
-        return {constant_channel(self.name, self.level or "level"): self.level_value(numeric)}
+        """Each level the laws use as an internal constant input channel (absent: 0)."""
+        names = dict.fromkeys([""] + [s.law.param for s in self.states if isinstance(s.law, (AcrossLaw, FlowLaw))])
+        return {self._channel(n): self.level_value(numeric, n) for n in names}
 
     def branches(self, mode: str | None = None, numeric: Mapping[str, float] | None = None):
         law = self.state(mode or self.states[0].name).law
         numeric = numeric or {}
         a, b = self.nodes[:2]
-        channel = constant_channel(self.name, self.level or "level")
         if isinstance(law, Open):
             return [], []
         if isinstance(law, FlowLaw):          # flow source: f = -signal
-            signal = Signal(channel, 0, -law.sign if self._has_level() else 0)
+            signal = Signal(self._channel(law.param), 0, -law.sign if self._has_level(law.param) else 0)
             return [Branch(self.name, self.name, a, b, Kind.FLOW_SOURCE, signal=signal, dissipative=True)], []
         if isinstance(law, LinearLaw):
             return [Branch(self.name, self.name, a, b, law.kind, coef=law.coef(self.symbol(law.param)),
                            dissipative=law.dissipative)], []
         # an across law: the level as an input of its own; an element without one stamps a
         # structural zero, so its modes' equations carry no input that is always 0
-        drop = Signal(channel, 0, law.level_scale if self._has_level() else 0)
+        drop = Signal(self._channel(law.param), 0, law.level_scale if self._has_level(law.param) else 0)
         r = law.resistance
         if r is not None and numeric.get(r, 0.0) > 0:
             return [Branch(self.name, self.name, a, b, Kind.CONDUCTANCE, coef=1 / self.symbol(r),

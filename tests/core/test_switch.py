@@ -79,3 +79,45 @@ def test_mode_text_parses_once_for_every_caller():
     assert parse_mode(None) == {} and parse_mode({"a": "on"}) == {"a": "on"}
     with pytest.raises(ParameterError, match="not NAME=STATE"):
         parse_mode("rectifier.forward")
+
+
+@pytest.fixture
+def zener():
+    from regshock_net.core.elements import ELECTRICAL
+
+    @register
+    class TestZener(Switch):
+        """Zener diode [anode, cathode]: forward drop v_f, reverse breakdown at v_z; a guard or
+        law names the second level by param=."""
+        type_name = "test_zener"
+        terminals, domains = ("a", "b"), (ELECTRICAL, ELECTRICAL)
+        params = (Param("v_f", "V", "nonnegative", 0), Param("v_z", "V"))
+        level, rest = "v_f", "off"
+        states = (SwitchState("on", AcrossLaw(), (Guard(flow=1.0),), ("off",), conducting=True),
+                  SwitchState("off", Open(), (Guard(across=-1.0, level=1.0), Guard(across=1.0, level=1.0, param="v_z")),
+                              ("on", "breakdown")),
+                  SwitchState("breakdown", AcrossLaw(level_scale=-1.0, param="v_z"), (Guard(flow=-1.0),), ("off",)))
+    yield TestZener
+    del REGISTRY["test_zener"]
+
+
+def test_a_zener_with_two_levels_clips_a_sine_at_both(zener):
+    """A sine A sin(w t) through R onto a Zener: the diode conducts above v_f and breaks down
+    below -v_z, so the events fall where A sin(w t) crosses v_f and -v_z, and the resistor
+    dissipates the closed form of the clipped wave."""
+    from scipy.integrate import quad
+    from regshock_net.components import Resistor, VoltageSource
+    A, f, R, v_f, v_z = 5.0, 50.0, 100.0, 0.7, 3.3
+    w = 2 * math.pi * f
+    net = rn.Network("zener").add(VoltageSource("mains", ["in", "ground"], waveform=rn.Sine(amplitude=A, frequency=f)),
+                                  Resistor("r", ["in", "out"], R=R), zener("z", ["out", "ground"], v_f=v_f, v_z=v_z))
+    r = rn.simulate(net, t_end=1 / f)
+    on, off_, down = math.asin(v_f / A) / w, (math.pi - math.asin(v_f / A)) / w, (math.pi + math.asin(v_z / A)) / w
+    assert [(round(e.t * w, 9), e.state) for e in r.events][:3] == [
+        (round(on * w, 9), "on"), (round(off_ * w, 9), "off"), (round(down * w, 9), "breakdown")]
+    clipped = lambda t: min(max(A * math.sin(w * t), -v_z), v_f)                     # noqa: E731
+    up = (2 * math.pi - math.asin(v_z / A)) / w                                   # breakdown ends
+    energy = quad(lambda t: (A * math.sin(w * t) - clipped(t)) ** 2 / R, 0, 1 / f, points=[on, off_, down, up],
+                  limit=200, epsabs=0.0, epsrel=1e-13)[0]
+    assert r.energy("r") == pytest.approx(energy, rel=1e-9)
+    assert r.series(["out"], times=np.array([0.25 / f, 0.75 / f]))["out"] == pytest.approx([v_f, -v_z], rel=1e-12)
