@@ -16,6 +16,9 @@ from regshock_net import ParameterError
 from regshock_net.components import (BridgeRectifier, DcGenerator, DcMachine, Gear, Inductor,
                                      Inertia, Mmr, Resistor, RotationalDamper, RotationalInerter,
                                      SpragClutch, TorqueSource)
+from regshock_net.components import macros
+from regshock_net.core.elements import ELECTRICAL, REGISTRY, ROTATIONAL
+from regshock_net.core.network import Macro
 
 from helpers import NETLISTS, ROOT
 MODELS = ROOT / "models"
@@ -29,6 +32,32 @@ def flat(net: rn.Network) -> dict:
 # ---------------------------------------------------------------------------------------------
 # expansion: inner names, nodes, values
 # ---------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("cls,type_name,domains,terminals,params", [
+    (macros.Mmr, "mmr", (ROTATIONAL,) * 4, ("in", "ref", "out", "ref_out"), [("J_in", "kg*m^2", "nonnegative", 0)]),
+    (macros.BridgeRectifier, "bridge_rectifier", (ELECTRICAL,) * 4, ("ac_p", "ac_n", "dc_p", "dc_n"),
+     [("v_f", "V", "nonnegative", 0), ("r_on", "ohm", "nonnegative", 0)]),
+    (macros.DcGenerator, "dc_generator", (ROTATIONAL, ROTATIONAL, ELECTRICAL, ELECTRICAL), ("a", "b", "p", "n"),
+     [("k", "V*s/rad", "nonzero", None), ("J", "kg*m^2", "nonnegative", 0), ("c_v", "N*m*s/rad", "nonnegative", 0),
+      ("r_i", "ohm", "nonnegative", 0), ("l_i", "H", "nonnegative", 0)]),
+], ids=["mmr", "bridge_rectifier", "dc_generator"])
+def test_macro_declarations(cls, type_name, domains, terminals, params):
+    """components/macros.py declares each macro's YAML type, terminals, domains and
+    parameters (unit, range, default); `expand` gives the documented inner elements."""
+    assert issubclass(cls, Macro) and REGISTRY[type_name] is cls and cls.type_name == type_name
+    assert (cls.domains, cls.terminals) == (domains, terminals)
+    assert [(p.name, p.unit, p.check, p.default) for p in cls.params] == params
+
+
+def test_macro_expand_leaves_out_the_optional_elements_whose_value_is_zero():
+    gen = macros.DcGenerator("gen", ["w", "ground", "p", "n"], k=0.3, r_i=0.5)
+    assert [(e.name, e.type_name, list(e.nodes)) for e in gen.expand()] == [
+        ("gen.machine", "dc_machine", ["w", "ground", "gen.e", "n"]), ("gen.winding", "resistor", ["gen.e", "p"])]
+    mmr = macros.Mmr("r", ["i", "ground", "o", "ground"], J_in=0.05)
+    assert [e.name for e in mmr.expand()] == ["r.direct", "r.forward", "r.reverser", "r.backward", "r.inertia_in"]
+    assert [e.name for e in macros.Mmr("r", ["i", "ground", "o", "ground"]).expand()] == \
+        ["r.direct", "r.forward", "r.reverser", "r.backward"]
+
 
 def test_mmr_expansion():
     net = rn.Network("m")
