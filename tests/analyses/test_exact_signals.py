@@ -1,0 +1,65 @@
+"""analyses/exact_signals.py: exact window statistics of a signal y = row . z on a run's
+trajectory, for the body velocity of a body on a damper over a sinusoidal base (steady
+state): y = A sin(w t + phi), A = V c / |c + j w m|, phi = -atan(w m / c)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import regshock_net as rn
+from regshock_net.analyses.exact_signals import (Piece, has_nan, mean, mean_square, peak, power_integrals,
+                                                 signal_cache, window)
+from regshock_net.analyses.results import steady_state
+from regshock_net.components import Damper, Mass, VelocitySource
+
+M, C, V, F = 2.0, 30.0, 0.1, 2.0
+W = 2 * math.pi * F
+A = V * C / abs(C + 1j * W * M)
+PHI = -math.atan(W * M / C)
+
+
+@pytest.fixture(scope="module")
+def result():
+    net = rn.Network("md")
+    net.add(VelocitySource("base", ["r", "ground"], waveform=rn.Sine(amplitude=V, frequency=F)),
+            Damper("s", ["r", "body"], c=C), Mass("bm", ["body"], m=M))
+    return steady_state(net)
+
+
+def test_window_and_pieces(result):
+    t0, t1 = window(result)
+    assert t0 == 0.0 and t1 == pytest.approx(1 / F, rel=1e-12)
+    cache = signal_cache(result)
+    assert signal_cache(result) is cache                    # kept on the result
+    assert all(isinstance(p, Piece) for p, _ in cache.pieces)
+    assert sum(p.T for p, _ in cache.pieces) == pytest.approx(t1 - t0, rel=1e-12)
+
+
+def test_moments_peak_and_fourth_power_of_a_sine(result):
+    sig = signal_cache(result).rows(lambda aug: aug.output("body"))
+    assert not has_nan(sig)
+    T = 1 / F
+    assert mean_square(sig) == pytest.approx(A**2 / 2, rel=1e-12)
+    top, at = peak(sig)
+    assert top == pytest.approx(A, rel=1e-12)
+    assert at == pytest.approx((math.pi / 2 - PHI) / W, rel=1e-9)     # sin(w t + phi) = 1
+    assert peak(sig, offset=A)[0] == pytest.approx(2 * A, rel=1e-12)  # max |y - A| = 2 A at the trough
+    i2, i4 = power_integrals(sig)
+    assert i2 == pytest.approx(T * A**2 / 2, rel=1e-12) and i4 == pytest.approx(T * 3 * A**4 / 8, rel=1e-12)
+    exo = result.model.exo
+
+    def one(p: Piece) -> np.ndarray:                  # the constant 1 is in the exosystem's states
+        r = np.zeros(p.z.size)
+        r[-exo.size:] = exo.one_row()
+        return r
+    assert abs(mean(sig, one)) < 1e-12 * A              # a whole period of a sine
+    assert mean(signal_cache(result).rows(lambda aug: aug.output("body") + one_row(aug, exo)), one) == \
+        pytest.approx(1.0, rel=1e-12)
+
+
+def one_row(aug, exo) -> np.ndarray:
+    r = np.zeros(aug.dim)
+    r[-exo.size:] = exo.one_row()
+    return r
