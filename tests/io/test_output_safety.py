@@ -15,6 +15,8 @@ import pytest
 import sympy
 
 import regshock_net as rn
+from regshock_net.core.errors import RegshockError
+from regshock_net.io.files import atomic_output, is_number
 from regshock_net.io.tables import spreadsheet_safe
 
 from helpers import ROOT
@@ -29,6 +31,41 @@ def test_replacing_a_file_keeps_its_permissions(tmp_path):
                     str(out)], check=True, capture_output=True)
     assert stat.S_IMODE(out.stat().st_mode) == 0o600
     assert out.read_text().startswith("t,")
+
+
+def test_atomic_output_writes_nothing_on_failure_and_replaces_on_success(tmp_path):
+    out = tmp_path / "r.csv"
+    out.write_text("old")
+    with pytest.raises(ZeroDivisionError):
+        with atomic_output(out, ".csv") as tmp:
+            assert os.path.dirname(tmp) == str(tmp_path) and tmp.endswith(".csv")
+            Path(tmp).write_text("partial")
+            1 / 0
+    assert out.read_text() == "old" and os.listdir(tmp_path) == ["r.csv"]      # no temporary file left
+    with atomic_output(out) as tmp:
+        Path(tmp).write_text("new")
+    assert out.read_text() == "new" and os.listdir(tmp_path) == ["r.csv"]
+    fresh = tmp_path / "fresh.csv"
+    with pytest.raises(RuntimeError):
+        with atomic_output(fresh) as tmp:
+            Path(tmp).write_text("partial")
+            raise RuntimeError
+    assert not fresh.exists()
+    umask = os.umask(0o022)
+    try:
+        with atomic_output(fresh) as tmp:
+            Path(tmp).write_text("x")
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(fresh.stat().st_mode) == 0o644                 # 0666 less the umask
+    with pytest.raises(RegshockError, match="cannot write"):
+        with atomic_output(tmp_path / "no_such_folder" / "x.csv"):
+            pass
+
+
+def test_is_number_tells_a_header_from_data():
+    assert all(is_number(t) for t in ("1", "-2.5e-3", " 7 ", "nan", "inf"))
+    assert not any(is_number(t) for t in ("t", "load.flow", "", "1,5"))
 
 
 def test_sigterm_during_a_write_leaves_no_temporary_file(tmp_path):
