@@ -1,0 +1,54 @@
+"""symbolic/numeric_mode.py: a mode with numbers bound, every unknown as a row over the knowns
+(states, inputs); a torque T on an inertia J geared (r) to a damper c has dw/dt = -(r^2 c / J) w
++ T / J, the gear output r w and the damper torque r c w. The equilibrated generalised inverse
+keeps values 1e18 apart from reading as a lost rank."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import regshock_net as rn
+from regshock_net.components import Gear, Inertia, RotationalDamper, TorqueSource
+from regshock_net.core.errors import TopologyError
+from regshock_net.sim.model import Model
+from regshock_net.symbolic.numeric_mode import NumericMode, equilibrated_pinv, solve_mode
+
+J, R, C = 0.5, 3.0, 2.0
+
+
+def test_rows_of_a_geared_damper():
+    net = rn.Network("geared")
+    net.add(TorqueSource("T", ["w", "ground"], waveform=rn.Sine(amplitude=1, frequency=1)), Inertia("J", ["w"], J=J),
+            Gear("g", ["w", "ground", "o", "ground"], r=R), RotationalDamper("c", ["o", "ground"], c=C))
+    model = Model(net)
+    sysm = model.system(model.mode_key(None))
+    num = sysm.numeric(model.values)
+    assert isinstance(num, NumericMode)
+    assert sysm.known_labels == [("x", 0), ("w", "T", 0)]            # the state, then the input
+    np.testing.assert_allclose(num.A, [[-R * R * C / J]], rtol=1e-15)
+    np.testing.assert_allclose(num.row(("d", 0)), [-R * R * C / J, 1 / J], rtol=1e-15)
+    assert num.node_names == {"w", "o"}
+    np.testing.assert_allclose(num.quantity_row("o"), [R, 0.0], rtol=1e-15)
+    np.testing.assert_allclose(num.quantity_row("c.flow"), [R * C, 0.0], rtol=1e-15)
+    np.testing.assert_allclose(num.quantity_row("c.across"), [R, 0.0], rtol=1e-15)
+    np.testing.assert_array_equal(num.quantity_row("ground"), [0.0, 0.0])
+    assert num.quantity_row("nowhere") is None
+
+
+def test_equilibrated_pinv():
+    A = np.array([[1e-12, 0.0], [0.0, 6e6]])
+    np.testing.assert_allclose(equilibrated_pinv(A) @ A, np.eye(2), rtol=1e-15, atol=1e-15)
+    S = np.array([[1.0, 2.0], [2.0, 4.0]])                    # rank 1: a generalised inverse, A G A = A
+    np.testing.assert_allclose(S @ equilibrated_pinv(S) @ S, S, rtol=1e-14)
+
+
+def test_solve_mode_is_the_solve_and_refuses_a_singular_system():
+    M = np.array([[2.0, 0.0], [1.0, 4.0]])
+    K = np.array([[2.0, 4.0], [0.0, 8.0]])
+    exact = (np.array([], dtype=int), np.zeros((0, 2)))
+    np.testing.assert_allclose(solve_mode(M, K, [], exact, None), np.linalg.solve(M, K), rtol=1e-15)
+    # a row given exactly replaces the solve's
+    T = solve_mode(M, K, [], (np.array([0]), np.array([[1.0, 2.0]])), None)
+    np.testing.assert_array_equal(T[0], [1.0, 2.0])
+    with pytest.raises(TopologyError, match="singular in mode d=off"):
+        solve_mode(np.array([[1.0, 2.0], [2.0, 4.0]]), K, [], exact, "d=off")
