@@ -13,28 +13,6 @@ from helpers import ROOT, TESTS
 # where each source folder is installed (pyproject: package-dir)
 PACKAGES = {"regshock_net": "regshock_net", "components": "regshock_net.components"}
 
-# Modules no test imports by name today: each is reached only through the public API (rn.simulate,
-# regshock_net.components, the regshock command line run as `python -m regshock_net`). This list
-# may only shrink: a module in it that a test comes to import must leave it (checked below), and a
-# new module must be imported by a test of its own.
-NOT_YET_IMPORTED_BY_NAME = {
-    "regshock_net.__main__",                                   # run as `python -m regshock_net`
-    "regshock_net.analyses.equations", "regshock_net.analyses.exact_signals",
-    "regshock_net.analyses.frequency_format", "regshock_net.analyses.frequency_response",
-    "regshock_net.analyses.results",
-    "regshock_net.cli.comfort_commands", "regshock_net.cli.common", "regshock_net.cli.design_commands",
-    "regshock_net.cli.fit_commands", "regshock_net.cli.model_commands", "regshock_net.cli.road_commands",
-    "regshock_net.cli.study_commands",
-    "regshock_net.components.linear", "regshock_net.components.macros",
-    "regshock_net.components.transducers",
-    "regshock_net.design.constraints", "regshock_net.design.netlist",
-    "regshock_net.io.files", "regshock_net.io.netlist", "regshock_net.io.road_reader", "regshock_net.io.sweep_plots",
-    "regshock_net.io.sweep_table", "regshock_net.io.waveform_reader",
-    "regshock_net.sim.exosystem", "regshock_net.sim.flux_balance", "regshock_net.sim.interaction",
-    "regshock_net.symbolic.numeric_mode", "regshock_net.symbolic.state_equations",
-}
-
-
 def source_modules() -> set[str]:
     """Every module of the engine and the element library, by its installed dotted name."""
     out = set()
@@ -82,16 +60,8 @@ def test_the_source_walk_sees_every_layer():
 
 
 def test_every_module_is_imported_by_a_test():
-    missing = source_modules() - imported_by_tests() - NOT_YET_IMPORTED_BY_NAME
+    missing = source_modules() - imported_by_tests()
     assert not missing, f"modules that no test imports: {sorted(missing)} (write a test of each, in its layer's folder)"
-
-
-def test_the_list_of_modules_not_yet_imported_only_shrinks():
-    modules, imported = source_modules(), imported_by_tests()
-    gone = NOT_YET_IMPORTED_BY_NAME - modules
-    assert not gone, f"no longer modules: {sorted(gone)}: remove them from NOT_YET_IMPORTED_BY_NAME"
-    now = NOT_YET_IMPORTED_BY_NAME & imported
-    assert not now, f"now imported by a test: {sorted(now)}: remove them from NOT_YET_IMPORTED_BY_NAME"
 
 
 def test_the_walk_catches_a_module_no_test_imports():
