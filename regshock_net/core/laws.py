@@ -27,6 +27,7 @@ predicates below (which quantity a kind stores, which it fixes) are read off the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 from typing import Any, Callable, Mapping
 
 from .elements import GROUND, Branch, Kind
@@ -67,21 +68,21 @@ class Law:
     signal: Coefficient = _zero
 
     def terms(self, coef: Any = 1) -> Terms:
-        """The coefficients with the branch's coef bound (sources have none: pass 1)."""
-        return Terms(self.across(coef), self.flow(coef), self.across_rate(coef), self.flow_rate(coef),
-                     self.signal(coef))
+        """The coefficients with the branch's coef bound (sources have none: pass 1); made
+        once per law and coefficient."""
+        return _terms(self, coef)
 
-    @property
+    @cached_property
     def _pattern(self) -> Terms:
         return self.terms(1)
 
-    @property
+    @cached_property
     def stored(self) -> str | None:
         """'across' or 'flow': the quantity whose rate enters the law (a store's state)."""
         t = self._pattern
         return "across" if t.across_rate else "flow" if t.flow_rate else None
 
-    @property
+    @cached_property
     def fixes(self) -> str | None:
         """'across' or 'flow': the quantity the law alone sets to its signal (a source)."""
         t = self._pattern
@@ -93,18 +94,23 @@ class Law:
             return "flow"
         return None
 
-    @property
+    @cached_property
     def flow_is_free(self) -> bool:
         """The law leaves the flow to the network (it is no state and no source value): such a
         branch takes no across impulse at a jump (its across stays bounded) and its flow is
         free in the cut-set relations of the stores."""
         return self.stored != "flow" and self.fixes != "flow"
 
-    @property
+    @cached_property
     def passes_impulse(self) -> bool:
         """A flow impulse can pass: the law ties the flow to an across rate (P = c du), or
         leaves the flow undetermined while fixing the across (a source's impulse)."""
         return self.stored == "across" or self.fixes == "across"
+
+
+@lru_cache(maxsize=65536)
+def _terms(law: Law, coef: Any) -> Terms:
+    return Terms(law.across(coef), law.flow(coef), law.across_rate(coef), law.flow_rate(coef), law.signal(coef))
 
 
 LAWS: Mapping[Kind, Law] = {
@@ -141,8 +147,12 @@ def store_quantity(branch: Branch) -> str:
 def energy_coefficient(branch: Branch) -> Any:
     """c with the stored energy c x^2 / 2 of a store whose state is x (its across or flow):
     the rate coefficient over the other quantity's, from the law."""
-    law = law_of(branch)
-    t = law.terms(branch.coef)
+    return _energy(law_of(branch), branch.coef)
+
+
+@lru_cache(maxsize=65536)
+def _energy(law: Law, coef: Any) -> Any:
+    t = law.terms(coef)
     return -t.across_rate / t.flow if law.stored == "across" else -t.flow_rate / t.across
 
 

@@ -113,8 +113,8 @@ class Switch(Element):
         return tuple(s.name for s in self.states)
 
     def state(self, name: str) -> SwitchState:
-        for s in self.states:
-            if s.name == name:
+        for s in self.states:           # a handful of states: a scan
+            if s.name is name or s.name == name:
                 return s
         raise ValueError(f"{self.type_name} {self.name} has no state {name!r}")
 
