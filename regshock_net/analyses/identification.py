@@ -26,13 +26,16 @@ from ..sim.model import Model
 from ..sim.shooting import periodic_orbit
 from ..sim.trajectory import run
 from .identification_records import (DEFAULT_HARMONICS, Estimate, FitResult, Record, RecordError, as_record,
-                                     check_covers_period, fitted_quantities, input_waveform, noise_level)
+                                     check_covers_period, fitted_quantities, input_waveform, noise_level,
+                                     quantity_unit)
 
 __all__ = ["fit", "FitResult", "Estimate", "declared_values"]
 
 STARTS = ("auto", "rest", "steady_state")
 JACOBIAN_STEP = 1e-5          # relative central-difference step of the covariance Jacobian
-EVENT_TOLERANCE = 1e-8        # a sample this close to a switching event (relative to max(1 s, t)) is at it
+EVENT_TOLERANCE = 1e-8        # a sample this close to a fixed switching instant (relative to max(1 s, t)) is at it
+GOODNESS_LEVEL = 1e-3         # chi-square test level of the goodness of fit
+GOODNESS_RATIO = 1.5          # ... and the weighted RMS residual always allowed (the noise estimate's own error)
 
 
 def fit(network: Any, record: Any, params: Sequence[str] | str, *, quantities: Sequence[str] | None = None,
@@ -53,6 +56,10 @@ def fit(network: Any, record: Any, params: Sequence[str] | str, *, quantities: S
     names = _parameter_names(net, params)
     net = _with_inputs(net, rec, inputs or {}, harmonics)
     base = Model(net)
+    if quantities is not None and len(set(quantities)) != len(list(quantities)):
+        twice = next(q for q in quantities if list(quantities).count(q) > 1)
+        raise AnalysisError(f"quantity '{twice}' is named twice; each record column is fitted once (a repeated "
+                            f"column would count its samples twice and shrink the intervals)")
     fitted_q = fitted_quantities(base, rec, quantities, inputs or {})
     mode = _start(network, start)
     period = base.exo.period()
@@ -67,7 +74,7 @@ def fit(network: Any, record: Any, params: Sequence[str] | str, *, quantities: S
         raise RecordError(f"{rec.source}: {n_obs} samples cannot fit {len(names)} parameters; record more samples")
     theta0 = np.array([net.environment()[sp.Symbol(n)] for n in names])
     lo, hi = _bounds(net, names, theta0, bounds or {})
-    problem = _Problem(net, names, rec, fitted_q, mode, period, chosen=quantities is not None)
+    problem = _Problem(net, names, rec, fitted_q, mode, period, chosen=quantities is not None, model=base)
     return problem.solve(theta0, lo, hi, max_evaluations)
 
 
@@ -188,23 +195,46 @@ def _valid_interval(g: sp.Expr, sym: sp.Symbol, x0: float, check: str) -> tuple[
 
 # --- the problem -----------------------------------------------------------------------------------
 
+class _Run:
+    """One simulation at the record's times: the stacked quantities, the events by (element,
+    state) group, and each switching instant at which a fitted quantity jumps."""
+
+    def __init__(self, y: np.ndarray, events: dict, jumps: list):
+        self.y, self.events, self.jumps = y, events, jumps
+
+
 class _Problem:
-    """Weighted residuals of the simulation at the record's times."""
+    """Weighted residuals of the simulation at the record's times.
+
+    Each quantity's residuals are divided by its noise scale (``noise_level``, one estimator
+    for every column). A quantity that jumps at a switching instant tau (the force through a
+    clutch that engages) is continuous in tau at no sample except the one tau crosses, where
+    its sampled value jumps; so the two samples around tau are weighted sqrt(u) and sqrt(1 - u),
+    u the fraction of their interval on each side of tau. A mismatched sample then costs in
+    proportion to the part of its interval on the wrong side of the instant, and the cost
+    moves continuously (linearly in tau) as the instant crosses a sample; a matched one (the
+    truth, a noiseless record) costs nothing. Instants that do not move with the parameters (a
+    friction reversal at the imposed motion's zero) keep their samples at full weight, except
+    a sample within EVENT_TOLERANCE of the instant, where the quantity has no single value: it
+    is left out."""
 
     def __init__(self, net: Network, names: list[str], rec: Record, quantities: list[str], start: str,
-                 period: float | None, chosen: bool = False):
+                 period: float | None, chosen: bool = False, model: Model | None = None):
         self.net, self.names, self.rec, self.quantities = net, names, rec, quantities
         self.start, self.period, self.evaluations = start, period, 0
-        self._cache: dict[bytes, np.ndarray] = {}
+        self._cache: dict[bytes, _Run] = {}
         self.chosen, self.notes = chosen, []
+        self.noise = {q: noise_level(rec.columns[q]) for q in quantities}
+        self.units = {q: quantity_unit(model, q) if model is not None else "" for q in quantities}
         self.measured = np.concatenate([rec.columns[q] for q in quantities])
-        self.weights = np.repeat(1.0 / np.array([noise_level(rec.columns[q]) for q in quantities]), rec.times.size)
+        self.weights = np.repeat(1.0 / np.array([self.noise[q] for q in quantities]), rec.times.size)
+        self.fixed: set = set()          # event groups whose instants do not move with the parameters
 
     def simulate(self, theta: np.ndarray) -> np.ndarray:
         """The fitted quantities at the record's times, stacked [SI] (the last few kept)."""
-        return self._evaluated(theta)[0]
+        return self._evaluated(theta).y
 
-    def _evaluated(self, theta: np.ndarray) -> tuple[np.ndarray, int]:
+    def _evaluated(self, theta: np.ndarray) -> _Run:
         key = np.asarray(theta, dtype=float).tobytes()
         if key not in self._cache:
             if len(self._cache) >= 4:
@@ -212,7 +242,7 @@ class _Problem:
             self._cache[key] = self._simulate(theta)
         return self._cache[key]
 
-    def _simulate(self, theta: np.ndarray) -> tuple[np.ndarray, int]:
+    def _simulate(self, theta: np.ndarray) -> _Run:
         overrides = dict(zip(self.names, map(float, theta)))
         self.evaluations += 1
         try:
@@ -224,48 +254,82 @@ class _Problem:
             else:
                 traj = run(model, float(max(self.rec.times[-1], 1e-12)))
             out = traj.series(self.quantities, times)
-            at_events = self._at_events(traj, times, out)
+            y = np.concatenate([out[q] for q in self.quantities])
+            if not np.all(np.isfinite(y)):
+                q = self.quantities[int(np.argmax(~np.isfinite(y))) // self.rec.times.size]
+                raise AnalysisError(f"fit: quantity '{q}' is undefined (a floating node) at some record times; fit "
+                                    f"a quantity that is defined in every mode")
+            jumps = self._jumps(traj, y)
         except RegshockError as exc:
+            if isinstance(exc, AnalysisError) and str(exc).startswith("fit: quantity"):
+                raise
             at = ", ".join(f"{k} = {v:.6g}" for k, v in overrides.items())
             raise type(exc)(f"fit: the simulation failed at {at}: {exc.message}", element=exc.element) from None
-        y = np.concatenate([out[q] for q in self.quantities])
-        if not np.all(np.isfinite(y)):
-            q = self.quantities[int(np.argmax(~np.isfinite(y))) // self.rec.times.size]
-            raise AnalysisError(f"fit: quantity '{q}' is undefined (a floating node) at some record times; fit a "
-                                f"quantity that is defined in every mode")
-        return y, at_events
+        events: dict[tuple[str, str], list[float]] = {}
+        for e in traj.events:
+            events.setdefault((e.element, e.state), []).append(e.t)
+        return _Run(y, events, jumps)
 
-    def _at_events(self, traj, times: np.ndarray, out: dict[str, np.ndarray]) -> int:
-        """A quantity that jumps at a switching event (a friction reversal, a clutch engaging)
-        has no single value at that instant, and a recorder may hold either side or one in
-        between: a sample taken there (within EVENT_TOLERANCE) where the quantity jumps is left
-        out (its residual is 0). Returns the number of (sample, quantity) rows left out."""
-        ev = np.array(sorted({e.t for e in traj.events}))
-        if ev.size == 0:
-            return 0
-        steady = self.start == "steady_state"
-        if steady:
-            ev = np.concatenate([ev - self.period, ev, ev + self.period])
-        ev = np.concatenate([[-np.inf], ev, [np.inf]])
-        tol = EVENT_TOLERANCE * max(1.0, float(np.max(np.abs(times))))
-        k = np.searchsorted(ev, times)
-        near = np.where(ev[k] - times < times - ev[k - 1], ev[k], ev[k - 1])
-        hit = np.nonzero(np.abs(near - times) <= tol)[0]
-        if hit.size == 0:
-            return 0
-        inside = (lambda s: np.mod(s, self.period)) if steady else (lambda s: np.clip(s, 0.0, traj.t_end))  # noqa
-        left = traj.series(self.quantities, inside(near[hit] - 2 * tol))
-        right = traj.series(self.quantities, inside(near[hit] + 2 * tol))
-        rows = 0
-        for q in self.quantities:
-            jump = np.abs(right[q] - left[q]) > 1e-9 * max(float(np.max(np.abs(out[q]))), 1e-300)
-            out[q] = out[q].copy()
-            out[q][hit[jump]] = self.rec.columns[q][hit[jump]]
-            rows += int(jump.sum())
-        return rows
+    def _jumps(self, traj, y: np.ndarray) -> list[tuple[float, frozenset, np.ndarray]]:
+        """(instant, event groups, which quantities jump) of every segment boundary with an
+        event where a fitted quantity jumps: its exact limits from the two sides differ by more
+        than 1e-6 of the quantity's largest sample."""
+        n = self.rec.times.size
+        scale = np.array([max(float(np.max(np.abs(y[k * n:(k + 1) * n]))), 1e-300)
+                          for k in range(len(self.quantities))])
+        at: dict[float, set] = {}
+        for e in traj.events:
+            at.setdefault(e.t, set()).add((e.element, e.state))
+        out, model, segs = [], traj.model, traj.segments
+        for a, b in zip(segs, segs[1:]):
+            groups = at.get(a.t1)
+            if not groups:
+                continue
+            aug_a, aug_b = model.augmented(a.key), model.augmented(b.key)
+            za = (aug_a.propagate(a.t1 - a.t0, a.z0) if a.t1 > a.t0 else a.z0)[:, None]
+            zb = b.z0[:, None]
+            with np.errstate(invalid="ignore"):
+                left = np.array([float(traj._evaluate(aug_a, q, za)[0]) for q in self.quantities])
+                right = np.array([float(traj._evaluate(aug_b, q, zb)[0]) for q in self.quantities])
+                jumped = np.abs(right - left) > 1e-6 * scale
+            if jumped.any():
+                out.append((float(a.t1), frozenset(groups), jumped))
+        return out
+
+    def multipliers(self, run_: _Run) -> tuple[np.ndarray, float]:
+        """Per (quantity, sample) row its weight from the switching instants (1 away from
+        them) and the samples this leaves out, sum(1 - w^2): one per moving jump, one per
+        sample at a fixed one."""
+        t = self.rec.times
+        n = t.size
+        m = np.ones(len(self.quantities) * n)
+        for tau, groups, jumped in run_.jumps:
+            ks = np.nonzero(jumped)[0]
+            moving = not groups <= self.fixed
+            if self.start == "steady_state":
+                T = self.period
+                first, last = math.floor((t[0] - tau) / T) - 1, math.ceil((t[-1] - tau) / T) + 1
+                instants = tau + T * np.arange(first, last + 1)
+                instants = instants[(instants > t[0] - T) & (instants < t[-1] + T)]
+            else:
+                instants = np.array([tau])
+            for s in instants:
+                if moving:
+                    j = int(np.searchsorted(t, s, side="right")) - 1      # t[j] <= s < t[j + 1]
+                    g = t[min(max(j, 0), n - 2) + 1] - t[min(max(j, 0), n - 2)]
+                    for i, u in ((j, (s - t[j]) / g if j >= 0 else 2.0),
+                                 (j + 1, (t[j + 1] - s) / g if j + 1 < n else 2.0)):
+                        if 0 <= i < n and u < 1.0:
+                            m[ks * n + i] *= math.sqrt(max(u, 0.0))
+                else:
+                    tol = EVENT_TOLERANCE * max(1.0, abs(float(s)))
+                    for i in np.nonzero(np.abs(t - s) <= tol)[0]:
+                        m[ks * n + i] = 0.0
+        return m, float(np.sum(1.0 - m ** 2))
 
     def residual(self, theta: np.ndarray) -> np.ndarray:
-        return (self.simulate(theta) - self.measured) * self.weights
+        run_ = self._evaluated(theta)
+        return (run_.y - self.measured) * self.weights * self.multipliers(run_)[0]
 
     def solve(self, theta0: np.ndarray, lo: np.ndarray, hi: np.ndarray, max_evaluations: int) -> FitResult:
         from scipy.optimize import least_squares
@@ -274,20 +338,25 @@ class _Problem:
         opts = dict(bounds=(lo / scale, hi / scale), method="trf", x_scale=1.0, diff_step=1e-6,
                     xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=max_evaluations)
         u0 = np.clip(theta0 / scale, lo / scale, hi / scale)
-        self.drop_insensitive(u0 * scale, 1e-3 * scale, hi)
+        self.probe(u0 * scale, 1e-3 * scale, hi)
         sol = least_squares(fun, u0, **opts)
-        if len(self.quantities) > 1 and self.reweight(sol.fun / self.weights):
-            sol = least_squares(fun, sol.x, **opts)        # again, weighted by the residual noise levels
         theta = sol.x * scale
-        return self.result(theta, theta0, lo, hi, sol)
+        return self.result(theta, theta0, lo, hi, sol, max_evaluations)
 
-    def drop_insensitive(self, theta: np.ndarray, step: np.ndarray, hi: np.ndarray) -> None:
-        """Leave out the quantities no fitted parameter changes (a recorded input displacement):
-        they hold no information, and a noiseless one would get an unbounded weight. An error if
-        the caller chose them, or if nothing is left."""
+    def probe(self, theta: np.ndarray, step: np.ndarray, hi: np.ndarray) -> None:
+        """One simulation a little away from the start, for two things. Quantities no fitted
+        parameter changes (a recorded input displacement) are left out: they hold no
+        information, and a noiseless one would get an unbounded weight (an error if the
+        caller chose them, or if nothing is left). And the event groups whose instants stay
+        put (to 1e-9 s) are the fixed ones: their samples are not reweighted."""
         probe = theta + step * (1 + np.arange(theta.size)) / theta.size
         probe = np.where(probe < hi, probe, theta - step * (1 + np.arange(theta.size)) / theta.size)
-        y0, y1 = self.simulate(theta), self.simulate(probe)
+        r0, r1 = self._evaluated(theta), self._evaluated(probe)
+        tol = 1e-9 * max(1.0, float(np.max(np.abs(self.rec.times))))
+        self.fixed = {g for g, ts in r0.events.items()
+                      if len(r1.events.get(g, [])) == len(ts)
+                      and np.max(np.abs(np.array(r1.events[g]) - np.array(ts))) <= tol}
+        y0, y1 = r0.y, r1.y
         n = self.rec.times.size
         dead = [q for k, q in enumerate(self.quantities)
                 if np.max(np.abs(y1[k * n:(k + 1) * n] - y0[k * n:(k + 1) * n]))
@@ -302,16 +371,9 @@ class _Problem:
         self.quantities = [self.quantities[k] for k in keep]
         rows = np.concatenate([np.arange(k * n, (k + 1) * n) for k in keep])
         self.measured, self.weights = self.measured[rows], self.weights[rows]
+        self.noise = {q: self.noise[q] for q in self.quantities}
+        self.units = {q: self.units[q] for q in self.quantities}
         self._cache.clear()
-
-    def reweight(self, raw: np.ndarray) -> bool:
-        """Weights 1 / (RMS residual) per quantity; True if one changed by more than 20 %."""
-        n = self.rec.times.size
-        old = self.weights[::n].copy()
-        rms = np.array([np.sqrt(np.mean(raw[k * n:(k + 1) * n] ** 2)) for k in range(len(self.quantities))])
-        new = np.where(rms > 0, 1.0 / np.where(rms > 0, rms, 1.0), old)
-        self.weights = np.repeat(new, n)
-        return bool(np.any(np.abs(new / old - 1) > 0.2))
 
     def jacobian(self, theta: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """Central differences of the weighted residuals; one-sided next to a bound (bounds
@@ -331,18 +393,23 @@ class _Problem:
             J[:, j] = (r_up - r_down) / (up[j] - down[j])
         return J
 
-    def result(self, theta, theta0, lo, hi, sol) -> FitResult:
-        from scipy.special import stdtrit         # Student t quantile (scipy.stats loads slowly)
-        y, at_events = self._evaluated(theta)
-        r = (y - self.measured) * self.weights
+    def result(self, theta, theta0, lo, hi, sol, max_evaluations: int) -> FitResult:
+        from scipy.special import chdtri, stdtrit    # chi-square and Student t quantiles (scipy.stats loads slowly)
+        run_ = self._evaluated(theta)
+        mult, lost = self.multipliers(run_)
+        y = run_.y
+        r = (y - self.measured) * self.weights * mult
         n, p = r.size, theta.size
-        dof = n - p - at_events                       # samples at a jump fit any value in between
+        dof = int(round(n - lost)) - p                # samples at a jump fit any value in between
         if dof <= 0:
-            raise AnalysisError(f"fit: {n - at_events} samples away from switching instants cannot fit {p} "
+            raise AnalysisError(f"fit: {int(round(n - lost))} samples away from switching instants cannot fit {p} "
                                 f"parameters; record more samples")
+        chi2 = float(r @ r)
+        wrms = math.sqrt(chi2 / dof)
+        limit = max(GOODNESS_RATIO, math.sqrt(float(chdtri(dof, GOODNESS_LEVEL)) / dof))
         J = self.jacobian(theta, lo, hi)
         warnings = list(self.notes)
-        cov = _covariance(J, float(r @ r) / dof, self.names, warnings)
+        cov = _covariance(J, chi2 / dof, self.names, warnings)
         stderr = np.sqrt(np.clip(np.diag(cov), 0, None))
         stderr = np.where(np.isnan(np.diag(cov)), np.nan, stderr)
         q = float(stdtrit(dof, 0.975))
@@ -354,13 +421,32 @@ class _Problem:
             if theta[j] - lo[j] <= tol or hi[j] - theta[j] <= tol:
                 warnings.append(f"{name} ended at a bound of its range [{lo[j]:g}, {hi[j]:g}]; its interval "
                                 f"is not reliable")
-        if sol.status <= 0:
-            warnings.append(f"the optimiser stopped before converging: {sol.message}")
+        status = "fit"
+        if sol.status == 0:
+            status = "not converged"
+            warnings.append(f"not a fit: the optimiser used its {max_evaluations} evaluations (max_evaluations, "
+                            f"--max-evaluations) before converging; the values are the best so far")
+        elif sol.status < 0:
+            status = "not converged"
+            warnings.append(f"not a fit: the optimiser stopped before converging ({sol.message}); the values are "
+                            f"the best so far")
+        if wrms > limit:
+            status = "poor fit" if status == "fit" else status
+            others = [c for c in self.rec.columns if c not in self.quantities]
+            more = (f"fit more of the record's quantities ({', '.join(others)})" if others else
+                    "record and fit more quantities (a speed or a voltage beside the force)")
+            warnings.append(f"not a fit: the weighted residual is {wrms:.3g} times the noise level (at most "
+                            f"{limit:.3g}: chi-square test at {GOODNESS_LEVEL:g}, or {GOODNESS_RATIO:g} for the "
+                            f"noise estimate's own error); the values are the best found and their intervals mean "
+                            f"nothing. {more[0].upper() + more[1:]}, or start from the values of a linear fit "
+                            f"(--fourier, or a netlist without the switches)")
         n_t = self.rec.times.size
         fitted = {q_: y[k * n_t:(k + 1) * n_t] for k, q_ in enumerate(self.quantities)}
         return FitResult(self.net.name, est, list(self.quantities), self.rec.times,
                          {q_: self.rec.columns[q_] for q_ in self.quantities}, fitted, cov, dof, self.start,
-                         self.evaluations, bool(sol.status > 0), str(sol.message), warnings)
+                         self.evaluations, status == "fit", str(sol.message), warnings,
+                         noise=dict(self.noise), units=dict(self.units), weighted_residual_rms=wrms,
+                         goodness_limit=limit, status=status)
 
 
 def _covariance(J: np.ndarray, sigma2: float, names: list[str], warnings: list[str]) -> np.ndarray:

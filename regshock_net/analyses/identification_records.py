@@ -104,12 +104,27 @@ def check_record(rec: Record) -> None:
             i = int(np.argmax(bad))
             raise RecordError(f"{rec.where(i)}: column '{name}' is {col[i]} (not a finite number); remove or "
                               f"fill the row ({int(bad.sum())} such cell(s) in the column)")
+    check_scale(rec)
     steps = np.diff(rec.times)
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0)) + 1
         what = "repeats" if steps[i - 1] == 0 else "goes back"
         raise RecordError(f"{rec.where(i)}: time {what} (t = {rec.times[i]:.9g} s after {rec.times[i - 1]:.9g} s); "
                           f"times must increase strictly: sort the record by t and drop duplicate rows")
+
+
+SCALE_LIMIT = 1e150      # |t| and |values| at most this, and a nonzero column's largest at least 1 / this
+
+
+def check_scale(rec: Record) -> None:
+    """Times and values whose squares and sums of squares stay finite and normal: a record
+    of 1e300 (or 1e-300) would give an infinite (or vanishing) cost that looks converged."""
+    for name, col in [(TIME, rec.times), *rec.columns.items()]:
+        big = float(np.max(np.abs(col)))
+        if big > SCALE_LIMIT or 0 < big < 1 / SCALE_LIMIT:
+            i = int(np.argmax(np.abs(col)))
+            raise RecordError(f"{rec.where(i)}: column '{name}' reaches {col[i]:.6g}, outside the range a fit can "
+                              f"square (magnitudes from {1 / SCALE_LIMIT:g} to {SCALE_LIMIT:g}); record in SI units")
 
 
 def check_quantities(rec: Record, names: Sequence[str], known: Sequence[str]) -> None:
@@ -141,16 +156,51 @@ def fitted_quantities(model, rec: Record, quantities: Sequence[str] | None, inpu
     return chosen
 
 
+NOISE_ORDER = 4          # the noise scale is the MAD of the record's 4th differences
+NOISE_FLOOR = 1e-9       # ... but at least this fraction of the column's spread (a noiseless column)
+NOISE_ESTIMATOR = "MAD of 4th differences / sqrt(70)"
+
+
 def noise_level(values: np.ndarray) -> float:
-    """A scale for a measured column: its noise level from the spread of second differences
-    (robust: median absolute deviation, so jumps barely count), or its spread when it looks
-    noiseless (below 1e-6 of it)."""
+    """The noise scale of a measured column [its unit], the same estimator for every column:
+    the median absolute deviation of its 4th differences (x 1.4826 / sqrt(70), the standard
+    deviation of independent noise). The 4th differences of a smooth signal sampled 200 times a
+    period are 1e-6 of it, so the signal's own shape barely counts; a jump or a kink (a clutch
+    engaging) spoils only the few differences around it, which the median ignores. At least
+    1e-9 of the column's spread (a noiseless record); the spread itself for fewer than 8
+    samples."""
+    values = np.asarray(values, dtype=float)
     spread = float(np.std(values)) or float(np.max(np.abs(values))) or 1.0
     if values.size < 8:
         return spread
-    d2 = np.diff(values, 2)
-    sigma = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / math.sqrt(6.0)
-    return sigma if sigma > 1e-6 * spread else spread
+    d = np.diff(values, NOISE_ORDER)
+    sigma = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(math.comb(2 * NOISE_ORDER, NOISE_ORDER))
+    return max(sigma, NOISE_FLOOR * spread)
+
+
+_ACROSS_UNITS = {"translational": "m/s", "rotational": "rad/s", "electrical": "V"}
+_X_UNITS = {"translational": "m", "rotational": "rad", "electrical": "V s"}
+_FLOW_UNITS = {"translational": "N", "rotational": "N m", "electrical": "A"}
+
+
+def quantity_unit(model, name: str) -> str:
+    """The SI unit of a quantity as ``simulate`` names it ('' where unknown)."""
+    from ..core.quantities import (BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS, resolve_quantity,
+                                   split_quantity_name)
+    try:
+        domains = model.network.node_domains(model.env)
+        base, what = split_quantity_name(name, QUANTITY_WHATS, domains)
+        if name in domains:
+            return _ACROSS_UNITS.get(domains[name], "")
+        if what == "x" and base in domains:
+            return _X_UNITS.get(domains[base], "")
+        if what in ENERGY_WHATS:
+            return "W" if what == "power" else "J"
+        q = resolve_quantity(name, domains, model.element_of, whats=BRANCH_WHATS)
+        domain = model.element_of[q.element].domains[0] if q is not None and q.element else ""
+    except (KeyError, AttributeError, IndexError, ValueError):
+        return ""
+    return {"flow": _FLOW_UNITS, "across": _ACROSS_UNITS}.get(what, {}).get(domain, "")
 
 
 def check_covers_period(rec: Record, period: float | None, what: str = "the input") -> None:
@@ -175,7 +225,15 @@ class Estimate:
 
 @dataclass
 class FitResult:
-    """Outcome of ``fit``; ``fitted[q]`` is the simulation at the record's times."""
+    """Outcome of ``fit``; ``fitted[q]`` is the simulation at the record's times.
+
+    ``converged`` is True only for a fit: the optimiser converged and the residuals pass the
+    goodness-of-fit test (``status`` 'fit'); otherwise ``status`` says why ('not converged':
+    the evaluation budget ran out; 'poor fit': the residuals are well above the noise) and the
+    values are the best found, not a fit. ``noise[q]`` is the record's noise scale of each
+    quantity [its unit, ``units[q]``], the residuals' weights are 1 / noise, and
+    ``weighted_residual_rms`` is the RMS of the weighted residuals (dimensionless: 1 at the
+    noise level), tested against ``goodness_limit``."""
     model: str
     parameters: dict[str, Estimate]
     quantities: list[str]
@@ -189,6 +247,11 @@ class FitResult:
     converged: bool
     message: str
     warnings: list[str] = field(default_factory=list)
+    noise: dict[str, float] = field(default_factory=dict)
+    units: dict[str, str] = field(default_factory=dict)
+    weighted_residual_rms: float = math.nan
+    goodness_limit: float = math.nan
+    status: str = "fit"
 
     @property
     def values(self) -> dict[str, float]:
@@ -196,14 +259,18 @@ class FitResult:
 
     @property
     def residuals(self) -> dict[str, float]:
-        """RMS of measured - fitted per quantity [SI]."""
+        """RMS of measured - fitted per quantity [the quantity's unit, ``units[q]``]."""
         return {q: float(np.sqrt(np.mean((self.measured[q] - self.fitted[q]) ** 2))) for q in self.quantities}
 
     @property
     def residual_rms(self) -> float:
-        """RMS of measured - fitted over every sample of every quantity [SI]."""
-        res = np.concatenate([self.measured[q] - self.fitted[q] for q in self.quantities])
-        return float(np.sqrt(np.mean(res ** 2)))
+        """RMS of measured - fitted of the one fitted quantity [its unit]; with several
+        quantities there is no single one (their units differ): see ``residuals`` and
+        ``weighted_residual_rms``."""
+        if len(self.quantities) != 1:
+            raise AttributeError(f"residual_rms: {len(self.quantities)} quantities in different units are fitted; "
+                                 f"use residuals[q] (per quantity) or weighted_residual_rms (in noise units)")
+        return self.residuals[self.quantities[0]]
 
     def correlation(self) -> np.ndarray:
         s = np.sqrt(np.clip(np.diag(self.covariance), 0, None))
@@ -216,9 +283,13 @@ class FitResult:
         params = {k: {"value": num(e.value), "stderr": num(e.stderr), "ci95": [num(e.ci95[0]), num(e.ci95[1])],
                       "initial": num(e.initial)} for k, e in self.parameters.items()}
         corr = self.correlation()
-        return {"model": self.model, "parameters": params, "residual_rms": self.residual_rms,
+        single = self.residuals[self.quantities[0]] if len(self.quantities) == 1 else None
+        return {"model": self.model, "status": self.status, "fit": self.status == "fit", "parameters": params,
                 "quantities": list(self.quantities),
-                "residuals": {q: {"rms": r, "samples": int(self.times.size)} for q, r in self.residuals.items()},
+                "residuals": {q: {"rms": r, "unit": self.units.get(q, ""), "noise": num(self.noise.get(q, math.nan)),
+                                  "samples": int(self.times.size)} for q, r in self.residuals.items()},
+                "residual_rms": single, "weighted_residual_rms": num(self.weighted_residual_rms),
+                "goodness_limit": num(self.goodness_limit), "noise_estimator": NOISE_ESTIMATOR,
                 "correlation": [[num(v) for v in row] for row in corr],
                 "samples": int(self.times.size), "dof": self.dof, "start": self.start,
                 "evaluations": self.evaluations, "converged": self.converged, "message": self.message,

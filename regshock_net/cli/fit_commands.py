@@ -5,7 +5,9 @@
                  [--quantities q1,q2] [--bound NAME=LO:HI]... [--max-evaluations N]
     regshock fit NETLIST --data record.csv --fourier FORCE [--displacement COLUMN] [--json]
 
-Exit codes: 0 fitted, 1 model, record or simulation error, 2 usage error.
+Exit codes: 0 fitted, 1 model, record or simulation error, or no fit (the optimiser ran out of
+evaluations, or the residuals are well above the record's noise: the best values are printed,
+marked as not a fit), 2 usage error.
 """
 from __future__ import annotations
 
@@ -19,6 +21,9 @@ def _names(text: str | None, flag: str) -> list[str]:
     names = [n.strip() for n in (text or "").split(",")]
     if not text or any(not n for n in names):
         raise UsageError(f"{flag} expects comma-separated names, e.g. {flag} b,c,f_c; got '{text or ''}'")
+    twice = next((n for n in names if names.count(n) > 1), None)
+    if twice is not None:
+        raise UsageError(f"{flag}: '{twice}' is named twice; name each once")
     return names
 
 
@@ -79,18 +84,28 @@ def cmd_fit(args) -> int:
         print(json.dumps(result.to_json(), default=float))
     else:
         _print_fit(result)
+    if not result.converged:
+        import sys
+        print(f"warning: {result.model}: not a fit ({result.status}); the values printed are the best found",
+              file=sys.stderr)
+        return 1
     return 0
 
 
 def _print_fit(result) -> None:
-    print(f"{result.model}: fitted {', '.join(result.quantities)} at {result.times.size} samples "
+    head = "fitted" if result.converged else f"NOT A FIT ({result.status}), best values for"
+    print(f"{result.model}: {head} {', '.join(result.quantities)} at {result.times.size} samples "
           f"({result.start.replace('_', ' ')}, {result.evaluations} simulations, dof {result.dof})")
     print(f"  {'parameter':<16} {'value':>14} {'stderr':>12} {'95 % interval':>29} {'start':>12}")
     for name, e in result.parameters.items():
         ci = f"[{e.ci95[0]:.6g}, {e.ci95[1]:.6g}]"
-        print(f"  {name:<16} {e.value:>14.7g} {e.stderr:>12.3g} {ci:>29} {e.initial:>12.6g}")
+        mark = "" if result.converged else "  (not a fit)"
+        print(f"  {name:<16} {e.value:>14.7g} {e.stderr:>12.3g} {ci:>29} {e.initial:>12.6g}{mark}")
     for q, r in result.residuals.items():
-        print(f"  residual rms {q}: {r:.6g}")
+        unit = result.units.get(q, "")
+        print(f"  residual rms {q}: {r:.6g} {unit} (noise {result.noise.get(q, float('nan')):.3g} {unit})".rstrip())
+    print(f"  weighted residual rms {result.weighted_residual_rms:.3g} x noise (limit {result.goodness_limit:.3g}); "
+          f"noise per column: MAD of its 4th differences")
     for w in result.warnings:
         print(f"  warning: {w}")
 
