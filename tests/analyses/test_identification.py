@@ -199,7 +199,7 @@ def test_mmr_prototype_fit_through_the_hybrid_simulation():
     truth = {"b_g": 7.2, "c_g": 9.0}
     p = {"lead": 0.025, "X": 0.005, "f": 2.0, "b_s": 38.0, "c_s": 435.0, "f_c": 25.0, "k_e": 0.0191,
          "r_i": 1.63, "R_L": 100.0, **truth}
-    t = 0.0023 + np.arange(120) * 0.005                       # 0.6 s from rest: 1.2 periods, 7 events
+    t = 0.0023 + np.arange(240) * 0.0025                      # 0.6 s from rest: 1.2 periods, 7 events
     F, V = mmr_prototype_record(t, p)
     engine = rn.simulate(rn.load_netlist(PROTOTYPE, {"X": 0.005, "f": 2.0}).network, t[-1], points=2)
     assert len(engine.events) >= 6                             # the clutches switch: a hybrid run
@@ -212,8 +212,8 @@ def test_mmr_prototype_fit_through_the_hybrid_simulation():
     res = fit(nl, rec, ["b_g", "c_g"], start="rest")
     assert res.converged and res.start == "rest"
     # the two samples around each engagement (where the force jumps) share one sample's weight
-    # (a cost smooth through the instants), so 120 samples give intervals of about 10 %
-    assert_inside(res, truth, width=0.12)
+    # (a cost smooth through the instants): 240 samples pin both within 10 %
+    assert_inside(res, truth)
     assert res.residuals["load_cell.flow"] == pytest.approx(0.3, rel=0.2)
     assert res.residuals["load.across"] == pytest.approx(0.001, rel=0.2)
 
