@@ -15,6 +15,7 @@ from typing import Any, Mapping
 import sympy as sp
 
 import regshock_net.components  # noqa: F401  (fills the element registry)
+from ..core.cache import NetworkCache
 from ..core.elements import GROUND, REGISTRY, Element, check_name
 from ..core.laws import stored
 from ..core.errors import NetlistError, ParameterError, RegshockError
@@ -54,9 +55,13 @@ class Netlist:
     outputs: list[str]
     path: str
     parameters: dict[str, float] = field(default_factory=dict)
+    # the parameters no value fixed at load time reads (no other parameter's expression, waveform,
+    # road, initial value or analysis): they reach only element values, which a Model binds, so
+    # ``Model(network, {name: value})`` is the netlist loaded with that value
+    element_only: frozenset[str] = frozenset()
 
 
-def load_netlist(path: str | os.PathLike, overrides: Mapping[str, float] | None = None, *,
+def load_netlist(path: str | os.PathLike, overrides: Mapping[str, float | str] | None = None, *,
                  allow_outside: bool = False) -> Netlist:
     """Read a YAML netlist file; ``overrides`` replace parameter values (CLI ``--set``).
     ``include:`` and table ``file:`` paths are relative to the netlist's folder and must stay
@@ -66,13 +71,18 @@ def load_netlist(path: str | os.PathLike, overrides: Mapping[str, float] | None 
     return build_netlist(data, path, overrides or {}, allow_outside)
 
 
-def loads_netlist(text: str, overrides: Mapping[str, float] | None = None, path: str = "<string>", *,
+def loads_netlist(text: str, overrides: Mapping[str, float | str] | None = None, path: str = "<string>", *,
                   allow_outside: bool = False) -> Netlist:
     """Read a YAML netlist from a string (files it names are relative to the working folder)."""
     return build_netlist(load_yaml(text, path), path, overrides or {}, allow_outside)
 
 
-def build_netlist(data: Any, path: str, overrides: Mapping[str, float], allow_outside: bool = False) -> Netlist:
+def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], allow_outside: bool = False,
+                  cache: NetworkCache | None = None) -> Netlist:
+    """The netlist of a parsed YAML document. ``overrides`` replace parameter values: a number
+    is taken as SI exactly as given (a sweep point's value), text is read as ``--set`` reads it
+    (a quantity whose unit must fit the parameter). `cache`: the network's (``Network.cache``),
+    to share one between the networks of a study (default a new one)."""
     ctx = Context(path, overrides, allow_outside)
     if not isinstance(data, dict):
         raise ctx.error(NetlistError, "a netlist is a YAML mapping with 'regshock: 1' and 'elements:'", data)
@@ -89,6 +99,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float], allow_ou
     _read_subcircuits(ctx, data.get("subcircuits") or {}, data)
     _check_macro_cycles(ctx)
     net = Network(str(data.get("name") or Path(path).stem))
+    net.cache = net.cache if cache is None else cache
     for name, value in ctx.values.items():
         net.set_parameter(name, value)
     elements = data.get("elements")
@@ -105,15 +116,19 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float], allow_ou
     analyses = [_read_analysis(ctx, a) for a in _as_list(ctx, data.get("analyses") or [], "analyses", data)]
     outputs = [str(o) for o in _as_list(ctx, data.get("outputs") or [], "outputs", data)]
     _check_outputs(ctx, net, outputs, data)
+    check_values(net, path)
+    apply_road(ctx, road, net)
+    return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read)
+
+
+def check_values(net: Network, path: str, overrides: Mapping[str, float] | None = None) -> None:
+    """The reader's checks of a network (node domains, values in range, topology) under its
+    parameter values and `overrides`, the errors located as the reader locates them."""
     try:
         net.node_domains()
-        check_network(net, net.environment())
+        check_network(net, net.environment(overrides))
     except RegshockError as exc:
-        el = exc.element
-        line = _elementline_of(net, el)
-        raise exc.located(path, line) from None
-    apply_road(ctx, road, net)
-    return Netlist(net, analyses, outputs, path, dict(ctx.values))
+        raise exc.located(path, _elementline_of(net, exc.element)) from None
 
 
 def _elementline_of(net: Network, name: str | None) -> int | None:
@@ -174,8 +189,8 @@ def _read_parameter(ctx: Context, name: str, value: Any, params: Any) -> None:
 
 
 def _override(ctx: Context, name: str, value: Any) -> float:
-    """An overriding value (--set): a number in SI, or text whose unit must fit the dimension
-    of the parameter it replaces."""
+    """An overriding value: a number in SI, taken as it is (never printed and read back), or
+    text (--set) whose unit must fit the dimension of the parameter it replaces."""
     if not isinstance(value, str):
         try:
             out = float(value)

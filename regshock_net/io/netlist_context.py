@@ -27,10 +27,22 @@ def with_line(data: dict, like: Any) -> LineDict:
     return out
 
 
+class _Recorded(dict):
+    """Parameter values (sympy Floats) that record the names read from them (``Context.read``)."""
+
+    def __init__(self):
+        super().__init__()
+        self.read: set[str] = set()
+
+    def __getitem__(self, name: str):
+        self.read.add(name)
+        return super().__getitem__(name)
+
+
 class Context:
     """Parameter symbols and values, and the file being read (for messages)."""
 
-    def __init__(self, path: str, overrides: Mapping[str, float], allow_outside: bool = False):
+    def __init__(self, path: str, overrides: Mapping[str, float | str], allow_outside: bool = False):
         self.path = path
         self.overrides = dict(overrides)
         self.allow_outside = allow_outside
@@ -39,7 +51,7 @@ class Context:
         self.macros: dict[str, Any] = {}            # subcircuit name -> its definition
         self.dims: dict[str, object] = {}       # parameter -> pint dimensionality (None: no units)
         self.angular: set[str] = set()           # parameters given in angle units per time (rad/s, rpm)
-        self._bound: dict[str, sp.Expr] = {}     # parameter -> its value as a sympy Float (kept in step)
+        self._bound = _Recorded()                # parameter -> its value as a sympy Float (kept in step)
 
     def error(self, cls, message: str, obj: Any = None, key: str | None = None, element: str | None = None):
         return cls(message, file=self.path, line=line_of(obj, key), element=element)
@@ -53,6 +65,13 @@ class Context:
         sub.values, sub.macros, sub.angular, sub._bound = self.values, self.macros, self.angular, self._bound
         sub.dims = self.dims if dims is None else {**self.dims, **dims}
         return sub
+
+    @property
+    def read(self) -> set[str]:
+        """The parameters read into a number while loading (``numeric``: by another parameter's
+        expression, a waveform, the road, an initial value or an analysis); the others reach
+        only element values, which stay expressions of the parameters."""
+        return self._bound.read
 
     def bind(self, name: str, value: float) -> None:
         """Set a parameter's value (and its bound form, so that reading n parameters is linear)."""
