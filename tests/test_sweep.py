@@ -18,7 +18,8 @@ import pytest
 import regshock_net as rn
 from regshock_net.analyses.sweep_points import latin_hypercube, linear_axis, grid
 from regshock_net.core.errors import AnalysisError
-from regshock_net.io.sweep_study import evaluator_for, resumable_study, sweep
+from regshock_net.analyses.sweep import Execution, StudyMetrics, StudyPoints
+from regshock_net.io.sweep_study import models_for, resumable_study, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = str(ROOT / "models" / "mmr_rig_velocity.yaml")
@@ -90,17 +91,16 @@ def test_unknown_parameter_and_metric_are_refused_before_running():
 
 def test_resume_computes_only_missing_points_and_duplicates_nothing(tmp_path):
     out = tmp_path / "r.csv"
-    points = grid([linear_axis("c_e", 0.5, 2.0, 4)])
-    ev = evaluator_for(RIG, metrics=["load.mean_power"])
-    full = resumable_study(ev, points, out=out, executor="serial")
+    points = StudyPoints(grid([linear_axis("c_e", 0.5, 2.0, 4)]))
+    metrics, serial = StudyMetrics(["load.mean_power"]), Execution("serial")
+    full = resumable_study(models_for(RIG), points, metrics, serial, out=out)
     complete = out.read_text()
     # an interrupted run: two rows finished, a third half written
     lines = complete.splitlines(keepends=True)
     out.write_text("".join(lines[:3]) + lines[3][:7])
     seen = []
-    ev2 = evaluator_for(RIG, metrics=["load.mean_power"])
-    resumed = resumable_study(ev2, points, out=out, executor="serial", on_row=seen.append)
-    assert [r["c_e"] for r in seen] == [points[2]["c_e"], points[3]["c_e"]]      # only the missing two
+    resumed = resumable_study(models_for(RIG), points, metrics, Execution("serial", progress=seen.append), out=out)
+    assert [r["c_e"] for r in seen] == [points.points[2]["c_e"], points.points[3]["c_e"]]      # only the missing two
     assert out.read_text() == complete
     assert [r["load.mean_power"] for r in resumed] == [r["load.mean_power"] for r in full]
 

@@ -1,22 +1,29 @@
 """Parameter studies: evaluate an analysis and its metrics at many points, in this process, in
 local worker processes or on a Dask cluster, one row per point.
 
-An evaluator (picklable) turns a point {parameter: value [SI]} into a row {parameter..., metric...,
-"status": "ok"|"error", "error": message}. A point that fails gives an error row and the study
-goes on. Workers keep their evaluator, so a network is reduced once per worker, not per point.
+A study runs on a model factory, ``model_for(point) -> (Model, AnalysisSpec)``: a picklable
+callable (local workers and Dask receive it) that gives the model and analysis of a point
+{parameter: value [SI]}. ``NetworkModels`` is the one of a Network built in Python (a point
+overrides its parameters); io.sweep_study supplies the one of a netlist file. The arguments
+are grouped: the points (``StudyPoints``), the metrics (``StudyMetrics``) and where they run
+(``Execution``). ``evaluate_point`` makes every row: the point's values, the metrics, "status"
+("ok"|"error") and "error" (a message); a point that fails gives an error row and the study
+goes on. Workers keep their factory, so what it caches (reduced modes) lasts the study.
 """
 from __future__ import annotations
 
 import math
+import numbers
 import os
-from dataclasses import dataclass, field
-from typing import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Callable, Iterable, Iterator, Mapping, Sequence
 
 from ..core.errors import AnalysisError, RegshockError
 from ..core.network import Network
 from ..sim.model import Model
 from .metrics import check_metrics, default_metrics, metric_value
 from .results import Result, simulate, steady_state
+from .sweep_points import point_key
 
 ANALYSES = ("steady_state", "transient")
 
@@ -86,47 +93,132 @@ class AnalysisRequest:
         return AnalysisSpec(kind, t_end, average_from, points=points)
 
 
-@dataclass
-class NetworkEvaluator:
-    """Evaluates points on one network: a point's values override its parameters (element
-    values; a network built in Python carries its waveforms as numbers)."""
+ModelFor = Callable[[Mapping[str, float]], "tuple[Model, AnalysisSpec]"]
+"""``model_for(point) -> (Model, AnalysisSpec)``; ``model_for({})`` is the base model (the
+default metrics and the metric names are read from it). Optionally ``model_for.check(names)``:
+AnalysisError before anything runs when a point may not set one of `names`."""
+
+
+@dataclass(frozen=True)
+class NetworkModels:
+    """The model factory of a Network built in Python: a point's values override its parameters
+    (element values; its waveforms are numbers), ``Model(network, point)`` (the network's cache)."""
     network: Network
     analysis: AnalysisSpec
-    metrics: Sequence[str] = ()
-    _checked: bool = field(default=False, repr=False)
 
-    def __post_init__(self):
-        self.metrics = list(self.metrics) or default_metrics(Model(self.network))
+    @classmethod
+    def of(cls, network: Network, analysis: AnalysisSpec | AnalysisRequest | None = None) -> "NetworkModels":
+        if not isinstance(analysis, AnalysisSpec):
+            analysis = (analysis or AnalysisRequest()).resolve(None, Model(network).exo.periodic())
+        return cls(network, analysis)
 
-    def parameter_names(self) -> set[str]:
-        return {str(s) for s in self.network.parameters}
+    def __call__(self, point: Mapping[str, float]) -> tuple[Model, AnalysisSpec]:
+        return Model(self.network, dict(point)), self.analysis
 
     def check(self, names: Iterable[str]) -> None:
-        """AnalysisError before anything runs: unknown swept parameter or metric."""
-        known = self.parameter_names()
+        known = {str(s) for s in self.network.parameters}
         for n in names:
             if n not in known:
                 raise AnalysisError(f"no parameter '{n}' to sweep; parameters: {', '.join(sorted(known)) or 'none'}")
-        check_metrics(Model(self.network), self.metrics)
-
-    def prepare(self, point: Mapping[str, float]) -> tuple[Model, AnalysisSpec]:
-        """The model and analysis of one point."""
-        return Model(self.network, dict(point)), self.analysis
-
-    def evaluate(self, point: Mapping[str, float]) -> dict:
-        return evaluate_point(self, point)
 
 
-def evaluate_point(evaluator, point: Mapping[str, float]) -> dict:
-    """The row of one point: its values, `evaluator.metrics`, status and the error's first line.
-    `evaluator.prepare(point)` gives the model and analysis."""
+def _finite(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass(frozen=True)
+class StudyPoints:
+    """The points of a study, each {parameter: finite value [SI]}, all over the same names."""
+    points: tuple[dict[str, float], ...]
+
+    def __post_init__(self):
+        if isinstance(self.points, (str, bytes, Mapping)) or not isinstance(self.points, Iterable):
+            raise AnalysisError(f"the points are a list of {{parameter: value}} mappings, got {self.points!r:.80}")
+        points = []
+        for p in self.points:
+            if not isinstance(p, Mapping) or not all(isinstance(k, str) for k in p):
+                raise AnalysisError(f"a point is a mapping {{parameter name: value}}, got {p!r:.80}")
+            bad = next((k for k, v in p.items() if not _finite(v)), None)
+            if bad is not None:
+                raise AnalysisError(f"point {dict(p)!r:.80}: the value of '{bad}' must be a finite number, "
+                                    f"got {p[bad]!r}")
+            if points and set(p) != set(points[0]):
+                raise AnalysisError(f"every point sets the same parameters: {sorted(points[0])} then {sorted(p)}")
+            points.append({k: float(v) for k, v in p.items()})
+        object.__setattr__(self, "points", tuple(points))
+
+    @property
+    def names(self) -> list[str]:
+        """The swept parameters, in the first point's order (the columns of the rows)."""
+        return list(self.points[0]) if self.points else []
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+
+@dataclass(frozen=True)
+class StudyMetrics:
+    """The metrics of each row, by name; none given: every element's mean power (of the base
+    model, ``check_study``)."""
+    names: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if isinstance(self.names, str) or not isinstance(self.names, Iterable):
+            raise AnalysisError(f"the metrics are a list of names such as ['load.mean_power'], got {self.names!r}")
+        names = tuple(self.names)
+        bad = next((n for n in names if not isinstance(n, str) or not n), None)
+        if bad is not None:
+            raise AnalysisError(f"a metric is a name such as 'load.mean_power', got {bad!r}")
+        object.__setattr__(self, "names", names)
+
+
+EXECUTORS = ("serial", "local", "dask")
+
+
+@dataclass(frozen=True)
+class Execution:
+    """Where the points run: "serial" (this process), "local" (worker processes) or "dask" (a
+    LocalCluster of `workers` processes, or the cluster at `scheduler`); `workers` default all
+    cores; `progress(row)` as each row finishes (in this process)."""
+    executor: str = "local"
+    workers: int | None = None
+    scheduler: str | None = None
+    progress: Callable[[dict], None] | None = None
+
+    def __post_init__(self):
+        if self.executor not in EXECUTORS:
+            raise AnalysisError(f"executor must be serial, local or dask, got {self.executor!r}")
+        if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int)
+                                         or self.workers < 1):
+            raise AnalysisError(f"workers must be a whole number >= 1, got {self.workers!r}")
+        if self.scheduler is not None and (self.executor != "dask" or not isinstance(self.scheduler, str)):
+            raise AnalysisError(f"scheduler= is the address of a Dask cluster (with executor='dask'), got "
+                                f"{self.scheduler!r} with executor={self.executor!r}")
+        if self.progress is not None and not callable(self.progress):
+            raise AnalysisError(f"progress must be a function of a row, got {self.progress!r}")
+
+
+def check_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics) -> StudyMetrics:
+    """Errors before anything runs: a parameter the factory does not know, an unknown metric.
+    The metrics, the defaults filled in."""
+    check = getattr(model_for, "check", None)
+    if check is not None:
+        check(points.names)
+    model, _ = model_for({})
+    metrics = StudyMetrics(metrics.names or tuple(default_metrics(model)))
+    check_metrics(model, metrics.names)
+    return metrics
+
+
+def evaluate_point(model_for: ModelFor, metrics: StudyMetrics, point: Mapping[str, float]) -> dict:
+    """The row of one point: its values, the metrics, status and the error's first line."""
     row: dict = dict(point)
-    failed = lambda message: row.update({m: math.nan for m in evaluator.metrics if m not in row},  # noqa: E731
+    failed = lambda message: row.update({m: math.nan for m in metrics.names if m not in row},  # noqa: E731
                                         status="error", error=message.splitlines()[0] if message else "error")
     try:
-        model, analysis = evaluator.prepare(point)
+        model, analysis = model_for(point)
         result = analysis.run(model)
-        for m in evaluator.metrics:
+        for m in metrics.names:
             row[m] = metric_value(result, m)
         row.update(status="ok", error="")
     except RegshockError as exc:
@@ -136,21 +228,49 @@ def evaluate_point(evaluator, point: Mapping[str, float]) -> dict:
     return row
 
 
+def run_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics,
+              execution: Execution = Execution()) -> list[dict]:
+    """Rows of every point, in point order (`execution.progress(row)` as each finishes), after
+    ``check_study``."""
+    metrics = check_study(model_for, points, metrics)
+    if execution.executor == "dask" and isinstance(model_for, NetworkModels):
+        raise AnalysisError("a network built in Python cannot be sent to Dask workers: save it as a YAML "
+                            "netlist and sweep the file")
+    names = points.names
+    order = {point_key(p, names): i for i, p in enumerate(points.points)}
+    rows = []
+    for row in run_points(_Rows(model_for, metrics), points.points, execution):
+        rows.append(row)
+        if execution.progress:
+            execution.progress(row)
+    return sorted(rows, key=lambda r: order.get(point_key(r, names), len(order)))
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """What a worker holds: the factory and the metrics; called on a chunk of points."""
+    model_for: ModelFor
+    metrics: StudyMetrics
+
+    def __call__(self, points: Sequence[Mapping[str, float]]) -> list[dict]:
+        return [evaluate_point(self.model_for, self.metrics, p) for p in points]
+
+
 # --- executors --------------------------------------------------------------------------------
 
 _WORKER: dict = {}
 
 
-def _init_worker(evaluator) -> None:
-    _WORKER["evaluator"] = evaluator
+def _init_worker(rows: _Rows) -> None:
+    _WORKER["rows"] = rows
 
 
 def _evaluate_in_worker(points: Sequence[Mapping[str, float]]) -> list[dict]:
-    return [_WORKER["evaluator"].evaluate(p) for p in points]
+    return _WORKER["rows"](points)
 
 
-def _evaluate_on_dask(evaluator, points: Sequence[Mapping[str, float]]) -> list[dict]:
-    return [evaluator.evaluate(p) for p in points]
+def _evaluate_on_dask(rows: _Rows, points: Sequence[Mapping[str, float]]) -> list[dict]:
+    return rows(points)
 
 
 CHUNK = 16      # points per task at most: a task costs ~0.3 ms of inter-process traffic, a point ~10 ms
@@ -171,29 +291,25 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def run_points(evaluator, points: Sequence[Mapping[str, float]], *, executor: str = "local",
-               workers: int | None = None, scheduler: str | None = None) -> Iterator[dict]:
-    """Rows of the points, as they finish. executor: "serial" (this process), "local" (worker
-    processes), "dask" (a LocalCluster of `workers` processes, or the cluster at `scheduler`)."""
-    workers = workers or default_workers()
-    if executor == "serial" or (executor == "local" and (workers == 1 or len(points) <= 1)):
+def run_points(rows: _Rows, points: Sequence[Mapping[str, float]], execution: Execution) -> Iterator[dict]:
+    """Rows of the points, as they finish, where `execution` says."""
+    workers = execution.workers or default_workers()
+    if execution.executor == "serial" or (execution.executor == "local" and (workers == 1 or len(points) <= 1)):
         for p in points:
-            yield evaluator.evaluate(p)
-    elif executor == "local":
-        yield from _run_processes(evaluator, points, workers)
-    elif executor == "dask":
-        yield from _run_dask(evaluator, points, workers, scheduler)
+            yield from rows([p])
+    elif execution.executor == "local":
+        yield from _run_processes(rows, points, workers)
     else:
-        raise AnalysisError(f"executor must be serial, local or dask, got {executor!r}")
+        yield from _run_dask(rows, points, workers, execution.scheduler)
 
 
-def _run_processes(evaluator, points, workers: int) -> Iterator[dict]:
+def _run_processes(rows: _Rows, points, workers: int) -> Iterator[dict]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
-    # fork: the workers inherit the loaded network and its reduced modes (nothing to pickle)
+    # fork: the workers inherit the factory and what it holds (nothing to pickle)
     ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
     with ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx,
-                             initializer=_init_worker, initargs=(evaluator,)) as pool:
+                             initializer=_init_worker, initargs=(rows,)) as pool:
         futures = [pool.submit(_evaluate_in_worker, chunk) for chunk in _chunks(points, workers)]
         try:
             for f in as_completed(futures):
@@ -204,7 +320,7 @@ def _run_processes(evaluator, points, workers: int) -> Iterator[dict]:
             raise
 
 
-def _run_dask(evaluator, points, workers: int, scheduler: str | None) -> Iterator[dict]:
+def _run_dask(rows: _Rows, points, workers: int, scheduler: str | None) -> Iterator[dict]:
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -221,7 +337,7 @@ def _run_dask(evaluator, points, workers: int, scheduler: str | None) -> Iterato
     except OSError as exc:
         raise AnalysisError(f"cannot reach the Dask scheduler {scheduler or '(local)'}: {exc}") from None
     try:
-        shared = client.scatter(evaluator, broadcast=True)
+        shared = client.scatter(rows, broadcast=True)
         chunks = _chunks(points, workers)
         futures = client.map(_evaluate_on_dask, [shared] * len(chunks), chunks, pure=False)
         try:

@@ -91,28 +91,29 @@ def _analysis(args):
 
 
 def cmd_sweep(args) -> int:
-    from ..io.sweep_study import check_study, evaluator_for, resumable_study
+    from ..analyses.sweep import Execution, StudyMetrics, StudyPoints, check_study
+    from ..io.sweep_study import models_for, resumable_study
     out = output_path(args.out, "--out", args)
     plot = output_path(args.plot, "--plot", args)
     if args.dask and args.scheduler:
         raise UsageError("give --dask local or --scheduler ADDRESS, not both")
     executor = "dask" if (args.dask or args.scheduler) else "local"
-    points = _points(args)
-    names = list(points[0])
-    ev = evaluator_for(args.file, overrides=parse_overrides(args.set), analysis=_analysis(args),
-                       metrics=args.metric or (), allow_outside=args.allow_outside)
-    check_study(ev, points)                     # errors before the progress bar
+    points = StudyPoints(_points(args))
+    names = points.names
+    model_for = models_for(args.file, overrides=parse_overrides(args.set), analysis=_analysis(args),
+                           allow_outside=args.allow_outside)
+    metrics = check_study(model_for, points, StudyMetrics(args.metric or ()))     # errors before the progress bar
     bar = _Bar(len(points), args.file)
     try:
-        rows = resumable_study(ev, points, out=out, executor=executor, workers=args.workers,
-                               scheduler=args.scheduler, on_row=bar.update, skipped=bar.skip, checked=True)
+        rows = resumable_study(model_for, points, metrics, Execution(executor, args.workers, args.scheduler,
+                                                                     bar.update), out=out, skipped=bar.skip)
     except KeyboardInterrupt:
         bar.close()
         where = f"; the finished points are in {out}: rerun the same command to finish" if out else ""
         print(f"regshock sweep: interrupted after {bar.done} of {len(points)} points{where}", file=sys.stderr)
         return 1
     bar.close()
-    metrics = list(ev.metrics)
+    metrics = list(metrics.names)
     if out is None:
         _print_csv(rows, names + metrics + ["status", "error"])
     failed = [r for r in rows if r.get("status") != "ok"]

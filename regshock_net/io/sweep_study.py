@@ -1,24 +1,28 @@
-"""Parameter studies of netlists (``regshock sweep``, ``rn.sweep``).
+"""Parameter studies of netlists (``regshock sweep``, ``rn.sweep``): the model factory of a
+netlist file, and studies saved to a resumable table.
 
-A point's values are the netlist's parameters, as ``--set`` would give them. Where the swept
-parameters reach only element values, every point reuses one loaded network (reduced once
-per worker); where they reach a waveform, an analysis time, an initial value or another
-parameter's expression, each point reloads the netlist (the reduced modes are still shared,
-by structure).
+A point's values are the netlist's parameters, given as numbers (never printed and read back).
+``NetlistModels`` parses the YAML once per process and keeps the study's one cache
+(core.cache.NetworkCache), so each mode is reduced once per process whatever the points change.
+A point that sets only parameters the reader recorded as reaching element values alone
+(``Netlist.element_only``) binds them on the loaded network; any other point builds its
+netlist from the document with its values.
 """
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
-from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
-from ..analyses.sweep import AnalysisRequest, AnalysisSpec, NetworkEvaluator, evaluate_point, run_points
+from ..analyses.sweep import (AnalysisRequest, AnalysisSpec, Execution, ModelFor, NetworkModels, StudyMetrics,
+                              StudyPoints, check_study, run_study)
 from ..analyses.sweep_points import point_key
+from ..core.cache import NetworkCache
 from ..core.errors import AnalysisError
 from ..core.network import Network
 from ..sim.model import Model
-from .netlist import Netlist, build_netlist
+from .netlist import Netlist, build_netlist, check_values
 from .yaml_reader import load_yaml, read_text_file
 
 
@@ -35,126 +39,60 @@ def analysis_of(nl: Netlist, requested: AnalysisSpec | AnalysisRequest | None = 
         raise exc.located(nl.path, declared.line if declared else None) from None
 
 
-@dataclass
-class NetlistEvaluator:
-    """Evaluates points of a netlist file (picklable: it carries the text, not the network)."""
-    path: str
-    text: str
-    overrides: dict[str, str]
-    analysis: AnalysisSpec | AnalysisRequest | None
-    metrics: Sequence[str] = ()
-    allow_outside: bool = False
-    _state: dict = field(default_factory=dict, repr=False, compare=False)
+class NetlistModels:
+    """The model factory of a netlist file: ``model_for(point)`` is the netlist with the
+    point's values, and the analysis it runs. Picklable as its text and options; each process
+    parses the text once and holds its own cache, which every point's Model uses."""
 
-    def __getstate__(self):
-        kept = {k: v for k, v in self._state.items() if k == "element_only"}     # not the network
-        return {k: v for k, v in self.__dict__.items() if k != "_state"} | {"_state": kept}
+    def __init__(self, path: str, text: str, overrides: Mapping[str, float | str] | None = None,
+                 analysis: AnalysisSpec | AnalysisRequest | None = None, allow_outside: bool = False):
+        self.path, self.text, self.allow_outside = path, text, allow_outside
+        self.overrides = dict(overrides or {})        # --set text as typed, or numbers
+        self.analysis = analysis
+        self.cache = NetworkCache()
+        self._document = None
+        self._base: tuple[Netlist, AnalysisSpec] | None = None
 
-    def _load(self, point: Mapping[str, float]) -> Netlist:
-        """``loads_netlist`` of the text with the point's values; the YAML is parsed once per
-        process and each point builds from a copy of the document."""
-        values = {**self.overrides, **{k: repr(float(v)) for k, v in point.items()}}
-        if "document" not in self._state:
-            self._state["document"] = load_yaml(self.text, self.path)
-        return build_netlist(copy.deepcopy(self._state["document"]), self.path, values, self.allow_outside)
+    def __reduce__(self):           # the text, not the network (a worker builds its own)
+        return NetlistModels, (self.path, self.text, self.overrides, self.analysis, self.allow_outside)
+
+    def netlist(self, point: Mapping[str, float]) -> Netlist:
+        """The netlist loaded with the point's values over the overrides."""
+        if self._document is None:
+            self._document = load_yaml(self.text, self.path)
+        return build_netlist(copy.deepcopy(self._document), self.path, {**self.overrides, **point},
+                             self.allow_outside, self.cache)
 
     @property
-    def base(self) -> NetworkEvaluator:
-        """The evaluator on the netlist as loaded (with --set), built once per process."""
-        if "base" not in self._state:
-            nl = self._load({})
-            self._state["netlist"] = nl
-            self._state["base"] = NetworkEvaluator(nl.network, analysis_of(nl, self.analysis), self.metrics)
-            self.metrics = self._state["base"].metrics
-        return self._state["base"]
+    def base(self) -> tuple[Netlist, AnalysisSpec]:
+        """The netlist as loaded (with the overrides) and its analysis, once per process."""
+        if self._base is None:
+            nl = self.netlist({})
+            self._base = nl, analysis_of(nl, self.analysis)
+        return self._base
 
-    def check(self, points: Sequence[Mapping[str, float]]) -> None:
-        """Errors before anything runs: unknown parameter or metric; and whether the swept
-        parameters reach only element values (then one network serves every point)."""
-        names = sorted({k for p in points for k in p})
-        known = set(self.base.parameter_names())
+    def check(self, names: Sequence[str]) -> None:
+        known = self.base[0].parameters
         for n in names:
             if n not in known:
                 raise AnalysisError(f"no parameter '{n}' in {self.path}; parameters: {', '.join(sorted(known))}")
-        self.base.check(())
-        self._state["element_only"] = self._element_only(points)
 
-    def _element_only(self, points: Sequence[Mapping[str, float]]) -> bool:
-        """Whether a probe point (each swept value the one farthest from the loaded value)
-        changes anything but element values."""
-        base = self._state["netlist"]
-        point = {}
-        for name in {k for p in points for k in p}:
-            loaded = base.parameters.get(name)
-            point[name] = max((p[name] for p in points if name in p), key=lambda v: abs(v - loaded))
-        if all(point[k] == base.parameters.get(k) for k in point):
-            return True
-        try:
-            probe = self._load(point)
-        except Exception:                 # noqa: BLE001  (the point's own run reports it)
-            return False
-        others = lambda nl: {k: v for k, v in nl.parameters.items() if k not in point}  # noqa: E731
-        return (others(probe) == others(base) and probe.analyses == base.analyses
-                and _inputs(probe.network) == _inputs(base.network)
-                and probe.network.initial == base.network.initial)
-
-    def prepare(self, point: Mapping[str, float]) -> tuple[Model, AnalysisSpec]:
-        base = self.base
-        if self._state.get("element_only"):
-            return base.prepare(point)
-        nl = self._load(point)                  # its modes reduce once, in the base network's cache
-        return Model(nl.network, cache=base.network.cache), analysis_of(nl, self.analysis)
-
-    def evaluate(self, point: Mapping[str, float]) -> dict:
-        self.base
-        if "element_only" not in self._state:          # no check() on this copy: decide per point
-            self._state["element_only"] = False
-        return evaluate_point(self, point)
+    def __call__(self, point: Mapping[str, float]) -> tuple[Model, AnalysisSpec]:
+        base, analysis = self.base
+        if base.element_only.issuperset(point):       # the loaded network, the values bound
+            check_values(base.network, base.path, point)        # what loading with them would check
+            return Model(base.network, dict(point), cache=self.cache), analysis
+        nl = self.netlist(point)                      # its network holds the study's cache
+        return Model(nl.network, cache=self.cache), analysis_of(nl, self.analysis)
 
 
-def _inputs(net: Network) -> list:
-    return [(e.name, repr(sorted(e.inputs().items()))) for e in net.flat_elements()]
-
-
-def evaluator_for(network_or_file: Network | str | os.PathLike, *, overrides: Mapping[str, str] | None = None,
-                  analysis: AnalysisSpec | AnalysisRequest | None = None, metrics: Sequence[str] = (),
-                  allow_outside: bool = False):
-    """A point evaluator for a netlist file or a Network built in Python."""
+def models_for(network_or_file: Network | str | os.PathLike, *, overrides: Mapping[str, float | str] | None = None,
+               analysis: AnalysisSpec | AnalysisRequest | None = None, allow_outside: bool = False) -> ModelFor:
+    """The model factory of a netlist file or of a Network built in Python."""
     if isinstance(network_or_file, Network):
-        if not isinstance(analysis, AnalysisSpec):
-            analysis = (analysis or AnalysisRequest()).resolve(None, Model(network_or_file).exo.periodic())
-        return NetworkEvaluator(network_or_file, analysis, metrics)
+        return NetworkModels.of(network_or_file, analysis)
     path = str(network_or_file)
-    text = read_text_file(path)
-    return NetlistEvaluator(path, text, dict(overrides or {}), analysis, metrics, allow_outside)
-
-
-def check_study(evaluator, points: Sequence[Mapping[str, float]]) -> None:
-    """Errors before anything runs: unknown parameters or metrics."""
-    if isinstance(evaluator, NetlistEvaluator):
-        evaluator.check(points)
-    else:
-        evaluator.check({k for p in points for k in p})
-
-
-def run_study(evaluator, points: Sequence[Mapping[str, float]], *, executor: str = "local",
-              workers: int | None = None, scheduler: str | None = None,
-              on_row: Callable[[dict], None] | None = None, checked: bool = False) -> list[dict]:
-    """Rows of every point, in point order; `on_row(row)` as each finishes. `checked`: the
-    caller has run check_study on these points."""
-    if not checked:
-        check_study(evaluator, points)
-    names = list(points[0]) if points else []
-    order = {point_key(p, names): i for i, p in enumerate(points)}
-    if executor == "dask" and isinstance(evaluator, NetworkEvaluator):
-        raise AnalysisError("a network built in Python cannot be sent to Dask workers: save it as a YAML "
-                            "netlist and sweep the file")
-    rows = []
-    for row in run_points(evaluator, points, executor=executor, workers=workers, scheduler=scheduler):
-        rows.append(row)
-        if on_row:
-            on_row(row)
-    return sorted(rows, key=lambda r: order.get(point_key(r, names), len(order)))
+    return NetlistModels(path, read_text_file(path), overrides, analysis, allow_outside)
 
 
 def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Sequence[float]] | None = None,
@@ -180,32 +118,32 @@ def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Se
     if grid is not None:
         pts = full_grid([value_axis(k, v) for k, v in grid.items()])
     elif points is not None:
-        pts = [{k: float(v) for k, v in p.items()} for p in points]
+        pts = points
     else:
         pts = latin_hypercube(dict(ranges or {}), random, seed)
+    study = StudyPoints(pts)
     if not isinstance(analysis, AnalysisSpec):
         analysis = AnalysisRequest(analysis, t_end, average_from)
-    ev = evaluator_for(network_or_file, overrides={k: repr(float(v)) for k, v in (overrides or {}).items()},
-                       analysis=analysis, metrics=metrics)
-    rows = resumable_study(ev, pts, out=out, executor=executor, workers=workers, scheduler=scheduler,
-                           on_row=progress)
-    return as_table(rows, list(pts[0]) if pts else [], list(ev.metrics))
+    execution = Execution(executor, workers, scheduler, progress)
+    model_for = models_for(network_or_file, overrides=overrides, analysis=analysis)
+    metrics = check_study(model_for, study, StudyMetrics(metrics))
+    rows = resumable_study(model_for, study, metrics, execution, out=out)
+    return as_table(rows, study.names, metrics.names)
 
 
-def resumable_study(evaluator, points: Sequence[Mapping[str, float]], *, out=None, executor="local",
-                    workers=None, scheduler=None, on_row=None, skipped: Callable[[int], None] | None = None,
-                    checked: bool = False) -> list[dict]:
-    """run_study, saving rows to `out` as they finish and skipping the points already there."""
+def resumable_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics,
+                    execution: Execution = Execution(), *, out: str | os.PathLike | None = None,
+                    skipped: Callable[[int], None] | None = None) -> list[dict]:
+    """``run_study``, saving the rows to `out` (.csv or .parquet) as they finish and skipping
+    the points already there; `skipped(n)` is told how many."""
     from .sweep_table import STATUS_COLUMNS, SweepTable
-    if not checked:
-        check_study(evaluator, points)
+    metrics = check_study(model_for, points, metrics)
     if out is None:
-        return run_study(evaluator, points, executor=executor, workers=workers, scheduler=scheduler, on_row=on_row,
-                         checked=True)
-    names = list(points[0]) if points else []
-    table = SweepTable(out, names + list(evaluator.metrics) + list(STATUS_COLUMNS))
+        return run_study(model_for, points, metrics, execution)
+    names = points.names
+    table = SweepTable(out, names + list(metrics.names) + list(STATUS_COLUMNS))
     done = {point_key(r, names): r for r in table.rows}
-    todo = [p for p in points if point_key(p, names) not in done]
+    todo = [p for p in points.points if point_key(p, names) not in done]
     if skipped:
         skipped(len(points) - len(todo))
     finished = False
@@ -213,14 +151,13 @@ def resumable_study(evaluator, points: Sequence[Mapping[str, float]], *, out=Non
         def record(row):
             table.add(row)
             done[point_key(row, names)] = row
-            if on_row:
-                on_row(row)
+            if execution.progress:
+                execution.progress(row)
         if todo:
-            run_study(evaluator, todo, executor=executor, workers=workers, scheduler=scheduler, on_row=record,
-                      checked=True)
+            run_study(model_for, StudyPoints(todo), metrics, dataclasses.replace(execution, progress=record))
         finished = True
     finally:
-        ordered = [done[point_key(p, names)] for p in points] if finished else None
+        ordered = [done[point_key(p, names)] for p in points.points] if finished else None
         table.close(ordered)
     return ordered
 
