@@ -137,9 +137,9 @@ def resumable_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetr
     """``run_study``, saving the rows to `out` (.csv or .parquet) as they finish and skipping
     the points already there; `skipped(n)` is told how many."""
     from .sweep_table import STATUS_COLUMNS, SweepTable
-    metrics = check_study(model_for, points, metrics)
     if out is None:
         return run_study(model_for, points, metrics, execution)
+    metrics = check_study(model_for, points, metrics)           # the table's columns
     names = points.names
     table = SweepTable(out, names + list(metrics.names) + list(STATUS_COLUMNS))
     done = {point_key(r, names): r for r in table.rows}
