@@ -12,8 +12,8 @@ import pytest
 import sympy as sp
 
 import regshock_net as rn
-from regshock_net.analyses.sweep import (AnalysisRequest, AnalysisSpec, NetworkEvaluator, default_workers,
-                                         evaluate_point, run_points)
+from regshock_net.analyses.sweep import (AnalysisRequest, AnalysisSpec, Execution, NetworkModels, StudyMetrics,
+                                         StudyPoints, default_workers, evaluate_point, run_study)
 from regshock_net.components import Damper, ForceSource, Mass
 from regshock_net.core.errors import AnalysisError, ParameterError
 
@@ -84,15 +84,17 @@ def damper_power(c: float) -> float:
     return c * F0 ** 2 / (2 * (c ** 2 + (W * M) ** 2))
 
 
+METRICS = StudyMetrics(("drag.mean_power", "push.mean_power"))
+
+
 @pytest.fixture(scope="module")
-def evaluator() -> NetworkEvaluator:
+def evaluator() -> NetworkModels:
     net = damped_mass()
     net.set_parameter("c", 1.0)
-    return NetworkEvaluator(net, AnalysisSpec("steady_state"), ["drag.mean_power", "push.mean_power"])
+    return NetworkModels(net, AnalysisSpec("steady_state"))
 
 
 def test_the_swept_parameter_and_unknown_names(evaluator):
-    assert evaluator.parameter_names() == {"c"}
     evaluator.check(["c"])
     with pytest.raises(AnalysisError) as info:
         evaluator.check(["k"])
@@ -101,50 +103,52 @@ def test_the_swept_parameter_and_unknown_names(evaluator):
 
 @pytest.mark.parametrize("c", [0.5, 4.0, 40.0])
 def test_a_row_holds_the_point_and_its_closed_form_metrics(evaluator, c):
-    row = evaluate_point(evaluator, {"c": c})
+    row = evaluate_point(evaluator, METRICS, {"c": c})
     assert row["c"] == c and row["status"] == "ok" and row["error"] == ""
     assert row["drag.mean_power"] == pytest.approx(damper_power(c), rel=1e-10)
     assert row["push.mean_power"] == pytest.approx(-damper_power(c), rel=1e-10)     # the source gives it
-    assert evaluator.evaluate({"c": c}) == row
+    assert evaluate_point(evaluator, METRICS, {"c": c}) == row
 
 
 class _Failing:
-    """An evaluator whose points fail with `exc` while preparing."""
-    metrics = ["a.mean_power", "b.rms"]
+    """A model factory whose points fail with `exc`."""
 
     def __init__(self, exc: Exception):
         self.exc = exc
 
-    def prepare(self, point):
+    def __call__(self, point):
         raise self.exc
 
 
+FAILING_METRICS = StudyMetrics(("a.mean_power", "b.rms"))
+
+
 def test_a_failing_point_gives_an_error_row_with_the_first_line():
-    row = evaluate_point(_Failing(ParameterError("c must be positive\nsecond line")), {"c": -1.0})
+    row = evaluate_point(_Failing(ParameterError("c must be positive\nsecond line")), FAILING_METRICS, {"c": -1.0})
     assert row["c"] == -1.0 and row["status"] == "error" and row["error"] == "c must be positive"
     assert math.isnan(row["a.mean_power"]) and math.isnan(row["b.rms"])
 
 
 def test_an_engine_bug_is_an_error_row_too_not_the_end_of_the_study():
-    row = evaluate_point(_Failing(ZeroDivisionError("boom")), {"c": 1.0})
+    row = evaluate_point(_Failing(ZeroDivisionError("boom")), FAILING_METRICS, {"c": 1.0})
     assert row["status"] == "error" and row["error"] == "internal error: ZeroDivisionError: boom"
 
 
 # --- executors ---------------------------------------------------------------------------------
 
 def test_local_worker_processes_give_the_serial_rows(evaluator):
-    points = [{"c": c} for c in (0.5, 1.0, 2.0, 8.0, 20.0)]
-    serial = list(run_points(evaluator, points, executor="serial"))
-    assert [r["c"] for r in serial] == [p["c"] for p in points]            # serial keeps the order
-    local = sorted(run_points(evaluator, points, executor="local", workers=2), key=lambda r: r["c"])
-    assert local == serial                                                 # as they finish: any order
+    points = StudyPoints([{"c": c} for c in (0.5, 1.0, 2.0, 8.0, 20.0)])
+    serial = run_study(evaluator, points, METRICS, Execution("serial"))
+    assert [r["c"] for r in serial] == [p["c"] for p in points.points]     # in point order
+    local = run_study(evaluator, points, METRICS, Execution("local", workers=2))
+    assert local == serial                                                 # the same rows, in point order
     for r in serial:
         assert r["drag.mean_power"] == pytest.approx(damper_power(r["c"]), rel=1e-10)
 
 
 def test_an_unknown_executor_is_refused():
     with pytest.raises(AnalysisError, match="serial, local or dask"):
-        list(run_points(_Failing(ValueError()), [{"c": 1.0}, {"c": 2.0}], executor="threads", workers=2))
+        Execution("threads", workers=2)
 
 
 def test_default_workers_are_the_cores_this_process_may_use():

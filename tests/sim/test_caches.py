@@ -145,8 +145,8 @@ def test_the_cache_pickles_empty_and_the_symbols_with_their_element():
 
 
 def test_no_cache_is_written_into_another_objects_dict():
-    """The issue's grep: no ``__dict__`` in the engine outside the sweep study."""
+    """The issue's grep: no ``__dict__`` anywhere in the engine or the library."""
     hits = [f"{p.relative_to(ROOT)}:{i}" for base in ("regshock_net", "components")
-            for p in sorted((ROOT / base).rglob("*.py")) if p.name != "sweep_study.py"
+            for p in sorted((ROOT / base).rglob("*.py"))
             for i, line in enumerate(p.read_text().splitlines(), 1) if "__dict__" in line]
     assert hits == []
