@@ -10,8 +10,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..core.errors import AnalysisError
-
-MAX_POINTS = 10_000_000
+from ..core.limits import MAX_POINTS, check_count
 
 
 @dataclass(frozen=True)
@@ -25,6 +24,7 @@ def linear_axis(name: str, start: float, stop: float, n: int, log: bool = False)
     """n values from start to stop (both included), evenly spaced or logarithmically."""
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise AnalysisError(f"sweep of '{name}': the number of points must be a whole number >= 1, got {n!r}")
+    check_count(n, MAX_POINTS, f"the number of points of --grid {name}")
     for v in (start, stop):
         if not math.isfinite(v):
             raise AnalysisError(f"sweep of '{name}': bounds must be finite, got {start} to {stop}")
@@ -53,9 +53,7 @@ def grid(axes: Sequence[Axis]) -> list[dict[str, float]]:
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise AnalysisError(f"parameter '{dup}' is swept twice")
-    size = math.prod(len(a.values) for a in axes)
-    if size > MAX_POINTS:
-        raise AnalysisError(f"the grid has {size} points, more than {MAX_POINTS}")
+    check_count(math.prod(len(a.values) for a in axes), MAX_POINTS, "the grid's number of points (axes multiplied)")
     return [dict(zip(names, combo)) for combo in itertools.product(*(a.values for a in axes))]
 
 
@@ -63,8 +61,11 @@ def latin_hypercube(ranges: Mapping[str, tuple[float, float]], n: int, seed: int
                     log: Sequence[str] = ()) -> list[dict[str, float]]:
     """n points of a Latin hypercube within the ranges [lo, hi] (log-uniform for names in
     `log`), reproducible for a seed."""
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
-        raise AnalysisError(f"--random needs a whole number of points from 1 to {MAX_POINTS}, got {n!r}")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise AnalysisError(f"--random needs a whole number of points >= 1, got {n!r}")
+    check_count(n, MAX_POINTS, "the number of --random points")
+    if isinstance(seed, bool) or not (seed is None or isinstance(seed, int) and 0 <= seed < 2 ** 63):
+        raise AnalysisError(f"--seed must be a whole number from 0 to 2**63 - 1, got {seed!r}")
     if not ranges:
         raise AnalysisError("a random sweep needs at least one range (--range NAME=LO:HI)")
     from scipy.stats import qmc

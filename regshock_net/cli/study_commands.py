@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import UsageError, add_file_arguments, output_path, parse_overrides, parse_time, positive_int
+from .common import UsageError, add_file_arguments, output_path, parse_overrides, parse_time, positive_int, seed_number
 
 
 def _number(text: str, what: str) -> float:
@@ -97,6 +97,8 @@ def cmd_sweep(args) -> int:
     if args.dask and args.scheduler:
         raise UsageError("give --dask local or --scheduler ADDRESS, not both")
     executor = "dask" if (args.dask or args.scheduler) else "local"
+    from ..core.limits import check_workers
+    check_workers(args.workers, args.force_workers)
     points = _points(args)
     names = list(points[0])
     ev = evaluator_for(args.file, overrides=parse_overrides(args.set), analysis=_analysis(args),
@@ -168,7 +170,7 @@ def add_study_commands(sub) -> None:
     s.add_argument("--list", metavar="POINTS.csv", help="points from a CSV, one column per parameter")
     s.add_argument("--random", type=positive_int, metavar="N", help="N Latin-hypercube points within --range")
     s.add_argument("--range", action="append", metavar="NAME=LO:HI[:log]", help="a range for --random")
-    s.add_argument("--seed", type=int, default=0, help="seed of --random (default 0)")
+    s.add_argument("--seed", type=seed_number, default=0, help="seed of --random (default 0)")
     s.add_argument("--metric", action="append", metavar="Q",
                    help="a metric per row, e.g. load.mean_power, rectifier.forward.on_fraction, body.rms, "
                         "body.wk_rms (repeatable; default: every element's mean power)")
@@ -177,7 +179,9 @@ def add_study_commands(sub) -> None:
     s.add_argument("--t-end", help="end time of a transient")
     s.add_argument("--average-from", help="start of a transient's averaging window")
     s.add_argument("--out", help="results file (.csv or .parquet); a rerun computes only missing points")
-    s.add_argument("--workers", type=positive_int, help="worker processes (default: all cores)")
+    s.add_argument("--workers", type=positive_int, help="worker processes (default: all cores; at most their "
+                                                          "number unless --force-workers)")
+    s.add_argument("--force-workers", action="store_true", help="allow more --workers than CPUs")
     s.add_argument("--dask", choices=["local"], help="run on a dask.distributed LocalCluster")
     s.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask cluster")
     s.add_argument("--plot", help="a PNG: metrics over one or two swept parameters (and power against "

@@ -50,3 +50,8 @@ class SimulationError(RegshockError):
 
 class AnalysisError(RegshockError):
     """A frequency-domain or post-processing request that does not fit the network."""
+
+
+class LimitError(RegshockError):
+    """A request whose work or size is over a documented limit (docs/reference.md, "Limits and
+    safety"), refused before it is done; the message names the limit."""

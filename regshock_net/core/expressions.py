@@ -13,6 +13,7 @@ from collections.abc import Callable, Mapping
 import sympy
 
 from .errors import NetlistError
+from .names import shown
 
 __all__ = ["parse_expression", "api_value", "as_sympy", "FUNCTIONS", "RESERVED", "MAX_LENGTH", "MAX_EXPONENT"]
 
@@ -181,11 +182,25 @@ def _parse_tree(text: str, walker: _Walker) -> ast.Expression:
     if not text.strip():
         raise walker.fail("empty expression")
     try:
-        return ast.parse(walker.source, mode="eval")
+        tree = ast.parse(walker.source, mode="eval")
+        if not walker.source.isascii():
+            _check_written(tree, walker)
+        return tree
     except SyntaxError as exc:
         raise walker.fail(f"cannot parse expression '{walker.text}': {exc.msg}") from None
     except (RecursionError, MemoryError, ValueError):
         raise walker.fail(f"cannot parse expression '{walker.text}': too complex") from None
+
+
+def _check_written(tree: ast.Expression, walker: _Walker) -> None:
+    """Names are compared as written: ast folds identifiers to NFKC ('ｃ' reads as 'c'), so a
+    name whose text is not its NFKC form is refused (core.names)."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            written = ast.get_source_segment(walker.source, node)
+            if written is not None and written != node.id:
+                raise walker.fail(f"the name '{shown(written)}' in '{walker.text}' is not in Unicode normal form "
+                                  f"NFKC: Python would read it as '{node.id}'; write names as declared, in NFKC")
 
 
 def _check_finite(expr: sympy.Expr, walker: _Walker) -> sympy.Expr:

@@ -15,6 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import ParameterError
+from .limits import check_road_size
 
 
 @dataclass(frozen=True)
@@ -357,6 +358,7 @@ def iso8608(road_class: str, speed: float, length: float = 100.0, seed: int = 0,
         raise ParameterError(f"iso8608 speed and length must be > 0, got speed {speed}, length {length}")
     if not isinstance(n_frequencies, int) or isinstance(n_frequencies, bool) or not 1 <= n_frequencies <= 5000:
         raise ParameterError(f"iso8608 n_frequencies must be an integer from 1 to 5000, got {n_frequencies!r}")
+    check_road_size(length, n_frequencies)
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise ParameterError(f"iso8608 seed must be a whole number >= 0, got {seed!r}")
     if spacing not in ROAD_SPACINGS:

@@ -11,11 +11,15 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..core.errors import RegshockError
+from ..core.limits import check_road_size
+from ..core.names import check_label
 from ..core.units import angle_units, quantity_dimension, registry
 from ..io.netlist_context import Context, line_of
 from ..io.yaml_reader import load_yaml, load_yaml_file
 
 from .equations import END_FIXITY
+
+ROAD_SINES = 200          # sines of a design's ISO 8608 road (performance.road_components: iso8608's default)
 
 __all__ = ["DesignError", "Vehicle", "Road", "Absorber", "DesignSpec", "LeadScrew", "Bearing",
            "MMRModule", "Generator", "Flywheel", "Catalogue", "load_spec", "load_catalogue",
@@ -196,6 +200,15 @@ def _check_angular(reader: _Reader, raw: Any, data: Mapping, key: str, what: str
                            data, key)
 
 
+def _label(r: _Reader, data: Mapping, what: str) -> None:
+    """The name of a spec or catalogue follows the rules of names (core.names.check_label)."""
+    if data.get("name") is not None:
+        try:
+            check_label(data["name"], f"{what} name")
+        except RegshockError as exc:
+            raise r.error(exc.message, data, "name") from None
+
+
 def _reader(path: str) -> _Reader:
     return _Reader(Context(path, {}))
 
@@ -220,6 +233,7 @@ def spec_from_mapping(data: Any, path: str = "<spec>") -> DesignSpec:
     if not isinstance(data, Mapping) or data.get("regshock_design") != 1:
         raise r.error("a design spec is a YAML mapping that starts with 'regshock_design: 1'", data)
     r.keys(data, {"regshock_design", "name", "description", "vehicle", "road", "absorber"}, "spec")
+    _label(r, data, "spec")
     return DesignSpec(str(data.get("name") or Path(path).stem), _vehicle(r, data), _road(r, data),
                       _absorber(r, data), path)
 
@@ -244,8 +258,12 @@ def _road(r: _Reader, data: Mapping) -> Road:
         seed = iso.get("seed", 0)
         if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
             raise r.error(f"road iso8608 seed: must be a whole number >= 0, got {seed!r}", iso, "seed")
-        return Road(iso_class=cls, speed=r.number(iso, "speed", "m/s", "road iso8608"),
-                    length=r.number(iso, "length", "m", "road iso8608", default=100.0), seed=seed)
+        length = r.number(iso, "length", "m", "road iso8608", default=100.0)
+        try:
+            check_road_size(length, ROAD_SINES)
+        except RegshockError as exc:
+            raise r.error(exc.message, iso, "length") from None
+        return Road(iso_class=cls, speed=r.number(iso, "speed", "m/s", "road iso8608"), length=length, seed=seed)
     r.keys(road, {"amplitude", "frequency"}, "road (a sine: amplitude and frequency, or iso8608: {...})")
     return Road(amplitude=r.number(road, "amplitude", "m", "road"), frequency=r.number(road, "frequency", "Hz", "road"))
 
@@ -291,6 +309,7 @@ def catalogue_from_mapping(data: Any, path: str = "<catalogue>") -> Catalogue:
     if not isinstance(data, Mapping) or data.get("regshock_catalogue") != 1:
         raise r.error("a catalogue is a YAML mapping that starts with 'regshock_catalogue: 1'", data)
     r.keys(data, {"regshock_catalogue", "name", "description", *_SECTIONS}, "catalogue")
+    _label(r, data, "catalogue")
     items = {s: _entries(r, data, s) for s in _SECTIONS}
     bearings = {b.name: b for b in (_bearing(r, e) for e in items["bearings"])}
     screws = tuple(_screw(r, e, bearings) for e in items["lead_screws"])
@@ -307,6 +326,10 @@ def _entries(r: _Reader, data: Mapping, section: str) -> list[Mapping]:
     for e in entries:
         if not isinstance(e, Mapping) or not isinstance(e.get("name"), (str, int)):
             raise r.error(f"catalogue {section}: every entry is a mapping with a 'name:'", e if isinstance(e, Mapping) else data, section)
+        try:
+            check_label(e["name"], f"catalogue {section} name")
+        except RegshockError as exc:
+            raise r.error(exc.message, e, "name") from None
         if str(e["name"]) in names:
             raise r.error(f"catalogue {section}: the name '{e['name']}' is used twice", e, "name")
         names.add(str(e["name"]))

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
+from ..core.errors import LimitError
+from ..core.limits import MAX_COMBINATIONS, check_count
 from . import equations as eq
 from .constraints import Candidate, evaluate_candidate, with_performance
 from .netlist import netlist_text, translational_ratio
@@ -131,6 +133,12 @@ def design(spec: DesignSpec | str | Path | Mapping, catalogue: Catalogue | str |
     steps = [_source_step(spec), _stroke_step(spec)]
     screws, screw_step = _screw_step(spec, catalogue)
     steps += [screw_step, _mmr_step(catalogue)]
+    n_all = math.prod(map(len, (screws, catalogue.mmr_modules, catalogue.generators, catalogue.flywheels)))
+    try:
+        check_count(n_all, MAX_COMBINATIONS, "the catalogue's combinations of screw, module, generator and flywheel",
+                    "give fewer parts per kind")
+    except LimitError as exc:
+        raise exc.located(catalogue.path) from None
     candidates = [evaluate_candidate(spec, s, catalogue.bearings[s.bearing], m, g, f)
                   for s, m, g, f in itertools.product(screws, catalogue.mmr_modules, catalogue.generators,
                                                       catalogue.flywheels)]

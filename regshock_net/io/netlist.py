@@ -23,6 +23,7 @@ from ..core.quantities import resolve_quantity
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
                           parse_quantity, quantity_dimension)
 from ..symbolic.reduction import check_network
+from .netlist_checks import check_parameter_names, check_size, check_subcircuits
 from .netlist_context import Context, line_of, resolve_file, with_line
 from .road_reader import apply_road, prepare_road
 from .waveform_reader import read_waveform
@@ -94,6 +95,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float], allow_ou
     elements = data.get("elements")
     if not isinstance(elements, list) or not elements:
         raise ctx.error(NetlistError, "'elements:' must be a non-empty list of elements", data, "elements")
+    check_size(ctx, elements, data)
     road, elements = prepare_road(ctx, data, elements)
     for item in elements:
         el = build_element(ctx, item, scope="")
@@ -144,6 +146,7 @@ def _read_parameters(ctx: Context, params: Any, parent: Any) -> None:
         if str(name) in RESERVED or not str(name).isidentifier():
             raise ctx.error(NetlistError, f"'{name}' cannot be a parameter name (reserved or not an identifier)",
                             params, name)
+    check_parameter_names(ctx, params)
     pending = [str(n) for n in params]
     while pending:                         # in any order: one that uses another waits for it
         waiting: dict[str, RegshockError] = {}
@@ -237,6 +240,7 @@ def _read_subcircuits(ctx: Context, subs: Any, parent: Any) -> None:
     if not isinstance(subs, dict):
         raise ctx.error(NetlistError, "'subcircuits:' must map a name to {ports, parameters, elements}",
                         parent, "subcircuits")
+    check_subcircuits(ctx, subs, ctx.values)
     for name, body in subs.items():
         name = str(name)
         if name in REGISTRY:

@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import csv
 import os
+import stat
 from typing import Mapping, Sequence
 
 import numpy as np
 
 from ..analyses.identification_records import TIME, Record, RecordError
 from ..core.errors import RegshockError
+from ..core.limits import MAX_RECORD_LINES, check_count
+from ..core.names import check_label
 from .files import atomic_output, is_number
 from .yaml_reader import read_text_file
 
@@ -25,6 +28,7 @@ def read_record(path: str | os.PathLike) -> Record:
     """A Record from a CSV file; RecordError at file:line for a missing 't' column, a row of
     the wrong length, a cell that is not a number, NaN, or unsorted times."""
     path = os.fspath(path)
+    _check_lines(path)
     try:
         text = read_text_file(path, MAX_RECORD_BYTES, what="record")
     except RegshockError as exc:
@@ -53,7 +57,29 @@ def read_record(path: str | os.PathLike) -> Record:
     return Record(t, cols, source=path, lines=lines)
 
 
+def _check_lines(path: str) -> None:
+    """Refuse a record of more than MAX_RECORD_LINES lines, counted as a stream before it is
+    read (a pipe or device is left to read_text_file, which refuses it unread)."""
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return
+        lines = 0
+        with open(path, "rb") as fh:
+            for chunk in iter(lambda: fh.read(1 << 20), b""):
+                lines += chunk.count(b"\n")
+                if lines > MAX_RECORD_LINES + 1:
+                    check_count(lines, MAX_RECORD_LINES + 1, f"{path}: the record's number of lines (at least)",
+                                "cut the record to the window to fit")
+    except OSError:
+        return                      # read_text_file says why
+
+
 def _check_header(path: str, line: int, names: list[str]) -> None:
+    for n in names:
+        try:
+            check_label(n, "column") if n else None
+        except RegshockError as exc:
+            raise RecordError(exc.message, file=path, line=line) from None
     if all(is_number(n) for n in names):
         raise RecordError("the first row holds numbers; a record starts with a header row naming the columns "
                           "(t, load_cell.flow, ...)", file=path, line=line)

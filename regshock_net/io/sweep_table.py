@@ -10,10 +10,13 @@ from __future__ import annotations
 import csv
 import math
 import os
+import stat
 import time
 from typing import Mapping, Sequence
 
 from ..core.errors import RegshockError
+from ..core.limits import MAX_LIST_ROWS, check_count
+from ..core.names import check_label
 from .files import atomic_output
 from .tables import spreadsheet_safe
 
@@ -131,30 +134,52 @@ def _pyarrow():
 
 
 def read_points(path: str | os.PathLike) -> list[dict[str, float]]:
-    """Points from a CSV with one column per parameter (a header row of names)."""
+    """Points from a CSV with one column per parameter (a header row of names): a regular
+    file (never a pipe or a device), read as a stream of at most MAX_LIST_ROWS rows."""
     path = os.fspath(path)
     try:
-        fh = open(path, newline="")
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            raise RegshockError(f"cannot read '{path}': not a regular file (a points list is a CSV file)")
+        fh = open(path, newline="", encoding="utf-8")
     except OSError as exc:
         raise RegshockError(f"cannot read '{path}': {exc.strerror}") from None
-    with fh:
-        reader = csv.reader(fh)
-        header = [h.strip() for h in next(reader, [])]
-        if not header or not all(header):
-            raise RegshockError(f"{path}:1: the first row must name the parameters, one per column")
-        points = []
-        for lineno, line in enumerate(reader, start=2):
-            if not line or all(not c.strip() for c in line):
-                continue
-            if len(line) != len(header):
-                raise RegshockError(f"{path}:{lineno}: {len(line)} values for {len(header)} parameters")
-            try:
-                values = [float(c) for c in line]
-            except ValueError:
-                raise RegshockError(f"{path}:{lineno}: values must be numbers in SI units, got {line!r}") from None
-            if not all(math.isfinite(v) for v in values):
-                raise RegshockError(f"{path}:{lineno}: values must be finite")
-            points.append(dict(zip(header, values)))
+    try:
+        with fh:
+            return _read_points(path, csv.reader(fh))
+    except UnicodeDecodeError:
+        raise RegshockError(f"cannot read '{path}': it is not UTF-8 text") from None
+    except csv.Error as exc:
+        raise RegshockError(f"cannot read '{path}': {exc}") from None
+
+
+def _read_points(path: str, reader) -> list[dict[str, float]]:
+    header = [h.strip() for h in next(reader, [])]
+    if not header or not all(header):
+        raise RegshockError(f"{path}:1: the first row must name the parameters, one per column")
+    dup = sorted({h for h in header if header.count(h) > 1})
+    if dup:
+        raise RegshockError(f"{path}:1: column '{dup[0]}' appears twice in the header")
+    for h in header:
+        try:
+            check_label(h, "column")
+        except RegshockError as exc:
+            raise RegshockError(exc.message, file=path, line=1) from None
+    points = []
+    for lineno, line in enumerate(reader, start=2):
+        if not line or all(not c.strip() for c in line):
+            continue
+        if len(points) >= MAX_LIST_ROWS:
+            check_count(len(points) + 1, MAX_LIST_ROWS, f"{path}:{lineno}: the number of points in the list")
+        if len(line) != len(header):
+            raise RegshockError(f"{path}:{lineno}: {len(line)} values for {len(header)} parameters")
+        try:
+            values = [float(c) for c in line]
+        except ValueError:
+            raise RegshockError(f"{path}:{lineno}: values must be numbers in SI units, got {line[:8]!r}"[:300]) from None
+        if not all(math.isfinite(v) for v in values):
+            raise RegshockError(f"{path}:{lineno}: values must be finite")
+        points.append(dict(zip(header, values)))
     if not points:
         raise RegshockError(f"{path}: no points (one row per point after the header)")
     return points
