@@ -33,7 +33,10 @@ def linear_axis(name: str, start: float, stop: float, n: int, log: bool = False)
             raise AnalysisError(f"sweep of '{name}': a log grid needs positive bounds, got {start:g} to {stop:g}")
         values = [float(f"{v:.15g}") for v in np.geomspace(start, stop, n)]   # 200, not 200.00000000000003
     else:
-        values = np.linspace(start, stop, n)
+        with np.errstate(over="ignore", invalid="ignore"):
+            values = np.linspace(start, stop, n)
+        if not np.all(np.isfinite(values)):
+            raise AnalysisError(f"sweep of '{name}': the span {start:g} to {stop:g} overflows double precision")
     if n == 1:
         values = np.array([start])
     return Axis(name, tuple(float(v) for v in values))

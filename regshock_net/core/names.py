@@ -94,7 +94,8 @@ def check_label(value: object, what: str, limit: int = 200) -> str:
     for ch in text:
         if not ch.isprintable() or unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp") \
                 or unicodedata.bidirectional(ch) in _BIDI:
-            safe = text.encode("ascii", "backslashreplace").decode()[:80]
+            safe = "".join(c if c.isprintable() and unicodedata.category(c) != "Cf" else f"\\u{ord(c):04x}"
+                           for c in text[:80])
             raise RegshockError(f"{what} '{safe}' contains the control or bidirectional character "
                                 f"U+{ord(ch):04X}; names are printable text")
     return text

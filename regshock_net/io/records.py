@@ -15,8 +15,8 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..analyses.identification_records import TIME, Record, RecordError
-from ..core.errors import RegshockError
-from ..core.limits import MAX_RECORD_LINES, check_count
+from ..core.errors import LimitError, RegshockError
+from ..core.limits import MAX_RECORD_LINES
 from ..core.names import check_label
 from .files import atomic_output, is_number
 from .yaml_reader import read_text_file
@@ -67,9 +67,9 @@ def _check_lines(path: str) -> None:
         with open(path, "rb") as fh:
             for chunk in iter(lambda: fh.read(1 << 20), b""):
                 lines += chunk.count(b"\n")
-                if lines > MAX_RECORD_LINES + 1:
-                    check_count(lines, MAX_RECORD_LINES + 1, f"{path}: the record's number of lines (at least)",
-                                "cut the record to the window to fit")
+                if lines > MAX_RECORD_LINES:
+                    raise LimitError(f"{path}: the record has more than {MAX_RECORD_LINES:,} lines, the limit of a "
+                                     f"record; cut it to the window to fit (docs/reference.md, Limits and safety)")
     except OSError:
         return                      # read_text_file says why
 

@@ -14,7 +14,7 @@ import stat
 import time
 from typing import Mapping, Sequence
 
-from ..core.errors import RegshockError
+from ..core.errors import LimitError, RegshockError
 from ..core.limits import MAX_LIST_ROWS, check_count
 from ..core.names import check_label
 from .files import atomic_output
@@ -146,11 +146,23 @@ def read_points(path: str | os.PathLike) -> list[dict[str, float]]:
         raise RegshockError(f"cannot read '{path}': {exc.strerror}") from None
     try:
         with fh:
+            _count_lines(path)
             return _read_points(path, csv.reader(fh))
     except UnicodeDecodeError:
         raise RegshockError(f"cannot read '{path}': it is not UTF-8 text") from None
     except csv.Error as exc:
         raise RegshockError(f"cannot read '{path}': {exc}") from None
+
+
+def _count_lines(path: str) -> None:
+    """Refuse a list of over MAX_LIST_ROWS rows, its lines counted as a stream before parsing."""
+    lines = 0
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            lines += chunk.count(b"\n")
+            if lines > MAX_LIST_ROWS + 1:
+                raise LimitError(f"{path}: the points list has more than {MAX_LIST_ROWS:,} rows, the limit of a "
+                                 f"study (docs/reference.md, Limits and safety)")
 
 
 def _read_points(path: str, reader) -> list[dict[str, float]]:
