@@ -28,8 +28,8 @@ NOT_YET_IMPORTED_BY_NAME = {
     "regshock_net.components.linear", "regshock_net.components.macros",
     "regshock_net.components.transducers",
     "regshock_net.design.constraints", "regshock_net.design.netlist",
-    "regshock_net.io.files", "regshock_net.io.netlist", "regshock_net.io.road_reader", "regshock_net.io.sweep_plots",
-    "regshock_net.io.sweep_table", "regshock_net.io.waveform_reader",
+    "regshock_net.io.files", "regshock_net.io.road_reader", "regshock_net.io.sweep_plots",
+    "regshock_net.io.waveform_reader",
     "regshock_net.sim.exosystem", "regshock_net.sim.flux_balance", "regshock_net.sim.interaction",
     "regshock_net.symbolic.state_equations",
 }
