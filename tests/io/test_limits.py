@@ -25,7 +25,7 @@ import pytest
 from regshock_net.core import limits
 from regshock_net.core.errors import AnalysisError, LimitError, ParameterError, RegshockError
 from regshock_net.core.limits import check_road_size, check_workers
-from regshock_net.io.netlist_checks import check_size  # noqa: F401  (the counting step)
+from regshock_net.io.netlist_checks import check_size
 
 from helpers import NETLISTS, ROOT
 
@@ -108,9 +108,7 @@ def _netlist(name: str, text: str) -> Callable[[Path], None]:
     return lambda folder: (folder / name).write_text(text)
 
 
-ROAD_NETLIST = BASE.replace(
-    "waveform: {shape: sine, amplitude: F0, frequency: f0}", "waveform: {shape: sine, amplitude: F0, frequency: f0}"
-).replace("  - {name: drag,", "  - {name: tyre, type: displacement_source, nodes: [y, ground], waveform: "
+ROAD_NETLIST = BASE.replace("  - {name: drag,", "  - {name: tyre, type: displacement_source, nodes: [y, ground], waveform: "
           "{shape: iso8608, road_class: C, speed: 20 m/s, length: 1e9 m}}\n"
           "  - {name: link, type: spring, nodes: [x, y], k: 1000}\n  - {name: drag,")
 
@@ -263,6 +261,9 @@ def test_iso8608_road_size_is_a_limit_error():
 
 def test_expansion_is_counted_not_done():
     from regshock_net.io.netlist import loads_netlist
+    from regshock_net.io.netlist_context import Context
+    ctx = Context("x.yaml", {})
+    assert check_size(ctx, [{"type": "spring"}, {"type": "mass"}, "junk"], {}) == 3
     t0 = time.monotonic()
     with pytest.raises(LimitError, match="1,099,511,627,777") as info:
         loads_netlist(_bomb_text(), path="bomb.yaml")
