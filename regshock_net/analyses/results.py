@@ -12,7 +12,8 @@ from ..core.errors import AnalysisError, SimulationError
 from ..core.network import Network, as_network
 from ..sim.model import Model
 from ..sim.shooting import periodic_orbit
-from ..sim.trajectory import MAX_T_END, Trajectory, WindowReport, run
+from ..core.limits import time_window_problem
+from ..sim.trajectory import Trajectory, WindowReport, run
 
 
 @dataclass
@@ -198,11 +199,12 @@ def simulate(network: Network | Model, t_end: float, *, average_from: float | No
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
-    if isinstance(t_end, bool) or not isinstance(t_end, numbers.Real) or not 0 < t_end <= MAX_T_END:
-        raise SimulationError(f"t_end must be a positive time of at most {MAX_T_END:g} s, got {t_end!r}")
+    if isinstance(t_end, bool) or not isinstance(t_end, numbers.Real):
+        raise SimulationError(f"t_end must be a time in s, got {t_end!r}")
     t0 = 0.0 if average_from is None else float(average_from)
-    if not 0 <= t0 < t_end:
-        raise SimulationError(f"average_from = {t0} must lie in [0, t_end = {t_end})")
+    problem = time_window_problem(float(t_end), t0)
+    if problem:
+        raise SimulationError(problem)
     traj = run(model, float(t_end), progress=progress)
     return Result(traj, traj.window(t0, float(t_end)), "transient", points=points)
 

@@ -41,6 +41,7 @@ checks that the split is what eqs 6-4 to 6-6 assume.
 """
 from __future__ import annotations
 
+import math
 from typing import Iterable, Mapping, Sequence
 
 import networkx as nx
@@ -267,12 +268,14 @@ class SourceIsolatorReceiver:
     def harvested_power(self, f_hz, amplitude: float = 1.0) -> np.ndarray:
         """Mean harvested power [W] of eq 6-30, c_e |V_o|^2 |(V_us - V_r)/V_o|^2 / 2, for a
         sinusoidal V_o of peak `amplitude` at each frequency."""
+        _check_amplitude(amplitude)
         rel = self.relative_velocity.evaluate(f_hz)
         return 0.5 * self.harvester_conductance() * abs(amplitude) ** 2 * np.abs(rel) ** 2
 
     def harvested_power_direct(self, f_hz, amplitude: float = 1.0, elements: Iterable[str] | None = None) -> np.ndarray:
         """Mean power [W] absorbed by the harvesting elements, from the whole network solved
         at once (0.5 Re(F conj U) per element), V_o of peak `amplitude`."""
+        _check_amplitude(amplitude)
         names = list(elements) if elements is not None else self.harvesters
         vo = self._direct(f"{self.input}.across").evaluate(f_hz)
         total = np.zeros(np.shape(vo))
@@ -368,3 +371,10 @@ class SourceIsolatorReceiver:
                  f"receiver ({', '.join(self.receiver_elements)}) at {self.receiver_node}",
                  f"Y_S(s) = {self.Y_S.text()}", f"Y_I(s) = {self.Y_I.text()}", f"Y_R(s) = {self.Y_R.text()}"]
         return "\n".join(lines)
+
+
+def _check_amplitude(amplitude: float) -> None:
+    """The source amplitude V_o [m/s peak]: a finite number > 0 (AnalysisError otherwise)."""
+    if isinstance(amplitude, bool) or not isinstance(amplitude, (int, float)) or not math.isfinite(amplitude) \
+            or not amplitude > 0:
+        raise AnalysisError(f"amplitude must be a finite peak value > 0, got {amplitude!r}")

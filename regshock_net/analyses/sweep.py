@@ -169,6 +169,9 @@ class StudyMetrics:
         bad = next((n for n in names if not isinstance(n, str) or not n), None)
         if bad is not None:
             raise AnalysisError(f"a metric is a name such as 'load.mean_power', got {bad!r}")
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise AnalysisError(f"metric {twice[0]!r} is asked for twice; give each metric once")
         object.__setattr__(self, "names", names)
 
 

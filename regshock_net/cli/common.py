@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import sys
 from typing import Iterator, Sequence
 
@@ -35,10 +36,12 @@ def parse_time(text: str | None, flag: str) -> float | None:
         value = float(to_si(text, "s"))
     except RegshockError as exc:
         raise UsageError(f"{flag} {text}: {exc.message}") from None
-    if not 0 <= value <= 1e9:
-        raise UsageError(f"{flag} {text}: a time must be from 0 to 1e9 s")
-    if flag == "--t-end" and value == 0:
-        raise UsageError(f"{flag} {text}: the run must last longer than 0 s")
+    from ..core.limits import MAX_T_END, MIN_DURATION
+    if not 0 <= value <= MAX_T_END:
+        raise UsageError(f"{flag} {text}: a time must be from 0 to {MAX_T_END:g} s")
+    if flag == "--t-end" and value < MIN_DURATION:
+        raise UsageError(f"{flag} {text}: the run must last at least {MIN_DURATION:g} s (the engine's time "
+                         f"resolution)")
     return value
 
 
@@ -91,6 +94,17 @@ def output_path(text: str | None, flag: str, args: argparse.Namespace) -> str | 
     if os.path.exists(text) and os.path.exists(args.file) and os.path.samefile(text, args.file):
         raise UsageError(f"{flag} {text}: is the input netlist; it would be overwritten")
     return text
+
+
+def finite_positive(text: str) -> float:
+    """argparse type: a finite number > 0 (a usage error otherwise)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+    if not math.isfinite(value) or not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
 
 
 def positive_int(text: str) -> int:

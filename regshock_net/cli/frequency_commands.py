@@ -34,7 +34,7 @@ import json
 import math
 
 from ..core.errors import RegshockError
-from .common import UsageError, add_file_arguments, load, parse_mode
+from .common import UsageError, add_file_arguments, finite_positive, load, parse_mode
 
 __all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
 
@@ -52,8 +52,9 @@ def _frequencies(text: str | None, flag: str = "--at") -> list[float]:
             f = float(to_si(part, "Hz"))
         except RegshockError:
             raise UsageError(f"{flag}: '{part}' is not a frequency (Hz, e.g. 1.5 or '1.5 Hz')") from None
-        if not math.isfinite(f) or f < 0:
-            raise UsageError(f"{flag}: frequency {part} must be finite and >= 0 Hz")
+        from ..core.limits import MAX_FREQUENCY
+        if not math.isfinite(f) or not 0 <= f <= MAX_FREQUENCY:
+            raise UsageError(f"{flag}: frequency {part} must be from 0 to {MAX_FREQUENCY:g} Hz")
         out.append(f)
     return out
 
@@ -207,5 +208,5 @@ def add_frequency_commands(subparsers) -> None:
     s.add_argument("--nodes", metavar="S,R", help="source and receiver junction nodes (default: inferred)")
     s.add_argument("--input", metavar="SOURCE", help="the driving source (default: the only one)")
     s.add_argument("--harvester", metavar="NAMES", help="harvesting damper(s) (default: the isolator's dampers)")
-    s.add_argument("--amplitude", type=float, default=1.0, help="peak V_o for the harvested power (default 1)")
+    s.add_argument("--amplitude", type=finite_positive, default=1.0, help="peak V_o for the harvested power (default 1)")
     s.set_defaults(func=cmd_sir)

@@ -80,7 +80,15 @@ def _points(args):
     if not args.range:
         raise UsageError("--random N needs at least one --range NAME=LO:HI")
     ranges = [parse_range(r) for r in args.range]
+    _once([n for n, _, _ in ranges], "--range")
     return latin_hypercube({n: r for n, r, _ in ranges}, args.random, args.seed, [n for n, _, lg in ranges if lg])
+
+
+def _once(names: list[str], flag: str) -> None:
+    """A usage error if a parameter is given twice with `flag`."""
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise UsageError(f"{flag} {twice[0]} is given twice; give each once")
 
 
 def _analysis(args):
@@ -93,6 +101,7 @@ def _analysis(args):
 def cmd_sweep(args) -> int:
     from ..analyses.sweep import Execution, StudyMetrics, StudyPoints, check_study
     from ..io.sweep_study import models_for, resumable_study
+    _once(args.metric or [], "--metric")
     out = output_path(args.out, "--out", args)
     plot = output_path(args.plot, "--plot", args)
     if args.dask and args.scheduler:

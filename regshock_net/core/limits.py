@@ -3,12 +3,14 @@ refused over its limit with a LimitError that names the limit. Each value is doc
 docs/reference.md, "Limits and safety"."""
 from __future__ import annotations
 
+import math
 import os
 
 from .errors import LimitError
 
 __all__ = ["MAX_ELEMENTS", "MAX_POINTS", "MAX_LIST_ROWS", "MAX_RECORD_LINES", "MAX_COMBINATIONS",
-           "MAX_ROAD_SINE_METRES", "cpu_count", "check_count", "check_workers", "check_road_size"]
+           "MAX_ROAD_SINE_METRES", "MIN_DURATION", "MAX_T_END", "MAX_FREQUENCY", "cpu_count", "check_count",
+           "check_workers", "check_road_size", "time_window_problem"]
 
 MAX_ELEMENTS = 500                # elements of a netlist after every subcircuit is expanded
 MAX_POINTS = 1_000_000            # points of a study: grid (axes multiplied), --random N
@@ -16,6 +18,11 @@ MAX_LIST_ROWS = MAX_POINTS        # rows of a --list points file
 MAX_RECORD_LINES = 1_000_000      # lines of a measured record
 MAX_COMBINATIONS = 100_000        # catalogue combinations screened by `design`
 MAX_ROAD_SINE_METRES = 1e7        # ISO 8608 road: length [m] x number of sines
+MIN_DURATION = 1e-9               # s: the shortest run or averaging window (events are located to
+                                  # 1e-10 max(1 s, t): a shorter run cannot be resolved)
+MAX_T_END = 1e9                   # s: about 30 years; beyond it event times lose their resolution
+MAX_FREQUENCY = 1e12              # Hz: the highest frequency a response is evaluated at (s^n of a
+                                  # network's polynomial stays in double precision)
 
 
 def check_count(count: float, limit: float, what: str, hint: str = "") -> None:
@@ -24,6 +31,21 @@ def check_count(count: float, limit: float, what: str, hint: str = "") -> None:
         shown = f"{count:.3g}" if count >= 1e15 else f"{int(count):,}"
         raise LimitError(f"{what} is {shown}, over the limit of {int(limit):,}{'; ' + hint if hint else ''} "
                          f"(docs/reference.md, Limits and safety)")
+
+
+def time_window_problem(t_end: float, average_from: float | None = None) -> str | None:
+    """What is wrong with a run to `t_end` [s] averaged from `average_from` [s], or None: each
+    must be finite, t_end in [MIN_DURATION, MAX_T_END], the window at least MIN_DURATION."""
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and MIN_DURATION <= t_end <= MAX_T_END):
+        return f"t_end must be a time from {MIN_DURATION:g} s to {MAX_T_END:g} s, got {t_end!r}"
+    if average_from is None:
+        return None
+    if not (math.isfinite(average_from) and 0 <= average_from < t_end):
+        return f"average_from = {average_from!r} must lie in [0, t_end = {t_end:g})"
+    if t_end - average_from < MIN_DURATION:
+        return (f"the averaging window [{average_from:g}, {t_end:g}] s is shorter than {MIN_DURATION:g} s, "
+                f"the engine's time resolution")
+    return None
 
 
 def cpu_count() -> int:

@@ -18,6 +18,7 @@ import regshock_net.components  # noqa: F401  (fills the element registry)
 from ..core.cache import NetworkCache
 from ..core.elements import GROUND, REGISTRY, Element, check_name
 from ..core.laws import stored
+from ..core.limits import time_window_problem
 from ..core.errors import NetlistError, ParameterError, RegshockError
 from ..core.network import ElementRecord, Network, Subcircuit
 from ..core.quantities import resolve_quantity
@@ -34,7 +35,6 @@ RESERVED = {"pi", "e", "s", "t", "sqrt", "sin", "cos", "tan", "exp", "log", "abs
 TOP_KEYS = {"regshock", "name", "description", "parameters", "elements", "initial", "analyses",
             "subcircuits", "include", "outputs", "road"}
 ANALYSIS_TYPES = {"transient", "steady_state"}
-MAX_T_END = 1e9            # s: about 30 years; beyond it event times lose their resolution
 
 
 @dataclass
@@ -442,12 +442,12 @@ def _read_analysis(ctx: Context, item: Any) -> Analysis:
                  count("periods", 1, 100_000), line_of(item))
     if a.type == "transient" and a.t_end is None:
         raise ctx.error(NetlistError, "a transient analysis needs 't_end:'", item)
-    if a.t_end is not None and not 0 < a.t_end <= MAX_T_END:
-        raise ctx.error(NetlistError, f"t_end must be a positive time of at most {MAX_T_END:g} s, got {a.t_end:g}",
-                        item, "t_end")
-    if a.average_from is not None and a.t_end is not None and not 0 <= a.average_from < a.t_end:
-        raise ctx.error(NetlistError, f"average_from ({a.average_from:g}) must lie in [0, t_end)", item,
-                        "average_from")
+    problem = time_window_problem(a.t_end) if a.t_end is not None else None
+    if problem:
+        raise ctx.error(NetlistError, problem, item, "t_end")
+    problem = time_window_problem(a.t_end, a.average_from) if a.t_end is not None else None
+    if problem:
+        raise ctx.error(NetlistError, problem, item, "average_from")
     if a.periods is not None and a.periods < 1:
         raise ctx.error(NetlistError, "periods must be at least 1", item, "periods")
     return a

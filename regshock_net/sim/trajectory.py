@@ -12,6 +12,7 @@ import numpy as np
 
 from ..core.elements import GROUND
 from ..core.laws import energy_coefficient, fixes, store_quantity, stored
+from ..core.limits import MAX_T_END
 from ..core.errors import SimulationError
 from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, split_quantity_name
 from .model import AugmentedMode, Model, ModeKey
@@ -378,7 +379,6 @@ def initial_stores(model: Model) -> dict[str, float]:
     return stores
 
 
-MAX_T_END = 1e9        # s: beyond it event times lose their resolution
 
 
 @small_matrices
