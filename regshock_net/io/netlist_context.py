@@ -116,7 +116,11 @@ def resolve_file(ctx: Context, name: Any, obj: Any, key: str, what: str, element
     if not isinstance(name, str) or not name.strip():
         raise ctx.error(NetlistError, f"{what} must be a file name, got {name!r}", obj, key, element=element)
     base = Path(ctx.path).parent.resolve()
-    target = (base / name).resolve()
+    try:
+        target = (base / name).resolve()
+    except (RuntimeError, OSError) as exc:          # a loop of symbolic links (RuntimeError before 3.13)
+        raise ctx.error(NetlistError, f"{what} '{name}' cannot be resolved ({type(exc).__name__}: a loop of "
+                        f"symbolic links?); name the file itself", obj, key, element=element) from None
     if not ctx.allow_outside and (Path(name).is_absolute() or base not in target.parents):
         raise ctx.error(NetlistError, f"{what} '{name}' lies outside the netlist's folder {base}; "
                         f"move it there or pass --allow-outside (allow_outside=True)", obj, key, element=element)
