@@ -38,7 +38,7 @@ def parse_time(text: str | None, flag: str) -> float | None:
         raise UsageError(f"{flag} {text}: {exc.message}") from None
     from ..core.limits import MAX_T_END, MIN_DURATION
     if not 0 <= value <= MAX_T_END:
-        raise UsageError(f"{flag} {text}: a time must be from 0 to {MAX_T_END:g} s")
+        raise UsageError(f"{flag} {text}: a time must be from 0 to 1e9 s")
     if flag == "--t-end" and value < MIN_DURATION:
         raise UsageError(f"{flag} {text}: the run must last at least {MIN_DURATION:g} s (the engine's time "
                          f"resolution)")

@@ -70,5 +70,5 @@ def test_steady_state_of_a_body_on_a_damper():
     rel = abs(1j * w * 2 / (30 + 1j * w * 2)) * 0.1           # relative velocity amplitude
     assert res.mean_power("s") == pytest.approx(30 * rel**2 / 2, rel=1e-10)
     assert res.rms("body") == pytest.approx(abs(30 / (30 + 1j * w * 2)) * 0.1 / math.sqrt(2), rel=1e-10)
-    with pytest.raises(rn.SimulationError, match="t_end must be a positive time"):
+    with pytest.raises(rn.SimulationError, match="t_end must be a time from 1e-09 s"):
         simulate(net, -1.0)

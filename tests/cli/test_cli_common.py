@@ -25,7 +25,7 @@ def test_parse_time_converts_units_and_checks_the_range():
     assert parse_time("10", "--t-end") == 10.0
     assert parse_time("200 ms", "--average-from") == pytest.approx(0.2, rel=1e-15)
     assert parse_time("0", "--average-from") == 0.0
-    with pytest.raises(UsageError, match="--t-end 0: the run must last longer than 0 s"):
+    with pytest.raises(UsageError, match="--t-end 0: the run must last at least 1e-09 s"):
         parse_time("0", "--t-end")
     with pytest.raises(UsageError, match="a time must be from 0 to 1e9 s"):
         parse_time("-1", "--average-from")

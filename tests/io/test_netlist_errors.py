@@ -282,10 +282,10 @@ def test_a_spice_multiplier_is_named_as_such(field, text, hint):
 
 def test_python_api_times_and_periods_are_checked_first():
     """simulate(t_end=nan) said 'average_from = 0.0 must lie in [0, t_end = nan)', and
-    steady_state(periods=0) 't_end must be a positive time'."""
+    steady_state(periods=0) 't_end must be a time from 1e-09 s ...'."""
     net = load_netlist(MODELS / "rectifier_bridge.yaml").network
     for bad in (float("nan"), -1.0, 0.0):
-        with pytest.raises(rn.SimulationError, match="t_end must be a positive time"):
+        with pytest.raises(rn.SimulationError, match="t_end must be a time from 1e-09 s"):
             rn.simulate(net, bad)
     with pytest.raises(rn.AnalysisError, match="periods must be a whole number from 1"):
         rn.steady_state(net, periods=0)
