@@ -60,6 +60,8 @@ class Netlist:
     # road, initial value or analysis): they reach only element values, which a Model binds, so
     # ``Model(network, {name: value})`` is the netlist loaded with that value
     element_only: frozenset[str] = frozenset()
+    # the other files read: include: and table file: paths, resolved (a command never writes over them)
+    files: tuple[str, ...] = ()
 
 
 def load_netlist(path: str | os.PathLike, overrides: Mapping[str, float | str] | None = None, *,
@@ -120,7 +122,8 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], al
     _check_outputs(ctx, net, outputs, data)
     check_values(net, path)
     apply_road(ctx, road, net)
-    return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read)
+    return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read,
+                   tuple(ctx.files))
 
 
 def check_values(net: Network, path: str, overrides: Mapping[str, float] | None = None) -> None:
