@@ -17,7 +17,7 @@ from typing import Mapping, Sequence
 from ..core.errors import LimitError, RegshockError
 from ..core.limits import MAX_LIST_ROWS, check_count
 from ..core.names import check_label
-from .files import atomic_output
+from .files import atomic_output, write_error
 from .tables import spreadsheet_safe
 
 STATUS_COLUMNS = ("status", "error")
@@ -93,19 +93,25 @@ class SweepTable:
             if time.monotonic() - self._last_flush > PARQUET_EVERY:
                 self._write_parquet(self.rows)
             return
-        if self._fh is None:
-            new = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
-            self._fh = open(self.path, "a", newline="")
-            if new:
-                csv.writer(self._fh).writerow([spreadsheet_safe(c) for c in self.columns])
-        csv.writer(self._fh).writerow([_cell(row[c]) for c in self.columns])
-        self._fh.flush()
+        try:
+            if self._fh is None:
+                new = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
+                self._fh = open(self.path, "a", newline="")
+                if new:
+                    csv.writer(self._fh).writerow([spreadsheet_safe(c) for c in self.columns])
+            csv.writer(self._fh).writerow([_cell(row[c]) for c in self.columns])
+            self._fh.flush()
+        except OSError as exc:            # a full disk, ulimit -f: one line, not a traceback
+            raise write_error(self.path, exc) from None
 
     def close(self, ordered: Sequence[Mapping] | None = None) -> None:
         """Finish: rewrite in `ordered` order when given (a complete run), else keep what is there."""
         if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+            fh, self._fh = self._fh, None
+            try:
+                fh.close()
+            except OSError as exc:
+                raise write_error(self.path, exc) from None
         rows = list(ordered) if ordered is not None else self.rows
         if self.parquet:
             self._write_parquet(rows)
