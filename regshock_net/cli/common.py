@@ -82,8 +82,17 @@ def absent(module: str) -> Iterator[None]:
             del sys.modules[module]
 
 
-def output_path(text: str | None, flag: str, args: argparse.Namespace) -> str | None:
-    """An output file option: not empty, not a folder, and never the input netlist."""
+PLOT_SUFFIXES = (".png",)       # what io.plotting writes (PNG bytes; other formats are issue 23)
+
+
+def output_path(text: str | None, flag: str, args: argparse.Namespace,
+                suffixes: Sequence[str] = (".csv",), input_what: str = "the input netlist") -> str | None:
+    """An output file option, checked before anything is read or run: not empty, not a folder,
+    not an input file named on the command line (FILE, called `input_what`, --data, --list,
+    --catalogue) nor an output checked before it, links resolved; one of the `suffixes` the
+    command really writes (case aside); not a device, pipe or socket (`/dev/full`, `/dev/null`:
+    the atomic rename would replace it) nor a read-only file. ``check_outputs`` then checks it
+    against every input the run reads (a netlist's include: and table files) and its folder."""
     import os
     if text is None:
         return None
@@ -91,8 +100,24 @@ def output_path(text: str | None, flag: str, args: argparse.Namespace) -> str | 
         raise UsageError(f"{flag}: empty file name")
     if os.path.isdir(text):
         raise UsageError(f"{flag} {text}: is a folder; give a file name")
-    if os.path.exists(text) and os.path.exists(args.file) and os.path.samefile(text, args.file):
-        raise UsageError(f"{flag} {text}: is the input netlist; it would be overwritten")
+    me = _identity(text)
+    for what, other in _direct_inputs(args, input_what):
+        if _same_file(me, _identity(other)):
+            raise UsageError(f"{flag} {text}: is {what} {other}; it would be overwritten; give another name")
+    for other_flag, other in getattr(args, "_outputs", ()):
+        if _same_file(me, _identity(other)):
+            raise UsageError(f"{flag} {text}: is also the {other_flag} file {other}; give each output its own name")
+    args._outputs = [*getattr(args, "_outputs", ()), (flag, text)]
+    suffix = os.path.splitext(text)[1]
+    if suffix.lower() not in suffixes:
+        said = f"unknown suffix '{suffix}'" if suffix else "no suffix"
+        raise UsageError(f"{flag} {text}: {said}; {flag} writes {' or '.join(suffixes)}")
+    if os.path.exists(text):
+        import stat
+        if not stat.S_ISREG(os.stat(text).st_mode):
+            raise UsageError(f"{flag} {text}: is not a regular file (a device, pipe or socket); give a file name")
+        if not os.access(text, os.W_OK):
+            raise UsageError(f"{flag} {text}: the file is read-only; make it writable or give another name")
     return text
 
 
@@ -105,6 +130,92 @@ def finite_positive(text: str) -> float:
     if not math.isfinite(value) or not value > 0:
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
     return value
+
+
+_INPUT_OPTIONS = (("data", "the --data record"), ("list", "the --list points file"),
+                  ("catalogue", "the catalogue (--catalogue)"))
+
+
+def _direct_inputs(args: argparse.Namespace, input_what: str) -> list[tuple[str, str]]:
+    """The input files named on the command line: FILE, --data, --list, --catalogue."""
+    named = [(input_what, getattr(args, "file", None))] + [(what, getattr(args, key, None))
+                                                           for key, what in _INPUT_OPTIONS]
+    return [(what, path) for what, path in named if isinstance(path, str) and path]
+
+
+def _identity(path: str) -> tuple[str, tuple[int, int] | None]:
+    """A file's path with every link resolved (its folder's, for a file not yet there) and,
+    when it exists, its device and inode (a hard link is the same file)."""
+    import os
+    real = os.path.realpath(path)
+    try:
+        st = os.stat(real)
+    except OSError:
+        return real, None
+    return real, (st.st_dev, st.st_ino)
+
+
+def _same_file(a: tuple[str, tuple[int, int] | None], b: tuple[str, tuple[int, int] | None]) -> bool:
+    return a[0] == b[0] or (a[1] is not None and a[1] == b[1])
+
+
+def netlist_inputs(args: argparse.Namespace, nl) -> list[tuple[str, str]]:
+    """The files a loaded netlist was read from: the netlist, its include: and table file: files."""
+    return [("the input netlist", args.file)] + [
+        ("a file the netlist reads (include: or table file:)", f) for f in getattr(nl, "files", ())]
+
+
+def check_outputs(args: argparse.Namespace, outputs: Sequence[tuple[str, str | None]],
+                  inputs: Sequence[tuple[str, str | None]]) -> None:
+    """Before anything runs: no output (flag, path) is an input (what, path) or another output,
+    links resolved; each output's folder exists (or, with --mkdir, is created once everything
+    else is checked) and a file can be created in it (not /sys, /proc, a read-only folder).
+    Each fault is a UsageError of one line naming both options and the file."""
+    import os
+    import tempfile
+    outputs = [(flag, path) for flag, path in outputs if path is not None]
+    known = [(what, path, _identity(path)) for what, path in inputs if path is not None]
+    seen: list[tuple[str, str, tuple]] = []
+    for flag, path in outputs:
+        me = _identity(path)
+        for what, other, it in known:
+            if _same_file(me, it):
+                raise UsageError(f"{flag} {path}: is {what} {other}; it would be overwritten; give another name")
+        for other_flag, other, it in seen:
+            if _same_file(me, it):
+                raise UsageError(f"{flag} {path}: is also the {other_flag} file {other}; give each output its "
+                                 f"own name")
+        seen.append((flag, path, me))
+    missing = []
+    for flag, path in outputs:
+        folder = os.path.dirname(os.path.abspath(path))
+        if os.path.isdir(folder):
+            continue
+        if os.path.exists(folder) or os.path.lexists(folder):
+            raise UsageError(f"{flag} {path}: {folder} is not a folder; check the path")
+        if not getattr(args, "mkdir", False):
+            raise UsageError(f"{flag} {path}: the folder {folder} does not exist; create it or pass --mkdir")
+        missing.append((flag, path, folder))
+    for flag, path, folder in missing:
+        try:
+            os.makedirs(folder, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"{flag} {path}: cannot create the folder {folder} ({exc.strerror}); "
+                             f"choose another folder") from None
+    for flag, path in outputs:
+        folder = os.path.dirname(os.path.abspath(path))
+        try:                        # the atomic writer's temporary file must be possible there
+            fd, probe = tempfile.mkstemp(dir=folder, prefix=".tmp-")
+        except OSError as exc:
+            raise UsageError(f"{flag} {path}: cannot create a file in {folder} ({exc.strerror}); "
+                             f"choose a folder you may write to") from None
+        os.close(fd)
+        os.unlink(probe)
+
+
+def add_mkdir_argument(p: argparse.ArgumentParser) -> None:
+    """--mkdir, on the commands that write files."""
+    p.add_argument("--mkdir", action="store_true", help="create the folder of an output file when it is missing")
 
 
 def positive_int(text: str) -> int:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import UsageError, output_path
+from .common import add_mkdir_argument, check_outputs, output_path
 
 
 def _verify_count(text: str) -> int:
@@ -26,9 +26,9 @@ def _verify_count(text: str) -> int:
 
 def cmd_design(args) -> int:
     from ..design.vehicle_design import DEFAULT_CATALOGUE, design
-    out = output_path(args.out, "--out", args)
-    if out and args.catalogue and _same(out, args.catalogue):
-        raise UsageError(f"--out {out}: is the catalogue; it would be overwritten")
+    out = output_path(args.out, "--out", args, (".yaml", ".yml"), "the design spec")
+    check_outputs(args, [("--out", out)], [("the design spec", args.file),
+                                           ("the catalogue (--catalogue)", args.catalogue or str(DEFAULT_CATALOGUE))])
     result = design(args.file, args.catalogue or DEFAULT_CATALOGUE, verify=args.verify)
     if out:
         result.write_netlist(out)
@@ -46,17 +46,13 @@ def cmd_design(args) -> int:
     return 0
 
 
-def _same(a: str, b: str) -> bool:
-    import os
-    return os.path.exists(a) and os.path.exists(b) and os.path.samefile(a, b)
-
-
 def add_design_commands(sub) -> None:
     """Register `design` on the `regshock` subparsers."""
     d = sub.add_parser("design", help="chapter 7 design procedure: pick parts, check constraints, write a netlist")
     d.add_argument("file", metavar="SPEC", help="design spec YAML (regshock_design: 1)")
     d.add_argument("--catalogue", help="component catalogue YAML (default: the shipped models/catalogue_ch7.yaml)")
-    d.add_argument("--out", help="write the designed quarter-car netlist to this YAML file")
+    d.add_argument("--out", help="write the designed quarter-car netlist to this YAML file (.yaml or .yml)")
+    add_mkdir_argument(d)
     d.add_argument("--verify", type=_verify_count, default=1, metavar="N",
                    help="simulate the N best linear designs exactly (MMR) and keep the first that meets every "
                         "limit (default 1; 0: the linear check alone, as the thesis does)")

@@ -14,7 +14,8 @@ from __future__ import annotations
 import json
 import math
 
-from .common import UsageError, add_file_arguments, load, output_path, positive_int
+from .common import (PLOT_SUFFIXES, UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load,
+                     netlist_inputs, output_path, positive_int)
 
 
 def _names(text: str | None, flag: str) -> list[str]:
@@ -59,7 +60,7 @@ def _start(args) -> str:
 
 
 def cmd_fit(args) -> int:
-    plot = output_path(args.plot, "--plot", args)
+    plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
     if args.fourier:
         if args.params or args.input or args.quantities or args.bound or plot:
             raise UsageError("--fourier takes the force column (and --displacement); it fits no --params and "
@@ -74,6 +75,7 @@ def cmd_fit(args) -> int:
     from ..analyses.identification import fit
     from ..io.records import read_record
     nl = load(args)
+    check_outputs(args, [("--plot", plot)], netlist_inputs(args, nl) + [("the --data record", args.data)])
     record = read_record(args.data)
     result = fit(nl, record, params, quantities=quantities, start=start, inputs=inputs,
                  harmonics=args.harmonics, bounds=bounds, max_evaluations=args.max_evaluations)
@@ -177,6 +179,7 @@ def add_fit_commands(sub) -> None:
                                                       "column instead of a least-squares fit")
     p.add_argument("--displacement", help="with --fourier: the record's displacement column (default: the "
                                           "netlist's source)")
-    p.add_argument("--plot", help="write a PNG of measured against fitted")
+    p.add_argument("--plot", help="write a PNG of measured against fitted (.png)")
+    add_mkdir_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=cmd_fit)

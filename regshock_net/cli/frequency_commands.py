@@ -34,7 +34,8 @@ import json
 import math
 
 from ..core.errors import RegshockError
-from .common import UsageError, add_file_arguments, finite_positive, load, parse_mode
+from .common import (PLOT_SUFFIXES, UsageError, add_file_arguments, add_mkdir_argument, check_outputs,
+                     finite_positive, load, netlist_inputs, output_path, parse_mode)
 
 __all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
 
@@ -68,9 +69,17 @@ def _range(text: str | None):
     return fs[0], fs[1]
 
 
+def _load(args):
+    """The netlist, once --plot is checked against it and its files."""
+    plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
+    nl = load(args)
+    check_outputs(args, [("--plot", plot)], netlist_inputs(args, nl))
+    return nl
+
+
 def _analysis(args):
     from ..analyses.frequency import FrequencyAnalysis
-    nl = load(args)
+    nl = _load(args)
     return FrequencyAnalysis(nl, parse_mode(getattr(args, "mode", None)), omit=getattr(args, "omit", None) or None)
 
 
@@ -146,7 +155,7 @@ def cmd_transfer(args) -> int:
 
 def cmd_sir(args) -> int:
     from ..analyses.sir import SourceIsolatorReceiver
-    nl = load(args)
+    nl = _load(args)
     sir = SourceIsolatorReceiver(nl, args.isolator, nodes=args.nodes, input=args.input,
                                  harvester=args.harvester, mode=parse_mode(args.mode), omit=args.omit or None)
     freqs = _frequencies(args.at)
@@ -181,7 +190,8 @@ def add_frequency_commands(subparsers) -> None:
         p.add_argument("--omit", help="leave these elements out (opened), e.g. --omit inerter")
         p.add_argument("--at", metavar="F1,F2,...", help="frequencies [Hz] to evaluate at")
         p.add_argument("--json", action="store_true", help="print one JSON object")
-        p.add_argument("--plot", metavar="FILE.png", help="write a PNG plot")
+        p.add_argument("--plot", metavar="FILE.png", help="write a PNG plot (.png)")
+        add_mkdir_argument(p)
         p.add_argument("--range", metavar="F_MIN,F_MAX", help="frequency range [Hz] of --plot")
         if bode:
             p.add_argument("--latex", action="store_true", help="print the LaTeX form only")

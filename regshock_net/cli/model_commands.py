@@ -8,7 +8,8 @@ from __future__ import annotations
 import json
 import math
 
-from .common import add_file_arguments, load, output_path, parse_mode, run_first_analysis, sample_count
+from .common import (PLOT_SUFFIXES, add_file_arguments, add_mkdir_argument, check_outputs, load, netlist_inputs,
+                     output_path, parse_mode, run_first_analysis, sample_count)
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -55,8 +56,9 @@ def cmd_check(args) -> int:
 def cmd_simulate(args) -> int:
     from ..sim.model import Model
     out = output_path(args.out, "--out", args)
-    plot = output_path(args.plot, "--plot", args)
+    plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
     nl = load(args)
+    check_outputs(args, [("--out", out), ("--plot", plot)], netlist_inputs(args, nl))
     result = run_first_analysis(args, nl, Model(nl.network), args.points)
     names = nl.outputs or None
     if out:
@@ -111,8 +113,9 @@ def add_model_commands(sub) -> None:
     add_file_arguments(s)
     s.add_argument("--t-end", help="end time (e.g. 10 or '10 s')")
     s.add_argument("--average-from", help="start of the averaging window")
-    s.add_argument("--out", help="write the time series to this CSV file")
-    s.add_argument("--plot", help="write a PNG plot of the time series")
+    s.add_argument("--out", help="write the time series to this CSV file (.csv)")
+    s.add_argument("--plot", help="write a PNG plot of the time series (.png)")
+    add_mkdir_argument(s)
     s.add_argument("--json", action="store_true", help="print the results as one JSON object")
     s.add_argument("--points", type=sample_count, default=None,
                    help="output samples (default: the analysis's points, else 2001)")

@@ -13,7 +13,10 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import UsageError, add_file_arguments, output_path, parse_overrides, parse_time, positive_int, seed_number
+from .common import (PLOT_SUFFIXES, UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load,
+                     netlist_inputs, output_path, parse_overrides, parse_time, positive_int, seed_number)
+
+OUT_SUFFIXES = (".csv", ".parquet")         # what io.sweep_table writes
 
 
 def _number(text: str, what: str) -> float:
@@ -102,8 +105,8 @@ def cmd_sweep(args) -> int:
     from ..analyses.sweep import Execution, StudyMetrics, StudyPoints, check_study
     from ..io.sweep_study import models_for, resumable_study
     _once(args.metric or [], "--metric")
-    out = output_path(args.out, "--out", args)
-    plot = output_path(args.plot, "--plot", args)
+    out = output_path(args.out, "--out", args, OUT_SUFFIXES)
+    plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
     if args.dask and args.scheduler:
         raise UsageError("give --dask local or --scheduler ADDRESS, not both")
     executor = "dask" if (args.dask or args.scheduler) else "local"
@@ -114,6 +117,9 @@ def cmd_sweep(args) -> int:
     model_for = models_for(args.file, overrides=parse_overrides(args.set), analysis=_analysis(args),
                            allow_outside=args.allow_outside)
     metrics = check_study(model_for, points, StudyMetrics(args.metric or ()))     # errors before the progress bar
+    base = getattr(model_for, "base", None)            # the netlist check_study loaded, else load it
+    check_outputs(args, [("--out", out), ("--plot", plot)],
+                  netlist_inputs(args, base[0] if base else load(args)) + [("the --list points file", args.list)])
     bar = _Bar(len(points), args.file)
     try:
         rows = resumable_study(model_for, points, metrics, Execution(executor, args.workers, args.scheduler,
@@ -189,6 +195,7 @@ def add_study_commands(sub) -> None:
     s.add_argument("--t-end", help="end time of a transient")
     s.add_argument("--average-from", help="start of a transient's averaging window")
     s.add_argument("--out", help="results file (.csv or .parquet); a rerun computes only missing points")
+    add_mkdir_argument(s)
     s.add_argument("--workers", type=positive_int, help="worker processes (default: all cores; at most their "
                                                           "number unless --force-workers)")
     s.add_argument("--force-workers", action="store_true", help="allow more --workers than CPUs")

@@ -171,9 +171,9 @@ def test_design_refuses_to_overwrite_its_inputs(tmp_path, capsys):
     catalogue = tmp_path / "catalogue.yaml"
     catalogue.write_text((MODELS / "catalogue_ch7.yaml").read_text())
     assert main(["design", spec, "--catalogue", str(catalogue), "--out", str(catalogue)]) == 2
-    assert "is the catalogue; it would be overwritten" in capsys.readouterr().err
+    assert "is the catalogue (--catalogue) " in capsys.readouterr().err
     assert main(["design", spec, "--out", spec]) == 2
-    assert "is the input netlist" in capsys.readouterr().err
+    assert "is the design spec" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:                 # --verify is 0 to 1000 (argparse: exit 2)
         main(["design", spec, "--verify", "1001"])
     assert exc.value.code == 2 and "must be from 0 to 1000" in capsys.readouterr().err
