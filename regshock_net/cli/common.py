@@ -89,10 +89,11 @@ def output_path(text: str | None, flag: str, args: argparse.Namespace,
                 suffixes: Sequence[str] = (".csv",), input_what: str = "the input netlist") -> str | None:
     """An output file option, checked before anything is read or run: not empty, not a folder,
     not an input file named on the command line (FILE, called `input_what`, --data, --list,
-    --catalogue) nor an output checked before it, links resolved; one of the `suffixes` the
-    command really writes (case aside); not a device, pipe or socket (`/dev/full`, `/dev/null`:
-    the atomic rename would replace it) nor a read-only file. ``check_outputs`` then checks it
-    against every input the run reads (a netlist's include: and table files) and its folder."""
+    --catalogue) nor an output checked before it, links resolved. ``check_outputs``, once the
+    inputs are read, checks the rest: against every input (a netlist's include: and table
+    files), then one of the `suffixes` the option writes (case aside), not a device, pipe or
+    socket (`/dev/full`, `/dev/null`: the atomic rename would replace it) nor a read-only file,
+    and its folder."""
     import os
     if text is None:
         return None
@@ -108,17 +109,23 @@ def output_path(text: str | None, flag: str, args: argparse.Namespace,
         if _same_file(me, _identity(other)):
             raise UsageError(f"{flag} {text}: is also the {other_flag} file {other}; give each output its own name")
     args._outputs = [*getattr(args, "_outputs", ()), (flag, text)]
+    args._suffixes = {**getattr(args, "_suffixes", {}), flag: tuple(suffixes)}
+    return text
+
+
+def _check_kind(flag: str, text: str, suffixes: Sequence[str]) -> None:
+    """One of the suffixes the option writes; not a device, pipe, socket or read-only file."""
+    import os
+    import stat
     suffix = os.path.splitext(text)[1]
     if suffix.lower() not in suffixes:
         said = f"unknown suffix '{suffix}'" if suffix else "no suffix"
         raise UsageError(f"{flag} {text}: {said}; {flag} writes {' or '.join(suffixes)}")
     if os.path.exists(text):
-        import stat
         if not stat.S_ISREG(os.stat(text).st_mode):
             raise UsageError(f"{flag} {text}: is not a regular file (a device, pipe or socket); give a file name")
         if not os.access(text, os.W_OK):
             raise UsageError(f"{flag} {text}: the file is read-only; make it writable or give another name")
-    return text
 
 
 def finite_positive(text: str) -> float:
@@ -168,7 +175,8 @@ def netlist_inputs(args: argparse.Namespace, nl) -> list[tuple[str, str]]:
 def check_outputs(args: argparse.Namespace, outputs: Sequence[tuple[str, str | None]],
                   inputs: Sequence[tuple[str, str | None]]) -> None:
     """Before anything runs: no output (flag, path) is an input (what, path) or another output,
-    links resolved; each output's folder exists (or, with --mkdir, is created once everything
+    links resolved; each has a suffix its option writes (``output_path``'s) and is not a device
+    or a read-only file; each output's folder exists (or, with --mkdir, is created once everything
     else is checked) and a file can be created in it (not /sys, /proc, a read-only folder).
     Each fault is a UsageError of one line naming both options and the file."""
     import os
@@ -186,6 +194,8 @@ def check_outputs(args: argparse.Namespace, outputs: Sequence[tuple[str, str | N
                 raise UsageError(f"{flag} {path}: is also the {other_flag} file {other}; give each output its "
                                  f"own name")
         seen.append((flag, path, me))
+    for flag, path in outputs:
+        _check_kind(flag, path, getattr(args, "_suffixes", {}).get(flag, (".csv",)))
     missing = []
     for flag, path in outputs:
         folder = os.path.dirname(os.path.abspath(path))
