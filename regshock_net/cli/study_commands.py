@@ -3,10 +3,12 @@
     regshock sweep FILE (--grid NAME=START:STOP:N[:log] | --grid NAME=v1,v2,... | --list points.csv
                          | --random N --range NAME=LO:HI[:log] [--seed S])
                         [--metric Q]... [--analysis steady_state|transient --t-end T --average-from T0]
-                        [--out results.csv|.parquet] [--workers N] [--dask local | --scheduler tcp://HOST:PORT]
-                        [--plot fig.png]
+                        [--out results.csv|.parquet [--overwrite]] [--workers N]
+                        [--dask local | --scheduler tcp://HOST:PORT] [--plot fig.png]
 
-Values are SI numbers. Without --out the rows are printed as CSV.
+Values are SI numbers. Without --out the rows are printed as CSV. A rerun into the same --out
+resumes only the same study (io.sweep_study.resumable_study); --overwrite replaces a file of
+another study when the new one completes.
 """
 from __future__ import annotations
 
@@ -106,9 +108,13 @@ def cmd_sweep(args) -> int:
                            allow_outside=args.allow_outside)
     metrics = check_study(model_for, points, StudyMetrics(args.metric or ()))     # errors before the progress bar
     bar = _Bar(len(points), args.file)
+    if args.overwrite and not out:
+        raise UsageError("--overwrite goes with --out FILE")
+    kept = []
     try:
         rows = resumable_study(model_for, points, metrics, Execution(executor, args.workers, args.scheduler,
-                                                                     bar.update), out=out, skipped=bar.skip)
+                                                                     bar.update), out=out, skipped=bar.skip,
+                               overwrite=args.overwrite, kept=kept.append)
     except KeyboardInterrupt:
         bar.close()
         where = f"; the finished points are in {out}: rerun the same command to finish" if out else ""
@@ -120,7 +126,8 @@ def cmd_sweep(args) -> int:
         _print_csv(rows, names + metrics + ["status", "error"])
     failed = [r for r in rows if r.get("status") != "ok"]
     print(f"{len(rows)} points: {len(rows) - len(failed)} ok, {len(failed)} failed"
-          + (f" (first: {failed[0]['error']})" if failed else "") + (f"; rows in {out}" if out else ""),
+          + (f" (first: {failed[0]['error']})" if failed else "") + (f"; rows in {out}" if out else "")
+          + (f" (with {kept[0]} rows of other points from earlier runs, kept)" if kept and kept[0] else ""),
           file=sys.stderr)
     if plot:
         from ..io.sweep_plots import plot_sweep
@@ -179,7 +186,10 @@ def add_study_commands(sub) -> None:
                    help="what to run at each point (default: the netlist's first analysis)")
     s.add_argument("--t-end", help="end time of a transient")
     s.add_argument("--average-from", help="start of a transient's averaging window")
-    s.add_argument("--out", help="results file (.csv or .parquet); a rerun computes only missing points")
+    s.add_argument("--out", help="results file (.csv or .parquet); a rerun of the same study computes only the "
+                                 "missing points and keeps every row; a file of another study is refused")
+    s.add_argument("--overwrite", action="store_true",
+                   help="replace an --out of another study (when the new study completes)")
     s.add_argument("--workers", type=positive_int, help="worker processes (default: all cores; at most their "
                                                           "number unless --force-workers)")
     s.add_argument("--force-workers", action="store_true", help="allow more --workers than CPUs")

@@ -60,6 +60,9 @@ class Netlist:
     # road, initial value or analysis): they reach only element values, which a Model binds, so
     # ``Model(network, {name: value})`` is the netlist loaded with that value
     element_only: frozenset[str] = frozenset()
+    # the include and table files the reader read (resolved paths, in order): with the netlist's
+    # own text, what a study's provenance hashes (io.study_files)
+    files: tuple[str, ...] = ()
 
 
 def load_netlist(path: str | os.PathLike, overrides: Mapping[str, float | str] | None = None, *,
@@ -120,7 +123,8 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], al
     _check_outputs(ctx, net, outputs, data)
     check_values(net, path)
     apply_road(ctx, road, net)
-    return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read)
+    return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read,
+                   tuple(str(f) for f in ctx.files))
 
 
 def check_values(net: Network, path: str, overrides: Mapping[str, float] | None = None) -> None:

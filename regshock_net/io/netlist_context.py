@@ -52,6 +52,7 @@ class Context:
         self.dims: dict[str, object] = {}       # parameter -> pint dimensionality (None: no units)
         self.angular: set[str] = set()           # parameters given in angle units per time (rad/s, rpm)
         self._bound = _Recorded()                # parameter -> its value as a sympy Float (kept in step)
+        self.files: list[Path] = []              # include and table files read (resolved), in order
 
     def error(self, cls, message: str, obj: Any = None, key: str | None = None, element: str | None = None):
         return cls(message, file=self.path, line=line_of(obj, key), element=element)
@@ -63,6 +64,7 @@ class Context:
         sub = Context(path, {}, self.allow_outside)
         sub.symbols = self.symbols if symbols is None else dict(symbols)
         sub.values, sub.macros, sub.angular, sub._bound = self.values, self.macros, self.angular, self._bound
+        sub.files = self.files
         sub.dims = self.dims if dims is None else {**self.dims, **dims}
         return sub
 
@@ -120,4 +122,6 @@ def resolve_file(ctx: Context, name: Any, obj: Any, key: str, what: str, element
     if not ctx.allow_outside and (Path(name).is_absolute() or base not in target.parents):
         raise ctx.error(NetlistError, f"{what} '{name}' lies outside the netlist's folder {base}; "
                         f"move it there or pass --allow-outside (allow_outside=True)", obj, key, element=element)
+    if target not in ctx.files:
+        ctx.files.append(target)
     return target

@@ -101,7 +101,8 @@ def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Se
           metrics: Sequence[str] = (), analysis: AnalysisSpec | str | None = None, t_end: float | None = None,
           average_from: float | None = None, executor: str = "local", workers: int | None = None,
           scheduler: str | None = None, out: str | os.PathLike | None = None,
-          overrides: Mapping[str, float] | None = None, progress: Callable[[dict], None] | None = None):
+          overrides: Mapping[str, float] | None = None, progress: Callable[[dict], None] | None = None,
+          overwrite: bool = False):
     """A parameter study: one row per point with the parameter values, the metrics (default:
     every element's mean power), `status` and `error`, in SI units.
 
@@ -110,7 +111,8 @@ def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Se
     "transient" (with `t_end`, `average_from`) or the netlist's own. `executor`: "local"
     (worker processes, `workers` default all cores), "serial" or "dask" (a LocalCluster, or the
     cluster at `scheduler`). With `out` (.csv or .parquet) the rows are saved as they finish and
-    a rerun computes only the missing points. Returns a pandas DataFrame when pandas is
+    a rerun of the same study computes only the missing points; a file of another study is
+    refused unless `overwrite` (``resumable_study``). Returns a pandas DataFrame when pandas is
     installed, else a dict of lists."""
     from ..analyses.sweep_points import grid as full_grid, latin_hypercube, value_axis
     if sum(x is not None for x in (grid, points, random)) != 1:
@@ -127,39 +129,91 @@ def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Se
     execution = Execution(executor, workers, scheduler, progress)
     model_for = models_for(network_or_file, overrides=overrides, analysis=analysis)
     metrics = check_study(model_for, study, StudyMetrics(metrics))
-    rows = resumable_study(model_for, study, metrics, execution, out=out)
+    rows = resumable_study(model_for, study, metrics, execution, out=out, overwrite=overwrite)
     return as_table(rows, study.names, metrics.names)
 
 
 def resumable_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics,
                     execution: Execution = Execution(), *, out: str | os.PathLike | None = None,
-                    skipped: Callable[[int], None] | None = None) -> list[dict]:
+                    skipped: Callable[[int], None] | None = None, overwrite: bool = False,
+                    kept: Callable[[int], None] | None = None) -> list[dict]:
     """``run_study``, saving the rows to `out` (.csv or .parquet) as they finish and skipping
-    the points already there; `skipped(n)` is told how many."""
+    the points already there; `skipped(n)` is told how many, `kept(n)` how many rows of other
+    points (earlier runs of the same study) the file keeps.
+
+    The file resumes only the same study (``study_provenance``: netlist and the files it
+    reads, parameter values, analysis, metrics, engine version); another is refused before
+    anything runs, unless `overwrite`: then the file is replaced when the study completes (an
+    interrupted overwrite leaves the old file). Nothing is ever deleted: the file ends with this
+    study's points in point order, then the rows of other points it held, in their order. A
+    second writer of `out` is refused (io.study_files.study_lock). Returns this study's rows."""
+    from .study_files import study_lock
     from .sweep_table import STATUS_COLUMNS, SweepTable
     if out is None:
         return run_study(model_for, points, metrics, execution)
     metrics = check_study(model_for, points, metrics)           # the table's columns
     names = points.names
-    table = SweepTable(out, names + list(metrics.names) + list(STATUS_COLUMNS))
-    done = {point_key(r, names): r for r in table.rows}
-    todo = [p for p in points.points if point_key(p, names) not in done]
-    if skipped:
-        skipped(len(points) - len(todo))
-    finished = False
-    try:
-        def record(row):
-            table.add(row)
-            done[point_key(row, names)] = row
-            if execution.progress:
-                execution.progress(row)
+    provenance = study_provenance(model_for, points, metrics)
+    with study_lock(out):
+        table = SweepTable(out, names + list(metrics.names) + list(STATUS_COLUMNS), provenance, overwrite)
+        done = {point_key(r, names): r for r in table.rows}
+        todo = [p for p in points.points if point_key(p, names) not in done]
         if todo:
-            run_study(model_for, StudyPoints(todo), metrics, dataclasses.replace(execution, progress=record))
-        finished = True
-    finally:
-        ordered = [done[point_key(p, names)] for p in points.points] if finished else None
-        table.close(ordered)
+            table.writable()
+        if skipped:
+            skipped(len(points) - len(todo))
+        finished = False
+        try:
+            def record(row):
+                table.add(row)
+                done[point_key(row, names)] = row
+                if execution.progress:
+                    execution.progress(row)
+            if todo:
+                run_study(model_for, StudyPoints(todo), metrics, dataclasses.replace(execution, progress=record))
+            finished = True
+        finally:
+            ordered = [done[point_key(p, names)] for p in points.points] if finished else None
+            others = []
+            if finished:
+                mine = {point_key(p, names) for p in points.points}
+                seen = set()
+                for r in table.rows:
+                    k = point_key(r, names)
+                    if k not in mine and k not in seen:
+                        seen.add(k)
+                        others.append(r)
+            table.close(ordered + others if finished else None)
+    if kept:
+        kept(len(others))
     return ordered
+
+
+def study_provenance(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics) -> dict:
+    """What a results file of this study holds (io.study_files): the swept names, the metrics,
+    the analysis and its times, the netlist's sha256 and those of the files it read, the
+    parameter values after --set (the swept ones left out: each row has its own), the
+    overrides as typed and the engine version."""
+    from .study_files import FORMAT, engine_version, netlist_record
+    swept = set(points.names)
+    if isinstance(model_for, NetlistModels):
+        nl, analysis = model_for.base
+        netlist = netlist_record(model_for.path, model_for.text, nl.files)
+        values = nl.parameters
+        overrides = {k: v if isinstance(v, str) else float(v) for k, v in model_for.overrides.items()}
+    elif isinstance(model_for, NetworkModels):
+        analysis = model_for.analysis
+        netlist = {"network": model_for.network.name}
+        values = {str(k): v for k, v in model_for.network.parameters.items()}
+        overrides = {}
+    else:
+        analysis = model_for({})[1]
+        netlist = {"factory": f"{type(model_for).__module__}.{type(model_for).__qualname__}"}
+        values, overrides = {}, {}
+    return {"format": FORMAT, "kind": "sweep", "swept": list(points.names), "metrics": list(metrics.names),
+            "analysis": dataclasses.asdict(analysis) if dataclasses.is_dataclass(analysis) else repr(analysis),
+            "netlist": netlist, "parameters": {k: float(v) for k, v in values.items() if k not in swept},
+            "overrides": overrides, "engine": engine_version()}
 
 
 def as_table(rows: Sequence[Mapping], names: Sequence[str], metrics: Sequence[str]):

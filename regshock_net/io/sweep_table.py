@@ -1,13 +1,20 @@
 """The results file of a sweep: one row per point, resumable.
 
-CSV: each finished row is appended and flushed at once, so an interrupted sweep leaves a valid
-file of the finished points; at the end the file is rewritten in point order (atomically).
-Parquet (pyarrow): rows are kept and the file is rewritten atomically every few seconds and at
-the end. Floats are written exactly (repr), so a rerun recognises the points already done.
+CSV: each finished row is appended at once, a whole line or nothing (a write that fails, for a
+full disk, a file size limit or a lost permission, is cut back to the last complete row), so an
+interrupted or failed sweep leaves a valid file of the finished points; at the end the file is
+rewritten in order (atomically), unless it already is. Parquet (pyarrow): rows are kept and
+the file is rewritten atomically every few seconds and at the end. Floats are written exactly
+(repr), so a rerun recognises the points already done. What the file holds (its provenance,
+io.study_files) is checked before a row is read: the sidecar FILE.meta.json of a CSV, the
+schema metadata of a Parquet file.
 """
 from __future__ import annotations
 
+import contextlib
 import csv
+import errno
+import io
 import math
 import os
 import stat
@@ -41,19 +48,53 @@ def _parse(value: str, column: str):
 
 class SweepTable:
     """Rows of a sweep in `path` (.csv or .parquet) with `columns` (parameters, metrics, status,
-    error); the rows already there (from an interrupted run) are read first."""
+    error); the rows already there (from an interrupted or earlier run) are read first.
 
-    def __init__(self, path: str | os.PathLike, columns: Sequence[str]):
+    With `provenance` (io.study_files) the file must hold the same study to be resumed: a file
+    of another study, or one without a provenance record, is refused (RegshockError, one line)
+    unless `overwrite`, which starts empty and replaces the file only at a complete ``close``.
+    A CSV's provenance is the sidecar FILE.meta.json, written before the table's first row."""
+
+    def __init__(self, path: str | os.PathLike, columns: Sequence[str], provenance: Mapping | None = None,
+                 overwrite: bool = False):
         self.path = os.fspath(path)
         self.columns = list(columns)
+        self.provenance = dict(provenance) if provenance is not None else None
         self.parquet = self.path.lower().endswith(".parquet")
         if self.parquet:
             _pyarrow()
-        self.rows: list[dict] = self._read() if os.path.exists(self.path) else []
-        self._fh = None
+        exists = os.path.exists(self.path) and (self.parquet or os.path.getsize(self.path) > 0)
+        self.overwrite = overwrite and exists       # a new file is written as it goes, as always
+        self.rows: list[dict] = []
+        if exists and not overwrite:
+            if self.provenance is not None:
+                self._check_provenance()
+            self.rows = self._read()
+        self.existing = len(self.rows)          # rows read from the file
+        self._fd = None
+        self._size = 0
+        self._dirty = False
         self._last_flush = time.monotonic()
+        if self.provenance is not None and not self.parquet and not exists and not overwrite:
+            from .study_files import write_sidecar
+            write_sidecar(self.path, self.provenance)       # before the table has a row
 
     # --- reading -----------------------------------------------------------------------------
+    def _check_provenance(self) -> None:
+        from .study_files import PARQUET_KEY, difference, loads, read_sidecar
+        if self.parquet:
+            pa = _pyarrow()
+            try:
+                meta = pa.parquet.read_schema(self.path).metadata or {}
+            except Exception as exc:  # noqa: BLE001
+                raise RegshockError(f"cannot read '{self.path}' to resume the sweep: {exc}") from None
+            old = loads(meta.get(PARQUET_KEY))
+        else:
+            old = read_sidecar(self.path)
+        why = difference(self.path, old, self.provenance)
+        if why:
+            raise RegshockError(why)
+
     def _read(self) -> list[dict]:
         if self.parquet:
             pa = _pyarrow()
@@ -63,65 +104,146 @@ class SweepTable:
                 raise RegshockError(f"cannot read '{self.path}' to resume the sweep: {exc}") from None
             self._check_header(table.column_names)
             return table.to_pylist()
-        self._drop_partial_line()
-        with open(self.path, newline="") as fh:
-            reader = csv.reader(fh)
-            header = next(reader, None)
-            if header is None:
-                return []
-            self._check_header(header)
-            return [{c: _parse(v, c) for c, v in zip(header, line)} for line in reader if len(line) == len(header)]
+        try:
+            self._drop_partial_line()
+            with open(self.path, newline="", encoding="utf-8") as fh:
+                reader = csv.reader(fh)
+                header = next(reader, None)
+                if header is None:
+                    return []
+                self._check_header(header)
+                return [{c: _parse(v, c) for c, v in zip(header, line)} for line in reader if len(line) == len(header)]
+        except OSError as exc:
+            raise RegshockError(f"cannot resume '{self.path}': {exc.strerror}") from None
+        except (UnicodeDecodeError, csv.Error):
+            raise RegshockError(f"cannot resume '{self.path}': it is not a CSV file of a sweep") from None
 
     def _check_header(self, header: Sequence[str]) -> None:
         if list(header) != self.columns:
             raise RegshockError(f"'{self.path}' holds another study (columns {', '.join(header)}); give another "
-                                f"--out or delete it to start again")
+                                f"--out or --overwrite to start again")
 
     def _drop_partial_line(self) -> None:
-        """A run killed while writing may leave half a row: cut it off."""
-        with open(self.path, "rb+") as fh:
+        """A run killed while writing may leave half a row: cut it off (a file that is
+        complete is only read, so a read-only one of a finished study can be read)."""
+        with open(self.path, "rb") as fh:
             data = fh.read()
-            if data and not data.endswith(b"\n"):
+        if data and not data.endswith(b"\n"):
+            with open(self.path, "rb+") as fh:
                 fh.truncate(data.rfind(b"\n") + 1)
+
+    def writable(self) -> None:
+        """RegshockError (one line) now, before anything is computed, when rows cannot be added."""
+        if self.overwrite or self.parquet or not os.path.exists(self.path):
+            return
+        try:
+            os.close(os.open(self.path, os.O_WRONLY | os.O_APPEND))
+        except OSError as exc:
+            raise RegshockError(f"cannot add rows to '{self.path}': {exc.strerror}; its {self.existing} rows are "
+                                f"unchanged (make it writable, or give another --out)") from None
 
     # --- writing -----------------------------------------------------------------------------
     def add(self, row: Mapping) -> None:
-        """Record one finished row (written to disk at once for CSV)."""
+        """Record one finished row (written to disk at once for CSV, unless overwriting)."""
         row = {c: row.get(c, "") for c in self.columns}
         self.rows.append(row)
+        self._dirty = True
+        if self.overwrite:
+            return
         if self.parquet:
             if time.monotonic() - self._last_flush > PARQUET_EVERY:
                 self._write_parquet(self.rows)
             return
-        if self._fh is None:
-            new = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
-            self._fh = open(self.path, "a", newline="")
-            if new:
-                csv.writer(self._fh).writerow([spreadsheet_safe(c) for c in self.columns])
-        csv.writer(self._fh).writerow([_cell(row[c]) for c in self.columns])
-        self._fh.flush()
+        if self._fd is None:
+            self._open()
+        self._append([_cell(row[c]) for c in self.columns], len(self.rows) - 1)
+
+    def _open(self) -> None:
+        try:
+            self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+            self._size = os.fstat(self._fd).st_size
+        except OSError as exc:
+            raise self._fault(exc, len(self.rows) - 1) from None
+        if self._size == 0:
+            self._append([spreadsheet_safe(c) for c in self.columns], 0)
+
+    def _append(self, cells: Sequence[str], complete: int) -> None:
+        """One line, whole or not at all: a failed write is cut back to the last complete row."""
+        buf = io.StringIO()
+        csv.writer(buf).writerow(cells)
+        data = buf.getvalue().encode("utf-8")
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(self._fd, view):]
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                os.ftruncate(self._fd, self._size)
+            raise self._fault(exc, complete) from None
+        self._size += len(data)
+
+    def _fault(self, exc: OSError, complete: int) -> RegshockError:
+        hint = {errno.ENOSPC: "free some space", errno.EDQUOT: "free some space",
+                errno.EFBIG: "raise the file size limit (ulimit -f)", errno.EACCES: "make it writable",
+                errno.EPERM: "make it writable", errno.EROFS: "make it writable"}.get(exc.errno, "fix that")
+        return RegshockError(f"cannot write '{self.path}': {exc.strerror or exc}; its {complete} complete rows are "
+                             f"kept: {hint} and rerun the same command to resume")
 
     def close(self, ordered: Sequence[Mapping] | None = None) -> None:
-        """Finish: rewrite in `ordered` order when given (a complete run), else keep what is there."""
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
-        rows = list(ordered) if ordered is not None else self.rows
+        """Finish: rewrite in `ordered` order when given (a complete run), else keep what is there
+        (overwriting: the old file is left as it was)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+        if ordered is None:
+            if self.parquet and not self.overwrite and self._dirty:
+                self._write_parquet(self.rows)
+            return
+        rows = list(ordered)
+        if not self.overwrite and not self._dirty and _same_rows(rows, self.rows):
+            return                              # nothing new, already in order: the file is left alone
+        if self.overwrite and not self.parquet and self.provenance is not None:
+            from .study_files import remove_sidecar
+            remove_sidecar(self.path)           # the old table is never left beside the new sidecar
         if self.parquet:
             self._write_parquet(rows)
-        elif ordered is not None:
-            with atomic_output(self.path, ".csv") as tmp, open(tmp, "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow([spreadsheet_safe(c) for c in self.columns])
-                for r in rows:
-                    w.writerow([_cell(r.get(c, "")) for c in self.columns])
+        else:
+            try:
+                with atomic_output(self.path, ".csv") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+                    w = csv.writer(fh)
+                    w.writerow([spreadsheet_safe(c) for c in self.columns])
+                    for r in rows:
+                        w.writerow([_cell(r.get(c, "")) for c in self.columns])
+            except RegshockError as exc:
+                kept = "the old file is unchanged" if self.overwrite else \
+                    f"its {len(self.rows)} rows are kept in the order they finished"
+                raise RegshockError(f"{exc.message}; {kept}: rerun the same command to finish") from None
+        if self.overwrite and not self.parquet and self.provenance is not None:
+            from .study_files import write_sidecar
+            write_sidecar(self.path, self.provenance)
 
     def _write_parquet(self, rows: Sequence[Mapping]) -> None:
         pa = _pyarrow()
         data = {c: [r.get(c) for r in rows] for c in self.columns}
+        table = pa.table(data)
+        if self.provenance is not None:
+            from .study_files import PARQUET_KEY, dumps
+            table = table.replace_schema_metadata({**(table.schema.metadata or {}), PARQUET_KEY: dumps(self.provenance)})
         with atomic_output(self.path, ".parquet") as tmp:
-            pa.parquet.write_table(pa.table(data), tmp)
+            pa.parquet.write_table(table, tmp)
         self._last_flush = time.monotonic()
+
+
+def _same_rows(a: Sequence[Mapping], b: Sequence[Mapping]) -> bool:
+    """Equal rows in equal order (nan equal to nan)."""
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b):
+        for k in set(x) | set(y):
+            u, v = x.get(k), y.get(k)
+            if u != v and not (isinstance(u, float) and isinstance(v, float) and math.isnan(u) and math.isnan(v)):
+                return False
+    return True
 
 
 def _pyarrow():
