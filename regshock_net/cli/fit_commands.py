@@ -81,7 +81,9 @@ def cmd_fit(args) -> int:
         from ..io.records import plot_fit
         plot_fit(result, plot)
     if args.json:
-        print(json.dumps(result.to_json(), default=float))
+        doc = result.to_json()
+        doc["provenance"] = fit_provenance(args, nl, params, quantities, start)
+        print(json.dumps(doc, default=float))
     else:
         _print_fit(result)
     if not result.converged:
@@ -90,6 +92,21 @@ def cmd_fit(args) -> int:
               file=sys.stderr)
         return 1
     return 0
+
+
+def fit_provenance(args, nl, params, quantities, start) -> dict:
+    """What a fit's JSON comes from (io.study_files): the netlist's sha256 and those of the
+    files it read, the record's, --set, the fit's options and the engine version."""
+    from ..io.study_files import FORMAT, engine_version, file_sha256, netlist_record
+    from ..io.yaml_reader import read_text_file
+    from .common import parse_overrides
+    return {"format": FORMAT, "kind": "fit",
+            "netlist": netlist_record(args.file, read_text_file(args.file, what="netlist"), nl.files),
+            "record": {"path": args.data, "sha256": file_sha256(args.data)},
+            "overrides": parse_overrides(args.set), "params": params, "quantities": quantities, "start": start,
+            "inputs": _pairs(args.input, "--input"), "harmonics": args.harmonics,
+            "bounds": {k: list(v) for k, v in _bounds(args.bound).items()},
+            "max_evaluations": args.max_evaluations, "engine": engine_version()}
 
 
 def _print_fit(result) -> None:
@@ -121,7 +138,9 @@ def _fourier(args) -> int:
     res = fourier_fit(record, args.fourier, f, displacement=args.displacement, velocity_amplitude=V,
                       velocity_phase=phase)
     if args.json:
-        print(json.dumps(res.to_json(), default=float))
+        doc = res.to_json()
+        doc["provenance"] = fit_provenance(args, nl, [], None, "fourier")
+        print(json.dumps(doc, default=float))
     else:
         print(f"{nl.network.name}: Fourier fundamental of {args.fourier} at {res.frequency:g} Hz over "
               f"{res.periods} period(s), velocity amplitude {res.velocity_amplitude:.6g} m/s")

@@ -75,11 +75,13 @@ class Design:
         return netlist_text(_netlist_name(self.spec.name), self._description(), self.spec.vehicle, self.spec.road,
                             self.chosen.values, linear)
 
-    def write_netlist(self, path: str | Path, linear: bool = False) -> None:
-        """Write the netlist atomically (no partial file on failure)."""
+    def write_netlist(self, path: str | Path, linear: bool = False, provenance: Mapping | None = None) -> None:
+        """Write the netlist atomically (no partial file on failure); `provenance` (io.study_files)
+        as its first line, a comment."""
         from ..io.files import atomic_output
+        from ..io.study_files import header_line
         with atomic_output(path, suffix=".yaml") as tmp:
-            Path(tmp).write_text(self.netlist(linear))
+            Path(tmp).write_text((header_line(provenance) if provenance is not None else "") + self.netlist(linear))
 
     def _description(self) -> str:
         p = self.predicted

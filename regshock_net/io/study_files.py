@@ -92,15 +92,16 @@ def _list(items) -> str:
     return ", ".join(str(i) for i in items) or "none"
 
 
-def difference(path: str, old: Mapping | None, new: Mapping) -> str | None:
+def difference(path: str, old: Mapping | None, new: Mapping, where: str | None = None) -> str | None:
     """One line saying how the study in `path` (provenance `old`) differs from `new`, ending
-    with what to do; None when they are the same study."""
+    with what to do; None when they are the same study. `where`: where its record would be
+    (default: the sidecar of a CSV, the metadata of a Parquet file)."""
     def say(what: str) -> str:
         return f"{path} {what}; {ADVICE}"
     if not isinstance(old, Mapping) or old.get("format") != FORMAT:
-        return say("has no provenance record of a regshock study" +
-                   (f" ({sidecar_path(path)} is missing)" if not _is_parquet(path) else " in its metadata")
-                   + ": it may hold another study")
+        where = where or (f"{sidecar_path(path)} is missing" if not _is_parquet(path) else "in its metadata")
+        return say(f"has no provenance record of a regshock {new.get('kind') or 'study'} ({where}): it may hold "
+                   f"something else")
     if old.get("kind") != new.get("kind"):
         return say(f"holds the output of `regshock {old.get('kind')}`, not of `regshock {new.get('kind')}`")
     if list(old.get("swept") or []) != list(new.get("swept") or []):
@@ -126,7 +127,8 @@ def difference(path: str, old: Mapping | None, new: Mapping) -> str | None:
     for key, what in (("spec", "spec"), ("catalogue", "catalogue"), ("record", "record")):
         o, n = (old.get(key) or {}).get("sha256"), (new.get(key) or {}).get("sha256")
         if o != n:
-            return say(f"holds the output of another {what} ({(new.get(key) or {}).get('path')} has changed)")
+            return say(f"holds the output of another {what} (not that of {(new.get(key) or {}).get('path')} as it "
+                       f"is now)")
     op, np_ = old.get("parameters") or {}, new.get("parameters") or {}
     for name in list(np_) + [n for n in op if n not in np_]:
         if op.get(name) != np_.get(name) and not _same_number(op.get(name), np_.get(name)):
@@ -136,7 +138,8 @@ def difference(path: str, old: Mapping | None, new: Mapping) -> str | None:
     for key in sorted((set(old) | set(new)) - {"format", "kind", "swept", "metrics", "analysis", "netlist", "spec",
                                                 "catalogue", "record", "parameters", "overrides", "engine"}):
         if old.get(key) != new.get(key):
-            return say(f"holds a study with {key} {old.get(key)!r:.60}, not {new.get(key)!r:.60}")
+            return say(f"holds a {new.get('kind') or 'study'} with {key} {old.get(key)!r:.60}, not "
+                       f"{new.get(key)!r:.60}")
     if old.get("engine") != new.get("engine"):
         return say(f"was computed by regshock_net {old.get('engine')}, not by this {new.get('engine')}")
     return None
@@ -254,3 +257,35 @@ def _holder(fd: int) -> str:
         text = os.pread(fd, 32, 0).decode().strip()
         return str(int(text)) if text else ""
     return ""
+
+
+# --- result files that are not tables: the design netlist ---------------------------------------
+
+HEADER = "# regshock provenance: "
+
+
+def header_line(provenance: Mapping) -> str:
+    """The first line of a YAML result file (a comment): its provenance as one line of JSON."""
+    return HEADER + json.dumps(provenance, sort_keys=False) + "\n"
+
+
+def read_header(path: str | os.PathLike) -> dict | None:
+    """The provenance of a file's first line (``header_line``), or None."""
+    try:
+        with open(path, "rb") as fh:
+            first = fh.readline(1 << 16)
+    except OSError:
+        return None
+    text = first.decode("utf-8", "replace")
+    return loads(text[len(HEADER):].encode()) if text.startswith(HEADER) else None
+
+
+def check_replaceable(path: str | os.PathLike, provenance: Mapping, overwrite: bool) -> None:
+    """RegshockError (one line) when `path` exists and holds another result than `provenance`
+    (its first line), unless `overwrite`."""
+    path = os.fspath(path)
+    if overwrite or not os.path.exists(path):
+        return
+    why = difference(path, read_header(path), provenance, where=f"no '{HEADER.strip()}' first line")
+    if why:
+        raise RegshockError(why)

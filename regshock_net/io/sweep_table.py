@@ -215,6 +215,8 @@ class SweepTable:
                     for r in rows:
                         w.writerow([_cell(r.get(c, "")) for c in self.columns])
             except RegshockError as exc:
+                if not self._dirty:
+                    return              # only to sort rows all there (a read-only file): left as it is
                 kept = "the old file is unchanged" if self.overwrite else \
                     f"its {len(self.rows)} rows are kept in the order they finished"
                 raise RegshockError(f"{exc.message}; {kept}: rerun the same command to finish") from None
