@@ -60,9 +60,7 @@ class Netlist:
     # road, initial value or analysis): they reach only element values, which a Model binds, so
     # ``Model(network, {name: value})`` is the netlist loaded with that value
     element_only: frozenset[str] = frozenset()
-    # the include and table files the reader read (resolved paths, in order): with the netlist's
-    # own text, what a study's provenance hashes (io.study_files)
-    files: tuple[str, ...] = ()
+    files: tuple[str, ...] = ()         # include and table files read (resolved): hashed by io.study_files
 
 
 def load_netlist(path: str | os.PathLike, overrides: Mapping[str, float | str] | None = None, *,
