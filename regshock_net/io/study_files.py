@@ -101,7 +101,7 @@ def difference(path: str, old: Mapping | None, new: Mapping, where: str | None =
     if not isinstance(old, Mapping) or old.get("format") != FORMAT:
         where = where or (f"{sidecar_path(path)} is missing" if not _is_parquet(path) else "in its metadata")
         return say(f"has no provenance record of a regshock {new.get('kind') or 'study'} ({where}): it may hold "
-                   f"something else")
+                   f"another study")
     if old.get("kind") != new.get("kind"):
         return say(f"holds the output of `regshock {old.get('kind')}`, not of `regshock {new.get('kind')}`")
     if list(old.get("swept") or []) != list(new.get("swept") or []):
