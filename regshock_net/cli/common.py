@@ -113,8 +113,9 @@ def output_path(text: str | None, flag: str, args: argparse.Namespace,
     return text
 
 
-def _check_kind(flag: str, text: str, suffixes: Sequence[str]) -> None:
-    """One of the suffixes the option writes; not a device, pipe, socket or read-only file."""
+def _check_kind(flag: str, text: str, suffixes: Sequence[str], read_only_ok: bool = False) -> None:
+    """One of the suffixes the option writes; not a device, pipe, socket or (unless
+    `read_only_ok`: a finished study is read, not written) a read-only file."""
     import os
     import stat
     suffix = os.path.splitext(text)[1]
@@ -124,7 +125,7 @@ def _check_kind(flag: str, text: str, suffixes: Sequence[str]) -> None:
     if os.path.exists(text):
         if not stat.S_ISREG(os.stat(text).st_mode):
             raise UsageError(f"{flag} {text}: is not a regular file (a device, pipe or socket); give a file name")
-        if not os.access(text, os.W_OK):
+        if not read_only_ok and not os.access(text, os.W_OK):
             raise UsageError(f"{flag} {text}: the file is read-only; make it writable or give another name")
 
 
@@ -195,7 +196,8 @@ def check_outputs(args: argparse.Namespace, outputs: Sequence[tuple[str, str | N
                                  f"own name")
         seen.append((flag, path, me))
     for flag, path in outputs:
-        _check_kind(flag, path, getattr(args, "_suffixes", {}).get(flag, (".csv",)))
+        _check_kind(flag, path, getattr(args, "_suffixes", {}).get(flag, (".csv",)),
+                    flag in getattr(args, "_read_only_ok", ()))
     missing = []
     for flag, path in outputs:
         folder = os.path.dirname(os.path.abspath(path))

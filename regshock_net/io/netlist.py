@@ -123,7 +123,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], al
     check_values(net, path)
     apply_road(ctx, road, net)
     return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read,
-                   tuple(ctx.files))
+                   tuple(str(f) for f in ctx.files))
 
 
 def check_values(net: Network, path: str, overrides: Mapping[str, float] | None = None) -> None:

@@ -327,11 +327,16 @@ def test_the_file_size_limit_is_one_line(work, argv, name):
     before = snapshot(work)
     done = _limited(argv, 20_000, work)
     assert done.returncode == 1, done.stderr
-    assert one_line(done.stderr) == (f"error: cannot write '{name}': the file is larger than the file-size limit "
-                                     f"(ulimit -f) or the file system allows; raise the limit or write elsewhere")
+    line = (f"error: cannot write '{name}': the file is larger than the file-size limit "
+            f"(ulimit -f) or the file system allows; raise the limit or write elsewhere")
+    if argv[0] == "sweep":              # a study also says what it kept
+        assert one_line(done.stderr).startswith(line + "; its ") and "complete rows are kept" in done.stderr
+    else:
+        assert one_line(done.stderr) == line
     after = snapshot(work)
-    if argv[0] == "sweep":              # the finished rows stay, to resume from
+    if argv[0] == "sweep":              # the finished rows stay, with what they hold, to resume from
         assert after.pop(name).startswith(b"c_e,")
+        assert b'"kind": "sweep"' in after.pop(name + ".meta.json")
     assert after == before
     assert not [p for p in os.listdir(work) if p.startswith(".tmp-")]
 
