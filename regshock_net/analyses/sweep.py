@@ -9,12 +9,26 @@ are grouped: the points (``StudyPoints``), the metrics (``StudyMetrics``) and wh
 (``Execution``). ``evaluate_point`` makes every row: the point's values, the metrics, "status"
 ("ok"|"error") and "error" (a message); a point that fails gives an error row and the study
 goes on. Workers keep their factory, so what it caches (reduced modes) lasts the study.
+
+Stopping: an exception in the caller while rows are coming in (KeyboardInterrupt for Ctrl-C,
+the command line's SIGTERM) stops the study's workers before it goes on: local workers are
+terminated, Dask tasks cancelled and a LocalCluster closed. Local workers also die with their
+parent: on Linux each asks for SIGKILL when the process that started it dies (prctl
+PR_SET_PDEATHSIG), elsewhere a thread watches its parent. A Dask scheduler must answer a
+handshake within ``Execution.timeout`` (10 s by default), and a scheduler or worker lost
+during the study is a ``ClusterLost`` (one line, the rows so far are the caller's).
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 import os
+import re
+import signal
+import sys
+import threading
+import time
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator, Mapping, Sequence
 
@@ -173,17 +187,44 @@ class StudyMetrics:
 
 
 EXECUTORS = ("serial", "local", "dask")
+SCHEDULER_TIMEOUT = 10.0        # s: a Dask scheduler answers its handshake within this, or is refused
+_ADDRESS = re.compile(r"(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):([0-9]{1,5})")
+
+
+class ClusterLost(AnalysisError):
+    """The workers of a study stopped answering: the Dask scheduler at `address` (never
+    reached, or lost during the study), or a worker process that died. The rows that finished
+    before are the caller's (a resumable study has them in its file)."""
+
+    def __init__(self, address: str, message: str):
+        self.address = address
+        super().__init__(message)
+
+
+def check_scheduler_address(address) -> str:
+    """A Dask scheduler's address, [tcp|tls|ws|wss|ucx://]HOST:PORT; AnalysisError otherwise
+    (an empty address is not a local run)."""
+    if not isinstance(address, str) or not address.strip():
+        raise AnalysisError(f"the Dask scheduler's address is tcp://HOST:PORT, got {address!r} (--dask local "
+                            f"runs a local cluster)")
+    m = _ADDRESS.fullmatch(address.strip())
+    if m is None or not 1 <= int(m.group(3)) <= 65535:
+        raise AnalysisError(f"the Dask scheduler's address is tcp://HOST:PORT (a port from 1 to 65535), got "
+                            f"{address!r:.80}")
+    return address.strip()
 
 
 @dataclass(frozen=True)
 class Execution:
     """Where the points run: "serial" (this process), "local" (worker processes) or "dask" (a
-    LocalCluster of `workers` processes, or the cluster at `scheduler`); `workers` default all
-    cores; `progress(row)` as each row finishes (in this process)."""
+    LocalCluster of `workers` processes, or the cluster at `scheduler`, tcp://HOST:PORT); `workers`
+    default all cores; `progress(row)` as each row finishes (in this process); `timeout` [s]: how
+    long a Dask scheduler may take to answer (its handshake, and reconnecting when lost)."""
     executor: str = "local"
     workers: int | None = None
     scheduler: str | None = None
     progress: Callable[[dict], None] | None = None
+    timeout: float = SCHEDULER_TIMEOUT
 
     def __post_init__(self):
         if self.executor not in EXECUTORS:
@@ -194,6 +235,11 @@ class Execution:
         if self.scheduler is not None and (self.executor != "dask" or not isinstance(self.scheduler, str)):
             raise AnalysisError(f"scheduler= is the address of a Dask cluster (with executor='dask'), got "
                                 f"{self.scheduler!r} with executor={self.executor!r}")
+        if self.scheduler is not None:
+            object.__setattr__(self, "scheduler", check_scheduler_address(self.scheduler))
+        if not _finite(self.timeout) or not 0 < self.timeout <= 3600:
+            raise AnalysisError(f"the scheduler timeout is a number of seconds above 0 and at most 3600, got "
+                                f"{self.timeout!r}")
         if self.progress is not None and not callable(self.progress):
             raise AnalysisError(f"progress must be a function of a row, got {self.progress!r}")
 
@@ -239,10 +285,12 @@ def run_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics,
     names = points.names
     order = {point_key(p, names): i for i, p in enumerate(points.points)}
     rows = []
-    for row in run_points(_Rows(model_for, metrics), points.points, execution):
-        rows.append(row)
-        if execution.progress:
-            execution.progress(row)
+    # closed at once when the caller stops (Ctrl-C, SIGTERM, an error): that stops the workers
+    with contextlib.closing(run_points(_Rows(model_for, metrics), points.points, execution)) as finished:
+        for row in finished:
+            rows.append(row)
+            if execution.progress:
+                execution.progress(row)
     return sorted(rows, key=lambda r: order.get(point_key(r, names), len(order)))
 
 
@@ -261,8 +309,34 @@ class _Rows:
 _WORKER: dict = {}
 
 
-def _init_worker(rows: _Rows) -> None:
+def _init_worker(rows: _Rows, parent: int) -> None:
+    """A local worker: it leaves Ctrl-C to its parent (which stops it), dies on SIGTERM, and
+    dies with its parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)       # Ctrl-C reaches the whole process group
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)      # forked: not the command's handler
+    _die_with_parent(parent)
     _WORKER["rows"] = rows
+
+
+def _die_with_parent(parent: int) -> None:
+    """SIGKILL when the parent dies: prctl(PR_SET_PDEATHSIG) on Linux, else a thread that
+    watches the parent's pid; and exit now if the parent died before this was set."""
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0          # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent:
+        os._exit(1)
+    if not armed:
+        def watch():
+            while os.getppid() == parent:
+                time.sleep(1.0)
+            os._exit(1)
+        threading.Thread(target=watch, name="regshock-parent-watch", daemon=True).start()
 
 
 def _evaluate_in_worker(points: Sequence[Mapping[str, float]]) -> list[dict]:
@@ -300,53 +374,134 @@ def run_points(rows: _Rows, points: Sequence[Mapping[str, float]], execution: Ex
     elif execution.executor == "local":
         yield from _run_processes(rows, points, workers)
     else:
-        yield from _run_dask(rows, points, workers, execution.scheduler)
+        yield from _run_dask(rows, points, workers, execution.scheduler, execution.timeout)
 
 
 def _run_processes(rows: _Rows, points, workers: int) -> Iterator[dict]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
     # fork: the workers inherit the factory and what it holds (nothing to pickle)
     ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    with ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx,
-                             initializer=_init_worker, initargs=(rows,)) as pool:
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx,
+                               initializer=_init_worker, initargs=(rows, os.getpid()))
+    try:
         futures = [pool.submit(_evaluate_in_worker, chunk) for chunk in _chunks(points, workers)]
+        for f in as_completed(futures):
+            yield from f.result()
+    except BrokenProcessPool as exc:
+        _stop_pool(pool)
+        raise ClusterLost("local", f"a worker process died ({exc or 'killed'})") from None
+    except BaseException:           # the caller stopped (GeneratorExit, Ctrl-C, SIGTERM) or failed
+        _stop_pool(pool)
+        raise
+    pool.shutdown()
+
+
+def _stop_pool(pool, grace: float = 5.0) -> None:
+    """Terminate the pool's workers now (not after their tasks) and wait for them to go."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for p in processes:
+        with contextlib.suppress(Exception):
+            p.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    from multiprocessing.connection import wait
+    pending = [p.sentinel for p in processes]
+    deadline = time.monotonic() + grace
+    while pending and time.monotonic() < deadline:
+        ready = wait(pending, timeout=max(0.0, deadline - time.monotonic()))
+        pending = [s for s in pending if s not in ready]
+    for p in processes:
+        if p.sentinel in pending:
+            with contextlib.suppress(Exception):
+                p.kill()
+
+
+def _handshake(address: str, timeout: float) -> None:
+    """Ask the scheduler at `address` who it is, within `timeout` s (distributed's Client waits
+    for a handshake without a timeout); OSError or TimeoutError otherwise. In a thread of its
+    own, so it runs whether or not this thread has an event loop (Jupyter)."""
+    import asyncio
+    from concurrent.futures import ThreadPoolExecutor
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await connect(address, timeout=timeout)
         try:
-            for f in as_completed(futures):
-                yield from f.result()
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+            await comm.write({"op": "identity", "reply": True})
+            await comm.read()
+        finally:
+            comm.abort()
+
+    with ThreadPoolExecutor(1) as one:
+        one.submit(asyncio.run, asyncio.wait_for(ask(), timeout)).result()
 
 
-def _run_dask(rows: _Rows, points, workers: int, scheduler: str | None) -> Iterator[dict]:
+def _run_dask(rows: _Rows, points, workers: int, scheduler: str | None,
+              timeout: float = SCHEDULER_TIMEOUT) -> Iterator[dict]:
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise AnalysisError("--dask/--scheduler need dask.distributed: pip install 'regshock_net[dask]'") from None
-    cluster = None
+    import asyncio
+    import logging
+    from concurrent.futures import CancelledError
+    try:
+        from distributed import KilledWorker
+    except ImportError:                 # older distributed
+        from distributed.scheduler import KilledWorker
+    # a lost scheduler: CommClosedError (an OSError), FutureCancelledError (a CancelledError) once
+    # the client gives up reconnecting, TimeoutError
+    lost = (OSError, CancelledError, asyncio.TimeoutError, TimeoutError)
+    log = logging.getLogger("distributed")
+    level = log.level
+    log.setLevel(logging.CRITICAL + 1)      # its reconnect errors and tracebacks: the one line is ours
+    cluster = client = None
     try:
         if scheduler:
-            client = Client(scheduler, timeout="10s")
+            try:
+                _handshake(scheduler, timeout)
+                client = Client(scheduler, timeout=timeout)
+            except lost as exc:
+                raise ClusterLost(scheduler, f"the Dask scheduler at {scheduler} did not answer within {timeout:g} s "
+                                             f"({_why(exc)})") from None
         else:
-            import logging
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.ERROR)
             client = Client(cluster)
-    except OSError as exc:
-        raise AnalysisError(f"cannot reach the Dask scheduler {scheduler or '(local)'}: {exc}") from None
-    try:
-        shared = client.scatter(rows, broadcast=True)
-        chunks = _chunks(points, workers)
-        futures = client.map(_evaluate_on_dask, [shared] * len(chunks), chunks, pure=False)
+        address = scheduler or cluster.scheduler_address
+        futures = []
         try:
+            try:
+                shared = client.scatter(rows, broadcast=True)
+            except (asyncio.TimeoutError, TimeoutError) as exc:
+                if "no valid workers" not in str(exc).lower():
+                    raise
+                raise ClusterLost(address, f"the Dask cluster at {address} has no workers (none joined within "
+                                           f"{timeout:g} s)") from None
+            chunks = _chunks(points, workers)
+            futures = client.map(_evaluate_on_dask, [shared] * len(chunks), chunks, pure=False)
             for f in as_completed(futures):
                 yield from f.result()
+        except KilledWorker as exc:
+            raise ClusterLost(address, f"Dask workers kept dying on a task of the study ({_why(exc)})") from None
+        except lost as exc:
+            raise ClusterLost(address, f"the Dask scheduler at {address} stopped answering ({_why(exc)})") from None
         except BaseException:
-            client.cancel(futures)
+            with contextlib.suppress(Exception):
+                client.cancel(futures)
             raise
     finally:
-        client.close()
+        if client is not None:
+            with contextlib.suppress(Exception):
+                client.close(timeout=timeout)
         if cluster is not None:
-            cluster.close()
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=timeout)
+        log.setLevel(level)
+
+
+def _why(exc: BaseException) -> str:
+    """An exception in a few words: its type, and its message's first line."""
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0][:160]}" if text else type(exc).__name__
