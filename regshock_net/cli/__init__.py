@@ -1,7 +1,8 @@
 """cli: the `regshock` command line (DESIGN section 8), one module per command group and the
 shared helpers in `common`. The top layer: it may import every layer, and nothing imports it.
 
-Exit codes: 0 success, 1 model or simulation error, 2 usage error. Errors print one line;
+Exit codes: 0 success, 1 model or simulation error, 2 usage error, 130 interrupted (Ctrl-C,
+SIGINT), 143 terminated (SIGTERM; both unwind the same way, ``signals``). Errors print one line;
 ``--debug`` shows the traceback. Output files are written atomically, only on success.
 """
 from __future__ import annotations
@@ -17,6 +18,7 @@ from .design_commands import add_design_commands
 from .fit_commands import add_fit_commands
 from .frequency_commands import add_frequency_commands
 from .model_commands import add_model_commands
+from .signals import exit_code, signal_name, stop_on_signals
 from .road_commands import add_road_commands
 from .study_commands import add_study_commands
 
@@ -47,7 +49,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with stop_on_signals():
+            return int(args.func(args) or 0)
     except UsageError as exc:
         print(f"regshock {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -56,9 +59,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 1
+    except KeyboardInterrupt as exc:   # Ctrl-C or SIGTERM: 130 or 143
+        print(f"regshock {args.command}: interrupted by {signal_name(exc)}", file=sys.stderr)
+        return exit_code(exc)
     except BrokenPipeError:            # output piped into `head`: not an error of ours
         sys.stderr.close()
         return 0

@@ -3,10 +3,12 @@
     regshock sweep FILE (--grid NAME=START:STOP:N[:log] | --grid NAME=v1,v2,... | --list points.csv
                          | --random N --range NAME=LO:HI[:log] [--seed S])
                         [--metric Q]... [--analysis steady_state|transient --t-end T --average-from T0]
-                        [--out results.csv|.parquet] [--workers N] [--dask local | --scheduler tcp://HOST:PORT]
-                        [--plot fig.png]
+                        [--out results.csv|.parquet] [--workers N]
+                        [--dask local | --scheduler tcp://HOST:PORT [--scheduler-timeout S]] [--plot fig.png]
 
-Values are SI numbers. Without --out the rows are printed as CSV.
+Values are SI numbers. Without --out the rows are printed as CSV. Ctrl-C (exit 130) and SIGTERM
+(exit 143) stop the workers, keep the finished rows in --out and say how to resume; a lost
+cluster is one line (exit 1) with the same.
 """
 from __future__ import annotations
 
@@ -90,14 +92,51 @@ def _analysis(args):
                            parse_time(args.average_from, "--average-from"))
 
 
+def _scheduler(args) -> str | None:
+    """--scheduler's address (a usage error when empty or malformed), or None."""
+    if args.scheduler is None:
+        return None
+    from ..analyses.sweep import check_scheduler_address
+    from ..core.errors import AnalysisError
+    try:
+        return check_scheduler_address(args.scheduler)
+    except AnalysisError as exc:
+        raise UsageError(f"--scheduler: {exc.message}") from None
+
+
+def _seconds(text: str) -> float:
+    """argparse type of --scheduler-timeout: seconds, above 0 and at most 3600."""
+    import argparse
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got '{text}'") from None
+    if not (math.isfinite(value) and 0 < value <= 3600):
+        raise argparse.ArgumentTypeError(f"must be above 0 and at most 3600 s, got '{text}'")
+    return value
+
+
+def _saved(done: int, total: int, out) -> str:
+    """What an interrupted or lost study kept, and how to go on."""
+    if out is None and not done:
+        return "no rows were made"
+    if out is None:
+        return f"{done} of {total} points were done and not kept (give --out to keep the rows of a long study)"
+    return f"{done} of {total} rows saved in {out}; rerun the same command to resume"
+
+
 def cmd_sweep(args) -> int:
-    from ..analyses.sweep import Execution, StudyMetrics, StudyPoints, check_study
+    from ..analyses.sweep import SCHEDULER_TIMEOUT, ClusterLost, Execution, StudyMetrics, StudyPoints, check_study
+    from .signals import exit_code, signal_name
     from ..io.sweep_study import models_for, resumable_study
     out = output_path(args.out, "--out", args)
     plot = output_path(args.plot, "--plot", args)
-    if args.dask and args.scheduler:
+    if args.dask and args.scheduler is not None:
         raise UsageError("give --dask local or --scheduler ADDRESS, not both")
-    executor = "dask" if (args.dask or args.scheduler) else "local"
+    scheduler = _scheduler(args)
+    if args.scheduler_timeout is not None and scheduler is None:
+        raise UsageError("--scheduler-timeout goes with --scheduler ADDRESS")
+    executor = "dask" if (args.dask or scheduler) else "local"
     from ..core.limits import check_workers
     check_workers(args.workers, args.force_workers)
     points = StudyPoints(_points(args))
@@ -106,13 +145,18 @@ def cmd_sweep(args) -> int:
                            allow_outside=args.allow_outside)
     metrics = check_study(model_for, points, StudyMetrics(args.metric or ()))     # errors before the progress bar
     bar = _Bar(len(points), args.file)
+    execution = Execution(executor, args.workers, scheduler, bar.update,
+                          args.scheduler_timeout or SCHEDULER_TIMEOUT)
     try:
-        rows = resumable_study(model_for, points, metrics, Execution(executor, args.workers, args.scheduler,
-                                                                     bar.update), out=out, skipped=bar.skip)
-    except KeyboardInterrupt:
+        rows = resumable_study(model_for, points, metrics, execution, out=out, skipped=bar.skip)
+    except KeyboardInterrupt as exc:          # Ctrl-C or SIGTERM: the workers are stopped, the file closed
         bar.close()
-        where = f"; the finished points are in {out}: rerun the same command to finish" if out else ""
-        print(f"regshock sweep: interrupted after {bar.done} of {len(points)} points{where}", file=sys.stderr)
+        print(f"regshock sweep: interrupted by {signal_name(exc)}; {_saved(bar.done, len(points), out)}",
+              file=sys.stderr)
+        return exit_code(exc)
+    except ClusterLost as exc:
+        bar.close()
+        print(f"error: {exc}; {_saved(bar.done, len(points), out)}", file=sys.stderr)
         return 1
     bar.close()
     metrics = list(metrics.names)
@@ -185,6 +229,9 @@ def add_study_commands(sub) -> None:
     s.add_argument("--force-workers", action="store_true", help="allow more --workers than CPUs")
     s.add_argument("--dask", choices=["local"], help="run on a dask.distributed LocalCluster")
     s.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask cluster")
+    s.add_argument("--scheduler-timeout", type=_seconds, metavar="S",
+                   help="seconds the scheduler has to answer, at the start and after a lost connection "
+                        "(default 10)")
     s.add_argument("--plot", help="a PNG: metrics over one or two swept parameters (and power against "
                                   "weighted acceleration with its Pareto front, when both are metrics)")
     s.set_defaults(func=cmd_sweep)

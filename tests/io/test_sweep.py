@@ -182,7 +182,7 @@ def test_ctrl_c_leaves_a_valid_file_and_a_rerun_finishes_it(tmp_path):
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 1 and "interrupted" in err and "rerun" in err
+    assert proc.returncode == 130 and "interrupted" in err and "rerun" in err      # 128 + SIGINT
     partial = list(csv.DictReader(out.read_text().splitlines()))
     assert 3 <= len(partial) < 40 and all(r["status"] == "ok" for r in partial)
     done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
