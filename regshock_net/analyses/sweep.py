@@ -453,9 +453,12 @@ def _run_dask(rows: _Rows, points, workers: int, scheduler: str | None,
     # a lost scheduler: CommClosedError (an OSError), FutureCancelledError (a CancelledError) once
     # the client gives up reconnecting, TimeoutError
     lost = (OSError, CancelledError, asyncio.TimeoutError, TimeoutError)
-    log = logging.getLogger("distributed")
-    level = log.level
-    log.setLevel(logging.CRITICAL + 1)      # its reconnect errors and tracebacks: the one line is ours
+    # its reconnect errors and tracebacks are silenced for the study: the one line is ours
+    quiet = [logging.getLogger(n) for n in ["distributed", *logging.root.manager.loggerDict]
+             if n == "distributed" or n.startswith("distributed.")]
+    was = [log.disabled for log in quiet]
+    for log in quiet:
+        log.disabled = True
     cluster = client = None
     try:
         if scheduler:
@@ -498,10 +501,13 @@ def _run_dask(rows: _Rows, points, workers: int, scheduler: str | None,
         if cluster is not None:
             with contextlib.suppress(Exception):
                 cluster.close(timeout=timeout)
-        log.setLevel(level)
+        for log, disabled in zip(quiet, was):
+            log.disabled = disabled
 
 
 def _why(exc: BaseException) -> str:
     """An exception in a few words: its type, and its message's first line."""
     text = str(exc).strip().splitlines()
+    if text and "for reason: " in text[0]:          # a cancelled future: its key says nothing
+        text = [text[0].split("for reason: ", 1)[1].rstrip(".")]
     return f"{type(exc).__name__}: {text[0][:160]}" if text else type(exc).__name__
