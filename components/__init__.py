@@ -6,11 +6,12 @@ from .linear import (AngularVelocitySource, Capacitor, CurrentSource, Damper, Di
 from .transducers import DcMachine, Gear, LeadScrew, LinearMachine, TwoPort
 from .switches import CoulombFriction, Diode, RotationalFriction, SpragClutch
 from .macros import BridgeRectifier, DcGenerator, Mmr
-from .contacts import EndStop, RotationalEndStop
+from .contacts import Backlash, EndStop, RotationalBacklash, RotationalEndStop, TyreContact
 
 __all__ = ["AngularVelocitySource", "Capacitor", "CurrentSource", "Damper", "DisplacementSource",
            "ForceSource", "Inductor", "Inertia", "Inerter", "Mass", "Resistor", "RotationalDamper",
            "RotationalInerter", "Spring", "TorqueSource", "TorsionalSpring", "VelocitySource",
            "VoltageSource", "DcMachine", "Gear", "LeadScrew", "LinearMachine", "TwoPort",
            "CoulombFriction", "Diode", "RotationalFriction", "SpragClutch", "BridgeRectifier",
-           "DcGenerator", "Mmr", "EndStop", "RotationalEndStop"]
+           "DcGenerator", "Mmr", "EndStop", "RotationalEndStop", "Backlash", "RotationalBacklash",
+           "TyreContact"]

@@ -156,6 +156,9 @@ class Element:
                                 f"[{', '.join(self.terminals)}], got {len(self.nodes)}", element=self.name)
         known = {p.name for p in self.params}
         unknown = sorted(set(values) - known)
+        refused = [m for m in map(self.refused_parameter, unknown) if m]
+        if refused:
+            raise ParameterError(refused[0], element=self.name)
         if unknown:
             raise ParameterError(f"{self.type_name} has no parameter {', '.join(unknown)} "
                                  f"(it takes {', '.join(sorted(known)) or 'none'})", element=self.name)
@@ -179,6 +182,12 @@ class Element:
             raise ParameterError(f"{self.type_name} takes no waveform", element=self.name)
         self.waveform = waveform
         self.line: int | None = None     # netlist line, for messages
+
+    @classmethod
+    def refused_parameter(cls, name: str) -> str | None:
+        """Why parameter `name`, which this element does not take, is refused by name (a
+        feature not yet available), or None: an unknown parameter."""
+        return None
 
     # --- symbols -------------------------------------------------------------------------
     @cached_property

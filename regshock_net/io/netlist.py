@@ -353,7 +353,7 @@ def build_element(ctx: Context, item: Any, scope: str, symbols: Mapping[str, sp.
         for key, value in fields.items():
             if key not in declared:
                 hint = difflib.get_close_matches(str(key), list(declared), 1)
-                raise ctx.error(ParameterError, f"{typ} has no parameter '{key}'"
+                raise ctx.error(ParameterError, cls.refused_parameter(key) or f"{typ} has no parameter '{key}'"
                                 f"{f' (did you mean {hint[0]!r}?)' if hint else ''}; it takes "
                                 f"{', '.join(declared) or 'none'}", item, key, element=name)
             try:

@@ -118,6 +118,48 @@ class _Carry:
     names: list[str]
     rows: np.ndarray          # (dependent, dim)
     terms: np.ndarray         # (dependent, dim)
+    rest: np.ndarray | None = None          # states a contact's displacements fix (LinearLaw.rest)
+    rest_q: np.ndarray | None = None        # (rested, nodes): their value over q ...
+    rest_c: np.ndarray | None = None        # ... plus this constant
+
+
+def _rests(model: Model, key: ModeKey, states) -> tuple:
+    """(positions in x, rows over q, constants) of the states of mode `key` whose values the
+    displacements fix: a contact spring's (x_a - x_b - L) / coef (``Switch.rests``)."""
+    mode, pos, rows, const = dict(key), [], [], []
+    fixed: dict[str, tuple] = {}
+    for name in mode:
+        el = model.element_of[name]
+        for branch, (scale, level) in el.rests(mode[name], model.numeric_params[name]).items():
+            fixed[branch] = (el.nodes, scale, level)
+    for j, b in enumerate(states):
+        if b.name in fixed:
+            nodes, scale, level = fixed[b.name]
+            row = np.zeros(len(model.nodes))
+            for node, sign in zip(nodes[:2], (1.0, -1.0)):
+                if node in model.node_index:
+                    row[model.node_index[node]] += sign * scale
+            pos.append(j)
+            rows.append(row)
+            const.append(-scale * level)
+    return np.array(pos, dtype=int), np.array(rows).reshape(len(pos), len(model.nodes)), np.array(const)
+
+
+def rested(model: Model, key: ModeKey) -> set[str]:
+    """The stores of mode `key` that the displacements fix (not carried: never a jump)."""
+    carry = _carry(model, key)
+    states = model.augmented(key).system.states
+    return {states[j].name for j in carry.rest.tolist()}
+
+
+def with_rests(model: Model, key: ModeKey, z: np.ndarray) -> np.ndarray:
+    """z with the states that the displacements fix in mode `key` set from z's q part."""
+    carry = _carry(model, key)
+    if carry.rest.size:
+        aug = model.augmented(key)
+        z = z.copy()
+        z[carry.rest] = carry.rest_q @ z[aug.qs] + carry.rest_c
+    return z
 
 
 def _carry(model: Model, key: ModeKey) -> _Carry:
@@ -143,7 +185,8 @@ def _carry(model: Model, key: ModeKey) -> _Carry:
         shape = (0, aug.dim)
         cache[key] = _Carry(source, np.array(dep, dtype=int), names,
                             np.array(rows) if rows else np.zeros(shape),
-                            np.array(terms) if terms else np.zeros(shape))
+                            np.array(terms) if terms else np.zeros(shape),
+                            *_rests(model, key, aug.system.states))
     return cache[key]
 
 
@@ -158,6 +201,8 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     carry = _carry(model, key)
     values, rates = before.stores, before.rates
     z = np.concatenate([values[carry.source], before.q, before.xi])
+    if carry.rest.size:                   # a contact spring: from the displacements, not carried
+        z[carry.rest] = carry.rest_q @ before.q + carry.rest_c
     if not carry.names:
         return z, []
     absz = np.abs(z)

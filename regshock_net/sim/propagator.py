@@ -424,8 +424,9 @@ def eigen_decomposition(B: np.ndarray, max_cond: float, residual: float = 1e-13
         Vinv = np.linalg.inv(V)
     except np.linalg.LinAlgError:
         return None
-    if norm_v * np.linalg.norm(Vinv, 1) > max_cond:
-        return None
+    with np.errstate(over="ignore"):            # a defective B (a Jordan block): Vinv overflows
+        if norm_v * np.linalg.norm(Vinv, 1) > max_cond:
+            return None
     if np.linalg.norm(B @ V - V * lam, 1) > residual * max(np.linalg.norm(B, 1) * norm_v, 1e-300):
         return None
     return lam, V, Vinv

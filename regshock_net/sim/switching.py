@@ -19,7 +19,7 @@ from ..core.errors import SimulationError, TopologyError
 from .interaction import switch_clusters
 from .event_location import EventLocator
 from .flux_impulse import flow_store_jumps, switch_flux
-from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance
+from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance, with_rests
 from .model import Model, ModeKey
 
 MAX_ENUMERATION = 4096   # the enumeration fallback (degenerate pivoting) stops here
@@ -95,9 +95,10 @@ class SwitchingLogic:
                 r = g.const * one
                 terms = np.abs(r)
                 c: dict[int, float] = {}
-                if g.flow:
-                    fr = aug.output(f"{sw.name}.flow") if sw.name in aug.system.by_name else np.zeros(aug.dim)
-                    ft = aug.output_terms(f"{sw.name}.flow") if sw.name in aug.system.by_name else np.zeros(aug.dim)
+                if g.flow:                        # the element's total flow: the sum of its branches
+                    mine = [b.name for b in aug.system.branches if b.element == sw.name]
+                    fr = sum((aug.output(f"{n}.flow") for n in mine), np.zeros(aug.dim))
+                    ft = sum((aug.output_terms(f"{n}.flow") for n in mine), np.zeros(aug.dim))
                     r = r + g.flow * fr
                     terms = terms + abs(g.flow) * np.maximum(np.abs(fr), ft)
                 if g.gap:                         # displacement of the terminals since the start
@@ -266,7 +267,7 @@ class SwitchingLogic:
                     q: np.ndarray, t: float, flux: bool) -> tuple[ModeKey, np.ndarray]:
         jump_key = self._impulse_mode(rest, clusters, stores, xi, q, flux)
         x = self.model.consistent_state(jump_key, stores, xi)
-        z_j = np.concatenate([x, q, xi])
+        z_j = with_rests(self.model, jump_key, np.concatenate([x, q, xi]))
         # with the rates of J: the start is an instant like any event, known within the time
         # tolerance (a period map's end lands within 1e-14 s of an engagement: its stores are
         # then that close to the lock, but slip at the rate J gives them)
@@ -309,7 +310,7 @@ class SwitchingLogic:
         except TopologyError:
             return members[0], None
         x, impulses, potentials = self.model.consistent_jump(key, stores, xi)
-        z = np.concatenate([x, q, xi])          # node positions: gaps
+        z = with_rests(self.model, key, np.concatenate([x, q, xi]))      # node positions: gaps
         after = self.model.store_values(key, z)
         reach = float(np.abs(potentials).max(initial=0.0))
         momentum = sum(abs(self.model.coef(energy_coefficient(b))) * (abs(stores.get(b.name, 0.0)) + abs(v) + reach)

@@ -15,6 +15,7 @@ from ..core.laws import energy_coefficient, fixes, store_quantity, stored
 from ..core.limits import MAX_T_END
 from ..core.errors import SimulationError
 from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, split_quantity_name
+from .mode_selection import rested
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
 from .sine_products import SineProducts
@@ -50,6 +51,9 @@ class Trajectory:
     initial_jump_energy: float
     t_end: float
     breakpoint_jumps: list[tuple[float, float]] = field(default_factory=list)   # (t, stored energy gained) at table breakpoints
+    # (t, switch, energy [J] its own stores lost at an event): a contact spring released while
+    # compressed (Kelvin-Voigt), which that switch absorbed
+    event_losses: list[tuple[float, str, float]] = field(default_factory=list)
     _store_samples: tuple | None = field(default=None, init=False, repr=False, compare=False)  # ``store_samples``
 
     # --- sampling ----------------------------------------------------------------------------
@@ -130,6 +134,9 @@ class Trajectory:
         # a jump at an input table's breakpoint (a velocity step through an inerter) is impulsive:
         # its energy is in the stored change but in no element's power, so the balance sets it apart
         jumps = sum(e for tb, e in self.breakpoint_jumps if t0 < tb <= t1)
+        # a contact released while compressed: its spring's energy leaves the stored total; the
+        # switch's own energy (work done on it) already has it, the balance counts it dissipated
+        dissipated += sum(lost for te, _, lost in self.event_losses if t0 < te <= t1)
         residual = abs(e_in - dissipated - (stored_end - stored_start - jumps))
         # relative to the energy that moved: dissipated, delivered, or the peak stored
         scale = max(abs(dissipated), abs(e_in), float(np.max(np.abs(stored))), 1e-300)
@@ -169,8 +176,9 @@ class Trajectory:
             if not el.switching:
                 raise KeyError(f"'{name}' names no quantity: a two-port has '{base}.port1.{what}' and "
                                f"'{base}.port2.{what}'")
-            if what == "flow":
-                return np.zeros(aug.dim)
+            if what == "flow":                    # the sum of its branches (parallel laws)
+                return sum((aug.output(f"{b.name}.flow") for b in aug.system.branches if b.element == base),
+                           np.zeros(aug.dim))
             a, b = (aug.output(n) if n != GROUND else np.zeros(aug.dim) for n in el.nodes)
             return a - b
         return aug.output(name)
@@ -396,11 +404,14 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
     key, z = logic.start(before, xi, continuing=mode)
-    jump = model.stored_energy(model.store_values(key, z)) - model.stored_energy(before)
+    after = model.store_values(key, z)          # a contact spring's value at rest is no jump
+    fixed = {n: after[n] for n in rested(model, key)}
+    jump = model.stored_energy(after) - model.stored_energy({**before, **fixed})
     initial_modes = dict(key)
     segments: list[Segment] = []
     events: list[Event] = []
     breakpoint_jumps: list[tuple[float, float]] = []
+    event_losses: list[tuple[float, str, float]] = []
     t = 0.0
     breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
     while t < t_end:
@@ -426,13 +437,27 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
             raise SimulationError(f"the state is no longer finite at t = {t_e:.6g} s (inputs or initial values "
                                   f"too large, or a network that grows without bound)")
         segments.append(Segment(t, t_e, key, z))
+        held = _switch_stored(model, key, z_e)
         key, z, changed = logic.transition(key, z_e, t_e)
+        if held:
+            now = _switch_stored(model, key, z)
+            event_losses += [(t_e, n, e - now[n]) for n, e in held.items() if e != now[n]]
         events += [Event(t_e, name, state) for name, state in changed]
         logic.budget(events, t_e)
         t = t_e
         if progress is not None:
             progress(t)
-    return Trajectory(model, segments, events, initial_modes, jump, t_end, breakpoint_jumps)
+    return Trajectory(model, segments, events, initial_modes, jump, t_end, breakpoint_jumps, event_losses)
+
+
+def _switch_stored(model: Model, key: ModeKey, z: np.ndarray) -> dict[str, float]:
+    """Energy [J] of each switch's own stores (a contact spring) in mode `key` at z."""
+    names = [n for n in model.store_branches if model.element_of[n].switching]
+    if not names:
+        return {}
+    values = model.store_values(key, z)
+    return {n: sum(0.5 * model.coef(b.coef) * values.get(b.name, 0.0) ** 2 for b in model.store_branches[n])
+            for n in names}
 
 
 def _rejump(model: Model, logic: SwitchingLogic, key: ModeKey, z: np.ndarray, t: float):
