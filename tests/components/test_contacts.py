@@ -20,9 +20,11 @@ from regshock_net.core.errors import ParameterError
 RTOL, ATOL = 1e-10, 1e-14
 
 
-def _hybrid(rhs, events, state, y0, t_end):
+def _hybrid(rhs, events, state, y0, t_end, max_step=2e-4):
     """Integrate y' = rhs[state](t, y) from event to event. events[state] is a list of
-    (g(t, y), direction, next(t, y) -> state); returns [(t, new state)] and the final y."""
+    (g(t, y), direction, next(t, y) -> state); returns [(t, new state)] and the final y. Steps
+    are at most `max_step`, so that a short excursion of a guard (a released contact whose force
+    turns compressive again within a few ms) cannot fall inside one step."""
     t, y, out = 0.0, np.asarray(y0, float), []
     while t < t_end:
         evs = []
@@ -31,7 +33,8 @@ def _hybrid(rhs, events, state, y0, t_end):
                 return g(tt, yy)
             ev.terminal, ev.direction = True, direction
             evs.append(ev)
-        sol = solve_ivp(rhs[state], (t, t_end), y, method="DOP853", rtol=RTOL, atol=ATOL, events=evs)
+        sol = solve_ivp(rhs[state], (t, t_end), y, method="DOP853", rtol=RTOL, atol=ATOL, events=evs,
+                        max_step=max_step)
         hit = [(te[0], i) for i, te in enumerate(sol.t_events) if len(te) and te[0] > t]
         if not hit:
             return out, sol.y[:, -1]
@@ -85,11 +88,11 @@ def test_a_damped_end_stop_under_a_periodic_force_matches_its_event_driven_refer
     got = [(e.t, e.state) for e in r.events if e.element == "stop"]
     assert [s for _, s in got] == [s for _, s in ref_events]
     assert len(got) >= 6 and ("released" in [s for _, s in got]) == (c > 0)
-    assert [t for t, _ in got] == pytest.approx([t for t, _ in ref_events], rel=1e-8)
-    assert r.energy("stop") == pytest.approx(y[2], rel=1e-8, abs=1e-10 * F0 * GAP)      # c = 0: lossless
+    assert [t for t, _ in got] == pytest.approx([t for t, _ in ref_events], rel=1e-10)
+    assert r.energy("stop") == pytest.approx(y[2], rel=1e-10, abs=1e-10 * F0 * GAP)      # c = 0: lossless
     if c > 0:
         assert r.energy("stop") > 1e-3 * F0 * GAP
-    assert r.series(["x.x"], times=np.array([t_end]))["x.x"][0] == pytest.approx(y[0], rel=1e-8, abs=1e-12)
+    assert r.series(["x.x"], times=np.array([t_end]))["x.x"][0] == pytest.approx(y[0], rel=1e-10, abs=1e-12)
     assert r.energy_balance_residual < 1e-9
 
 
@@ -154,10 +157,10 @@ def test_rotational_backlash_with_elastic_contacts_matches_its_event_driven_refe
     states = [s for _, s in got]
     assert states == [s for _, s in ref_events]
     assert {"closed", "closed_neg", "released", "released_neg"} <= set(states)
-    assert [t for t, _ in got] == pytest.approx([t for t, _ in ref_events], rel=1e-8)
-    assert r.energy("gear") == pytest.approx(y[4], rel=1e-8)
+    assert [t for t, _ in got] == pytest.approx([t for t, _ in ref_events], rel=1e-10)
+    assert r.energy("gear") == pytest.approx(y[4], rel=1e-10)
     s = r.series(["m.x", "l.x"], times=np.array([t_end]))
-    assert [s["m.x"][0], s["l.x"][0]] == pytest.approx([y[0], y[2]], rel=1e-8)
+    assert [s["m.x"][0], s["l.x"][0]] == pytest.approx([y[0], y[2]], rel=1e-10)
     assert r.energy_balance_residual < 1e-9
 
 
@@ -226,10 +229,10 @@ def test_a_quarter_car_lifts_off_each_cycle_as_its_event_driven_reference(c):
     got = [(e.t, e.state) for e in r.events if e.element == "tyre"]
     assert [s for _, s in got] == [s for _, s in ref_events]
     assert sum(s == "flight" for _, s in got) >= 5
-    assert [t for t, _ in got] == pytest.approx([t for t, _ in ref_events], rel=1e-8)
-    assert r.energy("tyre") == pytest.approx(y[4], rel=1e-8)
+    assert [t for t, _ in got] == pytest.approx([t for t, _ in ref_events], rel=1e-10)
+    assert r.energy("tyre") == pytest.approx(y[4], rel=1e-10)
     s = r.series(["w.x", "b.x"], times=np.array([t_end]))
-    assert [s["w.x"][0], s["b.x"][0]] == pytest.approx([y[0], y[2]], rel=1e-8)
+    assert [s["w.x"][0], s["b.x"][0]] == pytest.approx([y[0], y[2]], rel=1e-10)
     assert r.energy_balance_residual < 1e-9
 
 
