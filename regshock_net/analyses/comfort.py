@@ -24,7 +24,7 @@ state, whose positions are known only up to a constant, about its window mean).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -33,6 +33,8 @@ from ..core.elements import GROUND, ROTATIONAL, TRANSLATIONAL
 from ..core.laws import stored
 from ..core.errors import AnalysisError
 from .exact_signals import Piece, Signal, has_nan, mean, mean_square, peak, power_integrals, signal_cache, window
+from .contact_metrics import (STOP_TYPES, TYRE_TYPES, contacts, element_flow_row, linear_tyre_pull, stop_metrics,
+                              tyre_metrics)
 from .results import Result
 from .weighting import comfort_band, weighting_filter
 
@@ -78,7 +80,7 @@ def _spring_branch(model, element: str):
 
 def _load_element(model, element: str) -> str:
     single = [e.name for e in model.elements if not e.switching and len(model.default_branches(e)) == 1
-              and len(e.nodes) == 2]
+              and len(e.nodes) == 2] + contacts(model, TYRE_TYPES)
     if element not in single:
         raise AnalysisError(f"no one-branch element '{element}' whose flow is a load; such elements: "
                             f"{', '.join(single) or 'none'}")
@@ -250,6 +252,8 @@ def travel_peak(result: Result, element: str) -> float:
 
 def _load(result: Result, element: str) -> Signal:
     name = _load_element(_model(result), element)
+    if name in contacts(result.model, TYRE_TYPES):     # its deviation force: load - preload
+        return _cache(result).rows(lambda aug: element_flow_row(aug, name))
     return _cache(result).rows(lambda aug: aug.output(f"{name}.flow"))
 
 
@@ -313,24 +317,41 @@ class ComfortReport:
     tyre: str | None = None
     load_rms: float | None = None
     load_peak: float | None = None
+    static_load: float | None = None
+    tyre_min_load: float | None = None
+    tyre_pulls: bool | None = None
+    tyre_pull_time: float | None = None
+    tyres: dict = field(default_factory=dict)
+    stops: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
         clean = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v  # noqa: E731
         doc = {k: clean(v) for k, v in asdict(self).items()}
+        for section in ("tyres", "stops"):
+            doc[section] = {n: {k: clean(v) for k, v in m.items()} for n, m in self.__dict__[section].items()}
         doc["window"] = list(self.window)
         return doc
 
 
 def comfort_report(result: Result, node: str, element: str | None = None, tyre: str | None = None,
-                   stroke: float | None = None) -> ComfortReport:
+                   stroke: float | None = None, static_load: float | None = None) -> ComfortReport:
     """All ride comfort metrics of `node` (and the travel of `element`, the load of `tyre`) over
     the result's window. `stroke` is the allowed |travel| from the unstressed position [m, or rad
     for a rotational element]: a peak travel beyond it is flagged (``stroke_exceeded``), not an
-    error, so that a sweep can map where it happens."""
-    units = check_subjects(_model(result), node, element, tyre)
+    error, so that a sweep can map where it happens. ``tyres`` has the metrics of every
+    tyre_contact (only `tyre` when it is one), ``stops`` those of every end stop and backlash
+    (``contact_metrics``). `static_load` [N] is that of a linear `tyre` (a spring, in deviation
+    coordinates): a deviation force below -static_load is flagged (``tyre_pulls``)."""
+    model = _model(result)
+    units = check_subjects(model, node, element, tyre)
     if stroke is not None and (element is None or not (isinstance(stroke, (int, float)) and 0 < stroke < math.inf)):
         raise AnalysisError(f"a stroke limit needs an element for the travel and a finite value > 0 "
                             f"(got element {element!r}, stroke {stroke!r})")
+    tyre_contacts = contacts(model, TYRE_TYPES)
+    if static_load is not None and (tyre is None or tyre in tyre_contacts or not (
+            isinstance(static_load, (int, float)) and 0 < static_load < math.inf)):
+        raise AnalysisError(f"a static load needs a linear tyre element (a tyre_contact has its preload) and a "
+                            f"finite value > 0 (got tyre {tyre!r}, static load {static_load!r})")
     domain = _check_node(_model(result), node)
     step, step_time = _largest_step(accel_steps(result, node))
     rep = ComfortReport(result.model.network.name, result.analysis, window(result), node, dict(units["node"]),
@@ -351,4 +372,13 @@ def comfort_report(result: Result, node: str, element: str | None = None, tyre: 
         rep.tyre = tyre
         rep.units["load"] = units["tyre"]["load"]
         rep.load_rms, rep.load_peak = load_rms(result, tyre), load_peak(result, tyre)
+        if static_load is not None:
+            rep.static_load = float(static_load)
+            rep.tyre_min_load, rep.tyre_pull_time = linear_tyre_pull(result, tyre, static_load)
+            rep.tyre_pulls = rep.tyre_pull_time is not None
+    for name in ([tyre] if tyre in tyre_contacts else tyre_contacts):
+        rep.tyres[name] = tyre_metrics(result, name)
+    for name in contacts(model, STOP_TYPES):
+        rep.stops[name] = {**stop_metrics(result, name, node),
+                           "force_unit": _units(model, list(model.element_of[name].nodes))["load"]}
     return rep

@@ -1,6 +1,7 @@
 """The ride comfort command of `regshock` (issue 11):
 
     regshock comfort FILE --node body [--element suspension] [--tyre tyre] [--stroke 0.1]
+                     [--static-load N]
                      [--set k=v]... [--t-end T] [--average-from T0] [--json]
 
 It runs the netlist's first analysis as `simulate` does (a steady state for periodic inputs
@@ -8,7 +9,11 @@ unless --t-end asks for a transient) and prints, over its window, the node's acc
 and peak, the ISO 2631-1 weighted RMS (Wk, Wd) with the comfort band beside it, the VDV, the
 jerk RMS and peak over the smooth parts and the largest acceleration step at an event; with
 --element the travel of that element (against --stroke, flagged when exceeded), with --tyre
-the dynamic load of that element. --json prints the report as one JSON object.
+the dynamic load of that element (with --static-load, for a linear tyre, flagged where it
+would pull the wheel down); for every tyre_contact (or the --tyre one) the dynamic load
+coefficient, the time in flight and the lift-offs; for every end stop and backlash the contacts,
+the peak force and the node's peak acceleration in contact. --json prints the report as one
+JSON object (sections "tyres" and "stops").
 """
 from __future__ import annotations
 
@@ -35,6 +40,25 @@ def _stroke(text: str | None, unit: str | None) -> float | None:
     return value
 
 
+def _static_load(text: str | None, tyre: str | None, model) -> float | None:
+    """--static-load as a force in N, for a linear --tyre (a tyre_contact has its preload)."""
+    if text is None:
+        return None
+    from ..analyses.contact_metrics import TYRE_TYPES, contacts
+    if tyre is None or tyre in contacts(model, TYRE_TYPES):
+        raise UsageError("--static-load needs --tyre naming a linear tyre (a spring); a tyre_contact's "
+                         "static load is its preload")
+    from ..core.errors import RegshockError
+    from ..core.units import to_si
+    try:
+        value = float(to_si(text, "N"))
+    except RegshockError as exc:
+        raise UsageError(f"--static-load {text}: {exc.message}") from None
+    if not 0 < value < math.inf:
+        raise UsageError(f"--static-load {text}: the static load must be a force > 0")
+    return value
+
+
 def cmd_comfort(args) -> int:
     from ..analyses.comfort import check_subjects, comfort_report
     from ..sim.model import Model
@@ -42,8 +66,9 @@ def cmd_comfort(args) -> int:
     model = Model(nl.network)
     units = check_subjects(model, args.node, args.element, args.tyre)      # before the run
     stroke = _stroke(args.stroke, units["element"]["travel"] if "element" in units else None)
+    static_load = _static_load(args.static_load, args.tyre, model)
     result = run_first_analysis(args, nl, model)
-    report = comfort_report(result, args.node, args.element, args.tyre, stroke)
+    report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load)
     if args.json:
         print(json.dumps(report.to_json(), default=float))
     else:
@@ -86,6 +111,32 @@ def _lines(rep) -> list[str]:
     if rep.tyre is not None:
         row(f"dynamic load RMS ({rep.tyre})", _value(rep.load_rms, u["load"]))
         row(f"dynamic load peak ({rep.tyre})", _value(rep.load_peak, u["load"]))
+        if rep.static_load is not None:
+            row(f"lowest dynamic load ({rep.tyre})", f"{_value(rep.tyre_min_load, u['load'])}   static load "
+                f"{rep.static_load:g} {u['load']}")
+            if rep.tyre_pulls:
+                out.append(f"  WARNING: the tyre would pull the wheel down (dynamic load below -static load at "
+                           f"t = {rep.tyre_pull_time:.8g} s): use tyre_contact")
+    for name, m in rep.tyres.items():
+        times = m["lift_off_times"]
+        first = f", the first at t = {times[0]:.8g} s" if times else ""
+        row(f"static load ({name})", _value(m["static_load"], "N"))
+        row(f"dynamic load RMS ({name})", _value(m["dynamic_load_rms"], "N"))
+        row(f"dynamic load coefficient ({name})", _value(m["dlc"], "").rstrip())
+        row(f"time in flight ({name})", f"{_value(m['flight_time'], 's')} ({m['flight_fraction']:.6g} of the "
+            f"window)")
+        row(f"lift-offs ({name})", f"{m['lift_offs']}{first}")
+    for name, m in rep.stops.items():
+        row(f"contacts ({name})", f"{m['contacts']}, closed {_value(m['contact_time'], 's')}")
+        force = _value(m["peak_force"], m["force_unit"])
+        if m["peak_force_time"] is not None:
+            force += f" at t = {m['peak_force_time']:.8g} s"
+        row(f"peak force ({name})", force)
+        if m["peak_decel"] is not None:
+            decel = _value(m["peak_decel"], u["accel"])
+            if m["peak_decel_time"] is not None:
+                decel += f" at t = {m['peak_decel_time']:.8g} s"
+            row(f"peak |accel| in contact ({name})", decel)
     return out
 
 
@@ -99,6 +150,8 @@ def add_comfort_commands(sub) -> None:
     c.add_argument("--tyre", help="an element whose flow is the dynamic load (the tyre spring)")
     c.add_argument("--stroke", help="allowed |travel| of --element from its unstressed position "
                                     "(e.g. 0.1 or '100 mm'); a peak beyond it is flagged")
+    c.add_argument("--static-load", help="static load of a linear --tyre (a spring), e.g. '2.8 kN': a dynamic "
+                                         "load below -static load is flagged (use tyre_contact)")
     c.add_argument("--t-end", help="end time of a transient (e.g. 10 or '10 s')")
     c.add_argument("--average-from", help="start of the window of a transient")
     c.add_argument("--json", action="store_true", help="print the report as one JSON object")

@@ -1,0 +1,125 @@
+"""Safety metrics of the unilateral contacts (issue 21): tyres that lift off and end stops.
+
+For each ``tyre_contact`` (in deviations from the static equilibrium, its flow is the deviation
+force F = load - preload): the static load is its preload, the dynamic load is F, and the
+dynamic load coefficient DLC = RMS(F) / preload over the window (exact, Van Loan, as every
+comfort RMS). Time in flight counts the ``flight`` and ``released`` states (zero load) from the
+segments of the run; a lift-off is a passage from ``contact`` to either of them.
+
+For each ``end_stop``, ``rotational_end_stop``, ``backlash`` and ``rotational_backlash``: the
+contacts are the passages into a closed state, the peak force the largest |flow| (exact
+extremes of the solution; the flow is zero while open), and the peak deceleration the largest
+|acceleration| of the report's node while that stop is closed.
+
+Events count when their time t is in the window (t0 <= t <= t1, t > 0); in a steady state the
+passage across the period's end (the last segment's mode into the first's) counts as well.
+A linear tyre (a ``spring``) knows no static load in deviation coordinates: given one,
+``linear_tyre_pull`` finds where its deviation force falls below -static load (the tyre would
+pull the wheel down).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .exact_signals import Signal, has_nan, mean_square, peak, signal_cache, window
+from .results import Result
+
+TYRE_TYPES = ("tyre_contact",)
+STOP_TYPES = ("end_stop", "rotational_end_stop", "backlash", "rotational_backlash")
+
+
+def contacts(model, types: tuple[str, ...]) -> list[str]:
+    """Names of the switches of the given element types, in network order."""
+    return [sw.name for sw in model.switches if getattr(sw, "type_name", None) in types]
+
+
+def element_flow_row(aug, element: str) -> np.ndarray:
+    """Row over z of an element's total flow (the sum of its branches in this mode: zero when
+    a switch is open)."""
+    return sum((aug.output(f"{b.name}.flow") for b in aug.system.branches if b.element == element),
+               np.zeros(aug.dim))
+
+
+def _conducting(model, name: str, key) -> bool:
+    return dict(key)[name] in model.element_of[name].conducting_states()
+
+
+def passages(result: Result, name: str, into_conducting: bool) -> list[float]:
+    """Times in the window where switch `name` starts (into_conducting) or stops conducting."""
+    model, segs = result.model, result.trajectory.segments
+    t0, t1 = window(result)
+    pairs = [(prev.key, seg.key, float(seg.t0)) for prev, seg in zip(segs, segs[1:])]
+    if result.analysis == "steady_state" and segs:
+        pairs.append((segs[-1].key, segs[0].key, float(segs[-1].t1)))
+    out = []
+    for before, after, t in pairs:
+        if not (t0 <= t <= t1 and t > 0):
+            continue
+        was, now = _conducting(model, name, before), _conducting(model, name, after)
+        if now != was and now == into_conducting:
+            out.append(t)
+    return out
+
+
+def _sub(sig: Signal, keys: list, keep) -> Signal:
+    return [(p, row) for (p, row), key in zip(sig, keys) if keep(key)]
+
+
+def _peak_at(sig: Signal) -> tuple[float | None, float | None]:
+    if not sig:
+        return None, None
+    if has_nan(sig):
+        return math.nan, None
+    value, at = peak(sig)
+    return value, (at if math.isfinite(at) else None)
+
+
+def tyre_metrics(result: Result, name: str) -> dict:
+    """Static load [N], dynamic load RMS and peak [N], DLC, flight time [s] and fraction,
+    lift-offs and their times [s] of the tyre_contact `name` over the window."""
+    model = result.model
+    cache = signal_cache(result)
+    static = float(model.numeric_params[name]["preload"])
+    sig = cache.rows(lambda aug: element_flow_row(aug, name))
+    rms = math.sqrt(max(mean_square(sig), 0.0))
+    load_peak, load_peak_time = _peak_at(sig)
+    t0, t1 = window(result)
+    flight = sum(p.T for p, key in cache.pieces if not _conducting(model, name, key))
+    lifts = passages(result, name, into_conducting=False)
+    return {"static_load": static, "dynamic_load_rms": rms, "dynamic_load_peak": load_peak,
+            "dynamic_load_peak_time": load_peak_time, "dlc": rms / static, "flight_time": float(flight),
+            "flight_fraction": float(flight / (t1 - t0)), "lift_offs": len(lifts), "lift_off_times": lifts}
+
+
+def stop_metrics(result: Result, name: str, node: str | None) -> dict:
+    """Contacts, contact time [s], peak |force| [N or N m] and its time, and the peak
+    |acceleration| of `node` while the stop is closed (None when it never is) of one stop."""
+    model = result.model
+    cache = signal_cache(result)
+    keys = [key for _, key in cache.pieces]
+    closed = lambda key: _conducting(model, name, key)          # noqa: E731
+    force = _sub(cache.rows(lambda aug: element_flow_row(aug, name)), keys, closed)
+    f_peak, f_time = _peak_at(force)
+    out = {"contacts": len(passages(result, name, into_conducting=True)),
+           "contact_time": float(sum(p.T for p, key in cache.pieces if closed(key))),
+           "peak_force": 0.0 if f_peak is None else f_peak, "peak_force_time": f_time,
+           "peak_decel": None, "peak_decel_time": None}
+    if node is not None:
+        accel = _sub(cache.rows(lambda aug: aug.output(node) @ aug.M), keys, closed)
+        out["peak_decel"], out["peak_decel_time"] = _peak_at(accel)
+    return out
+
+
+def linear_tyre_pull(result: Result, element: str, static_load: float) -> tuple[float, float | None]:
+    """(smallest deviation force [N] of the linear tyre `element` over the window, the time of
+    that minimum when it is below -static_load, else None): exact extremes of the solution."""
+    sig = signal_cache(result).rows(lambda aug: aug.output(f"{element}.flow"))
+    if has_nan(sig):
+        return math.nan, None
+    big, _ = peak(sig)
+    offset = 2.0 * big + static_load                # max |F - offset| = offset - min F
+    far, at = peak(sig, offset)
+    lowest = offset - far
+    return lowest, (at if lowest < -static_load else None)
