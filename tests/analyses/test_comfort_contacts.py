@@ -15,6 +15,7 @@ from scipy.integrate import solve_ivp
 
 import regshock_net as rn
 from regshock_net.analyses.comfort import comfort_report
+from regshock_net.analyses.contact_metrics import contacts, passages, tyre_metrics
 from regshock_net.cli import main
 from regshock_net.components import (Damper, DisplacementSource, EndStop, Inertia, Mass, RotationalBacklash,
                                      RotationalDamper, Spring, TorqueSource, TorsionalSpring, TyreContact)
@@ -156,6 +157,17 @@ def test_on_a_gentle_road_the_tyre_stays_in_contact():
     m = comfort_report(r, "b").tyres["tyre"]
     assert m["lift_offs"] == 0 and m["flight_time"] == 0.0 and m["lift_off_times"] == []
     assert m["dlc"] == pytest.approx(r.rms("tyre.flow") / PRELOAD, rel=1e-12) and m["dlc"] < 1
+
+
+def test_the_contact_metrics_module_finds_the_tyre_and_its_passages():
+    """analyses.contact_metrics on its own: the tyre is found by its type, its lift-offs are the
+    passages out of contact, and its metrics are the report's."""
+    r = rn.simulate(quarter_car(), t_end=T_END)
+    assert contacts(r.model, ("tyre_contact",)) == ["tyre"]
+    lifts = passages(r, "tyre", into_conducting=False)
+    _, count = flight_from_events(reference_tyre_events(CT, T_END), 0.0, T_END)
+    assert len(lifts) == count
+    assert tyre_metrics(r, "tyre") == comfort_report(r, "b").tyres["tyre"]
 
 
 # --- the bump stop --------------------------------------------------------------------------
