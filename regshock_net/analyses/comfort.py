@@ -328,7 +328,7 @@ class ComfortReport:
         clean = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v  # noqa: E731
         doc = {k: clean(v) for k, v in asdict(self).items()}
         for section in ("tyres", "stops"):
-            doc[section] = {n: {k: clean(v) for k, v in m.items()} for n, m in self.__dict__[section].items()}
+            doc[section] = {n: {k: clean(v) for k, v in m.items()} for n, m in getattr(self, section).items()}
         doc["window"] = list(self.window)
         return doc
 
