@@ -214,14 +214,14 @@ def main(argv=None) -> dict:
     aug = model.augmented(key)
 
     def warm_setup():
-        aug._expm.clear()              # no cached exponentials from the previous repeat
+        aug.propagator._expm.clear()   # no cached exponentials from the previous repeat
 
     t_warm, res_w = best_of(lambda: rn.simulate(model, T_END, average_from=T_AVG), R, setup=warm_setup)
     assert res_w.mean_power("damper") == p_rs
     steps = breakdown(R)
     # Van Loan steps of the 1 s window, as second_moment counts them (1-norm of the balanced
     # matrix B = D^-1 M D); the 1-norm of M itself is printed for scale
-    bal_norm = float(np.linalg.norm(aug.balanced[0], 1))
+    bal_norm = float(np.linalg.norm(aug.propagator.balanced[0], 1))
     raw_norm = float(np.linalg.norm(aug.M, 1))
     n_steps = max(1, int(np.ceil((T_END - T_AVG) * bal_norm / 0.5)))
 
