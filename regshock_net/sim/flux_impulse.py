@@ -11,6 +11,7 @@ from typing import Mapping
 
 import numpy as np
 
+from ..core.laws import energy_coefficient, stored
 from .flux_balance import across_row, flux_laws
 from .model import Model, ModeKey
 
@@ -21,8 +22,8 @@ def flow_store_jumps(model: Model, key: ModeKey, before: Mapping[str, float], af
     of the flow stores' size, judged in energy, C (x+ - x-)^2 > rel^2 sum C (x-^2 + x+^2), so
     that rounding left in a store the cut-set fixes at zero (1e-17 beside currents of 1 A)
     does not read as a jump, whatever the stores' units."""
-    _, branches, rates = flux_laws(model.system(key), model.node_index, model.coef)
-    stores = [(b, -rate, before.get(b.name, 0.0), after.get(b.name, 0.0)) for b, rate in zip(branches, rates)]
+    stores = [(b, model.coef(energy_coefficient(b)), before.get(b.name, 0.0), after.get(b.name, 0.0))
+              for b in model.system(key).branches if stored(b) == "flow"]
     energy = sum(abs(c) * (x0 * x0 + x1 * x1) for _, c, x0, x1 in stores)
     return {b.name: c * (x1 - x0) for b, c, x0, x1 in stores
             if abs(c) * (x1 - x0) ** 2 > rel * rel * energy}

@@ -104,10 +104,16 @@ class LaplaceLaw:
     source: Any = 0
 
 
+def _exact(value: Any) -> Any:
+    """A law coefficient as an exact sympy number (the table's 0, 1, -1 are Python ints, and
+    1 / 1 in Python would be the float 1.0); coefficients of the branch's coef are sympy already."""
+    return sp.Integer(value) if isinstance(value, int) else value
+
+
 def laplace_stamp(b: Branch, s: Any) -> LaplaceLaw:
     """The law of `b` with d/dt -> s."""
     t = _terms(b)
-    t = type(t)(*(sp.sympify(v) for v in (t.across, t.flow, t.across_rate, t.flow_rate, t.signal)))
+    t = type(t)(*(_exact(v) for v in (t.across, t.flow, t.across_rate, t.flow_rate, t.signal)))
     on_u = t.across + s * t.across_rate
     on_f = t.flow + s * t.flow_rate
     if on_u != 0 and on_f != 0:
