@@ -19,12 +19,19 @@ opens when that force reaches zero and closes again when the force would turn co
   ``flight`` the load is 0, a deviation force -preload; it lands when x_road - x_wheel returns to
   -preload/k.
 
-Rigid contacts (``restitution``) are not yet available: a netlist that gives one is refused.
+Rigid contacts: an end stop or a backlash given ``restitution`` e in [0, 1] instead of k (and no
+c) is rigid. Closed, it holds the terminals together (u = 0) while it pushes (f >= 0) and opens
+when that force reaches zero; closing at a nonzero speed is an impact (``regshock_net.sim.impacts``):
+the network's impulse balance decides the impulse, Newton's law the relative velocity after it
+(reversed, times e). With e = 0, or once impacts accumulate, it stays closed while it pushes.
 """
 from __future__ import annotations
 
+from typing import Any, Mapping
+
 from regshock_net.core.elements import ROTATIONAL, TRANSLATIONAL, Kind, Param, register
-from regshock_net.core.switch import FlowLaw, Guard, LinearLaw, Open, Switch, SwitchState
+from regshock_net.core.errors import ParameterError
+from regshock_net.core.switch import AcrossLaw, FlowLaw, Guard, LinearLaw, Open, Switch, SwitchState
 
 
 def _spring(rest: tuple) -> LinearLaw:
@@ -36,15 +43,8 @@ _KV = (("gap", "k"), ("across", "c"), ("level", "k"))      # -(k p + c p'): coef
 
 
 class Elastic(Switch):
-    """Base of the elastic contacts: refuses a rigid contact's `restitution` by name."""
+    """Base of the elastic contacts."""
     terminals = ("a", "b")
-
-    @classmethod
-    def refused_parameter(cls, name: str) -> str | None:
-        if name == "restitution":
-            return (f"{cls.type_name}: rigid contacts (restitution) are not yet available; give an elastic "
-                    "contact's stiffness k (and damping c)")
-        return None
 
 
 class ElasticStop(Elastic):
@@ -99,43 +99,124 @@ class TyreContact(Elastic):
               SwitchState("flight", FlowLaw(-1.0), (Guard(gap=-1.0, level=-1.0, per=_PRE),), ("contact",)))
 
 
+class Rigid(Switch):
+    """Base of the rigid contacts: closed holds u = 0 while the force pushes; Newton's
+    coefficient `restitution` e in [0, 1] at an impact."""
+    terminals = ("a", "b")
+
+    def restitution(self, numeric: Mapping[str, float]) -> float | None:
+        return float(numeric["restitution"])
+
+    def validate(self, env) -> dict[str, float]:
+        vals = super().validate(env)
+        if not vals["restitution"] <= 1.0:
+            raise ParameterError(f"parameter restitution = {vals['restitution']:g} is out of range; it must be in "
+                                 "[0, 1]", element=self.name)
+        return vals
+
+
+_HOLD = AcrossLaw(level_scale=0.0)
+
+
+class RigidStop(Rigid):
+    """One-sided rigid stop [a, b]: open (gap - (x_a - x_b) >= 0) or closed (u = 0, f >= 0)."""
+    level, rest = "gap", "open"
+    states = (SwitchState("open", Open(), (Guard(gap=-1.0, level=1.0),), ("closed",)),
+              SwitchState("closed", _HOLD, (Guard(flow=1.0),), ("open",), conducting=True))
+
+
+class RigidBacklash(Rigid):
+    """Rigid backlash [a, b]: free while |x_a - x_b| < play/2, a rigid contact at either side."""
+    level, rest = "play", "free"
+    states = (SwitchState("free", Open(), (Guard(gap=-1.0, level=0.5), Guard(gap=1.0, level=0.5)),
+                          ("closed", "closed_neg")),
+              SwitchState("closed", _HOLD, (Guard(flow=1.0),), ("free",), conducting=True),
+              SwitchState("closed_neg", _HOLD, (Guard(flow=-1.0),), ("free",), conducting=True))
+
+
+_E = Param("restitution", "1", "nonnegative", doc="Newton's coefficient of restitution e in [0, 1] (rigid)")
+
+
+class Contact(Switch):
+    """A registered contact type: elastic (k, optional c) or rigid (restitution), chosen by the
+    parameters given; ``params`` lists both kinds' for the readers, each variant its own."""
+    variants: tuple[type[Switch], ...] | None = None      # (elastic, rigid); None on the variants
+
+    def __new__(cls, *args: Any, **values: Any):
+        if getattr(cls, "variants", None) is None:      # a variant (or an unpickling): itself
+            return super().__new__(cls)
+        name = args[0] if args else values.get("name", "?")
+        rigid, k, c = (values.get(p) is not None for p in ("restitution", "k", "c"))
+        if rigid and (k or c):
+            raise ParameterError(f"{cls.type_name}: give k (and c) for an elastic contact or restitution for a "
+                                 "rigid one, not both", element=str(name))
+        if not rigid and not k:
+            raise ParameterError(f"{cls.type_name} needs k [{cls.param_unit('k')}] (an elastic contact) or "
+                                 "restitution (a rigid one)", element=str(name))
+        variant = cls.variants[1 if rigid else 0]
+        return super().__new__(variant)
+
+    @classmethod
+    def param_unit(cls, name: str) -> str:
+        return next(p.unit for p in cls.params if p.name == name)
+
+
+def _variants(cls: type[Contact], elastic: type[Switch], rigid: type[Switch]) -> type[Contact]:
+    """Register `cls` with its elastic and rigid variants (subclasses carrying their own params)."""
+    level = cls.params[0]
+    kinds = {"elastic": (elastic, (level,) + cls.params[1:3]), "rigid": (rigid, (level, _E))}
+    made = []
+    for word, (base, params) in kinds.items():
+        name = f"{word.capitalize()}{cls.__name__}"
+        made.append(type(name, (cls, base), {"params": params, "variants": None, "__doc__": cls.__doc__,
+                                             "__module__": cls.__module__, "__qualname__": name}))
+        globals()[name] = made[-1]                 # importable by name: variants pickle
+    cls.variants = tuple(made)
+    cls.params = cls.params[:3] + (_E,)
+    return register(cls)
+
+
 def _params(k: str, c: str, level: Param) -> tuple[Param, ...]:
     return (level, Param("k", k), Param("c", c, "nonnegative", default=0.0))
 
 
-@register
-class EndStop(ElasticStop):
-    """Elastic end stop [a, b]: gap [m] >= 0, stiffness k [N/m] > 0, damping c [N s/m] >= 0 (0).
-    Kelvin-Voigt unilateral: force max(0, k p + c p') while p = x_a - x_b - gap > 0, else 0;
-    states open, closed, released (rigid stops, `restitution`, are not yet available)."""
+class EndStop(Contact):
+    """End stop [a, b]: gap [m] >= 0. Elastic: stiffness k [N/m] > 0, damping c [N s/m] >= 0 (0),
+    Kelvin-Voigt unilateral: force max(0, k p + c p') while p = x_a - x_b - gap > 0, else 0; states
+    open, closed, released. Rigid: restitution e in [0, 1] (no k, no c); states open, closed,
+    impacts by Newton's law."""
     type_name = "end_stop"
     domains = (TRANSLATIONAL, TRANSLATIONAL)
     params = _params("N/m", "N*s/m", Param("gap", "m", "nonnegative"))
 
 
-@register
-class RotationalEndStop(ElasticStop):
-    """Elastic rotational end stop [a, b]: gap [rad] >= 0, stiffness k [N m/rad] > 0, damping c
-    [N m s/rad] >= 0 (0); as end_stop in rad."""
+class RotationalEndStop(Contact):
+    """Rotational end stop [a, b]: gap [rad] >= 0; elastic k [N m/rad] > 0, damping c [N m s/rad]
+    >= 0 (0), or rigid restitution e in [0, 1]; as end_stop in rad."""
     type_name = "rotational_end_stop"
     domains = (ROTATIONAL, ROTATIONAL)
     params = _params("N*m/rad", "N*m*s/rad", Param("gap", "rad", "nonnegative"))
 
 
-@register
-class Backlash(ElasticBacklash):
-    """Backlash [a, b]: free play play [m] > 0 centred at the start, elastic (Kelvin-Voigt)
-    contacts k [N/m] > 0, damping c [N s/m] >= 0 (0) at x_a - x_b = +-play/2; states free, closed,
-    released, closed_neg, released_neg."""
+class Backlash(Contact):
+    """Backlash [a, b]: free play play [m] > 0 centred at the start; at x_a - x_b = +-play/2 an
+    elastic (Kelvin-Voigt) contact k [N/m] > 0, damping c [N s/m] >= 0 (0), states free, closed,
+    released, closed_neg, released_neg; or a rigid one, restitution e in [0, 1], states free,
+    closed, closed_neg."""
     type_name = "backlash"
     domains = (TRANSLATIONAL, TRANSLATIONAL)
     params = _params("N/m", "N*s/m", Param("play", "m"))
 
 
-@register
-class RotationalBacklash(ElasticBacklash):
-    """Rotational backlash [a, b]: play [rad] > 0 centred at the start, k [N m/rad] > 0, damping c
-    [N m s/rad] >= 0 (0) at +-play/2."""
+class RotationalBacklash(Contact):
+    """Rotational backlash [a, b]: play [rad] > 0 centred at the start; elastic k [N m/rad] > 0,
+    damping c [N m s/rad] >= 0 (0), or rigid restitution e in [0, 1]; at +-play/2."""
     type_name = "rotational_backlash"
     domains = (ROTATIONAL, ROTATIONAL)
     params = _params("N*m/rad", "N*m*s/rad", Param("play", "rad"))
+
+
+for _cls, _elastic, _rigid in ((EndStop, ElasticStop, RigidStop), (RotationalEndStop, ElasticStop, RigidStop),
+                               (Backlash, ElasticBacklash, RigidBacklash),
+                               (RotationalBacklash, ElasticBacklash, RigidBacklash)):
+    _variants(_cls, _elastic, _rigid)

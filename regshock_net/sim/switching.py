@@ -19,6 +19,7 @@ from ..core.errors import SimulationError, TopologyError
 from .interaction import switch_clusters
 from .event_location import EventLocator
 from .flux_impulse import flow_store_jumps, switch_flux
+from .impacts import ImpactLog, closing_contacts, impact
 from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance, with_rests
 from .model import Model, ModeKey
 
@@ -65,6 +66,7 @@ class SwitchingLogic:
         self._member_lists: dict[int, list[str]] = {}
         self._store_sets: dict[int, set[str]] = {}
         self._all_names, self._all_stores = frozenset(self.names), frozenset(model.store_names)
+        self.rigid = any(sw.restitution(model.numeric_params[sw.name]) is not None for sw in model.switches)
 
     # --- guards --------------------------------------------------------------------------------
     def guards(self, key: ModeKey) -> GuardSet:
@@ -334,7 +336,23 @@ class SwitchingLogic:
                     return name, broken
             elif name in gap_sign:
                 return name, gap_sign[name]
+            elif el.restitution(self.model.numeric_params[name]) is not None:
+                closing = self._closing_guard(el, state[name], aug, z, potentials, ZERO * reach + 1e-300)
+                if closing is not None:           # a rigid contact at its gap left closing: an impact
+                    return name, closing
         return self._flux_violation(key, members, state, stores, after) if flux else None
+
+    def _closing_guard(self, el, state: str, aug, z: np.ndarray, potentials: np.ndarray, tol: float) -> int | None:
+        """The gap guard of an open rigid contact that is at zero with the relative velocity
+        after a jump (node `potentials`) still closing it beyond `tol`, or None."""
+        sides = [(n, s) for n, s in zip(el.nodes[:2], (1.0, -1.0)) if n != GROUND]
+        u = sum(s * float(potentials[self.model.node_index[n]]) for n, s in sides)
+        x = sum(s * float(z[aug.qs.start + self.model.node_index[n]]) for n, s in sides)
+        for number, g in enumerate(el.guards(state, self.model.numeric_params[el.name])):
+            at_gap = abs(g.gap * x + g.const) <= 1e-7 * (abs(g.gap * x) + abs(g.const)) + 1e-300
+            if g.gap and at_gap and g.gap * u < -tol:
+                return number
+        return None
 
     def _flux_violation(self, key: ModeKey, members: list[str], state: dict[str, str],
                         stores: Mapping[str, float], after: Mapping[str, float]) -> tuple[str, int] | None:
@@ -353,15 +371,30 @@ class SwitchingLogic:
                     return name, number
         return None
 
-    def transition(self, key: ModeKey, z: np.ndarray, t: float):
+    def impulse_mode(self, key: ModeKey, closing: Mapping[str, int], stores: Mapping[str, float],
+                     xi: np.ndarray, q: np.ndarray) -> ModeKey:
+        """The jump mode of an impact: the impulse-level LCP from mode `key`, the `closing`
+        contacts ({switch: its broken guard}) tried closed first."""
+        state = dict(key)
+        for name, guard in closing.items():
+            state[name] = self.model.element_of[name].pivot(state[name], guard)
+        return self._impulse_mode(state, sorted({self.clusters.of_switch[n] for n in closing}), stores, xi, q)
+
+    def transition(self, key: ModeKey, z: np.ndarray, t: float, impacts: ImpactLog | None = None):
         """Next mode at an event: the LCP over the clusters that have switches at their
-        boundary, solved by least-index pivoting."""
+        boundary, solved by least-index pivoting; a rigid contact closing at a nonzero speed
+        first makes its impact (``impacts``, recorded in the run's `impacts` log)."""
         gs = self.guards(key)
         aug = self.model.augmented(key)
         kern = self.locator.kernel(key, aug, gs.G)
         vals, rates = kern.G @ z, kern.GM @ z
         tol = 1e-7 * (kern.absG @ np.abs(z)) + 10 * time_tolerance(t) * np.abs(rates) + 1e-300
         boundary = set().union(*[o for o, v, t_ in zip(gs.owners, vals, tol) if abs(v) <= t_]) or set()
+        closing = closing_contacts(self, key, z, boundary) if self.rigid else {}
+        if closing:
+            done = impact(self, key, z, t, closing, ImpactLog() if impacts is None else impacts)
+            if done is not None:
+                return done
         current = dict(key)
         before = self._before(key, z, t)
         clusters = sorted({self.clusters.of_switch[n] for n in boundary})

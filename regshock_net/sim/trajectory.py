@@ -18,6 +18,7 @@ from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, split_quantity_name
 from .mode_selection import rested
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
+from .impacts import Accumulation, ImpactLog
 from .sine_products import SineProducts
 from .switching import SwitchingLogic, switching_logic
 from .threads import small_matrices
@@ -54,6 +55,10 @@ class Trajectory:
     # (t, switch, energy [J] its own stores lost at an event): a contact spring released while
     # compressed (Kelvin-Voigt), which that switch absorbed
     event_losses: list[tuple[float, str, float]] = field(default_factory=list)
+    # (t, element, energy [J] it took in an impact's impulse: a rigid contact's absorbed, an
+    # across source's delivered with the minus sign) and the accumulations of impacts passed
+    impact_energies: list[tuple[float, str, float]] = field(default_factory=list)
+    accumulations: list[Accumulation] = field(default_factory=list)
     _store_samples: tuple | None = field(default=None, init=False, repr=False, compare=False)  # ``store_samples``
 
     # --- sampling ----------------------------------------------------------------------------
@@ -130,13 +135,20 @@ class Trajectory:
             sources += float(np.sum(e[rows.source]))
         stored = self.stored_totals(np.linspace(t0, t1, WINDOW_SAMPLES))
         stored_start, stored_end = stored[0], stored[-1]
-        e_in = -sources
         # a jump at an input table's breakpoint (a velocity step through an inerter) is impulsive:
         # its energy is in the stored change but in no element's power, so the balance sets it apart
         jumps = sum(e for tb, e in self.breakpoint_jumps if t0 < tb <= t1)
         # a contact released while compressed: its spring's energy leaves the stored total; the
         # switch's own energy (work done on it) already has it, the balance counts it dissipated
         dissipated += sum(lost for te, _, lost in self.event_losses if t0 < te <= t1)
+        for te, name, taken in self.impact_energies:      # impulsive powers: in no segment's integral
+            if t0 < te <= t1:
+                energy[name] += taken
+                if self.model.element_of[name].switching:
+                    dissipated += taken
+                else:
+                    sources += taken
+        e_in = -sources
         residual = abs(e_in - dissipated - (stored_end - stored_start - jumps))
         # relative to the energy that moved: dissipated, delivered, or the peak stored
         scale = max(abs(dissipated), abs(e_in), float(np.max(np.abs(stored))), 1e-300)
@@ -412,6 +424,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     events: list[Event] = []
     breakpoint_jumps: list[tuple[float, float]] = []
     event_losses: list[tuple[float, str, float]] = []
+    impacts = ImpactLog()
     t = 0.0
     breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
     while t < t_end:
@@ -438,7 +451,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
                                   f"too large, or a network that grows without bound)")
         segments.append(Segment(t, t_e, key, z))
         held = _switch_stored(model, key, z_e)
-        key, z, changed = logic.transition(key, z_e, t_e)
+        key, z, changed = logic.transition(key, z_e, t_e, impacts)
         if held:
             now = _switch_stored(model, key, z)
             event_losses += [(t_e, n, e - now[n]) for n, e in held.items() if e != now[n]]
@@ -447,7 +460,8 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
         t = t_e
         if progress is not None:
             progress(t)
-    return Trajectory(model, segments, events, initial_modes, jump, t_end, breakpoint_jumps, event_losses)
+    return Trajectory(model, segments, events, initial_modes, jump, t_end, breakpoint_jumps, event_losses,
+                      impacts.energies, impacts.accumulations)
 
 
 def _switch_stored(model: Model, key: ModeKey, z: np.ndarray) -> dict[str, float]:

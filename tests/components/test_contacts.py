@@ -105,17 +105,26 @@ def test_a_closed_damped_stop_reports_the_total_force_of_its_spring_and_damper()
     assert s["stop.flow"][0] > 0
 
 
-def test_a_rigid_stop_is_refused_by_name():
-    with pytest.raises(ParameterError, match="rigid contacts .*not yet available"):
-        EndStop("stop", ["x", "ground"], gap=0.01, restitution=0.5)
-    with pytest.raises(ParameterError, match="rigid contacts .*not yet available"):
-        rn.loads_netlist("""
+def test_a_contact_is_elastic_or_rigid_by_its_parameters():
+    assert type(EndStop("stop", ["x", "ground"], gap=0.01, k=1e4)).__name__ == "ElasticEndStop"
+    assert type(EndStop("stop", ["x", "ground"], gap=0.01, restitution=0.5)).__name__ == "RigidEndStop"
+    with pytest.raises(ParameterError, match="not both"):
+        EndStop("stop", ["x", "ground"], gap=0.01, k=1e4, restitution=0.5)
+    with pytest.raises(ParameterError, match="needs k .* or restitution"):
+        Backlash("play", ["x", "ground"], play=0.01)
+    text = """
 regshock: 1
 name: rigid
 elements:
   - {name: body, type: mass, nodes: [x], m: 1 kg}
-  - {name: stop, type: end_stop, nodes: [x, ground], gap: 1 cm, restitution: 0.5}
-""")
+  - {name: stop, type: end_stop, nodes: [x, ground], gap: 1 cm, restitution: RESTITUTION}
+"""
+    assert rn.loads_netlist(text.replace("RESTITUTION", "0.5")).network.elements["stop"].restitution(
+        {"restitution": 0.5}) == 0.5
+    with pytest.raises(rn.RegshockError, match="restitution = 1.5 is out of range"):
+        rn.simulate(rn.loads_netlist(text.replace("RESTITUTION", "1.5")).network, t_end=0.1)
+    with pytest.raises(rn.RegshockError, match=":6: .*not both"):
+        rn.loads_netlist(text.replace("RESTITUTION", "0.5, k: 1 kN/m"))
 
 
 # --- (ii) rotational backlash with elastic contacts ----------------------------------------------
