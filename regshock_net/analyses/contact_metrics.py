@@ -7,7 +7,9 @@ comfort RMS). Time in flight counts the ``flight`` and ``released`` states (zero
 segments of the run; a lift-off is a passage from ``contact`` to either of them.
 
 For each ``end_stop``, ``rotational_end_stop``, ``backlash`` and ``rotational_backlash``: the
-contacts are the passages into a closed state, the peak force the largest |flow| (exact
+contacts are the passages into a closed state and the impacts that rebound at once (a rigid
+stop), the impacts and the energy they absorbed are counted apart, the peak force is the
+largest |flow| while closed (an impact's impulse is not a force; exact
 extremes of the solution; the flow is zero while open), and the peak deceleration the largest
 |acceleration| of the report's node while that stop is closed.
 
@@ -102,7 +104,11 @@ def stop_metrics(result: Result, name: str, node: str | None) -> dict:
     closed = lambda key: _conducting(model, name, key)          # noqa: E731
     force = _sub(cache.rows(lambda aug: element_flow_row(aug, name)), keys, closed)
     f_peak, f_time = _peak_at(force)
-    out = {"contacts": len(passages(result, name, into_conducting=True)),
+    t0, t1 = window(result)
+    bounces = sum(1 for e in result.trajectory.events if e.element == name and e.state == "impact" and t0 <= e.t <= t1)
+    absorbed = [w for t, el, w, _ in result.trajectory.impact_energies if el == name and t0 <= t <= t1 and t > 0]
+    out = {"contacts": len(passages(result, name, into_conducting=True)) + bounces,
+           "impacts": len(absorbed), "impact_energy": float(sum(absorbed)),
            "contact_time": float(sum(p.T for p, key in cache.pieces if closed(key))),
            "peak_force": 0.0 if f_peak is None else f_peak, "peak_force_time": f_time,
            "peak_decel": None, "peak_decel_time": None}

@@ -184,6 +184,9 @@ class Result:
                "energy_balance_residual": self.energy_balance_residual,
                "initial_jump_energy": self.initial_jump_energy,
                "events": [{"t": e.t, "element": e.element, "state": e.state} for e in self.trajectory.events]}
+        if self.trajectory.accumulations:
+            doc["accumulations"] = [{"element": a.element, "t": a.t, "t_limit": a.t_limit, "skipped_energy": a.skipped}
+                                    for a in self.trajectory.accumulations]
         if self.analysis == "steady_state":
             doc["period"] = self.period
             doc["steady_state_residual"] = self.steady_state_residual

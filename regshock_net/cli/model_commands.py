@@ -90,6 +90,9 @@ def _print_summary(result) -> None:
     if result.model.switches:
         for name, s in result.switch_summary().items():
             print(f"  switch {name}: {s['events']} events, on {100 * s['on_fraction']:.2f} % of the window")
+    for a in result.trajectory.accumulations:
+        print(f"  {a.element}: impacts accumulate at t = {a.t_limit:.10g} s (passed at t = {a.t:.10g} s, "
+              f"{a.skipped:.3g} J of skipped impacts absorbed); closed from there")
     print(f"  energy balance residual: {result.energy_balance_residual:.3e}")
     scale = max((abs(e) for e in result.element_energies().values()), default=0.0)
     if abs(result.initial_jump_energy) > 1e-9 * scale:       # not rounding noise

@@ -9,12 +9,14 @@ nonzero relative speed. At that event, located on the exact solution like any ot
    the plastic one (e = 0), the least-squares solution of the network's impulse balance;
 2. Newton's law fixes only the relative velocity: with one coefficient e for the contacts that
    took the impulse, the impulse is (1 + e) times the plastic one, so every store ends at
-   s- + (1 + e) (s0 - s-) and each contact's closing speed comes out reversed times e;
+   s- + (1 + e) (s0 - s-) and each contact's closing speed comes out reversed times e.
+   Contacts striking at once with different e are grouped by the stores their own plastic jumps
+   move: each group keeps its e; two that move a common store must share one (else refused);
 3. the run continues in the mode consistent with the stores after it (separating for e > 0,
    closed where e = 0 and the contact is pushed);
 4. the energy each element takes in the impulse, P (u- + u+) / 2 with u its across before and
    after (the velocity is affine in the impulse accumulated), is recorded: a contact's is what
-   it absorbs, an across source's what it delivers.
+   it absorbs, an across source's what it delivers (negative); so is each store's change.
 
 An accumulation: a contact that bounces with e > 0 under a pull back toward it (a ball on a
 floor) rebounds with speed w and closing acceleration a, so its next flight is 2 w / a, the
@@ -57,10 +59,11 @@ class Accumulation:
 
 @dataclass
 class ImpactLog:
-    """A run's impacts: (t, element, energy [J] the element takes in the impulse), the
+    """A run's impacts: (t, element, energy [J] the element takes in the impulse, its role:
+    "absorbed" by a contact, "source" for an across source, "stored" a store's change), the
     accumulations passed through, and per contact its current bounce sequence (count of
     impacts, largest rebound height [m or rad])."""
-    energies: list[tuple[float, str, float]] = field(default_factory=list)
+    energies: list[tuple[float, str, float, str]] = field(default_factory=list)
     accumulations: list[Accumulation] = field(default_factory=list)
     bounces: dict[str, tuple[int, float]] = field(default_factory=dict)
 
@@ -101,54 +104,93 @@ def impact(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, t: float, closi
     hit = [n for n in closing if model.element_of[n].holds_across(state[n])]
     if not hit:
         return None
-    e = _restitution(model, hit, t)
+    e = _restitution(logic, hit)                               # {contact: e}
     x0, impulses, potentials = model.consistent_jump(jump_key, before, xi)
     plastic = model.store_values(jump_key, with_rests(model, jump_key, np.concatenate([x0, q, xi])))
+    plastic_by = _struck(logic, key, jump_key, hit, e, before, plastic, xi, q)
     branch = {b.name: b for b in model.system(jump_key).branches}
-    u_before = {n: _across(model, aug, (branch[n].a, branch[n].b), z) for n in impulses}
+    u_before = {n: _across(aug, (branch[n].a, branch[n].b), z) for n in impulses}
     u_plastic = {n: _across_of(model, (branch[n].a, branch[n].b), potentials) for n in impulses}
-    new_key, z_new, scale = _after(logic, key, before, plastic, e, xi, q, t)
-    if e > 0 and len(hit) == 1:
-        passed = _accumulation(logic, log, hit[0], e, new_key, z_new, q, t)
+    scale = _scales(e, plastic_by)
+    new_key, z_new = _after(logic, key, before, plastic, scale, xi, q, t)
+    if len(hit) == 1 and e[hit[0]] > 0:
+        passed = _accumulation(logic, log, hit[0], e[hit[0]], new_key, z_new, q, t)
         if passed is not None:
-            new_key, z_new, scale = _after(logic, key, before, plastic, 0.0, xi, q, t)
-            skipped = _stored(model, before, plastic, e) - _stored(model, before, plastic, 0.0)
+            newton = _stores(before, plastic, scale)
+            e = {n: 0.0 for n in e}
+            scale = _scales(e, plastic_by)
+            new_key, z_new = _after(logic, key, before, plastic, scale, xi, q, t)
+            skipped = model.stored_energy(newton) - model.stored_energy(_stores(before, plastic, scale))
             log.accumulations.append(Accumulation(hit[0], t, t + passed, skipped))
             log.bounces.pop(hit[0], None)
-    for name, p in impulses.items():
-        u_after = u_before[name] + scale * (u_plastic[name] - u_before[name])
-        taken = scale * p * (u_before[name] + u_after) / 2
+    for name, p in impulses.items():                 # a contact's own e, else the largest (one, mostly)
+        k = 1.0 + e.get(branch[name].element, max(e.values()))
+        u_after = u_before[name] + k * (u_plastic[name] - u_before[name])
+        taken = k * p * (u_before[name] + u_after) / 2
+        element = branch[name].element
         if taken and np.isfinite(taken):
-            log.energies.append((t, branch[name].element, float(taken)))
+            log.energies.append((t, element, float(taken), "absorbed" if model.element_of[element].switching
+                                 else "source"))
+    after = model.store_values(new_key, z_new)
+    for element, stores in model.store_branches.items():
+        gained = sum(0.5 * model.coef(b.coef) * (after.get(b.name, 0.0) ** 2 - before.get(b.name, 0.0) ** 2)
+                     for b in stores)
+        if gained:
+            log.energies.append((t, element, float(gained), "stored"))
     old, new = dict(key), dict(new_key)
     changed = [(n, model.element_of[n].event_label(new[n])) for n in new if new[n] != old.get(n)]
     changed += [(n, "impact") for n in hit if new[n] == old[n]]
     return new_key, z_new, changed
 
 
-def _restitution(model, hit: list[str], t: float) -> float:
-    """The one coefficient e of the contacts that take the impulse."""
-    es = {n: model.element_of[n].restitution(model.numeric_params[n]) for n in hit}
-    if max(es.values()) - min(es.values()) > 1e-12:
-        listed = ", ".join(f"{n} (e = {v:g})" for n, v in es.items())
-        raise SimulationError(f"impact at t = {t:.12g} s: {listed} close together with different restitution "
-                              f"coefficients, whose joint impulse Newton's law leaves to a per-contact impact "
-                              f"law not available; give them one restitution", element=hit[0])
-    return next(iter(es.values()))
+def _restitution(logic: "SwitchingLogic", hit: list[str]) -> dict[str, float]:
+    """{contact: its coefficient e} of the contacts that take the impulse."""
+    model = logic.model
+    return {n: model.element_of[n].restitution(model.numeric_params[n]) for n in hit}
 
 
-def _after(logic, key, before, plastic, e, xi, q, t):
-    """Mode and state after Newton's map with coefficient e (the stores s- + (1 + e)(s0 - s-)),
-    and the impulse scale 1 + e."""
-    stores = {n: before.get(n, 0.0) + (1 + e) * (plastic.get(n, 0.0) - before.get(n, 0.0))
-              for n in set(before) | set(plastic)}
-    new_key, z_new = logic.start(stores, xi, continuing=key, q=q, t=t)
-    return new_key, z_new, 1 + e
+def _struck(logic, key, jump_key, hit, e, before, plastic, xi, q) -> dict[str, str | None]:
+    """{store: the contact whose impulse moves it} where the contacts' coefficients differ
+    (None: one coefficient serves all). Each contact's own plastic jump (the others left as
+    before) shows the stores it moves; contacts that move a common store strike together and
+    must share e (else SimulationError, naming them)."""
+    if max(e.values()) - min(e.values()) <= 1e-12:
+        return {n: None for n in set(before) | set(plastic)}
+    model, old = logic.model, dict(key)
+    moved: dict[str, set[str]] = {}
+    for n in hit:
+        alone = model.mode_key({**dict(jump_key), **{m: old[m] for m in hit if m != n}})
+        x, _, _ = model.consistent_jump(alone, before, xi)
+        after = model.store_values(alone, with_rests(model, alone, np.concatenate([x, q, xi])))
+        moved[n] = {s for s, v in after.items() if abs(v - before.get(s, 0.0)) > 1e-12 * (abs(v) + abs(before.get(s, 0.0)))}
+    owner: dict[str, str | None] = {}
+    for n in hit:
+        for s in moved[n]:
+            other = owner.get(s)
+            if other is not None and abs(e[other] - e[n]) > 1e-12:
+                raise SimulationError(f"impact: {other} (e = {e[other]:g}), {n} (e = {e[n]:g}) strike together with "
+                                      f"different restitution coefficients, whose joint impulse Newton's law leaves "
+                                      f"undetermined; give contacts that can strike together one restitution",
+                                      element=other)
+            owner[s] = n
+    return {s: owner.get(s) for s in set(before) | set(plastic)}
 
 
-def _stored(model, before, plastic, e) -> float:
-    return model.stored_energy({n: before.get(n, 0.0) + (1 + e) * (plastic.get(n, 0.0) - before.get(n, 0.0))
-                                for n in set(before) | set(plastic)})
+def _scales(e: dict[str, float], struck: dict[str, str | None]) -> dict[str, float]:
+    """Impulse scale 1 + e per store (of the contact that moves it; any where one e serves)."""
+    common = 1.0 + max(e.values())
+    return {s: (1.0 + e[c]) if c is not None else common for s, c in struck.items()}
+
+
+def _stores(before, plastic, scale: dict[str, float]) -> dict[str, float]:
+    """Newton's map: s- + (1 + e)(s0 - s-) per store."""
+    return {n: before.get(n, 0.0) + scale[n] * (plastic.get(n, 0.0) - before.get(n, 0.0))
+            for n in set(before) | set(plastic)}
+
+
+def _after(logic, key, before, plastic, scale, xi, q, t):
+    """Mode and state after Newton's map (``_stores``), the run going on where it can."""
+    return logic.start(_stores(before, plastic, scale), xi, continuing=key, q=q, t=t)
 
 
 def _accumulation(logic, log: ImpactLog, name: str, e: float, key: ModeKey, z: np.ndarray, q: np.ndarray,
@@ -181,7 +223,7 @@ def _accumulation(logic, log: ImpactLog, name: str, e: float, key: ModeKey, z: n
     return None
 
 
-def _across(model, aug, nodes, z: np.ndarray) -> float:
+def _across(aug, nodes, z: np.ndarray) -> float:
     """v_a - v_b of two nodes in a mode's state z (NaN where a potential floats)."""
     def v(node):
         if node == GROUND:

@@ -55,9 +55,10 @@ class Trajectory:
     # (t, switch, energy [J] its own stores lost at an event): a contact spring released while
     # compressed (Kelvin-Voigt), which that switch absorbed
     event_losses: list[tuple[float, str, float]] = field(default_factory=list)
-    # (t, element, energy [J] it took in an impact's impulse: a rigid contact's absorbed, an
-    # across source's delivered with the minus sign) and the accumulations of impacts passed
-    impact_energies: list[tuple[float, str, float]] = field(default_factory=list)
+    # (t, element, energy [J] it took in an impact, role: "absorbed" by a rigid contact, "source"
+    # for an across source's (delivered: negative), "stored" a store's change) and the
+    # accumulations of impacts passed through
+    impact_energies: list[tuple[float, str, float, str]] = field(default_factory=list)
     accumulations: list[Accumulation] = field(default_factory=list)
     _store_samples: tuple | None = field(default=None, init=False, repr=False, compare=False)  # ``store_samples``
 
@@ -141,13 +142,11 @@ class Trajectory:
         # a contact released while compressed: its spring's energy leaves the stored total; the
         # switch's own energy (work done on it) already has it, the balance counts it dissipated
         dissipated += sum(lost for te, _, lost in self.event_losses if t0 < te <= t1)
-        for te, name, taken in self.impact_energies:      # impulsive powers: in no segment's integral
+        for te, name, taken, role in self.impact_energies:     # impulsive: in no segment's integral
             if t0 < te <= t1:
                 energy[name] += taken
-                if self.model.element_of[name].switching:
-                    dissipated += taken
-                else:
-                    sources += taken
+                dissipated += taken if role == "absorbed" else 0.0
+                sources += taken if role == "source" else 0.0
         e_in = -sources
         residual = abs(e_in - dissipated - (stored_end - stored_start - jumps))
         # relative to the energy that moved: dissipated, delivered, or the peak stored
