@@ -73,8 +73,9 @@ def test_a_rotational_stop_holds_a_driven_shaft_against_its_spring():
 
 
 def test_both_stops_are_one_declaration():
-    assert issubclass(EndStop, ElasticStop) and issubclass(RotationalEndStop, ElasticStop)
-    assert EndStop.states is RotationalEndStop.states and EndStop("s", ["a", "b"], gap=0.0, k=1.0).rest_state() == "open"
+    elastic = [type(cls("s", ["a", "b"], gap=0.0, k=1.0)) for cls in (EndStop, RotationalEndStop)]
+    assert all(issubclass(v, ElasticStop) for v in elastic)
+    assert elastic[0].states is elastic[1].states and elastic[0]("s", ["a", "b"], gap=0.0, k=1.0).rest_state() == "open"
 
 
 def test_a_negative_gap_is_refused_by_name():

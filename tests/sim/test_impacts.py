@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 import regshock_net as rn
 from regshock_net.components import Backlash, Damper, EndStop, ForceSource, Mass, Spring
+from regshock_net.sim.impacts import Accumulation
 
 G, H, M = 9.81, 1.0, 2.0
 
@@ -32,7 +33,7 @@ def test_a_bouncing_ball_passes_its_accumulation_point_and_rests():
     expected = t0 + np.cumsum([0.0] + [2 * e ** k * v0 / G for k in range(1, 20)])
     assert np.allclose(impacts[:20], expected, rtol=1e-12, atol=0)
     [acc] = r.trajectory.accumulations
-    assert acc.element == "floor"
+    assert isinstance(acc, Accumulation) and acc.element == "floor"
     assert acc.t_limit == pytest.approx(t0 * (1 + 2 * e / (1 - e)), rel=1e-9)      # the closed form
     assert 0 < acc.t_limit - acc.t <= 1e-5                  # passed within its last microseconds
     assert r.events[-1].state == "closed" and r.events[-1].t == acc.t
