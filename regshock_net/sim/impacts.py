@@ -7,11 +7,10 @@ nonzero relative speed. At that event, located on the exact solution like any ot
    which of the closing contacts take an impulse and how the other switches pass it on: the
    closed ones must take a forward impulse, the open ones must not be left closing. Its jump is
    the plastic one (e = 0), the least-squares solution of the network's impulse balance;
-2. Newton's law fixes only the relative velocity: with one coefficient e for the contacts that
-   took the impulse, the impulse is (1 + e) times the plastic one, so every store ends at
-   s- + (1 + e) (s0 - s-) and each contact's closing speed comes out reversed times e.
-   Contacts striking at once with different e are grouped by the stores their own plastic jumps
-   move: each group keeps its e; two that move a common store must share one (else refused);
+2. Newton's law fixes only the relative velocity: the same impulse balance is solved with each
+   struck contact's law u+ = 0 replaced by u+ = -e u- (its own e), so the network's momentum
+   and charge balances decide the impulses; a contact whose impulse that turns backwards is
+   left open (Newton's LCP, least index first);
 3. the run continues in the mode consistent with the stores after it (separating for e > 0,
    closed where e = 0 and the contact is pushed);
 4. the energy each element takes in the impulse, P (u- + u+) / 2 with u its across before and
@@ -22,8 +21,9 @@ An accumulation: a contact that bounces with e > 0 under a pull back toward it (
 floor) rebounds with speed w and closing acceleration a, so its next flight is 2 w / a, the
 flights shrink geometrically by e and the impacts accumulate after the tail 2 w / (a (1 - e)).
 Once the tail is below ACCUMULATION_TAIL max(1, t) or the next rebound's height w^2 / (2 a)
-below ACCUMULATION_HEIGHT of the contact's displacement scale (where no event location could
-resolve it), the remaining impacts are passed through: the impact is made plastic, the contact
+below ACCUMULATION_HEIGHT of the contact's displacement scale or STATE_NOISE of the largest
+state (where no event location could resolve the flight), the remaining impacts are passed
+through: the impact is made plastic, the contact
 stays closed, and the energy the skipped impacts would have dissipated (the kinetic energy of
 the rebound) is absorbed by it at once. The limit instant t + tail is recorded with it; for a
 constant pull (gravity) it is exact.
@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..core.elements import GROUND
-from ..core.errors import SimulationError
+from ..core.laws import stored
 from .mode_selection import ZERO, with_rests
 from .model import ModeKey
 
@@ -45,6 +45,7 @@ if TYPE_CHECKING:
 
 ACCUMULATION_TAIL = 1e-9      # relative remaining time [s / max(1, t)] under which impacts are passed through
 ACCUMULATION_HEIGHT = 1e-13   # relative height of the next rebound under which they are passed through
+STATE_NOISE = 2e-13           # ... or below this of the largest state (1000 eps: rounding of a propagation)
 
 
 @dataclass
@@ -71,7 +72,8 @@ class ImpactLog:
 def closing_contacts(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, boundary: set[str]
                      ) -> dict[str, int]:
     """{contact: guard number} of the impact-capable switches at `boundary` whose gap guard is
-    at zero and closing at a rate beyond rounding (an impact, not a grazing touch)."""
+    at zero and closing (an impact; one at a rounding-level speed rebounds at that speed, and
+    its repetition is passed as an accumulation)."""
     model = logic.model
     gs = logic.guards(key)
     kern = logic.locator.kernel(key, model.augmented(key), gs.G)
@@ -85,7 +87,7 @@ def closing_contacts(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, bound
                 continue
             value, rate = float(kern.G[i] @ z), float(kern.GM[i] @ z)
             size = float(kern.absG[i] @ np.abs(z))
-            if abs(value) <= 1e-7 * size + 1e-300 and rate < -ZERO * float(np.abs(kern.GM[i]) @ np.abs(z)) - 1e-300:
+            if abs(value) <= 1e-7 * size + 1e-300 and rate < 0.0:
                 out[name] = number
                 break
     return out
@@ -100,97 +102,82 @@ def impact(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, t: float, closi
     before = model.store_values(key, z)
     q, xi = z[aug.qs].copy(), z[aug.xis].copy()
     jump_key = logic.impulse_mode(key, closing, before, xi, q)
-    state = dict(jump_key)
-    hit = [n for n in closing if model.element_of[n].holds_across(state[n])]
+    hit = [n for n in closing if model.element_of[n].holds_across(dict(jump_key)[n])]
     if not hit:
         return None
-    e = _restitution(logic, hit)                               # {contact: e}
-    x0, impulses, potentials = model.consistent_jump(jump_key, before, xi)
-    plastic = model.store_values(jump_key, with_rests(model, jump_key, np.concatenate([x0, q, xi])))
-    plastic_by = _struck(logic, key, jump_key, hit, e, before, plastic, xi, q)
-    branch = {b.name: b for b in model.system(jump_key).branches}
-    u_before = {n: _across(aug, (branch[n].a, branch[n].b), z) for n in impulses}
-    u_plastic = {n: _across_of(model, (branch[n].a, branch[n].b), potentials) for n in impulses}
-    scale = _scales(e, plastic_by)
-    new_key, z_new = _after(logic, key, before, plastic, scale, xi, q, t)
+    e = {n: model.element_of[n].restitution(model.numeric_params[n]) for n in hit}
+    u_minus = {n: _across(aug, model.element_of[n].nodes, z) for n in hit}
+    jump_key, hit, jump = _newton(logic, key, jump_key, hit, {n: -e[n] * u_minus[n] for n in hit}, before, xi, q)
+    new_key, z_new = logic.start(jump.stores, xi, continuing=key, q=q, t=t)
     if len(hit) == 1 and e[hit[0]] > 0:
         passed = _accumulation(logic, log, hit[0], e[hit[0]], new_key, z_new, q, t)
-        if passed is not None:
-            newton = _stores(before, plastic, scale)
-            e = {n: 0.0 for n in e}
-            scale = _scales(e, plastic_by)
-            new_key, z_new = _after(logic, key, before, plastic, scale, xi, q, t)
-            skipped = model.stored_energy(newton) - model.stored_energy(_stores(before, plastic, scale))
+        if passed is not None:                     # the rest of the bounce sequence: plastic, now
+            plastic = _Jump.of(model, jump_key, before, xi, q, {})
+            new_key, z_new = logic.start(plastic.stores, xi, continuing=key, q=q, t=t)
+            skipped = model.stored_energy(jump.stores) - model.stored_energy(plastic.stores)
             log.accumulations.append(Accumulation(hit[0], t, t + passed, skipped))
             log.bounces.pop(hit[0], None)
-    for name, p in impulses.items():                 # a contact's own e, else the largest (one, mostly)
-        k = 1.0 + e.get(branch[name].element, max(e.values()))
-        u_after = u_before[name] + k * (u_plastic[name] - u_before[name])
-        taken = k * p * (u_before[name] + u_after) / 2
-        element = branch[name].element
-        if taken and np.isfinite(taken):
-            log.energies.append((t, element, float(taken), "absorbed" if model.element_of[element].switching
-                                 else "source"))
-    after = model.store_values(new_key, z_new)
-    for element, stores in model.store_branches.items():
-        gained = sum(0.5 * model.coef(b.coef) * (after.get(b.name, 0.0) ** 2 - before.get(b.name, 0.0) ** 2)
-                     for b in stores)
-        if gained:
-            log.energies.append((t, element, float(gained), "stored"))
+            jump = plastic
+    _record(model, log, t, aug, z, jump_key, jump, before, model.store_values(new_key, z_new))
     old, new = dict(key), dict(new_key)
     changed = [(n, model.element_of[n].event_label(new[n])) for n in new if new[n] != old.get(n)]
     changed += [(n, "impact") for n in hit if new[n] == old[n]]
     return new_key, z_new, changed
 
 
-def _restitution(logic: "SwitchingLogic", hit: list[str]) -> dict[str, float]:
-    """{contact: its coefficient e} of the contacts that take the impulse."""
+@dataclass
+class _Jump:
+    """An impact's jump in mode `key`: store values, impulses and node potentials after it."""
+    stores: dict[str, float]
+    impulses: dict[str, float]
+    potentials: np.ndarray
+
+    @classmethod
+    def of(cls, model, key: ModeKey, before, xi, q, across: dict[str, float]) -> "_Jump":
+        """The jump with the contacts' relative velocities after it fixed by `across` (Newton's
+        law: u+ = -e u-; absent: plastic, u+ = 0)."""
+        x, impulses, potentials = model.consistent_jump(key, before, xi, across)
+        stores = model.store_values(key, with_rests(model, key, np.concatenate([x, q, xi])))
+        for branches in model.store_branches.values():     # across stores: from the potentials (a
+            for b in branches:                             # mass a struck contact holds is no state
+                if stored(b) == "across":                  # of the jump's mode, yet it moves: u+)
+                    stores[b.name] = _across_of(model, (b.a, b.b), potentials)
+        return cls(stores, impulses, potentials)
+
+
+def _newton(logic, key, jump_key, hit, across, before, xi, q):
+    """(jump mode, contacts struck, jump) of Newton's law per contact, u+ = -e u-: the jump mode
+    of the plastic LCP, with a struck contact whose impulse Newton's law turns backwards left
+    open (Newton's LCP, least index first)."""
     model = logic.model
-    return {n: model.element_of[n].restitution(model.numeric_params[n]) for n in hit}
+    while True:
+        jump = _Jump.of(model, jump_key, before, xi, q, {n: across[n] for n in hit})
+        scale = ZERO * (max((abs(p) for p in jump.impulses.values()), default=0.0)) + 1e-300
+        back = [n for n in hit if model.element_of[n].impulse_guard(dict(jump_key)[n], jump.impulses.get(n, 0.0),
+                                                                     scale) is not None]
+        if not back or len(hit) == 1:
+            return jump_key, hit, jump
+        hit = [n for n in hit if n != back[0]]
+        jump_key = model.mode_key({**dict(jump_key), back[0]: dict(key)[back[0]]})
 
 
-def _struck(logic, key, jump_key, hit, e, before, plastic, xi, q) -> dict[str, str | None]:
-    """{store: the contact whose impulse moves it} where the contacts' coefficients differ
-    (None: one coefficient serves all). Each contact's own plastic jump (the others left as
-    before) shows the stores it moves; contacts that move a common store strike together and
-    must share e (else SimulationError, naming them)."""
-    if max(e.values()) - min(e.values()) <= 1e-12:
-        return {n: None for n in set(before) | set(plastic)}
-    model, old = logic.model, dict(key)
-    moved: dict[str, set[str]] = {}
-    for n in hit:
-        alone = model.mode_key({**dict(jump_key), **{m: old[m] for m in hit if m != n}})
-        x, _, _ = model.consistent_jump(alone, before, xi)
-        after = model.store_values(alone, with_rests(model, alone, np.concatenate([x, q, xi])))
-        moved[n] = {s for s, v in after.items() if abs(v - before.get(s, 0.0)) > 1e-12 * (abs(v) + abs(before.get(s, 0.0)))}
-    owner: dict[str, str | None] = {}
-    for n in hit:
-        for s in moved[n]:
-            other = owner.get(s)
-            if other is not None and abs(e[other] - e[n]) > 1e-12:
-                raise SimulationError(f"impact: {other} (e = {e[other]:g}), {n} (e = {e[n]:g}) strike together with "
-                                      f"different restitution coefficients, whose joint impulse Newton's law leaves "
-                                      f"undetermined; give contacts that can strike together one restitution",
-                                      element=other)
-            owner[s] = n
-    return {s: owner.get(s) for s in set(before) | set(plastic)}
-
-
-def _scales(e: dict[str, float], struck: dict[str, str | None]) -> dict[str, float]:
-    """Impulse scale 1 + e per store (of the contact that moves it; any where one e serves)."""
-    common = 1.0 + max(e.values())
-    return {s: (1.0 + e[c]) if c is not None else common for s, c in struck.items()}
-
-
-def _stores(before, plastic, scale: dict[str, float]) -> dict[str, float]:
-    """Newton's map: s- + (1 + e)(s0 - s-) per store."""
-    return {n: before.get(n, 0.0) + scale[n] * (plastic.get(n, 0.0) - before.get(n, 0.0))
-            for n in set(before) | set(plastic)}
-
-
-def _after(logic, key, before, plastic, scale, xi, q, t):
-    """Mode and state after Newton's map (``_stores``), the run going on where it can."""
-    return logic.start(_stores(before, plastic, scale), xi, continuing=key, q=q, t=t)
+def _record(model, log: ImpactLog, t: float, aug, z: np.ndarray, jump_key: ModeKey, jump: _Jump,
+            before: dict[str, float], after: dict[str, float]) -> None:
+    """Each element's energy in the impulse: P (u- + u+) / 2 for every branch that takes one
+    (a contact absorbs, an across source delivers), and every store's change."""
+    branch = {b.name: b for b in model.system(jump_key).branches}
+    for name, p in jump.impulses.items():
+        nodes = (branch[name].a, branch[name].b)
+        taken = p * (_across(aug, nodes, z) + _across_of(model, nodes, jump.potentials)) / 2
+        element = branch[name].element
+        if taken and np.isfinite(taken):
+            log.energies.append((t, element, float(taken), "absorbed" if model.element_of[element].switching
+                                 else "source"))
+    for element, stores in model.store_branches.items():
+        gained = sum(0.5 * model.coef(b.coef) * (after.get(b.name, 0.0) ** 2 - before.get(b.name, 0.0) ** 2)
+                     for b in stores)
+        if gained:
+            log.energies.append((t, element, float(gained), "stored"))
 
 
 def _accumulation(logic, log: ImpactLog, name: str, e: float, key: ModeKey, z: np.ndarray, q: np.ndarray,
@@ -217,8 +204,9 @@ def _accumulation(logic, log: ImpactLog, name: str, e: float, key: ModeKey, z: n
     log.bounces[name] = (count + 1, max(largest, height))
     nodes = [model.node_index[n] for n in el.nodes if n != GROUND]
     scale = max([largest, height, el.level_value(model.numeric_params[name])] + [abs(q[i]) for i in nodes])
-    tail = 2 * rate / (-pull) / (1 - e)
-    if count >= 1 and (tail <= ACCUMULATION_TAIL * max(1.0, t) or height <= ACCUMULATION_HEIGHT * scale):
+    tail = 2 * rate / (-pull) / (1 - e) if e < 1 else float("inf")
+    noise = STATE_NOISE * float(np.max(np.abs(z), initial=0.0))      # what locating a crossing resolves
+    if e < 1 and (tail <= ACCUMULATION_TAIL * max(1.0, t) or height <= max(ACCUMULATION_HEIGHT * scale, noise)):
         return tail
     return None
 

@@ -59,6 +59,7 @@ class _JumpSystem:
     states: list                 # per state: (row of its across over the solution, None) or (None, store)
     impulses: list               # (across source, index of its impulse in the solution)
     A: np.ndarray                # the balance matrix
+    across_rows: dict            # across source -> its equation u+ = s (an impact sets s)
 
 
 class Model:
@@ -153,17 +154,21 @@ class Model:
         across stores, across sources and transformers, and balance at every node."""
         return self.consistent_jump(key, stores, xi)[0]
 
-    def consistent_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray
+    def consistent_jump(self, key: ModeKey, stores: Mapping[str, float], xi: np.ndarray,
+                        across: Mapping[str, float] | None = None
                         ) -> tuple[np.ndarray, dict[str, float], np.ndarray]:
         """(states after the jump, impulse [N s, N m s, C] through every across source, node
         potentials after it): the least-squares (minimum-norm) solution of the impulse balance
-        of ``_jump_system``."""
+        of ``_jump_system``; `across` {across source: its across after the jump} replaces those
+        sources' laws (Newton's law at an impact: a contact's u+ = -e u-)."""
         jump = self._jump_system(key)
         rhs = np.zeros(jump.size)
         for i, name, c in jump.store_terms:
             rhs[i] = c * stores.get(name, 0.0)
         for i, row in jump.source_terms:
             rhs[i] = float(row @ xi)
+        for name, value in (across or {}).items():
+            rhs[jump.across_rows[name]] = value
         sol = jump.solve @ rhs if jump.size else np.zeros(len(self.nodes))
         for _ in range(2 if jump.size else 0):   # refined: every component to rounding, however far
             sol = sol + jump.solve @ (rhs - jump.A @ sol)     # apart their sizes (a lead screw's n^2)
@@ -235,6 +240,7 @@ class Model:
         col = {("e", n): i for n, i in self.node_index.items()} | {("P", b.name): N + i for i, b in enumerate(br)}
         rows: list[np.ndarray] = []
         store_terms, source_terms = [], []
+        across_rows: dict[str, int] = {}
 
         def dense(row: dict) -> np.ndarray:
             r = np.zeros(N + len(br))
@@ -252,6 +258,7 @@ class Model:
                 store_terms.append((len(rows), b.name, rate))
                 rows.append(dense(merge({("P", b.name): law.flow}, scaled(across_of(b), rate))))
             else:                                 # across u+ = signal s
+                across_rows[b.name] = len(rows)
                 source_terms.append((len(rows), self.exo.row(b.signal.channel, b.signal.order)
                                      * law.signal * self.coef(b.signal.scale)))
                 rows.append(dense(scaled(across_of(b), law.across)))
@@ -262,7 +269,7 @@ class Model:
         states = [(dense(across_of(b)), None) if stored(b) == "across" else (None, b.name)
                   for b in sysm.states]
         impulses = [(b.name, col[("P", b.name)]) for b in br if laws.get(b.name) and laws[b.name].form == "across"]
-        cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses, A)
+        cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses, A, across_rows)
         return cache[key]
 
     def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:

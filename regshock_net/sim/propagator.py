@@ -424,8 +424,9 @@ def eigen_decomposition(B: np.ndarray, max_cond: float, residual: float = 1e-13
         Vinv = np.linalg.inv(V)
     except np.linalg.LinAlgError:
         return None
-    with np.errstate(over="ignore"):            # a defective B (a Jordan block): Vinv overflows
-        if norm_v * np.linalg.norm(Vinv, 1) > max_cond:
+    with np.errstate(over="ignore", invalid="ignore"):    # a defective B (a Jordan block): Vinv overflows
+        cond = norm_v * np.linalg.norm(Vinv, 1)
+        if not (np.isfinite(cond) and cond <= max_cond):      # NaN (inv of a near-singular V) fails too
             return None
     if np.linalg.norm(B @ V - V * lam, 1) > residual * max(np.linalg.norm(B, 1) * norm_v, 1e-300):
         return None

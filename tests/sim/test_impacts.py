@@ -203,13 +203,20 @@ def test_one_mass_striking_two_with_one_restitution_shares_the_impulse():
     assert r.energy_balance_residual < 1e-12
 
 
-def test_contacts_striking_together_with_different_restitutions_are_refused_by_name():
-    net = rn.Network()         # one mass strikes two others at once
+def test_contacts_striking_together_each_keep_newtons_law_with_their_own_restitution():
+    net = rn.Network()         # one mass strikes two others at once: u+ = -e u- at each contact
     net.add(Mass("m", ["x"], m=1.0), Mass("m2", ["x2"], m=1.0), Mass("m3", ["x3"], m=1.0),
             EndStop("a", ["x", "x2"], gap=0.1, restitution=0.2), EndStop("b", ["x", "x3"], gap=0.1, restitution=0.7))
     net.set_initial("m", 1.0)
-    with pytest.raises(rn.SimulationError, match=r"a \(e = 0.2\), b \(e = 0.7\)"):
-        rn.simulate(net, t_end=0.2)
+    r = rn.simulate(net, t_end=0.3)
+    v = (1 - 0.2 - 0.7) / 3                    # momentum 1 = v + (v + 0.2) + (v + 0.7)
+    s = r.series(["x", "x2", "x3"], times=np.array([0.25]))
+    assert [s["x"][0], s["x2"][0], s["x3"][0]] == pytest.approx([v, v + 0.2, v + 0.7], rel=1e-12)
+    absorbed = 0.5 - 0.5 * (v * v + (v + 0.2) ** 2 + (v + 0.7) ** 2)
+    energies = r.element_energies()
+    assert energies["a"] + energies["b"] == pytest.approx(absorbed, rel=1e-12)
+    assert energies["a"] > 0 and energies["b"] > 0
+    assert r.energy_balance_residual < 1e-12
 
 
 def test_independent_contacts_striking_at_once_keep_their_own_restitutions():
