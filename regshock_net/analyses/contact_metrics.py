@@ -20,6 +20,7 @@ pull the wheel down).
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 import numpy as np
 
@@ -76,38 +77,93 @@ def _peak_at(sig: Signal) -> tuple[float | None, float | None]:
     return value, (at if math.isfinite(at) else None)
 
 
+def _closed(model, name: str):
+    return lambda key: _conducting(model, name, key)
+
+
+def flight_time(result: Result, name: str) -> float:
+    """Time [s] the tyre_contact `name` carries no load (flight, released) in the window."""
+    model = result.model
+    return float(sum(p.T for p, key in signal_cache(result).pieces if not _conducting(model, name, key)))
+
+
+def flight_fraction(result: Result, name: str) -> float:
+    """Fraction of the window the tyre_contact `name` carries no load."""
+    t0, t1 = window(result)
+    return flight_time(result, name) / (t1 - t0)
+
+
+def lift_offs(result: Result, name: str) -> int:
+    """Passages of the tyre_contact `name` from contact to zero load in the window."""
+    return len(passages(result, name, into_conducting=False))
+
+
+def _dynamic_rms(sig: Signal) -> float:
+    return math.sqrt(max(mean_square(sig), 0.0))
+
+
+def dlc(result: Result, name: str) -> float:
+    """Dynamic load coefficient RMS(load - preload) / preload of the tyre_contact `name`."""
+    sig = signal_cache(result).rows(lambda aug: element_flow_row(aug, name))
+    return _dynamic_rms(sig) / float(result.model.numeric_params[name]["preload"])
+
+
+def stop_contacts(result: Result, name: str) -> int:
+    """Passages of the stop `name` into a closed state in the window."""
+    return len(passages(result, name, into_conducting=True))
+
+
+def contact_time(result: Result, name: str) -> float:
+    """Time [s] the stop `name` is closed in the window."""
+    closed = _closed(result.model, name)
+    return float(sum(p.T for p, key in signal_cache(result).pieces if closed(key)))
+
+
+def _stop_force(result: Result, name: str) -> tuple[float, float | None]:
+    cache = signal_cache(result)
+    keys = [key for _, key in cache.pieces]
+    value, at = _peak_at(_sub(cache.rows(lambda aug: element_flow_row(aug, name)), keys,
+                              _closed(result.model, name)))
+    return (0.0, None) if value is None else (value, at)
+
+
+def peak_force(result: Result, name: str) -> float:
+    """Largest |force| [N, or N m] of the stop `name` while closed in the window (0 if never)."""
+    return _stop_force(result, name)[0]
+
+
+TYRE_METRICS: dict[str, Callable[[Result, str], float]] = {
+    "dlc": dlc, "flight_time": flight_time, "flight_fraction": flight_fraction, "lift_offs": lift_offs}
+"""Sweep metrics TYRE.STAT of a tyre_contact (core.quantities.STATISTICS)."""
+STOP_METRICS: dict[str, Callable[[Result, str], float]] = {
+    "contacts": stop_contacts, "contact_time": contact_time, "peak_force": peak_force}
+"""Sweep metrics STOP.STAT of an end stop or backlash (the peak deceleration needs a node: it
+is in the comfort report only)."""
+
+
 def tyre_metrics(result: Result, name: str) -> dict:
     """Static load [N], dynamic load RMS and peak [N], DLC, flight time [s] and fraction,
     lift-offs and their times [s] of the tyre_contact `name` over the window."""
-    model = result.model
-    cache = signal_cache(result)
-    static = float(model.numeric_params[name]["preload"])
-    sig = cache.rows(lambda aug: element_flow_row(aug, name))
-    rms = math.sqrt(max(mean_square(sig), 0.0))
+    static = float(result.model.numeric_params[name]["preload"])
+    sig = signal_cache(result).rows(lambda aug: element_flow_row(aug, name))
     load_peak, load_peak_time = _peak_at(sig)
-    t0, t1 = window(result)
-    flight = sum(p.T for p, key in cache.pieces if not _conducting(model, name, key))
+    rms = _dynamic_rms(sig)
     lifts = passages(result, name, into_conducting=False)
     return {"static_load": static, "dynamic_load_rms": rms, "dynamic_load_peak": load_peak,
-            "dynamic_load_peak_time": load_peak_time, "dlc": rms / static, "flight_time": float(flight),
-            "flight_fraction": float(flight / (t1 - t0)), "lift_offs": len(lifts), "lift_off_times": lifts}
+            "dynamic_load_peak_time": load_peak_time, "dlc": rms / static, "flight_time": flight_time(result, name),
+            "flight_fraction": flight_fraction(result, name), "lift_offs": len(lifts), "lift_off_times": lifts}
 
 
 def stop_metrics(result: Result, name: str, node: str | None) -> dict:
     """Contacts, contact time [s], peak |force| [N or N m] and its time, and the peak
     |acceleration| of `node` while the stop is closed (None when it never is) of one stop."""
-    model = result.model
-    cache = signal_cache(result)
-    keys = [key for _, key in cache.pieces]
-    closed = lambda key: _conducting(model, name, key)          # noqa: E731
-    force = _sub(cache.rows(lambda aug: element_flow_row(aug, name)), keys, closed)
-    f_peak, f_time = _peak_at(force)
-    out = {"contacts": len(passages(result, name, into_conducting=True)),
-           "contact_time": float(sum(p.T for p, key in cache.pieces if closed(key))),
-           "peak_force": 0.0 if f_peak is None else f_peak, "peak_force_time": f_time,
-           "peak_decel": None, "peak_decel_time": None}
+    f_peak, f_time = _stop_force(result, name)
+    out = {"contacts": stop_contacts(result, name), "contact_time": contact_time(result, name),
+           "peak_force": f_peak, "peak_force_time": f_time, "peak_decel": None, "peak_decel_time": None}
     if node is not None:
-        accel = _sub(cache.rows(lambda aug: aug.output(node) @ aug.M), keys, closed)
+        cache = signal_cache(result)
+        keys = [key for _, key in cache.pieces]
+        accel = _sub(cache.rows(lambda aug: aug.output(node) @ aug.M), keys, _closed(result.model, name))
         out["peak_decel"], out["peak_decel_time"] = _peak_at(accel)
     return out
 

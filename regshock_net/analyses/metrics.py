@@ -8,7 +8,10 @@ A metric is ``SUBJECT.STATISTIC``:
   magnitude), ``QUANTITY.min``, ``QUANTITY.max`` (sampled at the result's points) of a linear
   quantity: ``NODE``, ``NODE.x``, ``ELEMENT.flow``, ``ELEMENT.across``;
 - ``energy_balance_residual``, ``steady_state_residual``, ``initial_jump_energy``;
-- the ride-comfort metrics of ``analyses.comfort`` (``body.wk_rms``, ``suspension.travel_peak``, ...).
+- the ride-comfort metrics of ``analyses.comfort`` (``body.wk_rms``, ``suspension.travel_peak``, ...);
+- the contact metrics of ``analyses.contact_metrics``: ``TYRE.dlc``, ``TYRE.flight_time``,
+  ``TYRE.flight_fraction``, ``TYRE.lift_offs`` of a tyre_contact, ``STOP.contacts``,
+  ``STOP.contact_time``, ``STOP.peak_force`` of an end stop or backlash.
 
 Values are SI. Names are checked against the network before anything runs.
 """
@@ -20,12 +23,21 @@ import numpy as np
 
 from ..core.errors import AnalysisError
 from ..core.quantities import LINEAR_WHATS, STATISTICS, resolve_quantity, split_metric_name
+from .contact_metrics import STOP_METRICS, STOP_TYPES, TYRE_METRICS, TYRE_TYPES, contacts
 from .results import Result
 
 ELEMENT_STATS, SWITCH_STATS, QUANTITY_STATS = (tuple(k for k, v in STATISTICS.items() if v.subject == kind)
                                                for kind in ("element", "switch", "quantity"))
 COMFORT_SUBJECTS = {"node": "node", "two-terminal element": "element", "one-branch element": "tyre"}
 GLOBALS = ("energy_balance_residual", "steady_state_residual", "initial_jump_energy")
+CONTACT_KINDS = {"tyre_contact": TYRE_TYPES, "stop": STOP_TYPES}
+TYRE_STATS, STOP_STATS = (tuple(k for k, v in STATISTICS.items() if v.subject == kind)
+                          for kind in ("tyre_contact", "stop"))
+
+
+def contact_metrics_table() -> dict[str, Callable[[Result, str], float]]:
+    """The tyre and stop metrics by suffix (analyses.contact_metrics)."""
+    return {**TYRE_METRICS, **STOP_METRICS}
 
 
 def comfort_metrics() -> dict[str, Callable[[Result, str], float]]:
@@ -61,6 +73,14 @@ def _check_one(model, name: str) -> None:
         return
     if stat in QUANTITY_STATS and _is_quantity(model, subject):
         return
+    if stat in TYRE_STATS + STOP_STATS:
+        kind = STATISTICS[stat].subject
+        known = contacts(model, CONTACT_KINDS[kind])
+        if subject in known:
+            return
+        what = "tyre_contact" if kind == "tyre_contact" else "end stop or backlash"
+        raise AnalysisError(f"metric '{name}': '{subject}' is no {what} ({stat} is a {what} metric); "
+                            f"{'such elements: ' + ', '.join(known) if known else 'the network has none'}")
     if subject and stat in comfort_metrics():
         from .comfort import check_subjects
         check_subjects(model, **{COMFORT_SUBJECTS[STATISTICS[stat].subject]: subject})
@@ -69,7 +89,8 @@ def _check_one(model, name: str) -> None:
         f"unknown metric '{name}': use ELEMENT.{'|'.join(ELEMENT_STATS)}, SWITCH.{'|'.join(SWITCH_STATS)}, "
         f"QUANTITY.{'|'.join(QUANTITY_STATS)} (QUANTITY = NODE, NODE.x, ELEMENT.flow, ELEMENT.across), a comfort "
         f"metric (NODE.{'|'.join(s for s in comfort_metrics() if not s.startswith(('travel', 'load')))}, "
-        f"ELEMENT.travel_rms|travel_peak|load_rms|load_peak) or {', '.join(GLOBALS)}"
+        f"ELEMENT.travel_rms|travel_peak|load_rms|load_peak), TYRE.{'|'.join(TYRE_STATS)}, "
+        f"STOP.{'|'.join(STOP_STATS)} or {', '.join(GLOBALS)}"
         + (f"; elements: {', '.join(sorted(elements)[:12])}" if elements else "")
         + (f"; switches: {', '.join(sorted(switches)[:12])}" if switches else ""))
 
@@ -98,4 +119,6 @@ def metric_value(result: Result, name: str) -> float:
         w = result.window
         values = result.series([subject], np.linspace(w.t0, w.t1, result.points))[subject]
         return float({"peak": np.max(np.abs(values)), "min": np.min(values), "max": np.max(values)}[stat])
+    if stat in TYRE_STATS + STOP_STATS:
+        return float(contact_metrics_table()[stat](result, subject))
     return float(comfort_metrics()[stat](result, subject))

@@ -4,7 +4,7 @@ A quantity is ``NODE`` (its across) or ``SUBJECT.WHAT`` with WHAT one word of ``
 ``NODE.x``, ``BRANCH.flow``, ``BRANCH.across`` (BRANCH: an element, or a two-port's
 ``ELEMENT.port1`` / ``ELEMENT.port2``), ``ELEMENT.power``, ``ELEMENT.stored`` (an element or a
 macro). A metric is ``SUBJECT.STAT`` with STAT one word of ``STATISTICS`` (SUBJECT a quantity,
-an element, a switch or a node). '.' is also the macro scope separator (``rect.forward`` is
+an element, a switch, a node, a tyre_contact or a stop). '.' is also the macro scope separator (``rect.forward`` is
 element ``forward`` of macro ``rect``), so a name is resolved against the network's own names,
 the longest subject first: the whole name when it is a node (``rect.x`` is the node ``rect.x``
 if there is one), else the name before its last '.' with that suffix (the displacement of node
@@ -20,7 +20,8 @@ from .errors import AnalysisError
 
 class Suffix(NamedTuple):
     subject: str      # what the name before it is: 'node', 'branch', 'element' (or macro), 'switch',
-    meaning: str      # 'quantity' (a linear one), 'two-terminal element', 'one-branch element'
+    meaning: str      # 'quantity' (a linear one), 'two-terminal element', 'one-branch element',
+                      # 'tyre_contact', 'stop' (an end stop or backlash)
 
 
 SUFFIXES: dict[str, Suffix] = {
@@ -50,6 +51,13 @@ STATISTICS: dict[str, Suffix] = {
        for s in ("travel_rms", "travel_peak")},
     **{s: Suffix("one-branch element", "tyre load: the element's flow (analyses.comfort)")
        for s in ("load_rms", "load_peak")},
+    "dlc": Suffix("tyre_contact", "dynamic load coefficient RMS(load - preload) / preload (analyses.contact_metrics)"),
+    "flight_time": Suffix("tyre_contact", "time in flight (zero load) in the window [s]"),
+    "flight_fraction": Suffix("tyre_contact", "fraction of the window in flight"),
+    "lift_offs": Suffix("tyre_contact", "lift-offs (contact to zero load) in the window"),
+    "contacts": Suffix("stop", "closings of an end stop or backlash in the window (analyses.contact_metrics)"),
+    "contact_time": Suffix("stop", "time closed in the window [s]"),
+    "peak_force": Suffix("stop", "largest |force| while closed [N or N m]"),
 }
 """STAT of a metric ``SUBJECT.STAT`` (analyses.metrics)."""
 

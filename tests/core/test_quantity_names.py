@@ -117,10 +117,11 @@ def test_an_unknown_name_is_a_typed_error_naming_what_exists():
 def test_one_table_of_suffixes_and_statistics():
     assert set(SUFFIXES) == {"x", "a", "acceleration", "flow", "across", "power", "stored"}
     from regshock_net.analyses.comfort import COMFORT_METRICS
-    from regshock_net.analyses.metrics import ELEMENT_STATS, QUANTITY_STATS, SWITCH_STATS
+    from regshock_net.analyses.metrics import ELEMENT_STATS, QUANTITY_STATS, SWITCH_STATS, contact_metrics_table
     assert ELEMENT_STATS == ("mean_power", "energy") and SWITCH_STATS == ("on_fraction", "events")
     assert QUANTITY_STATS == ("mean", "rms", "peak", "min", "max")
-    assert set(STATISTICS) == set(ELEMENT_STATS + SWITCH_STATS + QUANTITY_STATS) | set(COMFORT_METRICS)
+    assert set(STATISTICS) == (set(ELEMENT_STATS + SWITCH_STATS + QUANTITY_STATS) | set(COMFORT_METRICS)
+                               | set(contact_metrics_table()))
     m = split_metric_name("rectifier.forward.on_fraction")
     assert (m.subject, m.stat) == ("rectifier.forward", "on_fraction")
     assert split_metric_name("m.x.rms").subject == "m.x" and split_metric_name("load.power") is None
