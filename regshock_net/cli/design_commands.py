@@ -53,7 +53,7 @@ def cmd_design(args) -> int:
     print(f"{result.spec.name}: chapter 7 design procedure")
     print(result.report())
     e = result.expected
-    kind = "exact MMR steady state" if result.exact is not None else "linear model"
+    kind = f"exact MMR {result.exact_kind()}" if result.exact is not None else "linear model"
     print(f"expected ({kind}): {e.p_load:.4g} W in the load, efficiency {100 * e.efficiency:.3g} %")
     print(f"netlist written to {out}" if out else "give --out FILE to write the netlist")
     return 0

@@ -36,7 +36,9 @@ class Constraint:
     def utilisation(self) -> float:
         """value / limit ('<=') or limit / value ('>='): above 1 the constraint fails."""
         num, den = (self.value, self.limit) if self.sense == "<=" else (self.limit, self.value)
-        return num / den if den > 0 else math.inf
+        if den > 0:
+            return num / den
+        return 0.0 if num <= 0 else math.inf        # a limit of zero (no lift-off): met or not
 
     @property
     def shortfall(self) -> float:

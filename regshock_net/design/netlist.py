@@ -3,6 +3,13 @@
 Every design value is a named parameter (so `regshock sweep --grid R_L=...` works) and every
 element is a library type: lead_screw, mmr, gear, inertia, dc_generator, resistor. The
 `linear` twin replaces the MMR by a rigid 1:1 coupling (the thesis's non-switching case).
+
+With ``RealContacts`` the netlist is the absorber with its real limits (issue 21): a bump and a
+rebound ``end_stop`` at +-stroke between body and wheel (the stroke is the stops' travel), and
+on a tyre the ``tyre_contact`` that can only push, its preload the static load (m_s + m_u) g_n.
+Stop gaps count from the start of a run, so such a netlist runs a transient from the static
+equilibrium (whole road periods, averaged over the last one), never a steady state, whose
+displacements would count from a point of the orbit.
 """
 from __future__ import annotations
 
@@ -11,10 +18,23 @@ from dataclasses import dataclass
 
 from .spec import Road, Vehicle
 
-__all__ = ["AbsorberValues", "netlist_text", "ROAD_NAME", "LOAD_NAME"]
+__all__ = ["AbsorberValues", "RealContacts", "netlist_text", "ROAD_NAME", "LOAD_NAME", "STOP_NAMES", "GRAVITY"]
 
 ROAD_NAME = "road"
 LOAD_NAME = "load"
+STOP_NAMES = ("bump_stop", "rebound_stop")
+GRAVITY = 9.81                  # m/s^2, for the tyre's static load
+
+
+@dataclass(frozen=True)
+class RealContacts:
+    """The stops at +-stroke [m] (stiffness [N/m], damping [N s/m]) and the run: `periods` of
+    a road sine from the static equilibrium, averaged over the last (an ISO road: its own
+    transient)."""
+    stroke: float
+    stiffness: float
+    damping: float
+    periods: int = 20
 
 
 @dataclass(frozen=True)
@@ -37,7 +57,8 @@ def _g(x: float) -> str:
     return repr(float(x))
 
 
-def _parameters(vehicle: Vehicle, road: Road, v: AbsorberValues) -> list[tuple[str, str, str]]:
+def _parameters(vehicle: Vehicle, road: Road, v: AbsorberValues,
+                contacts: RealContacts | None = None) -> list[tuple[str, str, str]]:
     rows = [("m_s", f"{_g(vehicle.sprung_mass)} kg", "sprung mass"),
             ("k_s", f"{_g(vehicle.suspension_stiffness)} N/m", "suspension stiffness")]
     if not vehicle.wheel_follows_road:
@@ -52,6 +73,13 @@ def _parameters(vehicle: Vehicle, road: Road, v: AbsorberValues) -> list[tuple[s
              ("k_e", f"{_g(v.k_e)} N*m/A", "generator constant"), ("R_in", f"{_g(v.r_in)} ohm", "winding"),
              ("R_L", f"{_g(v.r_load)} ohm", "load resistance"), ("c_v", f"{_g(v.c_v)} N*m*s/rad", "generator viscous loss"),
              ("c_m", f"{_g(v.c_m)} N*s/m", "mechanical damping of screw, nut and gears")]
+    if contacts is not None:
+        rows += [("stroke", f"{_g(contacts.stroke)} m", "travel of the bump and rebound stops from equilibrium"),
+                 ("k_stop", f"{_g(contacts.stiffness)} N/m", "stiffness of each stop"),
+                 ("c_stop", f"{_g(contacts.damping)} N*s/m", "damping of each stop")]
+        if not vehicle.wheel_follows_road:
+            rows += [("g_n", f"{_g(GRAVITY)} m/s^2", "gravity, for the static tyre load"),
+                     ("W_t", "(m_s + m_u) * g_n", "static tyre load (the tyre_contact's preload)")]
     return rows
 
 
@@ -64,11 +92,13 @@ def _road_element(road: Road) -> str:
     return f"  - {{name: {ROAD_NAME}, type: displacement_source, nodes: [r, ground], waveform: {wave}}}"
 
 
-def _elements(vehicle: Vehicle, road: Road, v: AbsorberValues, linear: bool) -> list[str]:
+def _elements(vehicle: Vehicle, road: Road, v: AbsorberValues, linear: bool,
+              contacts: RealContacts | None = None) -> list[str]:
     wheel = "r" if vehicle.wheel_follows_road else "wheel"
     rows = [_road_element(road)]
     if not vehicle.wheel_follows_road:
-        rows += ["  - {name: tyre, type: spring, nodes: [r, wheel], k: k_t}",
+        rows += ["  - {name: tyre, type: tyre_contact, nodes: [r, wheel], k: k_t, preload: W_t}" if contacts else
+                 "  - {name: tyre, type: spring, nodes: [r, wheel], k: k_t}",
                  "  - {name: unsprung, type: mass, nodes: [wheel], m: m_u}"]
     rows += [f"  - {{name: suspension, type: spring, nodes: [body, {wheel}], k: k_s}}"]
     if v.c_m > 0:
@@ -87,10 +117,17 @@ def _elements(vehicle: Vehicle, road: Road, v: AbsorberValues, linear: bool) -> 
         rows.append("  - {name: flywheel, type: inertia, nodes: [w_g], J: J_f}")
     rows += [f"  - {{name: {LOAD_NAME}, type: resistor, nodes: [t, ground], R: R_L}}",
              "  - {name: sprung, type: mass, nodes: [body], m: m_s}"]
+    if contacts is not None:
+        bump, rebound = STOP_NAMES
+        rows += [f"  - {{name: {bump}, type: end_stop, nodes: [{wheel}, body], gap: stroke, k: k_stop, c: c_stop}}",
+                 f"  - {{name: {rebound}, type: end_stop, nodes: [body, {wheel}], gap: stroke, k: k_stop, c: c_stop}}"]
     return rows
 
 
-def _analysis(road: Road) -> str:
+def _analysis(road: Road, contacts: RealContacts | None = None) -> str:
+    if road.is_sine and contacts is not None:
+        n = contacts.periods
+        return f"  - {{type: transient, t_end: {n}/f, average_from: {n - 1}/f}}"
     if road.is_sine:
         return "  - {type: steady_state}"
     t_end = road.length / road.speed
@@ -98,16 +135,18 @@ def _analysis(road: Road) -> str:
 
 
 def netlist_text(name: str, description: str, vehicle: Vehicle, road: Road, values: AbsorberValues,
-                 linear: bool = False) -> str:
-    """YAML netlist (format 1) of the quarter car with this absorber."""
+                 linear: bool = False, contacts: RealContacts | None = None) -> str:
+    """YAML netlist (format 1) of the quarter car with this absorber (with `contacts`: its
+    stops and tyre contact, run as a transient from the static equilibrium)."""
     desc = "\n".join("  " + line for line in description.strip().splitlines())
-    width = max(len(f"{n}: {q}") for n, q, _ in _parameters(vehicle, road, values))
-    params = [f"  {f'{n}: {q}':<{width}}   # {c}" for n, q, c in _parameters(vehicle, road, values)]
+    rows = _parameters(vehicle, road, values, contacts)
+    width = max(len(f"{n}: {q}") for n, q, _ in rows)
+    params = [f"  {f'{n}: {q}':<{width}}   # {c}" for n, q, c in rows]
     wheel = "r" if vehicle.wheel_follows_road else "wheel"
     outputs = f"outputs: [body, {wheel}, suspension.flow, sprung.flow, {LOAD_NAME}.power, generator.power]"
     lines = ["regshock: 1", f"name: {name}{'-linear' if linear else ''}", "description: >", desc,
-             "parameters:", *params, "elements:", *_elements(vehicle, road, values, linear), outputs,
-             "analyses:", _analysis(road), ""]
+             "parameters:", *params, "elements:", *_elements(vehicle, road, values, linear, contacts), outputs,
+             "analyses:", _analysis(road, contacts), ""]
     return "\n".join(lines)
 
 

@@ -11,12 +11,14 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from .equations import QuarterCar, sine_response
 from .netlist import LOAD_NAME, AbsorberValues, translational_ratio
 from .spec import Road, Vehicle
 
 __all__ = ["Performance", "road_components", "equivalent_car", "linear_performance", "exact_performance",
-           "wk_gain", "PEAK_FACTOR_RANDOM"]
+           "run_netlist", "result_performance", "wk_gain", "PEAK_FACTOR_RANDOM"]
 
 PEAK_FACTOR_RANDOM = 3.0          # peak / RMS taken for a Gaussian random road
 
@@ -95,14 +97,26 @@ def exact_performance(netlist: str, vehicle: Vehicle, points: int = 801, comfort
     Peaks are the largest of `points` samples per window (plus the switching instants): for
     these smooth displacements and velocities that is within (pi / points)^2 / 2 = 8e-6 of
     the true peak at the default 801."""
+    return result_performance(run_netlist(netlist, points), vehicle, comfort)
+
+
+def run_netlist(netlist: str, points: int = 801):
+    """The Result of a design netlist's first analysis."""
     from ..analyses.results import simulate, steady_state
     from ..io.netlist import loads_netlist
     nl = loads_netlist(netlist, path="<design>")
     a = nl.analyses[0]
-    result = steady_state(nl.network, points=points) if a.type == "steady_state" else \
+    return steady_state(nl.network, points=points) if a.type == "steady_state" else \
         simulate(nl.network, a.t_end, average_from=a.average_from, points=points)
-    s = result.series(["suspension.flow", "body", "r" if vehicle.wheel_follows_road else "wheel"])
+
+
+def result_performance(result, vehicle: Vehicle, comfort: bool = False) -> Performance:
+    """Performance over the window of a design netlist's Result (exact_performance)."""
     w0, w1 = result.window.t0, result.window.t1
+    times = None
+    if result.analysis == "transient":          # the window's own samples and its events
+        times = np.union1d(np.linspace(w0, w1, result.points), [e.t for e in result.events if w0 <= e.t <= w1])
+    s = result.series(["suspension.flow", "body", "r" if vehicle.wheel_follows_road else "wheel"], times)
     inside = (s["t"] >= w0) & (s["t"] <= w1)
     wheel = s["r" if vehicle.wheel_follows_road else "wheel"]
     stroke = float(abs(s["suspension.flow"][inside]).max()) / vehicle.suspension_stiffness

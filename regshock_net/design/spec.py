@@ -19,6 +19,7 @@ from ..io.yaml_reader import load_yaml, load_yaml_file
 
 from .equations import END_FIXITY
 
+POLICIES = ("allowed", "forbidden")     # of a stop contact or a lift-off in the exact check
 ROAD_SINES = 200          # sines of a design's ISO 8608 road (performance.road_components: iso8608's default)
 
 __all__ = ["DesignError", "Vehicle", "Road", "Absorber", "DesignSpec", "LeadScrew", "Bearing",
@@ -40,6 +41,7 @@ class Vehicle:
     unsprung_mass: float | None = None
     tyre_stiffness: float | None = None
     wheel_follows_road: bool = True
+    lift_off: str = "forbidden"         # on_tyre: "forbidden" (a lift-off fails the exact check) or "allowed"
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,10 @@ class Absorber:
     natural_frequency_max: float = 100.0           # rad/s
     length_margin: float = 0.040                   # m of screw beyond the travel (7.2.3)
     fitting_length: float = 0.060                  # m for the nut and coupling (7.2.3)
+    stop_stiffness: float = 2.0e5                  # N/m of the bump and rebound stops at +-stroke (assumed)
+    stop_damping: float = 0.0                      # N s/m of each stop
+    stop_force_max: float | None = None            # N: the largest force a stop may take (None: no limit)
+    stop_contact: str = "allowed"                  # "allowed" (reported) or "forbidden" (travel <= stroke)
 
 
 @dataclass(frozen=True)
@@ -240,12 +246,14 @@ def spec_from_mapping(data: Any, path: str = "<spec>") -> DesignSpec:
 
 def _vehicle(r: _Reader, data: Mapping) -> Vehicle:
     v = r.mapping(data, "vehicle", "spec")
-    r.keys(v, {"sprung_mass", "unsprung_mass", "suspension_stiffness", "tyre_stiffness", "wheel"}, "vehicle")
+    r.keys(v, {"sprung_mass", "unsprung_mass", "suspension_stiffness", "tyre_stiffness", "wheel", "lift_off"},
+           "vehicle")
     wheel = r.text(v, "wheel", "vehicle", ("follows_road", "on_tyre"), "follows_road")
     on_tyre = wheel == "on_tyre"
     return Vehicle(r.number(v, "sprung_mass", "kg", "vehicle"), r.number(v, "suspension_stiffness", "N/m", "vehicle"),
                    r.number(v, "unsprung_mass", "kg", "vehicle", required=on_tyre),
-                   r.number(v, "tyre_stiffness", "N/m", "vehicle", required=on_tyre), not on_tyre)
+                   r.number(v, "tyre_stiffness", "N/m", "vehicle", required=on_tyre), not on_tyre,
+                   r.text(v, "lift_off", "vehicle", POLICIES, "forbidden"))
 
 
 def _road(r: _Reader, data: Mapping) -> Road:
@@ -271,12 +279,14 @@ def _road(r: _Reader, data: Mapping) -> Road:
 def _absorber(r: _Reader, data: Mapping) -> Absorber:
     a = r.mapping(data, "absorber", "spec")
     r.keys(a, {"stroke", "damping_ratio", "mechanical_damping", "lead_angle", "inertance_ratio_max",
-               "natural_frequency", "length_margin", "fitting_length"}, "absorber")
+               "natural_frequency", "length_margin", "fitting_length", "end_stops"}, "absorber")
     d = Absorber(stroke=0.0, damping_ratio=0.0)
     angle = r.mapping(a, "lead_angle", "absorber", required=False)
     r.keys(angle, {"min", "max"}, "absorber lead_angle")
     wn = r.mapping(a, "natural_frequency", "absorber", required=False)
     r.keys(wn, {"min", "max"}, "absorber natural_frequency")
+    stops = r.mapping(a, "end_stops", "absorber", required=False)
+    r.keys(stops, {"stiffness", "damping", "max_force", "contact"}, "absorber end_stops")
     zeta = r.number(a, "damping_ratio", "1", "absorber")
     if not 0.01 <= zeta <= 10:
         raise r.error(f"absorber damping_ratio: {zeta:g} lies outside the thesis's range 0.01 to 10", a, "damping_ratio")
@@ -289,7 +299,11 @@ def _absorber(r: _Reader, data: Mapping) -> Absorber:
         natural_frequency_min=r.number(wn, "min", "rad/s", "absorber natural_frequency", d.natural_frequency_min),
         natural_frequency_max=r.number(wn, "max", "rad/s", "absorber natural_frequency", d.natural_frequency_max),
         length_margin=r.number(a, "length_margin", "m", "absorber", d.length_margin, positive=False),
-        fitting_length=r.number(a, "fitting_length", "m", "absorber", d.fitting_length, positive=False))
+        fitting_length=r.number(a, "fitting_length", "m", "absorber", d.fitting_length, positive=False),
+        stop_stiffness=r.number(stops, "stiffness", "N/m", "absorber end_stops", d.stop_stiffness),
+        stop_damping=r.number(stops, "damping", "N*s/m", "absorber end_stops", d.stop_damping, positive=False),
+        stop_force_max=r.number(stops, "max_force", "N", "absorber end_stops", required=False),
+        stop_contact=r.text(stops, "contact", "absorber end_stops", POLICIES, "allowed"))
     if out.lead_angle_min >= out.lead_angle_max:
         raise r.error("absorber lead_angle: min must be below max", a, "lead_angle")
     return out

@@ -24,9 +24,10 @@ from typing import Mapping
 from ..core.errors import LimitError
 from ..core.limits import MAX_COMBINATIONS, check_count
 from . import equations as eq
-from .constraints import Candidate, evaluate_candidate, with_performance
+from .constraints import Candidate, evaluate_candidate
+from .contact_check import ContactOutcome, contact_check, contacts_of
 from .netlist import netlist_text, translational_ratio
-from .performance import Performance, exact_performance, road_components
+from .performance import Performance, road_components
 from .spec import Catalogue, DesignError, DesignSpec, load_catalogue, load_spec
 
 __all__ = ["design", "Design", "Step", "DEFAULT_CATALOGUE"]
@@ -59,6 +60,7 @@ class Design:
     binding: str | None
     rejected_by: dict[str, int]
     exact: Candidate | None = None
+    contacts: ContactOutcome | None = None
 
     @property
     def predicted(self) -> Performance:
@@ -71,9 +73,13 @@ class Design:
         return self.exact.performance if self.exact is not None else self.predicted
 
     def netlist(self, linear: bool = False) -> str:
-        """The YAML netlist of the chosen design (linear: the MMR replaced by a rigid coupling)."""
+        """The YAML netlist of the chosen design (linear: the MMR replaced by a rigid coupling).
+        When the exact check needed the stops and tyre contact (they act), the netlist has them
+        and runs the same transient from the static equilibrium."""
+        real = self.contacts is not None and self.contacts.method == "transient"
+        stops = contacts_of(self.spec, self.contacts.periods or 1) if real else None
         return netlist_text(_netlist_name(self.spec.name), self._description(), self.spec.vehicle, self.spec.road,
-                            self.chosen.values, linear)
+                            self.chosen.values, linear, stops)
 
     def write_netlist(self, path: str | Path, linear: bool = False, provenance: Mapping | None = None) -> None:
         """Write the netlist atomically (no partial file on failure); `provenance` (io.study_files)
@@ -91,9 +97,18 @@ class Design:
                 f"{1e3 * p.stroke:.4g} mm.")
         if self.exact is not None:
             e = self.exact.performance
-            text += (f" Exact MMR steady state: {e.p_load:.4g} W, efficiency {100 * e.efficiency:.3g} %, travel "
-                     f"{1e3 * e.stroke:.4g} mm.")
+            text += (f" Exact MMR {self.exact_kind()}: {e.p_load:.4g} W, efficiency {100 * e.efficiency:.3g} %, "
+                     f"travel {1e3 * e.stroke:.4g} mm.")
+        if self.contacts is not None:
+            text += " " + " ".join(self.contacts.lines())
         return text + (f" Binding constraint: {self.binding}." if self.binding else "")
+
+    def exact_kind(self) -> str:
+        """How the exact check ran: 'steady state', or a run with the stops (and the tyre)."""
+        if self.contacts is not None and self.contacts.method == "transient":
+            return "run with the bump and rebound stops" + ("" if self.spec.vehicle.wheel_follows_road else
+                                                               " and the tyre contact")
+        return "steady state"
 
     def to_json(self) -> dict:
         c = self.chosen
@@ -103,6 +118,7 @@ class Design:
                 "values": vars(c.values), "predicted": self.predicted.to_json(),
                 "exact": self.exact.performance.to_json() if self.exact else None,
                 "exact_constraints": [k.to_json() for k in self.exact.constraints] if self.exact else None,
+                "contacts": self.contacts.to_json() if self.contacts else None,
                 "constraints": [k.to_json() for k in c.constraints], "binding": self.binding,
                 "rejected_by": self.rejected_by, "candidates": len(self.candidates),
                 "feasible": sum(k.feasible for k in self.candidates),
@@ -147,30 +163,32 @@ def design(spec: DesignSpec | str | Path | Mapping, catalogue: Catalogue | str |
     ranked = sorted((c for c in candidates if c.feasible), key=lambda c: (-c.performance.p_load, c.values.j_flywheel))
     if not ranked:
         raise _infeasible(candidates, spec)
-    chosen, exact = ranked[0], None
+    chosen, exact, outcome = ranked[0], None, None
     if verify:
-        chosen, exact = _verified(spec, ranked[:verify])
+        chosen, exact, outcome = _verified(spec, ranked[:verify])
     better = [c for c in candidates if c.performance.p_load > chosen.performance.p_load * (1 + 1e-12)]
     rejected = Counter(k.key for c in better for k in c.constraints if not k.holds)
-    result = Design(spec, catalogue, chosen, candidates, steps, _binding(chosen, rejected), dict(rejected), exact)
+    result = Design(spec, catalogue, chosen, candidates, steps, _binding(chosen, rejected), dict(rejected), exact,
+                    outcome)
     steps += [_generator_step(spec, chosen, len(candidates), len(ranked)), _check_step(result)]
     return result
 
 
-def _verified(spec: DesignSpec, ranked: list[Candidate]) -> tuple[Candidate, Candidate]:
-    """The first candidate whose exact simulation meets every constraint, with its exact twin."""
+def _verified(spec: DesignSpec, ranked: list[Candidate]) -> tuple[Candidate, Candidate, ContactOutcome]:
+    """The first candidate whose exact simulation, with the real stops and tyre
+    (``contact_check``), meets every constraint; its exact twin and what the contacts did."""
     tried = []
     for cand in ranked:
-        text = netlist_text("verify", "exact check", spec.vehicle, spec.road, cand.values)
-        checked = with_performance(spec, cand, exact_performance(text, spec.vehicle))
+        checked, outcome = contact_check(spec, cand)
         if checked.feasible:
-            return cand, checked
-        tried.append(checked)
-    best = min(tried, key=lambda c: c.worst.utilisation)
-    raise DesignError(f"infeasible under the exact MMR simulation: the {len(tried)} best linear design(s) break a "
-                      f"limit once the clutches switch; the closest ({best.label}) misses {best.worst.describe()}. "
-                      f"Relax the limit, add parts, or pass verify=0 (--verify 0) to keep the linear check alone",
-                      file=spec.path)
+            return cand, checked, outcome
+        tried.append((checked, outcome))
+    best, outcome = min(tried, key=lambda c: c[0].worst.utilisation)
+    reason = "; ".join(outcome.lines()[1:]) or "the stops and tyre do not act"
+    raise DesignError(f"infeasible under the exact MMR simulation with the real stops and tyre: the {len(tried)} best "
+                      f"linear design(s) break a limit once the clutches switch; the closest ({best.label}) misses "
+                      f"{best.worst.describe()} ({reason}). Relax the limit, add parts, or pass verify=0 "
+                      f"(--verify 0) to keep the linear check alone", file=spec.path)
 
 
 def _source_step(spec: DesignSpec) -> Step:
@@ -252,10 +270,13 @@ def _check_step(d: Design) -> Step:
         lines.append("no constraint binds: no combination in the catalogue would harvest more")
     if d.exact is not None:
         e = d.exact.performance
-        lines.append(f"exact MMR steady state: load {e.p_load:.4g} W ({100 * (e.p_load / d.predicted.p_load - 1):+.1f} % "
-                     f"on the linear prediction), efficiency {100 * e.efficiency:.3g} %; its limits:")
-        dynamic = ("critical_speed", "bearing_speed", "rated_speed", "stroke")
+        lines.append(f"exact MMR {d.exact_kind()}: load {e.p_load:.4g} W "
+                     f"({100 * (e.p_load / d.predicted.p_load - 1):+.1f} % on the linear prediction), efficiency "
+                     f"{100 * e.efficiency:.3g} %, travel {1e3 * e.stroke:.4g} mm; its limits:")
+        dynamic = ("critical_speed", "bearing_speed", "rated_speed", "stroke", "stop_force", "lift_off")
         lines += ["  " + k.describe() for k in d.exact.constraints if k.key in dynamic]
+        if d.contacts is not None:
+            lines += d.contacts.lines()
     else:
         lines.append("not verified by the exact MMR simulation (verify=0): the linear model alone")
     return Step("Constraints of the chosen design", lines)
