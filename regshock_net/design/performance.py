@@ -94,9 +94,10 @@ def exact_performance(netlist: str, vehicle: Vehicle, points: int = 801, comfort
     """Performance from the exact simulation of a design netlist (its first analysis:
     periodic steady state for a sine road, a transient for an ISO road). With `comfort`, the
     weighted acceleration comes from analyses.comfort when that module exists (else None).
-    Peaks are the largest of `points` samples per window (plus the switching instants): for
-    these smooth displacements and velocities that is within (pi / points)^2 / 2 = 8e-6 of
-    the true peak at the default 801."""
+    The travel's peak is exact (the extremes of the solution, analyses.comfort.travel_peak);
+    the relative velocity's is the largest of `points` samples per window (plus the switching
+    instants): for this smooth velocity within (pi / points)^2 / 2 = 8e-6 of the true peak at
+    the default 801."""
     return result_performance(run_netlist(netlist, points), vehicle, comfort)
 
 
@@ -116,10 +117,11 @@ def result_performance(result, vehicle: Vehicle, comfort: bool = False) -> Perfo
     times = None
     if result.analysis == "transient":          # the window's own samples and its events
         times = np.union1d(np.linspace(w0, w1, result.points), [e.t for e in result.events if w0 <= e.t <= w1])
-    s = result.series(["suspension.flow", "body", "r" if vehicle.wheel_follows_road else "wheel"], times)
+    s = result.series(["body", "r" if vehicle.wheel_follows_road else "wheel"], times)
     inside = (s["t"] >= w0) & (s["t"] <= w1)
     wheel = s["r" if vehicle.wheel_follows_road else "wheel"]
-    stroke = float(abs(s["suspension.flow"][inside]).max()) / vehicle.suspension_stiffness
+    from ..analyses.comfort import travel_peak
+    stroke = travel_peak(result, "suspension")          # the spring's deflection: exact extremes
     rel_v = float(abs(s["body"][inside] - wheel[inside]).max())
     power = result.mean_power
     return Performance(power(LOAD_NAME), power("generator.winding"), power("generator.loss"),
