@@ -183,14 +183,14 @@ def _settling(result, spec: DesignSpec) -> float:
 
 def _stop_values(result) -> dict:
     from ..analyses.contact_metrics import STOP_METRICS
-    return {n: {k: float(f(result, n)) for k, f in STOP_METRICS.items()} for n in STOP_NAMES}
+    return {n: {k: f(result, n) for k, f in STOP_METRICS.items()} for n in STOP_NAMES}
 
 
 def _tyre_values(result, vehicle) -> dict | None:
     if vehicle.wheel_follows_road:
         return None
     from ..analyses.contact_metrics import TYRE_METRICS
-    return {k: float(f(result, "tyre")) for k, f in TYRE_METRICS.items()}
+    return {k: f(result, "tyre") for k, f in TYRE_METRICS.items()}
 
 
 def _checked(spec: DesignSpec, cand: Candidate, perf: Performance, outcome: ContactOutcome) -> Candidate:
