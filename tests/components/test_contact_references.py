@@ -258,7 +258,11 @@ REFUSED_RELEASE = ("engine bug, found by the random contact networks: a damped e
                    "zero, closed -> released), simulate raises SimulationError 'the state is no longer finite' "
                    "(the event state z_e is not finite, sim/trajectory.py run). c = 31.6, 10, 50 or 100 runs; "
                    "c = 20 fails the same way; without the damper to ground it runs. A backlash in its "
-                   "place fails the same way")
+                   "place fails the same way. Cause: the closed mode's core (five zero eigenvalues) gets an "
+                   "eigenbasis from np.linalg.eig whose V is singular to rounding (cond 2e17); np.linalg.inv(V) "
+                   "returns non-finite entries without raising, and in sim/propagator.py eigen_decomposition "
+                   "the test 'norm_v * norm(Vinv, 1) > max_cond' is False for NaN, so the basis is kept and "
+                   "core_expm is NaN (a finite check, or 'not (... <= max_cond)', sends it to expm)")
 
 
 @pytest.mark.xfail(strict=True, raises=SimulationError, reason=REFUSED_RELEASE)
