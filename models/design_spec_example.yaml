@@ -3,8 +3,9 @@ name: passenger-car-30mm-road
 description: >
   A design that passes every check on the exact simulator: chapter 7's passenger car (Table 6-2:
   240 kg, 16 kN/m) on a 1 Hz +-30 mm road sine, +-50 mm stroke, damping ratio 0.25, c_m =
-  500 N s/m. The thesis's own case (design_spec_ch7.yaml, a +-100 mm road) breaks the stroke
-  limit once the clutches switch: see docs/design_procedure.md.
+  500 N s/m, without touching its bump and rebound stops. The thesis's own case
+  (design_spec_ch7.yaml, a +-100 mm road) would break the stroke once the clutches switch, so it
+  rests on its stops each cycle: see docs/design_procedure.md.
   Run: regshock design models/design_spec_example.yaml --out design.yaml
 vehicle:
   sprung_mass: 240 kg
