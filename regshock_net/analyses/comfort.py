@@ -197,7 +197,10 @@ def _weighted(result: Result, node: str, weighting: str) -> Signal | None:
 def weighted_rms(result: Result, node: str, weighting: str = "Wk") -> float:
     """Exact ISO 2631-1 frequency-weighted RMS acceleration a_w [m/s^2] over the window
     (weighting 'Wk' vertical or 'Wd' horizontal)."""
-    return _rms(_weighted(result, node, weighting))
+    sig = _weighted(result, node, weighting)
+    if sig is None or has_nan(sig):
+        return math.nan
+    return math.sqrt(max(_cache(result).mean_square(sig), 0.0))
 
 
 def vdv(result: Result, node: str, weighting: str = "Wk") -> float:
@@ -212,7 +215,7 @@ def vdv_with_check(result: Result, node: str, weighting: str = "Wk") -> tuple[fl
     if sig is None or has_nan(sig):
         return math.nan, math.nan
     i2, i4 = power_integrals(sig)
-    exact = mean_square(sig) * sum(p.T for p, _ in sig)
+    exact = _cache(result).mean_square(sig) * sum(p.T for p, _ in sig)
     return float(max(i4, 0.0) ** 0.25), float(abs(i2 - exact) / max(abs(exact), 1e-300))
 
 

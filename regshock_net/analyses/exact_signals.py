@@ -12,6 +12,7 @@ a segment; y^4 varies at most 8 radians over an interval, where the rule's error
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import Callable, Iterator
 
@@ -20,6 +21,7 @@ import numpy as np
 from ..core.errors import AnalysisError
 from ..sim.propagator import Propagator
 from .results import Result
+from .signal_moments import product_integrals
 
 STEP_NORM = 2.0             # |B|_1 h of the Taylor intervals (B: the balanced mode matrix)
 TAYLOR_ORDER = 30
@@ -50,20 +52,15 @@ class Piece:
         """Chunks (h, k0, C, last): on the intervals k0 + i of length h,
         y(t0 + (k0 + i) h + tau) = sum_j C[j, i] tau^j, the Taylor series of row . expm(M tau) z_k
         with z_k exact; `last` marks the chunk that ends the piece."""
-        from scipy.linalg import matrix_balance
-        B, (d, _) = matrix_balance(self.M, permute=False, separate=True)
-        norm = float(np.linalg.norm(B, 1))
+        taylor = _taylor(self.prop, self.M)
+        norm, d = taylor.norm, taylor.d
         n = max(1, math.ceil(self.T * norm / STEP_NORM))
         if n > MAX_INTERVALS:
             raise AnalysisError(f"peak / VDV over [{self.t0:g}, {self.t0 + self.T:g}] s would need {n:.3g} "
                                 f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
                                 f"averaging window")
         h = self.T / n
-        rows = np.empty((TAYLOR_ORDER + 1, row.size))          # row M^j / j!, balanced
-        r = row * d
-        for j in range(TAYLOR_ORDER + 1):
-            rows[j] = r / math.factorial(j)
-            r = r @ B
+        rows = taylor.rows(row)
         z = self.z
         for k0 in range(0, n, CHUNK):
             m = min(CHUNK, n - k0)
@@ -72,11 +69,48 @@ class Piece:
             yield h, k0, rows @ (Z[:-1] / d).T, k0 + m == n
 
 
-def horner(C: np.ndarray, tau) -> np.ndarray:
-    out = C[-1].copy()
-    for j in range(C.shape[0] - 2, -1, -1):
-        out = out * tau + C[j]
-    return out
+class _Taylor:
+    """A mode's balanced matrix B = D^-1 M D (D = diag(d)), its 1-norm, and the rows
+    row M^j / j! (j <= TAYLOR_ORDER, balanced) of each row asked for, kept per propagator."""
+
+    def __init__(self, M: np.ndarray):
+        from scipy.linalg import matrix_balance
+        self.B, (self.d, _) = matrix_balance(M, permute=False, separate=True)
+        self.norm = float(np.linalg.norm(self.B, 1))
+        self._rows: dict[bytes, np.ndarray] = {}
+
+    def rows(self, row: np.ndarray) -> np.ndarray:
+        key = row.tobytes()
+        if key not in self._rows:
+            rows = np.empty((TAYLOR_ORDER + 1, row.size))
+            r = row * self.d
+            for j in range(TAYLOR_ORDER + 1):
+                rows[j] = r / math.factorial(j)
+                r = r @ self.B
+            self._rows[key] = rows
+        return self._rows[key]
+
+
+_TAYLOR: "weakref.WeakKeyDictionary[Propagator, _Taylor]" = weakref.WeakKeyDictionary()
+
+
+def _taylor(prop: Propagator, M: np.ndarray) -> _Taylor:
+    """The propagator's _Taylor (made on first use, dropped with the propagator)."""
+    if prop.M is not M:
+        return _Taylor(M)
+    if prop not in _TAYLOR:
+        _TAYLOR[prop] = _Taylor(M)
+    return _TAYLOR[prop]
+
+
+def poly_values(C: np.ndarray, tau) -> np.ndarray:
+    """sum_j C[j] tau^j per column (tau a scalar or one per column): the powers of tau at
+    once (TAYLOR_ORDER + 1 terms, each at most e^2 times the signal's scale, so the order of
+    the sum moves only the last bits)."""
+    powers = np.power.outer(np.asarray(tau, dtype=float), np.arange(C.shape[0]))     # (..., J)
+    if powers.ndim == 1:
+        return powers @ C
+    return np.einsum("ij,ji->i", powers, C)
 
 
 Signal = list[tuple[Piece, np.ndarray]]         # (piece, row over its z)
@@ -87,14 +121,16 @@ def has_nan(sig: Signal) -> bool:
 
 
 def mean(sig: Signal, one: Callable[[Piece], np.ndarray]) -> float:
-    """Exact window mean; `one(piece)` is the row giving the constant 1."""
+    """Exact window mean; `one(piece)` is the row giving the constant 1
+    (``signal_moments.product_integrals``: the states the rows need, sine products per mode)."""
     total = sum(p.T for p, _ in sig)
-    return sum(float(row @ p.P @ one(p)) for p, row in sig) / total
+    return product_integrals(sig, one) / total
 
 
 def mean_square(sig: Signal) -> float:
+    """Exact window mean square (``signal_moments.product_integrals``)."""
     total = sum(p.T for p, _ in sig)
-    return sum(float(row @ p.P @ row) for p, row in sig) / total
+    return product_integrals(sig) / total
 
 
 def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
@@ -105,17 +141,18 @@ def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
         for h, k0, C, last in p.expansions(row):
             C[0] -= offset
             dC = C[1:] * np.arange(1, C.shape[0])[:, None]
-            ends = np.concatenate([C[0], [horner(C[:, -1:], h)[0]]]) if last else C[0]
+            ends = np.concatenate([C[0], [poly_values(C[:, -1:], h)[0]]]) if last else C[0]
             times = p.t0 + h * (k0 + np.arange(ends.size))
-            d0, d1 = dC[0], horner(dC, h)
+            d0, d1 = dC[0], poly_values(dC, h)
             k = np.nonzero(d0 * d1 < 0)[0]
             lo, hi = np.zeros(k.size), np.full(k.size, h)
-            for _ in range(BISECTIONS):
+            dCk, d0k = dC[:, k], d0[k]
+            for _ in range(BISECTIONS if k.size else 0):
                 mid = 0.5 * (lo + hi)
-                left = horner(dC[:, k], mid) * d0[k] > 0
+                left = poly_values(dCk, mid) * d0k > 0
                 lo, hi = np.where(left, mid, lo), np.where(left, hi, mid)
             tau = 0.5 * (lo + hi)
-            vals = np.concatenate([ends, horner(C[:, k], tau)])
+            vals = np.concatenate([ends, poly_values(C[:, k], tau)])
             times = np.concatenate([times, p.t0 + (k0 + k) * h + tau])
             i = int(np.argmax(np.abs(vals)))
             if abs(vals[i]) > best:
@@ -128,10 +165,10 @@ def power_integrals(sig: Signal) -> tuple[float, float]:
     i2 = i4 = 0.0
     for p, row in sig:
         for h, _, C, _ in p.expansions(row):
-            for x, w in zip(GAUSS_X, GAUSS_W):
-                y = horner(C, 0.5 * h * (x + 1.0))
-                i2 += 0.5 * h * float(w) * float(np.sum(y ** 2))
-                i4 += 0.5 * h * float(w) * float(np.sum(y ** 4))
+            Y = np.power.outer(0.5 * h * (GAUSS_X + 1.0), np.arange(C.shape[0])) @ C      # (nodes, intervals)
+            Y2 = Y * Y
+            i2 += 0.5 * h * float(GAUSS_W @ np.sum(Y2, axis=1))
+            i4 += 0.5 * h * float(GAUSS_W @ np.sum(Y2 * Y2, axis=1))
     return i2, i4
 
 
@@ -194,10 +231,22 @@ class SignalCache:
         self.result = result
         self.pieces = network_pieces(result)
         self.filtered: dict[tuple[str, str], Signal | None] = {}
+        self.squares: dict[int, tuple[Signal, float]] = {}
 
     def rows(self, make: Callable[[object], np.ndarray]) -> Signal:
-        """The signal whose row in each piece is make(the mode's AugmentedMode)."""
-        return [(p, make(self.result.model.augmented(key))) for p, key in self.pieces]
+        """The signal whose row in each piece is make(the mode's AugmentedMode), made once per mode."""
+        per_mode: dict[tuple, np.ndarray] = {}
+        for _, key in self.pieces:
+            if key not in per_mode:
+                per_mode[key] = make(self.result.model.augmented(key))
+        return [(p, per_mode[key]) for p, key in self.pieces]
+
+    def mean_square(self, sig: Signal) -> float:
+        """``mean_square(sig)``, remembered for a signal this cache keeps (a filtered one)."""
+        memo = self.squares.get(id(sig))
+        if memo is None or memo[0] is not sig:
+            memo = self.squares[id(sig)] = (sig, mean_square(sig))
+        return memo[1]
 
     def filtered_acceleration(self, node: str, name: str, filt: Filter) -> Signal | None:
         """The node's acceleration through the filter `filt` (cached under `name`); the filter

@@ -1,0 +1,63 @@
+"""Exact window sums of products of two signals, sum over pieces of int (r z)(s z) dt, at the
+cost of the states the rows depend on and with the inputs' sine products summed per mode.
+
+A piece's z obeys dz/dt = M z with the sines split off (``Propagator.moment_parts``). Its
+integral of z z^T is the core's Van Loan block, the core-times-sine closed forms and the
+sine-sine products. The first two are taken per piece, over the states the two rows depend on
+(``state_support``: an invariant subsystem, exact). The last is summed over every piece of one
+mode at once (``SineProducts``, as the power window does in ``sim.trajectory``), so a K-sine
+road costs O(K^2) per mode instead of a (c + 2K)-square product per piece. Where the filter of
+``exact_signals.filtered_system`` rides on the run, its small state joins the core.
+"""
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..sim.propagator import Propagator, state_support
+from ..sim.sine_products import SineProducts
+
+
+class _Group:
+    """The pieces of one propagator and one pair of rows: their rows in the split's
+    coordinates, the sine block's start, and the sine products summed so far."""
+
+    def __init__(self, left: np.ndarray, right: np.ndarray, n_core: int, omega: np.ndarray):
+        self.left, self.right, self.n_core = left, right, n_core
+        self.sines = SineProducts(omega)
+
+    def total(self) -> float:
+        nc = self.n_core
+        return float(self.left[nc:] @ self.sines.total() @ self.right[nc:])
+
+
+def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
+                      other: Callable[[object], np.ndarray] | None = None) -> float:
+    """sum over (piece, row) of int_0^T (row z)(o z) dt, o = other(piece) (default: the row
+    itself, the integral of the square). A piece has z (its start), T [s] and prop (its
+    Propagator). Exact: the same quantity as row P o with P = int z z^T dt of each piece."""
+    total = 0.0
+    groups: dict[tuple, _Group] = {}
+    supports: dict[tuple, np.ndarray] = {}
+    for piece, row in pieces:
+        o = row if other is None else other(piece)
+        prop: Propagator = piece.prop
+        skey = (id(prop), row.tobytes(), o.tobytes())
+        keep = supports.get(skey)
+        if keep is None:
+            keep = supports[skey] = state_support(prop.M, np.vstack([row, o]))
+        if keep.size == 0:
+            continue
+        parts = prop.moment_parts(piece.z, piece.T, keep)
+        r, s = row[keep], o[keep]
+        if parts.basis is None:
+            total += float(r @ parts.P @ s)
+            continue
+        group = groups.get(skey)
+        if group is None:
+            group = groups[skey] = _Group(r @ parts.basis, s @ parts.basis, parts.n_core, parts.omega)
+        total += float(group.left @ parts.P @ group.right)
+        group.sines.add(parts.start, parts.end, piece.T)
+    return total + sum(g.total() for g in groups.values())
+
