@@ -23,6 +23,9 @@ Measured here (each the best of a few runs in this process unless noted):
                  skipped where ngspice is absent                                  target <= 1.0x
   many sines     bench_many_sines.py: quarter car with MMR on a 200-sine iso8608 road against
                  the same run with 10 sines                                       target <= 20x
+  comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
+                 against regshock simulate of it (whole processes), and in one process
+                 simulate + comfort_report against simulate                      target <= 2x
   sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
                  processes, extrapolated to 10,000 points by the marginal cost per
                  point between two grid sizes                                     target <= 60 s
@@ -162,6 +165,17 @@ def many_sines(quick):
         f"split vs monolithic expm {diff}")
 
 
+def comfort(quick):
+    """bench_comfort.py: `regshock comfort` of the 2-DOF MMR car (100-sine road) against `regshock
+    simulate` of it, whole processes in turn; in one process, simulate + comfort_report / simulate."""
+    out = subprocess.run([sys.executable, str(HERE / "bench_comfort.py")] + (["--quick"] if quick else []),
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    parts = out[-1].split()
+    ratio, in_process, diff = float(parts[1]), float(parts[3]), out[-1].split("rel. diff ")[1]
+    row("comfort: regshock comfort / simulate", f"{ratio:.2f}x (in-process {in_process:.2f}x)", "<= 2x",
+        ratio <= 2 and in_process <= 2, f"Wk mean square vs whole-state Van Loan {diff}")
+
+
 def sweep_grid(quick):
     """Two (c_e, J_g) grids through rn.sweep on 2 workers; 10,000 points = the smaller run plus
     the marginal cost per point (the difference of the two runs over the difference of their
@@ -228,6 +242,7 @@ def main() -> int:
     startup()
     cli_ngspice(repeats)
     many_sines(args.quick)
+    comfort(args.quick)
     sweep_grid(args.quick)
     return 0
 

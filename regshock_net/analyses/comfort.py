@@ -337,14 +337,16 @@ class ComfortReport:
 
 
 def comfort_report(result: Result, node: str, element: str | None = None, tyre: str | None = None,
-                   stroke: float | None = None, static_load: float | None = None) -> ComfortReport:
+                   stroke: float | None = None, static_load: float | None = None,
+                   progress: Callable[[float], None] | None = None) -> ComfortReport:
     """All ride comfort metrics of `node` (and the travel of `element`, the load of `tyre`) over
     the result's window. `stroke` is the allowed |travel| from the unstressed position [m, or rad
     for a rotational element]: a peak travel beyond it is flagged (``stroke_exceeded``), not an
     error, so that a sweep can map where it happens. ``tyres`` has the metrics of every
     tyre_contact (only `tyre` when it is one), ``stops`` those of every end stop and backlash
     (``contact_metrics``). `static_load` [N] is that of a linear `tyre` (a spring, in deviation
-    coordinates): a deviation force below -static_load is flagged (``tyre_pulls``)."""
+    coordinates): a deviation force below -static_load is flagged (``tyre_pulls``).
+    `progress(fraction)` is called as the report's parts are done, from 0 to 1."""
     model = _model(result)
     units = check_subjects(model, node, element, tyre)
     if stroke is not None and (element is None or not (isinstance(stroke, (int, float)) and 0 < stroke < math.inf)):
@@ -356,15 +358,16 @@ def comfort_report(result: Result, node: str, element: str | None = None, tyre: 
         raise AnalysisError(f"a static load needs a linear tyre element (a tyre_contact has its preload) and a "
                             f"finite value > 0 (got tyre {tyre!r}, static load {static_load!r})")
     domain = _check_node(_model(result), node)
+    done = _Progress(progress, 6)
     step, step_time = _largest_step(accel_steps(result, node))
+    a_rms, a_peak = accel_rms(result, node), done(accel_peak(result, node))
     rep = ComfortReport(result.model.network.name, result.analysis, window(result), node, dict(units["node"]),
-                        accel_rms(result, node), accel_peak(result, node), jerk_rms(result, node),
-                        jerk_peak(result, node), step, step_time)
+                        a_rms, a_peak, jerk_rms(result, node), done(jerk_peak(result, node)), step, step_time)
     if domain == TRANSLATIONAL:
-        rep.wk_rms, rep.wd_rms = weighted_rms(result, node, "Wk"), weighted_rms(result, node, "Wd")
+        rep.wk_rms, rep.wd_rms = weighted_rms(result, node, "Wk"), done(weighted_rms(result, node, "Wd"))
         rep.wk_band = comfort_band(rep.wk_rms) if math.isfinite(rep.wk_rms) else None
         rep.wd_band = comfort_band(rep.wd_rms) if math.isfinite(rep.wd_rms) else None
-        rep.vdv, rep.vdv_check = vdv_with_check(result, node, "Wk")
+        rep.vdv, rep.vdv_check = done(vdv_with_check(result, node, "Wk"))
     if element is not None:
         rep.element = element
         rep.units["travel"] = units["element"]["travel"]
@@ -379,9 +382,31 @@ def comfort_report(result: Result, node: str, element: str | None = None, tyre: 
             rep.static_load = float(static_load)
             rep.tyre_min_load, rep.tyre_pull_time = linear_tyre_pull(result, tyre, static_load)
             rep.tyre_pulls = rep.tyre_pull_time is not None
+    done(None)
     for name in ([tyre] if tyre in tyre_contacts else tyre_contacts):
         rep.tyres[name] = tyre_metrics(result, name)
     for name in contacts(model, STOP_TYPES):
         rep.stops[name] = {**stop_metrics(result, name, node),
                            "force_unit": _units(model, list(model.element_of[name].nodes))["load"]}
+    done.finish()
     return rep
+
+
+class _Progress:
+    """Calls progress(k / parts) as each of `parts` parts of the report is done (passing the
+    part's value through), and progress(1) at the end."""
+
+    def __init__(self, progress: Callable[[float], None] | None, parts: int):
+        self.progress, self.parts, self.k = progress, parts, 0
+        if progress is not None:
+            progress(0.0)
+
+    def __call__(self, value):
+        self.k = min(self.k + 1, self.parts)
+        if self.progress is not None:
+            self.progress(self.k / self.parts)
+        return value
+
+    def finish(self) -> None:
+        if self.progress is not None:
+            self.progress(1.0)

@@ -135,7 +135,7 @@ def mean_square(sig: Signal) -> float:
 
 def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
     """(max |y - offset|, its time) over the signal's pieces: the interval ends and every zero
-    of the derivative, located by bisection on the Taylor expansion."""
+    of the derivative, located on the Taylor expansion (``_bracketed_zeros``)."""
     best, at = -1.0, math.nan
     for p, row in sig:
         for h, k0, C, last in p.expansions(row):
@@ -145,19 +145,40 @@ def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
             times = p.t0 + h * (k0 + np.arange(ends.size))
             d0, d1 = dC[0], poly_values(dC, h)
             k = np.nonzero(d0 * d1 < 0)[0]
-            lo, hi = np.zeros(k.size), np.full(k.size, h)
-            dCk, d0k = dC[:, k], d0[k]
-            for _ in range(BISECTIONS if k.size else 0):
-                mid = 0.5 * (lo + hi)
-                left = poly_values(dCk, mid) * d0k > 0
-                lo, hi = np.where(left, mid, lo), np.where(left, hi, mid)
-            tau = 0.5 * (lo + hi)
+            tau = _bracketed_zeros(dC[:, k], d0[k], h) if k.size else np.zeros(0)
             vals = np.concatenate([ends, poly_values(C[:, k], tau)])
             times = np.concatenate([times, p.t0 + (k0 + k) * h + tau])
             i = int(np.argmax(np.abs(vals)))
             if abs(vals[i]) > best:
                 best, at = float(abs(vals[i])), float(times[i])
     return max(best, 0.0), at
+
+
+def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
+    """Per column, the zero tau in (0, h) of sum_j dC[j] tau^j, whose value d0 at 0 and value
+    at h differ in sign: Newton steps kept inside the shrinking bracket, bisection where a
+    step would leave it, until the value is within its rounding or the step below 2^-50 h
+    (a few roundings of tau); at most BISECTIONS rounds, as plain bisection takes."""
+    lo, hi = np.zeros(d0.size), np.full(d0.size, h)
+    tau = np.full(d0.size, 0.5 * h)
+    ddC = dC[1:] * np.arange(1, dC.shape[0])[:, None]
+    size = np.abs(dC)
+    tol = h * 2.0 ** -50
+    done = np.zeros(d0.size, dtype=bool)
+    for _ in range(BISECTIONS):
+        f, g = poly_values(dC, tau), poly_values(ddC, tau)
+        noise = 64 * np.finfo(float).eps * poly_values(size, tau)      # rounding of f at tau
+        right = f * d0 > 0                          # the zero lies beyond tau
+        lo, hi = np.where(right, tau, lo), np.where(right, hi, tau)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = tau - f / g
+        inside = np.isfinite(newton) & (newton > lo) & (newton < hi)
+        step = np.where(inside, newton, 0.5 * (lo + hi))
+        done |= (np.abs(f) <= noise) | (np.abs(step - tau) <= tol)
+        tau = np.where(done, tau, step)
+        if np.all(done):
+            break
+    return tau
 
 
 def power_integrals(sig: Signal) -> tuple[float, float]:

@@ -4,13 +4,14 @@ cost of the states the rows depend on and with the inputs' sine products summed 
 A piece's z obeys dz/dt = M z with the sines split off (``Propagator.moment_parts``). Its
 integral of z z^T is the core's Van Loan block, the core-times-sine closed forms and the
 sine-sine products. The first two are taken per piece, over the states the two rows depend on
-(``state_support``: an invariant subsystem, exact). The last is summed over every piece of one
+(``state_support``: an invariant subsystem, exact, with its own Propagator). The last is summed over every piece of one
 mode at once (``SineProducts``, as the power window does in ``sim.trajectory``), so a K-sine
 road costs O(K^2) per mode instead of a (c + 2K)-square product per piece. Where the filter of
 ``exact_signals.filtered_system`` rides on the run, its small state joins the core.
 """
 from __future__ import annotations
 
+import weakref
 from typing import Callable, Sequence
 
 import numpy as np
@@ -32,6 +33,25 @@ class _Group:
         return float(self.left[nc:] @ self.sines.total() @ self.right[nc:])
 
 
+_SUBSYSTEMS: "weakref.WeakKeyDictionary[Propagator, dict[bytes, Propagator]]" = weakref.WeakKeyDictionary()
+
+
+def _subsystem(prop: Propagator, keep: np.ndarray) -> Propagator:
+    """The Propagator of the states `keep` alone (closed under M: an invariant subsystem),
+    with the sine blocks it holds split off again, so that its core has its own eigenbasis
+    (``Propagator.moment_parts`` then takes the core-sine integrals from it); kept per
+    propagator and states."""
+    per_prop = _SUBSYSTEMS.setdefault(prop, {})
+    key = keep.tobytes()
+    if key not in per_prop:
+        pos = np.full(prop.dim, -1)
+        pos[keep] = np.arange(keep.size)
+        blocks = [k for k in range(prop.omega.size) if pos[prop.si[2 * k]] >= 0]
+        sines = np.array([pos[prop.si[2 * k + i]] for k in blocks for i in (0, 1)], dtype=int)
+        per_prop[key] = Propagator(prop.M[np.ix_(keep, keep)], sines, prop.omega[blocks])
+    return per_prop[key]
+
+
 def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
                       other: Callable[[object], np.ndarray] | None = None) -> float:
     """sum over (piece, row) of int_0^T (row z)(o z) dt, o = other(piece) (default: the row
@@ -49,7 +69,7 @@ def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
             keep = supports[skey] = state_support(prop.M, np.vstack([row, o]))
         if keep.size == 0:
             continue
-        parts = prop.moment_parts(piece.z, piece.T, keep)
+        parts = _subsystem(prop, keep).moment_parts(piece.z[keep], piece.T)
         r, s = row[keep], o[keep]
         if parts.basis is None:
             total += float(r @ parts.P @ s)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import math
 
-from .common import UsageError, add_file_arguments, load, run_first_analysis
+from .common import UsageError, add_file_arguments, fraction_bar, load, run_first_analysis
 
 
 def _stroke(text: str | None, unit: str | None) -> float | None:
@@ -68,7 +68,8 @@ def cmd_comfort(args) -> int:
     stroke = _stroke(args.stroke, units["element"]["travel"] if "element" in units else None)
     static_load = _static_load(args.static_load, args.tyre, model)
     result = run_first_analysis(args, nl, model)
-    report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load)
+    with fraction_bar(f"{nl.network.name}: comfort") as progress:         # the report after the run
+        report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load, progress)
     if args.json:
         print(json.dumps(report.to_json(), default=float))
     else:

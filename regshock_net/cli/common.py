@@ -273,6 +273,7 @@ def add_file_arguments(p: argparse.ArgumentParser) -> None:
 class progress_bar:
     """A progress bar of simulated time on stderr when it is a terminal (tqdm), silent
     otherwise; use as a context manager whose value is the callback ``progress(t)``."""
+    FORMAT = "{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g} of {total:.4g} s [{elapsed}]"
 
     def __init__(self, t_end: float, label: str):
         self.t_end, self.label, self.bar = t_end, label, None
@@ -285,7 +286,7 @@ class progress_bar:
         except ImportError:
             return None
         self.bar = tqdm(total=self.t_end, desc=self.label, unit="s", file=sys.stderr, leave=False,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g} of {total:.4g} s [{elapsed}]")
+                        bar_format=self.FORMAT)
         return self.update
 
     def update(self, t: float) -> None:
@@ -295,6 +296,15 @@ class progress_bar:
     def __exit__(self, *exc) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+class fraction_bar(progress_bar):
+    """``progress_bar`` of the work after a run (a report's parts): ``progress(fraction)``,
+    0 to 1."""
+    FORMAT = "{desc}: {percentage:3.0f}%|{bar}| [{elapsed}]"
+
+    def __init__(self, label: str):
+        super().__init__(1.0, label)
 
 
 def run_first_analysis(args: argparse.Namespace, nl, model, points: int | None = None):

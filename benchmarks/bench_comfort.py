@@ -1,0 +1,79 @@
+"""Comfort at the cost of its simulation (issue 22, item 3): `regshock comfort
+models/quarter_car_2dof_mmr.yaml --node body` (the 2-DOF MMR car on its 100-sine ISO 8608 road,
+20 s, window [10, 20] s) against `regshock simulate` of the same netlist, both whole processes,
+taken in turn repeat after repeat (each one's best); and in one process, simulate plus
+`comfort_report` against simulate alone, each repeat on a fresh Model. Accuracy: the report's
+Wk mean square against the whole augmented state's second moment per piece (``Piece.P``, the
+implementation before issue 22).
+
+    python benchmarks/bench_comfort.py [--repeats 3] [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import regshock_net as rn
+from regshock_net.analyses.comfort import comfort_report
+from regshock_net.analyses.exact_signals import mean_square, signal_cache
+from regshock_net.analyses.weighting import weighting_filter
+
+HERE = Path(__file__).resolve().parent
+MODEL = HERE.parent / "models" / "quarter_car_2dof_mmr.yaml"
+REGSHOCK = [sys.executable, "-m", "regshock_net"]
+
+
+def in_process(repeats: int, t_end: float) -> tuple[float, float, float]:
+    """(best simulate [s], best simulate + comfort_report [s], Wk rel. diff against Piece.P)."""
+    net = rn.load_netlist(MODEL).network
+    t_sim = t_all = float("inf")
+    result = None
+    for _ in range(repeats):
+        model = rn.Model(net)
+        t0 = time.perf_counter()
+        result = rn.simulate(model, t_end, average_from=t_end / 2)
+        t1 = time.perf_counter()
+        comfort_report(result, "body")
+        t2 = time.perf_counter()
+        t_sim, t_all = min(t_sim, t1 - t0), min(t_all, t2 - t0)
+    sig = signal_cache(result).filtered_acceleration("body", "Wk", weighting_filter("Wk"))
+    whole = sum(float(row @ p.P @ row) for p, row in sig) / sum(p.T for p, _ in sig)
+    return t_sim, t_all, abs(mean_square(sig) - whole) / whole
+
+
+def processes(repeats: int, t_end: float) -> tuple[float, float]:
+    """(best `regshock simulate --json`, best `regshock comfort --node body --json`) [s]."""
+    flags = ["--t-end", str(t_end), "--average-from", str(t_end / 2), "--json"]
+    cmds = {"simulate": REGSHOCK + ["simulate", str(MODEL)] + flags,
+            "comfort": REGSHOCK + ["comfort", str(MODEL), "--node", "body"] + flags}
+    best = {k: float("inf") for k in cmds}
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1")}
+    for _ in range(repeats):
+        for name, cmd in cmds.items():
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True, env=env, cwd=HERE.parent)
+            best[name] = min(best[name], time.perf_counter() - t0)
+    return best["simulate"], best["comfort"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="a 6 s run instead of 20 s, 2 repeats")
+    args = ap.parse_args()
+    t_end, repeats = (6.0, 2) if args.quick else (20.0, args.repeats)
+    t_sim, t_all, err = in_process(repeats, t_end)
+    print(f"in one process: simulate {t_sim:.2f} s, simulate + comfort_report {t_all:.2f} s, "
+          f"ratio {t_all / t_sim:.2f}")
+    p_sim, p_comfort = processes(repeats, t_end)
+    print(f"processes: regshock simulate {p_sim:.2f} s, regshock comfort {p_comfort:.2f} s")
+    print(f"ratio {p_comfort / p_sim:.2f} in-process {t_all / t_sim:.2f} target 2 Wk mean square vs whole-state "
+          f"Van Loan rel. diff {err:.1e}")
+
+
+if __name__ == "__main__":
+    main()
