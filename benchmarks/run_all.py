@@ -26,6 +26,8 @@ Measured here (each the best of a few runs in this process unless noted):
   comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
                  against regshock simulate of it (whole processes), and in one process
                  simulate + comfort_report against simulate                      target <= 2x
+  records        bench_records.py: rn.read_record of a CSV of 999,999 samples against
+                 pandas.read_csv of it, in turn, both warm                        target <= 2x
   sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
                  processes, extrapolated to 10,000 points by the marginal cost per
                  point between two grid sizes                                     target <= 60 s
@@ -176,6 +178,16 @@ def comfort(quick):
         ratio <= 2 and in_process <= 2, f"Wk mean square vs whole-state Van Loan {diff}")
 
 
+def records(quick):
+    """bench_records.py: rn.read_record of a 999,999-sample CSV against pandas.read_csv."""
+    out = subprocess.run([sys.executable, str(HERE / "bench_records.py"), "--repeats", "3" if quick else "5"],
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    parts = out[-1].split()
+    ratio, differ = float(parts[1]), parts[-1]
+    row("records: rn.read_record / pandas.read_csv", f"{ratio:.2f}x", "<= 2x", ratio <= 2,
+        f"{differ} cells differ from pandas (1 M lines)")
+
+
 def sweep_grid(quick):
     """Two (c_e, J_g) grids through rn.sweep on 2 workers; 10,000 points = the smaller run plus
     the marginal cost per point (the difference of the two runs over the difference of their
@@ -243,6 +255,7 @@ def main() -> int:
     cli_ngspice(repeats)
     many_sines(args.quick)
     comfort(args.quick)
+    records(args.quick)
     sweep_grid(args.quick)
     return 0
 

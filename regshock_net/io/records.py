@@ -8,8 +8,8 @@ per sample, in SI units. Blank lines and lines starting with '#' are skipped.
 from __future__ import annotations
 
 import csv
+import io
 import os
-import stat
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -19,22 +19,124 @@ from ..core.errors import LimitError, RegshockError
 from ..core.limits import MAX_RECORD_LINES
 from ..core.names import check_label
 from .files import atomic_output, is_number
-from .yaml_reader import read_text_file
+from .yaml_reader import decode_text, read_file_bytes
 
 MAX_RECORD_BYTES = 256 * 1024 * 1024
 
 
 def read_record(path: str | os.PathLike) -> Record:
     """A Record from a CSV file; RecordError at file:line for a missing 't' column, a row of
-    the wrong length, a cell that is not a number, NaN, or unsorted times."""
+    the wrong length, a cell that is not a number, NaN, or unsorted times.
+
+    The samples are parsed in C (``_parse_fast``: pandas for a large body where it is
+    installed, else numpy) when the body after the header holds only rows of numbers; any
+    other body (comments, blank lines, a bad cell) is read row by row (``_parse_rows``), which
+    names the line at fault."""
     path = os.fspath(path)
-    _check_lines(path)
     try:
-        text = read_text_file(path, MAX_RECORD_BYTES, what="record")
+        raw = read_file_bytes(path, MAX_RECORD_BYTES, what="record")
     except RegshockError as exc:
         raise RecordError(exc.message) from None
-    rows = [(i + 1, r) for i, r in enumerate(csv.reader(text.splitlines()))
-            if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    head = _header(raw)
+    if head is not None:
+        header_line, header, start = head
+        names = [h.strip() for h in header]
+        _check_header(path, header_line, names)
+        data = _parse_fast(raw, start, len(names))
+        if data is not None:          # one sample a line: the line count follows from the rows
+            _check_lines(path, header_line + data.shape[0] - (0 if raw.endswith(b"\n") else 1))
+            return _record(path, names, data, header_line + 1 + np.arange(data.shape[0]))
+    _check_lines(path, raw.count(b"\n"))
+    try:
+        text = decode_text(raw, path, what="record")
+    except RegshockError as exc:
+        raise RecordError(exc.message) from None
+    return _record(path, *_parse_rows(path, text))
+
+
+def _record(path: str, names: list[str], data: np.ndarray, lines: np.ndarray) -> Record:
+    cols = {n: data[:, j] for j, n in enumerate(names)}
+    t = cols.pop(TIME)
+    return Record(t, cols, source=path, lines=lines)
+
+
+def _kept(row: list[str]) -> bool:
+    """A CSV row that holds something: not blank, not a '#' comment."""
+    return bool(row) and any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
+
+
+_OTHER_BREAKS = "\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"     # line breaks for str.splitlines, not for a CSV parser
+PANDAS_BYTES = 4 << 20      # a body this long is parsed by pandas where installed (its import costs ~0.3 s)
+
+
+def _header(raw: bytes) -> tuple[int, list[str], int] | None:
+    """(line number, cells, offset of the next line) of the first kept row, for a file whose
+    lines end in '\n' or '\r\n' only (as ``str.splitlines`` numbers them); None otherwise (or
+    without a kept row, or where it is not UTF-8)."""
+    if b"\r" in raw and raw.count(b"\r") != raw.count(b"\r\n"):
+        return None
+    pos, number = 0, 0
+    while pos < len(raw):
+        end = raw.find(b"\n", pos)
+        end = len(raw) if end < 0 else end
+        number += 1
+        try:
+            line = raw[pos:end].decode("utf-8").rstrip("\r")
+        except UnicodeDecodeError:
+            return None
+        if any(ch in line for ch in _OTHER_BREAKS):
+            return None
+        row = next(csv.reader([line]), [])
+        if _kept(row):
+            return number, row, end + 1
+        pos = end + 1
+    return None
+
+
+def _parse_fast(raw: bytes, start: int, n_columns: int) -> np.ndarray | None:
+    """The samples of a body, raw[start:], made only of rows of n_columns numbers, one per
+    line (ASCII, no blank or comment line, no quote, no other line break), parsed in C:
+    (rows, n_columns) floats equal to float() of each cell; None for any other body (then
+    ``_parse_rows`` says where). Both parsers refuse a row of another length; pandas (na_filter
+    off) refuses a blank line too, numpy skips it, so its rows are counted against the lines.
+    The body is not copied for pandas (a 57 MB copy costs a tenth of the parse)."""
+    if start >= len(raw) or not (raw.isascii() or raw[start:].isascii()):
+        return None
+    if any(raw.find(ch.encode(), start) >= 0 for ch in '#"' + _OTHER_BREAKS[:5]):
+        return None
+    try:
+        data = _pandas_parse(raw, start) if len(raw) - start >= PANDAS_BYTES else None
+        if data is None:
+            body = raw[start:]
+            data = np.loadtxt(io.StringIO(body.decode("ascii")), delimiter=",", comments=None, ndmin=2, dtype=float)
+            if data.shape[0] != body.count(b"\n") + (0 if body.endswith(b"\n") else 1):
+                return None         # a blank line numpy skipped
+    except ValueError:
+        return None
+    if data.shape[0] == 0 or data.shape[1] != n_columns or np.isnan(data).any():
+        return None                 # no sample, a short row, a NaN: read row by row
+    return data
+
+
+def _pandas_parse(raw: bytes, start: int) -> np.ndarray | None:
+    """pandas' C parser on raw[start:] (every cell a float, none missing), or None without
+    pandas."""
+    try:
+        import pandas as pd
+    except ImportError:
+        return None
+    stream = io.BytesIO(raw)              # shares raw's buffer
+    stream.seek(start)
+    try:
+        frame = pd.read_csv(stream, header=None, dtype=float, na_filter=False, skip_blank_lines=False, engine="c")
+    except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
+        raise ValueError("not a table of numbers") from None
+    return frame.to_numpy(dtype=float)
+
+
+def _parse_rows(path: str, text: str) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """(names, samples, their line numbers) row by row; RecordError at the first row at fault."""
+    rows = [(i + 1, r) for i, r in enumerate(csv.reader(text.splitlines())) if _kept(r)]
     if not rows:
         raise RecordError(f"{path}: the record is empty; it needs a header row (t, quantities...) and samples")
     header_line, header = rows[0]
@@ -51,27 +153,15 @@ def read_record(path: str | os.PathLike) -> Record:
             except ValueError:
                 raise RecordError(f"column '{names[j]}': {cell.strip()[:40]!r} is not a number",
                                   file=path, line=line) from None
-    lines = np.array([line for line, _ in rows[1:]])
-    cols = {n: data[:, j] for j, n in enumerate(names)}
-    t = cols.pop(TIME)
-    return Record(t, cols, source=path, lines=lines)
+    return names, data, np.array([line for line, _ in rows[1:]], dtype=int)
 
 
-def _check_lines(path: str) -> None:
-    """Refuse a record of more than MAX_RECORD_LINES lines, counted as a stream before it is
-    read (a pipe or device is left to read_text_file, which refuses it unread)."""
-    try:
-        if not stat.S_ISREG(os.stat(path).st_mode):
-            return
-        lines = 0
-        with open(path, "rb") as fh:
-            for chunk in iter(lambda: fh.read(1 << 20), b""):
-                lines += chunk.count(b"\n")
-                if lines > MAX_RECORD_LINES:
-                    raise LimitError(f"{path}: the record has more than {MAX_RECORD_LINES:,} lines, the limit of a "
-                                     f"record; cut it to the window to fit (docs/reference.md, Limits and safety)")
-    except OSError:
-        return                      # read_text_file says why
+def _check_lines(path: str, newlines: int) -> None:
+    """LimitError for a record of more than MAX_RECORD_LINES line ends (its bytes are bounded
+    by MAX_RECORD_BYTES before they are read)."""
+    if newlines > MAX_RECORD_LINES:
+        raise LimitError(f"{path}: the record has more than {MAX_RECORD_LINES:,} lines, the limit of a "
+                         f"record; cut it to the window to fit (docs/reference.md, Limits and safety)")
 
 
 def _check_header(path: str, line: int, names: list[str]) -> None:

@@ -196,6 +196,19 @@ def load_yaml(text: str, filename: str = "<string>") -> Any:
 def read_text_file(path: str | Path, limit: int = MAX_BYTES, what: str = "file") -> str:
     """Text of a regular file of at most `limit` bytes (NetlistError otherwise): devices such
     as /dev/zero, pipes and directories are refused before a byte is read."""
+    return decode_text(read_file_bytes(path, limit, what), path, what)
+
+
+def decode_text(data: bytes, path: str | Path, what: str = "file") -> str:
+    """The UTF-8 text of a file's bytes (NetlistError naming the file otherwise)."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise NetlistError(f"cannot read {what} {path}: it is not UTF-8 text") from None
+
+
+def read_file_bytes(path: str | Path, limit: int = MAX_BYTES, what: str = "file") -> bytes:
+    """The bytes of a regular file of at most `limit` bytes, as ``read_text_file`` reads them."""
     p = Path(path)
     try:
         st = p.stat()
@@ -212,10 +225,7 @@ def read_text_file(path: str | Path, limit: int = MAX_BYTES, what: str = "file")
         raise NetlistError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
     if len(data) > limit:
         raise NetlistError(f"{what} {path} is over {limit} bytes; at most {limit} are read")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise NetlistError(f"cannot read {what} {path}: it is not UTF-8 text") from None
+    return data
 
 
 def load_yaml_file(path: str | Path) -> Any:
