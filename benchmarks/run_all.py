@@ -23,6 +23,9 @@ Measured here (each the best of a few runs in this process unless noted):
                  skipped where ngspice is absent                                  target <= 1.0x
   many sines     bench_many_sines.py: quarter car with MMR on a 200-sine iso8608 road against
                  the same run with 10 sines                                       target <= 20x
+  road walk      bench_road_sines.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines
+                 against the bracketing walk before issue 22 (same process); time(K = 400) /
+                 time(K = 100)                                                    target <= 2
   comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
                  against regshock simulate of it (whole processes), and in one process
                  simulate + comfort_report against simulate                      target <= 2x
@@ -167,6 +170,21 @@ def many_sines(quick):
         f"split vs monolithic expm {diff}")
 
 
+def road_sines(quick):
+    """bench_road_sines.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines against the walk
+    before issue 22 (same process, in turn); the growth from K = 100 to 400."""
+    out = subprocess.run([sys.executable, str(HERE / "bench_road_sines.py")] + (["--quick"] if quick else []),
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    for line in out[1:-1]:
+        k, events, now, before, speedup = line.split()[:5]
+        row(f"road walk K = {k}: ms/event, before / now", f"{float(now):.2f} ms; {speedup}", "-", True,
+            f"{events} events")
+    parts = out[-1].split()
+    growth, dt, dp = float(parts[1]), parts[-3], parts[-1]
+    row("road walk: time(K = 400) / time(K = 100)", f"{growth:.2f}", "<= 2", growth <= 2,
+        f"vs before: event instants {dt} s, P_e {dp}")
+
+
 def comfort(quick):
     """bench_comfort.py: `regshock comfort` of the 2-DOF MMR car (100-sine road) against `regshock
     simulate` of it, whole processes in turn; in one process, simulate + comfort_report / simulate."""
@@ -254,6 +272,7 @@ def main() -> int:
     startup()
     cli_ngspice(repeats)
     many_sines(args.quick)
+    road_sines(args.quick)
     comfort(args.quick)
     records(args.quick)
     sweep_grid(args.quick)

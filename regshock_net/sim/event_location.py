@@ -22,7 +22,7 @@ from .model import AugmentedMode, ModeKey
 
 CHUNK = 16                # bracketing steps taken in one batched product
 MODAL_CHUNK = 64          # ... on the modal form (an exponential of a (chunk, |S|) outer product)
-CHUNK_ELEMENTS = 400_000  # ... as long as the stacked step matrices stay this small
+CHUNK_ELEMENTS = 400_000  # ... as long as the arrays the propagator builds for them stay this small
 
 
 class EventLocator:
@@ -196,7 +196,7 @@ class _ExactWalk:
         self.both, self.size = kern.both, kern.size
         self.rows = kern.rows
         self.start = z
-        self.chunk = max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.dim * aug.dim, 1)))
+        self.chunk = exact_chunk(aug)
         self._states: dict[float, np.ndarray] = {}
 
     def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
@@ -252,6 +252,14 @@ class _ModalWalk(_ExactWalk):
                 tau += step
                 z = self.aug.propagate(tau, self.z)
         return tau, z
+
+
+def exact_chunk(aug: AugmentedMode) -> int:
+    """Bracketing steps per batch on exact steps: CHUNK, fewer only where the arrays the
+    propagator builds per batch (``Propagator.step_elements`` a step) would pass CHUNK_ELEMENTS.
+    A many-sine mode is propagated with its sines split off, so a batch costs O(dim) a step,
+    not a dim x dim matrix (a 400-sine road was walked one step at a time)."""
+    return max(1, min(CHUNK, CHUNK_ELEMENTS // max(aug.propagator.step_elements, 1)))
 
 
 def _drop(g: np.ndarray, tau: float, h: float) -> tuple[float, float, float, float] | None:

@@ -30,6 +30,8 @@ from .sine_products import SineProducts
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
 EIGEN_COND = 1e3         # cond_1(V) of the core's eigenvectors above which expm is used
+TRIG_TABLES = 32         # cos/sin tables of the sines' rotations kept per propagator (0: none)
+TRIG_ELEMENTS = 16_384   # ... each of at most this many angles (a bracketing batch, not a long sampling)
 
 
 def state_support(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -51,6 +53,7 @@ class Propagator:
     def __init__(self, M: np.ndarray, sine_states: np.ndarray, omegas: np.ndarray):
         self.M, self.dim = M, M.shape[0]
         self._expm: dict[float, np.ndarray] = {}
+        self._trig: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}    # ``_rotation``
         self._restrictions: dict[bytes, _Restriction] = {}     # ``_part``, per states kept
         sine_states, omegas = np.asarray(sine_states, dtype=int), np.asarray(omegas, dtype=float)
         modal = self._modal_split(M, sine_states, omegas)
@@ -175,13 +178,36 @@ class Propagator:
         """Sine states after time t (scalar -> (2K,), array (k,) -> (k, 2K))."""
         return _rotate(self.omega, xi, t)
 
+    @property
+    def step_elements(self) -> int:
+        """Numbers ``steps`` builds per step (its arrays are (k, this)): the state, and the
+        core's complex modal coordinates; no dim x dim matrix per step (the core's exponential
+        is formed once per step length)."""
+        return self.dim + 2 * self.ci.size
+
+    def _rotated(self, xi: np.ndarray, h: float, k: int) -> np.ndarray:
+        """``rotate(xi, h * [1..k])`` (k > 0) or ``rotate(xi, h)`` (k = 0) with the cos/sin
+        table of those angles kept per (h, k) (up to TRIG_TABLES tables of TRIG_ELEMENTS angles):
+        the bracketing grid and the propagation reuse a few step lengths, and the table is the
+        same numbers ``_rotate`` forms."""
+        if self.omega.size <= 4 and k == 0 or not TRIG_TABLES or k * self.omega.size > TRIG_ELEMENTS:
+            return self.rotate(xi, h if k == 0 else h * np.arange(1, k + 1))
+        key = (h, k)
+        table = self._trig.get(key)
+        if table is None:
+            if len(self._trig) >= TRIG_TABLES:
+                self._trig.clear()
+            ang = np.multiply.outer(h * np.arange(1, k + 1), self.omega) if k else h * self.omega
+            table = self._trig[key] = (np.cos(ang), np.sin(ang))
+        return _rotate_by(*table, xi)
+
     def propagate(self, h: float, z: np.ndarray) -> np.ndarray:
         """z(h) from z(0) = z."""
         if not self.split:
             return self.core_expm(h) @ z
         xi = z[self.si]
         w = z[self.ci] - self.Y @ xi
-        xi_h = self.rotate(xi, h)
+        xi_h = self._rotated(xi, h, 0)
         out = np.empty_like(z)
         out[self.ci] = self.core_expm(h) @ w + self.Y @ xi_h
         out[self.si] = xi_h
@@ -194,7 +220,7 @@ class Propagator:
             return self._core_steps(h, k, z)
         xi = z[self.si]
         w = z[self.ci] - self.Y @ xi
-        Xi = self.rotate(xi, h * np.arange(1, k + 1))
+        Xi = self._rotated(xi, h, k)
         W = self._core_steps(h, k, w)
         out = np.empty((k, self.dim))
         out[:, self.ci] = W + Xi @ self.Y.T
@@ -318,9 +344,13 @@ def _rotate(omega: np.ndarray, xi: np.ndarray, t) -> np.ndarray:
             out += [sn * c + cs * s, cs * c - sn * s]
         return np.array(out)
     ang = np.multiply.outer(np.asarray(t, dtype=float), omega)
-    c, s = np.cos(ang), np.sin(ang)
+    return _rotate_by(np.cos(ang), np.sin(ang), xi)
+
+
+def _rotate_by(c: np.ndarray, s: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """Sine states xi rotated by the angles whose cos and sin are c, s ((..., K))."""
     sn, cs = xi[0::2], xi[1::2]
-    out = np.empty(ang.shape[:-1] + (xi.size,))
+    out = np.empty(c.shape[:-1] + (xi.size,))
     out[..., 0::2] = sn * c + cs * s
     out[..., 1::2] = cs * c - sn * s
     return out
