@@ -122,41 +122,46 @@ def _cache(result: Result):
     return signal_cache(result)
 
 
-def _rms(sig: Signal | None, offset: float = 0.0) -> float:
+def _rms(sig: Signal | None, offset: float = 0.0, cache=None) -> float:
     if sig is None or has_nan(sig):
         return math.nan
-    return math.sqrt(max(mean_square(sig) - offset ** 2, 0.0))
+    ms = mean_square(sig) if cache is None else cache.mean_square(sig)
+    return math.sqrt(max(ms - offset ** 2, 0.0))
 
 
-def _peak(sig: Signal | None, offset: float = 0.0) -> float:
-    return math.nan if sig is None or has_nan(sig) else peak(sig, offset)[0]
+def _peak(sig: Signal | None, offset: float = 0.0, cache=None) -> float:
+    if sig is None or has_nan(sig):
+        return math.nan
+    return (peak(sig, offset) if cache is None else cache.peak(sig, offset))[0]
 
 
 def _derivative(result: Result, node: str, order: int) -> Signal:
-    """The order-th time derivative of the node's across (velocity): acceleration, jerk."""
+    """The order-th time derivative of the node's across (velocity): acceleration, jerk (kept
+    on the result's cache, with its moments)."""
     _check_node(_model(result), node)
-    return _cache(result).rows(lambda aug: aug.output(node) @ np.linalg.matrix_power(aug.M, order))
+    return _cache(result).derivative(lambda aug: aug.output(node) @ np.linalg.matrix_power(aug.M, order),
+                                     ("derivative", node, order))
 
 
 def accel_rms(result: Result, node: str) -> float:
     """Exact RMS over the window of the node's acceleration [m/s^2]."""
-    return _rms(_derivative(result, node, 1))
+    return _rms(_derivative(result, node, 1), cache=_cache(result))
 
 
 def accel_peak(result: Result, node: str) -> float:
     """Largest |acceleration| over the window [m/s^2] (both sides of every jump)."""
-    return _peak(_derivative(result, node, 1))
+    return _peak(_derivative(result, node, 1), cache=_cache(result))
 
 
 def jerk_rms(result: Result, node: str) -> float:
     """Exact RMS of the jerk over the smooth parts of the window [m/s^3] (the impulses where
     the acceleration jumps are left out: see accel_step)."""
-    return _rms(_derivative(result, node, 2))
+    return _rms(_derivative(result, node, 2), cache=_cache(result))
 
 
 def jerk_peak(result: Result, node: str) -> float:
     """Largest |jerk| over the smooth parts of the window [m/s^3]."""
-    return _peak(_derivative(result, node, 2))
+    return _peak(_derivative(result, node, 2), cache=_cache(result))
 
 
 def accel_steps(result: Result, node: str) -> list[tuple[float, float]]:
@@ -359,6 +364,9 @@ def comfort_report(result: Result, node: str, element: str | None = None, tyre: 
                             f"finite value > 0 (got tyre {tyre!r}, static load {static_load!r})")
     domain = _check_node(_model(result), node)
     done = _Progress(progress, 6)
+    derivatives = [_derivative(result, node, k) for k in (1, 2)]
+    if not any(has_nan(sig) for sig in derivatives):
+        _cache(result).prefetch(derivatives)       # acceleration and jerk in one pass each
     step, step_time = _largest_step(accel_steps(result, node))
     a_rms, a_peak = accel_rms(result, node), done(accel_peak(result, node))
     rep = ComfortReport(result.model.network.name, result.analysis, window(result), node, dict(units["node"]),

@@ -51,7 +51,8 @@ class Piece:
     def expansions(self, row: np.ndarray) -> Iterator[tuple[float, int, np.ndarray, bool]]:
         """Chunks (h, k0, C, last): on the intervals k0 + i of length h,
         y(t0 + (k0 + i) h + tau) = sum_j C[j, i] tau^j, the Taylor series of row . expm(M tau) z_k
-        with z_k exact; `last` marks the chunk that ends the piece."""
+        with z_k exact; `last` marks the chunk that ends the piece. With rows (m, dim), C is
+        (m, TAYLOR_ORDER + 1, intervals): several signals on one propagation."""
         taylor = _taylor(self.prop, self.M)
         norm, d = taylor.norm, taylor.d
         n = max(1, math.ceil(self.T * norm / STEP_NORM))
@@ -60,7 +61,7 @@ class Piece:
                                 f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
                                 f"averaging window")
         h = self.T / n
-        rows = taylor.rows(row)
+        rows = taylor.rows(row) if row.ndim == 1 else np.stack([taylor.rows(r) for r in row])
         z = self.z
         for k0 in range(0, n, CHUNK):
             m = min(CHUNK, n - k0)
@@ -133,25 +134,50 @@ def mean_square(sig: Signal) -> float:
     return product_integrals(sig) / total
 
 
+def mean_squares(sigs: list[Signal]) -> list[float]:
+    """``mean_square`` of several signals on the same pieces, on one moment of each piece."""
+    if not sigs:
+        return []
+    total = sum(p.T for p, _ in sigs[0])
+    stacked = [(p, np.array([sig[i][1] for sig in sigs])) for i, (p, _) in enumerate(sigs[0])]
+    return (np.asarray(product_integrals(stacked)) / total).tolist() if stacked else [math.nan] * len(sigs)
+
+
 def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
     """(max |y - offset|, its time) over the signal's pieces: the interval ends and every zero
     of the derivative, located on the Taylor expansion (``_bracketed_zeros``)."""
-    best, at = -1.0, math.nan
-    for p, row in sig:
-        for h, k0, C, last in p.expansions(row):
-            C[0] -= offset
-            dC = C[1:] * np.arange(1, C.shape[0])[:, None]
-            ends = np.concatenate([C[0], [poly_values(C[:, -1:], h)[0]]]) if last else C[0]
-            times = p.t0 + h * (k0 + np.arange(ends.size))
-            d0, d1 = dC[0], poly_values(dC, h)
-            k = np.nonzero(d0 * d1 < 0)[0]
-            tau = _bracketed_zeros(dC[:, k], d0[k], h) if k.size else np.zeros(0)
-            vals = np.concatenate([ends, poly_values(C[:, k], tau)])
-            times = np.concatenate([times, p.t0 + (k0 + k) * h + tau])
-            i = int(np.argmax(np.abs(vals)))
-            if abs(vals[i]) > best:
-                best, at = float(abs(vals[i])), float(times[i])
-    return max(best, 0.0), at
+    return peaks([sig], [offset])[0]
+
+
+def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[float, float]]:
+    """``peak`` of several signals on the same pieces (one propagation of each piece for all)."""
+    offsets = [0.0] * len(sigs) if offsets is None else offsets
+    best = [(-1.0, math.nan)] * len(sigs)
+    for i, (p, _) in enumerate(sigs[0] if sigs else []):
+        rows = np.array([sig[i][1] for sig in sigs])
+        for h, k0, C, last in p.expansions(rows):
+            for j, offset in enumerate(offsets):
+                top, at = _chunk_peak(C[j], offset, h, p.t0, k0, last)
+                if top > best[j][0]:
+                    best[j] = (top, at)
+    return [(max(top, 0.0), at) for top, at in best]
+
+
+def _chunk_peak(C: np.ndarray, offset: float, h: float, t0: float, k0: int, last: bool) -> tuple[float, float]:
+    """(max |y - offset|, its time) over the intervals k0, k0 + 1, ... (from t0) of one chunk of
+    Taylor series."""
+    C = C.copy()
+    C[0] -= offset
+    dC = C[1:] * np.arange(1, C.shape[0])[:, None]
+    ends = np.concatenate([C[0], [poly_values(C[:, -1:], h)[0]]]) if last else C[0]
+    times = t0 + h * (k0 + np.arange(ends.size))
+    d0, d1 = dC[0], poly_values(dC, h)
+    k = np.nonzero(d0 * d1 < 0)[0]
+    tau = _bracketed_zeros(dC[:, k], d0[k], h) if k.size else np.zeros(0)
+    vals = np.concatenate([ends, poly_values(C[:, k], tau)])
+    times = np.concatenate([times, t0 + (k0 + k) * h + tau])
+    i = int(np.argmax(np.abs(vals)))
+    return float(abs(vals[i])), float(times[i])
 
 
 def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
@@ -253,6 +279,8 @@ class SignalCache:
         self.pieces = network_pieces(result)
         self.filtered: dict[tuple[str, str], Signal | None] = {}
         self.squares: dict[int, tuple[Signal, float]] = {}
+        self.peaks: dict[tuple[int, float], tuple[Signal, tuple[float, float]]] = {}
+        self.derived: dict[tuple, Signal] = {}
 
     def rows(self, make: Callable[[object], np.ndarray]) -> Signal:
         """The signal whose row in each piece is make(the mode's AugmentedMode), made once per mode."""
@@ -268,6 +296,27 @@ class SignalCache:
         if memo is None or memo[0] is not sig:
             memo = self.squares[id(sig)] = (sig, mean_square(sig))
         return memo[1]
+
+    def peak(self, sig: Signal, offset: float = 0.0) -> tuple[float, float]:
+        """``peak(sig, offset)``, remembered as ``mean_square``."""
+        memo = self.peaks.get((id(sig), offset))
+        if memo is None or memo[0] is not sig:
+            memo = self.peaks[(id(sig), offset)] = (sig, peak(sig, offset))
+        return memo[1]
+
+    def prefetch(self, sigs: list[Signal]) -> None:
+        """Mean squares and peaks of signals on this cache's pieces, each kind in one pass
+        over the pieces (one moment, one Taylor propagation of each piece for all)."""
+        for sig, ms in zip(sigs, mean_squares(sigs)):
+            self.squares[id(sig)] = (sig, ms)
+        for sig, top in zip(sigs, peaks(sigs)):
+            self.peaks[(id(sig), 0.0)] = (sig, top)
+
+    def derivative(self, row: Callable[[object], np.ndarray], key: tuple) -> Signal:
+        """``rows(row)`` kept under `key`, so that its moments are remembered."""
+        if key not in self.derived:
+            self.derived[key] = self.rows(row)
+        return self.derived[key]
 
     def filtered_acceleration(self, node: str, name: str, filt: Filter) -> Signal | None:
         """The node's acceleration through the filter `filt` (cached under `name`); the filter

@@ -28,9 +28,14 @@ class _Group:
         self.left, self.right, self.n_core = left, right, n_core
         self.sines = SineProducts(omega)
 
-    def total(self) -> float:
+    def total(self) -> np.ndarray:
         nc = self.n_core
-        return float(self.left[nc:] @ self.sines.total() @ self.right[nc:])
+        return _pairs(self.left[:, nc:], self.sines.total(), self.right[:, nc:])
+
+
+def _pairs(left: np.ndarray, P: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """left_i P right_i for every row pair i."""
+    return np.einsum("ij,ij->i", left @ P, right)
 
 
 _SUBSYSTEMS: "weakref.WeakKeyDictionary[Propagator, dict[bytes, Propagator]]" = weakref.WeakKeyDictionary()
@@ -53,31 +58,39 @@ def _subsystem(prop: Propagator, keep: np.ndarray) -> Propagator:
 
 
 def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
-                      other: Callable[[object], np.ndarray] | None = None) -> float:
+                      other: Callable[[object], np.ndarray] | None = None):
     """sum over (piece, row) of int_0^T (row z)(o z) dt, o = other(piece) (default: the row
     itself, the integral of the square). A piece has z (its start), T [s] and prop (its
-    Propagator). Exact: the same quantity as row P o with P = int z z^T dt of each piece."""
-    total = 0.0
+    Propagator). Exact: the same quantity as row P o with P = int z z^T dt of each piece.
+    Rows (m, dim) (and o alike) give the m sums at once, on one moment of each piece."""
+    single = None
+    total = None
     groups: dict[tuple, _Group] = {}
     supports: dict[tuple, np.ndarray] = {}
     for piece, row in pieces:
-        o = row if other is None else other(piece)
+        single = row.ndim == 1 if single is None else single
+        R = np.atleast_2d(row)
+        O = R if other is None else np.atleast_2d(other(piece))
+        total = np.zeros(R.shape[0]) if total is None else total
         prop: Propagator = piece.prop
-        skey = (id(prop), row.tobytes(), o.tobytes())
+        skey = (id(prop), R.tobytes(), O.tobytes())
         keep = supports.get(skey)
         if keep is None:
-            keep = supports[skey] = state_support(prop.M, np.vstack([row, o]))
+            keep = supports[skey] = state_support(prop.M, np.vstack([R, O]))
         if keep.size == 0:
             continue
         parts = _subsystem(prop, keep).moment_parts(piece.z[keep], piece.T)
-        r, s = row[keep], o[keep]
+        r, s = R[:, keep], O[:, keep]
         if parts.basis is None:
-            total += float(r @ parts.P @ s)
+            total += _pairs(r, parts.P, s)
             continue
         group = groups.get(skey)
         if group is None:
             group = groups[skey] = _Group(r @ parts.basis, s @ parts.basis, parts.n_core, parts.omega)
-        total += float(group.left @ parts.P @ group.right)
+        total += _pairs(group.left, parts.P, group.right)
         group.sines.add(parts.start, parts.end, piece.T)
-    return total + sum(g.total() for g in groups.values())
-
+    if total is None:
+        return 0.0
+    for g in groups.values():
+        total += g.total()
+    return float(total[0]) if single else total

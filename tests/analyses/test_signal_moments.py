@@ -13,7 +13,7 @@ import pytest
 
 import regshock_net as rn
 from regshock_net.analyses.comfort import comfort_report
-from regshock_net.analyses.exact_signals import mean, mean_square, peak, signal_cache
+from regshock_net.analyses.exact_signals import mean, mean_square, mean_squares, peak, peaks, signal_cache
 from regshock_net.analyses.signal_moments import product_integrals
 from regshock_net.analyses.weighting import weighting_filter
 
@@ -89,3 +89,11 @@ def test_report_progress_runs_from_zero_to_one(car):
     rep = comfort_report(car, "body", element="suspension", tyre="tyre", progress=seen.append)
     assert seen[0] >= 0 and seen[-1] == 1.0 and seen == sorted(seen) and len(seen) >= 4
     assert math.isfinite(rep.wk_rms) and math.isfinite(rep.vdv)
+
+
+def test_several_signals_at_once_equal_each_alone(car):
+    sigs = _signals(car)
+    pair = [sigs["d1"], sigs["d2"]]
+    together = mean_squares(pair)
+    assert together == pytest.approx([mean_square(s) for s in pair], rel=1e-13)
+    assert peaks(pair) == [peak(s) for s in pair]
