@@ -186,14 +186,18 @@ def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
     step would leave it, until the value is within its rounding or the step below 2^-50 h
     (a few roundings of tau); at most BISECTIONS rounds, as plain bisection takes."""
     lo, hi = np.zeros(d0.size), np.full(d0.size, h)
-    tau = np.full(d0.size, 0.5 * h)
-    ddC = dC[1:] * np.arange(1, dC.shape[0])[:, None]
-    size = np.abs(dC)
+    d1 = poly_values(dC, h)
+    tau = np.clip(h * d0 / (d0 - d1), 0.25 * h, 0.75 * h)           # the chord's zero, kept inside
+    J = dC.shape[0]
+    ddC = np.zeros_like(dC)
+    ddC[:-1] = dC[1:] * np.arange(1, J)[:, None]
+    stacked = np.stack([dC, ddC, np.abs(dC)])                       # (3, J, columns)
     tol = h * 2.0 ** -50
     done = np.zeros(d0.size, dtype=bool)
     for _ in range(BISECTIONS):
-        f, g = poly_values(dC, tau), poly_values(ddC, tau)
-        noise = 64 * np.finfo(float).eps * poly_values(size, tau)      # rounding of f at tau
+        powers = np.power.outer(tau, np.arange(J))                  # (columns, J), once for the three
+        f, g, scale = np.einsum("ij,kji->ki", powers, stacked)
+        noise = 64 * np.finfo(float).eps * scale                    # rounding of f at tau
         right = f * d0 > 0                          # the zero lies beyond tau
         lo, hi = np.where(right, tau, lo), np.where(right, hi, tau)
         with np.errstate(divide="ignore", invalid="ignore"):
