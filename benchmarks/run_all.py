@@ -180,7 +180,7 @@ def road_sines(quick):
         row(f"road walk K = {k}: ms/event, before / now", f"{float(now):.2f} ms; {speedup}", "-", True,
             f"{events} events")
     parts = out[-1].split()
-    growth, dt, dp = float(parts[1]), parts[-3], parts[-1]
+    growth, dt, dp = float(parts[1]), parts[-4], parts[-1]
     row("road walk: time(K = 400) / time(K = 100)", f"{growth:.2f}", "<= 2", growth <= 2,
         f"vs before: event instants {dt} s, P_e {dp}")
 
