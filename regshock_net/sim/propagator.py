@@ -53,7 +53,7 @@ class Propagator:
     def __init__(self, M: np.ndarray, sine_states: np.ndarray, omegas: np.ndarray):
         self.M, self.dim = M, M.shape[0]
         self._expm: dict[float, np.ndarray] = {}
-        self._trig: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}    # ``_rotation``
+        self._trig: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}    # ``_rotated``
         self._restrictions: dict[bytes, _Restriction] = {}     # ``_part``, per states kept
         sine_states, omegas = np.asarray(sine_states, dtype=int), np.asarray(omegas, dtype=float)
         modal = self._modal_split(M, sine_states, omegas)
