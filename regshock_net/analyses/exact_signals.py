@@ -12,6 +12,7 @@ a segment; y^4 varies at most 8 radians over an interval, where the rule's error
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import Callable, Iterator
 
@@ -20,6 +21,7 @@ import numpy as np
 from ..core.errors import AnalysisError
 from ..sim.propagator import Propagator
 from .results import Result
+from .signal_moments import product_integrals
 
 STEP_NORM = 2.0             # |B|_1 h of the Taylor intervals (B: the balanced mode matrix)
 TAYLOR_ORDER = 30
@@ -49,21 +51,17 @@ class Piece:
     def expansions(self, row: np.ndarray) -> Iterator[tuple[float, int, np.ndarray, bool]]:
         """Chunks (h, k0, C, last): on the intervals k0 + i of length h,
         y(t0 + (k0 + i) h + tau) = sum_j C[j, i] tau^j, the Taylor series of row . expm(M tau) z_k
-        with z_k exact; `last` marks the chunk that ends the piece."""
-        from scipy.linalg import matrix_balance
-        B, (d, _) = matrix_balance(self.M, permute=False, separate=True)
-        norm = float(np.linalg.norm(B, 1))
+        with z_k exact; `last` marks the chunk that ends the piece. With rows (m, dim), C is
+        (m, TAYLOR_ORDER + 1, intervals): several signals on one propagation."""
+        taylor = _taylor(self.prop, self.M)
+        norm, d = taylor.norm, taylor.d
         n = max(1, math.ceil(self.T * norm / STEP_NORM))
         if n > MAX_INTERVALS:
             raise AnalysisError(f"peak / VDV over [{self.t0:g}, {self.t0 + self.T:g}] s would need {n:.3g} "
                                 f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
                                 f"averaging window")
         h = self.T / n
-        rows = np.empty((TAYLOR_ORDER + 1, row.size))          # row M^j / j!, balanced
-        r = row * d
-        for j in range(TAYLOR_ORDER + 1):
-            rows[j] = r / math.factorial(j)
-            r = r @ B
+        rows = taylor.rows(row) if row.ndim == 1 else np.stack([taylor.rows(r) for r in row])
         z = self.z
         for k0 in range(0, n, CHUNK):
             m = min(CHUNK, n - k0)
@@ -72,11 +70,48 @@ class Piece:
             yield h, k0, rows @ (Z[:-1] / d).T, k0 + m == n
 
 
-def horner(C: np.ndarray, tau) -> np.ndarray:
-    out = C[-1].copy()
-    for j in range(C.shape[0] - 2, -1, -1):
-        out = out * tau + C[j]
-    return out
+class _Taylor:
+    """A mode's balanced matrix B = D^-1 M D (D = diag(d)), its 1-norm, and the rows
+    row M^j / j! (j <= TAYLOR_ORDER, balanced) of each row asked for, kept per propagator."""
+
+    def __init__(self, M: np.ndarray):
+        from scipy.linalg import matrix_balance
+        self.B, (self.d, _) = matrix_balance(M, permute=False, separate=True)
+        self.norm = float(np.linalg.norm(self.B, 1))
+        self._rows: dict[bytes, np.ndarray] = {}
+
+    def rows(self, row: np.ndarray) -> np.ndarray:
+        key = row.tobytes()
+        if key not in self._rows:
+            rows = np.empty((TAYLOR_ORDER + 1, row.size))
+            r = row * self.d
+            for j in range(TAYLOR_ORDER + 1):
+                rows[j] = r / math.factorial(j)
+                r = r @ self.B
+            self._rows[key] = rows
+        return self._rows[key]
+
+
+_TAYLOR: "weakref.WeakKeyDictionary[Propagator, _Taylor]" = weakref.WeakKeyDictionary()
+
+
+def _taylor(prop: Propagator, M: np.ndarray) -> _Taylor:
+    """The propagator's _Taylor (made on first use, dropped with the propagator)."""
+    if prop.M is not M:
+        return _Taylor(M)
+    if prop not in _TAYLOR:
+        _TAYLOR[prop] = _Taylor(M)
+    return _TAYLOR[prop]
+
+
+def poly_values(C: np.ndarray, tau) -> np.ndarray:
+    """sum_j C[j] tau^j per column (tau a scalar or one per column): the powers of tau at
+    once (TAYLOR_ORDER + 1 terms, each at most e^2 times the signal's scale, so the order of
+    the sum moves only the last bits)."""
+    powers = np.power.outer(np.asarray(tau, dtype=float), np.arange(C.shape[0]))     # (..., J)
+    if powers.ndim == 1:
+        return powers @ C
+    return np.einsum("ij,ji->i", powers, C)
 
 
 Signal = list[tuple[Piece, np.ndarray]]         # (piece, row over its z)
@@ -87,40 +122,93 @@ def has_nan(sig: Signal) -> bool:
 
 
 def mean(sig: Signal, one: Callable[[Piece], np.ndarray]) -> float:
-    """Exact window mean; `one(piece)` is the row giving the constant 1."""
+    """Exact window mean; `one(piece)` is the row giving the constant 1
+    (``signal_moments.product_integrals``: the states the rows need, sine products per mode)."""
     total = sum(p.T for p, _ in sig)
-    return sum(float(row @ p.P @ one(p)) for p, row in sig) / total
+    return product_integrals(sig, one) / total
 
 
 def mean_square(sig: Signal) -> float:
+    """Exact window mean square (``signal_moments.product_integrals``)."""
     total = sum(p.T for p, _ in sig)
-    return sum(float(row @ p.P @ row) for p, row in sig) / total
+    return product_integrals(sig) / total
+
+
+def mean_squares(sigs: list[Signal]) -> list[float]:
+    """``mean_square`` of several signals on the same pieces, on one moment of each piece."""
+    if not sigs:
+        return []
+    total = sum(p.T for p, _ in sigs[0])
+    stacked = [(p, np.array([sig[i][1] for sig in sigs])) for i, (p, _) in enumerate(sigs[0])]
+    return (np.asarray(product_integrals(stacked)) / total).tolist() if stacked else [math.nan] * len(sigs)
 
 
 def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
     """(max |y - offset|, its time) over the signal's pieces: the interval ends and every zero
-    of the derivative, located by bisection on the Taylor expansion."""
-    best, at = -1.0, math.nan
-    for p, row in sig:
-        for h, k0, C, last in p.expansions(row):
-            C[0] -= offset
-            dC = C[1:] * np.arange(1, C.shape[0])[:, None]
-            ends = np.concatenate([C[0], [horner(C[:, -1:], h)[0]]]) if last else C[0]
-            times = p.t0 + h * (k0 + np.arange(ends.size))
-            d0, d1 = dC[0], horner(dC, h)
-            k = np.nonzero(d0 * d1 < 0)[0]
-            lo, hi = np.zeros(k.size), np.full(k.size, h)
-            for _ in range(BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                left = horner(dC[:, k], mid) * d0[k] > 0
-                lo, hi = np.where(left, mid, lo), np.where(left, hi, mid)
-            tau = 0.5 * (lo + hi)
-            vals = np.concatenate([ends, horner(C[:, k], tau)])
-            times = np.concatenate([times, p.t0 + (k0 + k) * h + tau])
-            i = int(np.argmax(np.abs(vals)))
-            if abs(vals[i]) > best:
-                best, at = float(abs(vals[i])), float(times[i])
-    return max(best, 0.0), at
+    of the derivative, located on the Taylor expansion (``_bracketed_zeros``)."""
+    return peaks([sig], [offset])[0]
+
+
+def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[float, float]]:
+    """``peak`` of several signals on the same pieces (one propagation of each piece for all)."""
+    offsets = [0.0] * len(sigs) if offsets is None else offsets
+    best = [(-1.0, math.nan)] * len(sigs)
+    for i, (p, _) in enumerate(sigs[0] if sigs else []):
+        rows = np.array([sig[i][1] for sig in sigs])
+        for h, k0, C, last in p.expansions(rows):
+            for j, offset in enumerate(offsets):
+                top, at = _chunk_peak(C[j], offset, h, p.t0, k0, last)
+                if top > best[j][0]:
+                    best[j] = (top, at)
+    return [(max(top, 0.0), at) for top, at in best]
+
+
+def _chunk_peak(C: np.ndarray, offset: float, h: float, t0: float, k0: int, last: bool) -> tuple[float, float]:
+    """(max |y - offset|, its time) over the intervals k0, k0 + 1, ... (from t0) of one chunk of
+    Taylor series."""
+    C = C.copy()
+    C[0] -= offset
+    dC = C[1:] * np.arange(1, C.shape[0])[:, None]
+    ends = np.concatenate([C[0], [poly_values(C[:, -1:], h)[0]]]) if last else C[0]
+    times = t0 + h * (k0 + np.arange(ends.size))
+    d0, d1 = dC[0], poly_values(dC, h)
+    k = np.nonzero(d0 * d1 < 0)[0]
+    tau = _bracketed_zeros(dC[:, k], d0[k], h) if k.size else np.zeros(0)
+    vals = np.concatenate([ends, poly_values(C[:, k], tau)])
+    times = np.concatenate([times, t0 + (k0 + k) * h + tau])
+    i = int(np.argmax(np.abs(vals)))
+    return float(abs(vals[i])), float(times[i])
+
+
+def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
+    """Per column, the zero tau in (0, h) of sum_j dC[j] tau^j, whose value d0 at 0 and value
+    at h differ in sign: Newton steps kept inside the shrinking bracket, bisection where a
+    step would leave it, until the value is within its rounding or the step below 2^-50 h
+    (a few roundings of tau); at most BISECTIONS rounds, as plain bisection takes."""
+    lo, hi = np.zeros(d0.size), np.full(d0.size, h)
+    d1 = poly_values(dC, h)
+    tau = np.clip(h * d0 / (d0 - d1), 0.25 * h, 0.75 * h)           # the chord's zero, kept inside
+    J = dC.shape[0]
+    ddC = np.zeros_like(dC)
+    ddC[:-1] = dC[1:] * np.arange(1, J)[:, None]
+    stacked = np.stack([dC, ddC, np.abs(dC)])                       # (3, J, columns)
+    tol = h * 2.0 ** -50
+    done = np.zeros(d0.size, dtype=bool)
+    for _ in range(BISECTIONS):
+        powers = np.power.outer(tau, np.arange(J))                  # (columns, J), once for the three
+        f, g, scale = np.einsum("ij,kji->ki", powers, stacked)
+        noise = 64 * np.finfo(float).eps * scale                    # rounding of f at tau
+        right = f * d0 > 0                          # the zero lies beyond tau
+        lo, hi = np.where(right, tau, lo), np.where(right, hi, tau)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = tau - f / g
+        inside = np.isfinite(newton) & (newton > lo) & (newton < hi)
+        step = np.where(inside, newton, 0.5 * (lo + hi))
+        done |= (np.abs(f) <= noise) | (np.abs(step - tau) <= tol)
+        tau = np.where(done, tau, step)
+        if np.all(done):
+            break
+    return tau
 
 
 def power_integrals(sig: Signal) -> tuple[float, float]:
@@ -128,10 +216,10 @@ def power_integrals(sig: Signal) -> tuple[float, float]:
     i2 = i4 = 0.0
     for p, row in sig:
         for h, _, C, _ in p.expansions(row):
-            for x, w in zip(GAUSS_X, GAUSS_W):
-                y = horner(C, 0.5 * h * (x + 1.0))
-                i2 += 0.5 * h * float(w) * float(np.sum(y ** 2))
-                i4 += 0.5 * h * float(w) * float(np.sum(y ** 4))
+            Y = np.power.outer(0.5 * h * (GAUSS_X + 1.0), np.arange(C.shape[0])) @ C      # (nodes, intervals)
+            Y2 = Y * Y
+            i2 += 0.5 * h * float(GAUSS_W @ np.sum(Y2, axis=1))
+            i4 += 0.5 * h * float(GAUSS_W @ np.sum(Y2 * Y2, axis=1))
     return i2, i4
 
 
@@ -194,10 +282,45 @@ class SignalCache:
         self.result = result
         self.pieces = network_pieces(result)
         self.filtered: dict[tuple[str, str], Signal | None] = {}
+        self.squares: dict[int, tuple[Signal, float]] = {}
+        self.peaks: dict[tuple[int, float], tuple[Signal, tuple[float, float]]] = {}
+        self.derived: dict[tuple, Signal] = {}
 
     def rows(self, make: Callable[[object], np.ndarray]) -> Signal:
-        """The signal whose row in each piece is make(the mode's AugmentedMode)."""
-        return [(p, make(self.result.model.augmented(key))) for p, key in self.pieces]
+        """The signal whose row in each piece is make(the mode's AugmentedMode), made once per mode."""
+        per_mode: dict[tuple, np.ndarray] = {}
+        for _, key in self.pieces:
+            if key not in per_mode:
+                per_mode[key] = make(self.result.model.augmented(key))
+        return [(p, per_mode[key]) for p, key in self.pieces]
+
+    def mean_square(self, sig: Signal) -> float:
+        """``mean_square(sig)``, remembered for a signal this cache keeps (a filtered one)."""
+        memo = self.squares.get(id(sig))
+        if memo is None or memo[0] is not sig:
+            memo = self.squares[id(sig)] = (sig, mean_square(sig))
+        return memo[1]
+
+    def peak(self, sig: Signal, offset: float = 0.0) -> tuple[float, float]:
+        """``peak(sig, offset)``, remembered as ``mean_square``."""
+        memo = self.peaks.get((id(sig), offset))
+        if memo is None or memo[0] is not sig:
+            memo = self.peaks[(id(sig), offset)] = (sig, peak(sig, offset))
+        return memo[1]
+
+    def prefetch(self, sigs: list[Signal]) -> None:
+        """Mean squares and peaks of signals on this cache's pieces, each kind in one pass
+        over the pieces (one moment, one Taylor propagation of each piece for all)."""
+        for sig, ms in zip(sigs, mean_squares(sigs)):
+            self.squares[id(sig)] = (sig, ms)
+        for sig, top in zip(sigs, peaks(sigs)):
+            self.peaks[(id(sig), 0.0)] = (sig, top)
+
+    def derivative(self, row: Callable[[object], np.ndarray], key: tuple) -> Signal:
+        """``rows(row)`` kept under `key`, so that its moments are remembered."""
+        if key not in self.derived:
+            self.derived[key] = self.rows(row)
+        return self.derived[key]
 
     def filtered_acceleration(self, node: str, name: str, filt: Filter) -> Signal | None:
         """The node's acceleration through the filter `filt` (cached under `name`); the filter

@@ -1,0 +1,96 @@
+"""Exact window sums of products of two signals, sum over pieces of int (r z)(s z) dt, at the
+cost of the states the rows depend on and with the inputs' sine products summed per mode.
+
+A piece's z obeys dz/dt = M z with the sines split off (``Propagator.moment_parts``). Its
+integral of z z^T is the core's Van Loan block, the core-times-sine closed forms and the
+sine-sine products. The first two are taken per piece, over the states the two rows depend on
+(``state_support``: an invariant subsystem, exact, with its own Propagator). The last is summed over every piece of one
+mode at once (``SineProducts``, as the power window does in ``sim.trajectory``), so a K-sine
+road costs O(K^2) per mode instead of a (c + 2K)-square product per piece. Where the filter of
+``exact_signals.filtered_system`` rides on the run, its small state joins the core.
+"""
+from __future__ import annotations
+
+import weakref
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..sim.propagator import Propagator, state_support
+from ..sim.sine_products import SineProducts
+
+
+class _Group:
+    """The pieces of one propagator and one pair of rows: their rows in the split's
+    coordinates, the sine block's start, and the sine products summed so far."""
+
+    def __init__(self, left: np.ndarray, right: np.ndarray, n_core: int, omega: np.ndarray):
+        self.left, self.right, self.n_core = left, right, n_core
+        self.sines = SineProducts(omega)
+
+    def total(self) -> np.ndarray:
+        nc = self.n_core
+        return _pairs(self.left[:, nc:], self.sines.total(), self.right[:, nc:])
+
+
+def _pairs(left: np.ndarray, P: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """left_i P right_i for every row pair i."""
+    return np.einsum("ij,ij->i", left @ P, right)
+
+
+_SUBSYSTEMS: "weakref.WeakKeyDictionary[Propagator, dict[bytes, Propagator]]" = weakref.WeakKeyDictionary()
+
+
+def _subsystem(prop: Propagator, keep: np.ndarray) -> Propagator:
+    """The Propagator of the states `keep` alone (closed under M: an invariant subsystem),
+    with the sine blocks it holds split off again, so that its core has its own eigenbasis
+    (``Propagator.moment_parts`` then takes the core-sine integrals from it); kept per
+    propagator and states."""
+    per_prop = _SUBSYSTEMS.setdefault(prop, {})
+    key = keep.tobytes()
+    if key not in per_prop:
+        pos = np.full(prop.dim, -1)
+        pos[keep] = np.arange(keep.size)
+        blocks = [k for k in range(prop.omega.size) if pos[prop.si[2 * k]] >= 0]
+        sines = np.array([pos[prop.si[2 * k + i]] for k in blocks for i in (0, 1)], dtype=int)
+        per_prop[key] = Propagator(prop.M[np.ix_(keep, keep)], sines, prop.omega[blocks])
+    return per_prop[key]
+
+
+def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
+                      other: Callable[[object], np.ndarray] | None = None):
+    """sum over (piece, row) of int_0^T (row z)(o z) dt, o = other(piece) (default: the row
+    itself, the integral of the square). A piece has z (its start), T [s] and prop (its
+    Propagator). Exact: the same quantity as row P o with P = int z z^T dt of each piece.
+    Rows (m, dim) (and o alike) give the m sums at once, on one moment of each piece."""
+    single = None
+    total = None
+    groups: dict[tuple, _Group] = {}
+    supports: dict[tuple, np.ndarray] = {}
+    for piece, row in pieces:
+        single = row.ndim == 1 if single is None else single
+        R = np.atleast_2d(row)
+        O = R if other is None else np.atleast_2d(other(piece))
+        total = np.zeros(R.shape[0]) if total is None else total
+        prop: Propagator = piece.prop
+        skey = (id(prop), R.tobytes(), O.tobytes())
+        keep = supports.get(skey)
+        if keep is None:
+            keep = supports[skey] = state_support(prop.M, np.vstack([R, O]))
+        if keep.size == 0:
+            continue
+        parts = _subsystem(prop, keep).moment_parts(piece.z[keep], piece.T)
+        r, s = R[:, keep], O[:, keep]
+        if parts.basis is None:
+            total += _pairs(r, parts.P, s)
+            continue
+        group = groups.get(skey)
+        if group is None:
+            group = groups[skey] = _Group(r @ parts.basis, s @ parts.basis, parts.n_core, parts.omega)
+        total += _pairs(group.left, parts.P, group.right)
+        group.sines.add(parts.start, parts.end, piece.T)
+    if total is None:
+        return 0.0
+    for g in groups.values():
+        total += g.total()
+    return float(total[0]) if single else total
