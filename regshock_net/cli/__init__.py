@@ -15,6 +15,7 @@ from ..core.errors import RegshockError
 from .common import UsageError
 from .comfort_commands import add_comfort_commands
 from .design_commands import add_design_commands
+from .export_commands import add_export_commands
 from .fit_commands import add_fit_commands
 from .frequency_commands import add_frequency_commands
 from .model_commands import add_model_commands
@@ -42,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_road_commands(sub)
     add_fit_commands(sub)
     add_design_commands(sub)
+    add_export_commands(sub)
     return p
 
 

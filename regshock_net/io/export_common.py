@@ -46,6 +46,10 @@ class Part:
     def two_port(self) -> bool:
         return len(self.nodes) == 4
 
+    @property
+    def switching(self) -> bool:
+        return self.kind is None and not self.two_port
+
 
 @dataclass
 class Window:

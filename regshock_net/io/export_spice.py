@@ -25,6 +25,8 @@ from .export_common import FRICTION, ONE_WAY, Exported, Part, table_points, wave
 RON_FRACTION = 1e-6      # r_on of an ideal switch: this fraction of the network's least impedance
 ROFF_FACTOR = 1e6        # r_off: this multiple of its largest impedance
 EPSILON_FRACTION = 1e-4  # the sidiode's blend width: this fraction of the network's across scale
+CORNER_FACTOR = 1e3      # the blend's upper corner (epsilon / 2 r_on) lies beyond this multiple of the
+                         # largest flow: ngspice 39's sidiode does not converge across that corner
 STEPS_PER_PERIOD = 5000  # the largest time step: this fraction of the fastest input's period
 TOL_FRACTION = 1e-9      # abstol, vntol: this fraction of the largest flow, across the engine's run shows
 RELTOL = 1e-6            # .options reltol (the SPICE default is 1e-3)
@@ -62,7 +64,10 @@ def switch_scale(ex: Exported) -> SwitchScale:
         elif p.kind is Kind.FLOW_STORE:
             z.append(w * p.value)
     z = [x for x in z if x > 0 and math.isfinite(x)] or [1.0]
-    return SwitchScale(RON_FRACTION * min(z), ROFF_FACTOR * max(z), EPSILON_FRACTION * ex.scales.across)
+    epsilon = EPSILON_FRACTION * ex.scales.across
+    least = min([_epsilon(p, ex, epsilon) for p in ex.parts if p.type_name in ONE_WAY + FRICTION], default=epsilon)
+    r_on = min(RON_FRACTION * min(z), least / (2 * CORNER_FACTOR * ex.scales.flow))
+    return SwitchScale(r_on, ROFF_FACTOR * max(z), epsilon)
 
 
 class _Names:
@@ -146,8 +151,15 @@ def _element(p: Part, names: _Names, ex: Exported, sw: SwitchScale, models: dict
         lines += [f"E{tag} {a2} {mid} {a} {b} {num(p.value)}", f"{meter} {mid} {b2} 0",
                   f"F{tag} {a} {b} {meter} {num(-p.value)}"]
         return lines, f"({num(-p.value)}*{flow}*{across}+{flow}*{_across(a2, b2)})"
-    if p.type_name in ONE_WAY or p.type_name in FRICTION:
-        lines.append(f"A{tag} {a} {mid} {_switch_model(p, sw, models, _epsilon(p, ex, sw))}")
+    if p.type_name in FRICTION:           # stick: a stiff damper 1/r_on; slip: +-f_c
+        level = num(p.params.get("f_c", p.params.get("t_c")))
+        lines.append(f"B{tag} {a} {mid} I=max(-{level},min({level},{_across(a, b)}/{num(sw.r_on)}))")
+    elif p.type_name in ONE_WAY:
+        r_on = p.params.get("r_on", 0.0)
+        inner = f"r{tag}" if r_on > 0 else mid      # a diode's own r_on: a resistor in series
+        lines.append(f"A{tag} {a} {inner} {_switch_model(p, sw, models, _epsilon(p, ex, sw.epsilon))}")
+        if r_on > 0:
+            lines.append(f"Rs{tag} {inner} {mid} {num(r_on)}")
     elif p.kind in (Kind.ACROSS_SOURCE, Kind.FLOW_SOURCE):
         lines += _source(p, tag, a, mid, ex)
     elif p.kind is Kind.ACROSS_STORE:
@@ -203,23 +215,17 @@ def _wrap(expr: str, width: int = 200) -> str:
     return "\n+ ".join(out)
 
 
-def _epsilon(p: Part, ex: Exported, sw: SwitchScale) -> float:
+def _epsilon(p: Part, ex: Exported, default: float) -> float:
     """A switch's blend width: EPSILON_FRACTION of the largest |across| the engine's run shows
     on it (the network's across scale if it shows none)."""
     seen = ex.scales.switch_across.get(p.name, 0.0)
-    return EPSILON_FRACTION * seen if seen > 0 else sw.epsilon
+    return float(f"{EPSILON_FRACTION * seen:.2g}") if seen > 0 else default
 
 
 def _switch_model(p: Part, sw: SwitchScale, models: dict[str, str], epsilon: float) -> str:
     """The name of the sidiode model of a switch (made once per parameter set)."""
-    if p.type_name in FRICTION:
-        level = p.params.get("f_c", p.params.get("t_c"))
-        text = (f"sidiode(ron={num(sw.r_on)} roff={num(sw.r_on)} vfwd=0 vrev=0 rrev={num(sw.r_on)} "
-                f"ilimit={num(level)} revilimit={num(level)} epsilon={num(epsilon)} revepsilon={num(epsilon)})")
-    else:
-        r_on = p.params.get("r_on", 0.0) or sw.r_on
-        text = (f"sidiode(ron={num(r_on)} roff={num(sw.r_off)} vfwd={num(p.params.get('v_f', 0.0))} "
-                f"epsilon={num(epsilon)} revepsilon={num(epsilon)})")
+    text = (f"sidiode(ron={num(sw.r_on)} roff={num(sw.r_off)} vfwd={num(p.params.get('v_f', 0.0))} "
+            f"epsilon={num(epsilon)} revepsilon={num(epsilon)})")
     for name, line in models.items():
         if line.split(" ", 2)[2] == text:
             return name

@@ -1,0 +1,66 @@
+"""The export command of `regshock` (issue 24): the network written for another tool.
+
+    regshock export FILE --to spice|modelica [--out PATH] [--t-end T] [--average-from T0] [--set k=v]...
+
+`--to spice` writes an ngspice deck (``io.export_spice``) that prints `NAME.mean_power = VALUE`
+lines; `--to modelica` a Modelica model on the standard library (``io.export_modelica``).
+Without --out the text goes to stdout. A steady-state netlist is run from its consistent start
+until its slowest transient has decayed and averaged over the last period; --t-end and
+--average-from choose the window instead. An element the format cannot express is refused by
+name (exit 1).
+"""
+from __future__ import annotations
+
+import sys
+
+from .common import UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load, netlist_inputs, \
+    output_path, parse_time
+
+FORMATS = {"spice": (".cir", ".sp", ".spice", ".net"), "modelica": (".mo",)}
+LATER = {"fmu": "the FMU export (issue 24 item 2) is not available yet; export --to spice or --to modelica"}
+
+
+def cmd_export(args) -> int:
+    if args.to in LATER:
+        raise UsageError(LATER[args.to])
+    out = output_path(args.out, "--out", args, FORMATS[args.to])
+    t_end = parse_time(args.t_end, "--t-end")
+    average_from = parse_time(args.average_from, "--average-from")
+    if average_from is not None and t_end is None:
+        raise UsageError("--average-from goes with --t-end")
+    nl = load(args)
+    check_outputs(args, [("--out", out)], netlist_inputs(args, nl))
+    text = export_text(nl, args.to, t_end, average_from, args.file)
+    if out:
+        from ..io.files import atomic_output
+        with atomic_output(out) as tmp:
+            with open(tmp, "w", encoding="utf-8") as fh:
+                fh.write(text)
+        print(f"{nl.network.name}: {args.to} written to {out}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def export_text(nl, to: str, t_end: float | None, average_from: float | None, source: str) -> str:
+    """The text of one export format of a loaded netlist."""
+    from ..io.export_common import export_view
+    view = export_view(nl, t_end, average_from)
+    if to == "spice":
+        from ..io.export_spice import spice_deck
+        return spice_deck(view, source)
+    from ..io.export_modelica import modelica_model
+    return modelica_model(view, source)
+
+
+def add_export_commands(sub) -> None:
+    """Register export on the `regshock` subparsers."""
+    e = sub.add_parser("export", help="write the network for another tool (ngspice deck, Modelica model)")
+    add_file_arguments(e)
+    e.add_argument("--to", required=True, choices=[*FORMATS, *LATER], help="the format to write")
+    e.add_argument("--out", help="the file to write (.cir for spice, .mo for modelica); default: stdout")
+    e.add_argument("--t-end", help="end of the run (default: the netlist's transient, or enough whole periods "
+                                   "for its steady state)")
+    e.add_argument("--average-from", help="start of the averaging window (with --t-end)")
+    add_mkdir_argument(e)
+    e.set_defaults(func=cmd_export)
