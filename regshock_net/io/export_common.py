@@ -99,10 +99,12 @@ def export_view(netlist, t_end: float | None = None, average_from: float | None 
 @dataclass
 class Scales:
     """Magnitudes the engine's own run shows (its first SCALE_PERIODS periods, or the window):
-    the largest node across, the largest element flow, and each switch's largest |across|."""
+    the largest node across, the largest element flow, and each switch's largest |across| and
+    |flow|."""
     across: float
     flow: float
     switch_across: dict[str, float]
+    switch_flow: dict[str, float]
 
 
 def engine_scales(model: Model, window: "Window") -> Scales:
@@ -119,8 +121,9 @@ def engine_scales(model: Model, window: "Window") -> Scales:
         return float(v.max()) if v.size else 0.0
     across = max((peak(n) for n in model.nodes), default=0.0)
     flow = max((peak(f"{el.name}.flow") for el in singles), default=0.0)
-    switch = {el.name: peak(f"{el.name}.across") for el in model.elements if el.switching}
-    return Scales(across or 1.0, flow or 1.0, switch)
+    switch = [el.name for el in model.elements if el.switching]
+    return Scales(across or 1.0, flow or 1.0, {n: peak(f"{n}.across") for n in switch},
+                  {n: peak(f"{n}.flow") for n in switch})
 
 
 def _part(model: Model, el) -> Part:

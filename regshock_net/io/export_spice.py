@@ -29,6 +29,7 @@ CORNER_FACTOR = 1e3      # the blend's upper corner (epsilon / 2 r_on) lies beyo
                          # largest flow: ngspice 39's sidiode does not converge across that corner
 STEPS_PER_PERIOD = 5000  # the largest time step: this fraction of the fastest input's period
 TOL_FRACTION = 1e-9      # abstol, vntol: this fraction of the largest flow, across the engine's run shows
+ROUNDING = 1e-13         # a current's rounding through r_on, relative to across / r_on (500 ulps)
 RELTOL = 1e-6            # .options reltol (the SPICE default is 1e-3)
 LETTERS = {Kind.ACROSS_STORE: "C", Kind.FLOW_STORE: "L", Kind.CONDUCTANCE: "R",
            Kind.ACROSS_SOURCE: "B", Kind.FLOW_SOURCE: "B"}
@@ -65,9 +66,9 @@ def switch_scale(ex: Exported) -> SwitchScale:
             z.append(w * p.value)
     z = [x for x in z if x > 0 and math.isfinite(x)] or [1.0]
     epsilon = EPSILON_FRACTION * ex.scales.across
-    least = min([_epsilon(p, ex, epsilon) for p in ex.parts if p.type_name in ONE_WAY + FRICTION], default=epsilon)
-    r_on = min(RON_FRACTION * min(z), least / (2 * CORNER_FACTOR * ex.scales.flow))
-    return SwitchScale(r_on, ROFF_FACTOR * max(z), epsilon)
+    corners = [_epsilon(p, ex, epsilon) / (2 * CORNER_FACTOR * (ex.scales.switch_flow.get(p.name) or ex.scales.flow))
+               for p in ex.parts if p.type_name in ONE_WAY]
+    return SwitchScale(min([RON_FRACTION * min(z), *corners]), ROFF_FACTOR * max(z), epsilon)
 
 
 class _Names:
@@ -238,9 +239,10 @@ def _analysis(ex: Exported, powers: list[tuple[str, str]], names: _Names) -> lis
     w = ex.window
     fastest = 2 * math.pi / ex.omega()
     step = min(fastest / STEPS_PER_PERIOD, w.t_end / 10000)
-    tol = ex.scales
-    lines = [f".options reltol={RELTOL:g} abstol={TOL_FRACTION * tol.flow:.3g} vntol={TOL_FRACTION * tol.across:.3g} "
-             f"method=gear",
+    tol, r_on = ex.scales, switch_scale(ex).r_on
+    # abstol above the rounding of a current through r_on (across * 1e-16 / r_on), so Newton can converge
+    abstol = max(TOL_FRACTION * tol.flow, ROUNDING * tol.across / r_on)
+    lines = [f".options reltol={RELTOL:g} abstol={abstol:.3g} vntol={TOL_FRACTION * tol.across:.3g} method=gear",
              f".tran {num(step)} {num(w.t_end)} 0 {num(step)} uic",
              "", ".control", "set noaskquit", "run"]
     vec = {}
