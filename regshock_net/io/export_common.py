@@ -83,6 +83,10 @@ class Exported:
                   for s in p.waveform.terms()[0]]
         return max(omegas, default=0.0) or 2 * math.pi / self.window.t_end
 
+    def fastest(self) -> float:
+        """The highest angular frequency [rad/s] of the inputs and the network's own oscillations."""
+        return max(self.omega(), fastest_oscillation(self.model))
+
 
 def export_view(netlist, t_end: float | None = None, average_from: float | None = None) -> Exported:
     """Flatten a loaded netlist (``io.netlist.Netlist``) for an exporter; `t_end` and
@@ -171,19 +175,31 @@ def export_window(model: Model, declared, t_end: float | None, average_from: flo
 def slowest_decay_rate(model: Model) -> float:
     """The least decay rate [1/s] (-Re lambda) among the decaying eigenvalues of the modes a
     run visits most (its first mode, every switch in each of its states): 0 if none decays."""
+    rates = [-x for lam in mode_eigenvalues(model) for x in np.real(lam)
+             if x < -1e-12 * max(1.0, float(np.abs(lam).max()))]
+    return min(rates, default=0.0)
+
+
+def fastest_oscillation(model: Model) -> float:
+    """The highest natural angular frequency [rad/s] (|Im lambda|) of those modes; 0 if none."""
+    return max((float(np.abs(np.imag(lam)).max()) for lam in mode_eigenvalues(model) if lam.size), default=0.0)
+
+
+def mode_eigenvalues(model: Model) -> list[np.ndarray]:
+    """The eigenvalues of the modes a run visits most: its first mode and every switch in
+    each of its states (modes the network cannot be in are left out)."""
     logic = switching_logic(model)
     first, _ = logic.start(initial_stores(model), model.exo.state_at(0.0))
     keys = {tuple(first)}
     for i in range(max((len(s.modes()) for s in model.switches), default=0)):
         keys.add(tuple((s.name, s.modes()[min(i, len(s.modes()) - 1)]) for s in model.switches))
-    rates = []
+    out = []
     for key in keys:
         try:
-            lam = model.augmented(tuple(sorted(key))).eigenvalues
+            out.append(np.asarray(model.augmented(tuple(sorted(key))).eigenvalues))
         except RegshockError:          # a mode the network cannot be in (a loop of sources)
             continue
-        rates += [-x for x in np.real(lam) if x < -1e-12 * max(1.0, float(np.abs(lam).max()))]
-    return min(rates, default=0.0)
+    return out
 
 
 def consistent_start(model: Model) -> dict[str, float]:

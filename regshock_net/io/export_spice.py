@@ -27,7 +27,7 @@ ROFF_FACTOR = 1e6        # r_off: this multiple of its largest impedance
 EPSILON_FRACTION = 1e-4  # the sidiode's blend width: this fraction of the network's across scale
 CORNER_FACTOR = 1e3      # the blend's upper corner (epsilon / 2 r_on) lies beyond this multiple of the
                          # largest flow: ngspice 39's sidiode does not converge across that corner
-STEPS_PER_PERIOD = 5000  # the largest time step: this fraction of the fastest input's period
+STEPS_PER_PERIOD = 5000  # the largest time step: this fraction of the shortest period (inputs, modes)
 TOL_FRACTION = 1e-9      # abstol, vntol: this fraction of the largest flow, across the engine's run shows
 ROUNDING = 1e-13         # a current's rounding through r_on, relative to across / r_on (500 ulps)
 RELTOL = 1e-6            # .options reltol (the SPICE default is 1e-3)
@@ -237,7 +237,7 @@ def _switch_model(p: Part, sw: SwitchScale, models: dict[str, str], epsilon: flo
 
 def _analysis(ex: Exported, powers: list[tuple[str, str]], names: _Names) -> list[str]:
     w = ex.window
-    fastest = 2 * math.pi / ex.omega()
+    fastest = 2 * math.pi / ex.fastest()
     step = min(fastest / STEPS_PER_PERIOD, w.t_end / 10000)
     tol, r_on = ex.scales, switch_scale(ex).r_on
     # abstol above the rounding of a current through r_on (across * 1e-16 / r_on), so Newton can converge
@@ -254,8 +254,9 @@ def _analysis(ex: Exported, powers: list[tuple[str, str]], names: _Names) -> lis
         v = f"pm{len(vec) + 1}"
         lines.append(f"let {v} = " + "+".join(vec[m] for m in members if m in vec))
         vec[macro] = v
-    for name, v in vec.items():
-        lines.append(f"meas tran m{v} avg {v} from={num(w.t0)} to={num(w.t_end)}")
+    span = num(w.t_end - w.t0)
+    for name, v in vec.items():       # integ is trapezoidal on the time points; avg is first order
+        lines += [f"meas tran e{v} integ {v} from={num(w.t0)} to={num(w.t_end)}", f"let m{v} = e{v}/{span}"]
     lines += [f'echo "{name}.mean_power = $&m{v}"' for name, v in vec.items()]
     lines += [".endc", ".end"]
     return lines

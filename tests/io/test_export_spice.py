@@ -4,8 +4,8 @@ For every shipped model (models/*.yaml netlists) and every netlist of the switch
 (tests/netlists/switching/**), the deck runs in ngspice over a short window (three periods
 averaged over the last, or the first 0.2 s of an aperiodic input) and every element's and
 macro's mean power it prints must agree with the engine's transient over the same window to
-1e-3 of the network's power scale (the largest |mean power| of its elements): the bias of the
-switches' r_on / r_off and the integration error stay below 3e-4 (measured in docs/interop.md).
+1e-4 of the network's power scale (the largest |mean power| of its elements): the bias of the
+switches' r_on / r_off and the integration error stay below 2.4e-5 (docs/interop.md).
 Networks ngspice cannot express (contacts with a gap) are refused by name. Skipped, with the
 reason, where ngspice is not installed (`apt-get install ngspice`, or NGSPICE=/path).
 """
@@ -30,7 +30,7 @@ from regshock_net.io.netlist import load_netlist, loads_netlist
 NGSPICE = os.environ.get("NGSPICE") or shutil.which("ngspice")
 needs_ngspice = pytest.mark.skipif(NGSPICE is None, reason="ngspice is not installed (apt-get install ngspice, "
                                                             "or set NGSPICE=/path/to/ngspice)")
-TOLERANCE = 1e-3           # of the network's power scale
+TOLERANCE = 1e-4           # of the network's power scale (measured: at most 2.4e-5)
 APERIODIC_WINDOW = 0.2     # s: the run of a netlist whose inputs do not repeat
 LINE = re.compile(r"^(\S+)\.mean_power = (\S+)$", re.M)
 
