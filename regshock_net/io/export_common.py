@@ -83,9 +83,9 @@ class Exported:
                   for s in p.waveform.terms()[0]]
         return max(omegas, default=0.0) or 2 * math.pi / self.window.t_end
 
-    def fastest(self) -> float:
-        """The highest angular frequency [rad/s] of the inputs and the network's own oscillations."""
-        return max(self.omega(), fastest_oscillation(self.model))
+    def natural(self) -> float:
+        """The highest natural angular frequency [rad/s] of the network's modes (0 if none)."""
+        return fastest_oscillation(self.model)
 
 
 def export_view(netlist, t_end: float | None = None, average_from: float | None = None) -> Exported:

@@ -64,9 +64,11 @@ SWITCHES = {
     # w_rel = w_b - w_a <= 0, free once the driven side b turns faster
     "sprag_clutch": (f"{R}.Components.OneWayClutch(fn_max=1, cgeo=1e-9)", ("flange_a", "flange_b")),
     "diode": (f"{E}.Ideal.IdealDiode", ("p", "n")),
-    "coulomb_friction": (f"{T}.Components.Brake(mu_pos=[0, 1], peak=1, cgeo=1, fn_max={{}})", ("flange_a", "flange_b")),
-    "rotational_friction": (f"{R}.Components.Brake(mu_pos=[0, 1], peak=1, cgeo=1, fn_max={{}})",
-                            ("flange_a", "flange_b")),
+    # MSL's Brake rubs its (rigidly joined) flanges on its support: flange_a at a, support at b
+    "coulomb_friction": (f"{T}.Components.Brake(useSupport=true, mu_pos=[0, 1], peak=1, cgeo=1, fn_max={{}})",
+                         ("flange_a", "support")),
+    "rotational_friction": (f"{R}.Components.Brake(useSupport=true, mu_pos=[0, 1], peak=1, cgeo=1, fn_max={{}})",
+                            ("flange_a", "support")),
 }
 GROUNDS = {TRANSLATIONAL: (f"{T}.Components.Fixed", "flange"), ROTATIONAL: (f"{R}.Components.Fixed", "flange"),
            ELECTRICAL: (f"{E}.Basic.Ground", "p")}

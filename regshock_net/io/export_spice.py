@@ -27,7 +27,8 @@ ROFF_FACTOR = 1e6        # r_off: this multiple of its largest impedance
 EPSILON_FRACTION = 1e-4  # the sidiode's blend width: this fraction of the network's across scale
 CORNER_FACTOR = 1e3      # the blend's upper corner (epsilon / 2 r_on) lies beyond this multiple of the
                          # largest flow: ngspice 39's sidiode does not converge across that corner
-STEPS_PER_PERIOD = 5000  # the largest time step: this fraction of the shortest period (inputs, modes)
+STEPS_PER_PERIOD = 5000  # the largest time step: this fraction of the fastest input's period,
+STEPS_PER_NATURAL_PERIOD = 3000   # and this fraction of the network's shortest natural period
 TOL_FRACTION = 1e-9      # abstol, vntol: this fraction of the largest flow, across the engine's run shows
 ROUNDING = 1e-13         # a current's rounding through r_on, relative to across / r_on (500 ulps)
 RELTOL = 1e-6            # .options reltol (the SPICE default is 1e-3)
@@ -237,8 +238,9 @@ def _switch_model(p: Part, sw: SwitchScale, models: dict[str, str], epsilon: flo
 
 def _analysis(ex: Exported, powers: list[tuple[str, str]], names: _Names) -> list[str]:
     w = ex.window
-    fastest = 2 * math.pi / ex.fastest()
-    step = min(fastest / STEPS_PER_PERIOD, w.t_end / 10000)
+    step = min(2 * math.pi / ex.omega() / STEPS_PER_PERIOD, w.t_end / 10000)
+    if ex.natural() > 0:
+        step = min(step, 2 * math.pi / ex.natural() / STEPS_PER_NATURAL_PERIOD)
     tol, r_on = ex.scales, switch_scale(ex).r_on
     # abstol above the rounding of a current through r_on (across * 1e-16 / r_on), so Newton can converge
     abstol = max(TOL_FRACTION * tol.flow, ROUNDING * tol.across / r_on)

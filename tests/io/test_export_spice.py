@@ -81,6 +81,17 @@ def test_ngspice_mean_powers_match_the_engine(path, tmp_path):
     assert_agrees(got, {k: e / (t_end - t0) for k, e in result.element_energies().items()})
 
 
+@needs_ngspice
+def test_every_element_kind_runs_in_ngspice(tmp_path):
+    """tests/netlists/export/every_element.yaml (one of each primitive kind but contacts) over
+    a short window: ngspice and the engine agree element by element."""
+    nl = load_netlist(NETLISTS / "export" / "every_element.yaml")
+    view = export_view(nl, 0.1, 0.05)
+    got = run_ngspice(spice_deck(view), tmp_path)
+    result = simulate(view.model, 0.1, average_from=0.05, points=2)
+    assert_agrees(got, {k: e / 0.05 for k, e in result.element_energies().items()})
+
+
 CONTACT = """
 regshock: 1
 name: stop-rig
