@@ -14,6 +14,7 @@ import pytest
 from helpers import MODELS
 
 from regshock_net.cli import main
+from regshock_net.cli.export_commands import FORMATS
 
 NGSPICE = os.environ.get("NGSPICE") or shutil.which("ngspice")
 TOLERANCE = 1e-4         # of the largest |mean power| (measured: 3e-6 and 5e-6)
@@ -47,6 +48,10 @@ def test_modelica_export_to_stdout_and_file(tmp_path, capsys):
     out = tmp_path / "Rig.mo"
     assert main(["export", str(model), "--to", "modelica", "--out", str(out)]) == 0
     assert out.read_text() == text
+
+
+def test_every_format_has_its_suffixes():
+    assert FORMATS["spice"][0] == ".cir" and FORMATS["modelica"] == (".mo",)
 
 
 def test_export_refuses_a_contact_in_one_line(tmp_path):
