@@ -123,11 +123,14 @@ def _header(ex: Exported, names: _Names, sw: SwitchScale, source: str) -> list[s
     if any(p.type_name in ONE_WAY + FRICTION for p in ex.parts):
         out += ["*",
                 "* Switches are XSPICE 'sidiode' models. An ideal switch (r_on = 0) conducts through",
-                f"* r_on = {sw.r_on:.3g} ({RON_FRACTION:g} x the network's least impedance at its fastest",
-                f"* input, {ex.omega():.6g} rad/s); off it leaks through r_off = {sw.r_off:.3g} ({ROFF_FACTOR:g} x the",
-                f"* largest); the corners are blended over {sw.epsilon:.3g} (across units) so Newton converges.",
-                "* The engine's switches are exact (complementarity); these resistances bias the powers",
-                "* by about r_on/Z relative."]
+                f"* r_on = {sw.r_on:.3g}: {RON_FRACTION:g} x the network's least impedance at its fastest input",
+                f"* ({ex.omega():.6g} rad/s) or less, so that the sidiode's upper blend corner, epsilon / (2 r_on),",
+                f"* lies beyond {CORNER_FACTOR:g} x the largest flow the engine shows through each switch (ngspice's",
+                f"* sidiode does not converge across it); off it leaks through r_off = {sw.r_off:.3g}",
+                f"* ({ROFF_FACTOR:g} x the largest impedance). epsilon is {EPSILON_FRACTION:g} x the largest |across| the",
+                "* engine shows on the switch. A diode's own r_on is a resistor in series; Coulomb friction is a",
+                "* B source, a stiff damper 1/r_on saturating at +-f_c. The engine's switches are exact",
+                "* (complementarity); these choices bias the powers by about r_on/Z and epsilon/across."]
     out += ["*",
             f"* Run: 0 .. {w.t_end:.12g} s from the engine's consistent start (IC= on every store, uic);",
             f"* mean powers over [{w.t0:.12g}, {w.t_end:.12g}] s" +
