@@ -14,7 +14,7 @@ import pytest
 from helpers import MODELS
 
 from regshock_net.cli import main
-from regshock_net.cli.export_commands import FORMATS
+from regshock_net.cli.export_commands import FORMATS, add_export_commands, cmd_export
 
 NGSPICE = os.environ.get("NGSPICE") or shutil.which("ngspice")
 TOLERANCE = 1e-4         # of the largest |mean power| (measured: 3e-6 and 5e-6)
@@ -50,7 +50,11 @@ def test_modelica_export_to_stdout_and_file(tmp_path, capsys):
     assert out.read_text() == text
 
 
-def test_every_format_has_its_suffixes():
+def test_export_registers_its_command_and_suffixes():
+    import argparse
+    sub = argparse.ArgumentParser(prog="regshock").add_subparsers(dest="command")
+    add_export_commands(sub)
+    assert set(sub.choices) == {"export"} and sub.choices["export"].get_default("func") is cmd_export
     assert FORMATS["spice"][0] == ".cir" and FORMATS["modelica"] == (".mo",)
 
 
