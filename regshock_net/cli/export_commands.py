@@ -1,6 +1,7 @@
-"""The export command of `regshock` (issue 24): the network written for another tool.
+"""The export and draw commands of `regshock` (issue 24): the network for another tool.
 
     regshock export FILE --to spice|modelica [--out PATH] [--t-end T] [--average-from T0] [--set k=v]...
+    regshock draw FILE --out net.svg|pdf|png [--expand] [--set k=v]...
 
 `--to spice` writes an ngspice deck (``io.export_spice``) that prints `NAME.mean_power = VALUE`
 lines; `--to modelica` a Modelica model on the standard library (``io.export_modelica``).
@@ -53,8 +54,21 @@ def export_text(nl, to: str, t_end: float | None, average_from: float | None, so
     return modelica_model(view, source)
 
 
+def cmd_draw(args) -> int:
+    from ..io.draw import DRAW_SUFFIXES, draw
+    out = output_path(args.out, "--out", args, DRAW_SUFFIXES)
+    nl = load(args)
+    check_outputs(args, [("--out", out)], netlist_inputs(args, nl))
+    from ..io.files import atomic_output
+    import os
+    with atomic_output(out, os.path.splitext(out)[1]) as tmp:
+        count = draw(nl.network, nl.network.environment(), tmp, expand=args.expand)
+    print(f"{nl.network.name}: {count} elements drawn to {out}", file=sys.stderr)
+    return 0
+
+
 def add_export_commands(sub) -> None:
-    """Register export on the `regshock` subparsers."""
+    """Register export and draw on the `regshock` subparsers."""
     e = sub.add_parser("export", help="write the network for another tool (ngspice deck, Modelica model)")
     add_file_arguments(e)
     e.add_argument("--to", required=True, choices=[*FORMATS, *LATER], help="the format to write")
@@ -64,3 +78,9 @@ def add_export_commands(sub) -> None:
     e.add_argument("--average-from", help="start of the averaging window (with --t-end)")
     add_mkdir_argument(e)
     e.set_defaults(func=cmd_export)
+    d = sub.add_parser("draw", help="draw the network's schematic (needs schemdraw: the [draw] extra)")
+    add_file_arguments(d)
+    d.add_argument("--out", required=True, help="the drawing to write (.svg, .pdf or .png)")
+    d.add_argument("--expand", action="store_true", help="draw the members of macros instead of boxes")
+    add_mkdir_argument(d)
+    d.set_defaults(func=cmd_draw)

@@ -14,7 +14,7 @@ import pytest
 from helpers import MODELS
 
 from regshock_net.cli import main
-from regshock_net.cli.export_commands import FORMATS, add_export_commands, cmd_export
+from regshock_net.cli.export_commands import FORMATS, add_export_commands, cmd_draw, cmd_export
 
 NGSPICE = os.environ.get("NGSPICE") or shutil.which("ngspice")
 TOLERANCE = 1e-4         # of the largest |mean power| (measured: 3e-6 and 5e-6)
@@ -54,7 +54,8 @@ def test_export_registers_its_command_and_suffixes():
     import argparse
     sub = argparse.ArgumentParser(prog="regshock").add_subparsers(dest="command")
     add_export_commands(sub)
-    assert set(sub.choices) == {"export"} and sub.choices["export"].get_default("func") is cmd_export
+    assert set(sub.choices) == {"export", "draw"} and sub.choices["export"].get_default("func") is cmd_export
+    assert sub.choices["draw"].get_default("func") is cmd_draw
     assert FORMATS["spice"][0] == ".cir" and FORMATS["modelica"] == (".mo",)
 
 
@@ -81,3 +82,11 @@ def test_export_usage_errors(args, says, tmp_path, capsys):
     assert main(["export", str(MODELS / "mmr_rig_torque.yaml"), *args]) == 2
     err = capsys.readouterr().err
     assert says in err and err.count("\n") == 1
+
+
+def test_draw_writes_the_schematic(tmp_path, capsys):
+    pytest.importorskip("schemdraw", reason="schemdraw is not installed (pip install 'regshock_net[draw]')")
+    out = tmp_path / "net.svg"
+    assert main(["draw", str(MODELS / "rectifier_bridge.yaml"), "--out", str(out), "--expand"]) == 0
+    assert "7 elements drawn" in capsys.readouterr().err and "bridge.d4" in out.read_text()
+    assert main(["draw", str(MODELS / "rectifier_bridge.yaml"), "--out", str(tmp_path / "net.gif")]) == 2
