@@ -114,8 +114,8 @@ def draw(network, env, path: str, expand: bool = False) -> int:
         d.config(fontsize=9, unit=BUS_GAP)
         spans: dict[str, list[float]] = {}
         for it, col in zip(drawn, columns):
-            ports = [it.nodes[:2], it.nodes[2:]] if len(it.nodes) == 4 else [it.nodes + [GROUND]][:1]
-            for k, (a, b) in enumerate(p[:2] for p in ports):
+            ports = _ports(it)
+            for k, (a, b) in enumerate(ports):
                 x = (col + k) * COLUMN
                 spans.setdefault(a, []).append(x)
                 spans.setdefault(b, []).append(x)
@@ -134,6 +134,14 @@ def draw(network, env, path: str, expand: bool = False) -> int:
                 d.add(elm.Dot(open=True).at((lo - 0.4, y)).label(node, loc="left", fontsize=9))
         d.save(path)
     return len(drawn)
+
+
+def _ports(it: Item) -> list[tuple[str, str]]:
+    """The (upper, lower) terminal pairs an item stands on: one, or two for four terminals (a
+    mass or inertia stands on its node and ground, the inertial frame)."""
+    if len(it.nodes) == 4:
+        return [(it.nodes[0], it.nodes[1]), (it.nodes[2], it.nodes[3])]
+    return [(it.nodes[0], it.nodes[1] if len(it.nodes) > 1 else GROUND)]
 
 
 def _column(d, elm, symbols, it: Item, port: int, x: float, ya: float, yb: float, n_ports: int) -> None:
