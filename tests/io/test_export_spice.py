@@ -92,6 +92,18 @@ def test_every_element_kind_runs_in_ngspice(tmp_path):
     assert_agrees(got, {k: e / 0.05 for k, e in result.element_energies().items()})
 
 
+@needs_ngspice
+def test_table_waveforms_run_as_pwl(tmp_path):
+    """A table on a velocity source and on a displacement source (its slope, a step PWL),
+    over the netlist's own window."""
+    view = export_view(load_netlist(NETLISTS / "export" / "tables.yaml"))
+    got = run_ngspice(spice_deck(view), tmp_path)
+    w = view.window
+    result = simulate(view.model, w.t_end, average_from=w.t0, points=2)
+    assert "PWL(" in spice_deck(view)
+    assert_agrees(got, {k: e / (w.t_end - w.t0) for k, e in result.element_energies().items()})
+
+
 CONTACT = """
 regshock: 1
 name: stop-rig
