@@ -97,7 +97,7 @@ def test_contact_metric_names_are_checked_against_the_network():
     model = Model(quarter_car())
     check_metrics(model, METRICS)
     assert set(TYRE_STATS) == {"dlc", "flight_time", "flight_fraction", "lift_offs"}
-    assert set(STOP_STATS) == {"contacts", "contact_time", "peak_force"}
+    assert set(STOP_STATS) == {"contacts", "contact_time", "peak_force", "impacts", "impact_energy"}
     with pytest.raises(AnalysisError, match="'bump' is no tyre_contact.*such elements: tyre"):
         check_metrics(model, ["bump.dlc"])
     with pytest.raises(AnalysisError, match="'tyre' is no end stop or backlash.*such elements: bump, rebound"):
