@@ -147,7 +147,10 @@ class EventLocator:
             while step > 1e-15 * max(1.0, t0 + a) and f(a + step) < 0:
                 step /= 10
             if f(a + step) < 0:
-                return a if a > 0 else max(step, 1e-15 * max(1.0, t0))
+                rise = _rise(point, lo, b, xtol, tol)
+                if rise is None:                     # it leaves its boundary downwards: at once
+                    return a if a > 0 else max(step, 1e-15 * max(1.0, t0))
+                step = rise - lo                     # it rose clearly first (a rounding offset hid it)
             a = lo + step
             fa, fb = f(a), f(b)                      # on this (exact) curve
         if fb >= 0:
@@ -155,6 +158,18 @@ class EventLocator:
         if fa <= 0:
             return a
         return _newton_bisection(lambda tau: (f(tau), float(point(tau)[1])), a, b, xtol, fa, fb)
+
+
+def _rise(point, a: float, b: float, xtol: float, tol: float) -> float | None:
+    """Where a guard that starts on its boundary (within rounding) peaks clearly above it
+    (> tol) before falling back inside (a, b]: the zero of its slope, from rising near a to
+    falling at b; None if it does not rise so."""
+    near = a + 1e-6 * (b - a)
+    d0, d1 = float(point(near)[1]), float(point(b)[1])
+    if not d0 > 0 > d1:
+        return None
+    tm = _newton_bisection(lambda tau: (float(point(tau)[1]), float(point(tau)[2])), near, b, xtol, d0, d1)
+    return tm if float(point(tm)[0]) > tol else None
 
 
 def grid_step(aug: AugmentedMode, tau: float) -> float:

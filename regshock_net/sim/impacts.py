@@ -108,18 +108,22 @@ def impact(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, t: float, closi
     e = {n: model.element_of[n].restitution(model.numeric_params[n]) for n in hit}
     u_minus = {n: _across(aug, model.element_of[n].nodes, z) for n in hit}
     jump_key, hit, jump = _newton(logic, key, jump_key, hit, {n: -e[n] * u_minus[n] for n in hit}, before, xi, q)
-    new_key, z_new = logic.start(jump.stores, xi, continuing=key, q=q, t=t)
+    # the run goes on, where the stores allow: the struck contacts that rebound open as before, the
+    # plastic ones closed (at a degenerate touch, where open would hold too, it stays closed)
+    old = dict(key)
+    going_on = model.mode_key({**dict(jump_key), **{n: old[n] for n in hit if e[n] > 0}})
+    new_key, z_new = logic.start(jump.stores, xi, continuing=going_on, q=q, t=t)
     if len(hit) == 1 and e[hit[0]] > 0:
         passed = _accumulation(logic, log, hit[0], e[hit[0]], new_key, z_new, q, t)
         if passed is not None:                     # the rest of the bounce sequence: plastic, now
             plastic = _Jump.of(model, jump_key, before, xi, q, {})
-            new_key, z_new = logic.start(plastic.stores, xi, continuing=key, q=q, t=t)
+            new_key, z_new = logic.start(plastic.stores, xi, continuing=jump_key, q=q, t=t)
             skipped = model.stored_energy(jump.stores) - model.stored_energy(plastic.stores)
             log.accumulations.append(Accumulation(hit[0], t, t + passed, skipped))
             log.bounces.pop(hit[0], None)
             jump = plastic
     _record(model, log, t, aug, z, jump_key, jump, before, model.store_values(new_key, z_new))
-    old, new = dict(key), dict(new_key)
+    new = dict(new_key)
     changed = [(n, model.element_of[n].event_label(new[n])) for n in new if new[n] != old.get(n)]
     changed += [(n, "impact") for n in hit if new[n] == old[n]]
     return new_key, z_new, changed
