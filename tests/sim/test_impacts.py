@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 import regshock_net as rn
 from regshock_net.components import Backlash, Damper, EndStop, ForceSource, Mass, Spring
+from regshock_net.analyses.contact_metrics import stop_metrics
 from regshock_net.sim.impacts import Accumulation
 
 G, H, M = 9.81, 1.0, 2.0
@@ -39,6 +40,9 @@ def test_a_bouncing_ball_passes_its_accumulation_point_and_rests():
     assert r.events[-1].state == "closed" and r.events[-1].t == acc.t
     assert r.element_energies()["floor"] == pytest.approx(M * G * H, rel=1e-12)    # absorbs m g h
     assert r.element_energies()["ball"] == pytest.approx(0.0, abs=1e-12 * M * G * H)
+    stop = stop_metrics(r, "floor", None)             # every impact, the last one plastic, in the report
+    assert stop["impacts"] == len(impacts) + 1 and stop["contacts"] == len(impacts) + 1
+    assert stop["impact_energy"] == pytest.approx(M * G * H, rel=1e-12)
     s = r.series(["x", "x.x", "floor.flow"], times=np.array([acc.t_limit + 0.1, t_end]))
     assert np.allclose(s["x.x"], -H, rtol=0, atol=1e-12) and np.allclose(s["x"], 0.0, atol=1e-12)
     assert np.allclose(s["floor.flow"], M * G, rtol=1e-12)              # it carries the weight
