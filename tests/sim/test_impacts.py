@@ -235,3 +235,24 @@ def test_independent_contacts_striking_at_once_keep_their_own_restitutions():
     assert energies["s1"] == pytest.approx(0.5 * (1 - 0.2 ** 2), rel=1e-12)
     assert energies["s2"] == pytest.approx(0.5 * (1 - 0.7 ** 2), rel=1e-12)
     assert r.energy_balance_residual < 1e-12
+
+
+def test_a_rotational_rigid_stop_from_yaml_settles_like_the_ball():
+    """A flywheel J under a constant torque T turns through the gap theta onto a rigid stop:
+    the ball's closed form with g = T / J and h = theta."""
+    J, T, theta, e = 0.02, 0.5, 2.0, 0.6
+    net = rn.loads_netlist(f"""
+regshock: 1
+name: flywheel_on_a_stop
+elements:
+  - {{name: wheel, type: inertia, nodes: [w], J: {J} kg*m^2}}
+  - {{name: drive, type: torque_source, nodes: [w, ground], waveform: {{shape: constant, value: {T} N*m}}}}
+  - {{name: stop, type: rotational_end_stop, nodes: [w, ground], gap: {theta} rad, restitution: {e}}}
+""").network
+    r = rn.simulate(net, t_end=4.0)
+    alpha = T / J
+    [acc] = r.trajectory.accumulations
+    assert acc.t_limit == pytest.approx(math.sqrt(2 * theta / alpha) * (1 + 2 * e / (1 - e)), rel=1e-9)
+    assert r.element_energies()["stop"] == pytest.approx(T * theta, rel=1e-12)
+    assert r.series(["w.x"], times=np.array([4.0]))["w.x"][0] == pytest.approx(theta, rel=1e-12)
+    assert r.energy_balance_residual < 1e-12
