@@ -7,7 +7,8 @@ the first period from rest is the orbit when its start lands on it (an engaged c
 the generator to the input), else plain periods and then Newton iterations on the period map
 with the exact monodromy of the switched run (``monodromy``; forward differences where it is
 not defined), each stopping as soon as the stores return to 1e-13; where Newton's line search
-stalls, a trust-region least-squares iteration on the same map and Jacobian.
+stalls, a trust-region least-squares iteration on the same map and Jacobian. A network whose
+guards read displacements (contacts with gaps) settles instead (``settled_orbit``).
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from scipy.linalg import lstsq
 from ..core.errors import SimulationError
 from .model import Model
 from .monodromy import monodromy
+from .settled_orbit import reads_displacements, settled_orbit
 from .threads import small_matrices
 from .trajectory import WINDOW_SAMPLES, Trajectory, run, store_samples
 
@@ -32,6 +34,8 @@ def periodic_orbit(model: Model, T: float, periods: int = 1) -> tuple[Trajectory
     relative residual |s(T) - s(0)| / |s|. SimulationError if there is no such orbit (an
     undamped network driven at resonance, a free mass under a force with a mean): the
     residual is then large or the stores are not finite."""
+    if reads_displacements(model):        # positions are part of the orbit: let the run settle
+        return settled_orbit(model, T, periods, MAX_RESIDUAL)
     last = None
     if not model.switches:
         stores = _linear_orbit(model, T)
