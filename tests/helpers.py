@@ -34,3 +34,13 @@ def add_mmr(net: rn.Network, w_in: str, w_out: str, primitives: bool) -> None:
                 SpragClutch("c_minus", ["b", w_out]))
     else:
         net.add(Mmr("rectifier", [w_in, "ground", w_out, "ground"]))
+
+
+def csv_rows(text: str) -> list[dict]:
+    """The rows of a CSV text (a header, then rows) keyed by column name, each header's
+    ' [unit]' (as regshock writes them) taken off: written here, not with regshock's reader."""
+    import csv
+    import re
+    lines = text.splitlines()
+    header = [re.sub(r"\s*\[[^\[\]]*\]\Z", "", h) for h in next(csv.reader(lines[:1]), [])]
+    return [dict(zip(header, row)) for row in csv.reader(lines[1:])]

@@ -64,7 +64,9 @@ from ..core.errors import AnalysisError, ParameterError
 from ..core.switch import parse_mode
 from ..symbolic.structure import Structure
 from ..core.network import as_network
-from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, LINEAR_WHATS, resolve_quantity, split_quantity_name
+from ..core.quantities import (ACROSS_UNITS, DISPLACEMENT_UNITS, FLOW_UNITS, RATIO_UNITS,
+                               BRANCH_WHATS, ENERGY_WHATS, LINEAR_WHATS, resolve_quantity,
+                               split_quantity_name)
 from ..sim.model import Model
 from ..symbolic.nodal import K_NUM, S, NodalEquations, field_of, nodal_equations
 from ..symbolic.nodal_numeric import LaurentSystem, laurent_system
@@ -232,7 +234,12 @@ class FrequencyAnalysis:
         and taken out at b, every source zeroed."""
         a, b = self._port(port)
         eqs = self._equations(inject={a: 1, b: -1}, outputs=[("across", a, b)])
-        return self._response(eqs, 0, f"Y_{{{a},{b}}}", f"mobility at ({a}, {b})")
+        electrical = self._domain(a, b) == "electrical"
+        resp = self._response(eqs, 0, f"{'Z' if electrical else 'Y'}_{{{a},{b}}}",
+                              f"mobility at ({a}, {b})" + (" (across/flow: the electrical impedance V/i)"
+                                                           if electrical else ""))
+        resp.unit = RATIO_UNITS.get((self._domain(a, b), "mobility"), "")
+        return resp
 
     def impedance(self, port: Sequence[str] | str) -> FrequencyResponse:
         """Driving-point impedance Z = F / (x_a - x_b) at port (a, b): the flow F that a unit
@@ -246,14 +253,38 @@ class FrequencyAnalysis:
                 raise AnalysisError(f"port ({a}, {b}) is shorted by an across source (a zeroed source is a "
                                     f"short): its impedance is infinite and its mobility 0") from None
             raise
-        return self._response(eqs, 0, f"Z_{{{a},{b}}}", f"impedance at ({a}, {b})")
+        electrical = self._domain(a, b) == "electrical"
+        resp = self._response(eqs, 0, f"{'Y' if electrical else 'Z'}_{{{a},{b}}}",
+                              f"impedance at ({a}, {b})" + (" (flow/across: the electrical admittance i/V; the "
+                                                            "impedance V/i in ohms is `mobility`)" if electrical else ""))
+        resp.unit = RATIO_UNITS.get((self._domain(a, b), "impedance"), "")
+        return resp
 
     def transfer(self, input: str, output: str) -> FrequencyResponse:
         """H = Q(s) / W(s) from source `input`'s waveform W to quantity `output` ('NODE',
         'NODE.x', 'BRANCH.flow', 'BRANCH.across'), every other source zeroed."""
         ch = self._input(input)
-        eqs = self._equations(drive=ch, outputs=[self._quantity(output)])
-        return self._response(eqs, 0, f"H_{{{output}/{input}}}", f"transfer {input} -> {output}")
+        quantity = self._quantity(output)
+        eqs = self._equations(drive=ch, outputs=[quantity])
+        resp = self._response(eqs, 0, f"H_{{{output}/{input}}}", f"transfer {input} -> {output}")
+        resp.unit = self._transfer_unit(quantity, ch)
+        return resp
+
+    def _transfer_unit(self, quantity: tuple, channel: str) -> str:
+        """'output unit/(input unit)' of a transfer function, '' where either is unknown."""
+        source = next((e for e in self.elements if e.name == self.channels[channel]), None)
+        into = getattr(source, "waveform_unit", None) or ""
+        kind = quantity[0]
+        if kind in ("node", "disp"):
+            domain = self._domain(quantity[1], quantity[1])
+        else:
+            b = self.by_name[quantity[1]] if kind == "flow" else None
+            domain = self._domain(b.a, b.b) if b is not None else self._domain(quantity[1], quantity[2])
+        table = {"node": ACROSS_UNITS, "disp": DISPLACEMENT_UNITS, "flow": FLOW_UNITS, "across": ACROSS_UNITS}[kind]
+        out = table.get(domain, ("", ""))[1]
+        if not out or not into:
+            return ""
+        return "1" if out == into else f"{out}/({into})" if " " in into or "/" in into else f"{out}/{into}"
 
     def source_equivalent(self, port: Sequence[str] | str, input: str | None = None) -> SourceEquivalent:
         """Free across (free velocity), blocked flow (blocked force) and internal mobility and
@@ -297,6 +328,14 @@ class FrequencyAnalysis:
         if a == b:
             raise AnalysisError(f"port ({a}, {b}) joins a node to itself")
         return a, b
+
+    def _domain(self, a: str, b: str) -> str:
+        """The domain of a port's nodes ('' when no analysed element touches them)."""
+        for el in self.elements:
+            for node, domain in zip(el.nodes, el.domains):
+                if node in (a, b) and node != GROUND:
+                    return domain
+        return ""
 
     def _input(self, input: str) -> str:
         if input in self.channels:

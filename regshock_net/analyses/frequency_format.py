@@ -128,3 +128,28 @@ def response_json(resp: Any, freqs_hz: Iterable[float] = (), symbolic: bool = Fa
     rows = [[f, float(h.real) if np.isfinite(h.real) else None, float(h.imag) if np.isfinite(h.imag) else None]
             for f, h in zip(freqs, vals)]
     return {"expression": text, "values": rows}
+
+
+def pole_zero_table(resp: Any) -> list[dict]:
+    """The poles and zeros of a response, one row per root in the upper half plane or on the
+    real axis (a conjugate pair is one row): kind ('pole' or 'zero'), the root s/(2 pi) as
+    re and im [Hz], the natural frequency f_n = |s|/(2 pi) [Hz] and the damping ratio
+    zeta = -Re(s)/|s| (None for a root at s = 0)."""
+    rows = []
+    for kind, roots in (("pole", resp.poles_hz()), ("zero", resp.zeros_hz())):
+        for r in np.asarray(roots, complex):
+            if r.imag < 0:
+                continue
+            f_n = abs(r)
+            rows.append({"kind": kind, "re_hz": float(r.real), "im_hz": float(r.imag), "f_n_hz": float(f_n),
+                         "zeta": float(-r.real / f_n) if f_n > 0 else None})
+    return rows
+
+
+def format_pole_zero_table(rows: list[dict]) -> list[str]:
+    """The pole and zero table as text lines (natural frequency [Hz], damping ratio)."""
+    lines = [f"  {'':<5} {'re [Hz]':>13} {'im [Hz]':>13} {'f_n [Hz]':>13} {'zeta':>10}"]
+    for r in rows:
+        zeta = f"{r['zeta']:>10.4g}" if r["zeta"] is not None else f"{'-':>10}"
+        lines.append(f"  {r['kind']:<5} {r['re_hz']:>13.6g} {r['im_hz']:>13.6g} {r['f_n_hz']:>13.6g} {zeta}")
+    return lines

@@ -54,6 +54,8 @@ class FrequencyResponse:
     Responses combine with + - * / and numbers (the chapter 6 formulas), exactly.
     """
 
+    unit: str = ""      # SI unit of H where known (a driving-point mobility or impedance)
+
     def __init__(self, symbolic: Callable | tuple | None, numeric: Callable | Any | None, label: str = "H",
                  user_values: Mapping[sp.Symbol, sp.Expr] | None = None,
                  values: Mapping[sp.Symbol, float] | None = None, description: str = "",

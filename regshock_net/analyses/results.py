@@ -25,6 +25,7 @@ class Result:
     period: float | None = None
     steady_state_residual: float | None = None
     points: int = 2001
+    event_rows: bool = False        # add every event instant to the output grid (``times``)
     _series: dict | None = field(default=None, repr=False)
     _signal_cache: object | None = field(default=None, init=False, repr=False, compare=False)  # exact_signals.signal_cache
 
@@ -39,9 +40,10 @@ class Result:
 
     @property
     def times(self) -> np.ndarray:
-        """Output grid: uniform, plus every event time."""
+        """Output grid: `points` uniform samples over [0, t_end] (for an FFT), plus every event
+        instant when ``event_rows``."""
         base = np.linspace(0.0, self.t_end, self.points)
-        extra = [e.t for e in self.trajectory.events]
+        extra = [e.t for e in self.trajectory.events] if self.event_rows else []
         return np.unique(np.concatenate([base, extra])) if extra else base
 
     def __repr__(self) -> str:
@@ -104,15 +106,35 @@ class Result:
             out[macro] = sum(self.window.energy.get(m, 0.0) for m in members)
         return out
 
+    def power_carriers(self) -> list[str]:
+        """The names of ``element_energies`` whose power is not identically zero: its largest
+        |p| at the output points or |energy| above 1e-12 of the largest (ideal gears, screws,
+        machines and clutches, whose p = 0 by construction, are left out)."""
+        energies = self.element_energies()
+        data = self.trajectory.series([f"{n}.power" for n in energies], self.times)
+        peak = {n: float(np.nanmax(np.abs(data[f"{n}.power"]), initial=0.0)) for n in energies}
+        top_p = max(peak.values(), default=0.0)
+        top_e = max((abs(e) for e in energies.values()), default=0.0)
+        return [n for n in energies if peak[n] > 1e-12 * top_p or abs(energies[n]) > 1e-12 * top_e]
+
+    def _moments(self, quantity: str) -> tuple[float, float]:
+        """(mean, mean square) over the window of a linear quantity; an AnalysisError (never a
+        KeyError) for one that is not linear (a power, a stored energy) or does not exist."""
+        self._known([quantity])
+        try:
+            return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity]
+        except KeyError:
+            raise AnalysisError(f"'{quantity}' is not a linear quantity: mean and rms take NODE, NODE.x, NODE.a, "
+                                f"ELEMENT.flow or ELEMENT.across; for a power use mean_power('ELEMENT') or "
+                                f"energy('ELEMENT')") from None
+
     def mean(self, quantity: str) -> float:
         """Exact mean over the window of a linear quantity (NODE, NODE.x, ELEMENT.flow/.across)."""
-        self._known([quantity])
-        return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][0]
+        return float(self._moments(quantity)[0])
 
     def rms(self, quantity: str) -> float:
         """Exact RMS over the window of a linear quantity."""
-        self._known([quantity])
-        return float(np.sqrt(self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][1]))
+        return float(np.sqrt(max(self._moments(quantity)[1], 0.0)))
 
     def switching_instants(self, switch: str) -> list[tuple[float, float]]:
         """(t_off, t_on) pairs: each time `switch` stops conducting and the next time it
@@ -121,7 +143,8 @@ class Result:
         members = [s.name for s in self.model.switches
                    if s.name == switch or s.name.startswith(switch + ".")]
         if not members:
-            raise KeyError(f"no switch '{switch}'")
+            raise AnalysisError(f"no switch '{switch}'; switches: "
+                                f"{', '.join(s.name for s in self.model.switches) or 'none'}")
         conducting = lambda key: any(dict(key)[m] in self.model.element_of[m].conducting_states()  # noqa
                                      for m in members)
         pairs, off_at = [], None

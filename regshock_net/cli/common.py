@@ -82,7 +82,24 @@ def absent(module: str) -> Iterator[None]:
             del sys.modules[module]
 
 
-PLOT_SUFFIXES = (".png",)       # what io.plotting writes (PNG bytes; other formats are issue 23)
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")        # io.plotting.FIGURE_FORMATS (a test keeps them equal)
+TABLE_SUFFIXES = (".csv", ".parquet", ".json")  # io.tables.TABLE_SUFFIXES
+DPI_RANGE = (10.0, 1200.0)
+
+
+def dots_per_inch(text: str) -> float:
+    """argparse type of --dpi: a number from 10 to 1200."""
+    value = finite_positive(text)
+    if not DPI_RANGE[0] <= value <= DPI_RANGE[1]:
+        raise argparse.ArgumentTypeError(f"must be from {DPI_RANGE[0]:g} to {DPI_RANGE[1]:g}, got {text}")
+    return value
+
+
+def add_plot_arguments(p: argparse.ArgumentParser, what: str) -> None:
+    """--plot FILE (.png, .pdf or .svg, by its suffix) and --dpi (of a PNG)."""
+    p.add_argument("--plot", metavar="FIG.png|.pdf|.svg", help=f"write {what}; the suffix names the format "
+                                                                 f"(PNG, or vector PDF or SVG)")
+    p.add_argument("--dpi", type=dots_per_inch, default=None, help="resolution of a PNG --plot (default 150)")
 
 
 def output_path(text: str | None, flag: str, args: argparse.Namespace,

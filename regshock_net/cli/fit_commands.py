@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import math
 
-from .common import (PLOT_SUFFIXES, UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load,
+from .common import (PLOT_SUFFIXES, add_plot_arguments, UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load,
                      netlist_inputs, output_path, positive_int)
 
 
@@ -81,7 +81,10 @@ def cmd_fit(args) -> int:
                  harmonics=args.harmonics, bounds=bounds, max_evaluations=args.max_evaluations)
     if plot:
         from ..io.records import plot_fit
-        plot_fit(result, plot)
+        from ..io.quantity_units import quantity_unit
+        from ..sim.model import Model
+        model = Model(nl.network)
+        plot_fit(result, plot, dpi=args.dpi, units={q: quantity_unit(model, q)[1] for q in result.quantities})
     if args.json:
         doc = result.to_json()
         doc["provenance"] = fit_provenance(args, nl, params, quantities, start)
@@ -198,7 +201,7 @@ def add_fit_commands(sub) -> None:
                                                       "column instead of a least-squares fit")
     p.add_argument("--displacement", help="with --fourier: the record's displacement column (default: the "
                                           "netlist's source)")
-    p.add_argument("--plot", help="write a PNG of measured against fitted (.png)")
+    add_plot_arguments(p, "measured against fitted")
     add_mkdir_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=cmd_fit)

@@ -34,7 +34,7 @@ import json
 import math
 
 from ..core.errors import RegshockError
-from .common import (PLOT_SUFFIXES, UsageError, add_file_arguments, add_mkdir_argument, check_outputs,
+from .common import (PLOT_SUFFIXES, add_plot_arguments, UsageError, add_file_arguments, add_mkdir_argument, check_outputs,
                      finite_positive, load, netlist_inputs, output_path, parse_mode)
 
 __all__ = ["add_frequency_commands", "cmd_mobility", "cmd_impedance", "cmd_transfer", "cmd_sir"]
@@ -95,13 +95,14 @@ def _emit(resp, args, kind: str) -> int:
         text = "\n".join(_summary(resp, freqs, rng))
     if args.plot:
         from ..io.plotting import plot_bode
-        plot_bode(resp, args.plot, rng, freqs)
+        plot_bode(resp, args.plot, rng, freqs, dpi=args.dpi)
     print(text)
     return 0
 
 
 def _summary(resp, freqs, rng) -> list[str]:
-    lines = [f"{resp.description}:", f"  {resp.label}(s) = {resp.text()}"]
+    lines = [f"{resp.description}" + (f" [{resp.unit}]" if resp.unit else "") + ":",
+             f"  {resp.label}(s) = {resp.text()}"]
     try:
         num = resp.text("numeric")
     except RegshockError:
@@ -118,6 +119,11 @@ def _summary(resp, freqs, rng) -> list[str]:
         poles, zeros = resp.poles_hz(), resp.zeros_hz()
         lines.append(f"  poles [Hz]: {_fmt_roots(poles)}")
         lines.append(f"  zeros [Hz]: {_fmt_roots(zeros)}")
+        from ..analyses.frequency_format import format_pole_zero_table, pole_zero_table
+        table = pole_zero_table(resp)
+        if table:
+            lines.append("  poles and zeros (upper half plane; natural frequency and damping ratio):")
+            lines += format_pole_zero_table(table)
     res, anti = resp.resonances_hz(rng), resp.antiresonances_hz(rng)
     lines.append(f"  resonances (peaks of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in res) or 'none'}")
     lines.append(f"  anti-resonances (dips of |H|) [Hz]: {', '.join(f'{x:.6g}' for x in anti) or 'none'}")
@@ -161,7 +167,7 @@ def cmd_sir(args) -> int:
     freqs = _frequencies(args.at)
     if args.plot:
         from ..io.plotting import plot_sir
-        plot_sir(sir, args.plot, _range(args.range), args.amplitude)
+        plot_sir(sir, args.plot, _range(args.range), args.amplitude, dpi=args.dpi)
     if args.json:
         print(json.dumps(sir.to_json(freqs, args.amplitude)))
         return 0
@@ -190,7 +196,7 @@ def add_frequency_commands(subparsers) -> None:
         p.add_argument("--omit", help="leave these elements out (opened), e.g. --omit inerter")
         p.add_argument("--at", metavar="F1,F2,...", help="frequencies [Hz] to evaluate at")
         p.add_argument("--json", action="store_true", help="print one JSON object")
-        p.add_argument("--plot", metavar="FILE.png", help="write a PNG plot (.png)")
+        add_plot_arguments(p, "a plot")
         add_mkdir_argument(p)
         p.add_argument("--range", metavar="F_MIN,F_MAX", help="frequency range [Hz] of --plot")
         if bode:

@@ -8,8 +8,8 @@ from __future__ import annotations
 import json
 import math
 
-from .common import (PLOT_SUFFIXES, add_file_arguments, add_mkdir_argument, check_outputs, load, netlist_inputs,
-                     output_path, parse_mode, run_first_analysis, sample_count)
+from .common import (PLOT_SUFFIXES, TABLE_SUFFIXES, add_file_arguments, add_mkdir_argument, add_plot_arguments,
+                     check_outputs, load, netlist_inputs, output_path, parse_mode, run_first_analysis, sample_count)
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -55,36 +55,42 @@ def cmd_check(args) -> int:
 
 def cmd_simulate(args) -> int:
     from ..sim.model import Model
-    out = output_path(args.out, "--out", args)
+    out = output_path(args.out, "--out", args, TABLE_SUFFIXES)
     plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
     nl = load(args)
     check_outputs(args, [("--out", out), ("--plot", plot)], netlist_inputs(args, nl))
     result = run_first_analysis(args, nl, Model(nl.network), args.points)
+    result.event_rows = args.events
     names = nl.outputs or None
     if out:
-        from ..io.tables import write_csv
-        write_csv(result, out, names)
+        from ..io.tables import write_result
+        write_result(result, out, names)
     if plot:
         from ..io.plotting import plot_series
-        plot_series(result, plot, names)
+        plot_series(result, plot, names, args.dpi, args.all)
     if args.json:
         print(json.dumps(result.to_json(), indent=None, default=float))
     else:
-        _print_summary(result)
+        _print_summary(result, args.all)
     return 0
 
 
 NOISE_FLOOR = 1e-12      # energies below this fraction of the largest print as 0 (the JSON stays exact)
 
 
-def _print_summary(result) -> None:
+def _print_summary(result, every: bool = False) -> None:
+    """The run's powers (the elements that carry power; every one with `every`), switches and
+    energy balance, as text."""
     w = result.window
     print(f"{result.model.network.name}: {result.analysis}, t_end = {result.t_end:g} s, "
           f"window [{w.t0:g}, {w.t1:g}] s")
     print(f"  {'element':<28} {'mean power [W]':>16} {'energy [J]':>16}")
     energies = result.element_energies()
     floor = NOISE_FLOOR * max((abs(e) for e in energies.values()), default=0.0)
+    shown = set(energies) if every else set(result.power_carriers())
     for name, e in energies.items():
+        if name not in shown:
+            continue
         e = 0.0 if abs(e) <= floor else e           # rounding noise of an ideal element
         print(f"  {name:<28} {e / (w.t1 - w.t0):>16.8g} {e:>16.8g}")
     if result.model.switches:
@@ -113,8 +119,13 @@ def add_model_commands(sub) -> None:
     add_file_arguments(s)
     s.add_argument("--t-end", help="end time (e.g. 10 or '10 s')")
     s.add_argument("--average-from", help="start of the averaging window")
-    s.add_argument("--out", help="write the time series to this CSV file (.csv)")
-    s.add_argument("--plot", help="write a PNG plot of the time series (.png)")
+    s.add_argument("--out", help="write the time series, with units, as the suffix says: .csv (headers "
+                                 "'name [unit]'), .parquet (units in the field metadata) or .json (a units map)")
+    add_plot_arguments(s, "a plot of the time series")
+    s.add_argument("--events", action="store_true", help="add a row at every switching event to --out and "
+                                                         "--plot (default: the uniform grid of --points)")
+    s.add_argument("--all", action="store_true", help="list (and plot) every element, also those that carry no "
+                                                      "power (ideal gears, screws, clutches)")
     add_mkdir_argument(s)
     s.add_argument("--json", action="store_true", help="print the results as one JSON object")
     s.add_argument("--points", type=sample_count, default=None,

@@ -17,10 +17,10 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import (PLOT_SUFFIXES, UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load,
+from .common import (PLOT_SUFFIXES, TABLE_SUFFIXES, add_plot_arguments, UsageError, add_file_arguments, add_mkdir_argument, check_outputs, load,
                      netlist_inputs, output_path, parse_overrides, parse_time, positive_int, seed_number)
 
-OUT_SUFFIXES = (".csv", ".parquet")         # what io.sweep_table writes
+OUT_SUFFIXES = TABLE_SUFFIXES               # what io.sweep_table writes
 
 
 def _number(text: str, what: str) -> float:
@@ -191,7 +191,8 @@ def cmd_sweep(args) -> int:
           file=sys.stderr)
     if plot:
         from ..io.sweep_plots import plot_sweep
-        plot_sweep(rows, names, metrics, plot)
+        from ..io.sweep_study import study_units
+        plot_sweep(rows, names, metrics, plot, dpi=args.dpi, units=study_units(model_for, names, metrics))
     return 0 if not failed or len(failed) < len(rows) else 1
 
 
@@ -246,7 +247,7 @@ def add_study_commands(sub) -> None:
                    help="what to run at each point (default: the netlist's first analysis)")
     s.add_argument("--t-end", help="end time of a transient")
     s.add_argument("--average-from", help="start of a transient's averaging window")
-    s.add_argument("--out", help="results file (.csv or .parquet); a rerun of the same study computes only the "
+    s.add_argument("--out", help="results file (.csv, .parquet or .json, by the suffix; with units); a rerun of the same study computes only the "
                                  "missing points and keeps every row; a file of another study is refused")
     add_mkdir_argument(s)
     s.add_argument("--overwrite", action="store_true",
@@ -259,6 +260,7 @@ def add_study_commands(sub) -> None:
     s.add_argument("--scheduler-timeout", type=_seconds, metavar="S",
                    help="seconds the scheduler has to answer, at the start and after a lost connection "
                         "(default 10)")
-    s.add_argument("--plot", help="a PNG: metrics over one or two swept parameters (and power against "
-                                  "weighted acceleration with its Pareto front, when both are metrics)")
+    add_plot_arguments(s, "the metrics over the swept parameters: a line over one, a heat map of a full 2-D "
+                          "grid, else a scatter; one panel per metric (and power against weighted acceleration "
+                          "with its Pareto front, when both are metrics)")
     s.set_defaults(func=cmd_sweep)

@@ -53,6 +53,20 @@ STATISTICS: dict[str, Suffix] = {
 }
 """STAT of a metric ``SUBJECT.STAT`` (analyses.metrics)."""
 
+ACROSS_UNITS = {"translational": ("velocity", "m/s"), "rotational": ("angular velocity", "rad/s"),
+                "electrical": ("voltage", "V")}
+FLOW_UNITS = {"translational": ("force", "N"), "rotational": ("torque", "N m"), "electrical": ("current", "A")}
+DISPLACEMENT_UNITS = {"translational": ("displacement", "m"), "rotational": ("angle", "rad"),
+                      "electrical": ("flux linkage", "V s")}
+ACCELERATION_UNITS = {"translational": ("acceleration", "m/s^2"), "rotational": ("angular acceleration", "rad/s^2"),
+                      "electrical": ("voltage rate", "V/s")}
+"""(quantity, SI unit) of a domain's across, flow, displacement and across derivative."""
+RATIO_UNITS = {("translational", "mobility"): "m/(N s)", ("translational", "impedance"): "N s/m",
+               ("rotational", "mobility"): "rad/(N m s)", ("rotational", "impedance"): "N m s/rad",
+               ("electrical", "mobility"): "Ohm", ("electrical", "impedance"): "S"}
+"""SI unit of a port's across/flow (mobility) and flow/across (impedance) by domain: at an
+electrical port across/flow is an impedance in ohms and flow/across an admittance in siemens."""
+
 NODE_WHATS = ("x",)
 BRANCH_WHATS = ("flow", "across")
 ENERGY_WHATS = ("power", "stored")

@@ -2,7 +2,8 @@
 plot a fit (measured against fitted over time).
 
 A record file has a header row naming the columns, ``t`` [s] and quantities named as
-``simulate`` names them (``load_cell.flow``, ``load.across``, ``x.x``), then one row of numbers
+``simulate`` names them (``load_cell.flow``, ``load.across``, ``x.x``; a unit after the name,
+``load_cell.flow [N]``, as ``simulate --out`` writes it, is allowed), then one row of numbers
 per sample, in SI units. Blank lines and lines starting with '#' are skipped.
 """
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ..core.errors import LimitError, RegshockError
 from ..core.limits import MAX_RECORD_LINES
 from ..core.names import check_label
 from .files import atomic_output, is_number
+from .quantity_units import split_header
 from .yaml_reader import read_text_file
 
 MAX_RECORD_BYTES = 256 * 1024 * 1024
@@ -38,7 +40,7 @@ def read_record(path: str | os.PathLike) -> Record:
     if not rows:
         raise RecordError(f"{path}: the record is empty; it needs a header row (t, quantities...) and samples")
     header_line, header = rows[0]
-    names = [h.strip() for h in header]
+    names = [split_header(h.strip())[0] for h in header]        # 'load.flow [N]' is load.flow
     _check_header(path, header_line, names)
     data = np.empty((len(rows) - 1, len(names)))
     for k, (line, row) in enumerate(rows[1:]):
@@ -106,10 +108,10 @@ def write_record(path: str | os.PathLike, times: np.ndarray, columns: Mapping[st
             w.writerow([f"{v:.12g}" for v in row])
 
 
-def plot_fit(result, path: str, title: str | None = None) -> None:
+def plot_fit(result, path: str, title: str | None = None, dpi: float | None = None, units=None) -> None:
     """Measured (points) against fitted (line) over time, one panel per quantity, with the
     residual below each; written atomically (needs matplotlib)."""
-    from .plotting import _pyplot, save_figure
+    from .plotting import _pyplot, axis_label, save_figure
     plt = _pyplot()
     qs: Sequence[str] = result.quantities
     fig, axes = plt.subplots(2 * len(qs), 1, figsize=(9, 3.4 * len(qs) + 0.6), sharex=True, squeeze=False,
@@ -119,15 +121,15 @@ def plot_fit(result, path: str, title: str | None = None) -> None:
         ax, ax_r = axes[2 * k, 0], axes[2 * k + 1, 0]
         ax.plot(t, result.measured[q], ".", ms=2.5, color="0.45", label=f"measured {q}")
         ax.plot(t, result.fitted[q], "-", lw=1.3, color="C3", label="fitted")
-        ax.set_ylabel(q)
+        ax.set_ylabel(axis_label(q, (units or {}).get(q, "")))
         ax.legend(fontsize=8, loc="upper right")
         ax.grid(True, alpha=0.3)
         ax_r.plot(t, result.measured[q] - result.fitted[q], ".", ms=2, color="C0")
-        ax_r.set_ylabel("residual")
+        ax_r.set_ylabel(axis_label("residual", (units or {}).get(q, "")))
         ax_r.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
     fitted = ", ".join(f"{n} = {e.value:.4g} ± {e.stderr:.2g}" for n, e in result.parameters.items())
     fig.suptitle(title or f"{result.model}: {fitted}", fontsize=10)
     fig.tight_layout()
-    save_figure(fig, path)
+    save_figure(fig, path, dpi)
     plt.close(fig)

@@ -5,7 +5,8 @@ and the hashes of the files it read, the parameter values after ``--set``, the a
 its times, the metrics, the engine version). ``difference`` compares two of them and gives one
 line saying what differs, or None when a file may be resumed.
 
-Where it is kept: in a Parquet file's schema metadata (key ``regshock_study``); beside a CSV in
+Where it is kept: in a Parquet file's schema metadata (key ``regshock_study``); in a JSON
+file's document (key ``provenance``); beside a CSV in
 a sidecar ``FILE.meta.json``, written atomically before the table's first row (and, for
 ``--overwrite``, the old sidecar removed before the table is replaced and the new one renamed
 in after it), so a table never sits beside the sidecar of another study: at worst it has none,
@@ -99,7 +100,8 @@ def difference(path: str, old: Mapping | None, new: Mapping, where: str | None =
     def say(what: str) -> str:
         return f"{path} {what}; {ADVICE}"
     if not isinstance(old, Mapping) or old.get("format") != FORMAT:
-        where = where or (f"{sidecar_path(path)} is missing" if not _is_parquet(path) else "in its metadata")
+        where = where or ("in its metadata" if _is_parquet(path) else 'in its "provenance"'
+                          if path.lower().endswith(".json") else f"{sidecar_path(path)} is missing")
         return say(f"has no provenance record of a regshock {new.get('kind') or 'study'} ({where}): it may hold "
                    f"another study")
     if old.get("kind") != new.get("kind"):

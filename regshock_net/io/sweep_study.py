@@ -110,7 +110,7 @@ def sweep(network_or_file: Network | str | os.PathLike, *, grid: Mapping[str, Se
     Latin-hypercube points within `ranges` {name: (lo, hi)}. `analysis`: "steady_state",
     "transient" (with `t_end`, `average_from`) or the netlist's own. `executor`: "local"
     (worker processes, `workers` default all cores), "serial" or "dask" (a LocalCluster, or the
-    cluster at `scheduler`). With `out` (.csv or .parquet) the rows are saved as they finish and
+    cluster at `scheduler`). With `out` (.csv, .parquet or .json) the rows are saved as they finish and
     a rerun of the same study computes only the missing points; a file of another study is
     refused unless `overwrite` (``resumable_study``). Returns a pandas DataFrame when pandas is
     installed, else a dict of lists."""
@@ -137,7 +137,7 @@ def resumable_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetr
                     execution: Execution = Execution(), *, out: str | os.PathLike | None = None,
                     skipped: Callable[[int], None] | None = None, overwrite: bool = False,
                     kept: Callable[[int], None] | None = None) -> list[dict]:
-    """``run_study``, saving the rows to `out` (.csv or .parquet) as they finish and skipping
+    """``run_study``, saving the rows to `out` (.csv, .parquet or .json) as they finish and skipping
     the points already there; `skipped(n)` is told how many, `kept(n)` how many rows of other
     points (earlier runs of the same study) the file keeps.
 
@@ -155,7 +155,8 @@ def resumable_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetr
     names = points.names
     provenance = study_provenance(model_for, points, metrics)
     with study_lock(out):
-        table = SweepTable(out, names + list(metrics.names) + list(STATUS_COLUMNS), provenance, overwrite)
+        table = SweepTable(out, names + list(metrics.names) + list(STATUS_COLUMNS), provenance, overwrite,
+                           study_units(model_for, names, metrics.names))
         done = {point_key(r, names): r for r in table.rows}
         todo = [p for p in points.points if point_key(p, names) not in done]
         if todo:
@@ -187,6 +188,17 @@ def resumable_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetr
     if kept:
         kept(len(others))
     return ordered
+
+
+def study_units(model_for: ModelFor, names: Sequence[str], metrics: Sequence[str]) -> dict[str, str]:
+    """{column: SI unit} of a study's table: the swept parameters that are element values (their
+    declared unit) and the metrics (io.quantity_units); the others have none."""
+    from .quantity_units import metric_unit, parameter_units
+    model = model_for({})[0]
+    known = parameter_units(model.network)
+    units = {n: known[n] for n in names if n in known}
+    units.update({m: u for m in metrics for u in [metric_unit(model, m)[1]] if u})
+    return units
 
 
 def study_provenance(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics) -> dict:

@@ -4,8 +4,10 @@ CSV: each finished row is appended at once, a whole line or nothing (a write tha
 full disk, a file size limit or a lost permission, is cut back to the last complete row), so an
 interrupted or failed sweep leaves a valid file of the finished points; at the end the file is
 rewritten in order (atomically), unless it already is. Parquet (pyarrow): rows are kept and
-the file is rewritten atomically every few seconds and at the end. Floats are written exactly
-(repr), so a rerun recognises the points already done. What the file holds (its provenance,
+the file is rewritten atomically every few seconds and at the end; JSON the same, one
+document {"provenance", "columns", "units", "data": {column: values}} (NaN as null). Floats
+are written exactly (repr), so a rerun recognises the points already done. Units travel with
+the data (io.tables): ``name [unit]`` CSV headers, Parquet field metadata, the JSON ``units``. What the file holds (its provenance,
 io.study_files) is checked before a row is read: the sidecar FILE.meta.json of a CSV, the
 schema metadata of a Parquet file.
 """
@@ -24,7 +26,8 @@ from ..core.errors import LimitError, RegshockError
 from ..core.limits import MAX_LIST_ROWS, check_count
 from ..core.names import check_label
 from .files import atomic_output, write_error
-from .tables import spreadsheet_safe
+from .quantity_units import header as unit_header, split_header
+from .tables import UNIT_KEY, pyarrow as _pyarrow, spreadsheet_safe
 
 STATUS_COLUMNS = ("status", "error")
 PARQUET_EVERY = 5.0            # s between parquet checkpoints
@@ -55,14 +58,17 @@ class SweepTable:
     A CSV's provenance is the sidecar FILE.meta.json, written before the table's first row."""
 
     def __init__(self, path: str | os.PathLike, columns: Sequence[str], provenance: Mapping | None = None,
-                 overwrite: bool = False):
+                 overwrite: bool = False, units: Mapping[str, str] | None = None):
         self.path = os.fspath(path)
         self.columns = list(columns)
+        self.units = {c: u for c, u in (units or {}).items() if c in self.columns and u}
         self.provenance = dict(provenance) if provenance is not None else None
+        self.json = self.path.lower().endswith(".json")
         self.parquet = self.path.lower().endswith(".parquet")
+        self.csv = not (self.json or self.parquet)
         if self.parquet:
             _pyarrow()
-        exists = os.path.exists(self.path) and (self.parquet or os.path.getsize(self.path) > 0)
+        exists = os.path.exists(self.path) and (not self.csv or os.path.getsize(self.path) > 0)
         self.overwrite = overwrite and exists       # a new file is written as it goes, as always
         self.rows: list[dict] = []
         if exists and not overwrite:
@@ -74,7 +80,7 @@ class SweepTable:
         self._size = 0
         self._dirty = False
         self._last_flush = time.monotonic()
-        if self.provenance is not None and not self.parquet and not exists and not overwrite:
+        if self.provenance is not None and self.csv and not exists and not overwrite:
             from .study_files import write_sidecar
             write_sidecar(self.path, self.provenance)       # before the table has a row
 
@@ -88,13 +94,35 @@ class SweepTable:
             except Exception as exc:  # noqa: BLE001
                 raise RegshockError(f"cannot read '{self.path}' to resume the sweep: {exc}") from None
             old = loads(meta.get(PARQUET_KEY))
+        elif self.json:
+            old = self._json_document().get("provenance")
         else:
             old = read_sidecar(self.path)
         why = difference(self.path, old, self.provenance)
         if why:
             raise RegshockError(why)
 
+    def _json_document(self) -> dict:
+        """The JSON file's document (a RegshockError when it is not one of a sweep)."""
+        import json
+        try:
+            with open(self.path, encoding="utf-8") as fh:
+                doc = json.load(fh)
+        except OSError as exc:
+            raise RegshockError(f"cannot resume '{self.path}': {exc.strerror}") from None
+        except (ValueError, UnicodeDecodeError):
+            raise RegshockError(f"cannot resume '{self.path}': it is not a JSON file of a sweep") from None
+        if not isinstance(doc, dict) or not isinstance(doc.get("data"), dict):
+            raise RegshockError(f"cannot resume '{self.path}': it is not a JSON file of a sweep (no \"data\")")
+        return doc
+
     def _read(self) -> list[dict]:
+        if self.json:
+            doc = self._json_document()
+            self._check_header(list(doc["data"]))
+            data = doc["data"]
+            n = min((len(v) for v in data.values() if isinstance(v, list)), default=0)
+            return [{c: _from_json(data[c][i], c) for c in self.columns} for i in range(n)]
         if self.parquet:
             pa = _pyarrow()
             try:
@@ -111,14 +139,15 @@ class SweepTable:
                 if header is None:
                     return []
                 self._check_header(header)
-                return [{c: _parse(v, c) for c, v in zip(header, line)} for line in reader if len(line) == len(header)]
+                names = [split_header(h)[0] for h in header]
+                return [{c: _parse(v, c) for c, v in zip(names, line)} for line in reader if len(line) == len(header)]
         except OSError as exc:
             raise RegshockError(f"cannot resume '{self.path}': {exc.strerror}") from None
         except (UnicodeDecodeError, csv.Error):
             raise RegshockError(f"cannot resume '{self.path}': it is not a CSV file of a sweep") from None
 
     def _check_header(self, header: Sequence[str]) -> None:
-        if list(header) != self.columns:
+        if [split_header(h)[0] for h in header] != self.columns:
             raise RegshockError(f"'{self.path}' holds another study (columns {', '.join(header)}); give another "
                                 f"--out or --overwrite to start again")
 
@@ -133,7 +162,7 @@ class SweepTable:
 
     def writable(self) -> None:
         """RegshockError (one line) now, before anything is computed, when rows cannot be added."""
-        if self.overwrite or self.parquet or not os.path.exists(self.path):
+        if self.overwrite or self.parquet or self.json or not os.path.exists(self.path):
             return
         try:
             os.close(os.open(self.path, os.O_WRONLY | os.O_APPEND))
@@ -149,9 +178,9 @@ class SweepTable:
         self._dirty = True
         if self.overwrite:
             return
-        if self.parquet:
+        if self.parquet or self.json:
             if time.monotonic() - self._last_flush > PARQUET_EVERY:
-                self._write_parquet(self.rows)
+                self._write_whole(self.rows)
             return
         if self._fd is None:
             self._open()
@@ -164,7 +193,7 @@ class SweepTable:
         except OSError as exc:
             raise self._fault(exc, len(self.rows) - 1) from None
         if self._size == 0:
-            self._append([spreadsheet_safe(c) for c in self.columns], 0)
+            self._append(self._header(), 0)
 
     def _append(self, cells: Sequence[str], complete: int) -> None:
         """One line, whole or not at all: a failed write is cut back to the last complete row."""
@@ -193,22 +222,22 @@ class SweepTable:
             os.close(self._fd)
             self._fd = None
         if ordered is None:
-            if self.parquet and not self.overwrite and self._dirty:
-                self._write_parquet(self.rows)
+            if (self.parquet or self.json) and not self.overwrite and self._dirty:
+                self._write_whole(self.rows)
             return
         rows = list(ordered)
         if not self.overwrite and not self._dirty and _same_rows(rows, self.rows):
             return                              # nothing new, already in order: the file is left alone
-        if self.overwrite and not self.parquet and self.provenance is not None:
+        if self.overwrite and self.csv and self.provenance is not None:
             from .study_files import remove_sidecar
             remove_sidecar(self.path)           # the old table is never left beside the new sidecar
-        if self.parquet:
-            self._write_parquet(rows)
+        if self.parquet or self.json:
+            self._write_whole(rows)
         else:
             try:
                 with atomic_output(self.path, ".csv") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
                     w = csv.writer(fh)
-                    w.writerow([spreadsheet_safe(c) for c in self.columns])
+                    w.writerow(self._header())
                     for r in rows:
                         w.writerow([_cell(r.get(c, "")) for c in self.columns])
             except RegshockError as exc:
@@ -217,14 +246,33 @@ class SweepTable:
                 kept = "the old file is unchanged" if self.overwrite else \
                     f"its {len(self.rows)} rows are kept in the order they finished"
                 raise RegshockError(f"{exc.message}; {kept}: rerun the same command to finish") from None
-        if self.overwrite and not self.parquet and self.provenance is not None:
+        if self.overwrite and self.csv and self.provenance is not None:
             from .study_files import write_sidecar
             write_sidecar(self.path, self.provenance)
+
+    def _header(self) -> list[str]:
+        """The CSV header: ``name [unit]`` where the unit is known, spreadsheet-safe."""
+        return [spreadsheet_safe(unit_header(c, self.units.get(c, ""))) for c in self.columns]
+
+    def _write_whole(self, rows: Sequence[Mapping]) -> None:
+        if self.parquet:
+            self._write_parquet(rows)
+            return
+        import json
+        doc = {"provenance": self.provenance, "columns": self.columns, "units": self.units,
+               "data": {c: [_to_json(r.get(c)) for r in rows] for c in self.columns}}
+        with atomic_output(self.path, ".json") as tmp, open(tmp, "w", encoding="utf-8") as fh:
+            json.dump(doc, fh, allow_nan=False)
+            fh.write("\n")
+        self._last_flush = time.monotonic()
 
     def _write_parquet(self, rows: Sequence[Mapping]) -> None:
         pa = _pyarrow()
         data = {c: [r.get(c) for r in rows] for c in self.columns}
         table = pa.table(data)
+        table = table.cast(pa.schema([f.with_metadata({UNIT_KEY: self.units[f.name].encode()})
+                                      if f.name in self.units else f for f in table.schema],
+                                     metadata=table.schema.metadata))
         if self.provenance is not None:
             from .study_files import PARQUET_KEY, dumps
             table = table.replace_schema_metadata({**(table.schema.metadata or {}), PARQUET_KEY: dumps(self.provenance)})
@@ -245,13 +293,17 @@ def _same_rows(a: Sequence[Mapping], b: Sequence[Mapping]) -> bool:
     return True
 
 
-def _pyarrow():
-    try:
-        import pyarrow
-        import pyarrow.parquet  # noqa: F401
-    except ImportError:
-        raise RegshockError("writing .parquet needs pyarrow: pip install 'regshock_net[tables]' (or use .csv)") from None
-    return pyarrow
+def _to_json(value):
+    """A cell as JSON: a finite float as is, NaN and infinities as null, text as text."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _from_json(value, column: str):
+    if column in STATUS_COLUMNS:
+        return "" if value is None else str(value)
+    return math.nan if value is None else float(value)
 
 
 def read_points(path: str | os.PathLike) -> list[dict[str, float]]:

@@ -121,7 +121,7 @@ def test_json_prints_the_nested_form_fast_and_it_is_the_mobility(netlist):
 def test_text_summary_prints_the_nested_form_values_and_resonances(netlist):
     out = regshock("mobility", netlist, "--port", "x0,ground", "--at", ",".join(map(str, FREQS)))
     lines = out.splitlines()
-    assert lines[0] == "mobility at (x0, ground):"
+    assert lines[0] == "mobility at (x0, ground) [m/(N s)]:"
     label, _, text = lines[1].partition("(s) = ")
     assert label.strip() == "Y_{x0,ground}"
     want = np.array([reference_mobility(f) for f in FREQS])

@@ -147,19 +147,19 @@ def test_a_link_to_an_input_is_the_input(work, capsys, link, argv, words, kind):
 
 
 @pytest.mark.parametrize("argv, words", [
-    (["simulate", "n.yaml", "--out", "r.xlsx"], "--out r.xlsx: unknown suffix '.xlsx'; --out writes .csv"),
-    (["simulate", "n.yaml", "--out", "r.parquet"], "--out r.parquet: unknown suffix '.parquet'; --out writes .csv"),
-    (["simulate", "n.yaml", "--out", "r.json"], "unknown suffix '.json'; --out writes .csv"),
-    (["simulate", "n.yaml", "--out", "results"], "--out results: no suffix; --out writes .csv"),
-    (["simulate", "n.yaml", "--plot", "fig.pdf"], "--plot fig.pdf: unknown suffix '.pdf'; --plot writes .png"),
-    (["mobility", "n.yaml", "--port", "w_g", "--plot", "b.svg"],
-     "--plot b.svg: unknown suffix '.svg'; --plot writes .png"),
-    (["sweep", "n.yaml", "--grid", "c_e=1,2", "--out", "s.json"], "--out s.json: unknown suffix '.json'; --out writes "
-                                                                   ".csv or .parquet"),
+    (["simulate", "n.yaml", "--out", "r.xlsx"], "--out r.xlsx: unknown suffix '.xlsx'; --out writes .csv or .parquet "
+                                                "or .json"),
+    (["simulate", "n.yaml", "--out", "results"], "--out results: no suffix; --out writes .csv or .parquet or .json"),
+    (["simulate", "n.yaml", "--plot", "fig.jpg"], "--plot fig.jpg: unknown suffix '.jpg'; --plot writes .png or .pdf "
+                                                  "or .svg"),
+    (["mobility", "n.yaml", "--port", "w_g", "--plot", "b.eps"],
+     "--plot b.eps: unknown suffix '.eps'; --plot writes .png or .pdf or .svg"),
+    (["sweep", "n.yaml", "--grid", "c_e=1,2", "--out", "s.xml"], "--out s.xml: unknown suffix '.xml'; --out writes "
+                                                                  ".csv or .parquet or .json"),
     (["sweep", "n.yaml", "--grid", "c_e=1,2", "--plot", "s.jpg"],
-     "--plot s.jpg: unknown suffix '.jpg'; --plot writes .png"),
+     "--plot s.jpg: unknown suffix '.jpg'; --plot writes .png or .pdf or .svg"),
     (["fit", "n.yaml", "--data", "R.csv", "--params", "c_e", "--plot", "f.eps"],
-     "unknown suffix '.eps'; --plot writes .png"),
+     "unknown suffix '.eps'; --plot writes .png or .pdf or .svg"),
     (["design", "spec.yaml", "--out", "d.csv"], "--out d.csv: unknown suffix '.csv'; --out writes .yaml or .yml"),
 ])
 def test_an_unknown_suffix_is_refused_listing_the_accepted_ones(work, capsys, argv, words):
@@ -170,7 +170,7 @@ def test_an_unknown_suffix_is_refused_listing_the_accepted_ones(work, capsys, ar
 
 def test_suffixes_are_matched_without_case(work, capsys):
     assert main(["simulate", "n.yaml", "--t-end", "0.01", "--out", "R1.CSV"]) == 0
-    assert (work / "R1.CSV").read_text().startswith("t,")
+    assert (work / "R1.CSV").read_text().startswith("t [s],")
 
 
 def test_a_missing_folder_is_refused_unless_mkdir_creates_it(work, capsys):
@@ -182,10 +182,10 @@ def test_a_missing_folder_is_refused_unless_mkdir_creates_it(work, capsys):
     assert not (work / "new").exists() and snapshot(work) == before
     assert main(["simulate", "n.yaml", "--t-end", "0.01", "--out", "new/deep/r.csv", "--plot", "figs/r.png",
                  "--mkdir"]) == 0
-    assert (work / "new" / "deep" / "r.csv").read_text().startswith("t,")
+    assert (work / "new" / "deep" / "r.csv").read_text().startswith("t [s],")
     assert (work / "figs" / "r.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["sweep", "n.yaml", "--grid", "c_e=1,2", "--workers", "1", "--out", "s/r.csv", "--mkdir"]) == 0
-    assert (work / "s" / "r.csv").read_text().startswith("c_e,")
+    assert (work / "s" / "r.csv").read_text().startswith("c_e [N m s/rad],")
 
 
 def test_mkdir_creates_nothing_when_another_check_fails(work, capsys):
@@ -335,7 +335,7 @@ def test_the_file_size_limit_is_one_line(work, argv, name):
         assert one_line(done.stderr) == line
     after = snapshot(work)
     if argv[0] == "sweep":              # the finished rows stay, with what they hold, to resume from
-        assert after.pop(name).startswith(b"c_e,")
+        assert after.pop(name).startswith(b"c_e [N m s/rad],")
         assert b'"kind": "sweep"' in after.pop(name + ".meta.json")
     assert after == before
     assert not [p for p in os.listdir(work) if p.startswith(".tmp-")]

@@ -17,7 +17,7 @@ from regshock_net.core.errors import AnalysisError, NetlistError
 from regshock_net.core.quantities import (STATISTICS, SUFFIXES, Quantity, QuantityError, parse_quantity_name,
                                           resolve_quantity, split_metric_name)
 
-from helpers import ROOT  # noqa: E402
+from helpers import ROOT, csv_rows  # noqa: E402
 
 # node `m` at the top and a macro `m` whose inner node `x` is `m.x`, whose inner element is named
 # `flow` (`m.flow`) and which holds a two-port (`m.screw.port1`, `m.screw.port2`)
@@ -140,13 +140,15 @@ def test_metric_names_are_checked_with_the_same_grammar(scoped):
 
 
 def test_plot_labels_follow_the_parser(result):
-    from regshock_net.io.plotting import _label
+    from regshock_net.io.quantity_units import quantity_unit as _label
     model = result.model
     assert _label(model, "m.x") == ("velocity", "m/s")
     assert _label(model, "m.x.x") == ("displacement", "m")
     assert _label(model, "m.screw.port1.flow") == ("force", "N")
     assert _label(model, "m.flow.flow") == ("force", "N")
     assert _label(model, "m.power") == ("power", "W")
+    assert _label(model, "m.x.a") == ("acceleration", "m/s^2")
+    assert _label(model, "t") == ("time", "s")
 
 
 # --- each caller, end to end, with macro-scoped names ------------------------------------------------
@@ -170,7 +172,7 @@ def test_outputs_list_in_a_netlist(scoped, tmp_path):
     assert nl.outputs == [o.strip() for o in OUTPUTS.split(",")]
     out = _cli("simulate", scoped, "--out", tmp_path / "o.csv")
     assert out.returncode == 0, out.stderr
-    rows = list(csv.DictReader((tmp_path / "o.csv").read_text().splitlines()))
+    rows = csv_rows((tmp_path / "o.csv").read_text())
     assert list(rows[0]) == ["t"] + nl.outputs
     last = rows[-1]
     assert float(last["m.x"]) == pytest.approx(float(last["a"]) - float(last["m.flow.across"]), abs=1e-12)

@@ -30,7 +30,7 @@ def test_replacing_a_file_keeps_its_permissions(tmp_path):
     subprocess.run([sys.executable, "-m", "regshock_net", "simulate", str(MODEL), "--t-end", "0.05", "--out",
                     str(out)], check=True, capture_output=True)
     assert stat.S_IMODE(out.stat().st_mode) == 0o600
-    assert out.read_text().startswith("t,")
+    assert out.read_text().startswith("t [s],")
 
 
 def test_atomic_output_writes_nothing_on_failure_and_replaces_on_success(tmp_path):

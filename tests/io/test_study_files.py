@@ -24,7 +24,7 @@ from regshock_net.cli import main
 from regshock_net.io.study_files import read_header, read_sidecar
 from regshock_net.io.sweep_study import models_for, resumable_study, sweep
 
-from helpers import ROOT
+from helpers import ROOT, csv_rows
 
 RIG = str(ROOT / "models" / "mmr_rig_velocity.yaml")
 SPEC = str(ROOT / "models" / "design_spec_ch7.yaml")
@@ -37,7 +37,7 @@ def _sweep(capsys, *args) -> tuple[int, str]:
 
 
 def _rows(path) -> list[dict]:
-    return list(csv.DictReader(open(path, newline="")))
+    return csv_rows(open(path, newline="").read())
 
 
 def _values(path, column="c_e") -> list[float]:
@@ -223,8 +223,8 @@ def test_an_interrupted_overwrite_leaves_the_old_file(tmp_path):
 def test_a_valid_first_run_is_unchanged_bit_for_bit(tmp_path, capsys):
     out = tmp_path / "r.csv"
     assert _sweep(capsys, "--grid", "c_e=1,2,3", "--out", out)[0] == 0
-    assert out.read_bytes() == (b"c_e,load.mean_power,status,error\r\n1.0,0.2339402263113461,ok,\r\n"
-                                  b"2.0,0.404102437145187,ok,\r\n3.0,0.5526126576658855,ok,\r\n")   # as before
+    assert out.read_bytes() == (b"c_e [N m s/rad],load.mean_power [W],status,error\r\n1.0,0.2339402263113461,ok,\r\n"
+                                  b"2.0,0.404102437145187,ok,\r\n3.0,0.5526126576658855,ok,\r\n")   # as before, with units
 
 
 # --- the lock -------------------------------------------------------------------------------------

@@ -21,7 +21,7 @@ from regshock_net.core.errors import AnalysisError
 from regshock_net.analyses.sweep import Execution, StudyMetrics, StudyPoints
 from regshock_net.io.sweep_study import models_for, resumable_study, sweep
 
-from helpers import ROOT
+from helpers import ROOT, csv_rows
 RIG = str(ROOT / "models" / "mmr_rig_velocity.yaml")
 METRICS = ["load.mean_power", "rectifier.forward.on_fraction", "w_g.rms"]
 
@@ -183,11 +183,11 @@ def test_ctrl_c_leaves_a_valid_file_and_a_rerun_finishes_it(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "interrupted" in err and "rerun" in err      # 128 + SIGINT
-    partial = list(csv.DictReader(out.read_text().splitlines()))
+    partial = csv_rows(out.read_text())
     assert 3 <= len(partial) < 40 and all(r["status"] == "ok" for r in partial)
     done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    rows = list(csv.DictReader(out.read_text().splitlines()))
+    rows = csv_rows(out.read_text())
     values = [float(r["c_e"]) for r in rows]
     assert values == list(np.linspace(0.2, 5, 40)) and len(set(values)) == 40
 
