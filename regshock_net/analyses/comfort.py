@@ -323,6 +323,7 @@ class ComfortReport:
     tyre_pull_time: float | None = None
     tyres: dict = field(default_factory=dict)
     stops: dict = field(default_factory=dict)
+    axis: str = "vertical"          # the node's axis: the band is of Wk (vertical) or Wd (horizontal)
 
     def to_json(self) -> dict:
         clean = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v  # noqa: E731
@@ -333,15 +334,24 @@ class ComfortReport:
         return doc
 
 
+AXES = ("vertical", "horizontal")
+
+
 def comfort_report(result: Result, node: str, element: str | None = None, tyre: str | None = None,
-                   stroke: float | None = None, static_load: float | None = None) -> ComfortReport:
+                   stroke: float | None = None, static_load: float | None = None,
+                   axis: str = "vertical") -> ComfortReport:
     """All ride comfort metrics of `node` (and the travel of `element`, the load of `tyre`) over
     the result's window. `stroke` is the allowed |travel| from the unstressed position [m, or rad
     for a rotational element]: a peak travel beyond it is flagged (``stroke_exceeded``), not an
     error, so that a sweep can map where it happens. ``tyres`` has the metrics of every
     tyre_contact (only `tyre` when it is one), ``stops`` those of every end stop and backlash
     (``contact_metrics``). `static_load` [N] is that of a linear `tyre` (a spring, in deviation
-    coordinates): a deviation force below -static_load is flagged (``tyre_pulls``)."""
+    coordinates): a deviation force below -static_load is flagged (``tyre_pulls``). `axis` is the
+    direction of the node's motion: ISO 2631-1 weights vertical acceleration with Wk and
+    horizontal with Wd, so the comfort band is given beside that weighting alone (both RMS
+    values are reported)."""
+    if axis not in AXES:
+        raise AnalysisError(f"axis must be 'vertical' (Wk) or 'horizontal' (Wd), got {axis!r}")
     model = _model(result)
     units = check_subjects(model, node, element, tyre)
     if stroke is not None and (element is None or not (isinstance(stroke, (int, float)) and 0 < stroke < math.inf)):
@@ -359,8 +369,11 @@ def comfort_report(result: Result, node: str, element: str | None = None, tyre: 
                         jerk_peak(result, node), step, step_time)
     if domain == TRANSLATIONAL:
         rep.wk_rms, rep.wd_rms = weighted_rms(result, node, "Wk"), weighted_rms(result, node, "Wd")
-        rep.wk_band = comfort_band(rep.wk_rms) if math.isfinite(rep.wk_rms) else None
-        rep.wd_band = comfort_band(rep.wd_rms) if math.isfinite(rep.wd_rms) else None
+        rep.axis = axis
+        if axis == "vertical":
+            rep.wk_band = comfort_band(rep.wk_rms) if math.isfinite(rep.wk_rms) else None
+        else:
+            rep.wd_band = comfort_band(rep.wd_rms) if math.isfinite(rep.wd_rms) else None
         rep.vdv, rep.vdv_check = vdv_with_check(result, node, "Wk")
     if element is not None:
         rep.element = element

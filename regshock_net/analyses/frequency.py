@@ -64,7 +64,7 @@ from ..core.errors import AnalysisError, ParameterError
 from ..core.switch import parse_mode
 from ..symbolic.structure import Structure
 from ..core.network import as_network
-from ..core.quantities import (ACROSS_UNITS, DISPLACEMENT_UNITS, FLOW_UNITS, RATIO_UNITS,
+from ..core.quantities import (ACCELERATION_UNITS, ACCELERATION_WHATS, ACROSS_UNITS, DISPLACEMENT_UNITS, FLOW_UNITS, RATIO_UNITS,
                                BRANCH_WHATS, ENERGY_WHATS, LINEAR_WHATS, resolve_quantity,
                                split_quantity_name)
 from ..sim.model import Model
@@ -264,6 +264,13 @@ class FrequencyAnalysis:
         """H = Q(s) / W(s) from source `input`'s waveform W to quantity `output` ('NODE',
         'NODE.x', 'BRANCH.flow', 'BRANCH.across'), every other source zeroed."""
         ch = self._input(input)
+        accel = resolve_quantity(output, {*self.nodes, GROUND}, whats=ACCELERATION_WHATS)
+        if accel is not None and accel.what is not None:          # NODE.a: s times the node's across
+            h = self.transfer(input, accel.subject)
+            resp = h.derivative(f"H_{{{output}/{input}}}", f"transfer {input} -> {output}")
+            unit = ACCELERATION_UNITS.get(self._domain(accel.subject, accel.subject), ("", ""))[1]
+            resp.unit = _ratio(unit, self._source_unit(ch))
+            return resp
         quantity = self._quantity(output)
         eqs = self._equations(drive=ch, outputs=[quantity])
         resp = self._response(eqs, 0, f"H_{{{output}/{input}}}", f"transfer {input} -> {output}")
@@ -272,8 +279,7 @@ class FrequencyAnalysis:
 
     def _transfer_unit(self, quantity: tuple, channel: str) -> str:
         """'output unit/(input unit)' of a transfer function, '' where either is unknown."""
-        source = next((e for e in self.elements if e.name == self.channels[channel]), None)
-        into = getattr(source, "waveform_unit", None) or ""
+        into = self._source_unit(channel)
         kind = quantity[0]
         if kind in ("node", "disp"):
             domain = self._domain(quantity[1], quantity[1])
@@ -281,10 +287,12 @@ class FrequencyAnalysis:
             b = self.by_name[quantity[1]] if kind == "flow" else None
             domain = self._domain(b.a, b.b) if b is not None else self._domain(quantity[1], quantity[2])
         table = {"node": ACROSS_UNITS, "disp": DISPLACEMENT_UNITS, "flow": FLOW_UNITS, "across": ACROSS_UNITS}[kind]
-        out = table.get(domain, ("", ""))[1]
-        if not out or not into:
-            return ""
-        return "1" if out == into else f"{out}/({into})" if " " in into or "/" in into else f"{out}/{into}"
+        return _ratio(table.get(domain, ("", ""))[1], into)
+
+    def _source_unit(self, channel: str) -> str:
+        """The SI unit of the waveform of the source behind `channel` ('' if unknown)."""
+        source = next((e for e in self.elements if e.name == self.channels[channel]), None)
+        return getattr(source, "waveform_unit", None) or ""
 
     def source_equivalent(self, port: Sequence[str] | str, input: str | None = None) -> SourceEquivalent:
         """Free across (free velocity), blocked flow (blocked force) and internal mobility and
@@ -358,7 +366,7 @@ class FrequencyAnalysis:
             ports = [b.name for b in self.branches if b.element == base]
             raise AnalysisError(f"--output: '{base}' has several branches; name one: "
                                 f"{', '.join(p + '.' + what for p in ports)}")
-        raise AnalysisError(f"--output: no quantity '{name}'; use NODE, NODE.x, ELEMENT.flow or "
+        raise AnalysisError(f"--output: no quantity '{name}'; use NODE, NODE.x, NODE.a, ELEMENT.flow or "
                             f"ELEMENT.across (nodes: {', '.join(self.nodes)})")
 
     def _response(self, eqs: NodalEquations, i: int, label: str, description: str) -> FrequencyResponse:
@@ -469,3 +477,12 @@ def source_equivalent(network, port, input: str | None = None, mode=None, overri
     """Free velocity, blocked force and internal mobility / impedance of `network` (or of its
     `elements=` subset) seen from `port`."""
     return FrequencyAnalysis(network, mode, overrides, **kw).source_equivalent(port, input)
+
+
+def _ratio(out: str, into: str) -> str:
+    """The unit out/into, compound units in parentheses: '(m/s)/m', 'N/(m/s)'; '' if either is
+    unknown, '1' if they are equal."""
+    if not out or not into:
+        return ""
+    wrap = lambda u: f"({u})" if any(c in u for c in " /*") else u  # noqa: E731
+    return "1" if out == into else f"{wrap(out)}/{wrap(into)}"

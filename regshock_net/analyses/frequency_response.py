@@ -161,6 +161,21 @@ class FrequencyResponse:
     def __neg__(self) -> "FrequencyResponse":
         return self._combine(-1, lambda a, b: a * b, f"-{self.label}")
 
+    def derivative(self, label: str | None = None, description: str | None = None) -> "FrequencyResponse":
+        """s H(s): the response of the time derivative of H's output (an acceleration from a
+        velocity), in every form (symbolic, numeric, nested, the direct solve)."""
+        def sym():
+            a, K = self._sym()
+            return a * K.from_sympy(S), K
+
+        def num():
+            return self._num() * K_NUM.from_sympy(S)
+        direct = (lambda s: np.asarray(s, dtype=complex) * self.evaluate_s(s)) if self._direct is not None else None
+        return FrequencyResponse(sym, num, label=label or f"s {self.label}", user_values=self.user_values,
+                                 values=self.values, description=description or f"d/dt of {self.description}",
+                                 direct=direct, nested=lambda: S * self.nested("elements"), large=self.large,
+                                 natural=self._natural)
+
     def reciprocal(self, label: str | None = None) -> "FrequencyResponse":
         return self._combine(1, lambda a, b: b / a, label or f"1/{self.label}")
 

@@ -67,7 +67,7 @@ def _check_one(model, name: str) -> None:
         return
     raise AnalysisError(
         f"unknown metric '{name}': use ELEMENT.{'|'.join(ELEMENT_STATS)}, SWITCH.{'|'.join(SWITCH_STATS)}, "
-        f"QUANTITY.{'|'.join(QUANTITY_STATS)} (QUANTITY = NODE, NODE.x, ELEMENT.flow, ELEMENT.across), a comfort "
+        f"QUANTITY.{'|'.join(QUANTITY_STATS)} (QUANTITY = NODE, NODE.x, NODE.a, ELEMENT.flow, ELEMENT.across), a comfort "
         f"metric (NODE.{'|'.join(s for s in comfort_metrics() if not s.startswith(('travel', 'load')))}, "
         f"ELEMENT.travel_rms|travel_peak|load_rms|load_peak) or {', '.join(GLOBALS)}"
         + (f"; elements: {', '.join(sorted(elements)[:12])}" if elements else "")
@@ -75,7 +75,9 @@ def _check_one(model, name: str) -> None:
 
 
 def _is_quantity(model, name: str) -> bool:
-    return resolve_quantity(name, model.node_index, model.element_of, whats=LINEAR_WHATS) is not None
+    from .accelerations import acceleration_node
+    return (resolve_quantity(name, model.node_index, model.element_of, whats=LINEAR_WHATS) is not None
+            or acceleration_node(name, model.node_index) is not None)
 
 
 def metric_value(result: Result, name: str) -> float:

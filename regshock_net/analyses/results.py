@@ -55,8 +55,8 @@ class Result:
     def _known(self, names: Sequence[str]) -> None:
         """AnalysisError naming the quantities that do not exist (with what is wrong with
         them), and those that do."""
-        known = set(self.trajectory.quantity_names()) | {f"{n}.x" for n in self.model.nodes}
-        bad = [n for n in names if n not in known]
+        known = set(self.trajectory.quantity_names()) | {f"{n}.{w}" for n in self.model.nodes for w in ("x", "a")}
+        bad = [n for n in names if n not in known and self._acceleration_of(n) is None]
         if not bad:
             return
         try:
@@ -68,16 +68,24 @@ class Result:
         shown = ", ".join(listing[:40]) + (", ..." if len(listing) > 40 else "")
         raise AnalysisError(f"{why}; available: {shown}")
 
+    def _acceleration_of(self, name: str) -> str | None:
+        """The node of an acceleration name NODE.a (analyses.accelerations), else None."""
+        from .accelerations import acceleration_node
+        return acceleration_node(name, self.model.node_index)
+
     def series(self, names: Sequence[str] | None = None, times: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Time series {'t': times, name: values}; every quantity when names is None."""
+        """Time series {'t': times, name: values}; every quantity when names is None (a node's
+        acceleration ``NODE.a`` only when named)."""
+        from .accelerations import acceleration_series, split_accelerations
         times = self.times if times is None else np.asarray(times, dtype=float)
         if isinstance(names, str):
             names = [names]
         names = list(names) if names is not None else self.trajectory.quantity_names()
         self._known(names)
-        out = {"t": times}
-        out.update(self.trajectory.series(names, times))
-        return out
+        rest, accel = split_accelerations(names, self.model.node_index)
+        values = self.trajectory.series(rest, times) if rest else {}
+        values.update({n: acceleration_series(self, node, times) for n, node in accel.items()})
+        return {"t": times, **{n: values[n] for n in names}}
 
     def to_pandas(self, names: Sequence[str] | None = None):
         """The time series as a pandas DataFrame indexed by t [s] (needs pandas)."""
@@ -121,6 +129,10 @@ class Result:
         """(mean, mean square) over the window of a linear quantity; an AnalysisError (never a
         KeyError) for one that is not linear (a power, a stored energy) or does not exist."""
         self._known([quantity])
+        node = self._acceleration_of(quantity)
+        if node is not None:
+            from .accelerations import acceleration_moments
+            return acceleration_moments(self, node)
         try:
             return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity]
         except KeyError:

@@ -34,6 +34,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="regshock", description="Regenerative shock absorber networks: "
                 "check, simulate, state equations, impedance and mobility.")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
+    from .. import __version__
+    p.add_argument("--version", action="version", version=f"regshock {__version__}",
+                   help="print the version and exit")
     sub = p.add_subparsers(dest="command", required=True)
     add_model_commands(sub)
     add_frequency_commands(sub)

@@ -68,7 +68,7 @@ def cmd_comfort(args) -> int:
     stroke = _stroke(args.stroke, units["element"]["travel"] if "element" in units else None)
     static_load = _static_load(args.static_load, args.tyre, model)
     result = run_first_analysis(args, nl, model)
-    report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load)
+    report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load, args.axis)
     if args.json:
         print(json.dumps(report.to_json(), default=float))
     else:
@@ -146,6 +146,9 @@ def add_comfort_commands(sub) -> None:
                                        "jerk, travel and tyre load")
     add_file_arguments(c)
     c.add_argument("--node", required=True, help="the body node (its acceleration is assessed)")
+    c.add_argument("--axis", choices=["vertical", "horizontal"], default="vertical",
+                   help="the direction the node moves in: the comfort band is given beside Wk for vertical "
+                        "(default), beside Wd for horizontal")
     c.add_argument("--element", help="a two-terminal element whose travel is reported (the suspension)")
     c.add_argument("--tyre", help="an element whose flow is the dynamic load (the tyre spring)")
     c.add_argument("--stroke", help="allowed |travel| of --element from its unstressed position "

@@ -134,8 +134,14 @@ class Network:
                 f"{len(names)} elements ({short(names)})>")
 
     def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
-        """Bind a parameter symbol to a finite number."""
+        """Bind a parameter symbol to a finite number; once elements are added, a name that no
+        element value or waveform reads (and that is not bound already) is a ParameterError."""
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
+        if self.elements and sym not in self.parameters:
+            known = self.parameter_symbols()
+            if sym not in known:
+                raise ParameterError(f"no parameter '{sym}' in network '{self.name}'; parameters: "
+                                     f"{', '.join(sorted(map(str, known | set(self.parameters)))) or 'none'}")
         try:
             number = float(value)
         except (TypeError, ValueError):
@@ -144,6 +150,15 @@ class Network:
             raise ParameterError(f"parameter {sym}: {number} is not a finite number")
         self.parameters[sym] = number
         self._flat_cache.clear()
+
+    def parameter_symbols(self) -> set[sp.Symbol]:
+        """The symbols the elements' values and waveforms read (the network's parameters)."""
+        found: set[sp.Symbol] = set()
+        for el in self.flat_elements():
+            fields = list(el.values.values()) + (list(vars(el.waveform).values()) if el.waveform is not None else [])
+            for v in fields:
+                found |= {s for s in getattr(v, "free_symbols", ()) if isinstance(s, sp.Symbol)}
+        return found
 
     def set_initial(self, element: str, value: float) -> None:
         """Initial value of an independent store: across of an inerter/mass/inertia/capacitor,

@@ -21,7 +21,7 @@ from ..core.laws import stored
 from ..core.limits import time_window_problem
 from ..core.errors import NetlistError, ParameterError, RegshockError
 from ..core.network import ElementRecord, Network, Subcircuit
-from ..core.quantities import resolve_quantity
+from ..core.quantities import ACCELERATION_WHATS, QUANTITY_WHATS, resolve_quantity
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
                           parse_quantity, quantity_dimension)
 from ..symbolic.reduction import check_network
@@ -415,12 +415,12 @@ def _read_initial(ctx: Context, net: Network, initial: Any, parent: Any) -> None
 
 
 def _check_outputs(ctx: Context, net: Network, outputs: list[str], parent: Any) -> None:
-    """Each output names a node (NODE, NODE.x) or an element quantity."""
+    """Each output names a node (NODE, NODE.x, NODE.a) or an element quantity."""
     nodes = set(net.nodes())
     elements = {e.name for e in net.flat_elements()} | set(net.macro_members())
     for name in outputs:
-        if resolve_quantity(name, nodes, elements) is None:
-            raise ctx.error(NetlistError, f"output '{name}' names no quantity; use NODE, NODE.x, ELEMENT.flow, "
+        if resolve_quantity(name, nodes, elements, whats=QUANTITY_WHATS + ACCELERATION_WHATS) is None:
+            raise ctx.error(NetlistError, f"output '{name}' names no quantity; use NODE, NODE.x, NODE.a, ELEMENT.flow, "
                             f"ELEMENT.across, ELEMENT.power or ELEMENT.stored", parent, "outputs")
 
 

@@ -22,3 +22,35 @@ def test_plot_sweep_writes_a_png(tmp_path):
     path = tmp_path / "sweep.png"
     plot_sweep(rows, ["c", "k"], ["load.mean_power", "body.wk_rms"], str(path))
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_plot_kind_follows_the_points():
+    import pytest
+    from regshock_net.core.errors import AnalysisError
+    from regshock_net.io.sweep_plots import plot_kind
+    full = [{"c": c, "k": k} for c in (1.0, 2.0, 3.0) for k in (10.0, 20.0)]
+    assert plot_kind(full[:3], ["c"]) == "line"
+    assert plot_kind(full, ["c", "k"]) == "heat map"
+    assert plot_kind(full[:-1], ["c", "k"]) == "scatter"                  # a grid with a hole
+    rng = np.random.default_rng(1)
+    random = [{"c": float(x), "k": float(y)} for x, y in rng.uniform(1, 2, (20, 2))]
+    assert plot_kind(random, ["c", "k"]) == "scatter"                     # --random / --list points
+    assert plot_kind([{**r, "J": 1.0} for r in full], ["c", "k", "J"]) == "scatter matrix"
+    with pytest.raises(AnalysisError, match="over 6 parameters has no plot"):
+        plot_kind([{n: 1.0 for n in "abcdef"}], list("abcdef"))
+
+
+def test_every_metric_gets_a_panel_and_three_parameters_a_matrix(tmp_path):
+    """One panel (axes) per metric, each with a colour bar; the scatter matrix of three
+    parameters has the three pairs below its diagonal. Counted from the SVG's axes groups."""
+    import re
+    rows = [{"c": c, "k": k, "J": j, "a.mean_power": c * k * j, "b.rms": c + k + j, "status": "ok"}
+            for c in (1.0, 2.0, 3.0) for k in (10.0, 20.0) for j in (0.1, 0.2)]
+    two = [dict(r) for r in rows if r["J"] == 0.1]
+    plot_sweep(two, ["c", "k"], ["a.mean_power", "b.rms"], str(tmp_path / "h.svg"),
+               units={"c": "N s/m", "a.mean_power": "W", "b.rms": "m/s"})
+    svg = (tmp_path / "h.svg").read_bytes()
+    assert len(re.findall(rb'<g id="axes_\d+">', svg)) == 4                # two heat maps and their colour bars
+    plot_sweep(rows, ["c", "k", "J"], ["a.mean_power"], str(tmp_path / "m.svg"))
+    svg = (tmp_path / "m.svg").read_bytes()
+    assert len(re.findall(rb'<g id="axes_\d+">', svg)) == 3 + 1             # (k,c), (J,c), (J,k) and a colour bar

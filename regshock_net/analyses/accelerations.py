@@ -1,0 +1,56 @@
+"""A node's acceleration ``NODE.a`` (also ``NODE.acceleration``), the derivative of its across,
+as an ordinary quantity of a Result (issue 23): exact at any time from the mode's augmented
+system (a = c M z, z the exosystem-augmented state, as analyses.comfort uses), its window RMS
+exact (Van Loan), its window mean the change of the across over the window divided by its
+length (exact where the across does not jump inside the window: no rigid impact)."""
+from __future__ import annotations
+
+import math
+from typing import Collection, Sequence
+
+import numpy as np
+
+from ..core.quantities import ACCELERATION_WHATS, split_quantity_name
+
+
+def acceleration_node(name: str, nodes: Collection[str]) -> str | None:
+    """The node whose acceleration `name` is (``NODE.a``, ``NODE.acceleration``), else None
+    (a name that is itself a node is that node's across)."""
+    subject, what = split_quantity_name(name, ACCELERATION_WHATS, nodes)
+    return subject if what is not None and subject in nodes else None
+
+
+def acceleration_series(result, node: str, times: np.ndarray) -> np.ndarray:
+    """The node's acceleration at `times` [SI: m/s^2, rad/s^2, V/s]; at an event time the value
+    just after it (NaN where the node floats)."""
+    times = np.asarray(times, dtype=float)
+    out = np.full(times.shape, np.nan)
+    model = result.model
+    segments = result.trajectory.segments
+    starts = np.array([seg.t0 for seg in segments])
+    which = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
+    for k in np.unique(which):
+        seg = segments[k]
+        aug = model.augmented(seg.key)
+        row = aug.output(node) @ aug.M
+        for i in np.nonzero(which == k)[0]:
+            tau = times[i] - seg.t0
+            z = aug.propagate(tau, seg.z0) if tau > 0 else seg.z0
+            out[i] = float(row @ z)
+    return out
+
+
+def acceleration_moments(result, node: str) -> tuple[float, float]:
+    """(mean, mean square) of the node's acceleration over the result's window, exact."""
+    from .comfort import accel_rms
+    w = result.window
+    v = result.series([node], np.array([w.t0, w.t1]))[node]
+    rms = accel_rms(result, node)
+    mean = float((v[1] - v[0]) / (w.t1 - w.t0))
+    return mean, (rms * rms if math.isfinite(rms) else math.nan)
+
+
+def split_accelerations(names: Sequence[str], nodes: Collection[str]) -> tuple[list[str], dict[str, str]]:
+    """(the names that are not accelerations, {acceleration name: its node})."""
+    accel = {n: node for n in names for node in [acceleration_node(n, nodes)] if node is not None}
+    return [n for n in names if n not in accel], accel
