@@ -49,6 +49,13 @@ def cmd_check(args) -> int:
                  f"{', ...' if len(states) > LISTED else ''})")
     if nl.analyses:
         lines.append("  analyses: " + ", ".join(a.type for a in nl.analyses))
+    if args.json:
+        print(json.dumps({"model": net.name, "ok": True, "nodes": doms, "elements": types,
+                          "switches": {s.name: list(s.modes()) for s in model.switches},
+                          "mode_combinations": math.prod(len(s.modes()) for s in model.switches),
+                          "initial_mode": dict(key), "states": states,
+                          "analyses": [a.type for a in nl.analyses]}))
+        return 0
     print("\n".join(lines))
     return 0
 
@@ -106,7 +113,7 @@ def cmd_equations(args) -> int:
     from ..analyses.equations import state_equations
     nl = load(args)
     eqs = state_equations(nl.network, parse_mode(args.mode))
-    print(eqs.latex() if args.latex else str(eqs))
+    print(json.dumps(eqs.to_json()) if args.json else eqs.latex() if args.latex else str(eqs))
     return 0
 
 
@@ -114,6 +121,7 @@ def add_model_commands(sub) -> None:
     """Register check, simulate and equations on the `regshock` subparsers."""
     c = sub.add_parser("check", help="validate a netlist and summarise it")
     add_file_arguments(c)
+    c.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     c.set_defaults(func=cmd_check)
     s = sub.add_parser("simulate", help="run the first transient or steady_state analysis")
     add_file_arguments(s)
@@ -136,4 +144,5 @@ def add_model_commands(sub) -> None:
     e.add_argument("--mode", help="NAME=state,... (default: the mode a run starts in; switches not "
                                   "named take their first state)")
     e.add_argument("--latex", action="store_true", help="print LaTeX")
+    e.add_argument("--json", action="store_true", help="print the equations as one JSON object (A, B as text)")
     e.set_defaults(func=cmd_equations)

@@ -141,7 +141,7 @@ def _saved(done: int, total: int, out) -> str:
 def cmd_sweep(args) -> int:
     from ..analyses.sweep import SCHEDULER_TIMEOUT, ClusterLost, Execution, StudyMetrics, StudyPoints, check_study
     from .signals import exit_code, signal_name
-    from ..io.sweep_study import models_for, resumable_study
+    from ..io.sweep_study import models_for, resumable_study, study_units
     _once(args.metric or [], "--metric")
     out = output_path(args.out, "--out", args, OUT_SUFFIXES)
     args._read_only_ok = {"--out"}      # a finished study's file is read; adding rows to it is refused there
@@ -182,9 +182,12 @@ def cmd_sweep(args) -> int:
         return 1
     bar.close()
     metrics = list(metrics.names)
-    if out is None:
-        _print_csv(rows, names + metrics + ["status", "error"])
     failed = [r for r in rows if r.get("status") != "ok"]
+    if args.json:
+        _print_json(rows, names + metrics + ["status", "error"], failed, out, kept[0] if kept else 0,
+                    study_units(model_for, names, metrics))
+    elif out is None:
+        _print_csv(rows, names + metrics + ["status", "error"])
     print(f"{len(rows)} points: {len(rows) - len(failed)} ok, {len(failed)} failed"
           + (f" (first: {failed[0]['error']})" if failed else "") + (f"; rows in {out}" if out else "")
           + (f" (with {kept[0]} rows of other points from earlier runs, kept)" if kept and kept[0] else ""),
@@ -194,6 +197,19 @@ def cmd_sweep(args) -> int:
         from ..io.sweep_study import study_units
         plot_sweep(rows, names, metrics, plot, dpi=args.dpi, units=study_units(model_for, names, metrics))
     return 0 if not failed or len(failed) < len(rows) else 1
+
+
+def _print_json(rows, columns, failed, out, kept: int, units) -> None:
+    """The summary as one JSON object: points, ok, failed, the first error, the file; without
+    --out the rows too, column-wise (NaN as null), with their units."""
+    import json
+    doc = {"points": len(rows), "ok": len(rows) - len(failed), "failed": len(failed),
+           "first_error": failed[0]["error"] if failed else None, "out": out, "kept_other_rows": kept,
+           "units": units}
+    if out is None:
+        clean = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v  # noqa: E731
+        doc["data"] = {c: [clean(r.get(c)) for r in rows] for c in columns}
+    print(json.dumps(doc))
 
 
 def _print_csv(rows, columns) -> None:
@@ -260,6 +276,8 @@ def add_study_commands(sub) -> None:
     s.add_argument("--scheduler-timeout", type=_seconds, metavar="S",
                    help="seconds the scheduler has to answer, at the start and after a lost connection "
                         "(default 10)")
+    s.add_argument("--json", action="store_true", help="print the summary (and, without --out, the rows) as one "
+                                                       "JSON object on stdout")
     add_plot_arguments(s, "the metrics over the swept parameters: a line over one, a heat map of a full 2-D "
                           "grid, else a scatter; one panel per metric (and power against weighted acceleration "
                           "with its Pareto front, when both are metrics)")

@@ -46,6 +46,15 @@ class StateEquations:
     def _repr_latex_(self) -> str:
         return f"$${self.latex()}$$"
 
+    def to_json(self) -> dict:
+        """The equations as JSON: mode, states (symbols and names), inputs, A and B as
+        sympy-parsable text, and one 'd/dt x = ...' line per state (``equations --json``)."""
+        text = lambda m: [[str(m[i, j]) for j in range(m.shape[1])] for i in range(m.shape[0])]  # noqa: E731
+        r = self.rhs()
+        return {"mode": dict(self.mode), "states": [str(x) for x in self.states], "state_names": list(self.state_names),
+                "inputs": [str(u) for u in self.inputs], "A": text(self.A), "B": text(self.B),
+                "equations": [f"d/dt {x} = {r[i]}" for i, x in enumerate(self.states)]}
+
     def __str__(self) -> str:
         r = self.rhs()
         head = f"mode: {', '.join(f'{k}={v}' for k, v in self.mode.items()) or 'linear'}; " \

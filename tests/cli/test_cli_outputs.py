@@ -48,3 +48,24 @@ def test_a_sweep_over_three_parameters_is_a_scatter_matrix(tmp_path, capsys):
     svg = out.read_text()
     assert len(re.findall(r'<g id="axes_\d+">', svg)) == 4          # three parameter pairs and a colour bar
     assert len(re.findall(r'<g id="PathCollection_\d+">', svg)) == 3  # a scatter of the 8 points in each pair
+
+
+def test_check_equations_and_sweep_print_json(capsys):
+    import sympy as sp
+    assert main(["check", RIG, "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["switches"] == {"rectifier.forward": ["on", "off"], "rectifier.backward": ["on", "off"]}
+    assert doc["mode_combinations"] == 4 and doc["initial_mode"]["rectifier.forward"] == "on"
+    assert doc["nodes"]["w_g"] == "rotational" and doc["elements"]["gear"] == 2
+    car = str(MODELS / "quarter_car_2dof.yaml")
+    assert main(["equations", car, "--json"]) == 0
+    eqs = json.loads(capsys.readouterr().out)
+    A = sp.Matrix([[sp.sympify(c) for c in row] for row in eqs["A"]])
+    values = {"m_s": 240, "m_us": 36, "k_s": 16000, "k_t": 160000, "c": 980, "b": 500}
+    lam = [complex(v) for v in A.subs(values).evalf().eigenvals()]        # the undamped-car check below
+    assert eqs["state_names"] == ["unsprung.across", "sprung.across", "tyre.flow", "suspension.flow"]
+    assert len(lam) == 4 and all(v.real < 0 for v in lam)
+    assert main(["sweep", RIG, "--grid", "c_e=1,2", "--workers", "1", "--metric", "load.mean_power", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert (summary["points"], summary["ok"], summary["failed"]) == (2, 2, 0)
+    assert summary["units"]["load.mean_power"] == "W" and summary["data"]["c_e"] == [1.0, 2.0]
