@@ -12,6 +12,7 @@ from regshock_net.components import Gear, SpragClutch
 TESTS = Path(__file__).resolve().parent        # tests/
 ROOT = TESTS.parent                            # the repository
 MODELS = ROOT / "models"                       # the shipped netlists
+THESIS_CASES = TESTS / "reference" / "thesis_cases.json"   # the independent values of the thesis cases
 NETLISTS = TESTS / "netlists"                  # the tests' own netlists (hostile/, switching/, ...)
 
 

@@ -1,5 +1,5 @@
 """Thesis chapter 7's design procedure (issue 12 parts 3 and 4): every design equation against
-a hand calculation, Table 7-3 under the reading of reference/thesis_cases.md item 6, Table 7-4's
+a hand calculation, Table 7-3 under the reading of tests/reference/thesis_cases.md item 6, Table 7-4's
 scale, the designed netlist against its own prediction on the exact simulator, bad specs and
 infeasible designs, the CLI, and the optimiser's ranking and Pareto front."""
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Thesis chapters 3 and 4 from the shipped netlists in models/, against the independent
-values of reference/thesis_cases.json (closed forms and a separate event-driven scipy
-integrator, cross-checked with ngspice; see reference/thesis_cases.md for the interpretation
+values of tests/reference/thesis_cases.json (closed forms and a separate event-driven scipy
+integrator, cross-checked with ngspice; see tests/reference/thesis_cases.md for the interpretation
 of each table).
 
 Tolerances: 1e-6 relative where the reference's ``precision`` is "full"; where it is given to
@@ -22,15 +22,15 @@ import pytest
 
 import regshock_net as rn
 
-from helpers import ROOT
+from helpers import ROOT, THESIS_CASES
 MODELS = ROOT / "models"
-REFERENCE = Path("/work/shared/reference/thesis_cases.json")   # checked against the copy below
+REFERENCE = THESIS_CASES          # tests/reference/thesis_cases.json, shipped; checked against the copy below
 
 # Table 4-1's V_max = k_e X w 2 pi / l = 3.600432 f volts, divided by ten (thesis_cases.md,
 # finding 4): the machine constant for a shaft swinging one radian (w_shaft = 2 pi f sin).
 K_TABLE_4_2 = 0.114 * 0.02 * 2 * math.pi / (0.025 * 10)
 
-# Frozen copy of the cases used here from reference/thesis_cases.json:
+# Frozen copy of the cases used here from tests/reference/thesis_cases.json:
 # id: (thesis, independent, unit, full precision?, verdict)
 REFERENCE_CASES = {
     'T3-3/ce=1/P_e_MMR': (0.2339, 0.2339402263113461, 'W', True, 'REPRODUCED'),
@@ -112,8 +112,6 @@ CASES = {i: {"thesis": v[0], "independent": v[1], "unit": v[2], "full": v[3], "v
 
 
 def test_frozen_copy_matches_reference_file():
-    if not REFERENCE.exists():
-        pytest.skip("shared reference file not present; the frozen copy is used")
     live = {c["id"]: c for c in json.loads(REFERENCE.read_text())["cases"]}
     for i, c in CASES.items():
         assert live[i]["independent"] == c["independent"] and live[i]["thesis"] == c["thesis"], i

@@ -1,5 +1,5 @@
 """Thesis Tables 6-3 and 6-4 (MMR shock absorber in a quarter car under a velocity-source road)
-against the independent values of reference/thesis_cases.json (6 significant figures), with
+against the independent values of tests/reference/thesis_cases.json (6 significant figures), with
 models/quarter_car_mmr.yaml and its linear counterpart. Values are copied here so the test
 runs where the shared reference is absent."""
 from __future__ import annotations
