@@ -67,3 +67,42 @@ def test_thesis_tables_as_sweeps_are_what_the_commands_print():
     r = rn.steady_state(rn.load_netlist(ROOT / "models" / "mmr_rig_velocity.yaml", {"c_e": "10"}).network)
     row = mst.run("regshock sweep models/mmr_rig_velocity.yaml --grid c_e=10 --metric load.mean_power")[0]
     assert float(row["load.mean_power"]) == pytest.approx(r.mean_power("load"), rel=1e-12)
+
+
+def _rounded(x):
+    """A JSON value with every float to 6 significant figures (as the docs print them)."""
+    if isinstance(x, float):
+        return float(f"{x:.6g}")
+    if isinstance(x, list):
+        return [_rounded(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _rounded(v) for k, v in x.items()}
+    return x
+
+
+def test_identification_json_example_is_what_the_command_prints(tmp_path):
+    """docs/identification.md's --json block: the record made as docs/make_identification_plots.py
+    makes it, the page's command run, its output rounded as the page says, '...' fields aside."""
+    import json
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        import make_identification_plots as mip
+    finally:
+        sys.path.pop(0)
+    import regshock_net as rn
+    from regshock_net.io.records import write_record
+    page = (ROOT / "docs" / "identification.md").read_text()
+    command = re.search(r"(regshock fit [^\n]*\\\n[^\n]*--json)\n", page).group(1).replace("\\\n", " ").split()
+    block = json.loads(re.search(r"```json\n(\{\"model\": \"prototype-rig\".*?)```", page, re.S).group(1))
+    rec = mip.synthetic(rn.load_netlist(mip.MODEL), ["load_cell.flow", "load.across"])
+    record = tmp_path / "prototype_1hz.csv"
+    write_record(record, rec["t"], {k: v for k, v in rec.items() if k != "t"})
+    argv = [str(record) if a == "/tmp/rig/prototype_1hz.csv" else a for a in command[1:]]
+    out = subprocess.run([sys.executable, "-m", "regshock_net", *argv], capture_output=True, text=True, cwd=ROOT,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr
+    printed = _rounded(json.loads(out.stdout))
+    assert set(printed) == set(block)
+    for key, shown in block.items():
+        if shown != "...":
+            assert printed[key] == shown, key
