@@ -106,3 +106,20 @@ def test_identification_json_example_is_what_the_command_prints(tmp_path):
     for key, shown in block.items():
         if shown != "...":
             assert printed[key] == shown, key
+
+
+def test_the_figure_gallery_lists_the_commands_that_make_it(tmp_path):
+    """docs/figures.md shows each figure of docs/make_figures.py under the command that makes
+    it, the image is in docs/img, and one of the commands (a Bode plot) writes that PNG."""
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        import make_figures
+    finally:
+        sys.path.pop(0)
+    page = (ROOT / "docs" / "figures.md").read_text()
+    shown = re.findall(r"```sh\nregshock ([^\n]+)\n```", page)
+    assert shown == list(make_figures.COMMANDS.values())
+    for name in make_figures.COMMANDS:
+        assert f"(img/{name})" in page and (ROOT / "docs" / "img" / name).exists(), name
+    bode = make_figures.COMMANDS["fig_bode.png"].replace("docs/img/fig_bode.png", str(tmp_path / "b.png"))
+    assert make_figures.run(bode) == 0 and (tmp_path / "b.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
