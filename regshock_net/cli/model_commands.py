@@ -75,23 +75,41 @@ def cmd_simulate(args) -> int:
     if plot:
         from ..io.plotting import plot_series
         plot_series(result, plot, names, args.dpi, args.all)
+    from ..analyses.road_statistics import road_statistics
+    stats = road_statistics(result)
     if args.json:
-        print(json.dumps(result.to_json(), indent=None, default=float))
+        print(json.dumps(_with_intervals(result.to_json(), stats), indent=None, default=float))
     else:
-        _print_summary(result, args.all)
+        _print_summary(result, args.all, stats)
     return 0
+
+
+def _with_intervals(doc: dict, stats) -> dict:
+    """simulate's JSON with a road run's 95 % intervals: ``mean_power_ci95`` beside each
+    element's mean power, ``rms_ci95`` in each node's entry, and ``road`` (analyses.road_statistics)."""
+    if stats is None:
+        return doc
+    for name, entry in doc["elements"].items():
+        if name in stats.mean_power:
+            entry["mean_power_ci95"] = stats.mean_power[name]
+    for node, entry in doc["nodes"].items():
+        if node in stats.rms and entry.get("rms") is not None:
+            entry["rms_ci95"] = stats.rms[node]
+    doc["road"] = stats.to_json()
+    return doc
 
 
 NOISE_FLOOR = 1e-12      # energies below this fraction of the largest print as 0 (the JSON stays exact)
 
 
-def _print_summary(result, every: bool = False) -> None:
-    """The run's powers (the elements that carry power; every one with `every`), switches and
-    energy balance, as text."""
+def _print_summary(result, every: bool = False, stats=None) -> None:
+    """The run's powers (the elements that carry power; every one with `every`; with a road's
+    `stats`, each mean power +- its 95 % interval's half width), switches and energy balance."""
     w = result.window
     print(f"{result.model.network.name}: {result.analysis}, t_end = {result.t_end:g} s, "
           f"window [{w.t0:g}, {w.t1:g}] s")
-    print(f"  {'element':<28} {'mean power [W]':>16} {'energy [J]':>16}")
+    print(f"  {'element':<28} {'mean power [W]':>16} {'energy [J]':>16}"
+          + (f"  {'95 % interval (road)':>22}" if stats else ""))
     energies = result.element_energies()
     floor = NOISE_FLOOR * max((abs(e) for e in energies.values()), default=0.0)
     shown = set(energies) if every else set(result.power_carriers())
@@ -99,11 +117,19 @@ def _print_summary(result, every: bool = False) -> None:
         if name not in shown:
             continue
         e = 0.0 if abs(e) <= floor else e           # rounding noise of an ideal element
-        print(f"  {name:<28} {e / (w.t1 - w.t0):>16.8g} {e:>16.8g}")
+        line = f"  {name:<28} {e / (w.t1 - w.t0):>16.8g} {e:>16.8g}"
+        if stats is not None and name in stats.mean_power:
+            line += f"  {'± ' + format(stats.half_width(name), '.3g'):>22}"
+        print(line)
     if result.model.switches:
         for name, s in result.switch_summary().items():
             print(f"  switch {name}: {s['events']} events, on {100 * s['on_fraction']:.2f} % of the window")
     print(f"  energy balance residual: {result.energy_balance_residual:.3e}")
+    if stats is not None:
+        print(f"  road {stats.source}: {stats.n_frequencies} sines; intervals by {stats.method} over the window "
+              f"(+ the quadrature error |Q_N - Q_N/2| where linear)")
+        for line in stats.advice:
+            print(f"  advice: {line}")
     scale = max((abs(e) for e in result.element_energies().values()), default=0.0)
     if abs(result.initial_jump_energy) > 1e-9 * scale:       # not rounding noise
         print(f"  initial jump energy: {result.initial_jump_energy:.6g} J")

@@ -1,0 +1,212 @@
+"""Confidence intervals of a road-driven run's window statistics (issue 23 item 4).
+
+A window mean over [t0, t1] of a random-phase multisine road is a random variable: the sines'
+cross terms do not average out in a finite window. For the value the road's PSD dictates (the
+ensemble, spectral value) a run gives ``value +- (1.96 sigma + q)``:
+
+- sigma, the scatter of the window mean over the road's random phases. On a linear network it is
+  exact from the sine amplitudes: with flow and across phasors F_k = A_k H_f(i w_k) and
+  U_k = A_k H_u(i w_k) and S(W) = (1/T) int_{t0}^{t1} e^{iWt} dt, the window mean of p = f u is
+  Re sum_jk (1/2) F_j conj(U_k) S(w_j - w_k) e^{i(th_j - th_k)} + Re sum_jk (1/2) F_j U_k
+  S(w_j + w_k) e^{i(th_j + th_k)}; its diagonal is the sines' own mean, every other phase
+  combination is uniform and uncorrelated with the rest, so the variance is the sum of |c|^2 / 2
+  over the pairs (the two orders of a pair added first). The start from rest is not in it: the
+  window should begin once it has died out. Where the network switches: batch means, the window
+  cut into BATCHES equal parts, sigma their standard error and 2.262 (Student t, 9 degrees of
+  freedom) in place of 1.96.
+- q, the road's quadrature error: |Q_N - Q_N/2|, the same long-run value from the road's N sines
+  and from N/2 (random_response's convergence figure). Linear networks only (for a switching one
+  it would take a second run, and is reported as None).
+
+For a RMS the interval is that of the mean square, square-rooted. An interval wider than
+WIDE (10 %) of the value of an element that moves a tenth or more of the largest mean power
+says the window is too short for the road: ``advice`` says so.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from ..core.waveforms import RoadProfile
+from .results import Result
+
+Z95 = 1.959963984540054         # two-sided 95 % normal quantile
+BATCHES = 10
+T95_9 = 2.2621571627409915      # two-sided 95 % Student t quantile, 9 degrees of freedom
+WIDE = 0.10                     # an interval wider than this fraction of the value: too short a window
+
+
+@dataclass
+class RoadStatistics:
+    """95 % intervals of a road-driven run: ``mean_power`` {element: [lo, hi]} [W], ``rms``
+    {quantity: [lo, hi]}; ``sigma`` and ``quadrature`` per name (None where not computed),
+    ``method`` ('random phases' or 'batch means'), the road's ``source`` and
+    ``n_frequencies``, ``convergence`` {name: [Q_N, Q_N/2]} and ``advice`` lines."""
+    source: str
+    n_frequencies: int
+    method: str
+    window: tuple[float, float]
+    mean_power: dict[str, list[float]] = field(default_factory=dict)
+    rms: dict[str, list[float]] = field(default_factory=dict)
+    sigma: dict[str, float] = field(default_factory=dict)
+    quadrature: dict[str, float | None] = field(default_factory=dict)
+    convergence: dict[str, list[float]] = field(default_factory=dict)
+    advice: list[str] = field(default_factory=list)
+
+    def half_width(self, name: str) -> float:
+        """Half the width of the interval of an element's mean power [W]."""
+        lo, hi = self.mean_power[name]
+        return 0.5 * (hi - lo)
+
+    def to_json(self) -> dict:
+        return {"source": self.source, "n_frequencies": self.n_frequencies, "method": self.method,
+                "window": list(self.window), "sigma": self.sigma, "quadrature": self.quadrature,
+                "convergence": self.convergence, "advice": self.advice}
+
+
+def road_source(model):
+    """The element whose waveform is an ISO 8608 road (a RoadProfile), or None."""
+    return next((el for el in model.network.flat_elements() if isinstance(el.waveform, RoadProfile)), None)
+
+
+def road_statistics(result: Result, quantities: Sequence[str] | None = None) -> RoadStatistics | None:
+    """The 95 % intervals of `result`'s element mean powers and of the RMS of `quantities`
+    (default: every node's across) over its window, when a road drives it; None otherwise."""
+    model = result.model
+    el = road_source(model)
+    if el is None or result.analysis != "transient":
+        return None
+    quantities = list(model.nodes) if quantities is None else list(quantities)
+    w = result.window
+    stats = RoadStatistics(el.name, el.waveform.n_frequencies, "random phases" if not model.switches else
+                           "batch means", (w.t0, w.t1))
+    values = {n: e / (w.t1 - w.t0) for n, e in result.element_energies().items()}
+    squares = {q: result.rms(q) ** 2 for q in quantities}
+    if model.switches:
+        sig_p, sig_q, z = _batch_sigmas(result, list(values), quantities)
+        quad_p = {n: None for n in values}
+        quad_q = {q: None for q in quantities}
+    else:
+        sig_p, sig_q, quad_p, quad_q, stats.convergence = _phase_sigmas(result, el, list(values), quantities)
+        z = Z95
+    for n, v in values.items():
+        h = z * sig_p[n] + (quad_p[n] or 0.0)
+        stats.mean_power[n], stats.sigma[n], stats.quadrature[n] = [v - h, v + h], sig_p[n], quad_p[n]
+    for q, ms in squares.items():
+        h = z * sig_q[q] + (quad_q[q] or 0.0)
+        stats.rms[q] = [math.sqrt(max(ms - h, 0.0)), math.sqrt(ms + h)]
+        stats.sigma[f"{q}.rms"], stats.quadrature[f"{q}.rms"] = sig_q[q], quad_q[q]
+    stats.advice = _advice(stats, values)
+    return stats
+
+
+def _advice(stats: RoadStatistics, values: dict[str, float]) -> list[str]:
+    """A line when the interval of an element that moves a tenth or more of the largest mean
+    power (a source, a damper, a load: not a store, whose long-run mean is 0) is wider than WIDE
+    of its value: the window is too short."""
+    top = max((abs(v) for v in values.values()), default=0.0)
+    wide = [(n, v) for n, v in values.items()
+            if abs(v) >= 0.1 * top > 0 and stats.mean_power[n][1] - stats.mean_power[n][0] > 2 * WIDE * abs(v)]
+    if not wide:
+        return []
+    shown = ", ".join(f"{n} {v:.4g} W ± {stats.half_width(n):.3g}" for n, v in wide)
+    return [f"the 95 % interval is wider than {100 * WIDE:.0f} % of the value ({shown}): the window "
+            f"[{stats.window[0]:g}, {stats.window[1]:g}] s is too short for this road; lengthen it (--t-end: the "
+            f"scatter falls as 1/sqrt(window))"]
+
+
+# --- linear networks: exact over the random phases -------------------------------------------------
+
+def _window_factor(omega: np.ndarray, t0: float, t1: float) -> np.ndarray:
+    """S(W) = (1/T) int_{t0}^{t1} e^{iWt} dt, elementwise (1 at W = 0)."""
+    T = t1 - t0
+    out = np.ones(omega.shape, dtype=complex)
+    nz = np.abs(omega) * T > 1e-12
+    W = omega[nz]
+    out[nz] = (np.exp(1j * W * t1) - np.exp(1j * W * t0)) / (1j * W * T)
+    return out
+
+
+def phase_variance(F: np.ndarray, U: np.ndarray, omega: np.ndarray, t0: float, t1: float) -> float:
+    """Variance over uniform random phases of the window mean of f u, f = Re sum F_k e^{i(w_k t +
+    th_k)} and u the same with U (module docstring)."""
+    S_diff = _window_factor(omega[:, None] - omega[None, :], t0, t1)
+    S_sum = _window_factor(omega[:, None] + omega[None, :], t0, t1)
+    M1 = 0.5 * F[:, None] * np.conj(U)[None, :] * S_diff
+    M2 = 0.5 * F[:, None] * U[None, :] * S_sum
+    upper = np.triu_indices(F.size, 1)
+    c = M1[upper] + np.conj(M1.T[upper])
+    d = M2[upper] + M2.T[upper]
+    return float(0.5 * (np.sum(np.abs(c) ** 2) + np.sum(np.abs(d) ** 2) + np.sum(np.abs(np.diag(M2)) ** 2)))
+
+
+def _phase_sigmas(result: Result, el, elements: list[str], quantities: list[str]):
+    """(sigma per element, per quantity's mean square, quadrature per element, per quantity,
+    convergence) of a linear network on the road of source `el`."""
+    from .random_response import _linear_analysis, _responses, multisine_means
+    model = result.model
+    fa = _linear_analysis(model.network, None, {str(k): v for k, v in model.env.items()})
+    branches, outs = _responses(fa, el.name, quantities)
+    sines, _ = el.waveform.terms()
+    omega = np.array([s.omega for s in sines])
+    amp = np.array([s.amplitude for s in sines])
+    f = omega / (2 * math.pi)
+    w = result.window
+    phasors: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for _, element, h_across, h_flow in branches:
+        phasors.setdefault(element, []).append((amp * h_flow.evaluate(f), amp * h_across.evaluate(f)))
+    members = {**{e.name: [e.name] for e in fa.elements}, **fa.macros}
+    sig_p = {}
+    for n in elements:
+        pairs = [p for m in members.get(n, [n]) for p in phasors.get(m, [])]
+        sig_p[n] = math.sqrt(_summed_variance(pairs, omega, w.t0, w.t1)) if pairs else 0.0
+    sig_q = {}
+    for q, h, acc in outs:
+        Y = amp * h.evaluate(f) * (1j * omega if acc else 1.0)
+        sig_q[q] = math.sqrt(phase_variance(Y, Y, omega, w.t0, w.t1))
+    full = multisine_means(fa, branches, outs, el.waveform)
+    half = multisine_means(fa, branches, outs, el.waveform.with_n_frequencies(max(1, el.waveform.n_frequencies // 2)))
+    quad_p = {n: abs(full[0].get(n, 0.0) - half[0].get(n, 0.0)) for n in elements}
+    quad_q = {q: abs(full[1][q] ** 2 - half[1][q] ** 2) for q in quantities}
+    convergence = {**{f"{n}.mean_power": [full[0].get(n, 0.0), half[0].get(n, 0.0)] for n in elements},
+                   **{f"{q}.rms": [full[1][q], half[1][q]] for q in quantities}}
+    return sig_p, sig_q, quad_p, quad_q, convergence
+
+
+def _summed_variance(pairs, omega, t0, t1) -> float:
+    """Variance of the window mean of a sum of f u products (an element's branches): the
+    coefficients are added before squaring, as phase_variance does for one."""
+    S_diff = _window_factor(omega[:, None] - omega[None, :], t0, t1)
+    S_sum = _window_factor(omega[:, None] + omega[None, :], t0, t1)
+    M1 = sum(0.5 * F[:, None] * np.conj(U)[None, :] for F, U in pairs) * S_diff
+    M2 = sum(0.5 * F[:, None] * U[None, :] for F, U in pairs) * S_sum
+    upper = np.triu_indices(omega.size, 1)
+    c = M1[upper] + np.conj(M1.T[upper])
+    d = M2[upper] + M2.T[upper]
+    return float(0.5 * (np.sum(np.abs(c) ** 2) + np.sum(np.abs(d) ** 2) + np.sum(np.abs(np.diag(M2)) ** 2)))
+
+
+# --- switching networks: batch means ---------------------------------------------------------------
+
+def _batch_sigmas(result: Result, elements: list[str], quantities: list[str]):
+    """(standard error per element's mean power, per quantity's mean square, the t quantile)
+    from BATCHES equal parts of the window."""
+    w = result.window
+    edges = np.linspace(w.t0, w.t1, BATCHES + 1)
+    macros = result.model.macro_members
+    powers = {n: [] for n in elements}
+    squares = {q: [] for q in quantities}
+    for a, b in zip(edges[:-1], edges[1:]):
+        part = result.trajectory.window(a, b)
+        for n in elements:
+            e = sum(part.energy.get(m, 0.0) for m in macros[n]) if n in macros else part.energy.get(n, 0.0)
+            powers[n].append(e / (b - a))
+        if quantities:
+            moments = result.trajectory.window_moments(quantities, a, b)
+            for q in quantities:
+                squares[q].append(moments[q][1])
+    se = lambda v: float(np.std(v, ddof=1) / math.sqrt(len(v)))  # noqa: E731
+    return {n: se(v) for n, v in powers.items()}, {q: se(v) for q, v in squares.items()}, T95_9

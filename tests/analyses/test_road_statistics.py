@@ -1,0 +1,122 @@
+"""95 % intervals of a road-driven run (issue 23 item 4, analyses/road_statistics.py).
+
+The phase variance formula is checked by Monte Carlo over random phases; a run's window mean
+against the phasor sum with its own phases; the coverage of the interval over 40 seeds of the
+Table 6-1 car against the spectral value of random_response (its own adaptive quadrature of
+the PSD); and the command's JSON and text."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import regshock_net as rn
+from regshock_net.analyses.random_response import _linear_analysis, _responses, random_response
+from regshock_net.analyses.road_statistics import (BATCHES, _window_factor, phase_variance, road_source,
+                                                   road_statistics)
+from regshock_net.cli import main
+
+from helpers import MODELS
+
+SEEDS = range(40)
+
+
+def car_on_road(seed: int, n: int = 200, t_end: float = 110.0, model: str = "quarter_car_2dof.yaml") -> str:
+    """The Table 6-1 car (with its inerter) on a class C road at 20 m/s, averaged from 10 s."""
+    text = (MODELS / model).read_text()
+    text = text.replace("waveform: {shape: sine, amplitude: X, frequency: f}}", "}")
+    text = text.replace("elements:", f"road: {{class: C, speed: 20, seed: {seed}, source: road, n_frequencies: {n}}}"
+                                     f"\nelements:", 1)
+    head, _, _ = text.partition("analyses:")
+    return head + f"analyses:\n  - {{type: transient, t_end: {t_end} s, average_from: 10 s}}\n"
+
+
+def _phasors(network, element: str):
+    fa = _linear_analysis(network, None, {})
+    branches, _ = _responses(fa, "road", [])
+    road = road_source(rn.Model(network)).waveform
+    sines, _ = road.terms()
+    omega = np.array([s.omega for s in sines])
+    amp = np.array([s.amplitude for s in sines])
+    phase = np.array([s.phase for s in sines])
+    _, _, h_u, h_f = next(b for b in branches if b[1] == element)
+    f = omega / (2 * np.pi)
+    return amp * h_f.evaluate(f), amp * h_u.evaluate(f), omega, phase
+
+
+def _window_mean(F, U, omega, theta, t0, t1) -> float:
+    """The window mean of f u for the phases theta, summed term by term (no variance algebra)."""
+    e = np.exp(1j * theta)
+    M1 = 0.5 * F[:, None] * np.conj(U)[None, :] * _window_factor(omega[:, None] - omega[None, :], t0, t1)
+    M2 = 0.5 * F[:, None] * U[None, :] * _window_factor(omega[:, None] + omega[None, :], t0, t1)
+    return float(np.real(e @ M1 @ np.conj(e)) + np.real(e @ M2 @ e))
+
+
+def test_the_phase_variance_is_the_scatter_over_random_phases():
+    net = rn.loads_netlist(car_on_road(3, n=60)).network
+    F, U, omega, _ = _phasors(net, "damper")
+    rng = np.random.default_rng(7)
+    means = np.array([_window_mean(F, U, omega, rng.uniform(0, 2 * np.pi, omega.size), 10.0, 60.0)
+                      for _ in range(4000)])
+    sigma = math.sqrt(phase_variance(F, U, omega, 10.0, 60.0))
+    assert means.std(ddof=1) == pytest.approx(sigma, rel=0.05)          # 4000 samples: ~1.1 % scatter
+    assert means.mean() == pytest.approx(0.5 * np.sum(np.real(F * np.conj(U))), abs=4 * sigma / math.sqrt(4000))
+
+
+def test_a_runs_window_mean_is_the_phasor_sum_of_its_own_phases():
+    net = rn.loads_netlist(car_on_road(3, n=100, t_end=80.0)).network
+    run = rn.simulate(net, 80.0, average_from=40.0)            # the start-up transient has died out
+    F, U, omega, phase = _phasors(net, "damper")
+    predicted = _window_mean(F, U, omega, phase - np.pi / 2, 40.0, 80.0)       # a sine is cos(. - pi/2)
+    assert run.mean_power("damper") == pytest.approx(predicted, rel=1e-6)
+
+
+@pytest.mark.slow
+def test_the_interval_covers_the_spectral_value_over_40_seeds(capsys):
+    spectral = random_response(rn.loads_netlist(car_on_road(0)).network, "road").mean_power["damper"]
+    covered, widths = 0, []
+    for seed in SEEDS:
+        run = rn.simulate(rn.loads_netlist(car_on_road(seed)).network, 110.0, average_from=10.0)
+        lo, hi = road_statistics(run, quantities=[]).mean_power["damper"]
+        covered += lo <= spectral <= hi
+        widths.append(hi - lo)
+    n, p = len(SEEDS), covered / len(SEEDS)
+    margin = 1.96 * math.sqrt(0.95 * 0.05 / n)       # binomial 95 % margin of a true 95 % coverage
+    with capsys.disabled():
+        print(f"\ncoverage of {spectral:.4f} W over {n} seeds: {covered}/{n} = {100 * p:.0f} % "
+              f"(95 % +- {100 * margin:.1f} %); mean interval width {np.mean(widths):.1f} W")
+    assert 0.90 <= p <= 1.0
+
+
+def test_a_switching_network_gets_batch_means():
+    text = car_on_road(1, n=50, t_end=60.0, model="quarter_car_mmr.yaml")
+    run = rn.simulate(rn.loads_netlist(text).network, 60.0, average_from=10.0)
+    stats = road_statistics(run)
+    assert stats.method == "batch means" and stats.quadrature["generator"] is None
+    energies = [run.trajectory.window(a, b).energy["generator"] / (b - a)
+                for a, b in zip(np.linspace(10, 60, BATCHES + 1)[:-1], np.linspace(10, 60, BATCHES + 1)[1:])]
+    lo, hi = stats.mean_power["generator"]
+    assert 0.5 * (lo + hi) == pytest.approx(np.mean(energies), rel=1e-9)
+    assert 0.5 * (hi - lo) == pytest.approx(2.2621571627 * np.std(energies, ddof=1) / math.sqrt(BATCHES), rel=1e-9)
+
+
+def test_no_road_no_intervals():
+    assert road_statistics(rn.simulate(rn.load_netlist(MODELS / "quarter_car_2dof.yaml").network, 1.0)) is None
+
+
+def test_simulate_prints_the_intervals(tmp_path, capsys):
+    path = tmp_path / "car.yaml"
+    path.write_text(car_on_road(3, n=100))
+    assert main(["simulate", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    lo, hi = doc["elements"]["damper"]["mean_power_ci95"]
+    assert lo < doc["elements"]["damper"]["mean_power"] < hi
+    lo, hi = doc["nodes"]["body"]["rms_ci95"]
+    assert lo < doc["nodes"]["body"]["rms"] < hi
+    assert doc["road"]["method"] == "random phases" and doc["road"]["n_frequencies"] == 100
+    assert "damper.mean_power" in doc["road"]["convergence"] and doc["road"]["advice"]
+    assert main(["simulate", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "95 % interval (road)" in text and "±" in text and "too short for this road" in text
