@@ -210,3 +210,47 @@ def _batch_sigmas(result: Result, elements: list[str], quantities: list[str]):
                 squares[q].append(moments[q][1])
     se = lambda v: float(np.std(v, ddof=1) / math.sqrt(len(v)))  # noqa: E731
     return {n: se(v) for n, v in powers.items()}, {q: se(v) for q, v in squares.items()}, T95_9
+
+
+# --- studies: the interval columns -------------------------------------------------------------------
+
+CI_SUFFIXES = ("_ci95_lo", "_ci95_hi")
+INTERVAL_STATS = ("mean_power", "rms")
+
+
+def strip_interval_metrics(names: Sequence[str]) -> tuple[str, ...]:
+    """The metric names without the interval columns ``METRIC_ci95_lo`` / ``_hi``."""
+    return tuple(n for n in names if not n.endswith(CI_SUFFIXES))
+
+
+def interval_metrics(model, analysis, names: Sequence[str]) -> tuple[str, ...]:
+    """`names` with ``METRIC_ci95_lo`` and ``METRIC_ci95_hi`` after each ELEMENT.mean_power and
+    QUANTITY.rms when a road drives the model's transient (a study of road runs)."""
+    from ..core.quantities import split_metric_name
+    if road_source(model) is None or getattr(analysis, "type", None) != "transient":
+        return tuple(names)
+    out: list[str] = []
+    for n in names:
+        out.append(n)
+        m = split_metric_name(n)
+        if m is not None and m.stat in INTERVAL_STATS:
+            out += [n + s for s in CI_SUFFIXES]
+    return tuple(out)
+
+
+def metric_values(result: Result, names: Sequence[str]) -> dict[str, float]:
+    """{metric: value} of a result (analyses.metrics.metric_value), the interval columns from
+    one ``road_statistics`` of the run."""
+    from ..core.quantities import split_metric_name
+    from .metrics import metric_value
+    out = {n: metric_value(result, n) for n in strip_interval_metrics(names)}
+    wanted = [n for n in names if n.endswith(CI_SUFFIXES)]
+    if not wanted:
+        return out
+    bases = {n: split_metric_name(n[:-len(CI_SUFFIXES[0])]) for n in wanted}
+    stats = road_statistics(result, sorted({m.subject for m in bases.values() if m.stat == "rms"}))
+    for n, m in bases.items():
+        side = 0 if n.endswith(CI_SUFFIXES[0]) else 1
+        table = stats.mean_power if m.stat == "mean_power" else stats.rms
+        out[n] = float(table[m.subject][side]) if stats is not None else math.nan
+    return out

@@ -35,7 +35,8 @@ from typing import Callable, Iterable, Iterator, Mapping, Sequence
 from ..core.errors import AnalysisError, RegshockError
 from ..core.network import Network
 from ..sim.model import Model
-from .metrics import check_metrics, default_metrics, metric_value
+from .metrics import check_metrics, default_metrics
+from .road_statistics import interval_metrics, metric_values, strip_interval_metrics
 from .results import Result, simulate, steady_state
 from .sweep_points import point_key
 
@@ -253,10 +254,10 @@ def check_study(model_for: ModelFor, points: StudyPoints, metrics: StudyMetrics)
     check = getattr(model_for, "check", None)
     if check is not None:
         check(points.names)
-    model, _ = model_for({})
-    metrics = StudyMetrics(metrics.names or tuple(default_metrics(model)))
+    model, analysis = model_for({})         # a road's transient adds METRIC_ci95_lo/_hi (road_statistics)
+    metrics = StudyMetrics(strip_interval_metrics(metrics.names) or tuple(default_metrics(model)))
     check_metrics(model, metrics.names)
-    return metrics
+    return StudyMetrics(interval_metrics(model, analysis, metrics.names))
 
 
 def evaluate_point(model_for: ModelFor, metrics: StudyMetrics, point: Mapping[str, float]) -> dict:
@@ -267,8 +268,7 @@ def evaluate_point(model_for: ModelFor, metrics: StudyMetrics, point: Mapping[st
     try:
         model, analysis = model_for(point)
         result = analysis.run(model)
-        for m in metrics.names:
-            row[m] = metric_value(result, m)
+        row.update(metric_values(result, metrics.names))
         row.update(status="ok", error="")
     except RegshockError as exc:
         failed(str(exc))

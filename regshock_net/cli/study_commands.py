@@ -193,9 +193,10 @@ def cmd_sweep(args) -> int:
           + (f" (with {kept[0]} rows of other points from earlier runs, kept)" if kept and kept[0] else ""),
           file=sys.stderr)
     if plot:
+        from ..analyses.road_statistics import strip_interval_metrics
         from ..io.sweep_plots import plot_sweep
-        from ..io.sweep_study import study_units
-        plot_sweep(rows, names, metrics, plot, dpi=args.dpi, units=study_units(model_for, names, metrics))
+        shown = list(strip_interval_metrics(metrics))        # the interval columns are no panels
+        plot_sweep(rows, names, shown, plot, dpi=args.dpi, units=study_units(model_for, names, shown))
     return 0 if not failed or len(failed) < len(rows) else 1
 
 

@@ -54,7 +54,12 @@ def _branch_domain(model, element: str) -> str:
 
 def metric_unit(model, metric: str) -> tuple[str, str]:
     """(quantity, SI unit) of a metric name (``load.mean_power``, ``body.rms``, ``body.wk_rms``,
-    ``rectifier.forward.on_fraction``); the unit '1' for a pure number."""
+    ``rectifier.forward.on_fraction``, an interval column ``damper.mean_power_ci95_lo``: its
+    metric's); the unit '1' for a pure number."""
+    for suffix in ("_ci95_lo", "_ci95_hi"):          # analyses.road_statistics.CI_SUFFIXES
+        if metric.endswith(suffix):
+            quantity, unit = metric_unit(model, metric[:-len(suffix)])
+            return (f"{quantity} 95 % bound", unit)
     m = split_metric_name(metric)
     if m is None:
         return (metric, "")

@@ -120,3 +120,26 @@ def test_simulate_prints_the_intervals(tmp_path, capsys):
     assert main(["simulate", str(path)]) == 0
     text = capsys.readouterr().out
     assert "95 % interval (road)" in text and "±" in text and "too short for this road" in text
+
+
+def test_a_sweep_of_road_runs_carries_the_interval_columns(tmp_path, capsys):
+    import pandas as pd
+    path = tmp_path / "car.yaml"
+    path.write_text(car_on_road(3, n=60, t_end=40.0))
+    out = tmp_path / "s.parquet"
+    assert main(["sweep", str(path), "--grid", "c=800,1000", "--metric", "damper.mean_power", "--metric", "body.rms",
+                 "--metric", "body.a.peak", "--workers", "1", "--out", str(out), "--plot", str(tmp_path / "s.png")]) == 0
+    table = pd.read_parquet(out)
+    assert list(table.columns) == ["c", "damper.mean_power", "damper.mean_power_ci95_lo", "damper.mean_power_ci95_hi",
+                                   "body.rms", "body.rms_ci95_lo", "body.rms_ci95_hi", "body.a.peak", "status", "error"]
+    base = rn.loads_netlist(path.read_text()).network     # the road's sines are placed once, at load
+    for row in table.itertuples(index=False):
+        run = rn.simulate(rn.Model(base, {"c": row.c}), 40.0, average_from=10.0)
+        stats = road_statistics(run, ["body"])
+        assert [row[2], row[3]] == pytest.approx(stats.mean_power["damper"], rel=1e-12)
+        assert [row[5], row[6]] == pytest.approx(stats.rms["body"], rel=1e-12)
+    assert main(["sweep", str(path), "--grid", "c=800,1000", "--metric", "damper.mean_power", "--metric", "body.rms",
+                 "--metric", "body.a.peak", "--workers", "1", "--out", str(out)]) == 0      # resumes: same study
+    assert "2 points: 2 ok" in capsys.readouterr().err
+    import pyarrow.parquet as pq
+    assert pq.read_schema(out).field("damper.mean_power_ci95_hi").metadata == {b"unit": b"W"}
