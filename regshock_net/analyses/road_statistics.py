@@ -254,3 +254,57 @@ def metric_values(result: Result, names: Sequence[str]) -> dict[str, float]:
         table = stats.mean_power if m.stat == "mean_power" else stats.rms
         out[n] = float(table[m.subject][side]) if stats is not None else math.nan
     return out
+
+
+# --- comfort: the weighted RMS ------------------------------------------------------------------------
+
+def weighted_intervals(result: Result, node: str, weightings: Sequence[str] = ("Wk", "Wd")) -> dict[str, list[float]]:
+    """{weighting: [lo, hi]}: 95 % intervals of the node's ISO 2631-1 weighted RMS acceleration
+    [m/s^2] on a road-driven transient ({} without a road), by the method of ``road_statistics``:
+    on a linear network the weighted acceleration's phasors A_k W(i w_k) i w_k H_v(i w_k), where
+    it switches batch means of the weighted mean square over BATCHES parts of the window."""
+    from .comfort import weighted_rms
+    model = result.model
+    el = road_source(model)
+    if el is None or result.analysis != "transient":
+        return {}
+    w = result.window
+    out = {}
+    for name in weightings:
+        ms = weighted_rms(result, node, name) ** 2
+        if model.switches:
+            edges = np.linspace(w.t0, w.t1, BATCHES + 1)
+            parts = [weighted_rms(Result(result.trajectory, result.trajectory.window(a, b), result.analysis,
+                                         points=result.points), node, name) ** 2 for a, b in zip(edges[:-1], edges[1:])]
+            h = T95_9 * float(np.std(parts, ddof=1) / math.sqrt(BATCHES))
+        else:
+            h = Z95 * math.sqrt(_weighted_variance(result, el, node, name, w.t0, w.t1)) \
+                + _weighted_quadrature(result, el, node, name)
+        out[name] = [math.sqrt(max(ms - h, 0.0)), math.sqrt(ms + h)]
+    return out
+
+
+def _weighted_phasors(result: Result, el, node: str, weighting: str, road) -> tuple[np.ndarray, np.ndarray]:
+    from .random_response import _linear_analysis
+    from .weighting import weighting_response
+    model = result.model
+    fa = _linear_analysis(model.network, None, {str(k): v for k, v in model.env.items()})
+    sines, _ = road.terms()
+    omega = np.array([s.omega for s in sines])
+    f = omega / (2 * math.pi)
+    h = fa.transfer(el.name, node).evaluate(f)
+    amp = np.array([s.amplitude for s in sines])
+    return amp * weighting_response(weighting, f) * 1j * omega * h, omega
+
+
+def _weighted_variance(result, el, node, weighting, t0, t1) -> float:
+    Y, omega = _weighted_phasors(result, el, node, weighting, el.waveform)
+    return phase_variance(Y, Y, omega, t0, t1)
+
+
+def _weighted_quadrature(result, el, node, weighting) -> float:
+    """|Q_N - Q_N/2| of the weighted mean square (the long-run sums of N and N/2 sines)."""
+    road = el.waveform
+    full, _ = _weighted_phasors(result, el, node, weighting, road)
+    half, _ = _weighted_phasors(result, el, node, weighting, road.with_n_frequencies(max(1, road.n_frequencies // 2)))
+    return abs(0.5 * float(np.sum(np.abs(full) ** 2)) - 0.5 * float(np.sum(np.abs(half) ** 2)))

@@ -69,10 +69,17 @@ def cmd_comfort(args) -> int:
     static_load = _static_load(args.static_load, args.tyre, model)
     result = run_first_analysis(args, nl, model)
     report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load, args.axis)
+    from ..analyses.road_statistics import weighted_intervals
+    intervals = weighted_intervals(result, args.node) if report.wk_rms is not None else {}
     if args.json:
-        print(json.dumps(report.to_json(), default=float))
+        doc = report.to_json()
+        doc.update({f"{w.lower()}_rms_ci95": v for w, v in intervals.items()})
+        print(json.dumps(doc, default=float))
     else:
-        print("\n".join(_lines(report)))
+        lines = _lines(report)
+        lines += [f"  {'95 % interval ' + w + ' (road)':<34} [{lo:.6g}, {hi:.6g}] {report.units['accel']}"
+                  for w, (lo, hi) in intervals.items()]
+        print("\n".join(lines))
     return 0
 
 

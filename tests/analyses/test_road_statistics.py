@@ -143,3 +143,25 @@ def test_a_sweep_of_road_runs_carries_the_interval_columns(tmp_path, capsys):
     assert "2 points: 2 ok" in capsys.readouterr().err
     import pyarrow.parquet as pq
     assert pq.read_schema(out).field("damper.mean_power_ci95_hi").metadata == {b"unit": b"W"}
+
+
+def test_comfort_weighted_rms_gets_an_interval(capsys, tmp_path):
+    from regshock_net.analyses.comfort import weighted_rms
+    from regshock_net.analyses.random_response import road_for
+    from regshock_net.analyses.road_statistics import _weighted_phasors, weighted_intervals
+    path = tmp_path / "car.yaml"
+    path.write_text(car_on_road(3, n=200))
+    net = rn.load_netlist(path).network
+    run = rn.simulate(net, 110.0, average_from=10.0)
+    intervals = weighted_intervals(run, "body")
+    fine = road_for(net, "C", 20.0, source="road", n_frequencies=4000)          # the PSD's long-run value
+    el = road_source(run.model)
+    for name in ("Wk", "Wd"):
+        lo, hi = intervals[name]
+        assert lo < weighted_rms(run, "body", name) < hi
+        Y, _ = _weighted_phasors(run, el, "body", name, fine)
+        spectral = math.sqrt(0.5 * float(np.sum(np.abs(Y) ** 2)))
+        assert lo < spectral < hi, (name, lo, spectral, hi)
+    assert main(["comfort", str(path), "--node", "body", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["wk_rms_ci95"] == pytest.approx(intervals["Wk"], rel=1e-12)
