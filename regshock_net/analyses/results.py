@@ -52,6 +52,25 @@ class Result:
         return (f"<Result {self.analysis} of '{self.model.network.name}': t_end {self.t_end:g} s, window "
                 f"[{self.window.t0:g}, {self.window.t1:g}] s, {len(self.trajectory.events)} events; {sw}>")
 
+    def _repr_html_(self) -> str:
+        """The run as a table of the elements that carry power (notebooks)."""
+        import html
+        T = self.window.t1 - self.window.t0
+        energies = self.element_energies()
+        rows = "".join(f"<tr><td>{html.escape(n)}</td><td>{energies[n] / T:.6g}</td><td>{energies[n]:.6g}</td></tr>"
+                       for n in self.power_carriers())
+        return (f"<p>{html.escape(repr(self))}</p><table><tr><th>element</th><th>mean power [W]</th>"
+                f"<th>energy [J]</th></tr>{rows}</table>")
+
+    def _repr_latex_(self) -> str:
+        """The mean powers of the elements that carry power, as a LaTeX array (notebooks)."""
+        T = self.window.t1 - self.window.t0
+        energies = self.element_energies()
+        rows = r" \\ ".join(r"\text{" + n.replace("_", r"\_") + "} & " + f"{energies[n] / T:.6g}"
+                             for n in self.power_carriers())
+        return (r"$$\begin{array}{lr}\text{element} & \bar{P}\ [\mathrm{W}] \\ \hline " + rows
+                + r"\end{array}$$")
+
     def _known(self, names: Sequence[str]) -> None:
         """AnalysisError naming the quantities that do not exist (with what is wrong with
         them), and those that do."""

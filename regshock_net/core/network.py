@@ -133,6 +133,29 @@ class Network:
         return (f"<Network '{self.name}': {len(nodes)} nodes ({short(list(nodes))}), "
                 f"{len(names)} elements ({short(names)})>")
 
+    def _rows(self) -> list[tuple[str, str, str, str]]:
+        """(name, type, nodes, values) of each element as added, for the notebook views."""
+        return [(e.name, e.type_name, ", ".join(e.nodes), ", ".join(f"{k} = {v}" for k, v in e.values.items()))
+                for e in self.elements.values()]
+
+    def _repr_html_(self) -> str:
+        """A table of the elements (notebooks)."""
+        import html
+        cells = "".join(f"<tr><td>{html.escape(n)}</td><td>{html.escape(t)}</td><td>{html.escape(nodes)}</td>"
+                        f"<td>{html.escape(vals)}</td></tr>" for n, t, nodes, vals in self._rows())
+        return (f"<p>Network <b>{html.escape(self.name)}</b></p><table><tr><th>element</th><th>type</th>"
+                f"<th>nodes</th><th>values</th></tr>{cells}</table>")
+
+    def _repr_latex_(self) -> str:
+        """The elements as a LaTeX array (notebooks): names as text, values as symbols."""
+        def text(t: str) -> str:
+            return r"\text{" + t.replace("_", r"\_") + "}"
+        rows = [" & ".join([text(n), text(t), text(nodes),
+                            ", ".join(f"{k} = {sp.latex(v)}" for k, v in self.elements[n].values.items())])
+                for n, t, nodes, _ in self._rows()]
+        head = " & ".join(text(h) for h in ("element", "type", "nodes", "values"))
+        return r"$$\begin{array}{llll}" + head + r" \\ \hline " + r" \\ ".join(rows) + r"\end{array}$$"
+
     def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
         """Bind a parameter symbol to a finite number; once elements are added, a name that no
         element value or waveform reads (and that is not bound already) is a ParameterError."""

@@ -46,6 +46,27 @@ class StateEquations:
     def _repr_latex_(self) -> str:
         return f"$${self.latex()}$$"
 
+    def to_control(self, values=None):
+        """A numeric python-control ``StateSpace`` (the ``control`` extra) of these equations:
+        states and inputs named as here, the outputs the states; `values` {parameter: number}
+        binds the parameters (names or symbols); a ValueError names any left unbound."""
+        try:
+            import control
+        except ImportError:
+            raise ImportError("to_control needs python-control: pip install 'regshock_net[control]'") from None
+        subs = {sp.Symbol(str(k)) if not isinstance(k, sp.Symbol) else k: v for k, v in (values or {}).items()}
+        A, B = self.A.xreplace(subs), self.B.xreplace(subs)
+        free = sorted(str(x) for x in (A.free_symbols | B.free_symbols))
+        if free:
+            raise ValueError(f"to_control: bind the parameters {', '.join(free)} (values={{name: number}})")
+        n = len(self.states)
+        names = [control_name(x) for x in self.state_names]
+        import numpy as np
+        return control.ss(np.array(A.tolist(), dtype=float).reshape(n, n),
+                          np.array(B.tolist(), dtype=float).reshape(n, len(self.inputs)),
+                          np.eye(n), np.zeros((n, len(self.inputs))),
+                          states=names, outputs=names, inputs=[input_name(u) for u in self.inputs])
+
     def to_json(self) -> dict:
         """The equations as JSON: mode, states (symbols and names), inputs, A and B as
         sympy-parsable text, and one 'd/dt x = ...' line per state (``equations --json``)."""
@@ -61,6 +82,22 @@ class StateEquations:
                f"{len(self.states)} state(s): {', '.join(self.state_names) or 'none'}"
         body = [f"d/dt {x} = {r[i]}" for i, x in enumerate(self.states)]
         return "\n".join([head] + body)
+
+
+def control_name(name: str) -> str:
+    """A python-control signal name (no '.'): 'unsprung.across' -> 'unsprung__across'."""
+    import re
+    return re.sub(r"[^A-Za-z0-9_]", "_", name.replace(".", "__"))
+
+
+def input_name(u: sp.Expr) -> str:
+    """'u_road' for the waveform u_{road}(t), 'u_road_d1' for its first derivative (and so on)."""
+    order = 0
+    if isinstance(u, sp.Derivative):
+        order = sum(c for _, c in u.variable_count)
+        u = u.expr
+    base = control_name(str(getattr(u, "func", u)).replace("{", "").replace("}", ""))
+    return base + (f"_d{order}" if order else "")
 
 
 def _state_symbol(domain: str, branch) -> sp.Symbol:

@@ -85,3 +85,36 @@ def test_the_wd_band_is_only_for_a_horizontal_axis():
     assert vertical.wd_rms == horizontal.wd_rms and math.isfinite(vertical.wd_rms)
     with pytest.raises(AnalysisError, match="axis must be"):
         comfort_report(run, "body", axis="lateral")
+
+
+def _car_eigenvalues() -> np.ndarray:
+    """Eigenvalues of the Table 6-1 car with its inerter from its own mass, damping, stiffness."""
+    M = np.array([[536.0, -500.0], [-500.0, 740.0]])
+    K = np.array([[176e3, -16e3], [-16e3, 16e3]])
+    C = np.array([[980.0, -980.0], [-980.0, 980.0]])
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    return np.linalg.eigvals(A)
+
+
+def test_state_equations_to_a_named_python_control_system():
+    pytest.importorskip("control")
+    from regshock_net.analyses.equations import state_equations
+    nl = rn.load_netlist(MODELS / "quarter_car_2dof.yaml")
+    eqs = state_equations(nl.network)
+    sys = eqs.to_control(nl.parameters)
+    assert sys.input_labels == ["u_road_d1"]
+    assert sys.state_labels == ["unsprung__across", "sprung__across", "tyre__flow", "suspension__flow"]
+    assert np.allclose(np.sort_complex(sys.poles()), np.sort_complex(_car_eigenvalues()), rtol=1e-10)
+    with pytest.raises(ValueError, match="bind the parameters"):
+        eqs.to_control({})
+
+
+def test_notebook_views_of_result_and_network():
+    nl = rn.load_netlist(MODELS / "mmr_rig_velocity.yaml")
+    html = nl.network._repr_html_()
+    assert html.count("<tr>") == 1 + len(nl.network.elements) and "rotational_damper" in html
+    latex = nl.network._repr_latex_()
+    assert latex.startswith("$$\\begin{array}") and "c = c_{e}" in latex and "$" not in latex[2:-2]
+    run = rn.simulate(nl.network, 1.0)
+    assert run._repr_html_().count("<tr>") == 1 + len(run.power_carriers())
+    assert "\\text{load}" in run._repr_latex_() and "rectifier.forward" not in run._repr_latex_()
