@@ -41,13 +41,25 @@ def acceleration_series(result, node: str, times: np.ndarray) -> np.ndarray:
 
 
 def acceleration_moments(result, node: str) -> tuple[float, float]:
-    """(mean, mean square) of the node's acceleration over the result's window, exact."""
-    from .comfort import accel_rms
+    """(mean, mean square) of the node's acceleration over the result's window, exact: the mean
+    square from each segment's exact second moment int z z^T dt (Van Loan, as analyses.comfort
+    does; this module imports neither it nor results, which import it)."""
     w = result.window
+    model = result.model
+    total = 0.0
+    for seg in result.trajectory.segments:
+        a, b = max(seg.t0, w.t0), min(seg.t1, w.t1)
+        if b <= a:
+            continue
+        aug = model.augmented(seg.key)
+        row = aug.output(node) @ aug.M
+        if np.any(np.isnan(row)):
+            return math.nan, math.nan
+        z = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
+        P = aug.propagator.second_moment(z, b - a)[0]
+        total += float(row @ P @ row)
     v = result.series([node], np.array([w.t0, w.t1]))[node]
-    rms = accel_rms(result, node)
-    mean = float((v[1] - v[0]) / (w.t1 - w.t0))
-    return mean, (rms * rms if math.isfinite(rms) else math.nan)
+    return float((v[1] - v[0]) / (w.t1 - w.t0)), total / (w.t1 - w.t0)
 
 
 def split_accelerations(names: Sequence[str], nodes: Collection[str]) -> tuple[list[str], dict[str, str]]:
