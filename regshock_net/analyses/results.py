@@ -251,6 +251,7 @@ def simulate(network: Network | Model, t_end: float, *, average_from: float | No
     are averaged over [average_from, t_end] (default: the whole run). `progress(t)` is called
     as the run advances (a progress bar)."""
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
+    model.network.check_parameters()            # a misspelt set_parameter name is an error, not ignored
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     if isinstance(t_end, bool) or not isinstance(t_end, numbers.Real):
@@ -285,6 +286,7 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
     """Periodic orbit under periodic input, found directly (shooting on the exact period map
     over the periodic states); averages over the last of `periods` periods."""
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
+    model.network.check_parameters()            # a misspelt set_parameter name is an error, not ignored
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     if isinstance(periods, bool) or not isinstance(periods, numbers.Integral) or not 1 <= periods <= 100_000:

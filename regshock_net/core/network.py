@@ -103,6 +103,7 @@ class Network:
         self.initial: dict[str, float] = {}            # element -> initial store value
         self._flat_cache: dict[tuple, tuple[list[Element], dict[str, list[str]]]] = {}
         self.cache = NetworkCache()                    # what its Models share (core.cache)
+        self._checked: set[sp.Symbol] = set()          # set_parameter names an element must read
         for k, v in (parameters or {}).items():
             self.set_parameter(k, v)
 
@@ -156,15 +157,14 @@ class Network:
         head = " & ".join(text(h) for h in ("element", "type", "nodes", "values"))
         return r"$$\begin{array}{llll}" + head + r" \\ \hline " + r" \\ ".join(rows) + r"\end{array}$$"
 
-    def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
-        """Bind a parameter symbol to a finite number; once elements are added, a name that no
-        element value or waveform reads (and that is not bound already) is a ParameterError."""
+    def set_parameter(self, name: str | sp.Symbol, value: float, *, checked: bool = True) -> None:
+        """Bind a parameter symbol to a finite number. A `checked` name (every call but the
+        netlist reader's, whose parameters may feed waveforms and times alone) must be read by
+        some element value or waveform once the network is analysed (``check_parameters``, which
+        simulate and steady_state call): it may be bound before the element that reads it is added."""
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
-        if self.elements and sym not in self.parameters:
-            known = self.parameter_symbols()
-            if sym not in known:
-                raise ParameterError(f"no parameter '{sym}' in network '{self.name}'; parameters: "
-                                     f"{', '.join(sorted(map(str, known | set(self.parameters)))) or 'none'}")
+        if checked and sym not in self.parameters:
+            self.__dict__.setdefault("_checked", set()).add(sym)
         try:
             number = float(value)
         except (TypeError, ValueError):
@@ -173,6 +173,18 @@ class Network:
             raise ParameterError(f"parameter {sym}: {number} is not a finite number")
         self.parameters[sym] = number
         self._flat_cache.clear()
+
+    def check_parameters(self) -> None:
+        """ParameterError naming a parameter bound by ``set_parameter`` that no element value
+        or waveform reads (a misspelt name, silently unused otherwise)."""
+        checked = self.__dict__.get("_checked")
+        if not checked:
+            return
+        known = self.parameter_symbols()
+        unused = sorted(str(s) for s in checked - known)
+        if unused:
+            raise ParameterError(f"no parameter '{unused[0]}' in network '{self.name}'; parameters: "
+                                 f"{', '.join(sorted(map(str, known))) or 'none'}")
 
     def parameter_symbols(self) -> set[sp.Symbol]:
         """The symbols the elements' values and waveforms read (the network's parameters)."""

@@ -104,7 +104,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], al
     net = Network(str(data.get("name") or Path(path).stem))
     net.cache = net.cache if cache is None else cache
     for name, value in ctx.values.items():
-        net.set_parameter(name, value)
+        net.set_parameter(name, value, checked=False)     # may feed waveforms and times alone
     elements = data.get("elements")
     if not isinstance(elements, list) or not elements:
         raise ctx.error(NetlistError, "'elements:' must be a non-empty list of elements", data, "elements")
