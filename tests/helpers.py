@@ -12,6 +12,7 @@ from regshock_net.components import Gear, SpragClutch
 TESTS = Path(__file__).resolve().parent        # tests/
 ROOT = TESTS.parent                            # the repository
 MODELS = ROOT / "models"                       # the shipped netlists
+THESIS_CASES = TESTS / "reference" / "thesis_cases.json"   # the independent values of the thesis cases
 NETLISTS = TESTS / "netlists"                  # the tests' own netlists (hostile/, switching/, ...)
 
 
@@ -34,3 +35,13 @@ def add_mmr(net: rn.Network, w_in: str, w_out: str, primitives: bool) -> None:
                 SpragClutch("c_minus", ["b", w_out]))
     else:
         net.add(Mmr("rectifier", [w_in, "ground", w_out, "ground"]))
+
+
+def csv_rows(text: str) -> list[dict]:
+    """The rows of a CSV text (a header, then rows) keyed by column name, each header's
+    ' [unit]' (as regshock writes them) taken off: written here, not with regshock's reader."""
+    import csv
+    import re
+    lines = text.splitlines()
+    header = [re.sub(r"\s*\[[^\[\]]*\]\Z", "", h) for h in next(csv.reader(lines[:1]), [])]
+    return [dict(zip(header, row)) for row in csv.reader(lines[1:])]

@@ -25,6 +25,7 @@ class Result:
     period: float | None = None
     steady_state_residual: float | None = None
     points: int = 2001
+    event_rows: bool = False        # add every event instant to the output grid (``times``)
     _series: dict | None = field(default=None, repr=False)
     _signal_cache: object | None = field(default=None, init=False, repr=False, compare=False)  # exact_signals.signal_cache
 
@@ -39,9 +40,10 @@ class Result:
 
     @property
     def times(self) -> np.ndarray:
-        """Output grid: uniform, plus every event time."""
+        """Output grid: `points` uniform samples over [0, t_end] (for an FFT), plus every event
+        instant when ``event_rows``."""
         base = np.linspace(0.0, self.t_end, self.points)
-        extra = [e.t for e in self.trajectory.events]
+        extra = [e.t for e in self.trajectory.events] if self.event_rows else []
         return np.unique(np.concatenate([base, extra])) if extra else base
 
     def __repr__(self) -> str:
@@ -50,11 +52,30 @@ class Result:
         return (f"<Result {self.analysis} of '{self.model.network.name}': t_end {self.t_end:g} s, window "
                 f"[{self.window.t0:g}, {self.window.t1:g}] s, {len(self.trajectory.events)} events; {sw}>")
 
+    def _repr_html_(self) -> str:
+        """The run as a table of the elements that carry power (notebooks)."""
+        import html
+        T = self.window.t1 - self.window.t0
+        energies = self.element_energies()
+        rows = "".join(f"<tr><td>{html.escape(n)}</td><td>{energies[n] / T:.6g}</td><td>{energies[n]:.6g}</td></tr>"
+                       for n in self.power_carriers())
+        return (f"<p>{html.escape(repr(self))}</p><table><tr><th>element</th><th>mean power [W]</th>"
+                f"<th>energy [J]</th></tr>{rows}</table>")
+
+    def _repr_latex_(self) -> str:
+        """The mean powers of the elements that carry power, as a LaTeX array (notebooks)."""
+        T = self.window.t1 - self.window.t0
+        energies = self.element_energies()
+        rows = r" \\ ".join(r"\text{" + n.replace("_", r"\_") + "} & " + f"{energies[n] / T:.6g}"
+                             for n in self.power_carriers())
+        return (r"$$\begin{array}{lr}\text{element} & \bar{P}\ [\mathrm{W}] \\ \hline " + rows
+                + r"\end{array}$$")
+
     def _known(self, names: Sequence[str]) -> None:
         """AnalysisError naming the quantities that do not exist (with what is wrong with
         them), and those that do."""
-        known = set(self.trajectory.quantity_names()) | {f"{n}.x" for n in self.model.nodes}
-        bad = [n for n in names if n not in known]
+        known = set(self.trajectory.quantity_names()) | {f"{n}.{w}" for n in self.model.nodes for w in ("x", "a")}
+        bad = [n for n in names if n not in known and self._acceleration_of(n) is None]
         if not bad:
             return
         try:
@@ -66,16 +87,24 @@ class Result:
         shown = ", ".join(listing[:40]) + (", ..." if len(listing) > 40 else "")
         raise AnalysisError(f"{why}; available: {shown}")
 
+    def _acceleration_of(self, name: str) -> str | None:
+        """The node of an acceleration name NODE.a (analyses.accelerations), else None."""
+        from .accelerations import acceleration_node
+        return acceleration_node(name, self.model.node_index)
+
     def series(self, names: Sequence[str] | None = None, times: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Time series {'t': times, name: values}; every quantity when names is None."""
+        """Time series {'t': times, name: values}; every quantity when names is None (a node's
+        acceleration ``NODE.a`` only when named)."""
+        from .accelerations import acceleration_series, split_accelerations
         times = self.times if times is None else np.asarray(times, dtype=float)
         if isinstance(names, str):
             names = [names]
         names = list(names) if names is not None else self.trajectory.quantity_names()
         self._known(names)
-        out = {"t": times}
-        out.update(self.trajectory.series(names, times))
-        return out
+        rest, accel = split_accelerations(names, self.model.node_index)
+        values = self.trajectory.series(rest, times) if rest else {}
+        values.update({n: acceleration_series(self, node, times) for n, node in accel.items()})
+        return {"t": times, **{n: values[n] for n in names}}
 
     def to_pandas(self, names: Sequence[str] | None = None):
         """The time series as a pandas DataFrame indexed by t [s] (needs pandas)."""
@@ -104,15 +133,39 @@ class Result:
             out[macro] = sum(self.window.energy.get(m, 0.0) for m in members)
         return out
 
+    def power_carriers(self) -> list[str]:
+        """The names of ``element_energies`` whose power is not identically zero: its largest
+        |p| at the output points or |energy| above 1e-12 of the largest (ideal gears, screws,
+        machines and clutches, whose p = 0 by construction, are left out)."""
+        energies = self.element_energies()
+        data = self.trajectory.series([f"{n}.power" for n in energies], self.times)
+        peak = {n: float(np.nanmax(np.abs(data[f"{n}.power"]), initial=0.0)) for n in energies}
+        top_p = max(peak.values(), default=0.0)
+        top_e = max((abs(e) for e in energies.values()), default=0.0)
+        return [n for n in energies if peak[n] > 1e-12 * top_p or abs(energies[n]) > 1e-12 * top_e]
+
+    def _moments(self, quantity: str) -> tuple[float, float]:
+        """(mean, mean square) over the window of a linear quantity; an AnalysisError (never a
+        KeyError) for one that is not linear (a power, a stored energy) or does not exist."""
+        self._known([quantity])
+        node = self._acceleration_of(quantity)
+        if node is not None:
+            from .accelerations import acceleration_moments
+            return acceleration_moments(self, node)
+        try:
+            return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity]
+        except KeyError:
+            raise AnalysisError(f"'{quantity}' is not a linear quantity: mean and rms take NODE, NODE.x, NODE.a, "
+                                f"ELEMENT.flow or ELEMENT.across; for a power use mean_power('ELEMENT') or "
+                                f"energy('ELEMENT')") from None
+
     def mean(self, quantity: str) -> float:
         """Exact mean over the window of a linear quantity (NODE, NODE.x, ELEMENT.flow/.across)."""
-        self._known([quantity])
-        return self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][0]
+        return float(self._moments(quantity)[0])
 
     def rms(self, quantity: str) -> float:
         """Exact RMS over the window of a linear quantity."""
-        self._known([quantity])
-        return float(np.sqrt(self.trajectory.window_moments([quantity], self.window.t0, self.window.t1)[quantity][1]))
+        return float(np.sqrt(max(self._moments(quantity)[1], 0.0)))
 
     def switching_instants(self, switch: str) -> list[tuple[float, float]]:
         """(t_off, t_on) pairs: each time `switch` stops conducting and the next time it
@@ -121,7 +174,8 @@ class Result:
         members = [s.name for s in self.model.switches
                    if s.name == switch or s.name.startswith(switch + ".")]
         if not members:
-            raise KeyError(f"no switch '{switch}'")
+            raise AnalysisError(f"no switch '{switch}'; switches: "
+                                f"{', '.join(s.name for s in self.model.switches) or 'none'}")
         conducting = lambda key: any(dict(key)[m] in self.model.element_of[m].conducting_states()  # noqa
                                      for m in members)
         pairs, off_at = [], None
@@ -200,6 +254,7 @@ def simulate(network: Network | Model, t_end: float, *, average_from: float | No
     are averaged over [average_from, t_end] (default: the whole run). `progress(t)` is called
     as the run advances (a progress bar)."""
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
+    model.network.check_parameters()            # a misspelt set_parameter name is an error, not ignored
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     if isinstance(t_end, bool) or not isinstance(t_end, numbers.Real):
@@ -234,6 +289,7 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
     """Periodic orbit under periodic input, found directly (shooting on the exact period map
     over the periodic states); averages over the last of `periods` periods."""
     model = network if isinstance(network, Model) else Model(as_network(network), overrides)
+    model.network.check_parameters()            # a misspelt set_parameter name is an error, not ignored
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 10_000_000:
         raise AnalysisError(f"points must be a whole number from 2 to 10000000, got {points!r}")
     if isinstance(periods, bool) or not isinstance(periods, numbers.Integral) or not 1 <= periods <= 100_000:

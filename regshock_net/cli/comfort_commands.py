@@ -69,11 +69,19 @@ def cmd_comfort(args) -> int:
     static_load = _static_load(args.static_load, args.tyre, model)
     result = run_first_analysis(args, nl, model)
     with fraction_bar(f"{nl.network.name}: comfort") as progress:         # the report after the run
-        report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load, progress)
+        report = comfort_report(result, args.node, args.element, args.tyre, stroke, static_load, progress,
+                                args.axis)
+    from ..analyses.road_statistics import weighted_intervals
+    intervals = weighted_intervals(result, args.node) if report.wk_rms is not None else {}
     if args.json:
-        print(json.dumps(report.to_json(), default=float))
+        doc = report.to_json()
+        doc.update({f"{w.lower()}_rms_ci95": v for w, v in intervals.items()})
+        print(json.dumps(doc, default=float))
     else:
-        print("\n".join(_lines(report)))
+        lines = _lines(report)
+        lines += [f"  {'95 % interval ' + w + ' (road)':<34} [{lo:.6g}, {hi:.6g}] {report.units['accel']}"
+                  for w, (lo, hi) in intervals.items()]
+        print("\n".join(lines))
     return 0
 
 
@@ -147,6 +155,9 @@ def add_comfort_commands(sub) -> None:
                                        "jerk, travel and tyre load")
     add_file_arguments(c)
     c.add_argument("--node", required=True, help="the body node (its acceleration is assessed)")
+    c.add_argument("--axis", choices=["vertical", "horizontal"], default="vertical",
+                   help="the direction the node moves in: the comfort band is given beside Wk for vertical "
+                        "(default), beside Wd for horizontal")
     c.add_argument("--element", help="a two-terminal element whose travel is reported (the suspension)")
     c.add_argument("--tyre", help="an element whose flow is the dynamic load (the tyre spring)")
     c.add_argument("--stroke", help="allowed |travel| of --element from its unstressed position "

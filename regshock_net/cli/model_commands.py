@@ -8,8 +8,8 @@ from __future__ import annotations
 import json
 import math
 
-from .common import (PLOT_SUFFIXES, add_file_arguments, add_mkdir_argument, check_outputs, load, netlist_inputs,
-                     output_path, parse_mode, run_first_analysis, sample_count)
+from .common import (PLOT_SUFFIXES, TABLE_SUFFIXES, add_file_arguments, add_mkdir_argument, add_plot_arguments,
+                     check_outputs, load, netlist_inputs, output_path, parse_mode, run_first_analysis, sample_count)
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -49,44 +49,78 @@ def cmd_check(args) -> int:
                  f"{', ...' if len(states) > LISTED else ''})")
     if nl.analyses:
         lines.append("  analyses: " + ", ".join(a.type for a in nl.analyses))
+    if args.json:
+        print(json.dumps({"model": net.name, "ok": True, "nodes": doms, "elements": types,
+                          "switches": {s.name: list(s.modes()) for s in model.switches},
+                          "mode_combinations": math.prod(len(s.modes()) for s in model.switches),
+                          "initial_mode": dict(key), "states": states,
+                          "analyses": [a.type for a in nl.analyses]}))
+        return 0
     print("\n".join(lines))
     return 0
 
 
 def cmd_simulate(args) -> int:
     from ..sim.model import Model
-    out = output_path(args.out, "--out", args)
+    out = output_path(args.out, "--out", args, TABLE_SUFFIXES)
     plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
     nl = load(args)
     check_outputs(args, [("--out", out), ("--plot", plot)], netlist_inputs(args, nl))
     result = run_first_analysis(args, nl, Model(nl.network), args.points)
+    result.event_rows = args.events
     names = nl.outputs or None
     if out:
-        from ..io.tables import write_csv
-        write_csv(result, out, names)
+        from ..io.tables import write_result
+        write_result(result, out, names)
     if plot:
         from ..io.plotting import plot_series
-        plot_series(result, plot, names)
+        plot_series(result, plot, names, args.dpi, args.all)
+    from ..analyses.road_statistics import road_statistics
+    stats = road_statistics(result)
     if args.json:
-        print(json.dumps(result.to_json(), indent=None, default=float))
+        print(json.dumps(_with_intervals(result.to_json(), stats), indent=None, default=float))
     else:
-        _print_summary(result)
+        _print_summary(result, args.all, stats)
     return 0
+
+
+def _with_intervals(doc: dict, stats) -> dict:
+    """simulate's JSON with a road run's 95 % intervals: ``mean_power_ci95`` beside each
+    element's mean power, ``rms_ci95`` in each node's entry, and ``road`` (analyses.road_statistics)."""
+    if stats is None:
+        return doc
+    for name, entry in doc["elements"].items():
+        if name in stats.mean_power:
+            entry["mean_power_ci95"] = stats.mean_power[name]
+    for node, entry in doc["nodes"].items():
+        if node in stats.rms and entry.get("rms") is not None:
+            entry["rms_ci95"] = stats.rms[node]
+    doc["road"] = stats.to_json()
+    return doc
 
 
 NOISE_FLOOR = 1e-12      # energies below this fraction of the largest print as 0 (the JSON stays exact)
 
 
-def _print_summary(result) -> None:
+def _print_summary(result, every: bool = False, stats=None) -> None:
+    """The run's powers (the elements that carry power; every one with `every`; with a road's
+    `stats`, each mean power +- its 95 % interval's half width), switches and energy balance."""
     w = result.window
     print(f"{result.model.network.name}: {result.analysis}, t_end = {result.t_end:g} s, "
           f"window [{w.t0:g}, {w.t1:g}] s")
-    print(f"  {'element':<28} {'mean power [W]':>16} {'energy [J]':>16}")
+    print(f"  {'element':<28} {'mean power [W]':>16} {'energy [J]':>16}"
+          + (f"  {'95 % interval (road)':>22}" if stats else ""))
     energies = result.element_energies()
     floor = NOISE_FLOOR * max((abs(e) for e in energies.values()), default=0.0)
+    shown = set(energies) if every else set(result.power_carriers())
     for name, e in energies.items():
+        if name not in shown:
+            continue
         e = 0.0 if abs(e) <= floor else e           # rounding noise of an ideal element
-        print(f"  {name:<28} {e / (w.t1 - w.t0):>16.8g} {e:>16.8g}")
+        line = f"  {name:<28} {e / (w.t1 - w.t0):>16.8g} {e:>16.8g}"
+        if stats is not None and name in stats.mean_power:
+            line += f"  {'± ' + format(stats.half_width(name), '.3g'):>22}"
+        print(line)
     if result.model.switches:
         for name, s in result.switch_summary().items():
             print(f"  switch {name}: {s['events']} events, on {100 * s['on_fraction']:.2f} % of the window")
@@ -94,6 +128,11 @@ def _print_summary(result) -> None:
         print(f"  {a.element}: impacts accumulate at t = {a.t_limit:.10g} s (passed at t = {a.t:.10g} s, "
               f"{a.skipped:.3g} J of skipped impacts absorbed); closed from there")
     print(f"  energy balance residual: {result.energy_balance_residual:.3e}")
+    if stats is not None:
+        print(f"  road {stats.source}: {stats.n_frequencies} sines; intervals by {stats.method} over the window "
+              f"(+ the quadrature error |Q_N - Q_N/2| where linear)")
+        for line in stats.advice:
+            print(f"  advice: {line}")
     scale = max((abs(e) for e in result.element_energies().values()), default=0.0)
     if abs(result.initial_jump_energy) > 1e-9 * scale:       # not rounding noise
         print(f"  initial jump energy: {result.initial_jump_energy:.6g} J")
@@ -103,7 +142,7 @@ def cmd_equations(args) -> int:
     from ..analyses.equations import state_equations
     nl = load(args)
     eqs = state_equations(nl.network, parse_mode(args.mode))
-    print(eqs.latex() if args.latex else str(eqs))
+    print(json.dumps(eqs.to_json()) if args.json else eqs.latex() if args.latex else str(eqs))
     return 0
 
 
@@ -111,13 +150,19 @@ def add_model_commands(sub) -> None:
     """Register check, simulate and equations on the `regshock` subparsers."""
     c = sub.add_parser("check", help="validate a netlist and summarise it")
     add_file_arguments(c)
+    c.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     c.set_defaults(func=cmd_check)
     s = sub.add_parser("simulate", help="run the first transient or steady_state analysis")
     add_file_arguments(s)
     s.add_argument("--t-end", help="end time (e.g. 10 or '10 s')")
     s.add_argument("--average-from", help="start of the averaging window")
-    s.add_argument("--out", help="write the time series to this CSV file (.csv)")
-    s.add_argument("--plot", help="write a PNG plot of the time series (.png)")
+    s.add_argument("--out", help="write the time series, with units, as the suffix says: .csv (headers "
+                                 "'name [unit]'), .parquet (units in the field metadata) or .json (a units map)")
+    add_plot_arguments(s, "a plot of the time series")
+    s.add_argument("--events", action="store_true", help="add a row at every switching event to --out and "
+                                                         "--plot (default: the uniform grid of --points)")
+    s.add_argument("--all", action="store_true", help="list (and plot) every element, also those that carry no "
+                                                      "power (ideal gears, screws, clutches)")
     add_mkdir_argument(s)
     s.add_argument("--json", action="store_true", help="print the results as one JSON object")
     s.add_argument("--points", type=sample_count, default=None,
@@ -128,4 +173,5 @@ def add_model_commands(sub) -> None:
     e.add_argument("--mode", help="NAME=state,... (default: the mode a run starts in; switches not "
                                   "named take their first state)")
     e.add_argument("--latex", action="store_true", help="print LaTeX")
+    e.add_argument("--json", action="store_true", help="print the equations as one JSON object (A, B as text)")
     e.set_defaults(func=cmd_equations)

@@ -103,6 +103,7 @@ class Network:
         self.initial: dict[str, float] = {}            # element -> initial store value
         self._flat_cache: dict[tuple, tuple[list[Element], dict[str, list[str]]]] = {}
         self.cache = NetworkCache()                    # what its Models share (core.cache)
+        self._checked: set[sp.Symbol] = set()          # set_parameter names an element must read
         for k, v in (parameters or {}).items():
             self.set_parameter(k, v)
 
@@ -133,9 +134,37 @@ class Network:
         return (f"<Network '{self.name}': {len(nodes)} nodes ({short(list(nodes))}), "
                 f"{len(names)} elements ({short(names)})>")
 
-    def set_parameter(self, name: str | sp.Symbol, value: float) -> None:
-        """Bind a parameter symbol to a finite number."""
+    def _rows(self) -> list[tuple[str, str, str, str]]:
+        """(name, type, nodes, values) of each element as added, for the notebook views."""
+        return [(e.name, e.type_name, ", ".join(e.nodes), ", ".join(f"{k} = {v}" for k, v in e.values.items()))
+                for e in self.elements.values()]
+
+    def _repr_html_(self) -> str:
+        """A table of the elements (notebooks)."""
+        import html
+        cells = "".join(f"<tr><td>{html.escape(n)}</td><td>{html.escape(t)}</td><td>{html.escape(nodes)}</td>"
+                        f"<td>{html.escape(vals)}</td></tr>" for n, t, nodes, vals in self._rows())
+        return (f"<p>Network <b>{html.escape(self.name)}</b></p><table><tr><th>element</th><th>type</th>"
+                f"<th>nodes</th><th>values</th></tr>{cells}</table>")
+
+    def _repr_latex_(self) -> str:
+        """The elements as a LaTeX array (notebooks): names as text, values as symbols."""
+        def text(t: str) -> str:
+            return r"\text{" + t.replace("_", r"\_") + "}"
+        rows = [" & ".join([text(n), text(t), text(nodes),
+                            ", ".join(f"{k} = {sp.latex(v)}" for k, v in self.elements[n].values.items())])
+                for n, t, nodes, _ in self._rows()]
+        head = " & ".join(text(h) for h in ("element", "type", "nodes", "values"))
+        return r"$$\begin{array}{llll}" + head + r" \\ \hline " + r" \\ ".join(rows) + r"\end{array}$$"
+
+    def set_parameter(self, name: str | sp.Symbol, value: float, *, checked: bool = True) -> None:
+        """Bind a parameter symbol to a finite number. A `checked` name (every call but the
+        netlist reader's, whose parameters may feed waveforms and times alone) must be read by
+        some element value or waveform once the network is analysed (``check_parameters``, which
+        simulate and steady_state call): it may be bound before the element that reads it is added."""
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
+        if checked and sym not in self.parameters:
+            self.__dict__.setdefault("_checked", set()).add(sym)
         try:
             number = float(value)
         except (TypeError, ValueError):
@@ -144,6 +173,27 @@ class Network:
             raise ParameterError(f"parameter {sym}: {number} is not a finite number")
         self.parameters[sym] = number
         self._flat_cache.clear()
+
+    def check_parameters(self) -> None:
+        """ParameterError naming a parameter bound by ``set_parameter`` that no element value
+        or waveform reads (a misspelt name, silently unused otherwise)."""
+        checked = self.__dict__.get("_checked")
+        if not checked:
+            return
+        known = self.parameter_symbols()
+        unused = sorted(str(s) for s in checked - known)
+        if unused:
+            raise ParameterError(f"no parameter '{unused[0]}' in network '{self.name}'; parameters: "
+                                 f"{', '.join(sorted(map(str, known))) or 'none'}")
+
+    def parameter_symbols(self) -> set[sp.Symbol]:
+        """The symbols the elements' values and waveforms read (the network's parameters)."""
+        found: set[sp.Symbol] = set()
+        for el in self.flat_elements():
+            fields = list(el.values.values()) + (list(vars(el.waveform).values()) if el.waveform is not None else [])
+            for v in fields:
+                found |= {s for s in getattr(v, "free_symbols", ()) if isinstance(s, sp.Symbol)}
+        return found
 
     def set_initial(self, element: str, value: float) -> None:
         """Initial value of an independent store: across of an inerter/mass/inertia/capacitor,
