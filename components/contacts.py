@@ -140,6 +140,7 @@ _E = Param("restitution", "1", "nonnegative", doc="Newton's coefficient of resti
 class Contact(Switch):
     """A registered contact type: elastic (k, optional c) or rigid (restitution), chosen by the
     parameters given; ``params`` lists both kinds' for the readers, each variant its own."""
+    terminals = ("a", "b")
     variants: tuple[type[Switch], ...] | None = None      # (elastic, rigid); None on the variants
 
     def __new__(cls, *args: Any, **values: Any):
