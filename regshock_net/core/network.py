@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Hashable, Iterable, Mapping, Sequence
+from typing import Callable, Hashable, Iterable, Mapping, Sequence
 
 import sympy as sp
 
@@ -101,6 +101,9 @@ class Network:
         self.elements: dict[str, Element] = {}        # as added (macros unexpanded)
         self.parameters: dict[sp.Symbol, float] = {}   # user parameter symbol -> value
         self.initial: dict[str, float] = {}            # element -> initial store value
+        # derived parameters (a tyre's static load under gravity): each maps the user values to
+        # the values of symbols that no user sets (``analyses.static_load.use_gravity``)
+        self.derived: list[Callable[[Mapping[sp.Symbol, float]], Mapping[sp.Symbol, float]]] = []
         self._flat_cache: dict[tuple, tuple[list[Element], dict[str, list[str]]]] = {}
         self.cache = NetworkCache()                    # what its Models share (core.cache)
         for k, v in (parameters or {}).items():
@@ -224,10 +227,12 @@ class Network:
 
     # --- parameters -------------------------------------------------------------------------
     def environment(self, overrides: Mapping[str, float] | None = None) -> dict[sp.Symbol, float]:
-        """User parameter values, with overrides, resolved if parameters refer to each other."""
+        """User parameter values, with overrides, then the derived parameters computed from them."""
         env = dict(self.parameters)
         for k, v in (overrides or {}).items():
             env[sp.Symbol(k)] = float(v)
+        for derive in self.derived:
+            env.update(derive(dict(env)))
         return env
 
     def element_values(self, env: Mapping[sp.Symbol, float]) -> dict[sp.Symbol, float]:

@@ -25,6 +25,7 @@ from ..core.quantities import resolve_quantity
 from ..core.units import (angle_units, check_expression_dimension, expression_dimension, format_dimension,
                           parse_quantity, quantity_dimension)
 from ..symbolic.reduction import check_network
+from .gravity_reader import apply_gravity, prepare_gravity
 from .netlist_checks import check_parameter_names, check_size, check_subcircuits
 from .netlist_context import Context, line_of, resolve_file, with_line
 from .road_reader import apply_road, prepare_road
@@ -33,7 +34,7 @@ from .yaml_reader import load_yaml, load_yaml_file
 
 RESERVED = {"pi", "e", "s", "t", "sqrt", "sin", "cos", "tan", "exp", "log", "abs", GROUND}
 TOP_KEYS = {"regshock", "name", "description", "parameters", "elements", "initial", "analyses",
-            "subcircuits", "include", "outputs", "road"}
+            "subcircuits", "include", "outputs", "road", "gravity"}
 ANALYSIS_TYPES = {"transient", "steady_state"}
 
 
@@ -109,6 +110,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], al
     if not isinstance(elements, list) or not elements:
         raise ctx.error(NetlistError, "'elements:' must be a non-empty list of elements", data, "elements")
     check_size(ctx, elements, data)
+    gravity, elements = prepare_gravity(ctx, data, elements)
     road, elements = prepare_road(ctx, data, elements)
     for item in elements:
         el = build_element(ctx, item, scope="")
@@ -120,6 +122,7 @@ def build_netlist(data: Any, path: str, overrides: Mapping[str, float | str], al
     analyses = [_read_analysis(ctx, a) for a in _as_list(ctx, data.get("analyses") or [], "analyses", data)]
     outputs = [str(o) for o in _as_list(ctx, data.get("outputs") or [], "outputs", data)]
     _check_outputs(ctx, net, outputs, data)
+    apply_gravity(ctx, gravity, net)
     check_values(net, path)
     apply_road(ctx, road, net)
     return Netlist(net, analyses, outputs, path, dict(ctx.values), frozenset(ctx.values) - ctx.read,
@@ -137,19 +140,15 @@ def check_values(net: Network, path: str, overrides: Mapping[str, float] | None 
 
 
 def _elementline_of(net: Network, name: str | None) -> int | None:
-    if not name:
-        return None
-    top = name.split(".")[0]
-    for el in [*net.elements.values()]:
-        if el.name == name or el.name == top:
-            return el.line
-    return None
+    """The netlist line of an element, or of the top-level macro that holds it."""
+    top = (name or "").split(".")[0]
+    return next((el.line for el in net.elements.values() if name and el.name in (name, top)), None)
 
 
 def _as_list(ctx: Context, value: Any, key: str, parent: Any) -> list:
-    if isinstance(value, list):
-        return value
-    raise ctx.error(NetlistError, f"'{key}:' must be a list", parent, key)
+    if not isinstance(value, list):
+        raise ctx.error(NetlistError, f"'{key}:' must be a list", parent, key)
+    return value
 
 
 def _read_parameters(ctx: Context, params: Any, parent: Any) -> None:
