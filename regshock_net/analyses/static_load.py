@@ -156,6 +156,8 @@ def _solve(M: np.ndarray, rhs: np.ndarray, masses: Mapping[str, float]) -> np.nd
     rows, cols = _scales(M)
     A, r = M / rows[:, None] / cols[None, :], rhs / rows
     y, *_ = scipy.linalg.lstsq(A, r, cond=1e-12)
+    for _ in range(2):                          # iterative refinement: the loads to rounding
+        y = y + scipy.linalg.lstsq(A, r - A @ y, cond=1e-12)[0]
     if np.linalg.norm(A @ y - r) > 1e-9 * max(np.linalg.norm(r), 1e-300):
         raise AnalysisError(f"no static equilibrium under gravity: a weight (masses on "
                             f"{', '.join(sorted(masses))}) is not carried to ground by springs, tyres or sources; "
