@@ -16,7 +16,8 @@ parameters:
   m_b: 480 kg          # body: two quarter-car sprung masses (Table 6-1, 240 kg each)
   a: 1.2 m             # centre of mass to front axle (assumed)
   b: 1.5 m             # centre of mass to rear axle (assumed)
-  I_p: m_b*a*b         # pitch inertia, dynamic index I_p / (m_b a b) = 1 (assumed)
+  DI: 1.0              # dynamic index I_p / (m_b a b): 1 decouples the axles (assumed)
+  I_p: DI*m_b*a*b      # pitch inertia
   m_us: 36 kg
   k_s: 16 kN/m
   k_t: 160 kN/m
