@@ -107,6 +107,7 @@ def _with_inputs(net: Network, rec: Record, inputs: Mapping[str, str], harmonics
         return net
     out = Network(net.name, {str(k): v for k, v in net.parameters.items()})
     out.initial = dict(net.initial)
+    out.derived = list(net.derived)          # the static loads of gravity: (same elements)
     for el in net.elements.values():
         if el.name in inputs:
             if not el.has_waveform:

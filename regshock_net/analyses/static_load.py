@@ -200,34 +200,41 @@ def preload_symbol(element: str) -> sp.Symbol:
     return sp.Symbol(f"{element}.static_load")
 
 
+class GravityLoads:
+    """The derived parameters of ``use_gravity``: for a set of parameter values, the static load
+    of each named contact under `gravity` (a picklable callable, remembered per value set)."""
+
+    def __init__(self, network: Network, gravity: float, elements: Sequence[str]):
+        self.network, self.gravity, self.names = network, float(gravity), tuple(elements)
+        self.symbols = {name: preload_symbol(name) for name in self.names}
+        self._memo: dict[tuple, dict[sp.Symbol, float]] = {}
+
+    def __call__(self, env: Mapping[sp.Symbol, float]) -> dict[sp.Symbol, float]:
+        own = set(self.symbols.values())
+        base = {k: v for k, v in env.items() if k not in own}
+        key = tuple(sorted((str(k), float(v)) for k, v in base.items()))
+        if key not in self._memo:
+            eq = static_equilibrium(self.network, self.gravity, base, {n: ("preload",) for n in self.names})
+            loads = {name: eq.load(name) for name in self.names}
+            for name, load in loads.items():
+                if not load > 0:
+                    raise ParameterError(f"static load {load:.6g} N under gravity is not positive (the weights "
+                                         f"lift this wheel); give its 'preload' or move the masses", element=name)
+            if len(self._memo) > 256:
+                self._memo.clear()
+            self._memo[key] = {self.symbols[name]: load for name, load in loads.items()}
+        return self._memo[key]
+
+
 def use_gravity(network: Network, gravity: float, elements: Sequence[str]) -> None:
     """Give each named contact (a ``tyre_contact``) the static load it carries under `gravity`
     [m/s^2] as its preload: a derived parameter, recomputed for every set of parameter values
     (a sweep of a mass moves it). ParameterError, naming the element, for a load <= 0."""
     if not gravity > 0:
         raise ParameterError(f"gravity must be > 0 [m/s^2], got {gravity:g}")
-    names = list(elements)
-    if not names:
+    if not elements:
         return
-    symbols = {name: preload_symbol(name) for name in names}
-    for name in names:
-        network.elements[name].values["preload"] = symbols[name]
-    derived = {name: ("preload",) for name in names}
-    memo: dict[tuple, dict] = {}
-
-    def derive(env: Mapping[sp.Symbol, float]) -> dict[sp.Symbol, float]:
-        base = {k: v for k, v in env.items() if k not in symbols.values()}
-        key = tuple(sorted((str(k), float(v)) for k, v in base.items()))
-        if key not in memo:
-            eq = static_equilibrium(network, gravity, base, derived)
-            loads = {name: eq.load(name) for name in names}
-            for name, load in loads.items():
-                if not load > 0:
-                    raise ParameterError(f"static load {load:.6g} N under gravity is not positive (the weights "
-                                         f"lift this wheel); give its 'preload' or move the masses", element=name)
-            if len(memo) > 256:
-                memo.clear()
-            memo[key] = {symbols[name]: load for name, load in loads.items()}
-        return memo[key]
-
-    network.derived.append(derive)
+    loads = GravityLoads(network, gravity, elements)
+    for name, symbol in loads.symbols.items():
+        network.elements[name].values["preload"] = symbol
+    network.derived.append(loads)

@@ -168,3 +168,4 @@ def test_a_tyre_without_preload_is_named():
         loads_netlist(QUARTER.replace("gravity: 9.81 m/s^2\n", "") % "")
     assert err.value.element == "tyre"
     assert sp.Symbol("tyre.static_load") == preload_symbol("tyre")
+
