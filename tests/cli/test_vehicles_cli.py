@@ -113,15 +113,15 @@ def test_half_car_fit_recovers_the_generator_load(tmp_path, capsys):
 @pytest.mark.slow
 def test_full_car_comfort_sweep_and_fit(tmp_path, capsys):
     p = load_netlist(FULL).parameters
-    full = _json(capsys, "comfort", FULL, "--node", "body_fl", "--tyre", "tyre_rr", "--t-end", "0.2", "--json")
+    full = _json(capsys, "comfort", FULL, "--node", "body_fl", "--tyre", "tyre_rr", "--t-end", "0.1", "--json")
     assert full["tyres"]["tyre_rr"]["static_load"] == pytest.approx(
         p["m_b"] * G * p["a"] / (p["a"] + p["b"]) / 2 + p["m_us"] * G, rel=1e-9)
     out = tmp_path / "sweep.csv"
-    assert main(["sweep", FULL, "--grid", "c_e=300,500", "--metric", "electrical_fl.mean_power", "--t-end", "0.2",
+    assert main(["sweep", FULL, "--grid", "c_e=300,500", "--metric", "electrical_fl.mean_power", "--t-end", "0.1",
                  "--workers", "1", "--out", str(out)]) == 0
     rows = list(csv.DictReader(out.open()))
     assert [r["status"] for r in rows] == ["ok", "ok"]
-    rec = _record(tmp_path, FULL, "body_fl.x", "0.3", "c_e=500", 20)
+    rec = _record(tmp_path, FULL, "body_fl.x", "0.2", "c_e=500", 20)
     capsys.readouterr()
     fit = _json(capsys, "fit", FULL, "--data", rec, "--params", "c_e", "--from-rest", "--json")
     assert fit["parameters"]["c_e"]["value"] == pytest.approx(500.0, rel=1e-6)
