@@ -31,17 +31,12 @@ constant pull (gravity) it is exact.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..core.elements import GROUND
 from ..core.laws import stored
 from .mode_selection import ZERO, with_rests
 from .model import ModeKey
-
-if TYPE_CHECKING:
-    from .switching import SwitchingLogic
 
 ACCUMULATION_TAIL = 1e-9      # relative remaining time [s / max(1, t)] under which impacts are passed through
 ACCUMULATION_HEIGHT = 1e-13   # relative height of the next rebound under which they are passed through
