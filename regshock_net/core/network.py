@@ -167,7 +167,7 @@ class Network:
         simulate and steady_state call): it may be bound before the element that reads it is added."""
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
         if checked and sym not in self.parameters:
-            self.__dict__.setdefault("_checked", set()).add(sym)
+            self._checked = getattr(self, "_checked", set()) | {sym}
         try:
             number = float(value)
         except (TypeError, ValueError):
@@ -180,7 +180,7 @@ class Network:
     def check_parameters(self) -> None:
         """ParameterError naming a parameter bound by ``set_parameter`` that no element value
         or waveform reads (a misspelt name, silently unused otherwise)."""
-        checked = self.__dict__.get("_checked")
+        checked = getattr(self, "_checked", None)
         if not checked:
             return
         known = self.parameter_symbols()

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import regshock_net as rn
-from helpers import MODELS
+from helpers import MODELS, csv_rows
 from regshock_net.cli import main
 from regshock_net.io.netlist import load_netlist, loads_netlist
 
@@ -85,7 +85,7 @@ def test_half_car_sweep_moves_the_static_loads(tmp_path, capsys):
     assert main(["sweep", HALF, "--grid", "m_b=400,500", "--metric", "electrical_f.mean_power", "--t-end", "0.3",
                  "--workers", "1", "--out", str(out)]) == 0
     capsys.readouterr()
-    rows = list(csv.DictReader(out.open()))
+    rows = csv_rows(out.read_text())
     assert [r["status"] for r in rows] == ["ok", "ok"]
     assert float(rows[0]["electrical_f.mean_power"]) != float(rows[1]["electrical_f.mean_power"])
 
@@ -94,7 +94,8 @@ def _record(tmp_path, netlist: str, column: str, t_end: str, setting: str, step:
     full = tmp_path / "run.csv"
     assert main(["simulate", netlist, "--t-end", t_end, "--set", setting, "--out", str(full)]) == 0
     rows = list(csv.reader(full.open()))
-    keep = [rows[0].index("t"), rows[0].index(column)]
+    names = [h.split(" [")[0] for h in rows[0]]          # headers read 'name [unit]'
+    keep = [names.index("t"), names.index(column)]
     rec = tmp_path / "record.csv"
     with rec.open("w", newline="") as fh:
         csv.writer(fh).writerows([r[i] for i in keep] for r in [rows[0], *rows[1::step]])
@@ -119,7 +120,7 @@ def test_full_car_comfort_sweep_and_fit(tmp_path, capsys):
     out = tmp_path / "sweep.csv"
     assert main(["sweep", FULL, "--grid", "c_e=300,500", "--metric", "electrical_fl.mean_power", "--t-end", "0.1",
                  "--workers", "1", "--out", str(out)]) == 0
-    rows = list(csv.DictReader(out.open()))
+    rows = csv_rows(out.read_text())
     assert [r["status"] for r in rows] == ["ok", "ok"]
     rec = _record(tmp_path, FULL, "body_fl.x", "0.2", "c_e=500", 20)
     capsys.readouterr()

@@ -251,22 +251,10 @@ def test_random_contact_networks_are_never_refused_and_balance_their_energy(d):
 
 # --- a case the random networks found (issue 21): kept as a strict xfail for the engine's owner ---
 
-REFUSED_RELEASE = ("engine bug, found by the random contact networks: a damped end_stop [n0, ground] (gap 0.5 m, "
-                   "k 1e5 N/m, c = sqrt(1000) N s/m) on a 0.1229 kg mass held by a spring (sqrt(1000) N/m) and a "
-                   "damper (1 N s/m) to ground, driven through a 1e3 N/m spring by a 1 m, 1 Hz displacement: the "
-                   "stop closes at t = 0.09383 s and, at its release t = 0.0971732 s (force k p + c p' reaches "
-                   "zero, closed -> released), simulate raises SimulationError 'the state is no longer finite' "
-                   "(the event state z_e is not finite, sim/trajectory.py run). c = 31.6, 10, 50 or 100 runs; "
-                   "c = 20 fails the same way; without the damper to ground it runs. A backlash in its "
-                   "place fails the same way. Cause: the closed mode's core (five zero eigenvalues) gets an "
-                   "eigenbasis from np.linalg.eig whose V is singular to rounding (cond 2e17); np.linalg.inv(V) "
-                   "returns non-finite entries without raising, and in sim/propagator.py eigen_decomposition "
-                   "the test 'norm_v * norm(Vinv, 1) > max_cond' is False for NaN, so the basis is kept and "
-                   "core_expm is NaN (a finite check, or 'not (... <= max_cond)', sends it to expm)")
-
-
-@pytest.mark.xfail(strict=True, raises=SimulationError, reason=REFUSED_RELEASE)
 def test_a_damped_stop_that_releases_is_not_refused():
+    """Found by the random networks below: at the release the closed mode's core (five zero
+    eigenvalues) had an eigenbasis singular to rounding whose inverse came back NaN without an
+    error, and the condition test let it pass (sim/propagator.py now refuses a non-finite one)."""
     c = math.sqrt(1000.0)
     net = rn.Network("refused-release")
     net.add(Mass("m0", ["n0"], m=0.12290718611381553), Spring("k1", ["n0", "ground"], k=c),

@@ -35,9 +35,16 @@ APERIODIC_WINDOW = 0.2     # s: the run of a netlist whose inputs do not repeat
 LINE = re.compile(r"^(\S+)\.mean_power = (\S+)$", re.M)
 
 
+CONTACTS = ("end_stop", "rotational_end_stop", "backlash", "rotational_backlash", "tyre_contact")
+
+
 def shipped_netlists() -> list:
-    """models/*.yaml that are netlists (the design specs and the catalogue are not)."""
-    return sorted(p for p in MODELS.glob("*.yaml") if "elements" in (yaml.safe_load(p.read_text()) or {}))
+    """models/*.yaml that are netlists (the design specs and the catalogue are not) and that
+    SPICE can express: the vehicles' contacts read displacements, which a SPICE element cannot
+    (the refusal by name is tested below)."""
+    docs = {p: yaml.safe_load(p.read_text()) or {} for p in MODELS.glob("*.yaml")}
+    return sorted(p for p, d in docs.items() if "elements" in d
+                  and not any(str(e.get("type")) in CONTACTS for e in d["elements"] if isinstance(e, dict)))
 
 
 def corpus() -> list:
