@@ -33,6 +33,7 @@ import sympy as sp
 
 from ..core.elements import GROUND, TRANSLATIONAL, Branch, Kind
 from ..core.errors import AnalysisError, ParameterError
+from ..core.expressions import as_sympy
 from ..core.network import Network, as_network
 
 STANDARD_GRAVITY = 9.80665      # [m/s^2]
@@ -70,7 +71,7 @@ def _static_branches(network: Network, env: Mapping[sp.Symbol, float], derived: 
         mode = el.rest_state() if el.switching else None
         branches, coups = el.branches(mode, numeric)
         for b in branches:
-            coef = float(sp.sympify(b.coef).xreplace(syms)) if b.coef is not None else None
+            coef = float(as_sympy(b.coef).xreplace(syms)) if b.coef is not None else None
             if b.kind is Kind.FLOW_STORE:
                 springs.append((b, 1.0 / coef))
             elif b.kind is Kind.ACROSS_SOURCE and not el.switching:
@@ -81,7 +82,7 @@ def _static_branches(network: Network, env: Mapping[sp.Symbol, float], derived: 
                     masses[node] = masses.get(node, 0.0) + coef
         ports = {b.name: b for b in branches}
         for c in coups:
-            ratio = float(sp.sympify(c.ratio).xreplace(syms))
+            ratio = float(as_sympy(c.ratio).xreplace(syms))
             couplings.append((ports[c.port1], ports[c.port2], ratio))
     return springs, holds, couplings, masses
 

@@ -57,11 +57,11 @@ class Accumulation:
 class ImpactLog:
     """A run's impacts: (t, element, energy [J] the element takes in the impulse, its role:
     "absorbed" by a contact, "source" for an across source, "stored" a store's change), the
-    accumulations passed through, and per contact its current bounce sequence (count of
-    impacts, largest rebound height [m or rad])."""
+    accumulations passed through, and per contact the largest rebound height [m or rad] of its
+    current bounce sequence."""
     energies: list[tuple[float, str, float, str]] = field(default_factory=list)
     accumulations: list[Accumulation] = field(default_factory=list)
-    bounces: dict[str, tuple[int, float]] = field(default_factory=dict)
+    bounces: dict[str, float] = field(default_factory=dict)
 
 
 def closing_contacts(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, boundary: set[str]
@@ -199,8 +199,8 @@ def _accumulation(logic, log: ImpactLog, name: str, e: float, key: ModeKey, z: n
         log.bounces.pop(name, None)
         return None
     height = rate * rate / (2 * -pull)
-    count, largest = log.bounces.get(name, (0, 0.0))
-    log.bounces[name] = (count + 1, max(largest, height))
+    largest = log.bounces.get(name, 0.0)
+    log.bounces[name] = max(largest, height)
     nodes = [model.node_index[n] for n in el.nodes if n != GROUND]
     scale = max([largest, height, el.level_value(model.numeric_params[name])] + [abs(q[i]) for i in nodes])
     tail = 2 * rate / (-pull) / (1 - e) if e < 1 else float("inf")

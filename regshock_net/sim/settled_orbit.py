@@ -44,14 +44,13 @@ def settled_orbit(model: Model, T: float, periods: int, max_residual: float) -> 
         settled *= 2
 
 
-def _state(traj: Trajectory, t: float) -> np.ndarray:
-    """Stores and node displacements at time t."""
+def _state(traj: Trajectory, t: float, weights: np.ndarray) -> np.ndarray:
+    """Stores (times `weights`) and node displacements at time t."""
     seg = next(s for s in reversed(traj.segments) if s.t0 <= t)
     aug = traj.model.augmented(seg.key)
     z = aug.propagate(t - seg.t0, seg.z0) if t > seg.t0 else seg.z0
     stores = traj.model.store_values(seg.key, z)
-    weights = [np.sqrt(abs(traj.model.coef(b.coef))) for bs in traj.model.store_branches.values() for b in bs]
-    s = np.array([stores.get(n, 0.0) for n in traj.model.store_names]) * np.array(weights)
+    s = np.array([stores.get(n, 0.0) for n in traj.model.store_names]) * weights
     return np.concatenate([s, z[aug.qs]])
 
 
@@ -59,7 +58,8 @@ def _change(model: Model, traj: Trajectory, t0: float, t1: float) -> float:
     """|state(t1) - state(t0)| relative to the largest state over [t0, t1] (16 samples), stores
     weighted by sqrt(|C|) and displacements apart (each part judged by its own size)."""
     n = len(model.store_names)
-    samples = [_state(traj, t) for t in np.linspace(t0, t1, 17)]
+    weights = np.array([np.sqrt(abs(model.coef(b.coef))) for bs in model.store_branches.values() for b in bs])
+    samples = [_state(traj, t, weights) for t in np.linspace(t0, t1, 17)]
     a, b = samples[0], samples[-1]
     out = 0.0
     for part in (slice(0, n), slice(n, None)):

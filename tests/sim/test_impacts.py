@@ -142,28 +142,36 @@ def _rebounds(walls: list[tuple[float, int]], e: float, t_end: float):
         times.append(t)
 
 
-def test_the_impact_oscillator_against_solve_ivp():
-    e, gap, t_end = 0.6, 0.3, 5.0
-    r = rn.simulate(_oscillator(EndStop("stop", ["x", "ground"], gap=gap, restitution=e)), t_end=t_end)
-    times, absorbed, y = _rebounds([(gap, 1)], e, t_end)
-    mine = [ev.t for ev in r.events if ev.element == "stop"]
-    assert len(times) >= 6 and np.allclose(mine, times, rtol=0, atol=1e-8)
+@pytest.mark.parametrize("contact, walls, e, least", [
+    (EndStop("stop", ["x", "ground"], gap=0.3, restitution=0.6), [(0.3, 1)], 0.6, 6),           # impact oscillator
+    (Backlash("play", ["x", "ground"], play=0.5, restitution=0.7), [(0.25, 1), (-0.25, -1)], 0.7, 10),  # rattle
+], ids=["impact_oscillator", "rigid_backlash_rattle"])
+def test_rebounds_against_solve_ivp(contact, walls, e, least):
+    t_end = 5.0
+    r = rn.simulate(_oscillator(contact), t_end=t_end)
+    times, absorbed, y = _rebounds(walls, e, t_end)
+    mine = [ev.t for ev in r.events if ev.element == contact.name]
+    assert len(times) >= least and np.allclose(mine, times, rtol=0, atol=1e-8)
     s = r.series(["x.x", "x"], times=np.array([t_end]))
     assert s["x.x"][0] == pytest.approx(y[0], abs=1e-8) and s["x"][0] == pytest.approx(y[1], abs=1e-7)
-    assert r.element_energies()["stop"] == pytest.approx(absorbed, rel=1e-8)
+    assert r.element_energies()[contact.name] == pytest.approx(absorbed, rel=1e-8)
     assert r.energy_balance_residual < 1e-9
 
 
-def test_rigid_backlash_rattles_as_the_reference():
-    e, play, t_end = 0.7, 0.5, 5.0
-    r = rn.simulate(_oscillator(Backlash("play", ["x", "ground"], play=play, restitution=e)), t_end=t_end)
-    times, absorbed, y = _rebounds([(play / 2, 1), (-play / 2, -1)], e, t_end)
-    mine = [ev.t for ev in r.events if ev.element == "play"]
-    assert len(times) >= 10 and np.allclose(mine, times, rtol=0, atol=1e-8)
-    s = r.series(["x.x", "x"], times=np.array([t_end]))
-    assert s["x.x"][0] == pytest.approx(y[0], abs=1e-8) and s["x"][0] == pytest.approx(y[1], abs=1e-7)
-    assert r.element_energies()["play"] == pytest.approx(absorbed, rel=1e-8)
-    assert r.energy_balance_residual < 1e-9
+def test_a_plastic_backlash_released_at_zero_force_is_not_taken_for_chattering():
+    """Found by the random networks: released at zero force at its wall, the guard starts below
+    zero by rounding (-4e-19 m), rises, then falls back later; event location reported a
+    crossing at once, 20 times (a Zeno error). The run now goes on and balances."""
+    net = rn.Network()
+    net.add(Mass("m1", ["x1"], m=6.793821562141942), Spring("k1", ["x1", "ground"], k=8231.220519599487),
+            Damper("c1", ["x1", "ground"], c=1.1), Mass("m2", ["x2"], m=6.817792497238899),
+            Spring("k2", ["x2", "x1"], k=1870.2918370787631), Mass("m3", ["x3"], m=8.35878507625024),
+            Spring("k3", ["x3", "x2"], k=5189.52730809728),
+            ForceSource("f", ["x3", "ground"], waveform=rn.Sine(18.27640487914063, 0.2)),
+            Backlash("s0", ["x1", "ground"], play=0.001, restitution=0.0))
+    r = rn.simulate(net, t_end=2.0)
+    assert any(ev.t > 0.2538 for ev in r.events if ev.element == "s0")      # past the old refusal
+    assert r.energy_balance_residual < 1e-12
 
 
 def test_a_plastic_stop_holds_while_it_pushes_and_opens_at_zero_force():
