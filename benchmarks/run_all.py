@@ -26,6 +26,9 @@ Measured here (each the best of a few runs in this process unless noted):
   road walk      bench_road_sines.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines
                  against the bracketing walk before issue 22 (same process); time(K = 400) /
                  time(K = 100)                                                    target <= 2
+  road / scipy   bench_road_scipy.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines against
+                 a hand-written scipy DOP853 event loop (rtol 1e-10) of its own mode equations
+                                                     targets >= 20x at K = 100, >= 10x at K = 400
   comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
                  against regshock simulate of it (whole processes), and in one process
                  simulate + comfort_report against simulate                      target <= 2x
@@ -185,6 +188,21 @@ def road_sines(quick):
         f"vs before: event instants {dt} s, P_e {dp}")
 
 
+def road_scipy(quick):
+    """bench_road_scipy.py: the 2-DOF MMR car on its road against an independent scipy event loop,
+    scipy time / regshock time per K."""
+    out = subprocess.run([sys.executable, str(HERE / "bench_road_scipy.py")] + (["--quick"] if quick else []),
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    targets = {100: 20.0, 400: 10.0}
+    for line in out[1:-1]:
+        k, events, _, ms_rs, ms_sp, ratio, dt, dp = line.split()
+        target = targets.get(int(k))
+        speed = float(ratio.rstrip("x"))
+        row(f"road car K = {k}: scipy / regshock", f"{ratio} ({float(ms_rs):.2f} ms/ev)",
+            f">= {target:g}x" if target else "-", target is None or speed >= target,
+            f"{events} events, event instants {dt} s, P_e {dp}")
+
+
 def comfort(quick):
     """bench_comfort.py: `regshock comfort` of the 2-DOF MMR car (100-sine road) against `regshock
     simulate` of it, whole processes in turn; in one process, simulate + comfort_report / simulate."""
@@ -273,6 +291,7 @@ def main() -> int:
     cli_ngspice(repeats)
     many_sines(args.quick)
     road_sines(args.quick)
+    road_scipy(args.quick)
     comfort(args.quick)
     records(args.quick)
     sweep_grid(args.quick)

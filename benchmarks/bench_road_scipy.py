@@ -1,0 +1,243 @@
+"""The random-road car against an independent scipy event loop (issue 22, item 1): the 2-DOF MMR
+car (models/quarter_car_2dof_mmr.yaml) on its ISO 8608 road with K = 10 ... 400 sines, from
+rest, regshock_net warm (modes reduced) against a hand-written solve_ivp event loop, taken in
+turn in one process; each time the best of `--repeats`.
+
+The reference writes its own mode equations (below) and shares nothing with regshock_net but
+the road's sines (amplitude, omega, phase, read off the netlist's road waveform). States
+y = [x_us, x_s, v_us, v_s, w_g, E]: positions from their rest values, v_rel = v_s - v_us (the
+screw's lead is 2 pi m, so the rectifier's input turns at v_rel rad/s), E the load's energy,
+dE/dt = c_e w_g^2. Road displacement x_r(t) - x_r(0) = sum a_k (sin(w_k t + p_k) - sin p_k).
+
+  engaged (s = +1 forward clutch, -1 backward): w_g = s v_rel; the generator is rigid with the
+    input, so between body and wheel act k_s, c = c_m + c_e and the inerter b = b_1 + b_2:
+        m_us a_us = F_t + F,  m_s a_s = -F,  F = k_s (x_s - x_us) + c v_rel + b (a_s - a_us)
+    F_t = k_t (x_r - x_us); clutch torque T = s (b_2 a_rel + c_e v_rel) >= 0, off when T -> 0
+  overrunning: as above with c = c_m, b = b_1; b_2 w_g' = -c_e w_g; slips w_g - v_rel >= 0 and
+    w_g + v_rel >= 0, the clutch of the slip that reaches 0 engages (speeds equal there)
+
+DOP853 at rtol 1e-10 (atol 1e-10 of each state's scale), terminal events, the state set onto
+the engaged constraint at each engagement. Printed per K: events (both), ms/event, scipy time /
+regshock time, the largest event-instant difference and the mean electrical power's relative
+difference over [t_end / 2, t_end].
+
+    python benchmarks/bench_road_scipy.py [--sines 10,100,200,400] [--t-end 5] [--repeats 2]
+"""
+from __future__ import annotations
+
+import os
+
+for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+from scipy.optimize import brentq  # noqa: E402
+
+import regshock_net as rn  # noqa: E402
+
+MODEL = Path(__file__).resolve().parent.parent / "models" / "quarter_car_2dof_mmr.yaml"
+CAR = {"m_s": 240.0, "m_us": 36.0, "k_s": 16e3, "k_t": 160e3, "c_m": 750.0, "c_e": 400.0,
+       "b_1": 60.0, "b_2": 70.0}           # the netlist's parameters (lead 2 pi m: b_2, c_e as given)
+RTOL = 1e-10
+SUBSTEPS = 8        # points per DOP853 step at which the dense interpolant is checked for a dip
+DIP = 1e-9          # of a guard's scale: how far below zero a missed dip must reach
+
+
+def netlist(n_sines: int):
+    return rn.loads_netlist(MODEL.read_text().replace("n_frequencies: 100", f"n_frequencies: {n_sines}"))
+
+
+def road_sines(nl) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(amplitude [m], omega [rad/s], phase [rad]) of the road source's sines."""
+    sines, _ = nl.network.elements["road"].waveform.terms()
+    return tuple(np.array([getattr(s, f) for s in sines]) for f in ("amplitude", "omega", "phase"))
+
+
+class ScipyCar:
+    """The hand-written event loop of the module docstring."""
+
+    def __init__(self, amplitude, omega, phase, p=CAR):
+        self.a, self.w, self.ph = amplitude, omega, phase
+        self.aw = amplitude * omega
+        self.x0 = float(np.sum(amplitude * np.sin(phase)))
+        self.p = p
+        self.scale = np.array([0.05, 0.05, 1.0, 1.0, 1.0, 100.0])
+
+    def road(self, t: float) -> tuple[float, float]:
+        ang = self.w * t + self.ph
+        return float(self.a @ np.sin(ang)) - self.x0, float(self.aw @ np.cos(ang))
+
+    def accelerations(self, t, y, engaged: bool) -> tuple[float, float]:
+        """(a_us, a_s) from the 2 x 2 mass matrix of the mode."""
+        p = self.p
+        c = p["c_m"] + (p["c_e"] if engaged else 0.0)
+        b = p["b_1"] + (p["b_2"] if engaged else 0.0)
+        xr, _ = self.road(t)
+        f_t = p["k_t"] * (xr - y[0])
+        f = p["k_s"] * (y[1] - y[0]) + c * (y[3] - y[2])          # F without its inerter term
+        # (m_us + b) a_us - b a_s = F_t + f;  -b a_us + (m_s + b) a_s = -f
+        m11, m22 = p["m_us"] + b, p["m_s"] + b
+        det = m11 * m22 - b * b
+        r1, r2 = f_t + f, -f
+        return (m22 * r1 + b * r2) / det, (b * r1 + m11 * r2) / det
+
+    def rhs(self, s: int):
+        p = self.p
+
+        def f(t, y):
+            a_us, a_s = self.accelerations(t, y, s != 0)
+            dwg = s * (a_s - a_us) if s else -p["c_e"] * y[4] / p["b_2"]
+            return [y[2], y[3], a_us, a_s, dwg, p["c_e"] * y[4] ** 2]
+        return f
+
+    def torque(self, s: int):
+        p = self.p
+
+        def g(t, y):
+            a_us, a_s = self.accelerations(t, y, True)
+            return s * (p["b_2"] * (a_s - a_us) + p["c_e"] * (y[3] - y[2]))
+        g.terminal, g.direction = True, -1
+        return g
+
+    @staticmethod
+    def slip(s: int):
+        def g(t, y):
+            return y[4] - s * (y[3] - y[2])
+        g.terminal, g.direction = True, -1
+        return g
+
+    def first_mode(self) -> int:
+        """At rest every force is zero; the tyre force grows as k_t v_r(0) t, and the clutch
+        whose torque grows with it engages: s = the sign of d(a_rel)/dt in the engaged mode."""
+        _, vr = self.road(0.0)
+        a_us, a_s = self.accelerations_from_force(self.p["k_t"] * vr)
+        return 1 if a_s - a_us > 0 else -1
+
+    def accelerations_from_force(self, f_t: float) -> tuple[float, float]:
+        """(a_us, a_s) of the engaged mode under a tyre force f_t alone."""
+        p = self.p
+        b = p["b_1"] + p["b_2"]
+        m11, m22 = p["m_us"] + b, p["m_s"] + b
+        det = m11 * m22 - b * b
+        return m22 * f_t / det, b * f_t / det
+
+    def guards(self, s: int, ts: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        """The mode's guards at the times ts (states Y, (6, n)): rows as the event functions."""
+        if not s:
+            v_rel = Y[3] - Y[2]
+            return np.vstack([Y[4] - v_rel, Y[4] + v_rel])
+        p = self.p
+        b, c = p["b_1"] + p["b_2"], p["c_m"] + p["c_e"]
+        xr = np.sin(np.multiply.outer(ts, self.w) + self.ph) @ self.a - self.x0
+        f_t, f = p["k_t"] * (xr - Y[0]), p["k_s"] * (Y[1] - Y[0]) + c * (Y[3] - Y[2])
+        m11, m22 = p["m_us"] + b, p["m_s"] + b
+        a_rel = ((b - m22) * (f_t + f) + (m11 - b) * -f) / (m11 * m22 - b * b)
+        return (s * (p["b_2"] * a_rel + p["c_e"] * (Y[3] - Y[2])))[None]
+
+    def dip(self, s: int, sol, t_stop: float):
+        """(guard, instant) of the first crossing that solve_ivp's step-end sign test missed (a
+        guard below zero only between two steps' ends), from SUBSTEPS points per step of the
+        dense interpolant and a root of it; None if none."""
+        edges = sol.t
+        frac = np.arange(SUBSTEPS) / SUBSTEPS
+        ts = (edges[:-1, None] + np.diff(edges)[:, None] * frac[None, :]).ravel()
+        if not ts.size:
+            return None
+        g = self.guards(s, ts, sol.sol(ts))
+        low = g < -DIP * self.guard_scale(s)
+        if not low.any():
+            return None
+        j = int(np.argmax(low.any(axis=0)))
+        i = int(np.argmax(low[:, j]))
+        above = np.flatnonzero(g[i, :j] > 0)
+        if not above.size:                    # below from the segment's start: leaves at once
+            return i, float(ts[0])
+        gi = lambda t: float(self.guards(s, np.array([t]), sol.sol(t)[:, None])[i, 0])  # noqa: E731
+        return i, brentq(gi, ts[above[-1]], ts[j], xtol=1e-15, rtol=4 * np.finfo(float).eps)
+
+    @staticmethod
+    def guard_scale(s: int) -> float:
+        return 100.0 if s else 1.0            # clutch torque [N m] and slip [rad/s] magnitudes
+
+    def run(self, t_end: float, t_avg: float) -> tuple[list[tuple[float, str]], float]:
+        """(events (t, 'forward on' ...), mean electrical power over [t_avg, t_end])."""
+        t, y, s = 0.0, np.zeros(6), self.first_mode()
+        events, marks = [], {}
+        atol = RTOL * self.scale
+        while t < t_end:
+            t_stop = t_avg if t < t_avg else t_end
+            evs = [self.torque(s)] if s else [self.slip(+1), self.slip(-1)]
+            sol = solve_ivp(self.rhs(s), (t, t_stop), y, method="DOP853", rtol=RTOL, atol=atol, events=evs,
+                            dense_output=True)
+            missed = self.dip(s, sol, t_stop)
+            if missed is not None:
+                i, t = missed
+                y = sol.sol(t)
+            elif sol.status == 1:
+                i = next(j for j, te in enumerate(sol.t_events) if te.size)
+                t, y = float(sol.t_events[i][0]), sol.y_events[i][0].copy()
+            else:
+                t, y = t_stop, sol.y[:, -1].copy()
+                marks[t] = y[5]
+                continue
+            if s:
+                events.append((t, ("forward" if s > 0 else "backward") + " off"))
+                s = 0
+            else:
+                s = +1 if i == 0 else -1
+                y[4] = s * (y[3] - y[2])                   # engaged: on the constraint
+                events.append((t, ("forward" if s > 0 else "backward") + " on"))
+        return events, (marks[t_end] - marks[t_avg]) / (t_end - t_avg)
+
+
+def regshock_events(result) -> list[tuple[float, str]]:
+    return [(float(e.t), f"{e.element.split('.')[-1]} {e.state}") for e in result.events]
+
+
+def measure(n_sines: int, t_end: float, repeats: int) -> dict:
+    nl = netlist(n_sines)
+    model = rn.Model(nl.network)
+    rn.simulate(model, 0.3)                             # reduce the modes, fill the caches
+    ref = ScipyCar(*road_sines(nl))
+    best = {"regshock": np.inf, "scipy": np.inf}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = rn.simulate(model, t_end, average_from=t_end / 2)
+        best["regshock"] = min(best["regshock"], time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ev_ref, p_ref = ref.run(t_end, t_end / 2)
+        best["scipy"] = min(best["scipy"], time.perf_counter() - t0)
+    ev = regshock_events(result)
+    same = [e[1] for e in ev] == [e[1] for e in ev_ref]
+    dt = max((abs(a[0] - b[0]) for a, b in zip(ev, ev_ref)), default=0.0) if same else np.inf
+    p = result.mean_power("electrical")
+    return {"K": n_sines, "events": len(ev), "events_ref": len(ev_ref), **best,
+            "dt": dt, "dp": abs(p - p_ref) / abs(p_ref), "P": p}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sines", default="10,100,200,400")
+    ap.add_argument("--t-end", type=float, default=5.0)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--quick", action="store_true", help="2 s runs, one repeat")
+    args = ap.parse_args()
+    t_end, repeats = (2.0, 1) if args.quick else (args.t_end, args.repeats)
+    print(f"{'K':>4} {'events':>6} {'scipy ev':>8} {'regshock ms/ev':>15} {'scipy ms/ev':>12} "
+          f"{'scipy / regshock':>17} {'max |dt_event| [s]':>19} {'P_e rel. diff':>14}")
+    rows = [measure(int(k), t_end, repeats) for k in args.sines.split(",")]
+    for r in rows:
+        n = max(r["events"], 1)
+        print(f"{r['K']:>4} {r['events']:>6} {r['events_ref']:>8} {r['regshock'] / n * 1e3:>15.2f} "
+              f"{r['scipy'] / n * 1e3:>12.2f} {r['scipy'] / r['regshock']:>16.2f}x {r['dt']:>19.1e} "
+              f"{r['dp']:>14.1e}")
+    print(f"worst dt {max(r['dt'] for r in rows):.1e} worst dP {max(r['dp'] for r in rows):.1e}")
+
+
+if __name__ == "__main__":
+    main()
