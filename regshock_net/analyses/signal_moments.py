@@ -82,12 +82,12 @@ def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
         parts = _subsystem(prop, keep).moment_parts(piece.z[keep], piece.T)
         r, s = R[:, keep], O[:, keep]
         if parts.basis is None:
-            total += _pairs(r, parts.P, s)
+            total += parts.pairs(r, s)
             continue
         group = groups.get(skey)
         if group is None:
             group = groups[skey] = _Group(r @ parts.basis, s @ parts.basis, parts.n_core, parts.omega)
-        total += _pairs(group.left, parts.P, group.right)
+        total += parts.pairs(group.left, group.right)
         group.sines.add(parts.start, parts.end, piece.T)
     if total is None:
         return 0.0

@@ -60,6 +60,10 @@ class Exosystem:
             r[i] = 1.0
             self._base[c] = r
         self._rows: dict[tuple[str, int], np.ndarray] = {}
+        nonzero = S != 0                  # every row of S has at most one entry (``rate``)
+        assert nonzero.sum(axis=1).max(initial=0) <= 1
+        self._rate_col = np.argmax(nonzero, axis=1)
+        self._rate_coef = S[np.arange(self.size), self._rate_col] * nonzero.any(axis=1)
 
     @staticmethod
     def _key(omega: float) -> float:
@@ -99,6 +103,11 @@ class Exosystem:
                 r = r @ self.S
             self._rows[key] = r
         return self._rows[key]
+
+    def rate(self, xi: np.ndarray) -> np.ndarray:
+        """S xi in O(size): a sine block's rate is its rotation (w cos, -w sin), a polynomial's
+        the next state of its chain, a table's its slope; each row of S has one entry at most."""
+        return self._rate_coef * xi[self._rate_col]
 
     def state_at(self, t: float) -> np.ndarray:
         """xi(t) (exact; table slopes as they are on the interval holding t)."""

@@ -210,9 +210,9 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     old = values[carry.dependent]
     residual = old - carry.rows @ z
     xs, xis = aug.xs, aug.xis
-    drift = np.abs(carry.rows[:, xs] @ rates[carry.source] + carry.rows[:, xis] @ (aug.M[xis, xis] @ before.xi))
+    drift = np.abs(carry.rows[:, xs] @ rates[carry.source] + carry.rows[:, xis] @ model.exo.rate(before.xi))
     tol = ZERO * (np.abs(old) + carry.terms @ absz) + \
-        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ (aug.M @ z)) + drift) + 1e-300
+        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ aug.rate(z)) + drift) + 1e-300
     bad = np.abs(residual) > tol
     return z, [n for n, b in zip(carry.names, bad) if b and (stores_of is None or n in stores_of)]
 

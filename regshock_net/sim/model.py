@@ -476,6 +476,15 @@ class AugmentedMode:
             cache[key] = Propagator(self.M, self.xis.start + np.arange(2 * exo.omegas.size), exo.omegas)
         return cache[key]
 
+    def rate(self, z: np.ndarray) -> np.ndarray:
+        """dz/dt = M z without the dense product: the rows of the states and node displacements
+        over z, then the exosystem's own O(K) rate (M's input block is S, nothing else)."""
+        out = np.empty(self.dim)
+        split = self.n + self.N
+        out[:split] = self.M[:split] @ z
+        out[split:] = self.model.exo.rate(z[split:])
+        return out
+
     def phi(self, h: float) -> np.ndarray:
         """The transition matrix expm(M h)."""
         return self.propagator.phi(h)

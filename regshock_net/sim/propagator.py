@@ -22,10 +22,9 @@ from __future__ import annotations
 
 import math
 from functools import cached_property
-from typing import NamedTuple
-
 import numpy as np
 
+from .moment_blocks import MomentParts
 from .sine_products import SineProducts
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
@@ -287,20 +286,6 @@ class Propagator:
         return part
 
 
-class MomentParts(NamedTuple):
-    """``Propagator.moment_parts``: P over u without the sine products, z(T), the basis
-    (z = basis u; None: u = z), the core's size in u, and the sine blocks' amplitudes
-    a = xi_sin - j xi_cos at the start and the end and their angular frequencies (None without
-    split sines)."""
-    P: np.ndarray
-    zT: np.ndarray
-    basis: np.ndarray | None
-    n_core: int
-    start: np.ndarray | None
-    end: np.ndarray | None
-    omega: np.ndarray | None
-
-
 class _Restriction:
     """The states `keep` of a propagator alone, an invariant subsystem of its M, for the window
     integrals: the sine blocks of the split that it holds, the rows of Y of its core (Y of a
@@ -375,9 +360,10 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     w times a sine."""
     d = p.dim
     if T <= 0:
-        return MomentParts(np.zeros((d, d)), z0.copy(), None, d, None, None, None)
+        return MomentParts(np.zeros((d, d)), None, z0.copy(), None, d, None, None, None)
     if not p.split:
-        return MomentParts(*_van_loan(*p.balanced, z0, T), None, d, None, None, None)
+        P, zT = _van_loan(*p.balanced, z0, T)
+        return MomentParts(P, None, zT, None, d, None, None, None)
     Y = p.Y
     xi0 = z0[p.si]
     w0 = z0[p.ci] - Y @ xi0
@@ -386,14 +372,11 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     a[0::2] = xi0[0::2] - 1j * xi0[1::2]
     a[1::2] = xi0[1::2] + 1j * xi0[0::2]
     C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T)
-    nc = Pw.shape[0]
-    P = np.zeros((d, d))
-    P[:nc, :nc], P[:nc, nc:], P[nc:, :nc] = Pw, C, C.T
     xiT = _rotate(p.omega, xi0, T)
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
-    return MomentParts(P, zT, p.split_basis, nc, a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
+    return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
 
 
 def _split_basis(p) -> np.ndarray:

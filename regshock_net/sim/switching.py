@@ -152,7 +152,7 @@ class SwitchingLogic:
         """The state at an event in mode `key`, as mode selection needs it."""
         aug = self.model.augmented(key)
         rows = aug.model_store_rows
-        return Before(rows @ z, rows @ (aug.M @ z), z[aug.qs], z[aug.xis], t)
+        return Before(rows @ z, rows @ aug.rate(z), z[aug.qs], z[aug.xis], t)
 
     def _select(self, state: dict[str, str], cluster: int, before: Before, start: Mapping[str, str]
                 ) -> Candidate | None:

@@ -6,6 +6,7 @@ computed from the segments afterwards, exactly (matrix exponentials and Van Loan
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
@@ -19,6 +20,7 @@ from .mode_selection import rested
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
 from .impacts import Accumulation, ImpactLog
+from .moment_blocks import block_pairs
 from .sine_products import SineProducts
 from .switching import SwitchingLogic, switching_logic
 from .threads import small_matrices
@@ -128,8 +130,8 @@ class Trajectory:
         products are summed per mode (``_moment_terms``)."""
         energy: dict[str, float] = {el.name: 0.0 for el in self.model.elements}
         sources = dissipated = 0.0
-        for rows, (flow, across), P in _moment_terms(self, t0, t1, _power_plan):
-            e = np.einsum("ij,ij->i", flow @ P, across)
+        for rows, (flow, across), pairs in _moment_terms(self, t0, t1, _power_plan):
+            e = pairs(flow, across)
             for name, v in zip(rows.elements, e.tolist()):
                 energy[name] += v
             dissipated += float(np.sum(e[rows.dissipative]))
@@ -167,11 +169,10 @@ class Trajectory:
             keep = state_support(aug.M, np.vstack([rows[n] for n in finite] + [one]))
             G = np.array([rows[n][keep] for n in finite]).reshape(len(finite), keep.size)
             return ([n for n in names if n not in finite], finite), keep, (G, one[keep][None, :])
-        for (floating, finite), (G, one), P in _moment_terms(self, t0, t1, plan):
+        for (floating, finite), (G, one), pairs in _moment_terms(self, t0, t1, plan):
             for n in floating:                    # floats in this mode: undefined
                 sums[n] = [np.nan, np.nan]
-            PG = P @ G.T
-            means, squares = (one @ PG)[0], np.einsum("ij,ji->i", G, PG)
+            means, squares = pairs(np.broadcast_to(one, G.shape), G), pairs(G, G)
             for n, m, q in zip(finite, means.tolist(), squares.tolist()):
                 sums[n][0] += m
                 sums[n][1] += q
@@ -226,11 +227,13 @@ def _pieces(traj: Trajectory, t0: float, t1: float):
 
 
 def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
-    """(info, rows, P) whose rows[i] P rows[j]^T sum to int (rows[i] z)(rows[j] z)^T dt over
-    [t0, t1], where plan(mode) = (info, keep, rows over z restricted to the states keep): one
-    term per piece of a segment, without the sine products, then one per mode with the sine
-    products of all its pieces (``SineProducts``: a many-sine road costs O(K^2) per mode, not
-    per piece). The rows come in the split's coordinates (``Propagator.moment_parts``)."""
+    """(info, rows, pairs) whose pairs(rows[i], rows[j]) (rowwise products through a moment P)
+    sum to int (rows[i] z)(rows[j] z) dt over [t0, t1], where plan(mode) = (info, keep, rows
+    over z restricted to the states keep): one term per piece of a segment, without the sine
+    products, then one per mode with the sine products of all its pieces (``SineProducts``: a
+    many-sine road costs O(K^2) per mode, not per piece). The rows come in the split's
+    coordinates (``Propagator.moment_parts``), and P is taken in its blocks (``moment_blocks``):
+    a piece costs O(rows n_core K), not a dense (n_core + 2K)-square product."""
     sines: dict[ModeKey, tuple] = {}
     in_basis: dict[ModeKey, tuple] = {}
     for seg, aug, a, b in _pieces(traj, t0, t1):
@@ -239,14 +242,12 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         parts = aug.propagator.moment_parts(za, b - a, keep)
         if seg.key not in in_basis:
             in_basis[seg.key] = rows if parts.basis is None else tuple(r @ parts.basis for r in rows)
-        yield info, in_basis[seg.key], parts.P
+        yield info, in_basis[seg.key], parts.pairs
         if parts.basis is not None:
             acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
             acc[2].add(parts.start, parts.end, b - a)
     for key, (info, nc, acc) in sines.items():
-        P = np.zeros((in_basis[key][0].shape[1],) * 2)
-        P[nc:, nc:] = acc.total()
-        yield info, in_basis[key], P
+        yield info, in_basis[key], partial(block_pairs, n_core=nc, sines=acc.total())
 
 
 def _segment_samples(traj: Trajectory, times: np.ndarray):
