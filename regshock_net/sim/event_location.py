@@ -2,11 +2,15 @@
 mode goes negative (or dips below zero between grid points).
 
 Guards are linear in the augmented state, so along a mode g(t) = G expm(M t) z0 is known in
-closed form. Events are bracketed on a grid fine for the mode's fastest dynamics (a power-of-two
-ladder that coarsens once fast transients have died out), a chunk of steps per batched
-evaluation; a dip between grid points shows as a sign change of g' and is found by Newton on
-g' with g''. The crossing is refined by Newton steps on the exact slope inside the bracket
-(bisection where Newton would leave it), to 1e-13 max(1, t). Where the guards' states are few
+closed form. Events are bracketed on a grid of a step from the guards' own content (their
+modes and input sines weighted by their amplitudes, ``guard_bounds``; on a power-of-two ladder
+from the mode's fastest dynamics that coarsens once fast transients have died out), a chunk of
+steps per batched evaluation; a dip between grid points shows as a sign change of g' and is
+found by Newton on g' with g'', and a bound on the third derivative certifies every other
+step: where the floor it gives is not clear of zero, the step is searched by bisection
+(``_search``; the argument that no crossing is missed is in docs/design.md, section 4). The
+crossing is refined by Newton steps on the exact slope inside the bracket (bisection where
+Newton would leave it), to 1e-13 max(1, t). Where the guards' states are few
 and diagonalisable (``guard_curves``), bracketing and Newton steps evaluate the guards as
 exponential polynomials; elsewhere they propagate the state exactly (``propagator``).
 """
@@ -16,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .guard_bounds import ModalBounds, SplitBounds, scalar_floor, step_floor
 from .guard_curves import GuardCurves
 from .mode_selection import ZERO
 from .model import AugmentedMode, ModeKey
@@ -50,13 +55,13 @@ class EventLocator:
         r = size.shape[0]
         zk = walker.start
         start = both @ zk
-        gk, dk = start[:r], start[r:]
+        gk, dk, ek = start[:r], start[r:2 * r], start[2 * r:]
         gk[np.abs(gk) <= _zero_tolerance(size, zk)] = 0.0     # starts on its boundary
         tau_k, span = 0.0, t1 - t0
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
         while tau_k < span:
-            h = grid_step(aug, tau_k)
+            h, h_fine, bound3 = _chunk_step(aug, walker, tau_k, zk)
             left = span - tau_k
             if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
                 h, k = left, 1
@@ -64,32 +69,45 @@ class EventLocator:
                 k = int(min(walker.chunk, max(1.0, np.floor(left / h - 1e-9))))
             Z = walker.steps(tau_k, h, k, zk)                  # at tau_k + h, ..., tau_k + k h
             Y = Z @ both.T
-            Gn, Dn = Y[:, :r], Y[:, r:]
+            Gn, Dn, En = Y[:, :r], Y[:, r:2 * r], Y[:, 2 * r:]
             Dp = np.concatenate((dk[None], Dn[:-1]))
+            Gp = np.concatenate((gk[None], Gn[:-1]))
             crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
+            Ep = np.concatenate((ek[None], En[:-1]))
+            floor = None if bound3 is None else step_floor(Gp, Dp, Ep, Gn, Dn, En, h, bound3)
             G_all = None                                       # the guards at tau_k, ..., tau_k + k h
-            if crossing.any() or (Gn < 0).any():               # else nothing to test in this chunk
+            if crossing.any() or (Gn < 0).any() or floor is not None and (floor < 0).any():
                 tol = _zero_tolerance(size, Z)
                 crossing |= Gn < -tol
-                Gp = np.concatenate((gk[None], Gn[:-1]))
+                # a step whose floor is not clear of -tol may hide a crossing neither end shows
+                hidden = np.zeros_like(crossing) if floor is None else (floor < -tol) & ~crossing
                 G_all = np.concatenate((gk[None], Gn))
-                for j in np.nonzero(crossing.any(axis=1))[0]:
+                for j in np.nonzero((crossing | hidden).any(axis=1))[0]:
                     a = tau_k + j * h
-                    hit, row = None, None
-                    for i in np.nonzero(crossing[j])[0]:
+                    found = []                           # (root, where it was seen below -tol, guard)
+                    for i in np.nonzero(crossing[j] | hidden[j])[0]:
+                        seen = a + h
                         drop = None
-                        if Gp[j, i] <= 0 and max(peak[i], G_all[:j + 1, i].max()) > tol[j, i]:
+                        if crossing[j, i] and Gp[j, i] <= 0 and max(peak[i], G_all[:j + 1, i].max()) > tol[j, i]:
                             # below zero already, after it had clearly left it: where did it cross?
                             drop = _drop(G_all[:j + 1, i], tau_k, h) or drops.get(i)
+                        curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
                         if drop is not None:             # crossed zero within its tolerance earlier
-                            root = _newton_bisection(_value_and_slope(walker.curve(i)), *drop,
-                                                     1e-13 * max(1.0, t0 + drop[1]))
-                        else:
-                            curve = walker.curve(i, on_boundary=Gp[j, i] <= 0)
+                            root = _drop_root(walker.curve(i), drop, t0)
+                        elif crossing[j, i] and h <= h_fine:
                             root = self._root(curve, a, a + h, Gp[j, i], Gn[j, i], t0, tol[j, i])
-                        if root is not None and (hit is None or root < hit):
-                            hit, row = root, i
-                    if hit is not None:
+                            if root is None and floor is not None and floor[j, i] < -tol[j, i]:
+                                hidden[j, i] = True      # a dip the minimiser did not reach below -tol
+                        if drop is None and (hidden[j, i] or not crossing[j, i] or h > h_fine):
+                            # a step longer than the ladder's, or one its floor does not clear: certified
+                            root, seen = self._search(curve, a, a + h, (Gp[j, i], Dp[j, i], Ep[j, i]),
+                                                      (Gn[j, i], Dn[j, i], En[j, i]), float(bound3[i]), h_fine,
+                                                      t0, float(tol[j, i]))
+                        if root is not None:
+                            found.append((root, seen, i))
+                    if found:                            # as on the ladder: of the guards seen below
+                        first = min(f[1] for f in found) + h_fine * (1 + 1e-9)    # within its first step
+                        hit, _, row = min(f for f in found if f[1] <= first)
                         hit, z_hit = walker.event(hit, row, t0)
                         return t0 + hit, z_hit
             low = np.flatnonzero(Gn[-1] <= 0)
@@ -100,9 +118,41 @@ class EventLocator:
             for i in [i for i in drops if Gn[-1, i] > 0]:
                 del drops[i]
             peak = np.maximum(peak, Gn.max(axis=0))
-            zk, gk, dk = Z[-1], Gn[-1], Dn[-1]
+            zk, gk, dk, ek = Z[-1], Gn[-1], Dn[-1], En[-1]
             tau_k = span if k == 1 and h == left else tau_k + k * h
         return None
+
+    def _search(self, curve, a: float, b: float, end_a: tuple, end_b: tuple, bound3, h_fine: float,
+                t0: float, tol: float) -> tuple[float | None, float]:
+        """(first crossing, the end of the piece where the guard was first seen below -tol) in
+        (a, b] of a guard on a certified step longer than the ladder's
+        (``_chunk_step``); end_a, end_b: (g, g', g'') at its ends. The step is bisected, left
+        half first: a piece whose floor (``guard_bounds.step_floor``) clears -tol holds no
+        crossing; a piece no longer than the ladder's step h_fine that ends below -tol brackets
+        the first crossing (as a grid step of the ladder does: from the piece where the guard
+        last went from > 0 to <= 0, if it has stayed there); a piece shorter than the time
+        tolerance that does neither is a graze. The pieces are settled in time order."""
+        xtol = 1e-13 * max(1.0, t0 + b)
+        pending = [(a, b, tuple(map(float, end_a)), tuple(map(float, end_b)))]
+        drop = None                          # (a, b, g(a), g(b)) of the last settled piece into <= 0
+        while pending:
+            a, b, ea, eb = pending.pop()
+            if eb[0] < -tol and b - a <= h_fine * (1 + 1e-9):
+                if ea[0] <= 0 and drop is not None:
+                    return _drop_root(curve, drop, t0), b
+                root = self._root(curve, a, b, ea[0], eb[0], t0, tol)
+                if root is not None:
+                    return root, b
+            elif b - a > xtol and scalar_floor(ea, eb, b - a, bound3) < -tol:
+                m = 0.5 * (a + b)
+                em = tuple(float(v) for v in curve(m)[:3])
+                pending += [(m, b, em, eb), (a, m, ea, em)]
+                continue
+            if ea[0] > 0 >= eb[0]:
+                drop = (a, b, ea[0], eb[0])
+            elif eb[0] > 0:
+                drop = None
+        return None, b
 
     def kernel(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray) -> "Kernel":
         """Per-mode event-location data: guard rows and their derivatives, modal form."""
@@ -114,7 +164,7 @@ class EventLocator:
             absG = np.abs(G)
             rate = float(np.abs(aug.eigenvalues).max(initial=0.0)) or 1.0
             kern = self.kernels[key] = Kernel(G, GM, GMM, absG, curves, np.stack([G, GM, GMM], axis=1),
-                                              np.vstack([G, GM]), absG + (1e-3 / rate) * np.abs(GM))
+                                              np.vstack([G, GM, GMM]), absG + (1e-3 / rate) * np.abs(GM))
         return kern
 
     @staticmethod
@@ -172,6 +222,26 @@ def _rise(point, a: float, b: float, xtol: float, tol: float) -> float | None:
     return tm if float(point(tm)[0]) > tol else None
 
 
+def _chunk_step(aug: AugmentedMode, walker, tau: float, zk: np.ndarray) -> tuple[float, float, np.ndarray | None]:
+    """(bracketing step, the ladder's step, bound of |d^3 g / dt^3| per guard over the chunk) at
+    tau: the step from
+    the guards' own rate (``guard_bounds.BoundTerms.rate``: their content weighted by amplitude,
+    not the fastest eigenvalue or the top input sine alone) on the power-of-two ladder of
+    ``grid_step``, never finer than it; the bound certifies the steps (``step_floor``). Where no
+    bound holds (a growing mode), the ladder's step and no certificate, as before."""
+    h_old = grid_step(aug, tau)
+    terms = walker.bound_terms(tau, zk)
+    rate = terms.rate()
+    fastest = aug.grid_ladder[0]
+    h = h_old
+    if rate > 0 and np.isfinite(rate):
+        h = max(h_old, (0.2 / fastest) * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0))))
+    bound3 = terms.at(3, walker.chunk * h)
+    if bound3 is None or not np.all(np.isfinite(bound3)):
+        return h_old, h_old, None
+    return h, h_old, bound3
+
+
 def grid_step(aug: AugmentedMode, tau: float) -> float:
     """Bracketing step at tau into a segment: 0.2 / |lambda| of the fastest mode still alive
     (a stable mode is gone once Re(lambda) tau < -40), on a power-of-two ladder so the
@@ -198,8 +268,9 @@ class Kernel:
     absG: np.ndarray
     curves: GuardCurves | None
     rows: np.ndarray           # (guards, 3, dim): G, G M, G M^2 row by row
-    both: np.ndarray           # (2 guards, dim): G above G M
+    both: np.ndarray           # (3 guards, dim): G above G M above G M^2
     size: np.ndarray           # |G| + 1e-3 |G M| / rate: the magnitudes a guard value is judged by
+    bounds: object = None      # ``guard_bounds`` data of the walk (SplitBounds or ModalBounds), made once
 
 
 class _ExactWalk:
@@ -207,7 +278,7 @@ class _ExactWalk:
     chunk = CHUNK
 
     def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
-        self.aug, self.z = aug, z
+        self.aug, self.z, self.kern = aug, z, kern
         self.both, self.size = kern.both, kern.size
         self.rows = kern.rows
         self.start = z
@@ -216,6 +287,12 @@ class _ExactWalk:
 
     def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
         return self.aug.steps(h, k, zk)
+
+    def bound_terms(self, tau: float, zk: np.ndarray):
+        """``guard_bounds.BoundTerms`` of the guards from the state zk at tau."""
+        if not isinstance(self.kern.bounds, SplitBounds):
+            self.kern.bounds = SplitBounds(self.aug.propagator, self.kern.G)
+        return self.kern.bounds.terms(zk)
 
     def _z(self, tau: float) -> np.ndarray:
         if tau not in self._states:
@@ -242,12 +319,18 @@ class _ModalWalk(_ExactWalk):
         cv = kern.curves
         self.cv, self.c = cv, c
         self.G, self.GM = cv.G, cv.GM
-        self.both, self.size = cv.both, kern.size[:, cv.S]
+        self.both, self.size = np.vstack([cv.both, kern.GMM[:, cv.S]]), kern.size[:, cv.S]
         self.start = z[cv.S]
         self.chunk = MODAL_CHUNK
 
     def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
         return self.cv.states(self.c, tau + h * np.arange(1, k + 1))
+
+    def bound_terms(self, tau: float, zk: np.ndarray):
+        """``guard_bounds.BoundTerms`` of the guards at tau, from the modal coordinates."""
+        if not isinstance(self.kern.bounds, ModalBounds):
+            self.kern.bounds = ModalBounds(self.cv)
+        return self.kern.bounds.terms(self.c, tau)
 
     def curve(self, i: int, on_boundary: bool = False):
         return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
@@ -285,6 +368,12 @@ def _drop(g: np.ndarray, tau: float, h: float) -> tuple[float, float, float, flo
         return None
     m = int(above[-1])
     return tau + m * h, tau + (m + 1) * h, float(g[m]), float(g[m + 1])
+
+
+def _drop_root(curve, drop: tuple[float, float, float, float], t0: float) -> float:
+    """The crossing inside the step (a, b, g(a) > 0, g(b) <= 0) where a guard went to zero."""
+    a, b, ga, gb = drop
+    return _newton_bisection(_value_and_slope(curve), a, b, 1e-13 * max(1.0, t0 + b), ga, gb)
 
 
 def _value_and_slope(curve):

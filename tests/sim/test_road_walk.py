@@ -63,3 +63,38 @@ def test_trig_tables_are_the_numbers_rotate_forms():
     for h, k in [(1e-3, 16), (0.37, 0), (1e-3, 16), (0.37, 0)]:      # the second time from the table
         t = h if k == 0 else h * np.arange(1, k + 1)
         assert np.array_equal(prop._rotated(xi, h, k), prop.rotate(xi, t))
+
+
+def _ladder_step(aug, walker, tau, zk):
+    """The bracketing step before the guards' own rate: the ladder's, with no certificate."""
+    h = event_location.grid_step(aug, tau)
+    return h, h, None
+
+
+@pytest.mark.parametrize("n_sines", [10, 100])
+def test_the_guards_own_step_changes_no_result(monkeypatch, n_sines):
+    """The step from the guards' content (``event_location._chunk_step``, certified by
+    ``guard_bounds``) against the ladder's 0.2 / |lambda|_max (the top road sine): the same
+    events within 1e-14 s, the mean powers within 1e-13, on fewer bracketing batches."""
+    model = _car(n_sines)
+    calls = {"now": 0, "then": 0}
+    steps = propagator.Propagator.steps
+
+    def counted(which):
+        def wrapper(self, h, k, z):
+            calls[which] += 1
+            return steps(self, h, k, z)
+        return wrapper
+    with monkeypatch.context() as m:
+        m.setattr(propagator.Propagator, "steps", counted("now"))
+        now = rn.simulate(model, 3.0, average_from=1.0)
+    with monkeypatch.context() as m:
+        m.setattr(event_location, "_chunk_step", _ladder_step)
+        m.setattr(propagator.Propagator, "steps", counted("then"))
+        then = rn.simulate(_car(n_sines), 3.0, average_from=1.0)
+    assert len(now.events) >= 5
+    assert [(e.element, e.state) for e in now.events] == [(e.element, e.state) for e in then.events]
+    assert np.max(np.abs(np.array([e.t for e in now.events]) - [e.t for e in then.events])) <= 1e-14
+    for element in ("electrical", "mechanical", "road"):
+        assert now.mean_power(element) == pytest.approx(then.mean_power(element), rel=1e-13, abs=0)
+    assert calls["now"] < calls["then"]
