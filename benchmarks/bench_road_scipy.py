@@ -20,6 +20,8 @@ DOP853 at rtol 1e-10 (atol 1e-10 of each state's scale), terminal events, the st
 the engaged constraint at each engagement. Printed per K: events (both), ms/event, scipy time /
 regshock time, the largest event-instant difference and the mean electrical power's relative
 difference over [t_end / 2, t_end].
+Times are CPU time of this process (time.process_time), so that a loaded host (other
+sessions sharing the cores) does not count against either side.
 
     python benchmarks/bench_road_scipy.py [--sines 10,100,200,400] [--t-end 5] [--repeats 2]
 """
@@ -206,12 +208,12 @@ def measure(n_sines: int, t_end: float, repeats: int) -> dict:
     ref = ScipyCar(*road_sines(nl))
     best = {"regshock": np.inf, "scipy": np.inf}
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         result = rn.simulate(model, t_end, average_from=t_end / 2)
-        best["regshock"] = min(best["regshock"], time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        best["regshock"] = min(best["regshock"], time.process_time() - t0)
+        t0 = time.process_time()
         ev_ref, p_ref = ref.run(t_end, t_end / 2)
-        best["scipy"] = min(best["scipy"], time.perf_counter() - t0)
+        best["scipy"] = min(best["scipy"], time.process_time() - t0)
     ev = regshock_events(result)
     same = [e[1] for e in ev] == [e[1] for e in ev_ref]
     dt = max((abs(a[0] - b[0]) for a, b in zip(ev, ev_ref)), default=0.0) if same else np.inf

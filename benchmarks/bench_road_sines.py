@@ -5,12 +5,14 @@ Two baselines, measured in the same process and taken in turn with it:
             event (the rates by aug.M) and per window piece (its moment matrix), and the
             ladder's grid step (0.2 / the fastest eigenvalue, the top road sine) without the
             certificate (``Exosystem.rate``, ``AugmentedMode.rate``, ``MomentParts.pairs``,
-            ``trajectory.block_pairs``, ``event_location._chunk_step`` patched back)
+            ``trajectory.block_pairs``, ``event_location._guard_step`` patched back)
   before    also the walk before issue 22: a batch sized by a dim x dim matrix per step (one
             step a batch at K = 400) and the sines' cos/sin formed at every call
             (``event_location.exact_chunk`` and ``propagator.TRIG_TABLES`` patched back)
 Accuracy: the largest difference of the event instants and of the mean electrical power
 between now and either baseline.
+Times are CPU time of this process (time.process_time), so that a loaded host (other
+sessions sharing the cores) does not count against either side.
 
     python benchmarks/bench_road_sines.py [--sines 10,100,200,400] [--t-end 5] [--repeats 2] [--quick]
 """
@@ -51,25 +53,24 @@ def _dense_block_pairs(left, right, n_core, core=None, cross=None, sines=None):
     return np.einsum("ij,ij->i", left @ P, right)
 
 
-def _ladder_step(aug, walker, tau, zk):
-    h = event_location.grid_step(aug, tau)
-    return h, h, None
+def _ladder_step(aug, walker, z):
+    return 0.0, np.inf
 
 
 @contextmanager
 def at_dfd71c7():
     """The dense products and the ladder's step, as at dfd71c7."""
     saved = (Exosystem.rate, AugmentedMode.rate, MomentParts.pairs, trajectory.block_pairs,
-             event_location._chunk_step)
+             event_location._guard_step)
     Exosystem.rate = lambda self, xi: self.S @ xi
     AugmentedMode.rate = lambda self, z: self.M @ z
     MomentParts.pairs, trajectory.block_pairs = _dense_pairs, _dense_block_pairs
-    event_location._chunk_step = _ladder_step
+    event_location._guard_step = _ladder_step
     try:
         yield
     finally:
         (Exosystem.rate, AugmentedMode.rate, MomentParts.pairs, trajectory.block_pairs,
-         event_location._chunk_step) = saved
+         event_location._guard_step) = saved
 
 
 @contextmanager
@@ -96,9 +97,9 @@ def measure(n_sines: int, t_end: float, repeats: int) -> dict:
     for _ in range(repeats):
         for name, m in models.items():                   # in turn, one after the other
             with VARIANTS[name]():
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 runs[name] = rn.simulate(m, t_end, average_from=t_end / 2)
-                best[name] = min(best[name], time.perf_counter() - t0)
+                best[name] = min(best[name], time.process_time() - t0)
     now = runs["now"]
     dt, dp = 0.0, 0.0
     for name in ("dfd71c7", "before"):

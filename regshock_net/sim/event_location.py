@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .guard_bounds import ModalBounds, SplitBounds, scalar_floor, step_floor
+from .guard_bounds import ModalBounds, SplitBounds, scalar_floor, scalar_slope_ceiling, step_floor
 from .guard_curves import GuardCurves
 from .mode_selection import ZERO
 from .model import AugmentedMode, ModeKey
@@ -28,6 +28,8 @@ from .model import AugmentedMode, ModeKey
 CHUNK = 16                # bracketing steps taken in one batched product
 MODAL_CHUNK = 64          # ... on the modal form (an exponential of a (chunk, |S|) outer product)
 CHUNK_ELEMENTS = 400_000  # ... as long as the arrays the propagator builds for them stay this small
+SEARCH_BUDGET = 64        # midpoints one certified step may be searched at (``EventLocator._search``)
+LOG_GROWTH = float(np.log(1e3))   # the growth of the guards' bounds over a batch that is certified
 
 
 class EventLocator:
@@ -60,8 +62,12 @@ class EventLocator:
         tau_k, span = 0.0, t1 - t0
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
+        h_guard, growth = _guard_step(aug, walker, zk)
         while tau_k < span:
-            h, h_fine, bound3 = _chunk_step(aug, walker, tau_k, zk)
+            h_fine = grid_step(aug, tau_k)
+            h = max(h_fine, h_guard)
+            certified = growth * walker.chunk * h <= LOG_GROWTH       # else the ladder, as before
+            h = h if certified else h_fine
             left = span - tau_k
             if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
                 h, k = left, 1
@@ -74,6 +80,7 @@ class EventLocator:
             Gp = np.concatenate((gk[None], Gn[:-1]))
             crossing = (Dp < 0) & (Dn > 0)                     # dips between grid points
             Ep = np.concatenate((ek[None], En[:-1]))
+            bound3 = walker.step_bound3(tau_k, h, zk, Z) if certified else None     # (k, guards)
             floor = None if bound3 is None else step_floor(Gp, Dp, Ep, Gn, Dn, En, h, bound3)
             G_all = None                                       # the guards at tau_k, ..., tau_k + k h
             if crossing.any() or (Gn < 0).any() or floor is not None and (floor < 0).any():
@@ -101,7 +108,7 @@ class EventLocator:
                         if drop is None and (hidden[j, i] or not crossing[j, i] or h > h_fine):
                             # a step longer than the ladder's, or one its floor does not clear: certified
                             root, seen = self._search(curve, a, a + h, (Gp[j, i], Dp[j, i], Ep[j, i]),
-                                                      (Gn[j, i], Dn[j, i], En[j, i]), float(bound3[i]), h_fine,
+                                                      (Gn[j, i], Dn[j, i], En[j, i]), float(bound3[j, i]), h_fine,
                                                       t0, float(tol[j, i]))
                         if root is not None:
                             found.append((root, seen, i))
@@ -126,7 +133,7 @@ class EventLocator:
                 t0: float, tol: float) -> tuple[float | None, float]:
         """(first crossing, the end of the piece where the guard was first seen below -tol) in
         (a, b] of a guard on a certified step longer than the ladder's
-        (``_chunk_step``); end_a, end_b: (g, g', g'') at its ends. The step is bisected, left
+        (``_guard_step``); end_a, end_b: (g, g', g'') at its ends. The step is bisected, left
         half first: a piece whose floor (``guard_bounds.step_floor``) clears -tol holds no
         crossing; a piece no longer than the ladder's step h_fine that ends below -tol brackets
         the first crossing (as a grid step of the ladder does: from the piece where the guard
@@ -135,15 +142,18 @@ class EventLocator:
         xtol = 1e-13 * max(1.0, t0 + b)
         pending = [(a, b, tuple(map(float, end_a)), tuple(map(float, end_b)))]
         drop = None                          # (a, b, g(a), g(b)) of the last settled piece into <= 0
+        budget = SEARCH_BUDGET
         while pending:
             a, b, ea, eb = pending.pop()
-            if eb[0] < -tol and b - a <= h_fine * (1 + 1e-9):
+            monotone = eb[0] < -tol < 0 < ea[0] and scalar_slope_ceiling(ea, eb, b - a, bound3) < 0
+            if eb[0] < -tol and (b - a <= h_fine * (1 + 1e-9) or monotone):
                 if ea[0] <= 0 and drop is not None:
                     return _drop_root(curve, drop, t0), b
                 root = self._root(curve, a, b, ea[0], eb[0], t0, tol)
-                if root is not None:
-                    return root, b
-            elif b - a > xtol and scalar_floor(ea, eb, b - a, bound3) < -tol:
+                if root is not None:               # one crossing if monotone: seen below -tol at once
+                    return root, (root if monotone else b)
+            elif b - a > xtol and budget and scalar_floor(ea, eb, b - a, bound3) < -tol:
+                budget -= 1
                 m = 0.5 * (a + b)
                 em = tuple(float(v) for v in curve(m)[:3])
                 pending += [(m, b, em, eb), (a, m, ea, em)]
@@ -222,24 +232,19 @@ def _rise(point, a: float, b: float, xtol: float, tol: float) -> float | None:
     return tm if float(point(tm)[0]) > tol else None
 
 
-def _chunk_step(aug: AugmentedMode, walker, tau: float, zk: np.ndarray) -> tuple[float, float, np.ndarray | None]:
-    """(bracketing step, the ladder's step, bound of |d^3 g / dt^3| per guard over the chunk) at
-    tau: the step from
-    the guards' own rate (``guard_bounds.BoundTerms.rate``: their content weighted by amplitude,
-    not the fastest eigenvalue or the top input sine alone) on the power-of-two ladder of
-    ``grid_step``, never finer than it; the bound certifies the steps (``step_floor``). Where no
-    bound holds (a growing mode), the ladder's step and no certificate, as before."""
-    h_old = grid_step(aug, tau)
-    terms = walker.bound_terms(tau, zk)
-    rate = terms.rate()
-    fastest = aug.grid_ladder[0]
-    h = h_old
-    if rate > 0 and np.isfinite(rate):
-        h = max(h_old, (0.2 / fastest) * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0))))
-    bound3 = terms.at(3, walker.chunk * h)
-    if bound3 is None or not np.all(np.isfinite(bound3)):
-        return h_old, h_old, None
-    return h, h_old, bound3
+def _guard_step(aug: AugmentedMode, walker, z: np.ndarray) -> tuple[float, float]:
+    """(the bracketing step from the guards' own rate, the fastest growth rate [1/s] of their
+    bounds) from the state z at a walk's start: 0.2 / rate (``guard_bounds.BoundTerms.rate``:
+    the guards' content weighted by amplitude, not the fastest eigenvalue or the top input sine
+    alone) on the power-of-two ladder of ``grid_step``; the walk takes the larger of it and the
+    ladder's step, and certifies every step (``step_floor``) while the bounds grow by at most
+    e^LOG_GROWTH over a batch (else the ladder's step, as before)."""
+    terms = walker.bound_terms(0.0, z)
+    rate, fastest = terms.rate(), aug.grid_ladder[0]
+    growth = float(terms.rho.max(initial=0.0))
+    if not (rate > 0 and np.isfinite(rate)):
+        return 0.0, growth
+    return (0.2 / fastest) * 2.0 ** np.floor(np.log2(max(fastest / rate, 1.0))), growth
 
 
 def grid_step(aug: AugmentedMode, tau: float) -> float:
@@ -294,6 +299,11 @@ class _ExactWalk:
             self.kern.bounds = SplitBounds(self.aug.propagator, self.kern.G)
         return self.kern.bounds.terms(zk)
 
+    def step_bound3(self, tau: float, h: float, zk: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """Per step of a batch (from zk at tau to Z[-1]), the bound of each guard's third
+        derivative over it (``guard_bounds``), (k, guards)."""
+        return self.kern.bounds.step_bound3(np.vstack([zk[None], Z[:-1]]), h)
+
     def _z(self, tau: float) -> np.ndarray:
         if tau not in self._states:
             self._states[tau] = self.aug.propagate(tau, self.z) if tau else self.z
@@ -331,6 +341,10 @@ class _ModalWalk(_ExactWalk):
         if not isinstance(self.kern.bounds, ModalBounds):
             self.kern.bounds = ModalBounds(self.cv)
         return self.kern.bounds.terms(self.c, tau)
+
+    def step_bound3(self, tau: float, h: float, zk: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """As for the exact walk, from the modal coordinates at each step's start."""
+        return self.kern.bounds.step_bound3(self.c, tau + h * np.arange(Z.shape[0]), h)
 
     def curve(self, i: int, on_boundary: bool = False):
         return super().curve(i) if on_boundary else self.cv.curve(self.c, i)

@@ -107,6 +107,25 @@ class SplitBounds:
         return BoundTerms({p: (norms[p] * w_inf)[:, None] for p in ORDERS}, np.array([mu]), sines)
 
 
+    def step_bound3(self, states: np.ndarray, length: float) -> np.ndarray:
+        """Bounds of |g'''| over [t, t + length] from the states at the starts t of a batch's
+        steps ((k, dim) -> (k, guards)): each step its own, so a fast transient that has died
+        out no longer loosens the later steps' floors."""
+        prop = self.prop
+        xi = states[:, prop.si]
+        x_norm = np.hypot(xi[:, 0::2], xi[:, 1::2])
+        out = (x_norm * self.omega_p[3]) @ self.q_norm.T
+        if not prop.ci.size:
+            return out
+        w = (states[:, prop.ci] - xi @ prop.Y.T) / prop.balanced[1]
+        if self.modal is not None:
+            rdv, lam_abs, rho, Vinv = self.modal
+            weight = np.abs(w @ Vinv.T) * (lam_abs ** 3 * np.exp(np.minimum(rho * length, 700.0)))
+            return out + weight @ rdv.T
+        norms, mu = self.lognorm
+        return out + np.abs(w).max(axis=1)[:, None] * norms[3][None, :] * np.exp(min(mu * length, 700.0))
+
+
 class ModalBounds:
     """Per-mode data of the bounds on the guards' modal form (``guard_curves``)."""
 
@@ -115,6 +134,12 @@ class ModalBounds:
         self.lam = curves.lam
         self.mag = np.abs(GV)
         self.lam_abs, self.rho = np.abs(curves.lam), np.maximum(curves.lam.real, 0.0)
+
+    def step_bound3(self, c: np.ndarray, taus: np.ndarray, length: float) -> np.ndarray:
+        """Bounds of |g'''| over [tau, tau + length] for each step start tau ((k,) -> (k, guards))."""
+        weight = np.abs(np.exp(np.multiply.outer(taus, self.lam)) * c) * \
+            (self.lam_abs ** 3 * np.exp(np.minimum(self.rho * length, 700.0)))
+        return weight @ self.mag.T
 
     def terms(self, c: np.ndarray, tau: float) -> BoundTerms:
         """The bound terms at tau from the modal coordinates c at tau = 0."""
@@ -132,7 +157,8 @@ def step_floor(g_a, d_a, e_a, g_b, d_b, e_b, h: float, bound3) -> np.ndarray:
                        g_b - np.abs(d_b) * half + np.minimum(e_b, 0.0) * (0.5 * half * half)) - cubic
     if np.all(quick >= 0):
         return quick
-    return np.minimum(_cubic_floor(g_a, d_a, e_a, bound3, half), _cubic_floor(g_b, -d_b, e_b, bound3, half))
+    both = _cubic_floor(np.stack([g_a, g_b]), np.stack([d_a, -d_b]), np.stack([e_a, e_b]), bound3, half)
+    return np.minimum(both[0], both[1])
 
 
 def _cubic_floor(g, d, e, b, length: float) -> np.ndarray:
@@ -155,6 +181,16 @@ def scalar_floor(end_a: tuple, end_b: tuple, h: float, bound3: float) -> float:
     half = 0.5 * h
     (g_a, d_a, e_a), (g_b, d_b, e_b) = end_a, end_b
     return min(_scalar_cubic_floor(g_a, d_a, e_a, bound3, half), _scalar_cubic_floor(g_b, -d_b, e_b, bound3, half))
+
+
+def scalar_slope_ceiling(end_a: tuple, end_b: tuple, h: float, bound3: float) -> float:
+    """A ceiling over g' on the step [a, a + h] from g', g'' at both ends and |g'''| <= bound3
+    (Taylor from each end over its half: a convex quadratic, largest at an end of the half).
+    Below zero, g decreases on the whole step and crosses zero at most once."""
+    half = 0.5 * h
+    (_, d_a, e_a), (_, d_b, e_b) = end_a, end_b
+    rise = 0.5 * bound3 * half * half
+    return max(d_a, d_a + e_a * half + rise, d_b, d_b - e_b * half + rise)
 
 
 def _scalar_cubic_floor(g: float, d: float, e: float, b: float, length: float) -> float:

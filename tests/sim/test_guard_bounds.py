@@ -1,5 +1,5 @@
 """A grid step from the guard's own dynamics, certified (issue 22, item 1; ``sim/guard_bounds``,
-``event_location._chunk_step`` and ``EventLocator._search``): the derivative bounds hold
+``event_location._guard_step`` and ``EventLocator._search``): the derivative bounds hold
 against the exact exponential, and a guard that dips below zero between two grid points,
 with its slopes at both ends of the same sign (the walk's dip test cannot see it), is found
 at its crossing; the ladder's grid without the certificate misses it."""
@@ -70,7 +70,7 @@ def test_a_dip_between_grid_points_is_found(modal, monkeypatch):
     assert found is not None and abs(found[0] - first) <= 1e-12
     assert abs(g(found[0])) <= 1e-12
     with monkeypatch.context() as m:                  # the ladder alone, no certificate: missed
-        m.setattr(event_location, "_chunk_step", lambda aug, w, tau, z: (event_location.grid_step(aug, tau),) * 2 + (None,))
+        m.setattr(event_location, "_guard_step", lambda aug, walker, z: (0.0, np.inf))
         assert EventLocator(modal=modal).next_event(("dip", modal), aug, G, z0, 0.0, 1.0) is None
 
 

@@ -65,15 +65,14 @@ def test_trig_tables_are_the_numbers_rotate_forms():
         assert np.array_equal(prop._rotated(xi, h, k), prop.rotate(xi, t))
 
 
-def _ladder_step(aug, walker, tau, zk):
+def _ladder_step(aug, walker, z):
     """The bracketing step before the guards' own rate: the ladder's, with no certificate."""
-    h = event_location.grid_step(aug, tau)
-    return h, h, None
+    return 0.0, np.inf
 
 
 @pytest.mark.parametrize("n_sines", [10, 100])
 def test_the_guards_own_step_changes_no_result(monkeypatch, n_sines):
-    """The step from the guards' content (``event_location._chunk_step``, certified by
+    """The step from the guards' content (``event_location._guard_step``, certified by
     ``guard_bounds``) against the ladder's 0.2 / |lambda|_max (the top road sine): the same
     events within 1e-14 s, the mean powers within 1e-13, on fewer bracketing batches."""
     model = _car(n_sines)
@@ -89,7 +88,7 @@ def test_the_guards_own_step_changes_no_result(monkeypatch, n_sines):
         m.setattr(propagator.Propagator, "steps", counted("now"))
         now = rn.simulate(model, 3.0, average_from=1.0)
     with monkeypatch.context() as m:
-        m.setattr(event_location, "_chunk_step", _ladder_step)
+        m.setattr(event_location, "_guard_step", _ladder_step)
         m.setattr(propagator.Propagator, "steps", counted("then"))
         then = rn.simulate(_car(n_sines), 3.0, average_from=1.0)
     assert len(now.events) >= 5
