@@ -240,6 +240,8 @@ def _guard_step(aug: AugmentedMode, walker, z: np.ndarray) -> tuple[float, float
     ladder's step, and certifies every step (``step_floor``) while the bounds grow by at most
     e^LOG_GROWTH over a batch (else the ladder's step, as before)."""
     terms = walker.bound_terms(0.0, z)
+    if not walker.kern.bounds.tight:          # no eigenbasis: the bound holds but is too loose
+        return 0.0, np.inf
     rate, fastest = terms.rate(), aug.grid_ladder[0]
     growth = float(terms.rho.max(initial=0.0))
     if not (rate > 0 and np.isfinite(rate)):

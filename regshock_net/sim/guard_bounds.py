@@ -66,7 +66,9 @@ class BoundTerms:
 
 class SplitBounds:
     """Per-mode data of the bounds on the split propagator (exact walk): the guard rows over
-    the core and their sine blocks' norms."""
+    the core and their sine blocks' norms. `tight`: from the core's eigenbasis; the logarithmic
+    norm's bound (no eigenbasis: a Jordan block) holds, but one unit state beside nN m guards
+    makes it so loose that the walk does not certify steps with it (the ladder's step there)."""
 
     def __init__(self, prop, G: np.ndarray):
         self.prop = prop
@@ -82,8 +84,9 @@ class SplitBounds:
             lam, V, Vinv = basis
             self.modal = (np.abs(self.rd @ V), np.abs(lam), np.maximum(lam.real, 0.0), Vinv)
             self.lognorm = None
+            self.tight = True
         else:
-            self.modal = None
+            self.modal, self.tight = None, not ci.size
             powers = {0: np.eye(B.shape[0]), 3: B @ B @ B}
             self.lognorm = ({p: np.abs(self.rd @ powers[p]).sum(axis=1) for p in ORDERS},
                             max(_log_norm(B), 0.0) if B.size else 0.0)
@@ -128,6 +131,7 @@ class SplitBounds:
 
 class ModalBounds:
     """Per-mode data of the bounds on the guards' modal form (``guard_curves``)."""
+    tight = True
 
     def __init__(self, curves):
         GV = curves.G @ curves.V
