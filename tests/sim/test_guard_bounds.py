@@ -111,7 +111,7 @@ def test_the_step_floor_is_below_the_cubic_it_bounds():
         f = lambda s: c[0] + s * (c[1] + s * (c[2] - s * c[3]))  # noqa: E731
         d = lambda s: c[1] + s * (2 * c[2] - 3 * s * c[3])  # noqa: E731
         e = lambda s: 2 * c[2] - 6 * s * c[3]  # noqa: E731
-        true_min = min(f(s) for s in np.linspace(0, h, 4001))
+        true_min = float(f(np.linspace(0, h, 4001)).min())
         ends = (f(0.0), d(0.0), e(0.0)), (f(h), d(h), e(h))
         floor = scalar_floor(*ends, h, B)
         assert floor <= true_min + 1e-12
