@@ -49,6 +49,16 @@ def _exosystem(shared: NetworkCache, channels: dict) -> Exosystem:
     return exo
 
 
+ROUNDING = 64 * np.finfo(float).eps     # a value within this of its terms is rounding
+
+
+def _snap(value, terms):
+    """`value` with every component at most ROUNDING times its `terms` set to zero: a jump's
+    result below the rounding of the sums that give it is not known, even in sign (a start from
+    rest whose impulses come out as 1e-44 N s must not pick the jump mode by their signs)."""
+    return np.where(np.abs(value) <= ROUNDING * terms, 0.0, value)
+
+
 @dataclass
 class _JumpSystem:
     """A mode's impulse balance at a jump (``Model._jump_system``)."""
@@ -172,7 +182,10 @@ class Model:
         sol = jump.solve @ rhs if jump.size else np.zeros(len(self.nodes))
         for _ in range(2 if jump.size else 0):   # refined: every component to rounding, however far
             sol = sol + jump.solve @ (rhs - jump.A @ sol)     # apart their sizes (a lead screw's n^2)
-        x = np.array([float(r @ sol) if name is None else stores.get(name, 0.0) for r, name in jump.states])
+        if jump.size:                             # below the rounding of its terms: zero
+            sol = _snap(sol, np.abs(jump.solve) @ np.abs(rhs))
+        x = np.array([float(_snap(r @ sol, np.abs(r) @ np.abs(sol))) if name is None
+                      else stores.get(name, 0.0) for r, name in jump.states])
         x = self._flux_jump(key, x, stores, xi)
         return x, {name: float(sol[c]) for name, c in jump.impulses} if jump.size else {}, sol[:len(self.nodes)]
 

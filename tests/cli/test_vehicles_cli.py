@@ -52,15 +52,18 @@ def test_comfort_reports_the_gravity_loads_at_a_body_point(capsys):
     assert out["accel_rms"] > 0
 
 
-def test_half_car_front_corner_is_the_decoupled_quarter_car():
-    half = load_netlist(HALF)
+# 470 and 520 kg started from rest with the start impulse's rounding (1e-44 N s) deciding the
+# jump mode, and no mode was found consistent (at t = 0, resp. at the first event)
+@pytest.mark.parametrize("m_b, t_end", [(None, 1.0), (470.0, 0.3), (520.0, 0.3)])
+def test_half_car_front_corner_is_the_decoupled_quarter_car(m_b, t_end):
+    half = load_netlist(HALF, None if m_b is None else {"m_b": m_b})
     p = half.parameters
     text = (MODELS / "half_car_mmr.yaml").read_text()
     quarter = loads_netlist(_quarter_of(text, p["m_b"] * p["b"] / (p["a"] + p["b"])), path=HALF).network
     quarter.elements["road_f"].waveform = half.network.elements["road_f"].waveform
-    t = np.linspace(0.0, 1.0, 401)
-    got = rn.simulate(half.network, 1.0).series(["body_f.x", "wheel_f.x"], t)
-    want = rn.simulate(quarter, 1.0).series(["body_f.x", "wheel_f.x"], t)
+    t = np.linspace(0.0, t_end, 401)
+    got = rn.simulate(half.network, t_end).series(["body_f.x", "wheel_f.x"], t)
+    want = rn.simulate(quarter, t_end).series(["body_f.x", "wheel_f.x"], t)
     for q in got:
         scale = np.max(np.abs(want[q]))
         assert scale > 1e-4
