@@ -129,3 +129,18 @@ def test_full_car_comfort_sweep_and_fit(tmp_path, capsys):
     capsys.readouterr()
     fit = _json(capsys, "fit", FULL, "--data", rec, "--params", "c_e", "--from-rest", "--json")
     assert fit["parameters"]["c_e"]["value"] == pytest.approx(500.0, rel=1e-6)
+
+
+def test_a_massless_seat_point_on_a_lever_moves_with_the_body():
+    """A node reached only through a lever (nothing else attached) is a rigid point of the
+    body: v_seat = v_body + 0.3 m w_pitch, its acceleration likewise (its modes once gave NaN)."""
+    text = (MODELS / "half_car_mmr.yaml").read_text().replace(
+        "\noutputs:", "\n  - {name: lever_s, type: lead_screw, nodes: [seat, body, pitch, ground], l: 2*pi*0.3}"
+        "\noutputs:")
+    net = loads_netlist(text, path=HALF).network
+    t = np.linspace(0.01, 0.1, 50)
+    s = rn.simulate(net, 0.1).series(["seat.a", "body.a", "pitch.a", "seat", "body", "pitch"], t)
+    for q in ("", ".a"):
+        scale = np.max(np.abs(s["seat" + q]))
+        assert scale > 0
+        assert np.max(np.abs(s["seat" + q] - s["body" + q] - 0.3 * s["pitch" + q])) <= 1e-12 * scale
