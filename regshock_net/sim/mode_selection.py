@@ -16,7 +16,9 @@ Every zero test is judged against the terms that cancel in it: a guard derivativ
 against |G| |M|^k |z| (its terms) plus the event-time tolerance times the next derivative
 (the root is only known to within that time), and a store that a candidate mode makes
 dependent against the terms of its dependency (the other stores and the sources in the loop
-or cut-set) plus the time tolerance times its rate. Rounding can never read as an impact.
+or cut-set) plus the time tolerance times its rate; both also against the rounding a
+propagation leaves in the state (``state_noise``: STATE_NOISE of the largest state of each kind).
+Rounding can never read as an impact.
 """
 from __future__ import annotations
 
