@@ -74,7 +74,8 @@ def test_export_refuses_a_contact_in_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("args, says", [
-    (["--to", "fmu", "--out", "m.fmu"], "not available yet"),
+    (["--to", "fmu"], "give --out model.fmu"),
+    (["--to", "fmu", "--out", "m.fmu", "--t-end", "1"], "an FMU's master chooses its own"),
     (["--to", "spice", "--out", "deck.txt"], "--out deck.txt: unknown suffix"),
     (["--to", "spice", "--average-from", "1"], "--average-from goes with --t-end"),
 ])
@@ -82,6 +83,20 @@ def test_export_usage_errors(args, says, tmp_path, capsys):
     assert main(["export", str(MODELS / "mmr_rig_torque.yaml"), *args]) == 2
     err = capsys.readouterr().err
     assert says in err and err.count("\n") == 1
+
+
+def test_export_writes_an_fmu(tmp_path, capsys):
+    pytest.importorskip("pythonfmu", reason="pythonfmu is not installed (pip install 'regshock_net[fmu]')")
+    import zipfile
+    out = tmp_path / "bridge.fmu"
+    assert main(["export", str(MODELS / "rectifier_bridge.yaml"), "--to", "fmu", "--out", str(out)]) == 0
+    assert "FMU rectifier_bridge (FMI 2.0 co-simulation) written" in capsys.readouterr().err
+    with zipfile.ZipFile(out) as z:
+        xml = z.read("modelDescription.xml").decode()
+        assert "resources/regshock_netlist/rectifier_bridge.yaml" in z.namelist()
+    for name, causality in [("R_L", "parameter"), ("shaft", "input"), ("shaft.from_input", "parameter"),
+                            ("load.power", "output")]:
+        assert re.search(rf'name="{re.escape(name)}"[^>]*causality="{causality}"', xml), name
 
 
 def test_draw_writes_the_schematic(tmp_path, capsys):
