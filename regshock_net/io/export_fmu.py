@@ -66,7 +66,10 @@ def write_fmu(nl: Netlist, out: str) -> str:
         path_before = list(sys.path)
         sys.modules.pop(ident, None)         # pythonfmu imports the script by its name: not a stale one
         try:
-            FmuBuilder.build_FMU(script, dest=out, project_files=[folder, os.path.join(tmp, "regshock_fmu.json")])
+            # a second instance in one Python process fails to instantiate (pythonfmu 0.7's wrapper
+            # finds a stale module there): the FMU says so
+            FmuBuilder.build_FMU(script, dest=out, project_files=[folder, os.path.join(tmp, "regshock_fmu.json")],
+                                 canBeInstantiatedOnlyOncePerProcess=True)
         finally:
             sys.path[:] = path_before        # pythonfmu leaves the script's (deleted) folder on it
             sys.modules.pop(ident, None)
