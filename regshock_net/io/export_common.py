@@ -27,6 +27,17 @@ SETTLE_FACTOR = 1e-7        # a steady-state export runs until the slowest trans
 MAX_SETTLE_PERIODS = 400     # at most this many periods before the averaged one
 ONE_WAY = ("diode", "sprag_clutch")                      # switches written as near-ideal diodes
 FRICTION = ("coulomb_friction", "rotational_friction")   # stick/slip, written as a saturating diode
+STOPS = ("end_stop", "rotational_end_stop")
+BACKLASH = ("backlash", "rotational_backlash")
+CONTACTS = STOPS + BACKLASH + ("tyre_contact",)           # Kelvin-Voigt unilateral contacts (elastic)
+
+
+def rigid_refusal(p: "Part", tool: str) -> str | None:
+    """Why a rigid contact (``restitution``, impacts) cannot be written for `tool`, or None."""
+    if p.type_name in CONTACTS and "restitution" in p.params:
+        return (f"{p.name} ({p.type_name}, rigid: restitution): an impact law has no {tool} counterpart here; "
+                f"give it k (and c) for an elastic contact")
+    return None
 
 
 @dataclass

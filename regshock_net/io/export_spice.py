@@ -6,8 +6,9 @@ power over the run's window, one line `NAME.mean_power = VALUE` [W], named as
 Mapping: across store -> C, flow store -> L (coef 1/k), conductance -> R = 1/c, across source
 -> B voltage source, flow source -> B current source (a through source injects into its first
 node: the reverse of SPICE's `I n+ n-`), ideal two-port -> E (u2 = n u1) with F (f1 = -n f2),
-diode and sprag clutch -> XSPICE `sidiode`, Coulomb friction -> a `sidiode` whose conduction
-saturates at f_c both ways. Contacts with a gap (stops, backlash, tyres) are refused by name.
+diode and sprag clutch -> XSPICE `sidiode`, Coulomb friction -> a B source saturating at f_c both
+ways, an elastic contact (stop, backlash, tyre) -> a B current source of its Kelvin-Voigt law on
+its displacement, integrated on a 1 F node. Rigid contacts (restitution) are refused by name.
 Every element has a 0 V ammeter in series, so its flow is a branch current. The run starts at
 the engine's consistent start (IC= on every store, `uic`).
 """
@@ -20,7 +21,8 @@ from dataclasses import dataclass
 from ..core.elements import GROUND, Kind
 from ..core.errors import ParameterError
 from ..core.waveforms import Table
-from .export_common import FRICTION, ONE_WAY, Exported, Part, table_points, waveform_terms
+from .export_common import BACKLASH, CONTACTS, FRICTION, ONE_WAY, STOPS, Exported, Part, rigid_refusal, \
+    table_points, waveform_terms
 
 RON_FRACTION = 1e-6      # r_on of an ideal switch: this fraction of the network's least impedance
 ROFF_FACTOR = 1e6        # r_off: this multiple of its largest impedance
@@ -159,6 +161,8 @@ def _element(p: Part, names: _Names, ex: Exported, sw: SwitchScale, models: dict
     if p.type_name in FRICTION:           # stick: a stiff damper 1/r_on; slip: +-f_c
         level = num(p.params.get("f_c", p.params.get("t_c")))
         lines.append(f"B{tag} {a} {mid} I=max(-{level},min({level},{_across(a, b)}/{num(sw.r_on)}))")
+    elif p.type_name in CONTACTS:
+        lines += _contact(p, tag, a, b, mid)
     elif p.type_name in ONE_WAY:
         r_on = p.params.get("r_on", 0.0)
         inner = f"r{tag}" if r_on > 0 else mid      # a diode's own r_on: a resistor in series
@@ -177,6 +181,32 @@ def _element(p: Part, names: _Names, ex: Exported, sw: SwitchScale, models: dict
         raise ParameterError(f"{p.type_name} cannot be written as a SPICE element", element=p.name)
     lines.append(f"{meter} {mid} {b} 0")
     return lines, f"({flow}*{across})"
+
+
+def _contact(p: Part, tag: str, a: str, b: str, mid: str) -> list[str]:
+    """An elastic contact: its displacement x = x_a - x_b since the start is the voltage of a 1 F
+    node fed by a current u_a - u_b (a 1e15 ohm leak gives it a DC path); its flow a -> b is the
+    Kelvin-Voigt law on the penetration p: u(p) max(0, k p + c p') (a stop; backlash both ways;
+    a tyre: p = x + preload/k, less the preload). A damped contact's force steps by c p' at a
+    touch: its flow also charges a 1 F sensor node, so that ngspice's truncation-error control
+    sees the step and shortens its steps there (measured: a fifth of the error without it)."""
+    k, c = p.params["k"], p.params.get("c", 0.0)
+    x, u = f"x{tag}", _across(a, b)
+    lines = [f"Gx{tag} 0 {x} {a} {b} 1", f"Cx{tag} {x} 0 1 IC=0", f"Rx{tag} {x} 0 1e15"]
+    if c > 0:
+        lines += [f"Fy{tag} 0 y{tag} vf{tag} 1", f"Cy{tag} y{tag} 0 1 IC=0", f"Ry{tag} y{tag} 0 1e15"]
+
+    def push(pen: str, rate: str) -> str:          # the force of penetration pen closing at rate
+        return f"u({pen})*max(0,{num(k)}*({pen})+{num(c)}*({rate}))"
+    if p.type_name in STOPS:
+        law = push(f"v({x})-{num(p.params['gap'])}", u)
+    elif p.type_name in BACKLASH:
+        half = num(p.params["play"] / 2)
+        law = f"{push(f'v({x})-{half}', u)}-{push(f'-v({x})-{half}', f'-{u}')}"
+    else:
+        preload = p.params["preload"]
+        law = f"{push(f'v({x})+{num(preload / k)}', u)}-{num(preload)}"
+    return lines + [f"B{tag} {a} {mid} I={law}"]
 
 
 def _across(a: str, b: str) -> str:
@@ -272,10 +302,11 @@ def refusals(ex: Exported) -> list[str]:
     switches' resistances)."""
     out = []
     for p in ex.parts:
-        if p.type_name in ONE_WAY + FRICTION or p.kind is not None or p.two_port:
-            continue
-        out.append(f"{p.name} ({p.type_name}): a contact with a gap (a displacement in its guard) has "
-                   f"no SPICE element; leave it out or replace it by a spring and damper")
+        rigid = rigid_refusal(p, "SPICE")
+        if rigid:
+            out.append(rigid)
+        elif not (p.type_name in ONE_WAY + FRICTION + CONTACTS or p.kind is not None or p.two_port):
+            out.append(f"{p.name} ({p.type_name}): has no SPICE element here")
     return out
 
 

@@ -2,8 +2,8 @@
 
 Sources as written: the FMU's outputs at every communication point equal the engine's exact run
 (``sim.trajectory.run``, one run to the end) to 1e-9 of each output's scale, on a linear model
-and on two switching ones (clutches, a diode bridge); a parameter set in the FMU equals the
-netlist loaded with it. Held inputs: a current source driven from an FMU input into R || C
+and on two switching ones (clutches, a diode bridge, the latter with a parameter set in the FMU:
+it equals the netlist loaded with that value). Held inputs: a current source driven from an FMU input into R || C
 follows the closed form of a zero-order-held input. Needs pythonfmu and fmpy (the test extra).
 """
 from __future__ import annotations
@@ -74,22 +74,20 @@ def worst_error(res, ref) -> float:
     return worst
 
 
-@pytest.mark.parametrize("model, t_end", [("mmr_rig_velocity_linear", 1.0), ("mmr_rig_velocity", 1.0),
-                                          ("rectifier_bridge", 0.2)])
-def test_fmu_equals_engine(model, t_end, tmp_path):
-    res, ref = fmu_and_engine(MODELS / f"{model}.yaml", tmp_path, t_end, t_end / 200)
+@pytest.mark.parametrize("model, t_end, values", [
+    ("mmr_rig_velocity_linear", 1.0, {}), ("mmr_rig_velocity", 1.0, {}),
+    ("rectifier_bridge", 0.2, {"R_L": 3.0}),         # a parameter set in the FMU: the netlist loaded with it
+])
+def test_fmu_equals_engine(model, t_end, values, tmp_path):
+    path = MODELS / f"{model}.yaml"
+    res, ref = fmu_and_engine(path, tmp_path, t_end, t_end / 200, values, values)
     assert res["time"][-1] == pytest.approx(t_end)
     worst = worst_error(res, ref)
     print(f"{model}: worst FMU - engine {worst:.1e} of the output's scale")
     assert worst < 1e-9
-
-
-def test_fmu_parameter_reloads_the_netlist(tmp_path):
-    path = MODELS / "rectifier_bridge.yaml"
-    res, ref = fmu_and_engine(path, tmp_path, 0.1, 0.001, {"R_L": 3.0}, {"R_L": 3.0})
-    assert worst_error(res, ref) < 1e-9
-    default = run(Model(load_netlist(path).network), 0.1).series(["load.power"], res["time"])
-    assert np.max(np.abs(default["load.power"] - res["load.power"])) > 0.1   # the parameter acted
+    if values:                                       # and the parameter acted
+        default = run(Model(load_netlist(path).network), t_end).series(["load.power"], res["time"])
+        assert np.max(np.abs(default["load.power"] - res["load.power"])) > 0.1
 
 
 def test_fmu_held_input_follows_the_zero_order_hold_closed_form(tmp_path):

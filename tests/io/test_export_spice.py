@@ -5,8 +5,10 @@ For every shipped model (models/*.yaml netlists) and every netlist of the switch
 averaged over the last, or the first 0.2 s of an aperiodic input) and every element's and
 macro's mean power it prints must agree with the engine's transient over the same window to
 1e-4 of the network's power scale (the largest |mean power| of its elements): the bias of the
-switches' r_on / r_off and the integration error stay below 2.4e-5 (docs/interop.md).
-Networks ngspice cannot express (contacts with a gap) are refused by name. Skipped, with the
+switches' r_on / r_off and the integration error stay below 2.4e-5 (docs/interop.md). Elastic
+contacts (tests/netlists/export/contacts.yaml: one of each, all hit) to 1e-3, the issue's bound:
+ngspice does not locate the step of a damped contact's force at a touch (measured 3.7e-4).
+Rigid contacts (impacts) are refused by name. Skipped, with the
 reason, where ngspice is not installed (`apt-get install ngspice`, or NGSPICE=/path).
 """
 from __future__ import annotations
@@ -31,6 +33,7 @@ NGSPICE = os.environ.get("NGSPICE") or shutil.which("ngspice")
 needs_ngspice = pytest.mark.skipif(NGSPICE is None, reason="ngspice is not installed (apt-get install ngspice, "
                                                             "or set NGSPICE=/path/to/ngspice)")
 TOLERANCE = 1e-4           # of the network's power scale (measured: at most 2.4e-5)
+CONTACT_TOLERANCE = 1e-3   # with elastic contacts (measured: 3.7e-4 on contacts.yaml, 2e-6 on the half car)
 APERIODIC_WINDOW = 0.2     # s: the run of a netlist whose inputs do not repeat
 LINE = re.compile(r"^(\S+)\.mean_power = (\S+)$", re.M)
 
@@ -39,9 +42,10 @@ CONTACTS = ("end_stop", "rotational_end_stop", "backlash", "rotational_backlash"
 
 
 def shipped_netlists() -> list:
-    """models/*.yaml that are netlists (the design specs and the catalogue are not) and that
-    SPICE can express: the vehicles' contacts read displacements, which a SPICE element cannot
-    (the refusal by name is tested below)."""
+    """models/*.yaml that are netlists (the design specs and the catalogue are not), but the
+    vehicles with contacts: their decks take ngspice 7 s (half car) and 18 s (full car) over
+    0.2 s, beyond the suite's budget; measured by hand in docs/interop.md (worst 1.9e-6, 2.9e-6),
+    and their contacts are in contacts.yaml below."""
     docs = {p: yaml.safe_load(p.read_text()) or {} for p in MODELS.glob("*.yaml")}
     return sorted(p for p, d in docs.items() if "elements" in d
                   and not any(str(e.get("type")) in CONTACTS for e in d["elements"] if isinstance(e, dict)))
@@ -69,12 +73,12 @@ def short_window(netlist) -> tuple[float, float]:
     return 3 * period, 2 * period
 
 
-def assert_agrees(got: dict[str, float], expected: dict[str, float]) -> None:
+def assert_agrees(got: dict[str, float], expected: dict[str, float], tolerance: float = TOLERANCE) -> None:
     scale = max(abs(v) for v in expected.values())
     assert set(got) == set(expected), f"names differ: {set(got) ^ set(expected)}"
     worst = max(abs(got[k] - v) for k, v in expected.items())
-    bad = {k: (got[k], v) for k, v in expected.items() if abs(got[k] - v) > TOLERANCE * scale}
-    assert not bad, f"worst {worst:.3e} > {TOLERANCE:g} x {scale:.4g} W: {bad}"
+    bad = {k: (got[k], v) for k, v in expected.items() if abs(got[k] - v) > tolerance * scale}
+    assert not bad, f"worst {worst:.3e} > {tolerance:g} x {scale:.4g} W: {bad}"
 
 
 @needs_ngspice
@@ -111,22 +115,38 @@ def test_table_waveforms_run_as_pwl(tmp_path):
     assert_agrees(got, {k: e / (w.t_end - w.t0) for k, e in result.element_energies().items()})
 
 
-CONTACT = """
+@needs_ngspice
+def test_elastic_contacts_run_in_ngspice(tmp_path):
+    """A damped bump stop, an undamped rebound stop, rotational backlash and a tyre that lifts
+    off, each hit several times in the netlist's window."""
+    nl = load_netlist(NETLISTS / "export" / "contacts.yaml")
+    view = export_view(nl)
+    deck = spice_deck(view)
+    assert deck.count("Cx") == 4 and deck.count("Fy") == 3          # a sensor where c > 0 only
+    got = run_ngspice(deck, tmp_path)
+    w = view.window
+    result = simulate(view.model, w.t_end, average_from=w.t0, points=2)
+    switched = {e.element for e in result.trajectory.events if w.t0 <= e.t <= w.t_end}
+    assert switched == {"bump", "rebound", "play", "tyre"}               # every contact acts in the window
+    assert_agrees(got, {k: e / (w.t_end - w.t0) for k, e in result.element_energies().items()}, CONTACT_TOLERANCE)
+
+
+RIGID = """
 regshock: 1
 name: stop-rig
 elements:
   - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: 10, frequency: 1}}
   - {name: body, type: mass, nodes: [x], m: 1}
-  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, k: 1e5, c: 10}
+  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, restitution: 0.5}
   - {name: damp, type: damper, nodes: [x, ground], c: 5}
 analyses: [{type: transient, t_end: 2}]
 """
 
 
-def test_a_contact_is_refused_by_name():
-    view = export_view(loads_netlist(CONTACT))
+def test_a_rigid_contact_is_refused_by_name():
+    view = export_view(loads_netlist(RIGID))
     assert [r.split(" ", 1)[0] for r in refusals(view)] == ["bump"]
-    with pytest.raises(ParameterError, match=r"bump \(end_stop\).*no SPICE element") as err:
+    with pytest.raises(ParameterError, match=r"bump \(end_stop, rigid: restitution\).*give it k") as err:
         spice_deck(view)
     assert err.value.element == "bump"
 
