@@ -19,7 +19,8 @@ from dataclasses import dataclass
 from ..core.elements import ELECTRICAL, GROUND, ROTATIONAL, TRANSLATIONAL, Kind
 from ..core.errors import ParameterError
 from ..core.waveforms import Table
-from .export_common import FRICTION, Exported, Part, table_points, waveform_terms
+from .export_common import BACKLASH, CONTACTS, FRICTION, Exported, Part, rigid_refusal, table_points, \
+    waveform_terms
 
 T, R, E = "Modelica.Mechanics.Translational", "Modelica.Mechanics.Rotational", "Modelica.Electrical.Analog"
 FLANGE = {TRANSLATIONAL: ("s", "f"), ROTATIONAL: ("phi", "tau"), ELECTRICAL: ("v", "i")}
@@ -72,6 +73,33 @@ SWITCHES = {
 }
 GROUNDS = {TRANSLATIONAL: (f"{T}.Components.Fixed", "flange"), ROTATIONAL: (f"{R}.Components.Fixed", "flange"),
            ELECTRICAL: (f"{E}.Basic.Ground", "p")}
+# an elastic contact: the Kelvin-Voigt unilateral law of components/contacts.py. Not MSL's
+# ElastoGap / ElastoBacklash: those measure the gap on absolute flange positions and cap the
+# damping force at the spring force (|f_d| <= |f_c|), where the engine's law is max(0, k p + c p')
+CONTACT_MODEL = """  // flow a -> b: max(0, k (x - upper) + c der(x)) while x > upper, less max(0, k (lower - x) - c der(x))
+  // while x < lower, less a constant preload; the flange force f = -flow (as a Spring's)
+  model {name} "{what} elastic contact (regshock_net): Kelvin-Voigt, unilateral"
+    extends {lib}.Interfaces.PartialCompliant;
+    parameter Real k(unit="{k}") "stiffness";
+    parameter Real c(unit="{c}") = 0 "damping";
+    parameter Real upper(unit="{x}") "contact while x > upper";
+    parameter Real lower(unit="{x}") = -Modelica.Constants.inf "and while x < lower (backlash)";
+    parameter Real preload(unit="{f}") = 0 "a constant flow -preload (a tyre's static load)";
+    Real x(unit="{x}", start=0, fixed=true) "x_a - x_b since the start";
+    Real v(unit="{v}") "der(x)";
+  equation
+    v = -der({rel});
+    der(x) = v;
+    {force} = preload - (if x > upper then max(0, k*(x - upper) + c*v) else 0)
+      + (if x < lower then max(0, k*(lower - x) - c*v) else 0);
+  end {name};
+"""
+CONTACTS_MODELS = {
+    TRANSLATIONAL: ("Contact", dict(what="Translational", lib=T, k="N/m", c="N.s/m", x="m", f="N", v="m/s",
+                                    rel="s_rel", force="f")),
+    ROTATIONAL: ("RotationalContact", dict(what="Rotational", lib=R, k="N.m/rad", c="N.m.s/rad", x="rad", f="N.m",
+                                           v="rad/s", rel="phi_rel", force="tau")),
+}
 INERTERS = f"""  model Inerter "Translational inerter: f = b d(v_a - v_b)/dt, no mass of its own"
     extends {T}.Interfaces.PartialCompliant;
     parameter Modelica.Units.SI.Mass b "inertance";
@@ -134,7 +162,7 @@ def modelica_model(ex: Exported, source: str = "") -> str:
     lines = [f"// {ex.name}: written by 'regshock export{' ' + source if source else ''} --to modelica'",
              "// Modelica Standard Library 4. Mean power of element X over the window [t0, t_end]:",
              f"// E_X / (t_end - t0) [W], t0 = {w.t0:.12g} s, t_end = {w.t_end:.12g} s.",
-             f"model {model} \"{ex.name} (regshock_net export)\"", INERTERS,
+             f"model {model} \"{ex.name} (regshock_net export)\"", INERTERS, *_contact_models(ex, doms),
              f"  parameter Modelica.Units.SI.Time t0 = {num(w.t0)} \"start of the averaging window\";"]
     lines += [f"  {c.declaration}" for c in comps + grounds] + [f"  {b}" for b in blocks]
     lines += [f"  Modelica.Units.SI.Power P_{names[p.name]} \"absorbed power of {p.name}\";" for p in ex.parts]
@@ -183,6 +211,8 @@ def _component(p: Part, name: str, doms: dict[str, str], ex: Exported) -> tuple[
         if p.type_name == "gear":
             comp.pins = comp.pins[:3]          # one support, at the common reference
         return comp, [], []
+    if p.type_name in CONTACTS:
+        return _contact(p, name, dom), [], []
     if p.switching:
         if p.type_name not in SWITCHES:
             raise ParameterError(f"{p.type_name} has no Modelica Standard Library counterpart here", element=p.name)
@@ -214,6 +244,29 @@ def _component(p: Part, name: str, doms: dict[str, str], ex: Exported) -> tuple[
         1 / p.value if p.kind is Kind.CONDUCTANCE and dom == ELECTRICAL else p.value
     return _Component(name, declare(cls, name, f"{par}={num(value)}{_start(p, ex)}"),
                       [(n, c, dom) for n, c in zip(p.nodes, pins)]), [], []
+
+
+def _contact_models(ex: Exported, doms: dict[str, str]) -> list[str]:
+    """The contact models (one per mechanical domain) the file's contacts use."""
+    used = {_domain(p, doms) for p in ex.parts if p.type_name in CONTACTS}
+    return [CONTACT_MODEL.format(name=name, **fields) for d, (name, fields) in CONTACTS_MODELS.items() if d in used]
+
+
+def _contact(p: Part, name: str, dom: str) -> _Component:
+    """An elastic stop, backlash or tyre as the file's contact model; a rigid one is refused."""
+    rigid = rigid_refusal(p, "Modelica")
+    if rigid:
+        raise ParameterError(rigid, element=p.name)
+    k = p.params["k"]
+    mods = [f"k={num(k)}", f"c={num(p.params.get('c', 0.0))}"]
+    if p.type_name in BACKLASH:
+        mods += [f"upper={num(p.params['play'] / 2)}", f"lower={num(-p.params['play'] / 2)}"]
+    elif p.type_name == "tyre_contact":
+        mods += [f"upper={num(-p.params['preload'] / k)}", f"preload={num(p.params['preload'])}"]
+    else:
+        mods.append(f"upper={num(p.params['gap'])}")
+    cls = CONTACTS_MODELS[dom][0]
+    return _Component(name, declare(cls, name, ", ".join(mods)), [(n, c, dom) for n, c in zip(p.nodes, ("flange_a", "flange_b"))])
 
 
 GROUND_DOMAIN = {"gear": ROTATIONAL, "lead_screw": ROTATIONAL, "dc_machine": ELECTRICAL, "linear_machine": ELECTRICAL}

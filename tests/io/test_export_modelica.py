@@ -1,7 +1,8 @@
 """The Modelica text of `io.export_modelica` (issue 24 item 3).
 
 Structural: every element kind but the contacts maps to a Modelica Standard Library 4 component
-(or the inerters defined in the file), contacts are refused by name, and the text is well
+(or the inerters and elastic contacts defined in the file), rigid contacts are refused by name,
+the contact models' law, read from the text, gives the engine's contact flows, and the text is well
 formed: brackets and quotes balance, every `model X` has its `end X;`, every component
 declared is connected, every connect joins declared components through connectors their class
 has (the MSL 4.0.0 connector names, read from its source when this test was written).
@@ -10,10 +11,12 @@ simulated and its window energies compared with the engine's; skipped with the r
 """
 from __future__ import annotations
 
+import math
 import re
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from helpers import MODELS, NETLISTS
@@ -26,6 +29,7 @@ from regshock_net.io.export_modelica import ident, modelica_model
 from regshock_net.io.netlist import load_netlist, loads_netlist
 
 EVERY = NETLISTS / "export" / "every_element.yaml"
+CONTACTS_NET = NETLISTS / "export" / "contacts.yaml"
 CONTACTS = {"end_stop", "rotational_end_stop", "backlash", "rotational_backlash", "tyre_contact"}
 MACROS = {"mmr": "mmr_rig_torque", "bridge_rectifier": "rectifier_bridge", "dc_generator": "prototype_rig"}
 # connectors of the MSL 4.0.0 classes (and the file's inerters) the exporter may use
@@ -42,8 +46,9 @@ CONNECTORS = {
     "OneWayClutch": {"flange_a", "flange_b", "f_normalized"}, "IdealDiode": {"p", "n"},
     "Brake": {"flange_a", "flange_b", "support", "f_normalized"}, "Fixed": {"flange"}, "Ground": {"p"},
     "RealExpression": {"y"}, "TimeTable": {"y"}, "Constant": {"y"},
+    "Contact": {"flange_a", "flange_b"}, "RotationalContact": {"flange_a", "flange_b"},
 }
-DECLARATION = re.compile(r'^  ((?!Modelica\.Units\.)(?:Modelica\.[\w.]+)|Inerter|RotationalInerter) (\w+)(\(.*\))?(?: "[^"]*")?;$', re.M)
+DECLARATION = re.compile(r'^  ((?!Modelica\.Units\.)(?:Modelica\.[\w.]+)|Inerter|RotationalInerter|Contact|RotationalContact) (\w+)(\(.*\))?(?: "[^"]*")?;$', re.M)
 CONNECT = re.compile(r"connect\((\w+)\.(\w+), (\w+)\.(\w+)\);")
 
 
@@ -74,7 +79,7 @@ def test_every_element_kind_maps_and_the_text_is_well_formed():
     text = modelica_model(view, str(EVERY))
     comps = check_well_formed(text)
     kinds = {p.type_name for p in view.parts}
-    primitives = set(REGISTRY) - CONTACTS - set(MACROS)
+    primitives = set(REGISTRY) - CONTACTS - set(MACROS)      # contacts: contacts.yaml
     assert kinds == primitives, f"every_element.yaml misses {primitives - kinds}"
     assert {ident(p.name) for p in view.parts} <= set(comps)
     for p in view.parts:                              # each part has its power and window energy
@@ -91,19 +96,57 @@ def test_shipped_models_with_each_macro_are_well_formed(macro, model):
     check_well_formed(modelica_model(view))
 
 
-def test_a_contact_is_refused_by_name():
+def test_a_rigid_contact_is_refused_by_name():
     net = loads_netlist("""
 regshock: 1
 name: stop
 elements:
   - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: 1, frequency: 1}}
   - {name: body, type: mass, nodes: [x], m: 1}
-  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, k: 1e5, c: 10}
+  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, restitution: 0.3}
 analyses: [{type: transient, t_end: 1}]
 """)
-    with pytest.raises(ParameterError, match="end_stop has no Modelica") as err:
+    with pytest.raises(ParameterError, match=r"bump \(end_stop, rigid: restitution\).*no Modelica") as err:
         modelica_model(export_view(net))
     assert err.value.element == "bump"
+
+
+def contact_law(text: str, domain_force: str):
+    """The flange force of a contact model, read from the exported text, as a Python function of
+    its modifiers and (x, v)."""
+    model = "RotationalContact" if domain_force == "tau" else "Contact"
+    body = re.search(rf"model {model} .*?equation(.*?)end {model};", text, re.S).group(1)
+    expr = re.search(rf"^\s*{domain_force} = (.*?);", body, re.S | re.M).group(1)
+    expr = re.sub(r"\(if (.+?) then (.+?) else 0\)", r"((\2) if (\1) else 0)", " ".join(expr.split()))
+    return lambda **names: eval(expr, {"max": max}, names)      # the test's own text, not user input
+
+
+def test_contact_models_give_the_engines_contact_flows():
+    """Along the engine's run of contacts.yaml (each contact opens and closes), the law the file
+    writes, at the engine's x = x_a - x_b and v = v_a - v_b, is minus the engine's flow a -> b."""
+    view = export_view(load_netlist(CONTACTS_NET))
+    text = modelica_model(view)
+    check_well_formed(text)
+    laws = {"f": contact_law(text, "f"), "tau": contact_law(text, "tau")}
+    result = simulate(view.model, 0.45, points=2)
+    times = np.linspace(0, 0.45, 301)
+    for p in view.parts:
+        if p.type_name not in CONTACTS:
+            continue
+        decl = re.search(rf"^  (\w+) {p.name}\((.*)\);$", text, re.M)
+        mods = {k: float(v) for k, v in re.findall(r"(\w+)=([-+0-9.eE]+)", decl.group(2))}
+        mods.setdefault("lower", -math.inf)
+        mods.setdefault("preload", 0.0)
+        a, b = p.nodes
+        names = [f"{n}.x" for n in (a, b) if n != "ground"] + [f"{p.name}.across", f"{p.name}.flow"]
+        series = result.trajectory.series(names, times)
+        x = (series[f"{a}.x"] if a != "ground" else 0) - (series[f"{b}.x"] if b != "ground" else 0)
+        force = laws["tau" if decl.group(1) == "RotationalContact" else "f"]
+        got = np.array([force(x=xi, v=vi, **mods) for xi, vi in zip(np.broadcast_to(x, times.shape),
+                                                                    series[f"{p.name}.across"])])
+        flow = series[f"{p.name}.flow"]
+        assert np.ptp(flow) > 0, p.name                                # it acts
+        assert np.allclose(-got, flow, rtol=1e-9, atol=1e-9 * np.max(np.abs(flow))), p.name
 
 
 OMC = shutil.which("omc")
