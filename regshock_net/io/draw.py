@@ -21,7 +21,11 @@ from ..core.errors import RegshockError
 DRAW_SUFFIXES = (".svg", ".pdf", ".png")
 FLOW_SOURCES = ("force_source", "torque_source", "current_source")
 BUS_GAP = 3.0          # vertical distance between buses [drawing units]
-COLUMN = 3.8           # horizontal distance between element columns
+COLUMN = 3.8           # least horizontal distance between element columns
+CHAR_WIDTH = 0.125     # width of a label character at fontsize 8 [drawing units]
+LABEL_LEAD = 1.3       # the symbol's half width and the label's offset from it
+PORT_LABEL = 1.0       # room left of a two-port's first column for its 'port 1' label
+HOP = 0.18             # half width of the break in a bus where a column crosses it without joining
 
 
 def _schemdraw():
@@ -89,19 +93,28 @@ def _wave_label(el: Element) -> str:
     return kind
 
 
-def layout(drawn: list[Item]) -> tuple[dict[str, int], list[int]]:
-    """Bus rows (ground last) and each item's first column."""
+def layout(drawn: list[Item]) -> tuple[dict[str, int], list[float]]:
+    """Bus rows (ground last) and the x [drawing units] of each item's first column: each column
+    as wide as its label (CHAR_WIDTH per character of its longest line), at least COLUMN."""
     rows: dict[str, int] = {}
     for it in drawn:
         for n in it.nodes:
             if n != GROUND and n not in rows:
                 rows[n] = len(rows)
     rows[GROUND] = len(rows)
-    columns, x = [], 0
+    columns, x = [], 0.0
     for it in drawn:
+        if len(it.nodes) == 4:
+            x += PORT_LABEL                # a port's label stands to its left
         columns.append(x)
-        x += 2 if len(it.nodes) == 4 else 1
+        x += column_width(it) * (2 if len(it.nodes) == 4 else 1)
     return rows, columns
+
+
+def column_width(it: Item) -> float:
+    """The width [drawing units] of one column of an item: its symbol and the label beside it."""
+    text = it.label if not (it.macro or len(it.nodes) == 4) else "port 1"
+    return max(COLUMN, LABEL_LEAD + CHAR_WIDTH * max(len(line) for line in text.split("\n")))
 
 
 def draw(network, env, path: str, expand: bool = False) -> int:
@@ -113,21 +126,27 @@ def draw(network, env, path: str, expand: bool = False) -> int:
     with schemdraw.Drawing(show=False) as d:
         d.config(fontsize=9, unit=BUS_GAP)
         spans: dict[str, list[float]] = {}
+        crossings: list[tuple[float, int, int]] = []        # (x, upper row, lower row) of each column
         for it, col in zip(drawn, columns):
             ports = _ports(it)
+            width = column_width(it)
             for k, (a, b) in enumerate(ports):
-                x = (col + k) * COLUMN
+                x = col + k * width
                 spans.setdefault(a, []).append(x)
                 spans.setdefault(b, []).append(x)
+                crossings.append((x, *sorted((rows[a], rows[b]))))
                 _column(d, elm, symbols, it, k, x, -rows[a] * BUS_GAP, -rows[b] * BUS_GAP, len(ports))
             if len(ports) == 2:               # the coupling of the two ports, labelled
                 y = -rows[it.nodes[0]] * BUS_GAP - BUS_GAP / 2
-                d.add(elm.Line(arrow="<->").at((col * COLUMN + 0.35, y)).to(((col + 1) * COLUMN - 0.35, y))
+                d.add(elm.Line(arrow="<->").at((col + 0.35, y)).to((col + width - 0.35, y))
                       .label(it.label, loc="top", fontsize=8))
         for node, xs in spans.items():
-            y = -rows[node] * BUS_GAP
-            lo, hi = min(xs), max(xs)
-            d.add(elm.Line().at((lo - 0.4, y)).to((hi + 0.4, y)).color("#555555"))
+            row = rows[node]
+            y = -row * BUS_GAP
+            lo, hi = min(xs) - 0.4, max(xs) + 0.4
+            hops = sorted(x for x, top, bottom in crossings if top < row < bottom and lo < x < hi)
+            for start, end in zip([lo] + [h + HOP for h in hops], [h - HOP for h in hops] + [hi]):
+                d.add(elm.Line().at((start, y)).to((end, y)).color("#555555"))   # broken where a column passes
             if node == GROUND:
                 d.add(elm.Ground().at((lo - 0.4, y)))
             else:
@@ -160,7 +179,7 @@ def _column(d, elm, symbols, it: Item, port: int, x: float, ya: float, yb: float
     if (ya < yb) != (it.type_name in FLOW_SOURCES):   # drawn from a to b; a through source drives a
         sym = sym.reverse()
     side = "top" if n_ports == 2 else "bottom"        # a port's label to its left: the coupling is right
-    d.add(sym.label(text, loc=side, ofst=0.15, fontsize=8))
+    d.add(sym.label(text, loc=side, ofst=0.3, fontsize=8))
     if length > span:
         d.add(elm.Line().at((x, top - span)).to((x, bottom)))
     if n_ports == 2 and port == 0:
@@ -213,6 +232,32 @@ def _symbols() -> dict:
                               SegmentPoly([(0.2, -0.35), (0.48, -0.35), (0.48, 0.35), (0.2, 0.35)], fill="#bbbbbb"),
                               SegmentPoly([(0.52, -0.35), (0.8, -0.35), (0.8, 0.35), (0.52, 0.35)], fill="#bbbbbb")]
 
+    class Stop(elm.Element2Term):
+        """An end stop: a plate, the gap, and the bumper that meets it."""
+        def __init__(self, **kw):
+            super().__init__(**kw)
+            self.segments += [Segment([(0, 0), (0.35, 0)]), Segment([(0.35, -0.4), (0.35, 0.4)], lw=2.5),
+                              SegmentPoly([(0.55, -0.25), (0.7, -0.25), (0.7, 0.25), (0.55, 0.25)], fill="#444444"),
+                              Segment([(0.7, 0), (1.0, 0)])]
+
+    class Backlash(elm.Element2Term):
+        """Backlash: a fork and the tooth that plays in it."""
+        def __init__(self, **kw):
+            super().__init__(**kw)
+            self.segments += [Segment([(0, 0), (0.25, 0)]),
+                              Segment([(0.75, 0.4), (0.25, 0.4), (0.25, -0.4), (0.75, -0.4)]),
+                              SegmentPoly([(0.42, -0.18), (0.58, -0.18), (0.58, 0.18), (0.42, 0.18)], fill="#444444"),
+                              Segment([(0.58, 0), (1.0, 0)])]
+
+    class Tyre(elm.Element2Term):
+        """A tyre contact: the road surface (hatched) and the wheel that can leave it."""
+        def __init__(self, **kw):
+            super().__init__(**kw)
+            hatch = [Segment([(0.3, y), (0.2, y - 0.1)]) for y in (-0.3, -0.1, 0.1, 0.3)]
+            self.segments += [Segment([(0, 0), (0.3, 0)]), Segment([(0.3, -0.4), (0.3, 0.4)], lw=2), *hatch,
+                              SegmentCircle((0.6, 0), 0.27), SegmentCircle((0.6, 0), 0.08),
+                              Segment([(0.87, 0), (1.0, 0)])]
+
     def spring():
         return elm.ResistorIEEE()
 
@@ -225,6 +270,6 @@ def _symbols() -> dict:
             "resistor": elm.ResistorIEC, "capacitor": elm.Capacitor, "inductor": elm.Inductor2,
             "diode": elm.Diode, "velocity_source": sine, "angular_velocity_source": sine,
             "displacement_source": sine, "voltage_source": elm.SourceV, "force_source": elm.SourceI,
-            "torque_source": elm.SourceI, "current_source": elm.SourceI, "end_stop": elm.Gap,
-            "rotational_end_stop": elm.Gap, "backlash": elm.Gap, "rotational_backlash": elm.Gap,
-            "tyre_contact": elm.Gap}
+            "torque_source": elm.SourceI, "current_source": elm.SourceI, "end_stop": Stop,
+            "rotational_end_stop": Stop, "backlash": Backlash, "rotational_backlash": Backlash,
+            "tyre_contact": Tyre}

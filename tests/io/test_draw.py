@@ -51,3 +51,17 @@ def test_each_format_is_written(suffix, tmp_path):
     assert draw(nl.network, nl.network.environment(), str(out), expand=True) == 7
     head = out.read_bytes()[:8]
     assert {".svg": b"<?xml", ".pdf": b"%PDF", ".png": b"\x89PNG"}[suffix] in head or head.startswith(b"<svg")
+
+
+def test_columns_leave_room_for_labels_and_contacts_have_symbols():
+    """Each column is at least as wide as its label (no label runs into the next element), and
+    the stops, backlash and tyre have their own symbols (not an empty gap)."""
+    from regshock_net.io.draw import _symbols, column_width
+    nl = load_netlist(MODELS / "half_car_mmr.yaml")
+    drawn = items(nl.network, nl.network.environment())
+    rows, columns = layout(drawn)
+    for it, x, nxt in zip(drawn, columns, columns[1:]):
+        assert nxt - x >= column_width(it) * (2 if len(it.nodes) == 4 else 1) - 1e-9, it.name
+    symbols = _symbols()
+    kinds = {"end_stop": "Stop", "backlash": "Backlash", "tyre_contact": "Tyre"}
+    assert {k: type(symbols[k]()).__name__ for k in kinds} == kinds
