@@ -4,10 +4,12 @@ with schemdraw (the optional `draw` extra).
 Layout: a ladder. Every node is a horizontal bus, in the order the elements first reach it,
 with `ground` as the bottom bus drawn with its ground symbol; every element stands in a column
 of its own between the buses of its two terminals (a two-port or a macro of four terminals:
-two columns joined by a box, port 1 then port 2), so that no two elements overlap and each
-label (name, then value with its unit) sits beside its symbol. Mechanical elements have their
-own symbols (spring zigzag, dashpot, inerter with its flywheel, mass block, one-way clutch,
-friction pads); electrical ones schemdraw's (R, L, C, diode, sources). Macros are boxes
+two columns joined by a box, port 1 then port 2), each column as wide as its label, so that
+no two elements overlap and each label (name, then value with its unit) sits beside its
+symbol; a bus is broken where a column crosses it without joining it. Mechanical elements have
+their own symbols (spring zigzag, dashpot, inerter with its flywheel, mass block, one-way
+clutch, friction pads, end stop, backlash fork, tyre on the road); electrical ones schemdraw's
+(R, L, C, diode, sources). Macros are boxes
 unless `expand`, which draws their members.
 """
 from __future__ import annotations
