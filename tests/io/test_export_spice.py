@@ -7,7 +7,7 @@ macro's mean power it prints must agree with the engine's transient over the sam
 1e-4 of the network's power scale (the largest |mean power| of its elements): the bias of the
 switches' r_on / r_off and the integration error stay below 2.4e-5 (docs/interop.md). Elastic
 contacts (tests/netlists/export/contacts.yaml: one of each, all hit) to 1e-3, the issue's bound:
-ngspice does not locate the step of a damped contact's force at a touch (measured 3.7e-4).
+ngspice does not locate the step of a damped contact's force at a touch (measured 3.3e-4).
 Rigid contacts (impacts) are refused by name. Skipped, with the
 reason, where ngspice is not installed (`apt-get install ngspice`, or NGSPICE=/path).
 """
@@ -33,7 +33,7 @@ NGSPICE = os.environ.get("NGSPICE") or shutil.which("ngspice")
 needs_ngspice = pytest.mark.skipif(NGSPICE is None, reason="ngspice is not installed (apt-get install ngspice, "
                                                             "or set NGSPICE=/path/to/ngspice)")
 TOLERANCE = 1e-4           # of the network's power scale (measured: at most 2.4e-5)
-CONTACT_TOLERANCE = 1e-3   # with elastic contacts (measured: 3.7e-4 on contacts.yaml, 2e-6 on the half car)
+CONTACT_TOLERANCE = 1e-3   # with elastic contacts (measured: 3.3e-4 on contacts.yaml, 2e-6 on the half car)
 APERIODIC_WINDOW = 0.2     # s: the run of a netlist whose inputs do not repeat
 LINE = re.compile(r"^(\S+)\.mean_power = (\S+)$", re.M)
 
