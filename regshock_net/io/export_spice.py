@@ -189,7 +189,7 @@ def _contact(p: Part, tag: str, a: str, b: str, mid: str) -> list[str]:
     Kelvin-Voigt law on the penetration p: u(p) max(0, k p + c p') (a stop; backlash both ways;
     a tyre: p = x + preload/k, less the preload). A damped contact's force steps by c p' at a
     touch: its flow also charges a 1 F sensor node, so that ngspice's truncation-error control
-    sees the step and shortens its steps there (measured: a fifth of the error without it)."""
+    sees the step and shortens its steps there (measured on contacts.yaml: a third of the error without it)."""
     k, c = p.params["k"], p.params.get("c", 0.0)
     x, u = f"x{tag}", _across(a, b)
     lines = [f"Gx{tag} 0 {x} {a} {b} 1", f"Cx{tag} {x} 0 1 IC=0", f"Rx{tag} {x} 0 1e15"]
