@@ -1,6 +1,7 @@
 """`regshock export` (issue 24): the ngspice decks of the two shipped models the issue names,
 run with their default windows, give the mean powers `regshock simulate --json` reports for
-their steady state; the Modelica text is written; refusals and usage errors are one line."""
+their steady state; the Modelica text and an FMU are written; refusals (a rigid contact) and usage
+errors are one line."""
 from __future__ import annotations
 
 import json
@@ -59,12 +60,12 @@ def test_export_registers_its_command_and_suffixes():
     assert FORMATS["spice"][0] == ".cir" and FORMATS["modelica"] == (".mo",)
 
 
-def test_export_refuses_a_contact_in_one_line(tmp_path):
+def test_export_refuses_a_rigid_contact_in_one_line(tmp_path):
     net = tmp_path / "stop.yaml"
     net.write_text("regshock: 1\nname: stop\nelements:\n"
                    "  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: 1, frequency: 1}}\n"
                    "  - {name: body, type: mass, nodes: [x], m: 1}\n"
-                   "  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, k: 1e5, c: 10}\n"
+                   "  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, restitution: 0.5}\n"
                    "analyses: [{type: transient, t_end: 1}]\n")
     deck = tmp_path / "deck.cir"
     done = regshock("export", str(net), "--to", "spice", "--out", str(deck))
