@@ -2,9 +2,10 @@
 
 Sources as written: the FMU's outputs at every communication point equal the engine's exact run
 (``sim.trajectory.run``, one run to the end) to 1e-9 of each output's scale, on a linear model
-and on two switching ones (clutches, a diode bridge, the latter with a parameter set in the FMU:
-it equals the netlist loaded with that value). Held inputs: a current source driven from an FMU input into R || C
-follows the closed form of a zero-order-held input. Needs pythonfmu and fmpy (the test extra).
+and on a switching one (a diode bridge, with a parameter set in the FMU: it equals the netlist
+loaded with that value; clutches and friction step as one run in tests/sim/test_stepping.py).
+Held inputs: a current source driven from an FMU input into R || C follows the closed form of a
+zero-order-held input. Needs pythonfmu and fmpy (the test extra).
 """
 from __future__ import annotations
 
@@ -75,7 +76,7 @@ def worst_error(res, ref) -> float:
 
 
 @pytest.mark.parametrize("model, t_end, values", [
-    ("mmr_rig_velocity_linear", 1.0, {}), ("mmr_rig_velocity", 1.0, {}),
+    ("mmr_rig_velocity_linear", 1.0, {}),
     ("rectifier_bridge", 0.2, {"R_L": 3.0}),         # a parameter set in the FMU: the netlist loaded with it
 ])
 def test_fmu_equals_engine(model, t_end, values, tmp_path):
