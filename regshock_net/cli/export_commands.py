@@ -53,8 +53,9 @@ def _export_fmu(args, out: str | None) -> int:
     check_outputs(args, [("--out", out)], netlist_inputs(args, nl))
     from ..io.export_fmu import write_fmu
     from ..io.files import atomic_output
+    from .common import parse_overrides
     with atomic_output(out, ".fmu") as tmp:
-        ident = write_fmu(nl, tmp)
+        ident = write_fmu(nl, tmp, parse_overrides(args.set))
     print(f"{nl.network.name}: FMU {ident} (FMI 2.0 co-simulation) written to {out}", file=sys.stderr)
     return 0
 

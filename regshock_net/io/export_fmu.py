@@ -14,6 +14,7 @@ import re
 import shutil
 import sys
 import tempfile
+from typing import Mapping
 
 from ..core.errors import NetlistError, RegshockError
 from ..sim.model import Model
@@ -34,8 +35,9 @@ def fmu_identifier(name: str) -> str:
     return ident if re.match(r"[A-Za-z_]", ident) else f"net_{ident}"
 
 
-def fmu_spec(nl: Netlist, ident: str) -> dict:
-    """What the slave registers: parameters [SI], sources with their values at t = 0, outputs."""
+def fmu_spec(nl: Netlist, ident: str, overrides: Mapping[str, float | str] | None = None) -> dict:
+    """What the slave registers: parameters [SI], sources with their values at t = 0, outputs;
+    and the `overrides` (``--set``) the netlist was loaded with, which the slave loads it with."""
     model = Model(nl.network)
     inputs = {}
     for el in model.elements:
@@ -44,17 +46,18 @@ def fmu_spec(nl: Netlist, ident: str) -> dict:
     outputs = list(nl.outputs) or [*model.nodes, *(f"{el.name}.power" for el in model.elements)]
     params = {n: float(v) for n, v in nl.parameters.items() if isinstance(v, (int, float)) and math.isfinite(v)}
     return {"model_identifier": ident, "netlist": os.path.basename(nl.path), "parameters": params,
-            "inputs": inputs, "outputs": outputs}
+            "inputs": inputs, "outputs": outputs, "overrides": dict(overrides or {})}
 
 
-def write_fmu(nl: Netlist, out: str) -> str:
-    """Write the FMU of a loaded netlist to `out` (.fmu); returns its model identifier."""
+def write_fmu(nl: Netlist, out: str, overrides: Mapping[str, float | str] | None = None) -> str:
+    """Write the FMU of a netlist loaded with `overrides` (``--set``: name -> value or text) to
+    `out` (.fmu); returns its model identifier."""
     try:
         from pythonfmu import FmuBuilder
     except ImportError:
         raise RegshockError("the FMU export needs pythonfmu: pip install 'regshock_net[fmu]'") from None
     ident = fmu_identifier(nl.network.name)
-    spec = fmu_spec(nl, ident)
+    spec = fmu_spec(nl, ident, overrides)
     with tempfile.TemporaryDirectory(prefix="regshock_fmu_") as tmp:
         folder = os.path.join(tmp, "regshock_netlist")
         _copy_netlist(nl, folder)

@@ -3,8 +3,8 @@ engine (``sim.stepping.Stepper``) over the step.
 
 The FMU's resources hold the netlist (and the files it reads) and ``regshock_fmu.json`` (its
 outputs and sources). Variables, all SI:
-- parameters: the netlist's parameters (fixed: set before initialization; a changed one reloads
-  the netlist with it, as ``--set`` does) and per source ``SOURCE.from_input`` (Boolean, false);
+- parameters: the netlist's parameters as exported (with the export's ``--set`` values; fixed:
+  set before initialization; a changed one reloads the netlist with it, as ``--set`` does) and per source ``SOURCE.from_input`` (Boolean, false);
 - inputs: per source (not displacement sources) ``SOURCE``, its value; it drives the source only
   where ``SOURCE.from_input`` is true, held over each step (the value set before doStep(t, h)
   acts on [t, t + h]); otherwise the source follows the waveform written in the netlist;
@@ -81,7 +81,7 @@ class RegshockSlave(Fmi2Slave):
         from .netlist import load_netlist
         changed = {n: float(v) for n, v in self.parameters.items() if float(v) != self.spec["parameters"][n]}
         path = os.path.join(self.resources, NETLIST_FOLDER, self.spec["netlist"])
-        nl = load_netlist(path, changed, allow_outside=False)
+        nl = load_netlist(path, {**self.spec.get("overrides", {}), **changed}, allow_outside=False)
         model = Model(nl.network)
         held = {s: self.inputs[s] for s, on in self.from_input.items() if on}
         hold_inputs(model, held)

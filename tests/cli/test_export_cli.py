@@ -90,11 +90,14 @@ def test_export_writes_an_fmu(tmp_path, capsys):
     pytest.importorskip("pythonfmu", reason="pythonfmu is not installed (pip install 'regshock_net[fmu]')")
     import zipfile
     out = tmp_path / "bridge.fmu"
-    assert main(["export", str(MODELS / "rectifier_bridge.yaml"), "--to", "fmu", "--out", str(out)]) == 0
+    assert main(["export", str(MODELS / "rectifier_bridge.yaml"), "--to", "fmu", "--out", str(out),
+                 "--set", "R_L=2 ohm"]) == 0
     assert "FMU rectifier_bridge (FMI 2.0 co-simulation) written" in capsys.readouterr().err
     with zipfile.ZipFile(out) as z:
         xml = z.read("modelDescription.xml").decode()
         assert "resources/regshock_netlist/rectifier_bridge.yaml" in z.namelist()
+        spec = json.loads(z.read("resources/regshock_fmu.json"))
+    assert spec["overrides"] == {"R_L": "2 ohm"} and spec["parameters"]["R_L"] == 2.0   # --set travels
     for name, causality in [("R_L", "parameter"), ("shaft", "input"), ("shaft.from_input", "parameter"),
                             ("load.power", "output")]:
         assert re.search(rf'name="{re.escape(name)}"[^>]*causality="{causality}"', xml), name
