@@ -1,6 +1,7 @@
 """`regshock export` (issue 24): the ngspice decks of the two shipped models the issue names,
 run with their default windows, give the mean powers `regshock simulate --json` reports for
-their steady state; the Modelica text is written; refusals and usage errors are one line."""
+their steady state; the Modelica text and an FMU are written; refusals (a rigid contact) and usage
+errors are one line."""
 from __future__ import annotations
 
 import json
@@ -59,12 +60,12 @@ def test_export_registers_its_command_and_suffixes():
     assert FORMATS["spice"][0] == ".cir" and FORMATS["modelica"] == (".mo",)
 
 
-def test_export_refuses_a_contact_in_one_line(tmp_path):
+def test_export_refuses_a_rigid_contact_in_one_line(tmp_path):
     net = tmp_path / "stop.yaml"
     net.write_text("regshock: 1\nname: stop\nelements:\n"
                    "  - {name: push, type: force_source, nodes: [x, ground], waveform: {shape: sine, amplitude: 1, frequency: 1}}\n"
                    "  - {name: body, type: mass, nodes: [x], m: 1}\n"
-                   "  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, k: 1e5, c: 10}\n"
+                   "  - {name: bump, type: end_stop, nodes: [x, ground], gap: 1 cm, restitution: 0.5}\n"
                    "analyses: [{type: transient, t_end: 1}]\n")
     deck = tmp_path / "deck.cir"
     done = regshock("export", str(net), "--to", "spice", "--out", str(deck))
@@ -74,7 +75,8 @@ def test_export_refuses_a_contact_in_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("args, says", [
-    (["--to", "fmu", "--out", "m.fmu"], "not available yet"),
+    (["--to", "fmu"], "give --out model.fmu"),
+    (["--to", "fmu", "--out", "m.fmu", "--t-end", "1"], "an FMU's master chooses its own"),
     (["--to", "spice", "--out", "deck.txt"], "--out deck.txt: unknown suffix"),
     (["--to", "spice", "--average-from", "1"], "--average-from goes with --t-end"),
 ])
@@ -82,6 +84,23 @@ def test_export_usage_errors(args, says, tmp_path, capsys):
     assert main(["export", str(MODELS / "mmr_rig_torque.yaml"), *args]) == 2
     err = capsys.readouterr().err
     assert says in err and err.count("\n") == 1
+
+
+def test_export_writes_an_fmu(tmp_path, capsys):
+    pytest.importorskip("pythonfmu", reason="pythonfmu is not installed (pip install 'regshock_net[fmu]')")
+    import zipfile
+    out = tmp_path / "bridge.fmu"
+    assert main(["export", str(MODELS / "rectifier_bridge.yaml"), "--to", "fmu", "--out", str(out),
+                 "--set", "R_L=2 ohm"]) == 0
+    assert "FMU rectifier_bridge (FMI 2.0 co-simulation) written" in capsys.readouterr().err
+    with zipfile.ZipFile(out) as z:
+        xml = z.read("modelDescription.xml").decode()
+        assert "resources/regshock_netlist/rectifier_bridge.yaml" in z.namelist()
+        spec = json.loads(z.read("resources/regshock_fmu.json"))
+    assert spec["overrides"] == {"R_L": "2 ohm"} and spec["parameters"]["R_L"] == 2.0   # --set travels
+    for name, causality in [("R_L", "parameter"), ("shaft", "input"), ("shaft.from_input", "parameter"),
+                            ("load.power", "output")]:
+        assert re.search(rf'name="{re.escape(name)}"[^>]*causality="{causality}"', xml), name
 
 
 def test_draw_writes_the_schematic(tmp_path, capsys):
