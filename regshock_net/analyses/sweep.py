@@ -13,8 +13,8 @@ goes on. Workers keep their factory, so what it caches (reduced modes) lasts the
 Stopping: an exception in the caller while rows are coming in (KeyboardInterrupt for Ctrl-C,
 the command line's SIGTERM) stops the study's workers before it goes on: local workers are
 terminated, Dask tasks cancelled and a LocalCluster closed. Local workers also die with their
-parent: on Linux each asks for SIGKILL when the process that started it dies (prctl
-PR_SET_PDEATHSIG), elsewhere a thread watches its parent. A Dask scheduler must answer a
+parent (analyses.sweep_workers, where a worker process is set up and the points are cut into
+tasks). A Dask scheduler must answer a
 handshake within ``Execution.timeout`` (10 s by default), and a scheduler or worker lost
 during the study is a ``ClusterLost`` (one line, the rows so far are the caller's).
 """
@@ -25,10 +25,6 @@ import math
 import numbers
 import os
 import re
-import signal
-import sys
-import threading
-import time
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator, Mapping, Sequence
 
@@ -39,6 +35,9 @@ from .metrics import check_metrics, default_metrics
 from .road_statistics import interval_metrics, metric_values, strip_interval_metrics
 from .results import Result, simulate, steady_state
 from .sweep_points import point_key
+# ClusterLost and default_workers are read from here too (the command line, tests)
+from .sweep_workers import (ClusterLost, chunks, default_workers, prepare_worker, run_processes,  # noqa: F401
+                            study_threads)
 
 ANALYSES = ("steady_state", "transient")
 
@@ -195,16 +194,6 @@ SCHEDULER_TIMEOUT = 10.0        # s: a Dask scheduler answers its handshake with
 _ADDRESS = re.compile(r"(?:(tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):([0-9]{1,5})")
 
 
-class ClusterLost(AnalysisError):
-    """The workers of a study stopped answering: the Dask scheduler at `address` (never
-    reached, or lost during the study), or a worker process that died. The rows that finished
-    before are the caller's (a resumable study has them in its file)."""
-
-    def __init__(self, address: str, message: str):
-        self.address = address
-        super().__init__(message)
-
-
 def check_scheduler_address(address) -> str:
     """A Dask scheduler's address, [tcp|tls|ws|wss|ucx://]HOST:PORT; AnalysisError otherwise
     (an empty address is not a local run)."""
@@ -309,115 +298,22 @@ class _Rows:
 
 # --- executors --------------------------------------------------------------------------------
 
-_WORKER: dict = {}
-
-
-def _init_worker(rows: _Rows, parent: int) -> None:
-    """A local worker: it leaves Ctrl-C to its parent (which stops it), dies on SIGTERM, and
-    dies with its parent."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)       # Ctrl-C reaches the whole process group
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)      # forked: not the command's handler
-    _die_with_parent(parent)
-    _WORKER["rows"] = rows
-
-
-def _die_with_parent(parent: int) -> None:
-    """SIGKILL when the parent dies: prctl(PR_SET_PDEATHSIG) on Linux, else a thread that
-    watches the parent's pid; and exit now if the parent died before this was set."""
-    armed = False
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-            libc = ctypes.CDLL(None, use_errno=True)
-            armed = libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0          # 1 = PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            armed = False
-    if os.getppid() != parent:
-        os._exit(1)
-    if not armed:
-        def watch():
-            while os.getppid() == parent:
-                time.sleep(1.0)
-            os._exit(1)
-        threading.Thread(target=watch, name="regshock-parent-watch", daemon=True).start()
-
-
-def _evaluate_in_worker(points: Sequence[Mapping[str, float]]) -> list[dict]:
-    return _WORKER["rows"](points)
-
-
 def _evaluate_on_dask(rows: _Rows, points: Sequence[Mapping[str, float]]) -> list[dict]:
+    prepare_worker()                    # once per Dask worker process
     return rows(points)
-
-
-CHUNK = 16      # points per task at most: a task costs ~0.3 ms of inter-process traffic, a point ~10 ms
-
-
-def _chunks(points: Sequence[Mapping[str, float]], workers: int) -> list[list]:
-    """The points in tasks of up to CHUNK, at least eight tasks per worker while there are
-    enough points (each row is computed alone, so the rows do not depend on the grouping)."""
-    size = max(1, min(CHUNK, len(points) // (8 * workers)))
-    return [list(points[i:i + size]) for i in range(0, len(points), size)]
-
-
-def default_workers() -> int:
-    """All the cores this process may use."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:         # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def run_points(rows: _Rows, points: Sequence[Mapping[str, float]], execution: Execution) -> Iterator[dict]:
     """Rows of the points, as they finish, where `execution` says."""
     workers = execution.workers or default_workers()
     if execution.executor == "serial" or (execution.executor == "local" and (workers == 1 or len(points) <= 1)):
-        for p in points:
-            yield from rows([p])
+        with study_threads():           # BLAS held to one thread once for the study, not per point
+            for p in points:
+                yield from rows([p])
     elif execution.executor == "local":
-        yield from _run_processes(rows, points, workers)
+        yield from run_processes(rows, points, workers)
     else:
         yield from _run_dask(rows, points, workers, execution.scheduler, execution.timeout)
-
-
-def _run_processes(rows: _Rows, points, workers: int) -> Iterator[dict]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-    # fork: the workers inherit the factory and what it holds (nothing to pickle)
-    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx,
-                               initializer=_init_worker, initargs=(rows, os.getpid()))
-    try:
-        futures = [pool.submit(_evaluate_in_worker, chunk) for chunk in _chunks(points, workers)]
-        for f in as_completed(futures):
-            yield from f.result()
-    except BrokenProcessPool as exc:
-        _stop_pool(pool)
-        raise ClusterLost("local", f"a worker process died ({exc or 'killed'})") from None
-    except BaseException:           # the caller stopped (GeneratorExit, Ctrl-C, SIGTERM) or failed
-        _stop_pool(pool)
-        raise
-    pool.shutdown()
-
-
-def _stop_pool(pool, grace: float = 5.0) -> None:
-    """Terminate the pool's workers now (not after their tasks) and wait for them to go."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    for p in processes:
-        with contextlib.suppress(Exception):
-            p.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
-    from multiprocessing.connection import wait
-    pending = [p.sentinel for p in processes]
-    deadline = time.monotonic() + grace
-    while pending and time.monotonic() < deadline:
-        ready = wait(pending, timeout=max(0.0, deadline - time.monotonic()))
-        pending = [s for s in pending if s not in ready]
-    for p in processes:
-        if p.sentinel in pending:
-            with contextlib.suppress(Exception):
-                p.kill()
 
 
 def _handshake(address: str, timeout: float) -> None:
@@ -485,8 +381,8 @@ def _run_dask(rows: _Rows, points, workers: int, scheduler: str | None,
                     raise
                 raise ClusterLost(address, f"the Dask cluster at {address} has no workers (none joined within "
                                            f"{timeout:g} s)") from None
-            chunks = _chunks(points, workers)
-            futures = client.map(_evaluate_on_dask, [shared] * len(chunks), chunks, pure=False)
+            tasks = chunks(points, workers)
+            futures = client.map(_evaluate_on_dask, [shared] * len(tasks), tasks, pure=False)
             for f in as_completed(futures):
                 yield from f.result()
         except KilledWorker as exc:
