@@ -4,8 +4,10 @@ processes (``run_processes``).
 
 A worker is set up once per process, before its first point: it holds BLAS to one thread for
 the rest of its life (threadpoolctl, and the environment for libraries loaded later), so two
-workers on two cores do not each wake a BLAS thread per product, and then runs the callables
-of ``WORKER_HOOKS`` (the place for a compiled kernel's warm-up, say). A serial study holds the
+workers on two cores do not each wake a BLAS thread per product; it moves what it inherited
+(the imports, the reduced modes) out of the garbage collector's reach (gc.freeze: a full
+collection of a sympy-sized heap took about 0.2 s, 1.1 ms a point over 200 velocity-rig
+points); and then it runs the callables of ``WORKER_HOOKS`` (the place for a compiled kernel's warm-up, say). A serial study holds the
 same BLAS limit for its duration (``study_threads``), once rather than per point.
 
 Local workers are forked where the platform allows it, so they inherit the model factory and
@@ -16,6 +18,7 @@ PR_SET_PDEATHSIG), elsewhere a thread watches its parent.
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 import sys
@@ -49,7 +52,8 @@ class ClusterLost(AnalysisError):
 
 def prepare_worker() -> None:
     """Set this process up to evaluate a study's points, once (later calls return at once):
-    BLAS held to one thread until the process ends, then ``WORKER_HOOKS``."""
+    BLAS held to one thread until the process ends, the objects it holds so far frozen out of
+    the cyclic garbage collector, then ``WORKER_HOOKS``."""
     if _WORKER.get("ready"):
         return
     for name in BLAS_VARIABLES:                 # libraries this worker loads from now on
@@ -57,6 +61,7 @@ def prepare_worker() -> None:
     hold = contextlib.ExitStack()
     hold.enter_context(single_threaded_blas())  # those already loaded (forked from the parent)
     _WORKER["blas"] = hold                      # kept open: closed only with the process
+    gc.freeze()                                 # long-lived: never scanned again by a full collection
     _WORKER["ready"] = True
     for hook in WORKER_HOOKS:
         hook()

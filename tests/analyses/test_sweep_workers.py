@@ -4,6 +4,7 @@ order; progress counts every point once when rows come back a task at a time; an
 set up once, with BLAS held to one thread and the hooks run."""
 from __future__ import annotations
 
+import gc
 import math
 import os
 from pathlib import Path
@@ -78,5 +79,7 @@ def test_a_worker_is_set_up_once_blas_single_threaded_and_hooks_run(monkeypatch)
         blas = [lib for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"]
         assert blas and all(lib["num_threads"] == 1 for lib in blas)
         assert all(os.environ[name] == "1" for name in sweep_workers.BLAS_VARIABLES)
+        assert gc.get_freeze_count() > 0
     finally:
         sweep_workers._WORKER["blas"].close()               # this test process gets its BLAS back
+        gc.unfreeze()
