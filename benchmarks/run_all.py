@@ -31,11 +31,14 @@ Measured here (each the best of a few runs in this process unless noted):
                  simulate + comfort_report against simulate                      target <= 2x
   records        bench_records.py: rn.read_record of a CSV of 999,999 samples against
                  pandas.read_csv of it, in turn, both warm                        target <= 2x
-  sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
-                 processes, extrapolated to 10,000 points by the marginal cost per
-                 point between two grid sizes                                     target <= 60 s
+  sweep grid     bench_sweeps.py: (c_e, J_g) grids of velocity-rig steady states through
+                 rn.sweep on 2 worker processes, extrapolated to 10,000 points by the marginal
+                 cost per point between two grid sizes                            target <= 60 s
                  (beside it: the serial cost per point, the speed-up of the 2 workers over it,
-                 and the machine's own ceiling, two processes of pure Python against one)
+                 target 1.7x on idle cores, the machine's own ceiling, two processes of pure
+                 Python against one, and the load average)
+  sweep car      bench_sweeps.py: the 2-DOF MMR car on its 100-sine road, 20 s each, c_e swept
+                 on 2 workers, 200 points extrapolated by the marginal cost        target <= 300 s
 """
 from __future__ import annotations
 
@@ -207,54 +210,24 @@ def records(quick):
 
 
 def sweep_grid(quick):
-    """Two (c_e, J_g) grids through rn.sweep on 2 workers; 10,000 points = the smaller run plus
-    the marginal cost per point (the difference of the two runs over the difference of their
-    sizes), so that the pool's start-up is counted once, as in a real 10,000-point sweep."""
-    import numpy as np
-    sizes = (4, 8) if quick else (8, 16)
-    path = HERE.parent / "models" / "mmr_rig_velocity.yaml"
-    rn.sweep(path, grid={"c_e": [1.0, 2.0]}, executor="serial")                # imports, pint cache
-    times, oks = {"local": [], "serial": []}, 0
-    for n in sizes:
-        grid = {"c_e": list(np.linspace(0.5, 20, n)), "J_g": list(np.geomspace(0.1, 5, n))}
-        for executor in times:
-            t0 = time.perf_counter()
-            table = rn.sweep(path, grid=grid, metrics=["load.mean_power"], workers=2, executor=executor)
-            times[executor].append(time.perf_counter() - t0)
-        oks = int((np.asarray(table["status"]) == "ok").sum())
-    n1, n2 = [n * n for n in sizes]
-    marginal = {ex: max(t[1] - t[0], 0.0) / (n2 - n1) for ex, t in times.items()}
-    per_10k = times["local"][0] + marginal["local"] * (10_000 - n1)
-    speedup = marginal["serial"] / max(marginal["local"], 1e-12)
-    row("sweep: 10,000 steady states, 2 workers", f"{per_10k:.0f} s ({marginal['local'] * 1e3:.1f} ms/pt)",
-        "<= 60 s", per_10k <= 60,
-        f"{oks}/{n2} points ok; serial {marginal['serial'] * 1e3:.1f} ms/pt, 2 workers {speedup:.2f}x of it; "
-        f"2 processes of pure Python give {cpu_scaling():.2f}x here")
-
-
-def cpu_scaling() -> float:
-    """How much faster two processes finish two equal pure-Python tasks than one process does
-    them in turn: the machine's own parallel ceiling (2.0 on two full cores; less where the two
-    vCPUs share a core)."""
-    import multiprocessing
-    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    t0 = time.perf_counter()
-    _spin(0)
-    _spin(0)
-    serial = time.perf_counter() - t0
-    with ctx.Pool(2) as pool:
-        pool.map(_spin, [0, 0])                       # start the workers
-        t0 = time.perf_counter()
-        pool.map(_spin, [0, 1])
-        parallel = time.perf_counter() - t0
-    return serial / parallel
-
-
-def _spin(_):
-    s = 0
-    for i in range(2_000_000):
-        s += i * i
-    return s
+    """bench_sweeps.py: (c_e, J_g) grids of velocity-rig steady states through rn.sweep, serial
+    and on 2 workers; 10,000 points = the smaller run plus the marginal cost per point (the
+    difference of the two runs over the difference of their sizes), so that the pool's start-up
+    is counted once, as in a real 10,000-point sweep. Then the 2-DOF MMR car's road transients
+    (20 s each) on 2 workers, 200 points extrapolated the same way from two smaller runs."""
+    import bench_sweeps as sweeps
+    r = sweeps.rig(quick)
+    local, serial = r["local"], r["serial"]
+    row("sweep: 10,000 steady states, 2 workers", f"{r['per_10k']:.0f} s ({local['per_point'] * 1e3:.1f} ms/pt)",
+        "<= 60 s", r["per_10k"] <= 60,
+        f"{local['ok']}/{local['n']} points ok; serial {serial['per_point'] * 1e3:.1f} ms/pt, 2 workers "
+        f"{r['speedup']:.2f}x of it (target 1.7x on idle cores); 2 processes of pure Python give "
+        f"{r['ceiling_before']:.2f}x-{r['ceiling_after']:.2f}x here; load {', '.join(serial['loads'] + local['loads'])}")
+    c = sweeps.car((2, 4) if quick else (4, 8))
+    row("sweep: 200 car road transients, 2 workers", f"{c['per_200']:.0f} s ({c['per_point']:.2f} s/pt)",
+        "<= 300 s", c["per_200"] <= 300,
+        f"{c['ok']}/{c['n']} points ok; extrapolated from {c['n1']} and {c['n']} points by the marginal cost; "
+        f"load {', '.join(c['loads'])}")
 
 
 def main() -> int:
