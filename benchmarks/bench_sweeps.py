@@ -32,10 +32,18 @@ def load() -> str:
     return open("/proc/loadavg").read().split()[0] if os.path.exists("/proc/loadavg") else "?"
 
 
+def cpu_seconds() -> float:
+    """CPU time [s] of this process and of its finished children (the workers, once joined)."""
+    import resource
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _timed_sweep(path, points, executor, workers, metrics):
-    t0 = time.perf_counter()
+    """(wall s, CPU s of this process and its workers, the table)."""
+    t0, c0 = time.perf_counter(), cpu_seconds()
     table = rn.sweep(path, points=points, metrics=metrics, executor=executor, workers=workers)
-    return time.perf_counter() - t0, table
+    return time.perf_counter() - t0, cpu_seconds() - c0, table
 
 
 def rig_grid(n: int) -> list[dict]:
@@ -44,15 +52,16 @@ def rig_grid(n: int) -> list[dict]:
 
 
 def marginal(path, sizes, make_points, executor, workers, metrics):
-    """(seconds of the smaller run, marginal s per point, rows of the larger run, load averages)."""
+    """(seconds of the smaller run, marginal s per point, the smaller run's size, rows of the
+    larger run, load averages, marginal CPU s per point summed over the processes)."""
     runs, loads, table = [], [], None
     for n in sizes:
         pts = make_points(n)
-        t, table = _timed_sweep(path, pts, executor, workers, metrics)
-        runs.append((len(pts), t))
+        t, cpu, table = _timed_sweep(path, pts, executor, workers, metrics)
+        runs.append((len(pts), t, cpu))
         loads.append(load())
-    (n1, t1), (n2, t2) = runs
-    return t1, max(t2 - t1, 0.0) / (n2 - n1), n1, table, loads
+    (n1, t1, c1), (n2, t2, c2) = runs
+    return t1, max(t2 - t1, 0.0) / (n2 - n1), n1, table, loads, max(c2 - c1, 0.0) / (n2 - n1)
 
 
 def cpu_scaling() -> float:
@@ -85,8 +94,8 @@ def rig(quick: bool) -> dict:
     rn.sweep(RIG, grid={"c_e": [1.0, 2.0]}, executor="serial", metrics=metrics)      # imports, reductions
     out = {"ceiling_before": cpu_scaling()}
     for label, executor in (("serial", "serial"), ("local", "local")):
-        t1, per, n1, table, loads = marginal(RIG, sizes, rig_grid, executor, 2, metrics)
-        out[label] = {"first": t1, "per_point": per, "n1": n1, "loads": loads,
+        t1, per, n1, table, loads, cpu = marginal(RIG, sizes, rig_grid, executor, 2, metrics)
+        out[label] = {"first": t1, "per_point": per, "n1": n1, "loads": loads, "cpu": cpu,
                       "ok": int((np.asarray(table["status"]) == "ok").sum()), "n": len(table["status"])}
     out["ceiling_after"] = cpu_scaling()
     local = out["local"]
@@ -100,8 +109,8 @@ def car(points: tuple[int, int]) -> dict:
     2 workers; 200 points extrapolated by the marginal cost between two smaller runs."""
     metrics = ["electrical.mean_power"]
     make = lambda n: [{"c_e": float(c)} for c in np.linspace(200.0, 800.0, n)]      # noqa: E731
-    t1, per, n1, table, loads = marginal(CAR, points, make, "local", 2, metrics)
-    return {"first": t1, "per_point": per, "n1": n1, "loads": loads, "per_200": t1 + per * (200 - n1),
+    t1, per, n1, table, loads, cpu = marginal(CAR, points, make, "local", 2, metrics)
+    return {"first": t1, "per_point": per, "n1": n1, "loads": loads, "per_200": t1 + per * (200 - n1), "cpu": cpu,
             "ok": int((np.asarray(table["status"]) == "ok").sum()), "n": len(table["status"])}
 
 
@@ -116,9 +125,13 @@ def main() -> int:
           f"ms/pt on 2 workers, {r['serial']['per_point'] * 1e3:.2f} ms/pt serial: 2 workers {r['speedup']:.2f}x; "
           f"{r['local']['ok']}/{r['local']['n']} ok; pure-Python ceiling {r['ceiling_before']:.2f}x before, "
           f"{r['ceiling_after']:.2f}x after; load {', '.join(r['serial']['loads'] + r['local']['loads'])}")
+    print(f"rig CPU per point: {r['serial']['cpu'] * 1e3:.2f} ms serial, {r['local']['cpu'] * 1e3:.2f} ms on the "
+          f"workers (summed); 10,000 points on two idle cores would take about "
+          f"{r['local']['cpu'] * 10_000 / 2:.0f} s of wall time")
     c = car(tuple(args.car_points or ((2, 4) if args.quick else (4, 8))))
     print(f"car: 200 points of 20 s on 2 workers {c['per_200']:.0f} s; marginal {c['per_point']:.2f} s/pt; "
-          f"{c['ok']}/{c['n']} ok; load {', '.join(c['loads'])}")
+          f"{c['ok']}/{c['n']} ok; load {', '.join(c['loads'])}; CPU {c['cpu']:.2f} s/pt summed over the workers "
+          f"(200 points on two idle cores: about {c['cpu'] * 200 / 2:.0f} s)")
     return 0
 
 

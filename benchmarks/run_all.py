@@ -222,12 +222,13 @@ def sweep_grid(quick):
         "<= 60 s", r["per_10k"] <= 60,
         f"{local['ok']}/{local['n']} points ok; serial {serial['per_point'] * 1e3:.1f} ms/pt, 2 workers "
         f"{r['speedup']:.2f}x of it (target 1.7x on idle cores); 2 processes of pure Python give "
-        f"{r['ceiling_before']:.2f}x-{r['ceiling_after']:.2f}x here; load {', '.join(serial['loads'] + local['loads'])}")
+        f"{r['ceiling_before']:.2f}x-{r['ceiling_after']:.2f}x here; CPU {serial['cpu'] * 1e3:.1f} ms/pt serial, "
+        f"{local['cpu'] * 1e3:.1f} ms/pt on the workers (summed); load {', '.join(serial['loads'] + local['loads'])}")
     c = sweeps.car((2, 4) if quick else (4, 8))
     row("sweep: 200 car road transients, 2 workers", f"{c['per_200']:.0f} s ({c['per_point']:.2f} s/pt)",
         "<= 300 s", c["per_200"] <= 300,
         f"{c['ok']}/{c['n']} points ok; extrapolated from {c['n1']} and {c['n']} points by the marginal cost; "
-        f"load {', '.join(c['loads'])}")
+        f"CPU {c['cpu']:.2f} s/pt on the workers (summed); load {', '.join(c['loads'])}")
 
 
 def main() -> int:
