@@ -5,9 +5,10 @@ processes (``run_processes``).
 A worker is set up once per process, before its first point: it holds BLAS to one thread for
 the rest of its life (threadpoolctl, and the environment for libraries loaded later), so two
 workers on two cores do not each wake a BLAS thread per product; it moves what it inherited
-(the imports, the reduced modes) out of the garbage collector's reach (gc.freeze: a full
-collection of a sympy-sized heap took about 0.2 s, 1.1 ms a point over 200 velocity-rig
-points); and then it runs the callables of ``WORKER_HOOKS`` (the place for a compiled kernel's warm-up, say). A serial study holds the
+(the imports, the reduced modes) out of the cyclic garbage collector's reach (gc.freeze), so a
+full collection neither scans those ~80,000 objects (44 ms on the velocity rig's warm heap) nor
+writes to their pages, which a forked worker shares with its parent until written; and then it
+runs the callables of ``WORKER_HOOKS`` (the place for a compiled kernel's warm-up, say). A serial study holds the
 same BLAS limit for its duration (``study_threads``), once rather than per point.
 
 Local workers are forked where the platform allows it, so they inherit the model factory and
@@ -140,8 +141,13 @@ def run_processes(rows: Callable[[Sequence[Mapping[str, float]]], list[dict]], p
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
-    # fork: the workers inherit the factory and what it holds (nothing to pickle)
+    # fork: the workers inherit the factory and what it holds (nothing to pickle), and the BLAS
+    # controller made here first (scipy.linalg's import and threadpoolctl's look at the loaded
+    # libraries: 0.3 s of CPU in each worker otherwise, 20 ms for both after it)
     ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    if ctx.get_start_method() == "fork":
+        with single_threaded_blas():
+            pass
     pool = ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx,
                                initializer=_init_local_worker, initargs=(rows, os.getpid()))
     try:
