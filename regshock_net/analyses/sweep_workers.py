@@ -8,8 +8,9 @@ workers on two cores do not each wake a BLAS thread per product; it moves what i
 (the imports, the reduced modes) out of the cyclic garbage collector's reach (gc.freeze), so a
 full collection neither scans those ~80,000 objects (44 ms on the velocity rig's warm heap) nor
 writes to their pages, which a forked worker shares with its parent until written; and then it
-runs the callables of ``WORKER_HOOKS`` (the place for a compiled kernel's warm-up, say). A serial study holds the
-same BLAS limit for its duration (``study_threads``), once rather than per point.
+runs the callables of ``WORKER_HOOKS`` (the place for a compiled kernel's warm-up, say). A
+serial study holds the same BLAS limit for its duration (``study_threads``), once rather than
+per point.
 
 Local workers are forked where the platform allows it, so they inherit the model factory and
 what it caches; they leave Ctrl-C to their parent (which stops them), die on SIGTERM, and die
@@ -30,7 +31,7 @@ from typing import Callable, Iterator, Mapping, Sequence
 from ..core.errors import AnalysisError
 from ..sim.threads import single_threaded_blas
 
-CHUNK = 16      # points per task at most: a task costs ~0.3 ms of inter-process traffic, a point ~10 ms
+CHUNK = 16      # points per task at most: a task costs ~0.2-0.3 ms of CPU in the parent, a rig point ~10 ms
 TAIL = 4        # the last tasks hold at most 1/TAIL of a worker's share of the points still to hand out
 BLAS_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
 
