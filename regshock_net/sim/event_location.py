@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .guard_curves import GuardCurves
 from .mode_selection import ZERO
 from .model import AugmentedMode, ModeKey
@@ -55,7 +56,15 @@ class EventLocator:
         tau_k, span = 0.0, t1 - t0
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
+        skip = kernels.quiet_skip(self, key, aug, kern, walker, z)     # None: the numpy walk alone
         while tau_k < span:
+            if skip is not None:            # chunks where nothing can happen, walked compiled
+                tau_q, peak = skip(tau_k, span, dk, peak)
+                if tau_q > tau_k:
+                    tau_k, zk, drops = tau_q, walker.at(tau_q), {}    # every guard left > 0
+                    gk, dk = np.split(both @ zk, [r])
+                    if tau_k >= span:
+                        break
             h = grid_step(aug, tau_k)
             left = span - tau_k
             if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
@@ -222,6 +231,10 @@ class _ExactWalk:
             self._states[tau] = self.aug.propagate(tau, self.z) if tau else self.z
         return self._states[tau]
 
+    def at(self, tau: float) -> np.ndarray:
+        """The walked state at tau."""
+        return self._z(tau)
+
     def curve(self, i: int, on_boundary: bool = False):
         rows = self.rows[i]
         return lambda tau: rows @ self._z(tau)
@@ -248,6 +261,9 @@ class _ModalWalk(_ExactWalk):
 
     def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
         return self.cv.states(self.c, tau + h * np.arange(1, k + 1))
+
+    def at(self, tau: float) -> np.ndarray:
+        return self.cv.states(self.c, np.array([tau]))[0]
 
     def curve(self, i: int, on_boundary: bool = False):
         return super().curve(i) if on_boundary else self.cv.curve(self.c, i)

@@ -1,0 +1,99 @@
+"""numba-compiled kernels of the event loop (the optional extra ``regshock_net[fast]``).
+
+Imported only through ``kernels`` (which sets numba's disk cache first and decides when they
+pay); never by ``regshock check`` or a short ``simulate``. Each function here has a numpy
+counterpart that stays the reference: ``event_location.grid_step`` for ``grid_step`` and the
+chunk loop of ``EventLocator.next_event`` for ``quiet_walk``.
+
+A guard's values along a mode are an exponential polynomial over the mode's modal coordinates,
+g(tau) = Re(sum_m GV[i, m] c_m e^(lam_m tau)) (the core's eigenbasis and one e^(j w tau) per
+split sine; ``kernels.ModalGuards``), so the walk costs O(guards x modes) a grid point and no
+state is formed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+QUIET_MARGIN = 1e-11   # a guard counts as clearly positive (or a slope as clearly signed) only above
+                       # this fraction of the sum of its terms' magnitudes: far above rounding, so a
+                       # chunk the kernel calls quiet is quiet for the numpy walk too
+
+
+@njit(cache=True)
+def grid_step(tau: float, fastest: float, min_real: float, lam_abs: np.ndarray,
+              lam_real: np.ndarray) -> float:
+    """``event_location.grid_step`` from the mode's eigenvalue magnitudes and real parts [1/s]
+    and its ladder (largest |lambda|, least Re lambda)."""
+    if lam_abs.size == 0:
+        return np.inf
+    if tau * min_real > -40.0:
+        return 0.2 / fastest
+    rate = 0.0
+    for i in range(lam_abs.size):
+        if lam_real[i] * tau > -40.0 and lam_abs[i] > rate:
+            rate = lam_abs[i]
+    rate = max(rate, 1e-9)
+    h_min = 0.2 / fastest
+    return h_min * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0)))
+
+
+@njit(cache=True)
+def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, span: float, chunk: int,
+               fastest: float, min_real: float, lam_abs: np.ndarray, lam_real: np.ndarray,
+               dk: np.ndarray, peak: np.ndarray) -> tuple[float, np.ndarray]:
+    """Walk the bracketing grid of ``next_event`` from tau_k [s] over chunks in which nothing can
+    happen: every guard clearly positive at every grid point and no slope that could go from
+    negative to positive (a dip). Returns (the start of the first chunk that is not quiet, or
+    span; the guards' running maxima over the grid). GV: (2 guards, modes) rows of the guards
+    and their slopes on the modal coordinates c, dk the slopes at tau_k."""
+    r = GV.shape[0] // 2
+    m = lam.size
+    peak = peak.copy()
+    d_prev = dk.copy()
+    val = np.empty(2 * r)
+    mag = np.empty(2 * r)
+    gmax = np.empty(r)
+    d_last = np.empty(r)
+    e = np.empty(m, dtype=np.complex128)
+    while tau_k < span:
+        h = grid_step(tau_k, fastest, min_real, lam_abs, lam_real)
+        left = span - tau_k
+        if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
+            h, k = left, 1
+        else:
+            k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
+        quiet = True
+        for i in range(r):
+            gmax[i] = -np.inf
+            d_last[i] = d_prev[i]
+        for j in range(k):
+            t = tau_k + (j + 1) * h
+            for q in range(m):
+                e[q] = c[q] * np.exp(lam[q] * t)
+            for row in range(2 * r):
+                s = 0.0
+                a = 0.0
+                for q in range(m):
+                    term = GV[row, q] * e[q]
+                    s += term.real
+                    a += abs(term)
+                val[row], mag[row] = s, a
+            for i in range(r):
+                g, dn = val[i], val[r + i]
+                if g <= QUIET_MARGIN * mag[i]:
+                    quiet = False                    # at or near zero, or below: the numpy walk decides
+                if d_last[i] < QUIET_MARGIN * mag[r + i] and dn > -QUIET_MARGIN * mag[r + i]:
+                    quiet = False                    # a slope that may turn from negative to positive
+                d_last[i] = dn
+                if g > gmax[i]:
+                    gmax[i] = g
+            if not quiet:
+                return tau_k, peak
+        for i in range(r):
+            peak[i] = max(peak[i], gmax[i])
+            d_prev[i] = d_last[i]
+        tau_k = span if k == 1 and h == left else tau_k + k * h
+    return tau_k, peak

@@ -1,0 +1,155 @@
+"""Which implementation runs the event loop's hot kernels: the numpy reference or the numba
+compiled ones (``compiled_kernels``, the optional extra ``regshock_net[fast]``).
+
+The environment variable REGSHOCK_KERNELS chooses:
+
+- ``numpy``: the reference path only; numba is never imported.
+- ``numba``: the compiled kernels from the first event (a SimulationError if numba is absent).
+- ``auto`` (the default): the compiled kernels once this process has located AUTO_EVENTS
+  events, if numba is installed. A short run (``regshock check``, a single short ``simulate``)
+  never gets there and never imports numba (its import costs about 0.8 s, loading the cached
+  compiled code about 0.3 s more); a long run, a sweep worker or a fit gets there within its
+  first points and runs the rest compiled.
+
+``use(name)`` sets the choice in the process (tests, benchmarks). The compiled code is cached
+on disk (numba's ``cache=True``) in NUMBA_CACHE_DIR, which is set, when unset, to the user's
+cache folder: $XDG_CACHE_HOME/regshock_net/numba (~/.cache/regshock_net/numba), writable even
+where the package is installed read-only. The first run compiles (a few seconds) and writes it.
+"""
+from __future__ import annotations
+
+import importlib.util
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import SimulationError
+
+CHOICES = ("numpy", "numba", "auto")
+AUTO_EVENTS = 2000          # events located in this process before `auto` turns the compiled path on
+
+_state = {"choice": None, "events": 0, "compiled": None}
+
+
+def use(choice: str | None) -> None:
+    """Force a path ("numpy", "numba", "auto"); None returns to REGSHOCK_KERNELS."""
+    if choice is not None and choice not in CHOICES:
+        raise ValueError(f"kernels: {choice!r} is not one of {', '.join(CHOICES)}")
+    _state["choice"] = choice
+    _state["events"] = 0
+
+
+def choice() -> str:
+    """The path asked for: use()'s, else REGSHOCK_KERNELS, else auto."""
+    chosen = _state["choice"] or os.environ.get("REGSHOCK_KERNELS", "auto").strip().lower() or "auto"
+    if chosen not in CHOICES:
+        raise SimulationError(f"REGSHOCK_KERNELS={chosen!r}: use one of {', '.join(CHOICES)}")
+    return chosen
+
+
+def compiled():
+    """The compiled kernels' module if they are to run for the next event, else None (counts the
+    event for `auto`)."""
+    chosen = choice()
+    if chosen == "numpy":
+        return None
+    if chosen == "auto":
+        _state["events"] += 1
+        if _state["events"] <= AUTO_EVENTS or not numba_available():
+            return None
+    return _load()
+
+
+def numba_available() -> bool:
+    """numba importable (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def cache_dir() -> Path:
+    """Where numba keeps the compiled kernels: NUMBA_CACHE_DIR, else the user's cache folder."""
+    set_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if set_dir:
+        return Path(set_dir)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "regshock_net" / "numba"
+
+
+def _load():
+    module = _state["compiled"]
+    if module is None:
+        if not numba_available():
+            raise SimulationError("REGSHOCK_KERNELS=numba but numba is not installed: "
+                                  "pip install 'regshock_net[fast]', or set REGSHOCK_KERNELS=numpy")
+        folder = cache_dir()
+        folder.mkdir(parents=True, exist_ok=True)
+        os.environ.setdefault("NUMBA_CACHE_DIR", str(folder))
+        from . import compiled_kernels as module
+        _state["compiled"] = module
+    return module
+
+
+class ModalGuards:
+    """A mode's guards and slopes as exponential polynomials over modal coordinates, for the
+    compiled walk: z(tau) = Re(V (c e^(lam tau))), rows GV = both @ V. From the guards' modal
+    form (``guard_curves``) or from the split propagator's core eigenbasis plus one e^(j w tau)
+    per sine (a sine block (s, c) is Re(a e^(j w t)), Re(j a e^(j w t)) with a = s - j c);
+    None where the core has no trusted eigenbasis (a Jordan block keeps the numpy walk)."""
+
+    def __init__(self, GV: np.ndarray, lam: np.ndarray, coordinates, aug, chunk: int):
+        self.GV, self.lam, self.coordinates, self.chunk = GV, lam, coordinates, chunk
+        eig = aug.eigenvalues
+        self.fastest, self.min_real = aug.grid_ladder
+        self.lam_abs, self.lam_real = np.abs(eig), np.ascontiguousarray(eig.real)
+
+    @classmethod
+    def build(cls, aug, kern, walker) -> "ModalGuards | None":
+        cv = getattr(walker, "cv", None)
+        if cv is not None:                         # the modal walk: its own modal form
+            return cls(np.ascontiguousarray(cv.both @ cv.V), cv.lam, lambda z: cv.Vinv @ z[cv.S], aug,
+                       walker.chunk)
+        prop = aug.propagator
+        basis = prop.eigenbasis if prop.ci.size else None
+        if basis is None:
+            return None
+        lam, Vc, Vinv = basis
+        d = prop.balanced[1]
+        ci, si = prop.ci, prop.si
+        K = prop.omega.size
+        V = np.zeros((prop.dim, lam.size + K), dtype=complex)
+        V[ci, :lam.size] = d[:, None] * Vc
+        if K:
+            V[ci, lam.size:] = prop.Y[:, 0::2] + 1j * prop.Y[:, 1::2]
+            V[si[0::2], lam.size + np.arange(K)] = 1.0
+            V[si[1::2], lam.size + np.arange(K)] = 1j
+
+        def coordinates(z: np.ndarray) -> np.ndarray:
+            xi = z[si]
+            w = z[ci] - prop.Y @ xi
+            return np.concatenate([Vinv @ (w / d), xi[0::2] - 1j * xi[1::2]])
+        return cls(np.ascontiguousarray(kern.both @ V), np.concatenate([lam, 1j * prop.omega]),
+                   coordinates, aug, walker.chunk)
+
+    def skip(self, module, c: np.ndarray, tau_k: float, span: float, dk: np.ndarray,
+             peak: np.ndarray) -> tuple[float, np.ndarray]:
+        """(start of the first chunk that is not quiet, or span; running maxima): ``quiet_walk``."""
+        return module.quiet_walk(self.GV, self.lam, c, tau_k, span, self.chunk, self.fastest,
+                                 self.min_real, self.lam_abs, self.lam_real, dk, peak)
+
+
+def quiet_skip(locator, key, aug, kern, walker, z):
+    """A function (tau_k, span, dk, peak) -> (tau, peak) that walks quiet chunks compiled, for
+    this mode and start state z, or None (numpy path, or no modal form); the mode's modal rows
+    are kept on the locator."""
+    module = compiled()
+    if module is None:
+        return None
+    store = locator.__dict__.setdefault("modal_guards", {})
+    entry = (key, walker.__class__)
+    if entry not in store:
+        store[entry] = ModalGuards.build(aug, kern, walker)
+    modal = store[entry]
+    if modal is None:
+        return None
+    c = np.ascontiguousarray(modal.coordinates(z), dtype=complex)
+    return lambda tau_k, span, dk, peak: modal.skip(module, c, tau_k, span, dk, peak)
