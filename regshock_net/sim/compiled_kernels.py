@@ -51,13 +51,17 @@ def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, spa
     and their slopes on the modal coordinates c, dk the slopes at tau_k."""
     r = GV.shape[0] // 2
     m = lam.size
+    absGV = np.abs(GV)
     peak = peak.copy()
     d_prev = dk.copy()
     val = np.empty(2 * r)
     mag = np.empty(2 * r)
     gmax = np.empty(r)
     d_last = np.empty(r)
-    e = np.empty(m, dtype=np.complex128)
+    e = np.empty(m, dtype=np.complex128)       # c e^(lam t) at the current grid point
+    f = np.empty(m, dtype=np.complex128)       # e^(lam h): one grid step
+    size = np.empty(m)                         # |c| e^(Re lam t)
+    grow = np.empty(m)
     while tau_k < span:
         h = grid_step(tau_k, fastest, min_real, lam_abs, lam_real)
         left = span - tau_k
@@ -69,17 +73,21 @@ def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, spa
         for i in range(r):
             gmax[i] = -np.inf
             d_last[i] = d_prev[i]
+        for q in range(m):                     # from the chunk's start (no drift across chunks)
+            e[q] = c[q] * np.exp(lam[q] * tau_k)
+            f[q] = np.exp(lam[q] * h)
+            size[q] = abs(e[q])
+            grow[q] = math.exp(lam[q].real * h)
         for j in range(k):
-            t = tau_k + (j + 1) * h
             for q in range(m):
-                e[q] = c[q] * np.exp(lam[q] * t)
+                e[q] *= f[q]
+                size[q] *= grow[q]
             for row in range(2 * r):
                 s = 0.0
                 a = 0.0
                 for q in range(m):
-                    term = GV[row, q] * e[q]
-                    s += term.real
-                    a += abs(term)
+                    s += GV[row, q].real * e[q].real - GV[row, q].imag * e[q].imag
+                    a += absGV[row, q] * size[q]
                 val[row], mag[row] = s, a
             for i in range(r):
                 g, dn = val[i], val[r + i]
@@ -97,3 +105,14 @@ def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, spa
             d_prev[i] = d_last[i]
         tau_k = span if k == 1 and h == left else tau_k + k * h
     return tau_k, peak
+
+
+@njit(cache=True)
+def modal_curve(R: np.ndarray, lam: np.ndarray, c: np.ndarray, tau: float) -> np.ndarray:
+    """(g, g', g'') of one guard at tau [s]: Re(R (c e^(lam tau))), R its (3, modes) rows."""
+    out = np.zeros(R.shape[0])
+    for q in range(lam.size):
+        e = c[q] * np.exp(lam[q] * tau)
+        for row in range(R.shape[0]):
+            out[row] += R[row, q].real * e.real - R[row, q].imag * e.imag
+    return out

@@ -56,10 +56,10 @@ class EventLocator:
         tau_k, span = 0.0, t1 - t0
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
-        skip = kernels.quiet_skip(self, key, aug, kern, walker, z)     # None: the numpy walk alone
+        fast = walker.fast = kernels.compiled_walk(self, key, aug, kern, walker, z)   # None: numpy alone
         while tau_k < span:
-            if skip is not None:            # chunks where nothing can happen, walked compiled
-                tau_q, peak = skip(tau_k, span, dk, peak)
+            if fast is not None:            # chunks where nothing can happen, walked compiled
+                tau_q, peak = fast.skip(tau_k, span, dk, peak)
                 if tau_q > tau_k:
                     tau_k, zk, drops = tau_q, walker.at(tau_q), {}    # every guard left > 0
                     gk, dk = np.split(both @ zk, [r])
@@ -214,6 +214,7 @@ class Kernel:
 class _ExactWalk:
     """Bracketing on exact steps of the mode (any M)."""
     chunk = CHUNK
+    fast = None     # the compiled pieces (``kernels.compiled_walk``), where they run
 
     def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
         self.aug, self.z = aug, z
@@ -236,12 +237,29 @@ class _ExactWalk:
         return self._z(tau)
 
     def curve(self, i: int, on_boundary: bool = False):
+        if self.fast is not None and not on_boundary:      # compiled, on the modal form
+            return self.fast.curve(i)
         rows = self.rows[i]
         return lambda tau: rows @ self._z(tau)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
-        """(instant, exact state) of the event found at tau on guard `row`."""
+        """(instant, exact state) of the event found at tau on guard `row` (polished on the
+        exact guard where the compiled modal curve found it: ``_ModalWalk.event``)."""
+        if self.fast is not None:
+            return self.polish(tau, row, t0, self.rows[row][0], self.rows[row][1], slice(None))
         return tau, self.aug.propagate(tau, self.z)
+
+    def polish(self, tau: float, row: int, t0: float, g_row, slope_row, S) -> tuple[float, np.ndarray]:
+        """One Newton step on the exact guard g_row z[S] (slope slope_row z[S]) at tau."""
+        z = self.aug.propagate(tau, self.z)
+        zs = z[S]
+        g, slope = float(g_row @ zs), float(slope_row @ zs)
+        if slope < 0 and g != 0.0:
+            step = -g / slope
+            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
+                tau += step
+                z = self.aug.propagate(tau, self.z)
+        return tau, z
 
 
 class _ModalWalk(_ExactWalk):
@@ -266,7 +284,7 @@ class _ModalWalk(_ExactWalk):
         return self.cv.states(self.c, np.array([tau]))[0]
 
     def curve(self, i: int, on_boundary: bool = False):
-        return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
+        return super().curve(i, on_boundary=True) if on_boundary else self.cv.curve(self.c, i)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
         """(instant, exact state) of the event found at tau on guard `row`, polished by one
@@ -274,15 +292,7 @@ class _ModalWalk(_ExactWalk):
         the exact one; the step makes the instant exact to rounding, which a fast network
         needs: at a kHz the root tolerance 1e-13 s is 1e-10 of a period, and an engagement
         that far off the crossing shows as a 1e-10 energy-balance residual)."""
-        z = self.aug.propagate(tau, self.z)
-        zs = z[self.cv.S]
-        g, slope = float(self.G[row] @ zs), float(self.GM[row] @ zs)
-        if slope < 0 and g != 0.0:
-            step = -g / slope
-            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
-                tau += step
-                z = self.aug.propagate(tau, self.z)
-        return tau, z
+        return self.polish(tau, row, t0, self.G[row], self.GM[row], self.cv.S)
 
 
 def exact_chunk(aug: AugmentedMode) -> int:

@@ -96,8 +96,9 @@ class ModalGuards:
     per sine (a sine block (s, c) is Re(a e^(j w t)), Re(j a e^(j w t)) with a = s - j c);
     None where the core has no trusted eigenbasis (a Jordan block keeps the numpy walk)."""
 
-    def __init__(self, GV: np.ndarray, lam: np.ndarray, coordinates, aug, chunk: int):
+    def __init__(self, GV: np.ndarray, rows: np.ndarray, lam: np.ndarray, coordinates, aug, chunk: int):
         self.GV, self.lam, self.coordinates, self.chunk = GV, lam, coordinates, chunk
+        self.rows = rows                           # (guards, 3, modes): g, g', g'' on the modes
         eig = aug.eigenvalues
         self.fastest, self.min_real = aug.grid_ladder
         self.lam_abs, self.lam_real = np.abs(eig), np.ascontiguousarray(eig.real)
@@ -106,7 +107,8 @@ class ModalGuards:
     def build(cls, aug, kern, walker) -> "ModalGuards | None":
         cv = getattr(walker, "cv", None)
         if cv is not None:                         # the modal walk: its own modal form
-            return cls(np.ascontiguousarray(cv.both @ cv.V), cv.lam, lambda z: cv.Vinv @ z[cv.S], aug,
+            rows = np.stack([cv.G, cv.GM, cv.GM @ aug.M[np.ix_(cv.S, cv.S)]], axis=1) @ cv.V
+            return cls(np.ascontiguousarray(cv.both @ cv.V), np.ascontiguousarray(rows), cv.lam, lambda z: cv.Vinv @ z[cv.S], aug,
                        walker.chunk)
         prop = aug.propagator
         basis = prop.eigenbasis if prop.ci.size else None
@@ -127,7 +129,7 @@ class ModalGuards:
             xi = z[si]
             w = z[ci] - prop.Y @ xi
             return np.concatenate([Vinv @ (w / d), xi[0::2] - 1j * xi[1::2]])
-        return cls(np.ascontiguousarray(kern.both @ V), np.concatenate([lam, 1j * prop.omega]),
+        return cls(np.ascontiguousarray(kern.both @ V), np.ascontiguousarray(kern.rows @ V), np.concatenate([lam, 1j * prop.omega]),
                    coordinates, aug, walker.chunk)
 
     def skip(self, module, c: np.ndarray, tau_k: float, span: float, dk: np.ndarray,
@@ -137,10 +139,25 @@ class ModalGuards:
                                  self.min_real, self.lam_abs, self.lam_real, dk, peak)
 
 
-def quiet_skip(locator, key, aug, kern, walker, z):
-    """A function (tau_k, span, dk, peak) -> (tau, peak) that walks quiet chunks compiled, for
-    this mode and start state z, or None (numpy path, or no modal form); the mode's modal rows
-    are kept on the locator."""
+class CompiledWalk:
+    """The compiled pieces of one walk along a mode from one state: ``skip`` over quiet chunks
+    and the guards' ``curve`` for the Newton refinement."""
+
+    def __init__(self, module, modal: ModalGuards, c: np.ndarray):
+        self.module, self.modal, self.c = module, modal, c
+
+    def skip(self, tau_k: float, span: float, dk: np.ndarray, peak: np.ndarray) -> tuple[float, np.ndarray]:
+        return self.modal.skip(self.module, self.c, tau_k, span, dk, peak)
+
+    def curve(self, i: int):
+        """tau -> (g, g', g'') of guard i [per s^k]."""
+        rows, lam, c, at = self.modal.rows[i], self.modal.lam, self.c, self.module.modal_curve
+        return lambda tau: at(rows, lam, c, float(tau))
+
+
+def compiled_walk(locator, key, aug, kern, walker, z) -> CompiledWalk | None:
+    """The compiled pieces for this mode and start state z, or None (the numpy path, or no
+    modal form); the mode's modal rows are kept on the locator."""
     module = compiled()
     if module is None:
         return None
@@ -151,5 +168,4 @@ def quiet_skip(locator, key, aug, kern, walker, z):
     modal = store[entry]
     if modal is None:
         return None
-    c = np.ascontiguousarray(modal.coordinates(z), dtype=complex)
-    return lambda tau_k, span, dk, peak: modal.skip(module, c, tau_k, span, dk, peak)
+    return CompiledWalk(module, modal, np.ascontiguousarray(modal.coordinates(z), dtype=complex))
