@@ -1,0 +1,147 @@
+"""Issue 22 item 2: the compiled kernels (numba, ``regshock_net[fast]``) against the numpy
+reference path: the same events to 1e-14 s and the same mean powers to 1e-13 relative, on every
+shipped model that simulates and on the switching corpus (its day-one netlists and random
+switched circuits); the path switch (REGSHOCK_KERNELS, the `auto` rule) and the short CLI path
+that never imports numba.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import regshock_net as rn
+from regshock_net.core.errors import SimulationError
+from regshock_net.sim import kernels
+from helpers import MODELS, NETLISTS, ROOT
+from test_switching_corpus import random_switched_netlist
+
+numba_installed = pytest.mark.skipif(not kernels.numba_available(),
+                                     reason="numba is not installed (pip install 'regshock_net[fast]')")
+
+# every shipped network but the full car (its reduction alone takes 10-20 s; the half car has the
+# same elements, gravity preloads and road delay) and the three files that are not networks
+SHIPPED = [p for p in sorted(MODELS.glob("*.yaml"))
+           if p.stem not in {"catalogue_ch7", "design_spec_ch7", "design_spec_example", "full_car_mmr"}]
+CORPUS = sorted((NETLISTS / "switching" / "corpus").glob("*.yaml"))
+T_END = {"half_car_mmr": 0.15}       # the rest: 0.5 s (a few to 40 events)
+
+
+@pytest.fixture(scope="module")
+def compiled():
+    """The compiled kernels, loaded (and compiled, the first time on this machine) once."""
+    kernels.use("numba")
+    module = kernels.compiled()
+    yield module
+    kernels.use(None)
+
+
+def both_paths(network, t_end: float, window_from: float):
+    """(numpy result, numba result) of the same run of one network."""
+    runs = []
+    for path in ("numpy", "numba"):
+        kernels.use(path)
+        runs.append(rn.simulate(network, t_end, average_from=window_from))
+    kernels.use(None)
+    return runs
+
+
+def assert_same_run(ref, fast):
+    """Same events (element, state) at the same instants to 1e-14 s; the same mean power of
+    the element carrying the most to 1e-13 relative, of every other element to 1e-13 of that
+    (a spring's mean power is a difference of stored energies over the window: a preloaded
+    tyre's 22 J differ by their rounding, 4e-15 J, which is 1e-13 W over a 0.25 s window)."""
+    assert [(e.element, e.state) for e in fast.events] == [(e.element, e.state) for e in ref.events]
+    t_ref, t_fast = np.array([e.t for e in ref.events]), np.array([e.t for e in fast.events])
+    assert np.all(np.abs(t_fast - t_ref) <= 1e-14), np.abs(t_fast - t_ref).max()
+    powers = {n: ref.mean_power(n) for n in ref.power_carriers()}
+    scale = max(abs(p) for p in powers.values())
+    for name, p in powers.items():
+        assert abs(fast.mean_power(name) - p) <= 1e-13 * scale, name
+
+
+@numba_installed
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_compiled_path_equals_numpy_on_shipped_models(path, compiled):
+    t_end = T_END.get(path.stem, 0.5)
+    ref, fast = both_paths(rn.load_netlist(path).network, t_end, t_end / 2)
+    assert_same_run(ref, fast)
+
+
+@numba_installed
+@pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
+def test_compiled_path_equals_numpy_on_the_switching_corpus(path, compiled):
+    nl = rn.load_netlist(path)
+    t_end = min(nl.analyses[0].t_end, 0.5)
+    ref, fast = both_paths(nl.network, t_end, t_end / 2)
+    assert ref.events
+    assert_same_run(ref, fast)
+
+
+@numba_installed
+@settings(max_examples=8, database=None, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(st.data())
+def test_compiled_path_equals_numpy_on_random_switched_circuits(compiled, data):
+    text = random_switched_netlist(data.draw)
+    ref, fast = both_paths(rn.loads_netlist(text).network, 0.045, 0.02)
+    assert_same_run(ref, fast)
+
+
+def test_kernel_choice_is_checked(monkeypatch):
+    monkeypatch.setenv("REGSHOCK_KERNELS", "fortran")
+    kernels.use(None)
+    with pytest.raises(SimulationError, match="REGSHOCK_KERNELS"):
+        kernels.choice()
+    with pytest.raises(ValueError):
+        kernels.use("fortran")
+    monkeypatch.setenv("REGSHOCK_KERNELS", "numpy")
+    assert kernels.compiled() is None
+
+
+def test_forced_numba_without_numba_says_how_to_install(monkeypatch):
+    monkeypatch.setattr(kernels, "numba_available", lambda: False)
+    monkeypatch.setitem(kernels._state, "compiled", None)
+    kernels.use("numba")
+    try:
+        with pytest.raises(SimulationError, match=r"regshock_net\[fast\]"):
+            kernels.compiled()
+    finally:
+        kernels.use(None)
+
+
+def test_auto_turns_compiled_on_only_after_many_events(monkeypatch):
+    monkeypatch.setattr(kernels, "AUTO_EVENTS", 3)
+    monkeypatch.setattr(kernels, "numba_available", lambda: True)
+    monkeypatch.setitem(kernels._state, "compiled", "the compiled module")
+    kernels.use("auto")
+    try:
+        assert [kernels.compiled() for _ in range(4)] == [None, None, None, "the compiled module"]
+    finally:
+        kernels.use(None)
+
+
+def test_cache_dir_is_the_user_cache_unless_set(monkeypatch, tmp_path):
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert kernels.cache_dir() == tmp_path / "regshock_net" / "numba"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
+    assert kernels.cache_dir() == tmp_path / "mine"
+
+
+def test_check_and_a_short_simulate_never_import_numba():
+    """`regshock check` and a short `regshock simulate` in one fresh process (auto path)."""
+    code = ("import sys\nfrom regshock_net.cli import main\n"
+            f"for argv in (['check', {str(MODELS / 'mmr_rig_torque.yaml')!r}],\n"
+            f"             ['simulate', {str(MODELS / 'mmr_rig_torque.yaml')!r}, '--t-end', '1']):\n"
+            "    try:\n        main(argv)\n    except SystemExit as e:\n        assert not e.code, e.code\n"
+            "print('numba' in sys.modules, file=sys.stderr)\n")
+    env = {k: v for k, v in os.environ.items() if k != "REGSHOCK_KERNELS"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stderr.strip().splitlines()[-1] == "False"
