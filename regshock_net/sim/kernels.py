@@ -91,10 +91,12 @@ def _load():
 
 class ModalGuards:
     """A mode's guards and slopes as exponential polynomials over modal coordinates, for the
-    compiled walk: z(tau) = Re(V (c e^(lam tau))), rows GV = both @ V. From the guards' modal
-    form (``guard_curves``) or from the split propagator's core eigenbasis plus one e^(j w tau)
-    per sine (a sine block (s, c) is Re(a e^(j w t)), Re(j a e^(j w t)) with a = s - j c);
-    None where the core has no trusted eigenbasis (a Jordan block keeps the numpy walk)."""
+    compiled walk: z(tau) = Re(V (c e^(lam tau))), rows GV = both @ V, from the split
+    propagator's core eigenbasis plus one e^(j w tau) per sine (a sine block (s, c) is
+    Re(a e^(j w t)), Re(j a e^(j w t)) with a = s - j c). Built for the exact walk only, the one
+    that walks many chunks an event (a many-sine road, a network of many states); the modal
+    walk of a few guard states (the torque rig: one chunk an event) gains nothing from it, and
+    a Jordan block (no eigenbasis) keeps the numpy walk."""
 
     def __init__(self, GV: np.ndarray, rows: np.ndarray, lam: np.ndarray, coordinates, aug, chunk: int):
         self.GV, self.lam, self.coordinates, self.chunk = GV, lam, coordinates, chunk
@@ -105,11 +107,10 @@ class ModalGuards:
 
     @classmethod
     def build(cls, aug, kern, walker) -> "ModalGuards | None":
-        cv = getattr(walker, "cv", None)
-        if cv is not None:                         # the modal walk: its own modal form
-            rows = np.stack([cv.G, cv.GM, cv.GM @ aug.M[np.ix_(cv.S, cv.S)]], axis=1) @ cv.V
-            return cls(np.ascontiguousarray(cv.both @ cv.V), np.ascontiguousarray(rows), cv.lam, lambda z: cv.Vinv @ z[cv.S], aug,
-                       walker.chunk)
+        """From the split propagator of an exact walk, or None: the modal walk (``guard_curves``)
+        or a core without a trusted eigenbasis."""
+        if getattr(walker, "cv", None) is not None:
+            return None     # the guards' own modal form is a few states: numpy walks it in one chunk
         prop = aug.propagator
         basis = prop.eigenbasis if prop.ci.size else None
         if basis is None:
@@ -129,8 +130,8 @@ class ModalGuards:
             xi = z[si]
             w = z[ci] - prop.Y @ xi
             return np.concatenate([Vinv @ (w / d), xi[0::2] - 1j * xi[1::2]])
-        return cls(np.ascontiguousarray(kern.both @ V), np.ascontiguousarray(kern.rows @ V), np.concatenate([lam, 1j * prop.omega]),
-                   coordinates, aug, walker.chunk)
+        return cls(np.ascontiguousarray(kern.both @ V), np.ascontiguousarray(kern.rows @ V),
+                   np.concatenate([lam, 1j * prop.omega]), coordinates, aug, walker.chunk)
 
     def skip(self, module, c: np.ndarray, tau_k: float, span: float, dk: np.ndarray,
              peak: np.ndarray) -> tuple[float, np.ndarray]:
