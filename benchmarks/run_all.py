@@ -31,6 +31,10 @@ Measured here (each the best of a few runs in this process unless noted):
                  simulate + comfort_report against simulate                      target <= 2x
   records        bench_records.py: rn.read_record of a CSV of 999,999 samples against
                  pandas.read_csv of it, in turn, both warm                        target <= 2x
+  compiled       bench_kernels.py: the numba path (regshock_net[fast]) against the numpy path and
+                 scipy, warm, in turn: the torque rig's event loop (target >= 50x scipy) and the
+                 2-DOF MMR car at K = 100 (target >= 20x scipy, against bench_road_scipy.py
+                 where that benchmark exists); skipped without numba
   sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
                  processes, extrapolated to 10,000 points by the marginal cost per
                  point between two grid sizes                                     target <= 60 s
@@ -206,6 +210,21 @@ def records(quick):
         f"{differ} cells differ from pandas (1 M lines)")
 
 
+def compiled_kernels(quick):
+    """bench_kernels.py: numba against numpy and scipy on the torque rig and the road car."""
+    out = subprocess.run([sys.executable, str(HERE / "bench_kernels.py")] + (["--quick"] if quick else []),
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    if out and out[-1].startswith("skipped"):
+        print(f"{'compiled kernels':<46} {'skipped':>18} {'':>16} {'':>7} {out[-1]}")
+        return
+    for line, target, label in ((out[-2], 50, "torque rig"), (out[-1], 20, "2-DOF car K=100")):
+        parts = line.split()
+        vs_numpy, vs_scipy, dt, dp = parts[-4], parts[-3], parts[-2], parts[-1]
+        ok = vs_scipy != "n/a" and float(vs_scipy.rstrip("x")) >= target
+        row(f"compiled: {label}, scipy / numba", f"{vs_scipy} (numpy/numba {vs_numpy})", f">= {target}x", ok,
+            f"vs numpy: event instants {dt} s, P_e {dp}")
+
+
 def sweep_grid(quick):
     """Two (c_e, J_g) grids through rn.sweep on 2 workers; 10,000 points = the smaller run plus
     the marginal cost per point (the difference of the two runs over the difference of their
@@ -275,6 +294,7 @@ def main() -> int:
     road_sines(args.quick)
     comfort(args.quick)
     records(args.quick)
+    compiled_kernels(args.quick)
     sweep_grid(args.quick)
     return 0
 
