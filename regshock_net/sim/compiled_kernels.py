@@ -116,3 +116,80 @@ def modal_curve(R: np.ndarray, lam: np.ndarray, c: np.ndarray, tau: float) -> np
         for row in range(R.shape[0]):
             out[row] += R[row, q].real * e.real - R[row, q].imag * e.imag
     return out
+
+
+PADE13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
+                   129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
+                   40840800.0, 960960.0, 16380.0, 182.0, 1.0])
+THETA13 = 5.371920351148152      # the 1-norm up to which the [13/13] Pade approximant is exact to eps
+
+
+@njit(cache=True)
+def expm(A: np.ndarray) -> np.ndarray:
+    """e^A of a small dense matrix: the [13/13] Pade approximant with scaling and squaring
+    (Higham 2005), as exact to rounding as scipy's expm for the n <= ~40 blocks it is used on."""
+    n = A.shape[0]
+    norm = 0.0
+    for j in range(n):
+        col = 0.0
+        for i in range(n):
+            col += abs(A[i, j])
+        norm = max(norm, col)
+    s = 0
+    if norm > THETA13:
+        s = int(math.ceil(math.log2(norm / THETA13)))
+    X = A / 2.0 ** s
+    b = PADE13
+    eye = np.eye(n)
+    X2 = X @ X
+    X4 = X2 @ X2
+    X6 = X2 @ X4
+    U = X @ (X6 @ (b[13] * X6 + b[11] * X4 + b[9] * X2) + b[7] * X6 + b[5] * X4 + b[3] * X2 + b[1] * eye)
+    V = X6 @ (b[12] * X6 + b[10] * X4 + b[8] * X2) + b[6] * X6 + b[4] * X4 + b[2] * X2 + b[0] * eye
+    E = np.ascontiguousarray(np.linalg.solve(V - U, V + U))
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
+@njit(cache=True)
+def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """``propagator._van_loan`` for d >= 2 states: exact P = int_0^T z z^T dt [state^2 s] and
+    z(T) for dz/dt = M z, M = D B D^-1, by Van Loan's block exponential over steps |B| h <= 1/2
+    combined by binary doubling."""
+    d = B.shape[0]
+    w0 = z0 / scale
+    norm = 0.0
+    for j in range(d):
+        col = 0.0
+        for i in range(d):
+            col += abs(B[i, j])
+        norm = max(norm, col)
+    steps = max(1, int(math.ceil(T * norm / 0.5)))
+    h = T / steps
+    C = np.zeros((2 * d, 2 * d))
+    for i in range(d):
+        for j in range(d):
+            C[i, j] = B[i, j] * h
+            C[i, d + j] = w0[i] * w0[j] * h
+            C[d + i, d + j] = -B[j, i] * h
+    E = expm(C)
+    Phi = np.ascontiguousarray(E[:d, :d])
+    S = np.ascontiguousarray(E[:d, d:]) @ Phi.T
+    P = np.zeros((d, d))
+    Phi_acc = np.eye(d)
+    A = Phi
+    n = steps
+    while n:
+        if n & 1:
+            P = P + Phi_acc @ S @ Phi_acc.T
+            Phi_acc = A @ Phi_acc
+        n >>= 1
+        if n:
+            S = S + A @ S @ A.T
+            A = A @ A
+    for i in range(d):
+        for j in range(d):
+            P[i, j] *= scale[i] * scale[j]
+    zT = scale * (Phi_acc @ w0)
+    return 0.5 * (P + P.T), zT

@@ -61,6 +61,25 @@ def compiled():
     return _load()
 
 
+def active():
+    """The compiled kernels' module if the compiled path is on now (`numba`, or `auto` past its
+    AUTO_EVENTS), else None; counts nothing (for the kernels called beside the event loop)."""
+    chosen = choice()
+    if chosen == "numpy" or chosen == "auto" and (_state["events"] <= AUTO_EVENTS or _state["compiled"] is None):
+        return None
+    return _load()
+
+
+def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float):
+    """``propagator._van_loan`` compiled, for d >= 2 states, or None on the numpy path."""
+    module = active()
+    if module is None:
+        return None
+    as_array = np.ascontiguousarray
+    return module.van_loan(as_array(B, dtype=float), as_array(scale, dtype=float), as_array(z0, dtype=float),
+                           float(T))
+
+
 def numba_available() -> bool:
     """numba importable (without importing it)."""
     return importlib.util.find_spec("numba") is not None

@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
 from .sine_products import SineProducts
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
@@ -488,6 +489,9 @@ def _van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tup
         x = 2.0 * b * T
         growth = float(np.expm1(x) / x) if x != 0.0 else 1.0
         return np.array([[float(z0[0]) ** 2 * T * growth]]), scale * (float(np.exp(b * T)) * w0)
+    compiled = kernels.van_loan(B, scale, z0, T)        # None: the numpy path (``kernels``)
+    if compiled is not None:
+        return compiled
     steps = max(1, int(np.ceil(T * np.linalg.norm(B, 1) / 0.5)))
     h = T / steps
     C = np.zeros((2 * d, 2 * d))

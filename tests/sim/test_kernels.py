@@ -145,3 +145,28 @@ def test_check_and_a_short_simulate_never_import_numba():
                          timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stderr.strip().splitlines()[-1] == "False"
+
+
+@numba_installed
+@pytest.mark.parametrize("n, norm", [(2, 1e-3), (5, 0.7), (12, 6.0), (24, 60.0)])
+def test_compiled_expm_equals_scipy(n, norm, compiled):
+    from scipy.linalg import expm
+    A = np.random.default_rng(n).normal(size=(n, n))
+    A *= norm / np.abs(A).sum(axis=0).max()
+    ref = expm(A)
+    assert np.abs(compiled.expm(A) - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+@numba_installed
+def test_compiled_van_loan_is_the_integral_of_z_z_transpose(compiled):
+    """P = int_0^T z z^T dt against quadrature of the exact z(t) = expm(M t) z0 (scipy)."""
+    from scipy.integrate import quad_vec
+    from scipy.linalg import expm
+    rng = np.random.default_rng(3)
+    B = rng.normal(size=(4, 4)) - 3 * np.eye(4)
+    scale, z0, T = np.array([1.0, 10.0, 0.1, 2.0]), rng.normal(size=4), 2.5
+    M = scale[:, None] * B / scale[None, :]
+    ref, _ = quad_vec(lambda t: np.outer(expm(M * t) @ z0, expm(M * t) @ z0), 0, T, epsabs=1e-15, epsrel=1e-13)
+    P, zT = compiled.van_loan(B, scale, z0, T)
+    assert np.abs(P - ref).max() <= 1e-13 * np.abs(ref).max()       # 3e-15 here
+    assert np.allclose(zT, expm(M * T) @ z0, rtol=1e-13, atol=1e-14 * np.abs(z0).max())
