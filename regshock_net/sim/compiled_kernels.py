@@ -193,3 +193,26 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tupl
             P[i, j] *= scale[i] * scale[j]
     zT = scale * (Phi_acc @ w0)
     return 0.5 * (P + P.T), zT
+
+
+@njit(cache=True)
+def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.ndarray, wT: np.ndarray,
+                       a: np.ndarray, T: float) -> np.ndarray:
+    """``propagator._core_sine_integral`` without an eigenbasis: int_0^T expm(Mc t) w0 xi(t)^T dt,
+    column pair k from one complex solve (B + j w_k) v = (e^(j w_k T) w(T) - w0) / d, n x 2K."""
+    n, K = B.shape[0], omega.size
+    cols = np.empty((n, 2 * K))
+    shifted = np.empty((n, n), dtype=np.complex128)
+    rhs = np.empty(n, dtype=np.complex128)
+    for k in range(K):
+        rot = np.exp(1j * omega[k] * T)
+        for i in range(n):
+            for j in range(n):
+                shifted[i, j] = B[i, j]
+            shifted[i, i] += 1j * omega[k]
+            rhs[i] = (rot * wT[i] - w0[i]) / d[i]
+        v = np.linalg.solve(shifted, rhs)
+        for i in range(n):
+            cols[i, 2 * k] = (a[2 * k] * d[i] * v[i]).real
+            cols[i, 2 * k + 1] = (a[2 * k + 1] * d[i] * v[i]).real
+    return cols

@@ -80,6 +80,16 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float):
                            float(T))
 
 
+def core_sine_integral(B, d, omega, w0, wT, a, T):
+    """``propagator._core_sine_integral``'s solves compiled, or None on the numpy path."""
+    module = active()
+    if module is None:
+        return None
+    c = np.ascontiguousarray
+    return module.core_sine_integral(c(B, dtype=float), c(d, dtype=float), c(omega, dtype=float), c(w0, dtype=float),
+                                     c(wT, dtype=float), c(a, dtype=complex), float(T))
+
+
 def numba_available() -> bool:
     """numba importable (without importing it)."""
     return importlib.util.find_spec("numba") is not None

@@ -426,6 +426,9 @@ def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
         cols[:, 0::2] = np.real(a[0::2] * v)
         cols[:, 1::2] = np.real(a[1::2] * v)
         return cols
+    compiled = kernels.core_sine_integral(B, d, p.omega, w0, wT, a, T)     # None: numpy (``kernels``)
+    if compiled is not None:
+        return compiled
     rhs = (np.exp(1j * p.omega * T)[:, None] * wT[None, :] - w0[None, :]) / d[None, :]     # (K, n)
     shifted = B[None, :, :] + 1j * p.omega[:, None, None] * np.eye(n)[None, :, :]
     V = d[None, :] * np.linalg.solve(shifted, rhs[:, :, None])[:, :, 0]                      # (K, n)
