@@ -60,8 +60,11 @@ def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, spa
     d_last = np.empty(r)
     e = np.empty(m, dtype=np.complex128)       # c e^(lam t) at the current grid point
     f = np.empty(m, dtype=np.complex128)       # e^(lam h): one grid step
-    size = np.empty(m)                         # |c| e^(Re lam t)
-    grow = np.empty(m)
+    grow = np.empty(m)                         # e^(Re lam h)
+    bound = np.empty(m)                        # the largest |e| over the chunk
+    for q in range(m):                         # chained from here: k eps a step, far below the margin
+        e[q] = c[q] * np.exp(lam[q] * tau_k)
+    h_last = -1.0
     while tau_k < span:
         h = grid_step(tau_k, fastest, min_real, lam_abs, lam_real)
         left = span - tau_k
@@ -69,26 +72,30 @@ def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, spa
             h, k = left, 1
         else:
             k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
+        if h != h_last:
+            for q in range(m):
+                f[q] = np.exp(lam[q] * h)
+                grow[q] = math.exp(lam[q].real * h)
+            h_last = h
+        for q in range(m):
+            bound[q] = abs(e[q]) * max(1.0, grow[q] ** k)
+        for row in range(2 * r):               # the terms' size over the chunk, bounded once
+            a = 0.0
+            for q in range(m):
+                a += absGV[row, q] * bound[q]
+            mag[row] = a
         quiet = True
         for i in range(r):
             gmax[i] = -np.inf
             d_last[i] = d_prev[i]
-        for q in range(m):                     # from the chunk's start (no drift across chunks)
-            e[q] = c[q] * np.exp(lam[q] * tau_k)
-            f[q] = np.exp(lam[q] * h)
-            size[q] = abs(e[q])
-            grow[q] = math.exp(lam[q].real * h)
         for j in range(k):
             for q in range(m):
                 e[q] *= f[q]
-                size[q] *= grow[q]
             for row in range(2 * r):
                 s = 0.0
-                a = 0.0
                 for q in range(m):
                     s += GV[row, q].real * e[q].real - GV[row, q].imag * e[q].imag
-                    a += absGV[row, q] * size[q]
-                val[row], mag[row] = s, a
+                val[row] = s
             for i in range(r):
                 g, dn = val[i], val[r + i]
                 if g <= QUIET_MARGIN * mag[i]:
