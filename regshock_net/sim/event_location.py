@@ -33,6 +33,7 @@ class EventLocator:
     def __init__(self, modal: bool = True):
         self.modal = modal
         self.kernels: dict[ModeKey, Kernel] = {}
+        self.compiled: dict = {}        # per mode, the compiled walk's modal rows (``kernels``)
 
     def next_event(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray, z: np.ndarray, t0: float,
                    t1: float) -> tuple[float, np.ndarray] | None:

@@ -187,11 +187,11 @@ class CompiledWalk:
 
 def compiled_walk(locator, key, aug, kern, walker, z) -> CompiledWalk | None:
     """The compiled pieces for this mode and start state z, or None (the numpy path, or no
-    modal form); the mode's modal rows are kept on the locator."""
+    modal form); the mode's modal rows are kept in the locator's `compiled` store."""
     module = compiled()
     if module is None:
         return None
-    store = locator.__dict__.setdefault("modal_guards", {})
+    store = locator.compiled
     entry = (key, walker.__class__)
     if entry not in store:
         store[entry] = ModalGuards.build(aug, kern, walker)

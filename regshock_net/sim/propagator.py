@@ -426,8 +426,7 @@ def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
         cols[:, 0::2] = np.real(a[0::2] * v)
         cols[:, 1::2] = np.real(a[1::2] * v)
         return cols
-    compiled = kernels.core_sine_integral(B, d, p.omega, w0, wT, a, T)     # None: numpy (``kernels``)
-    if compiled is not None:
+    if (compiled := kernels.core_sine_integral(B, d, p.omega, w0, wT, a, T)) is not None:    # else numpy
         return compiled
     rhs = (np.exp(1j * p.omega * T)[:, None] * wT[None, :] - w0[None, :]) / d[None, :]     # (K, n)
     shifted = B[None, :, :] + 1j * p.omega[:, None, None] * np.eye(n)[None, :, :]
@@ -492,8 +491,7 @@ def _van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tup
         x = 2.0 * b * T
         growth = float(np.expm1(x) / x) if x != 0.0 else 1.0
         return np.array([[float(z0[0]) ** 2 * T * growth]]), scale * (float(np.exp(b * T)) * w0)
-    compiled = kernels.van_loan(B, scale, z0, T)        # None: the numpy path (``kernels``)
-    if compiled is not None:
+    if (compiled := kernels.van_loan(B, scale, z0, T)) is not None:      # else numpy (``kernels``)
         return compiled
     steps = max(1, int(np.ceil(T * np.linalg.norm(B, 1) / 0.5)))
     h = T / steps

@@ -35,8 +35,9 @@ T_END = {"half_car_mmr": 0.15}       # the rest: 0.5 s (a few to 40 events)
 def compiled():
     """The compiled kernels, loaded (and compiled, the first time on this machine) once."""
     kernels.use("numba")
-    module = kernels.compiled()
-    yield module
+    kernels.compiled()                                    # numba's cache folder set first
+    from regshock_net.sim import compiled_kernels
+    yield compiled_kernels
     kernels.use(None)
 
 
