@@ -6,10 +6,12 @@ The environment variable REGSHOCK_KERNELS chooses:
 - ``numpy``: the reference path only; numba is never imported.
 - ``numba``: the compiled kernels from the first event (a SimulationError if numba is absent).
 - ``auto`` (the default): the compiled kernels once this process has located AUTO_EVENTS
-  events, if numba is installed. A short run (``regshock check``, a single short ``simulate``)
-  never gets there and never imports numba (its import costs about 0.8 s, loading the cached
-  compiled code about 0.3 s more); a long run, a sweep worker or a fit gets there within its
-  first points and runs the rest compiled.
+  events on exact walks (modes whose guards see many states: a car on a many-sine road, where
+  the compiled walk pays), if numba is installed. A short run (``regshock check``, a single
+  short ``simulate``) never gets there and never imports numba (its import costs about 0.8 s,
+  loading the cached compiled code about 0.3 s more); a long run, a sweep worker or a fit
+  gets there within its first points and runs the rest compiled. The clutch rigs' modal walk
+  never counts: compiled, it gains about 5 %, less than the import costs.
 
 ``use(name)`` sets the choice in the process (tests, benchmarks). The compiled code is cached
 on disk (numba's ``cache=True``) in NUMBA_CACHE_DIR, which is set, when unset, to the user's
@@ -187,7 +189,10 @@ class CompiledWalk:
 
 def compiled_walk(locator, key, aug, kern, walker, z) -> CompiledWalk | None:
     """The compiled pieces for this mode and start state z, or None (the numpy path, or no
-    modal form); the mode's modal rows are kept in the locator's `compiled` store."""
+    modal form); the mode's modal rows are kept in the locator's `compiled` store. Only the
+    exact walk counts towards `auto` (the modal walk gains nothing: ``ModalGuards``)."""
+    if getattr(walker, "cv", None) is not None:
+        return None
     module = compiled()
     if module is None:
         return None

@@ -135,17 +135,22 @@ def test_cache_dir_is_the_user_cache_unless_set(monkeypatch, tmp_path):
 
 
 def test_check_and_a_short_simulate_never_import_numba():
-    """`regshock check` and a short `regshock simulate` in one fresh process (auto path)."""
+    """`regshock check` and a short `regshock simulate` of the road car (its exact walk is what
+    `auto` counts) in one fresh process."""
+    car = str(MODELS / "quarter_car_2dof_mmr.yaml")
     code = ("import sys\nfrom regshock_net.cli import main\n"
-            f"for argv in (['check', {str(MODELS / 'mmr_rig_torque.yaml')!r}],\n"
-            f"             ['simulate', {str(MODELS / 'mmr_rig_torque.yaml')!r}, '--t-end', '1']):\n"
+            f"for argv in (['check', {car!r}], ['simulate', {car!r}, '--t-end', '1']):\n"
             "    try:\n        main(argv)\n    except SystemExit as e:\n        assert not e.code, e.code\n"
+            "print('numba' in sys.modules, file=sys.stderr)\n"
+            # the control: forced, the same process imports it (where it is installed)
+            "import regshock_net as rn\nfrom regshock_net.sim import kernels\nkernels.use('numba')\n"
+            f"rn.simulate(rn.load_netlist({car!r}).network, 0.05)\n"
             "print('numba' in sys.modules, file=sys.stderr)\n")
     env = {k: v for k, v in os.environ.items() if k != "REGSHOCK_KERNELS"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env,
                          timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stderr.strip().splitlines()[-1] == "False"
+    assert out.stderr.strip().splitlines()[-2:] == ["False", str(kernels.numba_available())]
 
 
 @numba_installed
