@@ -174,15 +174,17 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tupl
         norm = max(norm, col)
     steps = max(1, int(math.ceil(T * norm / 0.5)))
     h = T / steps
+    size = math.sqrt(np.sum(w0 * w0)) or 1.0      # the block is linear in w0 w0^T: with a unit w0,
+    u = w0 / size                                 # a large state does not inflate expm's scaling
     C = np.zeros((2 * d, 2 * d))
     for i in range(d):
         for j in range(d):
             C[i, j] = B[i, j] * h
-            C[i, d + j] = w0[i] * w0[j] * h
+            C[i, d + j] = u[i] * u[j] * h
             C[d + i, d + j] = -B[j, i] * h
     E = expm(C)
     Phi = np.ascontiguousarray(E[:d, :d])
-    S = np.ascontiguousarray(E[:d, d:]) @ Phi.T
+    S = (size * size) * (np.ascontiguousarray(E[:d, d:]) @ Phi.T)
     P = np.zeros((d, d))
     Phi_acc = np.eye(d)
     A = Phi

@@ -497,12 +497,13 @@ def _van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tup
     h = T / steps
     C = np.zeros((2 * d, 2 * d))
     C[:d, :d] = B
-    C[:d, d:] = np.outer(w0, w0)
+    size = float(np.linalg.norm(w0)) or 1.0    # linear in w0 w0^T: a unit w0 keeps expm's scaling (|w0| 1e8: 3e-6)
+    C[:d, d:] = np.outer(w0 / size, w0 / size)
     C[d:, d:] = -B.T
     from scipy.linalg import expm
     E = expm(C * h)
     Phi = E[:d, :d]
-    Ph = E[:d, d:] @ Phi.T                       # int over [0, h] of w w^T
+    Ph = size * size * (E[:d, d:] @ Phi.T)       # int over [0, h] of w w^T
     P, Phi_acc = np.zeros((d, d)), np.eye(d)     # accumulated over the steps taken so far
     A, S = Phi, Ph                               # 2^j steps: transition and integral
     n = steps

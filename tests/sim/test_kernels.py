@@ -53,16 +53,25 @@ def both_paths(network, t_end: float, window_from: float):
 
 def assert_same_run(ref, fast):
     """Same events (element, state) at the same instants to 1e-14 s; the same mean power of
-    the element carrying the most to 1e-13 relative, of every other element to 1e-13 of that
-    (a spring's mean power is a difference of stored energies over the window: a preloaded
-    tyre's 22 J differ by their rounding, 4e-15 J, which is 1e-13 W over a 0.25 s window)."""
+    every element to 1e-13 of the run's power scale: the largest rms(flow) rms(across) of its
+    elements, which bounds every instantaneous power (a mean of a reactive element's power is
+    a small difference of such terms: a preloaded tyre's 22 J differ by their rounding, 4e-15 J,
+    which is 1e-13 W over a 0.25 s window)."""
     assert [(e.element, e.state) for e in fast.events] == [(e.element, e.state) for e in ref.events]
     t_ref, t_fast = np.array([e.t for e in ref.events]), np.array([e.t for e in fast.events])
     assert np.all(np.abs(t_fast - t_ref) <= 1e-14), np.abs(t_fast - t_ref).max()
     powers = {n: ref.mean_power(n) for n in ref.power_carriers()}
-    scale = max(abs(p) for p in powers.values())
+    scale = max([abs(p) for p in powers.values()] + [power_scale(ref, n) for n in powers] + [1e-300])
     for name, p in powers.items():
         assert abs(fast.mean_power(name) - p) <= 1e-13 * scale, name
+
+
+def power_scale(result, name: str) -> float:
+    """rms(flow) rms(across) of an element over the window [W], 0 where it has no such pair."""
+    try:
+        return result.rms(f"{name}.flow") * result.rms(f"{name}.across")
+    except rn.RegshockError:
+        return 0.0
 
 
 @numba_installed
@@ -176,3 +185,26 @@ def test_compiled_van_loan_is_the_integral_of_z_z_transpose(compiled):
     P, zT = compiled.van_loan(B, scale, z0, T)
     assert np.abs(P - ref).max() <= 1e-13 * np.abs(ref).max()       # 3e-15 here
     assert np.allclose(zT, expm(M * T) @ z0, rtol=1e-13, atol=1e-14 * np.abs(z0).max())
+
+
+@pytest.mark.parametrize("path", ["numpy", pytest.param("numba", marks=numba_installed)])
+@pytest.mark.parametrize("size", [1e-6, 1.0, 1e8])
+def test_van_loan_of_a_large_state_is_as_exact(size, path):
+    """P = int z z^T dt against quadrature, on both paths, for states of any size. The block
+    exponential is linear in w0 w0^T: built from a unit w0, a large state does not inflate
+    expm's scaling (scipy's was 3e-6 off at |w0| = 1e8; the compiled Pade 1.3e-11 off in the
+    unit-scaling steady state of tests/sim/test_steady_speed.py at b = 1e6)."""
+    from scipy.integrate import quad_vec
+    from scipy.linalg import expm
+    from regshock_net.sim.propagator import _van_loan
+    rng = np.random.default_rng(7)
+    B = rng.normal(size=(3, 3)) - 2 * np.eye(3)
+    scale, u = np.array([1.0, 3.0, 0.5]), rng.normal(size=3)
+    M = scale[:, None] * B / scale[None, :]
+    unit, _ = quad_vec(lambda t: np.outer(expm(M * t) @ u, expm(M * t) @ u), 0, 0.02, epsabs=0, epsrel=1e-14)
+    kernels.use(path)
+    try:
+        P, _ = _van_loan(B, scale, size * u, 0.02)
+    finally:
+        kernels.use(None)
+    assert np.abs(P - size ** 2 * unit).max() <= 1e-14 * size ** 2 * np.abs(unit).max()    # 2e-16..6e-16
