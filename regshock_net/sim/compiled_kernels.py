@@ -130,32 +130,103 @@ PADE13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
                    40840800.0, 960960.0, 16380.0, 182.0, 1.0])
 THETA13 = 5.371920351148152      # the 1-norm up to which the [13/13] Pade approximant is exact to eps
 
+# The small dense algebra below is written as loops, not numpy's @ and linalg.solve: for n <= ~40
+# they are as fast, and numba compiles them in a fraction of the time (np.linalg.solve and the
+# BLAS products of every array layout took 24 s of CPU to compile, these loops about 4 s).
+
+
+@njit(cache=True)
+def _matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A @ B."""
+    n, m, p = A.shape[0], A.shape[1], B.shape[1]
+    out = np.zeros((n, p))
+    for i in range(n):
+        for k in range(m):
+            a = A[i, k]
+            if a != 0.0:
+                for j in range(p):
+                    out[i, j] += a * B[k, j]
+    return out
+
+
+@njit(cache=True)
+def _matmul_t(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A @ B.T."""
+    n, m, p = A.shape[0], A.shape[1], B.shape[0]
+    out = np.zeros((n, p))
+    for i in range(n):
+        for j in range(p):
+            acc = 0.0
+            for k in range(m):
+                acc += A[i, k] * B[j, k]
+            out[i, j] = acc
+    return out
+
+
+@njit(cache=True)
+def _solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A^-1 B by Gaussian elimination with partial pivoting (A square, B (n, p))."""
+    n, p = A.shape[0], B.shape[1]
+    M, X = A.copy(), B.copy()
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(M[r, c]) > abs(M[piv, c]):
+                piv = r
+        if piv != c:
+            for j in range(n):
+                M[c, j], M[piv, j] = M[piv, j], M[c, j]
+            for j in range(p):
+                X[c, j], X[piv, j] = X[piv, j], X[c, j]
+        for r in range(c + 1, n):
+            f = M[r, c] / M[c, c]
+            if f != 0.0:
+                for j in range(c, n):
+                    M[r, j] -= f * M[c, j]
+                for j in range(p):
+                    X[r, j] -= f * X[c, j]
+    for c in range(n - 1, -1, -1):
+        for j in range(p):
+            acc = X[c, j]
+            for k in range(c + 1, n):
+                acc -= M[c, k] * X[k, j]
+            X[c, j] = acc / M[c, c]
+    return X
+
+
+@njit(cache=True)
+def _norm1(A: np.ndarray) -> float:
+    """The largest absolute column sum."""
+    norm = 0.0
+    for j in range(A.shape[1]):
+        col = 0.0
+        for i in range(A.shape[0]):
+            col += abs(A[i, j])
+        norm = max(norm, col)
+    return norm
+
 
 @njit(cache=True)
 def expm(A: np.ndarray) -> np.ndarray:
     """e^A of a small dense matrix: the [13/13] Pade approximant with scaling and squaring
     (Higham 2005), as exact to rounding as scipy's expm for the n <= ~40 blocks it is used on."""
     n = A.shape[0]
-    norm = 0.0
-    for j in range(n):
-        col = 0.0
-        for i in range(n):
-            col += abs(A[i, j])
-        norm = max(norm, col)
+    norm = _norm1(A)
     s = 0
     if norm > THETA13:
         s = int(math.ceil(math.log2(norm / THETA13)))
     X = A / 2.0 ** s
     b = PADE13
     eye = np.eye(n)
-    X2 = X @ X
-    X4 = X2 @ X2
-    X6 = X2 @ X4
-    U = X @ (X6 @ (b[13] * X6 + b[11] * X4 + b[9] * X2) + b[7] * X6 + b[5] * X4 + b[3] * X2 + b[1] * eye)
-    V = X6 @ (b[12] * X6 + b[10] * X4 + b[8] * X2) + b[6] * X6 + b[4] * X4 + b[2] * X2 + b[0] * eye
-    E = np.ascontiguousarray(np.linalg.solve(V - U, V + U))
+    X2 = _matmul(X, X)
+    X4 = _matmul(X2, X2)
+    X6 = _matmul(X2, X4)
+    U = _matmul(X, _matmul(X6, b[13] * X6 + b[11] * X4 + b[9] * X2) + b[7] * X6 + b[5] * X4 + b[3] * X2
+                + b[1] * eye)
+    V = _matmul(X6, b[12] * X6 + b[10] * X4 + b[8] * X2) + b[6] * X6 + b[4] * X4 + b[2] * X2 + b[0] * eye
+    E = _solve(V - U, V + U)
     for _ in range(s):
-        E = E @ E
+        E = _matmul(E, E)
     return E
 
 
@@ -166,13 +237,7 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tupl
     combined by binary doubling."""
     d = B.shape[0]
     w0 = z0 / scale
-    norm = 0.0
-    for j in range(d):
-        col = 0.0
-        for i in range(d):
-            col += abs(B[i, j])
-        norm = max(norm, col)
-    steps = max(1, int(math.ceil(T * norm / 0.5)))
+    steps = max(1, int(math.ceil(T * _norm1(B) / 0.5)))
     h = T / steps
     size = math.sqrt(np.sum(w0 * w0)) or 1.0      # the block is linear in w0 w0^T: with a unit w0,
     u = w0 / size                                 # a large state does not inflate expm's scaling
@@ -183,24 +248,29 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tupl
             C[i, d + j] = u[i] * u[j] * h
             C[d + i, d + j] = -B[j, i] * h
     E = expm(C)
-    Phi = np.ascontiguousarray(E[:d, :d])
-    S = (size * size) * (np.ascontiguousarray(E[:d, d:]) @ Phi.T)
+    Phi = E[:d, :d].copy()
+    S = (size * size) * _matmul_t(E[:d, d:].copy(), Phi)
     P = np.zeros((d, d))
     Phi_acc = np.eye(d)
     A = Phi
     n = steps
     while n:
         if n & 1:
-            P = P + Phi_acc @ S @ Phi_acc.T
-            Phi_acc = A @ Phi_acc
+            P = P + _matmul_t(_matmul(Phi_acc, S), Phi_acc)
+            Phi_acc = _matmul(A, Phi_acc)
         n >>= 1
         if n:
-            S = S + A @ S @ A.T
-            A = A @ A
+            S = S + _matmul_t(_matmul(A, S), A)
+            A = _matmul(A, A)
     for i in range(d):
         for j in range(d):
             P[i, j] *= scale[i] * scale[j]
-    zT = scale * (Phi_acc @ w0)
+    zT = np.zeros(d)
+    for i in range(d):
+        acc = 0.0
+        for j in range(d):
+            acc += Phi_acc[i, j] * w0[j]
+        zT[i] = scale[i] * acc
     return 0.5 * (P + P.T), zT
 
 
@@ -208,20 +278,27 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tupl
 def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.ndarray, wT: np.ndarray,
                        a: np.ndarray, T: float) -> np.ndarray:
     """``propagator._core_sine_integral`` without an eigenbasis: int_0^T expm(Mc t) w0 xi(t)^T dt,
-    column pair k from one complex solve (B + j w_k) v = (e^(j w_k T) w(T) - w0) / d, n x 2K."""
+    column pair k from one complex solve (B + j w_k) v = (e^(j w_k T) w(T) - w0) / d (as the
+    real 2n system [[B, -w], [w, B]] [Re v; Im v] = [Re; Im]), n x 2K."""
     n, K = B.shape[0], omega.size
     cols = np.empty((n, 2 * K))
-    shifted = np.empty((n, n), dtype=np.complex128)
-    rhs = np.empty(n, dtype=np.complex128)
+    shifted = np.zeros((2 * n, 2 * n))
+    rhs = np.empty((2 * n, 1))
     for k in range(K):
         rot = np.exp(1j * omega[k] * T)
         for i in range(n):
             for j in range(n):
                 shifted[i, j] = B[i, j]
-            shifted[i, i] += 1j * omega[k]
-            rhs[i] = (rot * wT[i] - w0[i]) / d[i]
-        v = np.linalg.solve(shifted, rhs)
+                shifted[n + i, n + j] = B[i, j]
+                shifted[i, n + j] = 0.0
+                shifted[n + i, j] = 0.0
+            shifted[i, n + i] = -omega[k]
+            shifted[n + i, i] = omega[k]
+            r = (rot * wT[i] - w0[i]) / d[i]
+            rhs[i, 0], rhs[n + i, 0] = r.real, r.imag
+        x = _solve(shifted, rhs)
         for i in range(n):
-            cols[i, 2 * k] = (a[2 * k] * d[i] * v[i]).real
-            cols[i, 2 * k + 1] = (a[2 * k + 1] * d[i] * v[i]).real
+            v = d[i] * (x[i, 0] + 1j * x[n + i, 0])
+            cols[i, 2 * k] = (a[2 * k] * v).real
+            cols[i, 2 * k + 1] = (a[2 * k + 1] * v).real
     return cols
