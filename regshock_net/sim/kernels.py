@@ -16,7 +16,7 @@ The environment variable REGSHOCK_KERNELS chooses:
 ``use(name)`` sets the choice in the process (tests, benchmarks). The compiled code is cached
 on disk (numba's ``cache=True``) in NUMBA_CACHE_DIR, which is set, when unset, to the user's
 cache folder: $XDG_CACHE_HOME/regshock_net/numba (~/.cache/regshock_net/numba), writable even
-where the package is installed read-only. The first run compiles (a few seconds) and writes it.
+where the package is installed read-only. The first run compiles (about 15 s of CPU) and writes it.
 """
 from __future__ import annotations
 
