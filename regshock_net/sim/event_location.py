@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .guard_curves import GuardCurves
 from .mode_selection import ZERO
 from .model import AugmentedMode, ModeKey
@@ -32,6 +33,7 @@ class EventLocator:
     def __init__(self, modal: bool = True):
         self.modal = modal
         self.kernels: dict[ModeKey, Kernel] = {}
+        self.compiled: dict = {}        # per mode, the compiled walk's modal rows (``kernels``)
 
     def next_event(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray, z: np.ndarray, t0: float,
                    t1: float) -> tuple[float, np.ndarray] | None:
@@ -55,7 +57,15 @@ class EventLocator:
         tau_k, span = 0.0, t1 - t0
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
+        fast = walker.fast = kernels.compiled_walk(self, key, aug, kern, walker, z)   # None: numpy alone
         while tau_k < span:
+            if fast is not None:            # chunks where nothing can happen, walked compiled
+                tau_q, peak = fast.skip(tau_k, span, dk, peak)
+                if tau_q > tau_k:
+                    tau_k, zk, drops = tau_q, walker.at(tau_q), {}    # every guard left > 0
+                    gk, dk = np.split(both @ zk, [r])
+                    if tau_k >= span:
+                        break
             h = grid_step(aug, tau_k)
             left = span - tau_k
             if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
@@ -205,6 +215,7 @@ class Kernel:
 class _ExactWalk:
     """Bracketing on exact steps of the mode (any M)."""
     chunk = CHUNK
+    fast = None     # the compiled pieces (``kernels.compiled_walk``), where they run
 
     def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
         self.aug, self.z = aug, z
@@ -222,13 +233,34 @@ class _ExactWalk:
             self._states[tau] = self.aug.propagate(tau, self.z) if tau else self.z
         return self._states[tau]
 
+    def at(self, tau: float) -> np.ndarray:
+        """The walked state at tau."""
+        return self._z(tau)
+
     def curve(self, i: int, on_boundary: bool = False):
+        if self.fast is not None and not on_boundary:      # compiled, on the modal form
+            return self.fast.curve(i)
         rows = self.rows[i]
         return lambda tau: rows @ self._z(tau)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
-        """(instant, exact state) of the event found at tau on guard `row`."""
+        """(instant, exact state) of the event found at tau on guard `row` (polished on the
+        exact guard where the compiled modal curve found it: ``_ModalWalk.event``)."""
+        if self.fast is not None:
+            return self.polish(tau, row, t0, self.rows[row][0], self.rows[row][1], slice(None))
         return tau, self.aug.propagate(tau, self.z)
+
+    def polish(self, tau: float, row: int, t0: float, g_row, slope_row, S) -> tuple[float, np.ndarray]:
+        """One Newton step on the exact guard g_row z[S] (slope slope_row z[S]) at tau."""
+        z = self.aug.propagate(tau, self.z)
+        zs = z[S]
+        g, slope = float(g_row @ zs), float(slope_row @ zs)
+        if slope < 0 and g != 0.0:
+            step = -g / slope
+            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
+                tau += step
+                z = self.aug.propagate(tau, self.z)
+        return tau, z
 
 
 class _ModalWalk(_ExactWalk):
@@ -249,8 +281,11 @@ class _ModalWalk(_ExactWalk):
     def steps(self, tau: float, h: float, k: int, zk: np.ndarray) -> np.ndarray:
         return self.cv.states(self.c, tau + h * np.arange(1, k + 1))
 
+    def at(self, tau: float) -> np.ndarray:
+        return self.cv.states(self.c, np.array([tau]))[0]
+
     def curve(self, i: int, on_boundary: bool = False):
-        return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
+        return super().curve(i, on_boundary=True) if on_boundary else self.cv.curve(self.c, i)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
         """(instant, exact state) of the event found at tau on guard `row`, polished by one
@@ -258,15 +293,7 @@ class _ModalWalk(_ExactWalk):
         the exact one; the step makes the instant exact to rounding, which a fast network
         needs: at a kHz the root tolerance 1e-13 s is 1e-10 of a period, and an engagement
         that far off the crossing shows as a 1e-10 energy-balance residual)."""
-        z = self.aug.propagate(tau, self.z)
-        zs = z[self.cv.S]
-        g, slope = float(self.G[row] @ zs), float(self.GM[row] @ zs)
-        if slope < 0 and g != 0.0:
-            step = -g / slope
-            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
-                tau += step
-                z = self.aug.propagate(tau, self.z)
-        return tau, z
+        return self.polish(tau, row, t0, self.G[row], self.GM[row], self.cv.S)
 
 
 def exact_chunk(aug: AugmentedMode) -> int:

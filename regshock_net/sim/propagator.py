@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
 from .sine_products import SineProducts
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
@@ -425,6 +426,8 @@ def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
         cols[:, 0::2] = np.real(a[0::2] * v)
         cols[:, 1::2] = np.real(a[1::2] * v)
         return cols
+    if (compiled := kernels.core_sine_integral(B, d, p.omega, w0, wT, a, T)) is not None:    # else numpy
+        return compiled
     rhs = (np.exp(1j * p.omega * T)[:, None] * wT[None, :] - w0[None, :]) / d[None, :]     # (K, n)
     shifted = B[None, :, :] + 1j * p.omega[:, None, None] * np.eye(n)[None, :, :]
     V = d[None, :] * np.linalg.solve(shifted, rhs[:, :, None])[:, :, 0]                      # (K, n)
@@ -488,16 +491,19 @@ def _van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tup
         x = 2.0 * b * T
         growth = float(np.expm1(x) / x) if x != 0.0 else 1.0
         return np.array([[float(z0[0]) ** 2 * T * growth]]), scale * (float(np.exp(b * T)) * w0)
+    if (compiled := kernels.van_loan(B, scale, z0, T)) is not None:      # else numpy (``kernels``)
+        return compiled
     steps = max(1, int(np.ceil(T * np.linalg.norm(B, 1) / 0.5)))
     h = T / steps
     C = np.zeros((2 * d, 2 * d))
     C[:d, :d] = B
-    C[:d, d:] = np.outer(w0, w0)
+    size = float(np.linalg.norm(w0)) or 1.0    # linear in w0 w0^T: a unit w0 keeps expm's scaling (|w0| 1e8: 3e-6)
+    C[:d, d:] = np.outer(w0 / size, w0 / size)
     C[d:, d:] = -B.T
     from scipy.linalg import expm
     E = expm(C * h)
     Phi = E[:d, :d]
-    Ph = E[:d, d:] @ Phi.T                       # int over [0, h] of w w^T
+    Ph = size * size * (E[:d, d:] @ Phi.T)       # int over [0, h] of w w^T
     P, Phi_acc = np.zeros((d, d)), np.eye(d)     # accumulated over the steps taken so far
     A, S = Phi, Ph                               # 2^j steps: transition and integral
     n = steps
