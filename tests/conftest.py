@@ -18,6 +18,13 @@ if _TESTS not in sys.path:
 
 from helpers import MODELS, NETLISTS, ROOT  # noqa: E402
 
+# The suite runs the numpy reference path unless told otherwise: under the default `auto` a long
+# session would turn the compiled kernels on part-way (after AUTO_EVENTS events), and which tests
+# ran compiled would depend on their order. tests/sim/test_kernels.py runs both paths on purpose;
+# `REGSHOCK_KERNELS=numba python -m pytest` runs everything compiled.
+import os  # noqa: E402
+os.environ.setdefault("REGSHOCK_KERNELS", "numpy")
+
 
 @pytest.fixture(scope="session")
 def root() -> Path:

@@ -143,6 +143,7 @@ def test_cache_dir_is_the_user_cache_unless_set(monkeypatch, tmp_path):
     assert kernels.cache_dir() == tmp_path / "mine"
 
 
+@numba_installed
 def test_check_and_a_short_simulate_never_import_numba():
     """`regshock check` and a short `regshock simulate` of the road car (its exact walk is what
     `auto` counts) in one fresh process."""
