@@ -76,7 +76,7 @@ def _force(net, node):
 
 def _p(net: rn.Network, name: str, value: float) -> sp.Symbol:
     """A user parameter: the state equations come out in these symbols."""
-    net.set_parameter(name, value)
+    net.set_parameter(name, value, checked=False)      # bound before the element that reads it
     return sp.Symbol(name)
 
 

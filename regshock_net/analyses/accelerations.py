@@ -10,7 +10,7 @@ from typing import Collection, Sequence
 
 import numpy as np
 
-from ..core.quantities import ACCELERATION_WHATS, split_quantity_name
+from ..core.quantities import ACCELERATION_WHATS, canonical_quantity, split_quantity_name
 
 
 def acceleration_node(name: str, nodes: Collection[str]) -> str | None:
@@ -22,11 +22,12 @@ def acceleration_node(name: str, nodes: Collection[str]) -> str | None:
 
 def acceleration_series(result, node: str, times: np.ndarray) -> np.ndarray:
     """The node's acceleration at `times` [SI: m/s^2, rad/s^2, V/s]; at an event time the value
-    just after it (NaN where the node floats)."""
+    just after it (NaN where the node floats). `result` is a Result or a Trajectory."""
+    traj = getattr(result, "trajectory", result)
     times = np.asarray(times, dtype=float)
     out = np.full(times.shape, np.nan)
-    model = result.model
-    segments = result.trajectory.segments
+    model = traj.model
+    segments = traj.segments
     starts = np.array([seg.t0 for seg in segments])
     which = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
     for k in np.unique(which):
@@ -38,6 +39,29 @@ def acceleration_series(result, node: str, times: np.ndarray) -> np.ndarray:
             z = aug.propagate(tau, seg.z0) if tau > 0 else seg.z0
             out[i] = float(row @ z)
     return out
+
+
+def trajectory_series(traj, names: Sequence[str], times: np.ndarray) -> dict[str, np.ndarray]:
+    """{name: values at `times`} of quantities of a Trajectory, read in every spelling:
+    ``NODE.a`` (``NODE.acceleration``) and ``NODE.v`` (the node's across) beside what
+    ``Trajectory.series`` reads."""
+    nodes = traj.model.node_index
+    canon = {n: canonical_quantity(n, nodes) for n in names}
+    rest, accel = split_accelerations(list(dict.fromkeys(canon.values())), nodes)
+    values = traj.series(rest, times) if rest else {}
+    values.update({n: acceleration_series(traj, node, times) for n, node in accel.items()})
+    return {n: values[canon[n]] for n in names}
+
+
+def state_value(traj, aug, name: str, Z: np.ndarray) -> np.ndarray:
+    """A quantity (any spelling, ``NODE.a`` included) at the states Z (columns) of one mode
+    ``aug``: the exact value on that mode's side of an event."""
+    nodes = traj.model.node_index
+    name = canonical_quantity(name, nodes)
+    node = acceleration_node(name, nodes)
+    if node is not None:
+        return (aug.output(node) @ aug.M) @ Z
+    return traj._evaluate(aug, name, Z)
 
 
 def acceleration_moments(result, node: str) -> tuple[float, float]:

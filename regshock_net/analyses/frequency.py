@@ -354,7 +354,7 @@ class FrequencyAnalysis:
     def _quantity(self, name: str) -> tuple:
         q = resolve_quantity(name, {*self.nodes, GROUND}, branches=self.by_name, whats=LINEAR_WHATS)
         if q is not None and q.kind == "node":
-            return ("node", name) if q.what is None else ("disp", q.subject)
+            return ("node", q.subject) if q.what is None else ("disp", q.subject)
         if q is not None:
             b = self.by_name[q.subject]
             return ("flow", b.name) if q.what == "flow" else ("across", b.a, b.b)
@@ -366,7 +366,7 @@ class FrequencyAnalysis:
             ports = [b.name for b in self.branches if b.element == base]
             raise AnalysisError(f"--output: '{base}' has several branches; name one: "
                                 f"{', '.join(p + '.' + what for p in ports)}")
-        raise AnalysisError(f"--output: no quantity '{name}'; use NODE, NODE.x, NODE.a, ELEMENT.flow or "
+        raise AnalysisError(f"--output: no quantity '{name}'; use NODE (NODE.v), NODE.x, NODE.a, ELEMENT.flow or "
                             f"ELEMENT.across (nodes: {', '.join(self.nodes)})")
 
     def _response(self, eqs: NodalEquations, i: int, label: str, description: str) -> FrequencyResponse:

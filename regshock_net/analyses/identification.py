@@ -25,6 +25,7 @@ from ..core.network import Macro, Network, as_network
 from ..sim.model import Model
 from ..sim.shooting import periodic_orbit
 from ..sim.trajectory import run
+from .accelerations import state_value, trajectory_series
 from .identification_records import (DEFAULT_HARMONICS, Estimate, FitResult, Record, RecordError, as_record,
                                      check_covers_period, fitted_quantities, input_waveform, noise_level,
                                      quantity_unit)
@@ -105,7 +106,9 @@ def _with_inputs(net: Network, rec: Record, inputs: Mapping[str, str], harmonics
     """A copy of the network whose named sources take their waveform from record columns."""
     if not inputs:
         return net
-    out = Network(net.name, {str(k): v for k, v in net.parameters.items()})
+    out = Network(net.name)
+    for k, v in net.parameters.items():
+        out.set_parameter(k, v, checked=False)            # as the netlist bound them (some feed waveforms alone)
     out.initial = dict(net.initial)
     out.derived = list(net.derived)          # the static loads of gravity: (same elements)
     for el in net.elements.values():
@@ -254,7 +257,7 @@ class _Problem:
                 times = np.mod(times, self.period)
             else:
                 traj = run(model, float(max(self.rec.times[-1], 1e-12)))
-            out = traj.series(self.quantities, times)
+            out = trajectory_series(traj, self.quantities, times)
             y = np.concatenate([out[q] for q in self.quantities])
             if not np.all(np.isfinite(y)):
                 q = self.quantities[int(np.argmax(~np.isfinite(y))) // self.rec.times.size]
@@ -290,8 +293,8 @@ class _Problem:
             za = (aug_a.propagate(a.t1 - a.t0, a.z0) if a.t1 > a.t0 else a.z0)[:, None]
             zb = b.z0[:, None]
             with np.errstate(invalid="ignore"):
-                left = np.array([float(traj._evaluate(aug_a, q, za)[0]) for q in self.quantities])
-                right = np.array([float(traj._evaluate(aug_b, q, zb)[0]) for q in self.quantities])
+                left = np.array([float(state_value(traj, aug_a, q, za)[0]) for q in self.quantities])
+                right = np.array([float(state_value(traj, aug_b, q, zb)[0]) for q in self.quantities])
                 jumped = np.abs(right - left) > 1e-6 * scale
             if jumped.any():
                 out.append((float(a.t1), frozenset(groups), jumped))

@@ -136,14 +136,15 @@ def check_quantities(rec: Record, names: Sequence[str], known: Sequence[str]) ->
             close = difflib.get_close_matches(name, list(known), 4, 0.5)
             hint = f"; nearest: {', '.join(close)}" if close else ""
             raise RecordError(f"{rec.source}: column '{name}' names no quantity of the network{hint} (columns "
-                              f"are named as simulate names them: NODE, NODE.x, ELEMENT.flow, ELEMENT.across)")
+                              f"are named as simulate names them: NODE (NODE.v), NODE.x, NODE.a, ELEMENT.flow, ELEMENT.across)")
 
 
 def quantity_names(model) -> list[str]:
     """Every quantity a simulation of `model` (a sim.model.Model) reports, as ``simulate``
     names them, with each macro's total power and stored energy."""
     names = Trajectory(model, [], [], {}, 0.0, 1.0).quantity_names()
-    return names + [f"{m}.{w}" for m in model.macro_members for w in ("power", "stored")]
+    return (names + [f"{n}.{w}" for n in model.nodes for w in ("v", "a", "acceleration")]
+            + [f"{m}.{w}" for m in model.macro_members for w in ("power", "stored")])
 
 
 def fitted_quantities(model, rec: Record, quantities: Sequence[str] | None, inputs: Mapping[str, str]) -> list[str]:
@@ -181,14 +182,19 @@ def noise_level(values: np.ndarray) -> float:
 _ACROSS_UNITS = {"translational": "m/s", "rotational": "rad/s", "electrical": "V"}
 _X_UNITS = {"translational": "m", "rotational": "rad", "electrical": "V s"}
 _FLOW_UNITS = {"translational": "N", "rotational": "N m", "electrical": "A"}
+_ACCEL_UNITS = {"translational": "m/s^2", "rotational": "rad/s^2", "electrical": "V/s"}
 
 
 def quantity_unit(model, name: str) -> str:
     """The SI unit of a quantity as ``simulate`` names it ('' where unknown)."""
-    from ..core.quantities import (BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS, resolve_quantity,
-                                   split_quantity_name)
+    from ..core.quantities import (ACCELERATION_WHATS, BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS,
+                                   canonical_quantity, resolve_quantity, split_quantity_name)
     try:
         domains = model.network.node_domains(model.env)
+        name = canonical_quantity(name, domains)        # NODE.v is NODE, NODE.acceleration NODE.a
+        base, what = split_quantity_name(name, ACCELERATION_WHATS, domains)
+        if what is not None and base in domains:
+            return _ACCEL_UNITS.get(domains[base], "")
         base, what = split_quantity_name(name, QUANTITY_WHATS, domains)
         if name in domains:
             return _ACROSS_UNITS.get(domains[name], "")

@@ -119,8 +119,10 @@ def metric_value(result: Result, name: str) -> float:
         return result.mean(subject) if stat == "mean" else result.rms(subject)
     if stat in ("peak", "min", "max"):
         w = result.window
+        if stat == "peak":
+            return result.peak(subject)
         values = result.series([subject], np.linspace(w.t0, w.t1, result.points))[subject]
-        return float({"peak": np.max(np.abs(values)), "min": np.min(values), "max": np.max(values)}[stat])
+        return float(np.min(values) if stat == "min" else np.max(values))
     if stat in TYRE_STATS + STOP_STATS:
         return float(contact_metrics_table()[stat](result, subject))
     return float(comfort_metrics()[stat](result, subject))

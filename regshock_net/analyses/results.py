@@ -95,16 +95,13 @@ class Result:
     def series(self, names: Sequence[str] | None = None, times: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Time series {'t': times, name: values}; every quantity when names is None (a node's
         acceleration ``NODE.a`` only when named)."""
-        from .accelerations import acceleration_series, split_accelerations
+        from .accelerations import trajectory_series
         times = self.times if times is None else np.asarray(times, dtype=float)
         if isinstance(names, str):
             names = [names]
         names = list(names) if names is not None else self.trajectory.quantity_names()
         self._known(names)
-        rest, accel = split_accelerations(names, self.model.node_index)
-        values = self.trajectory.series(rest, times) if rest else {}
-        values.update({n: acceleration_series(self, node, times) for n, node in accel.items()})
-        return {"t": times, **{n: values[n] for n in names}}
+        return {"t": times, **trajectory_series(self.trajectory, names, times)}
 
     def to_pandas(self, names: Sequence[str] | None = None):
         """The time series as a pandas DataFrame indexed by t [s] (needs pandas)."""
@@ -147,7 +144,9 @@ class Result:
     def _moments(self, quantity: str) -> tuple[float, float]:
         """(mean, mean square) over the window of a linear quantity; an AnalysisError (never a
         KeyError) for one that is not linear (a power, a stored energy) or does not exist."""
+        from ..core.quantities import canonical_quantity
         self._known([quantity])
+        quantity = canonical_quantity(quantity, self.model.node_index)
         node = self._acceleration_of(quantity)
         if node is not None:
             from .accelerations import acceleration_moments
@@ -160,12 +159,20 @@ class Result:
                                 f"energy('ELEMENT')") from None
 
     def mean(self, quantity: str) -> float:
-        """Exact mean over the window of a linear quantity (NODE, NODE.x, ELEMENT.flow/.across)."""
+        """Exact mean over the window of a linear quantity (NODE or NODE.v, NODE.x, NODE.a,
+        ELEMENT.flow, ELEMENT.across) [its SI unit]."""
         return float(self._moments(quantity)[0])
 
     def rms(self, quantity: str) -> float:
-        """Exact RMS over the window of a linear quantity."""
+        """Exact RMS over the window of a linear quantity [its SI unit]."""
         return float(np.sqrt(max(self._moments(quantity)[1], 0.0)))
+
+    def peak(self, quantity: str) -> float:
+        """Largest magnitude of a quantity (any of ``series``: a power too) at the result's
+        `points` uniform samples of the window [its SI unit]; the sweep metric QUANTITY.peak."""
+        w = self.window
+        values = self.series([quantity], np.linspace(w.t0, w.t1, self.points))[quantity]
+        return float(np.max(np.abs(values)))
 
     def switching_instants(self, switch: str) -> list[tuple[float, float]]:
         """(t_off, t_on) pairs: each time `switch` stops conducting and the next time it

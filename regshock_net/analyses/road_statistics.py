@@ -15,8 +15,12 @@ ensemble, spectral value) a run gives ``value +- (1.96 sigma + q)``:
   cut into BATCHES equal parts, sigma their standard error and 2.262 (Student t, 9 degrees of
   freedom) in place of 1.96.
 - q, the road's quadrature error: |Q_N - Q_N/2|, the same long-run value from the road's N sines
-  and from N/2 (random_response's convergence figure). Linear networks only (for a switching one
-  it would take a second run, and is reported as None).
+  and from N/2 (random_response's convergence figure). Where the network switches there is no
+  long-run closed form: a second run on the road of N/2 sines (same class, speed, seed, spacing)
+  gives its window mean m_N/2 with its batch-means error, and q is the part of |m_N - m_N/2| that
+  the two runs' scatter does not explain: max(0, |m_N - m_N/2| - 2.262 sqrt(se_N^2 + se_N/2^2));
+  ``convergence`` then holds the two window means [m_N, m_N/2] (``quadrature=False`` skips the
+  second run and reports q as None).
 
 For a RMS the interval is that of the mean square, square-rooted. An interval wider than
 WIDE (10 %) of the value of an element that moves a tenth or more of the largest mean power
@@ -24,6 +28,7 @@ says the window is too short for the road: ``advice`` says so.
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from typing import Sequence
@@ -72,9 +77,11 @@ def road_source(model):
     return next((el for el in model.network.flat_elements() if isinstance(el.waveform, RoadProfile)), None)
 
 
-def road_statistics(result: Result, quantities: Sequence[str] | None = None) -> RoadStatistics | None:
+def road_statistics(result: Result, quantities: Sequence[str] | None = None,
+                    quadrature: bool = True) -> RoadStatistics | None:
     """The 95 % intervals of `result`'s element mean powers and of the RMS of `quantities`
-    (default: every node's across) over its window, when a road drives it; None otherwise."""
+    (default: every node's across) over its window, when a road drives it; None otherwise.
+    On a switching network `quadrature` runs the road of N/2 sines a second time (above)."""
     model = result.model
     el = road_source(model)
     if el is None or result.analysis != "transient":
@@ -87,8 +94,9 @@ def road_statistics(result: Result, quantities: Sequence[str] | None = None) -> 
     squares = {q: result.rms(q) ** 2 for q in quantities}
     if model.switches:
         sig_p, sig_q, z = _batch_sigmas(result, list(values), quantities)
-        quad_p = {n: None for n in values}
-        quad_q = {q: None for q in quantities}
+        quad_p, quad_q = {n: None for n in values}, {q: None for q in quantities}
+        if quadrature:
+            quad_p, quad_q, stats.convergence = _switching_quadrature(result, values, squares, sig_p, sig_q)
     else:
         sig_p, sig_q, quad_p, quad_q, stats.convergence = _phase_sigmas(result, el, list(values), quantities)
         z = Z95
@@ -212,20 +220,62 @@ def _batch_sigmas(result: Result, elements: list[str], quantities: list[str]):
     return {n: se(v) for n, v in powers.items()}, {q: se(v) for q, v in squares.items()}, T95_9
 
 
+def half_road_result(result: Result) -> Result:
+    """The run of `result` again with every road source's sines halved (N/2: same class, speed,
+    seed, band and spacing), the same values, window and points; the Models share a cache."""
+    from ..core.network import Network
+    from ..sim.model import Model
+    from .results import simulate
+    net = result.model.network
+    half = Network(net.name)
+    for k, v in net.parameters.items():
+        half.set_parameter(k, v, checked=False)           # as the netlist bound them (some feed the road alone)
+    half.initial, half.derived = dict(net.initial), list(net.derived)
+    for el in net.elements.values():
+        if isinstance(getattr(el, "waveform", None), RoadProfile):
+            el = copy.copy(el)
+            el.waveform = el.waveform.with_n_frequencies(max(1, el.waveform.n_frequencies // 2))
+        half.add(el)
+    model = Model(half, {str(k): v for k, v in result.model.env.items()}, cache=result.model.cache)
+    return simulate(model, result.t_end, average_from=result.window.t0, points=result.points)
+
+
+def _switching_quadrature(result: Result, values: dict, squares: dict, sig_p: dict, sig_q: dict):
+    """(q per element, per quantity's mean square, convergence) of a switching network from the
+    run on N/2 sines (module docstring)."""
+    other = half_road_result(result)
+    w = other.window
+    half_p = {n: e / (w.t1 - w.t0) for n, e in other.element_energies().items()}
+    half_q = {q: other.rms(q) ** 2 for q in squares}
+    sig_hp, sig_hq, z = _batch_sigmas(other, list(half_p), list(squares))
+    excess = lambda d, a, b: max(0.0, abs(d) - z * math.hypot(a, b))  # noqa: E731
+    quad_p = {n: excess(v - half_p.get(n, 0.0), sig_p[n], sig_hp.get(n, 0.0)) for n, v in values.items()}
+    quad_q = {q: excess(ms - half_q[q], sig_q[q], sig_hq[q]) for q, ms in squares.items()}
+    convergence = {**{f"{n}.mean_power": [v, half_p.get(n, 0.0)] for n, v in values.items()},
+                   **{f"{q}.rms": [math.sqrt(max(ms, 0.0)), math.sqrt(max(half_q[q], 0.0))]
+                      for q, ms in squares.items()}}
+    return quad_p, quad_q, convergence
+
+
 # --- studies: the interval columns -------------------------------------------------------------------
 
 CI_SUFFIXES = ("_ci95_lo", "_ci95_hi")
+CONVERGENCE_SUFFIX = "_convergence"
+INTERVAL_SUFFIXES = CI_SUFFIXES + (CONVERGENCE_SUFFIX,)
 INTERVAL_STATS = ("mean_power", "rms")
 
 
 def strip_interval_metrics(names: Sequence[str]) -> tuple[str, ...]:
-    """The metric names without the interval columns ``METRIC_ci95_lo`` / ``_hi``."""
-    return tuple(n for n in names if not n.endswith(CI_SUFFIXES))
+    """The metric names without the interval columns ``METRIC_ci95_lo`` / ``_hi`` and the
+    convergence column ``METRIC_convergence``."""
+    return tuple(n for n in names if not n.endswith(INTERVAL_SUFFIXES))
 
 
 def interval_metrics(model, analysis, names: Sequence[str]) -> tuple[str, ...]:
-    """`names` with ``METRIC_ci95_lo`` and ``METRIC_ci95_hi`` after each ELEMENT.mean_power and
-    QUANTITY.rms when a road drives the model's transient (a study of road runs)."""
+    """`names` with ``METRIC_ci95_lo``, ``METRIC_ci95_hi`` and ``METRIC_convergence`` (the
+    road's convergence figure: the value from N sines minus the value from N/2, long-run values
+    on a linear network, the two runs' window means where it switches) after each
+    ELEMENT.mean_power and QUANTITY.rms when a road drives the model's transient."""
     from ..core.quantities import split_metric_name
     if road_source(model) is None or getattr(analysis, "type", None) != "transient":
         return tuple(names)
@@ -234,7 +284,7 @@ def interval_metrics(model, analysis, names: Sequence[str]) -> tuple[str, ...]:
         out.append(n)
         m = split_metric_name(n)
         if m is not None and m.stat in INTERVAL_STATS:
-            out += [n + s for s in CI_SUFFIXES]
+            out += [n + s for s in INTERVAL_SUFFIXES]
     return tuple(out)
 
 
@@ -244,15 +294,22 @@ def metric_values(result: Result, names: Sequence[str]) -> dict[str, float]:
     from ..core.quantities import split_metric_name
     from .metrics import metric_value
     out = {n: metric_value(result, n) for n in strip_interval_metrics(names)}
-    wanted = [n for n in names if n.endswith(CI_SUFFIXES)]
+    wanted = [n for n in names if n.endswith(INTERVAL_SUFFIXES)]
     if not wanted:
         return out
-    bases = {n: split_metric_name(n[:-len(CI_SUFFIXES[0])]) for n in wanted}
-    stats = road_statistics(result, sorted({m.subject for m in bases.values() if m.stat == "rms"}))
-    for n, m in bases.items():
-        side = 0 if n.endswith(CI_SUFFIXES[0]) else 1
-        table = stats.mean_power if m.stat == "mean_power" else stats.rms
-        out[n] = float(table[m.subject][side]) if stats is not None else math.nan
+    bases = {n: n[:-len(next(x for x in INTERVAL_SUFFIXES if n.endswith(x)))] for n in wanted}
+    metrics = {b: split_metric_name(b) for b in bases.values()}
+    stats = road_statistics(result, sorted({m.subject for m in metrics.values() if m.stat == "rms"}))
+    for n, base in bases.items():
+        m = metrics[base]
+        if stats is None:
+            out[n] = math.nan
+        elif n.endswith(CONVERGENCE_SUFFIX):
+            pair = stats.convergence.get(base)
+            out[n] = float(pair[0] - pair[1]) if pair else math.nan
+        else:
+            table = stats.mean_power if m.stat == "mean_power" else stats.rms
+            out[n] = float(table[m.subject][0 if n.endswith(CI_SUFFIXES[0]) else 1])
     return out
 
 
@@ -262,7 +319,8 @@ def weighted_intervals(result: Result, node: str, weightings: Sequence[str] = ("
     """{weighting: [lo, hi]}: 95 % intervals of the node's ISO 2631-1 weighted RMS acceleration
     [m/s^2] on a road-driven transient ({} without a road), by the method of ``road_statistics``:
     on a linear network the weighted acceleration's phasors A_k W(i w_k) i w_k H_v(i w_k), where
-    it switches batch means of the weighted mean square over BATCHES parts of the window."""
+    it switches batch means of the weighted mean square over BATCHES parts of the window, plus
+    the quadrature term from the run on N/2 sines (``road_statistics``)."""
     from .comfort import weighted_rms
     model = result.model
     el = road_source(model)
@@ -270,18 +328,28 @@ def weighted_intervals(result: Result, node: str, weightings: Sequence[str] = ("
         return {}
     w = result.window
     out = {}
+    other = half_road_result(result) if model.switches else None
     for name in weightings:
         ms = weighted_rms(result, node, name) ** 2
         if model.switches:
-            edges = np.linspace(w.t0, w.t1, BATCHES + 1)
-            parts = [weighted_rms(Result(result.trajectory, result.trajectory.window(a, b), result.analysis,
-                                         points=result.points), node, name) ** 2 for a, b in zip(edges[:-1], edges[1:])]
-            h = T95_9 * float(np.std(parts, ddof=1) / math.sqrt(BATCHES))
+            ms_half = weighted_rms(other, node, name) ** 2
+            se, se_half = _weighted_batch_error(result, node, name), _weighted_batch_error(other, node, name)
+            h = T95_9 * se + max(0.0, abs(ms - ms_half) - T95_9 * math.hypot(se, se_half))
         else:
             h = Z95 * math.sqrt(_weighted_variance(result, el, node, name, w.t0, w.t1)) \
                 + _weighted_quadrature(result, el, node, name)
         out[name] = [math.sqrt(max(ms - h, 0.0)), math.sqrt(ms + h)]
     return out
+
+
+def _weighted_batch_error(result: Result, node: str, weighting: str) -> float:
+    """Standard error of the weighted mean square from BATCHES equal parts of the window."""
+    from .comfort import weighted_rms
+    w = result.window
+    edges = np.linspace(w.t0, w.t1, BATCHES + 1)
+    parts = [weighted_rms(Result(result.trajectory, result.trajectory.window(a, b), result.analysis,
+                                 points=result.points), node, weighting) ** 2 for a, b in zip(edges[:-1], edges[1:])]
+    return float(np.std(parts, ddof=1) / math.sqrt(BATCHES))
 
 
 def _weighted_phasors(result: Result, el, node: str, weighting: str, road) -> tuple[np.ndarray, np.ndarray]:

@@ -162,11 +162,16 @@ class Network:
 
     def set_parameter(self, name: str | sp.Symbol, value: float, *, checked: bool = True) -> None:
         """Bind a parameter symbol to a finite number. A `checked` name (every call but the
-        netlist reader's, whose parameters may feed waveforms and times alone) must be read by
-        some element value or waveform once the network is analysed (``check_parameters``, which
-        simulate and steady_state call): it may be bound before the element that reads it is added."""
+        netlist reader's, whose parameters may feed waveforms and times alone, and a builder's
+        that binds a value before adding the element that reads it) must be read by some element
+        value or waveform: once the network has elements, a name none of them reads is a
+        ParameterError at the call; on a network with no elements yet, at the first analysis
+        (``check_parameters``, which simulate and steady_state call)."""
         sym = name if isinstance(name, sp.Symbol) else sp.Symbol(str(name))
         if checked and sym not in self.parameters:
+            known = self.parameter_symbols() if self.elements else None
+            if known is not None and sym not in known:
+                raise ParameterError(self._unknown_parameter(str(sym), known))
             self._checked = getattr(self, "_checked", set()) | {sym}
         try:
             number = float(value)
@@ -186,8 +191,11 @@ class Network:
         known = self.parameter_symbols()
         unused = sorted(str(s) for s in checked - known)
         if unused:
-            raise ParameterError(f"no parameter '{unused[0]}' in network '{self.name}'; parameters: "
-                                 f"{', '.join(sorted(map(str, known))) or 'none'}")
+            raise ParameterError(self._unknown_parameter(unused[0], known))
+
+    def _unknown_parameter(self, name: str, known: set[sp.Symbol]) -> str:
+        return (f"no parameter '{name}' in network '{self.name}'; parameters: "
+                f"{', '.join(sorted(map(str, known))) or 'none'}")
 
     def parameter_symbols(self) -> set[sp.Symbol]:
         """The symbols the elements' values and waveforms read (the network's parameters)."""

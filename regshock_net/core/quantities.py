@@ -25,8 +25,9 @@ class Suffix(NamedTuple):
 
 
 SUFFIXES: dict[str, Suffix] = {
+    "v": Suffix("node", "the node's across (velocity, angular velocity, voltage): the same as NODE"),
     "x": Suffix("node", "displacement / angle / flux linkage: the integral of the node's across"),
-    "a": Suffix("node", "acceleration: the derivative of the node's across (random response)"),
+    "a": Suffix("node", "acceleration: the derivative of the node's across"),
     "acceleration": Suffix("node", "the same as NODE.a"),
     "flow": Suffix("branch", "flow through the branch (force [N], torque [N m], current [A])"),
     "across": Suffix("branch", "across of the branch, x_a - x_b (velocity, angular velocity, voltage)"),
@@ -84,6 +85,22 @@ LINEAR_WHATS = NODE_WHATS + BRANCH_WHATS
 QUANTITY_WHATS = LINEAR_WHATS + ENERGY_WHATS
 ACCELERATION_WHATS = ("a", "acceleration")
 PORTS = ("port1", "port2")
+
+
+ALIASES = {"v": None, "acceleration": "a"}
+"""Other spellings of a node quantity: ``NODE.v`` is ``NODE``, ``NODE.acceleration`` is ``NODE.a``."""
+
+
+def canonical_quantity(text: str, nodes: Collection[str] = ()) -> str:
+    """The one spelling of a quantity name: ``NODE.v`` -> ``NODE``, ``NODE.acceleration`` ->
+    ``NODE.a`` (NODE one of `nodes`); any other name, or a name that is itself a node, unchanged."""
+    if text in nodes:
+        return text
+    subject, dot, what = text.rpartition(".")
+    if not dot or what not in ALIASES or subject not in nodes:
+        return text
+    short = ALIASES[what]
+    return subject if short is None else f"{subject}.{short}"
 
 
 class QuantityError(AnalysisError):
@@ -144,10 +161,13 @@ def resolve_quantity(text: str, nodes: Collection[str] = (), elements: Collectio
                      branches: Collection[str] = (), whats: Iterable[str] = QUANTITY_WHATS) -> Quantity | None:
     """The quantity `text` names among the network's `nodes`, `elements` (and macros) and
     `branches` (branch names, e.g. a mode's), or None; WHAT is limited to `whats`. A branch
-    subject is one of `branches`, one of `elements` or an element's port."""
+    subject is one of `branches`, one of `elements` or an element's port. ``NODE.v`` is the node
+    (``Quantity(NODE)``) whatever `whats` holds."""
+    if canonical_quantity(text, nodes) in nodes:
+        return Quantity(canonical_quantity(text, nodes))
     subject, what = split_quantity_name(text, whats, nodes)
     if what is None:
-        return Quantity(text) if text in nodes else None
+        return None
     kind = SUFFIXES[what].subject
     if kind == "node":
         return Quantity(subject, what) if subject in nodes else None
@@ -168,7 +188,7 @@ def parse_quantity_name(text: str, nodes: Collection[str] = (), elements: Collec
     q = resolve_quantity(text, nodes, elements, branches, whats)
     if q is not None:
         return q
-    raise QuantityError(f"no {what_for} '{text}': use " + ", ".join(["NODE"] + [_form(w) for w in whats])
+    raise QuantityError(f"no {what_for} '{text}': use " + ", ".join(["NODE (NODE.v)"] + [_form(w) for w in whats])
                         + _listing("nodes", nodes) + _listing("elements", elements))
 
 

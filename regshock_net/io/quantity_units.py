@@ -10,7 +10,7 @@ from typing import Mapping
 
 import sympy as sp
 
-from ..core.quantities import (ACCELERATION_UNITS, ACCELERATION_WHATS, ACROSS_UNITS, DISPLACEMENT_UNITS, FLOW_UNITS, BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS, resolve_quantity,
+from ..core.quantities import (canonical_quantity, ACCELERATION_UNITS, ACCELERATION_WHATS, ACROSS_UNITS, DISPLACEMENT_UNITS, FLOW_UNITS, BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS, resolve_quantity,
                                split_metric_name, split_quantity_name)
 
 TIME = ("time", "s")
@@ -29,6 +29,7 @@ def quantity_unit(model, name: str) -> tuple[str, str]:
     if name == "t":
         return TIME
     domains = model.network.node_domains(model.env)
+    name = canonical_quantity(name, domains)            # NODE.v is NODE
     if name in domains:
         return ACROSS.get(domains[name], ("across", ""))
     base, what = split_quantity_name(name, QUANTITY_WHATS + ACCELERATION_WHATS, domains)
@@ -56,10 +57,11 @@ def metric_unit(model, metric: str) -> tuple[str, str]:
     """(quantity, SI unit) of a metric name (``load.mean_power``, ``body.rms``, ``body.wk_rms``,
     ``rectifier.forward.on_fraction``, an interval column ``damper.mean_power_ci95_lo``: its
     metric's); the unit '1' for a pure number."""
-    for suffix in ("_ci95_lo", "_ci95_hi"):          # analyses.road_statistics.CI_SUFFIXES
+    for suffix, what in (("_ci95_lo", "95 % bound"), ("_ci95_hi", "95 % bound"),   # analyses.road_statistics
+                         ("_convergence", "change from N/2 to N sines")):       # INTERVAL_SUFFIXES
         if metric.endswith(suffix):
             quantity, unit = metric_unit(model, metric[:-len(suffix)])
-            return (f"{quantity} 95 % bound", unit)
+            return (f"{quantity} {what}", unit)
     m = split_metric_name(metric)
     if m is None:
         return (metric, "")

@@ -175,7 +175,7 @@ class NumericMode:
         if q is None:
             return None
         if q.what is None:
-            return self.row(("e", name))
+            return self.row(("e", q.subject))
         if q.what == "flow":
             return self.row(("f", q.subject))
         b = s.by_name[q.subject]

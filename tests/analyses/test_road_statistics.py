@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import regshock_net as rn
-from regshock_net.analyses.random_response import _linear_analysis, _responses, random_response
+from regshock_net.analyses.random_response import _linear_analysis, _responses, random_response, road_convergence
 from regshock_net.analyses.road_statistics import (BATCHES, _window_factor, phase_variance, road_source,
                                                    road_statistics)
 from regshock_net.cli import main
@@ -23,14 +23,15 @@ from helpers import MODELS
 SEEDS = range(40)
 
 
-def car_on_road(seed: int, n: int = 200, t_end: float = 110.0, model: str = "quarter_car_2dof.yaml") -> str:
+def car_on_road(seed: int, n: int = 200, t_end: float = 110.0, model: str = "quarter_car_2dof.yaml",
+                average_from: float = 10.0) -> str:
     """The Table 6-1 car (with its inerter) on a class C road at 20 m/s, averaged from 10 s."""
     text = (MODELS / model).read_text()
     text = text.replace("waveform: {shape: sine, amplitude: X, frequency: f}}", "}")
     text = text.replace("elements:", f"road: {{class: C, speed: 20, seed: {seed}, source: road, n_frequencies: {n}}}"
                                      f"\nelements:", 1)
     head, _, _ = text.partition("analyses:")
-    return head + f"analyses:\n  - {{type: transient, t_end: {t_end} s, average_from: 10 s}}\n"
+    return head + f"analyses:\n  - {{type: transient, t_end: {t_end} s, average_from: {average_from} s}}\n"
 
 
 def _phasors(network, element: str):
@@ -90,16 +91,46 @@ def test_the_interval_covers_the_spectral_value_over_40_seeds(capsys):
     assert 0.90 <= p <= 1.0
 
 
-def test_a_switching_network_gets_batch_means():
-    text = car_on_road(1, n=50, t_end=60.0, model="quarter_car_mmr.yaml")
-    run = rn.simulate(rn.loads_netlist(text).network, 60.0, average_from=10.0)
+def _batch_mean_and_error(run, element: str, t0: float, t1: float) -> tuple[float, float]:
+    edges = np.linspace(t0, t1, BATCHES + 1)
+    energies = [run.trajectory.window(a, b).energy[element] / (b - a) for a, b in zip(edges[:-1], edges[1:])]
+    return float(np.mean(energies)), float(np.std(energies, ddof=1) / math.sqrt(BATCHES))
+
+
+HALF_WAVE = """regshock: 1
+name: half-wave-harvester
+parameters: {{k_t: 160 kN/m, m: 36 kg, k_m: 40 V*s/m, R: 10 ohm}}
+road: {{class: C, speed: 20 m/s, seed: 2, source: road, n_frequencies: {n}}}
+elements:
+  - {{name: road, type: displacement_source, nodes: [r, ground]}}
+  - {{name: tyre, type: spring, nodes: [r, wheel], k: k_t}}
+  - {{name: wheel_mass, type: mass, nodes: [wheel], m: m}}
+  - {{name: machine, type: linear_machine, nodes: [wheel, ground, e, ground], k: k_m}}
+  - {{name: rectifier, type: diode, nodes: [e, out]}}
+  - {{name: load, type: resistor, nodes: [out, ground], R: R}}
+"""
+
+
+def test_a_switching_network_gets_batch_means_and_the_quadrature_of_a_second_run():
+    """A wheel on a half-wave rectified harvester (a diode, about 20 events a second) on a road
+    of 8 sines. The quadrature term: the run on N/2 sines is the netlist a user writes with
+    n_frequencies N/2 (same seed, class, speed, adaptive peaks), simulated apart; q is the part
+    of the difference of the two window means that their batch errors do not explain."""
+    run = rn.simulate(rn.loads_netlist(HALF_WAVE.format(n=8)).network, 20.0, average_from=4.0)
     stats = road_statistics(run)
-    assert stats.method == "batch means" and stats.quadrature["generator"] is None
-    energies = [run.trajectory.window(a, b).energy["generator"] / (b - a)
-                for a, b in zip(np.linspace(10, 60, BATCHES + 1)[:-1], np.linspace(10, 60, BATCHES + 1)[1:])]
-    lo, hi = stats.mean_power["generator"]
-    assert 0.5 * (lo + hi) == pytest.approx(np.mean(energies), rel=1e-9)
-    assert 0.5 * (hi - lo) == pytest.approx(2.2621571627 * np.std(energies, ddof=1) / math.sqrt(BATCHES), rel=1e-9)
+    assert stats.method == "batch means"
+    mean, se = _batch_mean_and_error(run, "load", 4.0, 20.0)
+    lo, hi = stats.mean_power["load"]
+    assert 0.5 * (lo + hi) == pytest.approx(mean, rel=1e-9)
+    half = rn.simulate(rn.loads_netlist(HALF_WAVE.format(n=4)).network, 20.0, average_from=4.0)
+    half_mean, half_se = _batch_mean_and_error(half, "load", 4.0, 20.0)
+    t95 = 2.2621571627
+    q = max(0.0, abs(mean - half_mean) - t95 * math.hypot(se, half_se))
+    assert q > 4 * se                         # 8 sines against 4: the quadrature error dominates here
+    assert stats.quadrature["load"] == pytest.approx(q, rel=1e-9)
+    assert 0.5 * (hi - lo) == pytest.approx(t95 * se + q, rel=1e-9)
+    assert stats.convergence["load.mean_power"] == pytest.approx([mean, half_mean], rel=1e-9)
+    assert road_statistics(run, quadrature=False).quadrature["load"] is None
 
 
 def test_no_road_no_intervals():
@@ -131,13 +162,18 @@ def test_a_sweep_of_road_runs_carries_the_interval_columns(tmp_path, capsys):
                  "--metric", "body.a.peak", "--workers", "1", "--out", str(out), "--plot", str(tmp_path / "s.png")]) == 0
     table = pd.read_parquet(out)
     assert list(table.columns) == ["c", "damper.mean_power", "damper.mean_power_ci95_lo", "damper.mean_power_ci95_hi",
-                                   "body.rms", "body.rms_ci95_lo", "body.rms_ci95_hi", "body.a.peak", "status", "error"]
+                                   "damper.mean_power_convergence", "body.rms", "body.rms_ci95_lo", "body.rms_ci95_hi",
+                                   "body.rms_convergence", "body.a.peak", "status", "error"]
     base = rn.loads_netlist(path.read_text()).network     # the road's sines are placed once, at load
     for row in table.itertuples(index=False):
         run = rn.simulate(rn.Model(base, {"c": row.c}), 40.0, average_from=10.0)
         stats = road_statistics(run, ["body"])
         assert [row[2], row[3]] == pytest.approx(stats.mean_power["damper"], rel=1e-12)
-        assert [row[5], row[6]] == pytest.approx(stats.rms["body"], rel=1e-12)
+        assert [row[6], row[7]] == pytest.approx(stats.rms["body"], rel=1e-12)
+        # the convergence figure: long-run values from N and N/2 sines, as random-response prints them
+        conv = road_convergence(base, ["damper.mean_power", "body.rms"], overrides={"c": row.c})["metrics"]
+        for column, name in ((4, "damper.mean_power"), (8, "body.rms")):
+            assert row[column] == pytest.approx(conv[name]["value"] - conv[name]["half"], rel=1e-9)
     assert main(["sweep", str(path), "--grid", "c=800,1000", "--metric", "damper.mean_power", "--metric", "body.rms",
                  "--metric", "body.a.peak", "--workers", "1", "--out", str(out)]) == 0      # resumes: same study
     assert "2 points: 2 ok" in capsys.readouterr().err

@@ -103,6 +103,8 @@ def test_branch_names_and_limited_suffixes():
     assert resolve_quantity("screw.flow.port1", NODES, ELEMENTS) is None
     assert resolve_quantity("load.power", NODES, ELEMENTS, whats=("flow", "across")) is None
     assert resolve_quantity("body.a", NODES, whats=("a", "acceleration")) == Quantity("body", "a")
+    assert resolve_quantity("body.v", NODES, whats=("flow",)) == Quantity("body")    # NODE.v is NODE, always
+    assert resolve_quantity("m.x.v", NODES) == Quantity("m.x")                      # the node 'm.x', longest first
 
 
 def test_an_unknown_name_is_a_typed_error_naming_what_exists():
@@ -110,12 +112,12 @@ def test_an_unknown_name_is_a_typed_error_naming_what_exists():
         parse_quantity_name("bdy.x", NODES, ELEMENTS)
     message = str(exc.value)
     assert isinstance(exc.value, AnalysisError) and "\n" not in message
-    assert message.startswith("no quantity 'bdy.x': use NODE, NODE.x, ELEMENT.flow")
+    assert message.startswith("no quantity 'bdy.x': use NODE (NODE.v), NODE.x, ELEMENT.flow")
     assert "nodes: a, body, m, m.x" in message and "elements: load, m, m.flow, m.screw" in message
 
 
 def test_one_table_of_suffixes_and_statistics():
-    assert set(SUFFIXES) == {"x", "a", "acceleration", "flow", "across", "power", "stored"}
+    assert set(SUFFIXES) == {"v", "x", "a", "acceleration", "flow", "across", "power", "stored"}
     from regshock_net.analyses.comfort import COMFORT_METRICS
     from regshock_net.analyses.metrics import ELEMENT_STATS, QUANTITY_STATS, SWITCH_STATS, contact_metrics_table
     assert ELEMENT_STATS == ("mean_power", "energy") and SWITCH_STATS == ("on_fraction", "events")

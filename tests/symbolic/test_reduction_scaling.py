@@ -55,7 +55,7 @@ def ladder_network(spec: dict) -> rn.Network:
     net = rn.Network("ladder")
 
     def p(name: str, value: float) -> sp.Symbol:
-        net.set_parameter(name, value)
+        net.set_parameter(name, value, checked=False)      # bound before the element that reads it
         return sp.Symbol(name)
     for n, m in spec["masses"].items():
         net.add(Mass(f"m{n}", [n], m=p(f"m_{n}", m)))
