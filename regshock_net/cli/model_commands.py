@@ -72,11 +72,11 @@ def cmd_simulate(args) -> int:
     if out:
         from ..io.tables import write_result
         write_result(result, out, names)
-    if plot:
-        from ..io.plotting import plot_series
-        plot_series(result, plot, names, args.dpi, args.all)
     from ..analyses.road_statistics import road_statistics
     stats = road_statistics(result)
+    if plot:
+        from ..io.plotting import plot_series
+        plot_series(result, plot, names, args.dpi, args.all, road=stats)
     if args.json:
         print(json.dumps(_with_intervals(result.to_json(), stats), indent=None, default=float))
     else:
@@ -97,6 +97,15 @@ def _with_intervals(doc: dict, stats) -> dict:
             entry["rms_ci95"] = stats.rms[node]
     doc["road"] = stats.to_json()
     return doc
+
+
+def _leading(convergence: dict, shown: set, share: float = 0.1) -> list[tuple[str, list[float]]]:
+    """The elements' (Q_N, Q_N/2) pairs of the shown elements that move `share` or more of the
+    largest mean power (the sources and the dissipators, not the stores)."""
+    pairs = [(k[:-len(".mean_power")], v) for k, v in convergence.items()
+             if k.endswith(".mean_power") and k[:-len(".mean_power")] in shown]
+    top = max((abs(v[0]) for _, v in pairs), default=0.0)
+    return [(n, v) for n, v in pairs if abs(v[0]) >= share * top > 0]
 
 
 NOISE_FLOOR = 1e-12      # energies below this fraction of the largest print as 0 (the JSON stays exact)
@@ -130,7 +139,10 @@ def _print_summary(result, every: bool = False, stats=None) -> None:
     print(f"  energy balance residual: {result.energy_balance_residual:.3e}")
     if stats is not None:
         print(f"  road {stats.source}: {stats.n_frequencies} sines; intervals by {stats.method} over the window "
-              f"(+ the quadrature error |Q_N - Q_N/2| where linear)")
+              f"+ the quadrature error |Q_N - Q_N/2|")
+        print(f"  convergence ({stats.n_frequencies} against {max(1, stats.n_frequencies // 2)} sines, "
+              f"{'long-run values' if stats.method == 'random phases' else 'window means of two runs'}): "
+              + ", ".join(f"{n} {a:.4g} / {b:.4g} W" for n, (a, b) in _leading(stats.convergence, shown)))
         for line in stats.advice:
             print(f"  advice: {line}")
     scale = max((abs(e) for e in result.element_energies().values()), default=0.0)

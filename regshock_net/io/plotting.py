@@ -82,9 +82,12 @@ def power_carriers(result, every: bool = False) -> list[str]:
 
 
 def plot_series(result, path: str, names: Sequence[str] | None = None, dpi: float | None = None,
-                every: bool = False) -> None:
+                every: bool = False, road=None) -> None:
     """One panel per quantity kind (velocity, angular velocity, voltage, force, power, ...),
-    each axis labelled with its quantity and unit; switching events as faint lines."""
+    each axis labelled with its quantity and unit; switching events as faint lines. With a
+    road-driven run's `road` (analyses.road_statistics.RoadStatistics) a last panel shows the
+    road's convergence figure: each leading element's window mean power with its 95 % interval
+    and its values from N and N/2 sines."""
     plt = _pyplot()
     model = result.model
     shown = list(names) if names else list(model.nodes) + [f"{e}.power" for e in power_carriers(result, every)]
@@ -92,7 +95,13 @@ def plot_series(result, path: str, names: Sequence[str] | None = None, dpi: floa
     panels: dict[tuple[str, str], list[str]] = {}
     for n in shown:
         panels.setdefault(quantity_unit(model, n), []).append(n)
-    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.6 * len(panels) + 0.8), sharex=True, squeeze=False)
+    extra = road is not None and bool(road.convergence)
+    rows = len(panels) + extra
+    fig, axes = plt.subplots(rows, 1, figsize=(9, 2.6 * rows + 0.8), squeeze=False)
+    for ax in axes[1:len(panels), 0]:
+        ax.sharex(axes[0, 0])
+    for ax in axes[:len(panels) - 1, 0]:
+        ax.tick_params(labelbottom=False)
     for ax, ((quantity, unit), members) in zip(axes[:, 0], panels.items()):
         for n in members:
             ax.plot(data["t"], data[n], label=n if names else split_quantity_name(n, ("power",), model.node_index)[0])
@@ -102,11 +111,37 @@ def plot_series(result, path: str, names: Sequence[str] | None = None, dpi: floa
         ax.grid(True, alpha=0.3)
         for e in result.events:
             ax.axvline(e.t, color="0.85", lw=0.5, zorder=0)
-    axes[-1, 0].set_xlabel("time [s]")
+    axes[len(panels) - 1, 0].set_xlabel("time [s]")
+    if extra:
+        _convergence_panel(axes[-1, 0], result, road, power_carriers(result, every))
     fig.suptitle(f"{model.network.name} ({result.analysis})")
     fig.tight_layout()
     save_figure(fig, path, dpi)
     plt.close(fig)
+
+
+def _convergence_panel(ax, result, road, carriers: Sequence[str], share: float = 0.1) -> None:
+    """Mean power [W] of the elements that move `share` or more of the largest: the window's
+    value with its 95 % interval, and the values from N and N/2 sines (long-run values on a
+    linear network, the window means of two runs where it switches)."""
+    pairs = {k[:-len(".mean_power")]: v for k, v in road.convergence.items() if k.endswith(".mean_power")}
+    top = max((abs(v[0]) for n, v in pairs.items() if n in carriers), default=0.0)
+    names = [n for n in carriers if n in pairs and abs(pairs[n][0]) >= share * top > 0]
+    y = np.arange(len(names))
+    value = np.array([result.mean_power(n) for n in names])
+    lo, hi = (np.array([road.mean_power[n][k] for n in names]) for k in (0, 1))
+    ax.errorbar(value, y, xerr=[value - lo, hi - value], fmt="o", color="k", capsize=4, label="window, 95 % interval")
+    kind = "long run" if road.method == "random phases" else "window"
+    if kind == "long run":                  # where it switches the N-sine value is the window's own
+        ax.plot([pairs[n][0] for n in names], y + 0.15, "s", color="C0", label=f"{kind}, {road.n_frequencies} sines")
+    ax.plot([pairs[n][1] for n in names], y + 0.3, "D", color="C1",
+            label=f"{kind}, {max(1, road.n_frequencies // 2)} sines")
+    ax.set_yticks(y, names)
+    ax.set_ylim(-0.6, len(names) - 0.2)
+    ax.set_xlabel(axis_label("mean power", "W"))
+    ax.set_title(f"the road on '{road.source}': convergence and 95 % intervals ({road.method})", fontsize="medium")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+    ax.grid(True, alpha=0.3)
 
 
 def plot_bode(resp, path: str, f_range=None, marks: Sequence[float] = (), dpi: float | None = None,

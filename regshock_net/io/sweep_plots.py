@@ -1,4 +1,5 @@
-"""Plots of a sweep, one panel per metric: a line over one swept parameter, a heat map over a
+"""Plots of a sweep, one panel per metric: a line over one swept parameter (with the 95 %
+interval as a band on a sweep of road runs), a heat map over a
 full two-parameter grid, a scatter coloured by the metric over two parameters otherwise (random
 or listed points), a scatter matrix over more; and harvested power against weighted
 acceleration with its Pareto front. Axes read ``quantity [unit]`` (io.quantity_units)."""
@@ -91,7 +92,10 @@ def _lines(ax, rows, name: str, metrics: Sequence[str], label, units: Mapping[st
     x = np.array([r[name] for r in rows])
     order = np.argsort(x)
     for m in metrics:
-        ax.plot(x[order], np.array([r[m] for r in rows])[order], marker="o", ms=3, label=m)
+        line, = ax.plot(x[order], np.array([r[m] for r in rows])[order], marker="o", ms=3, label=m)
+        if f"{m}_ci95_lo" in rows[0]:          # a sweep of road runs: the 95 % interval as a band
+            lo, hi = (np.array([r[f"{m}_ci95_{k}"] for r in rows])[order] for k in ("lo", "hi"))
+            ax.fill_between(x[order], lo, hi, color=line.get_color(), alpha=0.2, lw=0, label=f"{m}, 95 % interval")
     ax.set_xlabel(label(name))
     shown = {units.get(m, "") for m in metrics}
     ax.set_ylabel(label(metrics[0]) if len(metrics) == 1 else

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -148,9 +149,16 @@ def test_simulate_prints_the_intervals(tmp_path, capsys):
     assert lo < doc["nodes"]["body"]["rms"] < hi
     assert doc["road"]["method"] == "random phases" and doc["road"]["n_frequencies"] == 100
     assert "damper.mean_power" in doc["road"]["convergence"] and doc["road"]["advice"]
-    assert main(["simulate", str(path)]) == 0
+    figure = tmp_path / "run.svg"
+    assert main(["simulate", str(path), "--plot", str(figure)]) == 0
     text = capsys.readouterr().out
     assert "95 % interval (road)" in text and "±" in text and "too short for this road" in text
+    full, half = doc["road"]["convergence"]["damper.mean_power"]
+    assert "convergence (100 against 50 sines, long-run values): road " in text
+    assert f"damper {full:.4g} / {half:.4g} W" in text
+    # the figure: one panel per quantity kind (velocity, displacement, power) and the convergence panel
+    svg = figure.read_text()
+    assert len(re.findall(r'<g id="axes_\d+">', svg)) == 4 and "convergence and 95 % intervals" in svg
 
 
 def test_a_sweep_of_road_runs_carries_the_interval_columns(tmp_path, capsys):

@@ -54,3 +54,32 @@ def test_every_metric_gets_a_panel_and_three_parameters_a_matrix(tmp_path):
     plot_sweep(rows, ["c", "k", "J"], ["a.mean_power"], str(tmp_path / "m.svg"))
     svg = (tmp_path / "m.svg").read_bytes()
     assert len(re.findall(rb'<g id="axes_\d+">', svg)) == 3 + 1             # (k,c), (J,c), (J,k) and a colour bar
+
+
+def test_a_sweep_of_road_runs_draws_its_interval_as_a_band(tmp_path):
+    """The line of a metric with METRIC_ci95_lo/_hi columns gets a band between them: the SVG
+    holds one filled path (a PolyCollection) more, and its vertices span exactly lo to hi."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.collections import PolyCollection
+    import matplotlib.pyplot as plt
+    rows = [{"c": c, "d.mean_power": c, "d.mean_power_ci95_lo": c - 1.0, "d.mean_power_ci95_hi": c + 2.0,
+             "status": "ok"} for c in (1.0, 2.0, 3.0)]
+    seen = []
+    original = plt.Figure.savefig
+
+    def spy(fig, *args, **kwargs):
+        seen.extend(c for ax in fig.axes for c in ax.collections if isinstance(c, PolyCollection))
+        return original(fig, *args, **kwargs)
+    plt.Figure.savefig = spy
+    try:
+        plot_sweep(rows, ["c"], ["d.mean_power"], str(tmp_path / "band.svg"))
+    finally:
+        plt.Figure.savefig = original
+    (band,) = seen
+    y = band.get_paths()[0].vertices[:, 1]
+    assert y.min() == 0.0 and y.max() == 5.0                                # lo of c = 1, hi of c = 3
+    plain = [{k: v for k, v in r.items() if "ci95" not in k} for r in rows]
+    plot_sweep(plain, ["c"], ["d.mean_power"], str(tmp_path / "line.svg"))
+    assert b"95 % interval" in (tmp_path / "band.svg").read_bytes()
+    assert b"95 % interval" not in (tmp_path / "line.svg").read_bytes()
