@@ -95,7 +95,7 @@ def _emit(resp, args, kind: str) -> int:
         text = "\n".join(_summary(resp, freqs, rng))
     if args.plot:
         from ..io.plotting import plot_bode
-        plot_bode(resp, args.plot, rng, freqs, dpi=args.dpi)
+        plot_bode(resp, args.plot, rng, freqs, dpi=args.dpi, decibels=args.db)
     print(text)
     return 0
 
@@ -201,6 +201,8 @@ def add_frequency_commands(subparsers) -> None:
         p.add_argument("--range", metavar="F_MIN,F_MAX", help="frequency range [Hz] of --plot")
         if bode:
             p.add_argument("--latex", action="store_true", help="print the LaTeX form only")
+            p.add_argument("--db", action="store_true", help="--plot the magnitude in dB (20 log10 |H|, re 1 of "
+                                                              "its unit) instead of |H| on a log axis")
             p.add_argument("--symbolic", action="store_true",
                            help="with --json, the expression in the netlist's parameters")
 

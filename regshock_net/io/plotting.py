@@ -170,7 +170,8 @@ def plot_bode(resp, path: str, f_range=None, marks: Sequence[float] = (), dpi: f
         if lo <= x <= hi and x > 0:
             a1.axvline(x, color="0.6", lw=0.6, ls="--")
             a2.axvline(x, color="0.6", lw=0.6, ls="--")
-    a1.set_title(resp.description or resp.label, fontsize="medium")
+    import textwrap
+    a1.set_title("\n".join(textwrap.wrap(resp.description or resp.label, 90)), fontsize="medium")
     fig.tight_layout()
     save_figure(fig, path, dpi)
     plt.close(fig)

@@ -1,5 +1,6 @@
 """The command line's small outputs of issue 23: --version, simulate's power rows (--all),
-comfort --axis, a sweep over three parameters is plotted (not a blank figure)."""
+comfort --axis, a sweep over three parameters is plotted (not a blank figure), Bode plots in dB
+or magnitude, NODE.v in random-response."""
 from __future__ import annotations
 
 import json
@@ -69,3 +70,28 @@ def test_check_equations_and_sweep_print_json(capsys):
     summary = json.loads(capsys.readouterr().out)
     assert (summary["points"], summary["ok"], summary["failed"]) == (2, 2, 0)
     assert summary["units"]["load.mean_power"] == "W" and summary["data"]["c_e"] == [1.0, 2.0]
+
+
+def test_bode_in_db_or_magnitude_with_units_and_phase_in_degrees(tmp_path, capsys):
+    """--db plots 20 log10 |H| re 1 of the response's unit; without it |H| in that unit on a log
+    axis; the phase in degrees either way (the axis labels, as matplotlib records them in the SVG)."""
+    net = tmp_path / "mass.yaml"
+    net.write_text("regshock: 1\nname: mass\nelements:\n"
+                   "  - {name: road, type: displacement_source, nodes: [r, ground], waveform: {shape: sine, amplitude: 1}}\n"
+                   "  - {name: k, type: spring, nodes: [r, body], k: 100}\n"
+                   "  - {name: m, type: mass, nodes: [body], m: 1}\n")
+    db, mag = tmp_path / "db.svg", tmp_path / "mag.svg"
+    assert main(["transfer", str(net), "--input", "road", "--output", "body.v", "--plot", str(db), "--db"]) == 0
+    assert main(["transfer", str(net), "--input", "road", "--output", "body.v", "--plot", str(mag)]) == 0
+    capsys.readouterr()
+    db_svg, mag_svg = db.read_text(), mag.read_text()
+    assert "[dB re 1 (m/s)/m]" in db_svg and "[deg]" in db_svg
+    assert "dB" not in mag_svg and "(m/s)/m]" in mag_svg and "[deg]" in mag_svg
+
+
+def test_random_response_reads_node_v_as_the_node(capsys):
+    """NODE.v is the node's across in random-response too: the same RMS as NODE."""
+    assert main(["random-response", str(MODELS / "quarter_car_2dof.yaml"), "--class", "C", "--speed", "20",
+                 "--source", "road", "--quantity", "body.v", "--quantity", "body", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["rms"]["body.v"] == doc["rms"]["body"] > 0
