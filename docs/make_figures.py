@@ -15,6 +15,7 @@ sys.path.insert(0, str(ROOT))
 from regshock_net.cli import main  # noqa: E402
 
 RIG, CAR = "models/mmr_rig_velocity.yaml", "models/quarter_car_2dof.yaml"
+ROAD_CAR = "models/quarter_car_2dof_mmr.yaml"
 COMMANDS = {
     "fig_simulate.png": f"simulate {RIG} --t-end 3 --plot docs/img/fig_simulate.png --dpi 110",
     "fig_bode.png": f"mobility {CAR} --port body --plot docs/img/fig_bode.png --dpi 110",
@@ -29,6 +30,11 @@ COMMANDS = {
                              f"load.mean_power --workers 1 --plot docs/img/fig_sweep_scatter.png --dpi 110",
     "fig_sweep_matrix.png": f"sweep {RIG} --grid c_e=1,5,10 --grid J_g=0.1,1,3 --grid W=0.5,1 --metric "
                             f"load.mean_power --workers 1 --plot docs/img/fig_sweep_matrix.png --dpi 110",
+    "fig_bode_db.png": f"transfer {CAR} --input road --output body.a --range 0.1,50 --db "
+                       f"--plot docs/img/fig_bode_db.png --dpi 110",
+    "fig_road_run.png": f"simulate {ROAD_CAR} --t-end 30 --average-from 5 --plot docs/img/fig_road_run.png --dpi 110",
+    "fig_sweep_road.png": f"sweep {ROAD_CAR} --grid c_e=200:800:4 --metric electrical.mean_power --t-end 20 "
+                          f"--average-from 5 --workers 1 --plot docs/img/fig_sweep_road.png --dpi 110",
 }
 
 

@@ -134,6 +134,26 @@ def test_a_switching_network_gets_batch_means_and_the_quadrature_of_a_second_run
     assert road_statistics(run, quadrature=False).quadrature["load"] is None
 
 
+def test_comfort_on_a_switching_network_adds_the_quadrature_term_too(monkeypatch):
+    """Comfort's weighted RMS on the harvester: batch means plus the quadrature term of the run
+    on N/2 sines (the netlist of 4 sines, simulated apart), from the weighted mean squares of
+    both runs. A short window: the filter's Van Loan integrals per batch and mode are the cost;
+    the batch errors computed inside are recorded, not computed twice."""
+    from regshock_net.analyses import road_statistics as rs
+    from regshock_net.analyses.comfort import weighted_rms
+    errors = []
+    original = rs._weighted_batch_error
+    monkeypatch.setattr(rs, "_weighted_batch_error", lambda *a: errors.append(original(*a)) or errors[-1])
+    run = rn.simulate(rn.loads_netlist(HALF_WAVE.format(n=8)).network, 3.0, average_from=0.5)
+    half = rn.simulate(rn.loads_netlist(HALF_WAVE.format(n=4)).network, 3.0, average_from=0.5)
+    lo, hi = rs.weighted_intervals(run, "wheel", ("Wk",))["Wk"]
+    se, half_se = errors
+    ms, ms_half = weighted_rms(run, "wheel", "Wk") ** 2, weighted_rms(half, "wheel", "Wk") ** 2   # half: the 4-sine netlist
+    t95 = 2.2621571627
+    h = t95 * se + max(0.0, abs(ms - ms_half) - t95 * math.hypot(se, half_se))
+    assert [lo, hi] == pytest.approx([math.sqrt(max(ms - h, 0.0)), math.sqrt(ms + h)], rel=1e-9)
+
+
 def test_no_road_no_intervals():
     assert road_statistics(rn.simulate(rn.load_netlist(MODELS / "quarter_car_2dof.yaml").network, 1.0)) is None
 
