@@ -7,6 +7,7 @@ from typing import Mapping
 
 import sympy as sp
 
+from ..core.errors import ParameterError
 from ..core.expressions import as_sympy
 from ..core.elements import ELECTRICAL, ROTATIONAL
 from ..core.laws import stored
@@ -49,7 +50,7 @@ class StateEquations:
     def to_control(self, values=None):
         """A numeric python-control ``StateSpace`` (the ``control`` extra) of these equations:
         states and inputs named as here, the outputs the states; `values` {parameter: number}
-        binds the parameters (names or symbols); a ValueError names any left unbound."""
+        binds the parameters (names or symbols); a ParameterError names any left unbound."""
         try:
             import control
         except ImportError:
@@ -58,7 +59,7 @@ class StateEquations:
         A, B = self.A.xreplace(subs), self.B.xreplace(subs)
         free = sorted(str(x) for x in (A.free_symbols | B.free_symbols))
         if free:
-            raise ValueError(f"to_control: bind the parameters {', '.join(free)} (values={{name: number}})")
+            raise ParameterError(f"to_control: bind the parameters {', '.join(free)} (values={{name: number}})")
         n = len(self.states)
         names = [control_name(x) for x in self.state_names]
         import numpy as np

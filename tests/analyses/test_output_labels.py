@@ -105,7 +105,7 @@ def test_state_equations_to_a_named_python_control_system():
     assert sys.input_labels == ["u_road_d1"]
     assert sys.state_labels == ["unsprung__across", "sprung__across", "tyre__flow", "suspension__flow"]
     assert np.allclose(np.sort_complex(sys.poles()), np.sort_complex(_car_eigenvalues()), rtol=1e-10)
-    with pytest.raises(ValueError, match="bind the parameters"):
+    with pytest.raises(rn.ParameterError, match="bind the parameters"):       # the typed error
         eqs.to_control({})
 
 

@@ -229,3 +229,23 @@ def test_comfort_weighted_rms_gets_an_interval(capsys, tmp_path):
     assert main(["comfort", str(path), "--node", "body", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["wk_rms_ci95"] == pytest.approx(intervals["Wk"], rel=1e-12)
+
+
+def test_the_roads_page_example_is_what_the_command_prints(tmp_path, capsys):
+    """docs/roads.md's interval example (400 adaptive sines, seed 3, window [10, 110] s): its
+    rows are the command's rows, its advice the command's (the page wraps it), its sigma the run's."""
+    from helpers import ROOT
+    page = (ROOT / "docs" / "roads.md").read_text()
+    block = page.split("## Intervals on a road-driven run", 1)[1].split("```\n", 2)[1]
+    path = tmp_path / "car.yaml"
+    path.write_text(car_on_road(3, n=400))
+    assert main(["simulate", str(path)]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    lines = block.splitlines()
+    advice = " ".join(line.strip() for line in lines if not line.startswith(("quarter", "  element", "  damper",
+                                                                              "  ...")))
+    assert "  advice: " + advice.removeprefix("advice: ") in printed
+    for line in lines[:3]:                              # the title, the header and the damper's row
+        assert line in printed, line
+    run = rn.simulate(rn.load_netlist(path).network, 110.0, average_from=10.0)
+    assert f"sigma = {road_statistics(run, []).sigma['damper']:.3g} W for the 100 s window" in page
