@@ -249,3 +249,30 @@ def test_the_roads_page_example_is_what_the_command_prints(tmp_path, capsys):
         assert line in printed, line
     run = rn.simulate(rn.load_netlist(path).network, 110.0, average_from=10.0)
     assert f"sigma = {road_statistics(run, []).sigma['damper']:.3g} W for the 100 s window" in page
+
+
+HELD_OUT = range(40, 50)            # seeds the coverage test above never saw
+
+
+def test_held_out_roads_read_back_from_the_study_file(tmp_path, capsys):
+    """The held-out check: a sweep over 10 road seeds it was not developed on (the seed is a
+    parameter, so each point is its own road) writes a Parquet file; read back with pandas, its
+    interval columns hold the spectral value of random_response in at least 8 of 10 rows (for a
+    true 95 % interval P(at most 7 of 10) = 1.2 %, the criterion fixed before the run)."""
+    import pandas as pd
+    text = car_on_road(0, n=100, t_end=60.0).replace("seed: 0", "seed: S").replace("parameters:", "parameters:\n  S: 0")
+    path = tmp_path / "car.yaml"
+    path.write_text(text)
+    out = tmp_path / "held.parquet"
+    assert main(["sweep", str(path), "--grid", "S=" + ",".join(map(str, HELD_OUT)), "--metric", "damper.mean_power",
+                 "--workers", "1", "--out", str(out)]) == 0
+    capsys.readouterr()
+    table = pd.read_parquet(out)
+    assert sorted(table["S"]) == list(HELD_OUT) and (table["status"] == "ok").all()
+    assert len(set(table["damper.mean_power"])) == len(HELD_OUT)                # ten different roads
+    spectral = random_response(rn.loads_netlist(text).network, "road").mean_power["damper"]
+    covered = int(((table["damper.mean_power_ci95_lo"] <= spectral) & (spectral <= table["damper.mean_power_ci95_hi"])).sum())
+    with capsys.disabled():
+        print(f"\nheld-out seeds {HELD_OUT.start}-{HELD_OUT.stop - 1}: {covered}/{len(HELD_OUT)} intervals hold "
+              f"{spectral:.4f} W")
+    assert covered >= 8
