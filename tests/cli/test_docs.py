@@ -123,3 +123,16 @@ def test_the_figure_gallery_lists_the_commands_that_make_it(tmp_path):
         assert f"(img/{name})" in page and (ROOT / "docs" / "img" / name).exists(), name
     bode = make_figures.COMMANDS["fig_bode.png"].replace("docs/img/fig_bode.png", str(tmp_path / "b.png"))
     assert make_figures.run(bode) == 0 and (tmp_path / "b.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_every_command_is_a_row_of_the_one_command_table():
+    """docs/reference.md has one command table: a row `regshock NAME ...` per registered
+    command, in one block of consecutive table rows (issue 23: no rows outside it)."""
+    import argparse
+    from regshock_net.cli import build_parser
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    lines = (ROOT / "docs" / "reference.md").read_text().splitlines()
+    rows = [i for i, line in enumerate(lines) if line.startswith("| `regshock ")]
+    assert all(line.startswith("| ") for line in lines[rows[0]:rows[-1] + 1])   # one block of rows
+    named = {lines[i].split()[2].strip("`") for i in rows}
+    assert set(sub.choices) <= named, set(sub.choices) - named

@@ -83,3 +83,10 @@ def test_a_sweep_of_road_runs_draws_its_interval_as_a_band(tmp_path):
     plot_sweep(plain, ["c"], ["d.mean_power"], str(tmp_path / "line.svg"))
     assert b"95 % interval" in (tmp_path / "band.svg").read_bytes()
     assert b"95 % interval" not in (tmp_path / "line.svg").read_bytes()
+
+
+def test_a_heat_maps_ticks_are_thinned_to_at_most_eight():
+    from regshock_net.io.sweep_plots import MAX_TICKS, _thin
+    for n in (1, 8, 9, 20, 400):
+        idx, labels = _thin(np.linspace(50.0, 800.0, n))
+        assert len(idx) == len(labels) <= MAX_TICKS and idx[0] == 0 and (n <= MAX_TICKS) == (len(idx) == n)
