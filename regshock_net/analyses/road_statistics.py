@@ -20,7 +20,7 @@ ensemble, spectral value) a run gives ``value +- (1.96 sigma + q)``:
   gives its window mean m_N/2 with its batch-means error, and q is the part of |m_N - m_N/2| that
   the two runs' scatter does not explain: max(0, |m_N - m_N/2| - 2.262 sqrt(se_N^2 + se_N/2^2));
   ``convergence`` then holds the two window means [m_N, m_N/2] (``quadrature=False`` skips the
-  second run and reports q as None).
+  second run and reports q as None; so does a road on several sources, ``single_road``).
 
 For a RMS the interval is that of the mean square, square-rooted. An interval wider than
 WIDE (10 %) of the value of an element that moves a tenth or more of the largest mean power
@@ -95,7 +95,7 @@ def road_statistics(result: Result, quantities: Sequence[str] | None = None,
     if model.switches:
         sig_p, sig_q, z = _batch_sigmas(result, list(values), quantities)
         quad_p, quad_q = {n: None for n in values}, {q: None for q in quantities}
-        if quadrature:
+        if quadrature and single_road(model):
             quad_p, quad_q, stats.convergence = _switching_quadrature(result, values, squares, sig_p, sig_q)
     else:
         sig_p, sig_q, quad_p, quad_q, stats.convergence = _phase_sigmas(result, el, list(values), quantities)
@@ -220,6 +220,13 @@ def _batch_sigmas(result: Result, elements: list[str], quantities: list[str]):
     return {n: se(v) for n, v in powers.items()}, {q: se(v) for q, v in squares.items()}, T95_9
 
 
+def single_road(model) -> bool:
+    """True when one source carries the road: a road on several sources (delayed wheel paths,
+    two tracks) is not rebuilt from N/2 sines by ``RoadProfile.with_n_frequencies``, so its
+    switching quadrature term is not computed (None)."""
+    return sum(isinstance(getattr(el, "waveform", None), RoadProfile) for el in model.network.flat_elements()) == 1
+
+
 def half_road_result(result: Result) -> Result:
     """The run of `result` again with every road source's sines halved (N/2: same class, speed,
     seed, band and spacing), the same values, window and points; the Models share a cache."""
@@ -328,13 +335,15 @@ def weighted_intervals(result: Result, node: str, weightings: Sequence[str] = ("
         return {}
     w = result.window
     out = {}
-    other = half_road_result(result) if model.switches else None
+    other = half_road_result(result) if model.switches and single_road(model) else None
     for name in weightings:
         ms = weighted_rms(result, node, name) ** 2
         if model.switches:
-            ms_half = weighted_rms(other, node, name) ** 2
-            se, se_half = _weighted_batch_error(result, node, name), _weighted_batch_error(other, node, name)
-            h = T95_9 * se + max(0.0, abs(ms - ms_half) - T95_9 * math.hypot(se, se_half))
+            se = _weighted_batch_error(result, node, name)
+            h = T95_9 * se
+            if other is not None:
+                ms_half = weighted_rms(other, node, name) ** 2
+                h += max(0.0, abs(ms - ms_half) - T95_9 * math.hypot(se, _weighted_batch_error(other, node, name)))
         else:
             h = Z95 * math.sqrt(_weighted_variance(result, el, node, name, w.t0, w.t1)) \
                 + _weighted_quadrature(result, el, node, name)

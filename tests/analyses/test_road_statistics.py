@@ -276,3 +276,11 @@ def test_held_out_roads_read_back_from_the_study_file(tmp_path, capsys):
         print(f"\nheld-out seeds {HELD_OUT.start}-{HELD_OUT.stop - 1}: {covered}/{len(HELD_OUT)} intervals hold "
               f"{spectral:.4f} W")
     assert covered >= 8
+
+
+def test_a_road_on_several_sources_gets_no_switching_quadrature():
+    """The half car's road is two delayed copies (front, rear): with_n_frequencies would lose the
+    delay, so no second run is made and q is None (the full car's simulate once failed there)."""
+    from regshock_net.analyses.road_statistics import single_road
+    assert single_road(rn.Model(rn.loads_netlist(HALF_WAVE.format(n=8)).network))
+    assert not single_road(rn.Model(rn.load_netlist(MODELS / "half_car_mmr.yaml").network))
