@@ -1,5 +1,4 @@
-import sys
+"""`python -m regshock_net`: the regshock command line (cli.main), ended by cli.exit_now."""
+from .cli import exit_now, main
 
-from .cli import main
-
-sys.exit(main())
+exit_now(main())

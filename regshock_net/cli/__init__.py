@@ -8,8 +8,11 @@ SIGINT), 143 terminated (SIGTERM; both unwind the same way, ``signals``). Errors
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from typing import Sequence
+import threading
+import weakref
+from typing import NoReturn, Sequence
 
 from ..core.errors import RegshockError
 from .common import UsageError
@@ -78,5 +81,42 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+def teardown_needed() -> str | None:
+    """Why the interpreter's own teardown must run at exit (None when it may be skipped): another
+    thread still running, a worker process alive, or a finalizer registered to run at exit (a
+    temporary directory still to remove)."""
+    if threading.active_count() > 1:
+        return "threads"
+    multiprocessing = sys.modules.get("multiprocessing")
+    if multiprocessing is not None and multiprocessing.active_children():
+        return "worker processes"
+    registry = getattr(weakref.finalize, "_registry", None)
+    if registry is None or any(getattr(info, "atexit", True) for info in registry.values()):
+        return "finalizers"
+    return None
+
+
+def exit_now(code: int) -> NoReturn:
+    """End the process with `code`: the output flushed and the logging handlers closed first, then
+    ``os._exit``, skipping the interpreter's teardown (about 0.1-0.4 s of CPU once sympy and
+    scipy are loaded) where ``teardown_needed`` finds nothing that needs it; ``sys.exit``
+    otherwise. Only the command-line entry points call it, never library code."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):       # a closed pipe or stream: nothing left to deliver
+            pass
+    if "logging" in sys.modules:
+        sys.modules["logging"].shutdown()
+    if teardown_needed() is None:
+        os._exit(code)
+    sys.exit(code)
+
+
+def run() -> NoReturn:
+    """The `regshock` console script: ``main`` on sys.argv, then ``exit_now``."""
+    exit_now(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
