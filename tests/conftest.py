@@ -7,7 +7,10 @@ checks it). This file puts tests/ itself on sys.path, so that every folder can i
 """
 from __future__ import annotations
 
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -17,6 +20,40 @@ if _TESTS not in sys.path:
     sys.path.insert(0, _TESTS)
 
 from helpers import MODELS, NETLISTS, ROOT  # noqa: E402
+
+_CACHE_ENV = "REGSHOCK_CACHE_DIR"      # core.disk_cache.ENV_DIR
+_cache_state: dict[str, str | None] = {}
+
+
+def pytest_configure(config):
+    """Point the engine's disk cache (core.disk_cache) at a fresh folder of this test process (one
+    per pytest-xdist worker: each runs this hook), before collection, so that the modules that
+    copy os.environ for their subprocesses at import copy it too: no test reads or writes the
+    user's own cache."""
+    _cache_state["before"] = os.environ.get(_CACHE_ENV)
+    _cache_state["dir"] = tempfile.mkdtemp(prefix="regshock_test_cache_")
+    os.environ[_CACHE_ENV] = _cache_state["dir"]
+    os.environ.pop("REGSHOCK_NO_CACHE", None)
+
+
+def pytest_unconfigure(config):
+    folder = _cache_state.pop("dir", None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)
+    before = _cache_state.pop("before", None)
+    if before is None:
+        os.environ.pop(_CACHE_ENV, None)
+    else:
+        os.environ[_CACHE_ENV] = before
+
+
+@pytest.fixture(scope="session", autouse=True)
+def disk_cache_dir() -> Path:
+    """The disk cache folder of this test process (set by pytest_configure); fails if a test
+    module moved it elsewhere."""
+    folder = Path(_cache_state["dir"])
+    assert os.environ.get(_CACHE_ENV) == str(folder), "the tests' disk cache must stay in their temporary folder"
+    return folder
 
 
 @pytest.fixture(scope="session")

@@ -32,7 +32,9 @@ from ..core.elements import GROUND, Branch, Coupling
 from ..core.errors import TopologyError
 from ..core.expressions import as_sympy
 from ..core.laws import fixes, incidence, law_of, store_quantity, stored
+from . import mode_store
 from .elimination import SingularSystem, SparseElimination
+from .mode_store import StoreSelection
 from .numeric_code import numeric_function
 from .stamps import floating_groups, merge, time_stamp, transformer_stamp
 
@@ -65,7 +67,9 @@ class ModeSystem:
     """
 
     def __init__(self, branches: Sequence[Branch], couplings: Sequence[Coupling], nodes: Sequence[str],
-                 mode: Mapping[str, str] | None = None):
+                 mode: Mapping[str, str] | None = None, selection: StoreSelection | None = None):
+        """`selection`: the store selection of this structure, read back (``mode_store``); None
+        finds it."""
         self.mode = dict(mode or {})
         self.branches = list(branches)
         self.couplings = list(couplings)
@@ -75,7 +79,10 @@ class ModeSystem:
         self.all_nodes = list(nodes)
         self.node_index = {n: i for i, n in enumerate(self.nodes)}
         self._floating_groups()
-        self._select_stores()
+        if selection is None:
+            self._select_stores()
+        else:
+            self._apply_selection(selection)
         self._assemble()
 
     # --- structure -------------------------------------------------------------------------
@@ -156,6 +163,19 @@ class ModeSystem:
                 self.store_of[group[p].name].value = lin
             if source_only:
                 self._source_constraint(source_only, len(group), sources, what)
+
+    def _apply_selection(self, selection: StoreSelection) -> None:
+        """The stores, states and dependent values of a selection read back."""
+        self.stores = [Store(self.by_name[name], state) for name, state in selection.order]
+        self.states = [st.branch for st in self.stores if st.state is not None]
+        self.store_of = {st.branch.name: st for st in self.stores}
+        for name, terms in selection.values.items():
+            self.store_of[name].value = Linear(dict(terms))
+
+    def store_selection(self) -> StoreSelection:
+        """What ``_select_stores`` decided, as kept on disk (``mode_store``)."""
+        return StoreSelection([(st.branch.name, st.state) for st in self.stores],
+                              {st.branch.name: dict(st.value.terms) for st in self.stores if st.state is None})
 
     def _source_constraint(self, rows, n_stores: int, sources: list[Branch], what: str) -> None:
         """Relations among source values alone: the sources overdetermine the network."""
@@ -363,8 +383,19 @@ def mode_system(shared: NetworkCache, branches: list[Branch], couplings: list[Co
            tuple((c.port1, c.port2, c.ratio) for c in couplings), tuple(nodes))
     cache = shared.mode_systems
     if key not in cache:
-        cache[key] = ModeSystem(branches, couplings, nodes, dict(mode))
+        cache[key] = _reduced(branches, couplings, nodes, dict(mode))
     return cache[key]
+
+
+def _reduced(branches: list[Branch], couplings: list[Coupling], nodes: Sequence[str], mode: dict) -> ModeSystem:
+    """A new ModeSystem, its store selection read from the disk cache where this structure was
+    reduced before (``mode_store``), else found and written there."""
+    text = mode_store.structure_key(mode, branches, couplings, nodes)
+    selection = mode_store.load(text, branches, couplings)
+    system = ModeSystem(branches, couplings, nodes, mode, selection)
+    if selection is None:
+        mode_store.save(text, system.store_selection(), branches, couplings)
+    return system
 
 
 def check_network(network, env=None) -> None:
