@@ -38,6 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="regshock", description="Regenerative shock absorber networks: "
                 "check, simulate, state equations, impedance and mobility.")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
+    p.add_argument("--no-cache", action="store_true", help="neither read nor write the disk cache of reduced "
+                   "modes (also REGSHOCK_NO_CACHE=1; see `regshock cache`)")
     from .. import __version__
     p.add_argument("--version", action="version", version=f"regshock {__version__}",
                    help="print the version and exit")
@@ -56,6 +58,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.no_cache:
+        from ..core.disk_cache import disable
+        disable()
     try:
         with stop_on_signals():
             return int(args.func(args) or 0)

@@ -14,6 +14,24 @@ from .common import (PLOT_SUFFIXES, TABLE_SUFFIXES, add_file_arguments, add_mkdi
 
 # --- commands --------------------------------------------------------------------------------------
 
+def cmd_cache(args) -> int:
+    """The disk cache's folder, how many entries it holds and their size (or remove them)."""
+    from ..core import disk_cache
+    folder = disk_cache.cache_dir()
+    removed = disk_cache.clear() if args.clear and folder is not None else 0
+    files = [p for p in folder.glob("*/*.json") if p.is_file()] if folder is not None and folder.is_dir() else []
+    info = {"folder": None if folder is None else str(folder), "enabled": folder is not None, "entries": len(files),
+            "bytes": sum(p.stat().st_size for p in files), "removed": removed}
+    if args.json:
+        print(json.dumps(info))
+    elif folder is None:
+        print("disk cache: off (--no-cache or REGSHOCK_NO_CACHE)")
+    else:
+        print(f"disk cache: {folder}: {info['entries']} entries, {info['bytes']} bytes"
+              + (f" ({removed} removed)" if args.clear else ""))
+    return 0
+
+
 LISTED = 24     # check lists at most this many nodes and switches
 
 
@@ -175,3 +193,7 @@ def add_model_commands(sub) -> None:
     e.add_argument("--latex", action="store_true", help="print LaTeX")
     e.add_argument("--json", action="store_true", help="print the equations as one JSON object (A, B as text)")
     e.set_defaults(func=cmd_equations)
+    k = sub.add_parser("cache", help="show (or --clear) the disk cache of reduced modes")
+    k.add_argument("--clear", action="store_true", help="remove every entry")
+    k.add_argument("--json", action="store_true", help="print the folder and its entries as one JSON object")
+    k.set_defaults(func=cmd_cache)
