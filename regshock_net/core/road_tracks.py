@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.special
 
 from .errors import ParameterError
 from .waveforms import RoadProfile
@@ -46,6 +45,7 @@ def track_coherence(model: str, n, track_width: float) -> np.ndarray:
         raise ParameterError(f"coherence model must be one of {', '.join(COHERENCE_MODELS)}, got {model!r}")
     if not track_width > 0 or not math.isfinite(track_width):
         raise ParameterError(f"track width must be > 0 [m], got {track_width!r}")
+    import scipy.special            # here: a netlist that only reads a road need not load it (start-up)
     x = 2 * math.pi * n * track_width
     with np.errstate(invalid="ignore", over="ignore"):
         out = np.where(x > 0, x * scipy.special.k1(np.where(x > 0, x, 1.0)), 1.0)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..analyses.static_load import use_gravity
 from ..core.errors import NetlistError, RegshockError
 from ..core.network import Network
 from .netlist_context import Context, line_of, with_line
@@ -52,6 +51,7 @@ def apply_gravity(ctx: Context, spec: GravitySpec, net: Network) -> None:
     """Make the computed preloads derived parameters of the network (checked once here)."""
     if spec.gravity is None or not spec.elements:
         return
+    from ..analyses.static_load import use_gravity     # here: netlists without gravity skip its import
     use_gravity(net, spec.gravity, spec.elements)
     try:
         net.environment()

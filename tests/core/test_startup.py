@@ -30,7 +30,7 @@ from helpers import ROOT
 
 def _loaded_after(argv: list[str]) -> set[str]:
     code = ("import sys; from regshock_net.cli import main; rc = main(%r); "
-            "print(rc, sorted(m for m in ('networkx', 'pint', 'scipy.optimize', 'matplotlib', 'dask') "
+            "print(rc, sorted(m for m in ('networkx', 'pint', 'scipy.optimize', 'scipy.special', 'matplotlib', 'dask') "
             "if m in sys.modules))" % (argv,))
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
