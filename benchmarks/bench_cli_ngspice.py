@@ -22,7 +22,13 @@ directory, filled by an untimed warm-up run), as on an ordinary install; this sa
 PYTHONDONTWRITEBYTECODE=1, which recompiles regshock_net in every process: --as-is keeps the
 caller's environment instead. --phases adds where the regshock process spends its time.
 
-    python benchmarks/bench_cli_ngspice.py [--repeats 5] [--as-is] [--phases] [--tight] [--json FILE]
+--work-precision adds the table of issue 22: for each accuracy of P_e (1e-4, 1e-6 and the
+tightest ngspice reaches) the cheapest ngspice setting (reltol, time step, clutch on-resistance;
+CPU time, from a scan of WORK_PRECISION) against the whole-process 10 s regshock run; its line
+'wp ratio R ...' is the 1e-6 row (target <= 0.5).
+
+    python benchmarks/bench_cli_ngspice.py [--repeats 5] [--as-is] [--phases] [--tight] [--work-precision]
+                                           [--json FILE]
 """
 from __future__ import annotations
 
@@ -60,11 +66,14 @@ def regshock_command() -> list[str]:
 
 
 def python_env(as_is: bool) -> dict[str, str]:
-    """The environment of the Python processes: with a bytecode cache unless `as_is`."""
+    """The environment of the Python processes: with a bytecode cache unless `as_is`, and a disk
+    cache of reduced modes of the benchmarks' own (REGSHOCK_CACHE_DIR, unless the caller set one)."""
     env = dict(os.environ)
     if not as_is:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
         env["PYTHONPYCACHEPREFIX"] = os.path.join(tempfile.gettempdir(), "regshock_bench_pycache")
+    # the disk cache of reduced modes: the benchmarks' own folder, never the user's
+    env.setdefault("REGSHOCK_CACHE_DIR", os.path.join(tempfile.gettempdir(), "regshock_bench_cache"))
     return env
 
 
@@ -126,6 +135,94 @@ def tight_deck(folder: str) -> Path:
     path = Path(folder) / "mmr_rig_torque_tight.cir"
     path.write_text(text)
     return path
+
+
+# ngspice settings of the work-precision table: (reltol, time step = output step [s], clutch ron
+# [ohm]); the error of P_e comes from the step (the loose deck: 3.8e-4 at 1 ms) and from the
+# clutches' on-resistance (a bias near 1.15e-5 x ron / 1e-6)
+WORK_PRECISION = [("1e-3", "1m", "1e-6"), ("1e-3", "500u", "1e-6"), ("1e-3", "400u", "1e-6"),
+                  ("1e-3", "300u", "1e-6"), ("1e-3", "200u", "1e-7"), ("1e-3", "100u", "1e-8"),
+                  ("1e-3", "50u", "1e-9"), ("1e-3", "40u", "1e-9"), ("1e-3", "50u", "1e-8"),
+                  ("1e-3", "20u", "1e-8"), ("1e-7", "20u", "1e-9"), ("1e-7", "10u", "1e-10")]
+ACCURACIES = (1e-4, 1e-6)         # the table's rows, besides the tightest ngspice reaches
+WP_TARGET = 0.5                   # regshock 10 s whole process / ngspice at 1e-6 (issue 22, item 5)
+
+
+def setting_deck(folder: str, reltol: str, step: str, ron: str) -> Path:
+    """A copy of the deck at one work-precision setting."""
+    text = DECK.read_text()
+    text = re.sub(r"^\.options .*$", f".options reltol={reltol}", text, flags=re.MULTILINE)
+    text = re.sub(r"^\.tran .*$", f".tran {step} 10 0 {step}", text, flags=re.MULTILINE)
+    text = re.sub(r"ron=[0-9.eE+-]+", f"ron={ron}", text)
+    path = Path(folder) / f"mmr_rig_torque_{reltol}_{step}_{ron}.cir"
+    path.write_text(text)
+    return path
+
+
+def work_precision(ngspice: str, env: dict[str, str], repeats: int, reference: float) -> dict:
+    """Each setting of WORK_PRECISION run once for its error and CPU time; then, per accuracy of
+    ACCURACIES and the tightest reached, the cheapest setting (CPU) that reaches it, timed again
+    (best of `repeats`) interleaved with `regshock simulate --t-end 10 --average-from 9`."""
+    rs = regshock_command() + ["simulate", NETLIST, "--json", "--t-end", "10", "--average-from", "9"]
+    with tempfile.TemporaryDirectory() as folder:
+        scan = []
+        for setting in WORK_PRECISION:
+            deck = setting_deck(folder, *setting)
+            t, stdout, cpu = run([ngspice, "-b", str(deck)])
+            scan.append({"setting": setting, "deck": str(deck), "seconds": t, "cpu_seconds": cpu,
+                         "rel_error": rel(ngspice_power(stdout), reference)})
+        tightest = min(r["rel_error"] for r in scan)
+        chosen = {}
+        for label, level in [(f"{a:.0e}", a) for a in ACCURACIES] + [("tightest", tightest)]:
+            ok = [r for r in scan if r["rel_error"] <= level]
+            chosen[label] = min(ok, key=lambda r: r["cpu_seconds"]) if ok else None
+        run(rs, env)                                   # warm-up
+        best = {"regshock": [float("inf"), float("inf")]}
+        best.update({label: [float("inf"), float("inf")] for label, r in chosen.items() if r})
+        for _ in range(repeats):
+            t, stdout, cpu = run(rs, env)
+            best["regshock"] = [min(best["regshock"][0], t), min(best["regshock"][1], cpu)]
+            p_rs = regshock_power(stdout)
+            for label, r in chosen.items():
+                if r:
+                    t, _, cpu = run([ngspice, "-b", r["deck"]])
+                    best[label] = [min(best[label][0], t), min(best[label][1], cpu)]
+    rows = {}
+    for label, r in chosen.items():
+        if r is None:
+            rows[label] = None
+            continue
+        wall, cpu = best[label]
+        rows[label] = {"setting": dict(zip(("reltol", "step", "ron"), r["setting"])), "rel_error": r["rel_error"],
+                       "ngspice_seconds": wall, "ngspice_cpu_seconds": cpu, "regshock_seconds": best["regshock"][0],
+                       "regshock_cpu_seconds": best["regshock"][1], "ratio": best["regshock"][0] / wall,
+                       "cpu_ratio": best["regshock"][1] / cpu}
+    return {"scan": [{k: v for k, v in r.items() if k != "deck"} for r in scan], "rows": rows,
+            "regshock_rel_error": rel(p_rs, reference)}
+
+
+def print_work_precision(wp: dict) -> None:
+    print("work-precision: whole-process regshock simulate --t-end 10 --average-from 9 --json against ngspice's "
+          "cheapest setting reaching each accuracy of P_e")
+    print(f"{'accuracy':<9} {'ngspice reltol, step, ron':<26} {'ngspice error':>13} {'ngspice [ms]':>12} "
+          f"{'CPU [ms]':>9} {'regshock [ms]':>13} {'CPU [ms]':>9} {'ratio':>6} {'CPU ratio':>9}")
+    for label, r in wp["rows"].items():
+        if r is None:
+            print(f"{label:<9} not reached by any setting")
+            continue
+        st = r["setting"]
+        print(f"{label:<9} {st['reltol'] + ', ' + st['step'] + ', ' + st['ron']:<26} {r['rel_error']:>13.1e} "
+              f"{r['ngspice_seconds'] * 1e3:>12.0f} {r['ngspice_cpu_seconds'] * 1e3:>9.0f} "
+              f"{r['regshock_seconds'] * 1e3:>13.0f} {r['regshock_cpu_seconds'] * 1e3:>9.0f} {r['ratio']:>6.2f} "
+              f"{r['cpu_ratio']:>9.2f}")
+    print(f"  regshock's P_e rel. error {wp['regshock_rel_error']:.1e} (10 s from rest against the exact orbit)")
+    at = wp["rows"].get("1e-06")
+    if at:
+        print(f"wp ratio {at['ratio']:.2f} cpu {at['cpu_ratio']:.2f} target {WP_TARGET} "
+              f"{'ok' if at['ratio'] <= WP_TARGET else 'MISSED'}")
+    for r in wp["scan"]:
+        print(f"  scanned reltol {r['setting'][0]:>5} step {r['setting'][1]:>5} ron {r['setting'][2]:>5}: "
+              f"error {r['rel_error']:.1e}, CPU {r['cpu_seconds'] * 1e3:.0f} ms")
 
 
 def commands(ngspice: str) -> dict[str, list[str]]:
@@ -237,6 +334,8 @@ def main() -> int:
     ap.add_argument("--as-is", action="store_true", help="run Python in the caller's environment unchanged")
     ap.add_argument("--phases", action="store_true", help="also time the steps of the regshock process")
     ap.add_argument("--tight", action="store_true", help="also run the deck at tight settings (about 15 s)")
+    ap.add_argument("--work-precision", action="store_true", help="also the work-precision table: ngspice's "
+                    "cheapest setting at 1e-4, 1e-6 and the tightest it reaches against the regshock 10 s run")
     ap.add_argument("--json", help="write every number to this file")
     args = ap.parse_args()
     ngspice = ngspice_binary()
@@ -255,6 +354,9 @@ def main() -> int:
         out["tight"] = {"seconds": t, "p_e": p, "rel_error": rel(p, ref), "settings": [TIGHT_OPTIONS, TIGHT_TRAN]}
         print(f"ngspice tight ({TIGHT_OPTIONS[9:]}, {TIGHT_TRAN}): {t:.2f} s, P_e {p:.7g} W, "
               f"signed rel. error {(p - ref) / ref:+.2e} (the clutches' distance from ideal)")
+    if args.work_precision:
+        out["work_precision"] = work_precision(ngspice, env, args.repeats, ref)
+        print_work_precision(out["work_precision"])
     if args.phases:
         out["heavy_modules"], out["phases"] = phases(args.repeats, env)
         print(f"heavy modules the simulate command imports: {', '.join(out['heavy_modules'])}")

@@ -24,6 +24,14 @@ Every process (the numpy baseline too) runs with a bytecode cache, as on an ordi
 (``bench_cli_ngspice.python_env``): this sandbox sets PYTHONDONTWRITEBYTECODE=1, which would
 compile regshock's own modules from source in every process (about 50 ms more); --as-is keeps
 the caller's environment, and the table then says so.
+
+Then the disk cache of reduced modes (core.disk_cache), cold against cached: `regshock check
+models/mmr_rig_velocity.yaml` and `regshock simulate models/mmr_rig_torque.yaml --t-end 10
+--average-from 9 --json`, each with an empty cache folder (a new one per process: cold) and with
+the folder a first run filled (cached), interleaved, best wall and CPU of --repeats; and the
+cached check against `python -c "import numpy, scipy.linalg"` of the same run (issue 22, item 5:
+target <= 2x). Every process here uses a cache folder of its own under the temporary directory,
+never the user's.
 Usage: python benchmarks/bench_startup.py [--repeats N] [--as-is] [--json FILE]
 """
 from __future__ import annotations
@@ -36,7 +44,7 @@ import sys
 import tempfile
 import time
 
-from bench_cli_ngspice import python_env
+from bench_cli_ngspice import python_env, run
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PY = sys.executable
@@ -122,6 +130,52 @@ def heavy_modules(argv: list[str] | None = None) -> str:
     return subprocess.run([PY, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
 
 
+CACHE_TARGET = 2.0        # cached check / python -c "import numpy, scipy.linalg"
+CACHE_CASES = [("check models/mmr_rig_velocity.yaml", REGSHOCK + ["check", "models/mmr_rig_velocity.yaml"]),
+               ("simulate models/mmr_rig_torque.yaml --t-end 10",
+                REGSHOCK + ["simulate", "models/mmr_rig_torque.yaml", "--t-end", "10", "--average-from", "9", "--json"])]
+LINALG = [PY, "-c", "import numpy, scipy.linalg"]
+
+
+def cold_versus_cached(repeats: int, env: dict[str, str]) -> dict:
+    """Best (wall, CPU) [s] of each CACHE_CASES command with an empty disk cache and a filled one,
+    and of the numpy + scipy.linalg import, interleaved."""
+    with tempfile.TemporaryDirectory() as folder:
+        filled = dict(env, REGSHOCK_CACHE_DIR=os.path.join(folder, "filled"))
+        for _, cmd in CACHE_CASES:
+            run(cmd, filled)                                   # fills the cache (and the bytecode cache)
+        best: dict[str, list[float]] = {}
+
+        def keep(label: str, timing: tuple) -> None:
+            old = best.get(label, [float("inf")] * 2)
+            best[label] = [min(old[0], timing[0]), min(old[1], timing[2])]
+        for i in range(repeats):
+            keep("import numpy, scipy.linalg", run(LINALG, env))
+            for label, cmd in CACHE_CASES:
+                keep(f"{label}, cold", run(cmd, dict(env, REGSHOCK_CACHE_DIR=os.path.join(folder, f"cold{i}"))))
+                keep(f"{label}, cached", run(cmd, filled))
+    return best
+
+
+def print_cold_versus_cached(best: dict, repeats: int) -> dict:
+    base = best["import numpy, scipy.linalg"]
+    print(f"disk cache of reduced modes, best of {repeats} processes (wall, CPU = user + system):")
+    print(f"{'command':<56} {'wall [ms]':>10} {'CPU [ms]':>9} {'/ linalg import (wall, CPU)':>28}")
+    for label, (wall, cpu) in best.items():
+        print(f"{label:<56} {wall * 1e3:>10.0f} {cpu * 1e3:>9.0f} {wall / base[0]:>18.2f} {cpu / base[1]:>9.2f}")
+    summary = {}
+    for label, _ in CACHE_CASES:
+        cold, cached = best[f"{label}, cold"], best[f"{label}, cached"]
+        summary[label] = {"cached_over_cold": cached[0] / cold[0], "cpu_cached_over_cold": cached[1] / cold[1]}
+        print(f"cached / cold, {label}: {cached[0] / cold[0]:.2f} (CPU {cached[1] / cold[1]:.2f})")
+    check = best[f"{CACHE_CASES[0][0]}, cached"]
+    ratio, cpu = check[0] / base[0], check[1] / base[1]
+    print(f"cache ratio {ratio:.2f} cpu {cpu:.2f} target {CACHE_TARGET:.1f} {'ok' if ratio <= CACHE_TARGET else 'MISSED'}"
+          f" (cached check / python -c 'import numpy, scipy.linalg')")
+    summary["check_over_linalg_import"] = {"wall": ratio, "cpu": cpu, "target": CACHE_TARGET}
+    return summary
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
@@ -161,6 +215,8 @@ def main() -> int:
         ok = "ok" if spent[label] <= budget else "MISSED"
         print(f"{label:<56} {spent[label] * 1e3:>10.0f} {spent[label] / base:>7.2f} {budget:>6.0f}s {ok}")
         budget_rows.append({"command": label, "seconds": spent[label], "ratio": spent[label] / base, "budget": budget})
+    cache_best = cold_versus_cached(args.repeats, env)
+    cache_summary = print_cold_versus_cached(cache_best, args.repeats)
     mods = heavy_modules()
     print(f"heavy modules after 'import regshock_net': {mods}")
     by_command = {label: heavy_modules(cmd[len(REGSHOCK):]) for label, cmd, _ in CASES[3:]}
@@ -168,7 +224,7 @@ def main() -> int:
         print(f"heavy modules after '{label}': {loaded}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"rows": rows, "budgets": budget_rows, "heavy_modules": mods, "heavy_modules_by_command": by_command}, fh, indent=1)
+            json.dump({"rows": rows, "budgets": budget_rows, "disk_cache": {"best": cache_best, **cache_summary}, "heavy_modules": mods, "heavy_modules_by_command": by_command}, fh, indent=1)
     return 0
 
 

@@ -12,6 +12,9 @@ Measured here (each the best of a few runs in this process unless noted):
                  BLAS limited by the environment to one thread                   target ratio ~1
   start-up       bench_startup.py: regshock --help and check against python -c 'import numpy'
                                                                                   targets 1.5x, 4x
+                 and the disk cache of reduced modes: check and the 10 s simulate cached against
+                 cold (an empty cache), and the cached check against python -c 'import numpy,
+                 scipy.linalg'                                                    target <= 2x
   frequency      bench_frequency.py: 40-mass chain mobility at 1000 frequencies against a numpy
                  solve per frequency of the same nodal matrix                    target <= 5x
   reduction      every mode of the quarter car with MMR, cold (a fresh process, after the
@@ -21,6 +24,8 @@ Measured here (each the best of a few runs in this process unless noted):
   CLI / ngspice  bench_cli_ngspice.py: whole-process regshock simulate models/mmr_rig_torque.yaml
                  --json against ngspice -b benchmarks/ngspice/mmr_rig_torque.cir (loose settings),
                  skipped where ngspice is absent                                  target <= 1.0x
+                 and the work-precision rows: the 10 s run against ngspice's cheapest setting at
+                 P_e errors 1e-4, 1e-6 and the tightest it reaches        target at 1e-6 <= 0.5x
   many sines     bench_many_sines.py: quarter car with MMR on a 200-sine iso8608 road against
                  the same run with 10 sines                                       target <= 20x
   road walk      bench_road_sines.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines
@@ -63,7 +68,7 @@ def best(fn, repeats):
 
 
 def row(label, value, target, ok, accuracy=""):
-    print(f"{label:<46} {value:>18} {target:>16} {'ok' if ok else 'MISSED':>7} {accuracy}")
+    print(f"{label:<46} {value:>18} {target:>16} {'' if ok is None else 'ok' if ok else 'MISSED':>7} {accuracy}")
 
 
 def event_loop(repeats):
@@ -146,11 +151,19 @@ def startup():
             ratio, target = float(parts[-3]), parts[-2]
             row(f"start-up: {' '.join(parts[:2])}", f"{ratio:.2f}x numpy import", target,
                 ratio <= float(target.rstrip("x")))
+        elif line.startswith("cached / cold, "):    # cached / cold, COMMAND: R (CPU C)
+            what, _, value = line[len("cached / cold, "):].rpartition(": ")
+            row(f"CLI cached / cold: {what.split()[0]}", value, "< 1", float(value.split()[0]) < 1.0,
+                "disk cache of reduced modes")
+        elif line.startswith("cache ratio "):       # cache ratio R cpu C target T ok|MISSED
+            parts = line.split()
+            row("CLI check, cached / import numpy, scipy.linalg", f"{parts[2]}x (CPU {parts[4]}x)",
+                f"<= {parts[6]}x", float(parts[2]) <= float(parts[6]))
 
 
 def cli_ngspice(repeats):
-    out = subprocess.run([sys.executable, str(HERE / "bench_cli_ngspice.py"), "--repeats", str(max(3, repeats))],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, str(HERE / "bench_cli_ngspice.py"), "--repeats", str(max(3, repeats)),
+                          "--work-precision"], capture_output=True, text=True, check=True).stdout
     last = next(line for line in reversed(out.splitlines()) if line.startswith(("ratio ", "skipped")))
     if last.startswith("skipped"):
         print(f"{'CLI: regshock simulate --json / ngspice':<46} {'skipped':>18} {'<= 1.0x':>16} {'':>7} {last}")
@@ -159,6 +172,19 @@ def cli_ngspice(repeats):
     ratio, cpu, err = float(parts[1]), float(parts[7]), parts[-1]
     row("CLI: regshock simulate --json / ngspice", f"{ratio:.2f}x (CPU {cpu:.2f}x)", "<= 1.0x", ratio <= 1.0,
         f"ngspice P_e rel. error {err} (regshock exact)")
+    lines = out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("work-precision:"))
+    for line in lines[start + 2:]:  # accuracy  reltol, step, ron  error  ms  CPU  ms  CPU  ratio  CPU-ratio
+        if not line.startswith(("1e-", "tightest")):
+            break
+        parts = line.split()
+        if "reached" in parts:
+            row(f"CLI 10 s / ngspice at {parts[0]}", "not reached", "", False)
+            continue
+        ratio, cpu = float(parts[-2]), float(parts[-1])
+        target = "<= 0.5x" if parts[0] == "1e-06" else "(reported)"
+        row(f"CLI 10 s / ngspice at {parts[0]}", f"{ratio:.2f}x (CPU {cpu:.2f}x)", target,
+            ratio <= 0.5 if parts[0] == "1e-06" else None, f"ngspice {' '.join(parts[1:4])} error {parts[4]}")
 
 
 def many_sines(quick):
