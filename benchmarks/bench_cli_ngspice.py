@@ -138,12 +138,14 @@ def tight_deck(folder: str) -> Path:
 
 
 # ngspice settings of the work-precision table: (reltol, time step = output step [s], clutch ron
-# [ohm]); the error of P_e comes from the step (the loose deck: 3.8e-4 at 1 ms) and from the
-# clutches' on-resistance (a bias near 1.15e-5 x ron / 1e-6)
+# [ohm]); the error of P_e comes from the step (the loose deck: 3.8e-4 at 1 ms), from the
+# clutches' on-resistance (a bias near 1.15e-5 x ron / 1e-6) and from reltol (at 1e-3 it stalls
+# near 1.05e-6 whatever the step)
 WORK_PRECISION = [("1e-3", "1m", "1e-6"), ("1e-3", "500u", "1e-6"), ("1e-3", "400u", "1e-6"),
                   ("1e-3", "300u", "1e-6"), ("1e-3", "200u", "1e-7"), ("1e-3", "100u", "1e-8"),
                   ("1e-3", "50u", "1e-9"), ("1e-3", "40u", "1e-9"), ("1e-3", "50u", "1e-8"),
-                  ("1e-3", "20u", "1e-8"), ("1e-7", "20u", "1e-9"), ("1e-7", "10u", "1e-10")]
+                  ("1e-3", "20u", "1e-8"), ("1e-5", "100u", "1e-9"), ("1e-5", "50u", "1e-9"),
+                  ("1e-7", "20u", "1e-9"), ("1e-7", "10u", "1e-10")]
 ACCURACIES = (1e-4, 1e-6)         # the table's rows, besides the tightest ngspice reaches
 WP_TARGET = 0.5                   # regshock 10 s whole process / ngspice at 1e-6 (issue 22, item 5)
 
