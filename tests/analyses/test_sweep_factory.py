@@ -159,9 +159,9 @@ def reductions(monkeypatch) -> list:
     made = []
     init = ModeSystem.__init__
 
-    def counting(self, branches, couplings, nodes, mode=None):
+    def counting(self, branches, couplings, nodes, mode=None, selection=None):
         made.append(tuple(sorted((mode or {}).items())))
-        init(self, branches, couplings, nodes, mode)
+        init(self, branches, couplings, nodes, mode, selection)
     monkeypatch.setattr(ModeSystem, "__init__", counting)
     return made
 

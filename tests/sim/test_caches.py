@@ -29,9 +29,9 @@ def reductions(monkeypatch) -> list:
     made = []
     init = ModeSystem.__init__
 
-    def counting(self, branches, couplings, nodes, mode=None):
+    def counting(self, branches, couplings, nodes, mode=None, selection=None):
         made.append(dict(mode or {}))
-        init(self, branches, couplings, nodes, mode)
+        init(self, branches, couplings, nodes, mode, selection)
     monkeypatch.setattr(ModeSystem, "__init__", counting)
     return made
 
