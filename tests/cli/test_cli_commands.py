@@ -15,7 +15,7 @@ from regshock_net.cli import main
 from regshock_net.cli.comfort_commands import add_comfort_commands, cmd_comfort
 from regshock_net.cli.design_commands import add_design_commands, cmd_design
 from regshock_net.cli.fit_commands import add_fit_commands, cmd_fit
-from regshock_net.cli.model_commands import add_model_commands, cmd_check, cmd_equations, cmd_simulate
+from regshock_net.cli.model_commands import add_model_commands, cmd_cache, cmd_check, cmd_equations, cmd_simulate
 from regshock_net.cli.road_commands import add_road_commands, cmd_random_response
 from regshock_net.cli.study_commands import add_study_commands, cmd_sweep, parse_grid, parse_range
 from regshock_net.cli.common import UsageError
@@ -51,7 +51,8 @@ def registered(add) -> dict:
 
 
 @pytest.mark.parametrize("add,commands", [
-    (add_model_commands, {"check": cmd_check, "simulate": cmd_simulate, "equations": cmd_equations}),
+    (add_model_commands, {"check": cmd_check, "simulate": cmd_simulate, "equations": cmd_equations,
+                          "cache": cmd_cache}),
     (add_comfort_commands, {"comfort": cmd_comfort}),
     (add_road_commands, {"random-response": cmd_random_response}),
     (add_fit_commands, {"fit": cmd_fit}),
