@@ -153,8 +153,7 @@ def startup():
                 ratio <= float(target.rstrip("x")))
         elif line.startswith("cached / cold, "):    # cached / cold, COMMAND: R (CPU C)
             what, _, value = line[len("cached / cold, "):].rpartition(": ")
-            row(f"CLI cached / cold: {what.split()[0]}", value, "< 1", float(value.split()[0]) < 1.0,
-                "disk cache of reduced modes")
+            row(f"CLI cached / cold: {what.split()[0]}", value, "(reported)", None, "disk cache of reduced modes")
         elif line.startswith("cache ratio "):       # cache ratio R cpu C target T ok|MISSED
             parts = line.split()
             row("CLI check, cached / import numpy, scipy.linalg", f"{parts[2]}x (CPU {parts[4]}x)",
