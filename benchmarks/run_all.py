@@ -12,6 +12,9 @@ Measured here (each the best of a few runs in this process unless noted):
                  BLAS limited by the environment to one thread                   target ratio ~1
   start-up       bench_startup.py: regshock --help and check against python -c 'import numpy'
                                                                                   targets 1.5x, 4x
+                 and the disk cache of reduced modes: check and the 10 s simulate cached against
+                 cold (an empty cache), and the cached check against python -c 'import numpy,
+                 scipy.linalg'                                                    target <= 2x
   frequency      bench_frequency.py: 40-mass chain mobility at 1000 frequencies against a numpy
                  solve per frequency of the same nodal matrix                    target <= 5x
   reduction      every mode of the quarter car with MMR, cold (a fresh process, after the
@@ -21,6 +24,8 @@ Measured here (each the best of a few runs in this process unless noted):
   CLI / ngspice  bench_cli_ngspice.py: whole-process regshock simulate models/mmr_rig_torque.yaml
                  --json against ngspice -b benchmarks/ngspice/mmr_rig_torque.cir (loose settings),
                  skipped where ngspice is absent                                  target <= 1.0x
+                 and the work-precision rows: the 10 s run against ngspice's cheapest setting at
+                 P_e errors 1e-4, 1e-6 and the tightest it reaches        target at 1e-6 <= 0.5x
   many sines     bench_many_sines.py: quarter car with MMR on a 200-sine iso8608 road against
                  the same run with 10 sines                                       target <= 20x
   road walk      bench_road_sines.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines
@@ -34,11 +39,18 @@ Measured here (each the best of a few runs in this process unless noted):
                  simulate + comfort_report against simulate                      target <= 2x
   records        bench_records.py: rn.read_record of a CSV of 999,999 samples against
                  pandas.read_csv of it, in turn, both warm                        target <= 2x
-  sweep grid     (c_e, J_g) grids of velocity-rig steady states through rn.sweep on 2 worker
-                 processes, extrapolated to 10,000 points by the marginal cost per
-                 point between two grid sizes                                     target <= 60 s
+  compiled       bench_kernels.py: the numba path (regshock_net[fast]) against the numpy path and
+                 scipy, warm, in turn: the torque rig's event loop (target >= 50x scipy) and the
+                 2-DOF MMR car at K = 100 (target >= 20x scipy, against bench_road_scipy.py
+                 where that benchmark exists); skipped without numba
+  sweep grid     bench_sweeps.py: (c_e, J_g) grids of velocity-rig steady states through
+                 rn.sweep on 2 worker processes, extrapolated to 10,000 points by the marginal
+                 cost per point between two grid sizes                            target <= 60 s
                  (beside it: the serial cost per point, the speed-up of the 2 workers over it,
-                 and the machine's own ceiling, two processes of pure Python against one)
+                 target 1.7x on idle cores, the machine's own ceiling, two processes of pure
+                 Python against one, and the load average)
+  sweep car      bench_sweeps.py: the 2-DOF MMR car on its 100-sine road, 20 s each, c_e swept
+                 on 2 workers, 200 points extrapolated by the marginal cost        target <= 300 s
 """
 from __future__ import annotations
 
@@ -66,7 +78,7 @@ def best(fn, repeats):
 
 
 def row(label, value, target, ok, accuracy=""):
-    print(f"{label:<46} {value:>18} {target:>16} {'ok' if ok else 'MISSED':>7} {accuracy}")
+    print(f"{label:<46} {value:>18} {target:>16} {'' if ok is None else 'ok' if ok else 'MISSED':>7} {accuracy}")
 
 
 def event_loop(repeats):
@@ -149,11 +161,18 @@ def startup():
             ratio, target = float(parts[-3]), parts[-2]
             row(f"start-up: {' '.join(parts[:2])}", f"{ratio:.2f}x numpy import", target,
                 ratio <= float(target.rstrip("x")))
+        elif line.startswith("cached / cold, "):    # cached / cold, COMMAND: R (CPU C)
+            what, _, value = line[len("cached / cold, "):].rpartition(": ")
+            row(f"CLI cached / cold: {what.split()[0]}", value, "(reported)", None, "disk cache of reduced modes")
+        elif line.startswith("cache ratio "):       # cache ratio R cpu C target T ok|MISSED
+            parts = line.split()
+            row("CLI check, cached / import numpy, scipy.linalg", f"{parts[2]}x (CPU {parts[4]}x)",
+                f"<= {parts[6]}x", float(parts[2]) <= float(parts[6]))
 
 
 def cli_ngspice(repeats):
-    out = subprocess.run([sys.executable, str(HERE / "bench_cli_ngspice.py"), "--repeats", str(max(3, repeats))],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, str(HERE / "bench_cli_ngspice.py"), "--repeats", str(max(3, repeats)),
+                          "--work-precision"], capture_output=True, text=True, check=True).stdout
     last = next(line for line in reversed(out.splitlines()) if line.startswith(("ratio ", "skipped")))
     if last.startswith("skipped"):
         print(f"{'CLI: regshock simulate --json / ngspice':<46} {'skipped':>18} {'<= 1.0x':>16} {'':>7} {last}")
@@ -162,6 +181,19 @@ def cli_ngspice(repeats):
     ratio, cpu, err = float(parts[1]), float(parts[7]), parts[-1]
     row("CLI: regshock simulate --json / ngspice", f"{ratio:.2f}x (CPU {cpu:.2f}x)", "<= 1.0x", ratio <= 1.0,
         f"ngspice P_e rel. error {err} (regshock exact)")
+    lines = out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("work-precision:"))
+    for line in lines[start + 2:]:  # accuracy  reltol, step, ron  error  ms  CPU  ms  CPU  ratio  CPU-ratio
+        if not line.startswith(("1e-", "tightest")):
+            break
+        parts = line.split()
+        if "reached" in parts:
+            row(f"CLI 10 s / ngspice at {parts[0]}", "not reached", "", False)
+            continue
+        ratio, cpu = float(parts[-2]), float(parts[-1])
+        target = "<= 0.5x" if parts[0] == "1e-06" else "(reported)"
+        row(f"CLI 10 s / ngspice at {parts[0]}", f"{ratio:.2f}x (CPU {cpu:.2f}x)", target,
+            ratio <= 0.5 if parts[0] == "1e-06" else None, f"ngspice {' '.join(parts[1:4])} error {parts[4]}")
 
 
 def many_sines(quick):
@@ -224,55 +256,41 @@ def records(quick):
         f"{differ} cells differ from pandas (1 M lines)")
 
 
+def compiled_kernels(quick):
+    """bench_kernels.py: numba against numpy and scipy on the torque rig and the road car."""
+    out = subprocess.run([sys.executable, str(HERE / "bench_kernels.py")] + (["--quick"] if quick else []),
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    if out and out[-1].startswith("skipped"):
+        print(f"{'compiled kernels':<46} {'skipped':>18} {'':>16} {'':>7} {out[-1]}")
+        return
+    for line, target, label in ((out[-2], 50, "torque rig"), (out[-1], 20, "2-DOF car K=100")):
+        parts = line.split()
+        vs_numpy, vs_scipy, dt, dp = parts[-4], parts[-3], parts[-2], parts[-1]
+        ok = vs_scipy != "n/a" and float(vs_scipy.rstrip("x")) >= target
+        row(f"compiled: {label}, scipy / numba", f"{vs_scipy} (numpy/numba {vs_numpy})", f">= {target}x", ok,
+            f"vs numpy: event instants {dt} s, P_e {dp}")
+
+
 def sweep_grid(quick):
-    """Two (c_e, J_g) grids through rn.sweep on 2 workers; 10,000 points = the smaller run plus
-    the marginal cost per point (the difference of the two runs over the difference of their
-    sizes), so that the pool's start-up is counted once, as in a real 10,000-point sweep."""
-    import numpy as np
-    sizes = (4, 8) if quick else (8, 16)
-    path = HERE.parent / "models" / "mmr_rig_velocity.yaml"
-    rn.sweep(path, grid={"c_e": [1.0, 2.0]}, executor="serial")                # imports, pint cache
-    times, oks = {"local": [], "serial": []}, 0
-    for n in sizes:
-        grid = {"c_e": list(np.linspace(0.5, 20, n)), "J_g": list(np.geomspace(0.1, 5, n))}
-        for executor in times:
-            t0 = time.perf_counter()
-            table = rn.sweep(path, grid=grid, metrics=["load.mean_power"], workers=2, executor=executor)
-            times[executor].append(time.perf_counter() - t0)
-        oks = int((np.asarray(table["status"]) == "ok").sum())
-    n1, n2 = [n * n for n in sizes]
-    marginal = {ex: max(t[1] - t[0], 0.0) / (n2 - n1) for ex, t in times.items()}
-    per_10k = times["local"][0] + marginal["local"] * (10_000 - n1)
-    speedup = marginal["serial"] / max(marginal["local"], 1e-12)
-    row("sweep: 10,000 steady states, 2 workers", f"{per_10k:.0f} s ({marginal['local'] * 1e3:.1f} ms/pt)",
-        "<= 60 s", per_10k <= 60,
-        f"{oks}/{n2} points ok; serial {marginal['serial'] * 1e3:.1f} ms/pt, 2 workers {speedup:.2f}x of it; "
-        f"2 processes of pure Python give {cpu_scaling():.2f}x here")
-
-
-def cpu_scaling() -> float:
-    """How much faster two processes finish two equal pure-Python tasks than one process does
-    them in turn: the machine's own parallel ceiling (2.0 on two full cores; less where the two
-    vCPUs share a core)."""
-    import multiprocessing
-    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-    t0 = time.perf_counter()
-    _spin(0)
-    _spin(0)
-    serial = time.perf_counter() - t0
-    with ctx.Pool(2) as pool:
-        pool.map(_spin, [0, 0])                       # start the workers
-        t0 = time.perf_counter()
-        pool.map(_spin, [0, 1])
-        parallel = time.perf_counter() - t0
-    return serial / parallel
-
-
-def _spin(_):
-    s = 0
-    for i in range(2_000_000):
-        s += i * i
-    return s
+    """bench_sweeps.py: (c_e, J_g) grids of velocity-rig steady states through rn.sweep, serial
+    and on 2 workers; 10,000 points = the smaller run plus the marginal cost per point (the
+    difference of the two runs over the difference of their sizes), so that the pool's start-up
+    is counted once, as in a real 10,000-point sweep. Then the 2-DOF MMR car's road transients
+    (20 s each) on 2 workers, 200 points extrapolated the same way from two smaller runs."""
+    import bench_sweeps as sweeps
+    r = sweeps.rig(quick)
+    local, serial = r["local"], r["serial"]
+    row("sweep: 10,000 steady states, 2 workers", f"{r['per_10k']:.0f} s ({local['per_point'] * 1e3:.1f} ms/pt)",
+        "<= 60 s", r["per_10k"] <= 60,
+        f"{local['ok']}/{local['n']} points ok; serial {serial['per_point'] * 1e3:.1f} ms/pt, 2 workers "
+        f"{r['speedup']:.2f}x of it (target 1.7x on idle cores); 2 processes of pure Python give "
+        f"{r['ceiling_before']:.2f}x-{r['ceiling_after']:.2f}x here; CPU {serial['cpu'] * 1e3:.1f} ms/pt serial, "
+        f"{local['cpu'] * 1e3:.1f} ms/pt on the workers (summed); load {', '.join(serial['loads'] + local['loads'])}")
+    c = sweeps.car((2, 4) if quick else (4, 8))
+    row("sweep: 200 car road transients, 2 workers", f"{c['per_200']:.0f} s ({c['per_point']:.2f} s/pt)",
+        "<= 300 s", c["per_200"] <= 300,
+        f"{c['ok']}/{c['n']} points ok; extrapolated from {c['n1']} and {c['n']} points by the marginal cost; "
+        f"CPU {c['cpu']:.2f} s/pt on the workers (summed); load {', '.join(c['loads'])}")
 
 
 def main() -> int:
@@ -294,6 +312,7 @@ def main() -> int:
     road_scipy(args.quick)
     comfort(args.quick)
     records(args.quick)
+    compiled_kernels(args.quick)
     sweep_grid(args.quick)
     return 0
 

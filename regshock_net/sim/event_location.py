@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .guard_bounds import ModalBounds, SplitBounds, scalar_floor, scalar_slope_ceiling, step_floor
+from . import kernels
 from .guard_curves import GuardCurves
 from .mode_selection import ZERO
 from .model import AugmentedMode, ModeKey
@@ -39,6 +40,7 @@ class EventLocator:
     def __init__(self, modal: bool = True):
         self.modal = modal
         self.kernels: dict[ModeKey, Kernel] = {}
+        self.compiled: dict = {}        # per mode, the compiled walk's modal rows (``kernels``)
 
     def next_event(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray, z: np.ndarray, t0: float,
                    t1: float) -> tuple[float, np.ndarray] | None:
@@ -63,7 +65,15 @@ class EventLocator:
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
         h_guard, growth = _guard_step(aug, walker, zk)
+        fast = walker.fast = kernels.compiled_walk(self, key, aug, kern, walker, z)   # None: numpy alone
         while tau_k < span:
+            if fast is not None:            # chunks where nothing can happen, walked compiled
+                tau_q, peak = fast.skip(tau_k, span, dk, peak)
+                if tau_q > tau_k:
+                    tau_k, zk, drops = tau_q, walker.at(tau_q), {}    # every guard left > 0
+                    gk, dk, ek = np.split(both @ zk, [r, 2 * r])
+                    if tau_k >= span:
+                        break
             h_fine = grid_step(aug, tau_k)
             h = max(h_fine, h_guard)
             certified = growth * walker.chunk * h <= LOG_GROWTH       # else the ladder, as before
@@ -283,6 +293,7 @@ class Kernel:
 class _ExactWalk:
     """Bracketing on exact steps of the mode (any M)."""
     chunk = CHUNK
+    fast = None     # the compiled pieces (``kernels.compiled_walk``), where they run
 
     def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
         self.aug, self.z, self.kern = aug, z, kern
@@ -311,13 +322,34 @@ class _ExactWalk:
             self._states[tau] = self.aug.propagate(tau, self.z) if tau else self.z
         return self._states[tau]
 
+    def at(self, tau: float) -> np.ndarray:
+        """The walked state at tau."""
+        return self._z(tau)
+
     def curve(self, i: int, on_boundary: bool = False):
+        if self.fast is not None and not on_boundary:      # compiled, on the modal form
+            return self.fast.curve(i)
         rows = self.rows[i]
         return lambda tau: rows @ self._z(tau)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
-        """(instant, exact state) of the event found at tau on guard `row`."""
+        """(instant, exact state) of the event found at tau on guard `row` (polished on the
+        exact guard where the compiled modal curve found it: ``_ModalWalk.event``)."""
+        if self.fast is not None:
+            return self.polish(tau, row, t0, self.rows[row][0], self.rows[row][1], slice(None))
         return tau, self.aug.propagate(tau, self.z)
+
+    def polish(self, tau: float, row: int, t0: float, g_row, slope_row, S) -> tuple[float, np.ndarray]:
+        """One Newton step on the exact guard g_row z[S] (slope slope_row z[S]) at tau."""
+        z = self.aug.propagate(tau, self.z)
+        zs = z[S]
+        g, slope = float(g_row @ zs), float(slope_row @ zs)
+        if slope < 0 and g != 0.0:
+            step = -g / slope
+            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
+                tau += step
+                z = self.aug.propagate(tau, self.z)
+        return tau, z
 
 
 class _ModalWalk(_ExactWalk):
@@ -348,8 +380,11 @@ class _ModalWalk(_ExactWalk):
         """As for the exact walk, from the modal coordinates at each step's start."""
         return self.kern.bounds.step_bound3(self.c, tau + h * np.arange(Z.shape[0]), h)
 
+    def at(self, tau: float) -> np.ndarray:
+        return self.cv.states(self.c, np.array([tau]))[0]
+
     def curve(self, i: int, on_boundary: bool = False):
-        return super().curve(i) if on_boundary else self.cv.curve(self.c, i)
+        return super().curve(i, on_boundary=True) if on_boundary else self.cv.curve(self.c, i)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
         """(instant, exact state) of the event found at tau on guard `row`, polished by one
@@ -357,15 +392,7 @@ class _ModalWalk(_ExactWalk):
         the exact one; the step makes the instant exact to rounding, which a fast network
         needs: at a kHz the root tolerance 1e-13 s is 1e-10 of a period, and an engagement
         that far off the crossing shows as a 1e-10 energy-balance residual)."""
-        z = self.aug.propagate(tau, self.z)
-        zs = z[self.cv.S]
-        g, slope = float(self.G[row] @ zs), float(self.GM[row] @ zs)
-        if slope < 0 and g != 0.0:
-            step = -g / slope
-            if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
-                tau += step
-                z = self.aug.propagate(tau, self.z)
-        return tau, z
+        return self.polish(tau, row, t0, self.G[row], self.GM[row], self.cv.S)
 
 
 def exact_chunk(aug: AugmentedMode) -> int:

@@ -52,15 +52,18 @@ def test_comfort_reports_the_gravity_loads_at_a_body_point(capsys):
     assert out["accel_rms"] > 0
 
 
-def test_half_car_front_corner_is_the_decoupled_quarter_car():
-    half = load_netlist(HALF)
+# 470 and 520 kg started from rest with the start impulse's rounding (1e-44 N s) deciding the
+# jump mode, and no mode was found consistent (at t = 0, resp. at the first event)
+@pytest.mark.parametrize("m_b, t_end", [(None, 1.0), (470.0, 0.3), (520.0, 0.3)])
+def test_half_car_front_corner_is_the_decoupled_quarter_car(m_b, t_end):
+    half = load_netlist(HALF, None if m_b is None else {"m_b": m_b})
     p = half.parameters
     text = (MODELS / "half_car_mmr.yaml").read_text()
     quarter = loads_netlist(_quarter_of(text, p["m_b"] * p["b"] / (p["a"] + p["b"])), path=HALF).network
     quarter.elements["road_f"].waveform = half.network.elements["road_f"].waveform
-    t = np.linspace(0.0, 1.0, 401)
-    got = rn.simulate(half.network, 1.0).series(["body_f.x", "wheel_f.x"], t)
-    want = rn.simulate(quarter, 1.0).series(["body_f.x", "wheel_f.x"], t)
+    t = np.linspace(0.0, t_end, 401)
+    got = rn.simulate(half.network, t_end).series(["body_f.x", "wheel_f.x"], t)
+    want = rn.simulate(quarter, t_end).series(["body_f.x", "wheel_f.x"], t)
     for q in got:
         scale = np.max(np.abs(want[q]))
         assert scale > 1e-4
@@ -126,3 +129,18 @@ def test_full_car_comfort_sweep_and_fit(tmp_path, capsys):
     capsys.readouterr()
     fit = _json(capsys, "fit", FULL, "--data", rec, "--params", "c_e", "--from-rest", "--json")
     assert fit["parameters"]["c_e"]["value"] == pytest.approx(500.0, rel=1e-6)
+
+
+def test_a_massless_seat_point_on_a_lever_moves_with_the_body():
+    """A node reached only through a lever (nothing else attached) is a rigid point of the
+    body: v_seat = v_body + 0.3 m w_pitch, its acceleration likewise (its modes once gave NaN)."""
+    text = (MODELS / "half_car_mmr.yaml").read_text().replace(
+        "\noutputs:", "\n  - {name: lever_s, type: lead_screw, nodes: [seat, body, pitch, ground], l: 2*pi*0.3}"
+        "\noutputs:")
+    net = loads_netlist(text, path=HALF).network
+    t = np.linspace(0.01, 0.1, 50)
+    s = rn.simulate(net, 0.1).series(["seat.a", "body.a", "pitch.a", "seat", "body", "pitch"], t)
+    for q in ("", ".a"):
+        scale = np.max(np.abs(s["seat" + q]))
+        assert scale > 0
+        assert np.max(np.abs(s["seat" + q] - s["body" + q] - 0.3 * s["pitch" + q])) <= 1e-12 * scale
