@@ -35,11 +35,12 @@ import numpy as np
 
 from ..core.elements import GROUND
 from ..core.laws import stored
-from .mode_selection import STATE_NOISE, ZERO, with_rests
+from .mode_selection import ZERO, with_rests
 from .model import ModeKey
 
 ACCUMULATION_TAIL = 1e-9      # relative remaining time [s / max(1, t)] under which impacts are passed through
 ACCUMULATION_HEIGHT = 1e-13   # relative height of the next rebound under which they are passed through
+STATE_NOISE = 2e-13           # ... or below this of the largest state (1000 eps: rounding of a propagation)
 
 
 @dataclass

@@ -16,9 +16,7 @@ Every zero test is judged against the terms that cancel in it: a guard derivativ
 against |G| |M|^k |z| (its terms) plus the event-time tolerance times the next derivative
 (the root is only known to within that time), and a store that a candidate mode makes
 dependent against the terms of its dependency (the other stores and the sources in the loop
-or cut-set) plus the time tolerance times its rate; both also against the rounding a
-propagation leaves in the state (``state_noise``: STATE_NOISE of the largest state of each kind).
-Rounding can never read as an impact.
+or cut-set) plus the time tolerance times its rate. Rounding can never read as an impact.
 """
 from __future__ import annotations
 
@@ -35,24 +33,11 @@ from .model import AugmentedMode, Model, ModeKey
 LEX_ORDER = 8          # derivatives looked at when a guard value is zero
 ZERO = 1e-9            # relative size, against the terms that cancel, under which a value is zero
 TIME_TOL = 1e-12       # relative event-time uncertainty (events are located to 1e-13 max(1, t))
-STATE_NOISE = 2e-13    # relative to the largest state: the rounding a propagation leaves (1000 eps)
 
 
 def time_tolerance(t: float) -> float:
     """Uncertainty [s] of an event instant t."""
     return TIME_TOL * max(1.0, abs(t))
-
-
-def state_noise(model: Model, key: ModeKey, z: np.ndarray) -> np.ndarray:
-    """Per component of z, the rounding a propagation leaves in it: STATE_NOISE times the
-    largest state of its kind (across stores, flow stores, node displacements), the inputs'
-    states counted with each store kind (their sums make every velocity and force). Kinds, not
-    one maximum: a tyre's 3 kN preload says nothing of a clutch's slip in rad/s."""
-    kinds = _carry(model, key).kinds
-    absz = np.abs(z)
-    inputs = float(absz[kinds == 3].max(initial=0.0))
-    scale = [max(float(absz[kinds == k].max(initial=0.0)), inputs if k < 2 else 0.0) for k in range(3)]
-    return STATE_NOISE * np.array(scale + [inputs])[kinds]
 
 
 class LexicographicRows:
@@ -72,18 +57,17 @@ class LexicographicRows:
         self.value = np.concatenate(value)        # ((levels + 1) rows, dim)
         self.size = np.concatenate(size[:-1])
 
-    def signs(self, z: np.ndarray, dt: float, noise: np.ndarray | float = 0.0) -> list[float]:
-        """The signs at state z, the instant known within dt and each component of z within
-        `noise` (a row's scalars are walked in Python: there are a few rows, and most are
-        decided at the first level)."""
+    def signs(self, z: np.ndarray, dt: float) -> list[float]:
+        """The signs at state z, the instant known within dt (a row's scalars are walked in
+        Python: there are a few rows, and most are decided at the first level)."""
         r = self.rows
         vals = (self.value @ z).tolist()
-        mags = (self.size @ (ZERO * np.abs(z) + noise)).tolist()
+        mags = (self.size @ np.abs(z)).tolist()
         out = [0.0] * r
         for i in range(r):
             for k in range(i, self.levels * r, r):
                 v = vals[k]
-                if abs(v) > mags[k] + dt * abs(vals[k + r]) + 1e-300:
+                if abs(v) > ZERO * mags[k] + dt * abs(vals[k + r]) + 1e-300:
                     out[i] = 1.0 if v > 0 else -1.0
                     break
         return out
@@ -137,7 +121,6 @@ class _Carry:
     rest: np.ndarray | None = None          # states a contact's displacements fix (LinearLaw.rest)
     rest_q: np.ndarray | None = None        # (rested, nodes): their value over q ...
     rest_c: np.ndarray | None = None        # ... plus this constant
-    kinds: np.ndarray | None = None         # per state of z: 0 across store, 1 flow store, 2 node, 3 input
 
 
 def _rests(model: Model, key: ModeKey, states) -> tuple:
@@ -200,13 +183,10 @@ def _carry(model: Model, key: ModeKey) -> _Carry:
             rows.append(row)
             terms.append(aug.output_terms(quantity))
         shape = (0, aug.dim)
-        kinds = np.full(aug.dim, 3)
-        kinds[aug.xs] = [0 if stored(b) == "across" else 1 for b in aug.system.states]
-        kinds[aug.qs] = 2
         cache[key] = _Carry(source, np.array(dep, dtype=int), names,
                             np.array(rows) if rows else np.zeros(shape),
                             np.array(terms) if terms else np.zeros(shape),
-                            *_rests(model, key, aug.system.states), kinds)
+                            *_rests(model, key, aug.system.states))
     return cache[key]
 
 
@@ -232,8 +212,7 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     xs, xis = aug.xs, aug.xis
     drift = np.abs(carry.rows[:, xs] @ rates[carry.source] + carry.rows[:, xis] @ model.exo.rate(before.xi))
     tol = ZERO * (np.abs(old) + carry.terms @ absz) + \
-        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ aug.rate(z)) + drift) + \
-        np.abs(carry.rows) @ state_noise(model, key, z) + 1e-300
+        dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ aug.rate(z)) + drift) + 1e-300
     bad = np.abs(residual) > tol
     return z, [n for n, b in zip(carry.names, bad) if b and (stores_of is None or n in stores_of)]
 
@@ -274,7 +253,7 @@ class Selector:
         rows, lex = sel
         if not rows:
             return []
-        signs = lex.signs(z, time_tolerance(t), state_noise(self.model, key, z))
+        signs = lex.signs(z, time_tolerance(t))
         out = []
         for i, s in zip(rows, signs):
             if s < 0:

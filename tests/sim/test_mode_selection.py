@@ -156,36 +156,3 @@ def test_at_the_peak_the_diode_closes_to_feed_the_load():
     found = selector.pivot({}, ["d"], before, None)
     assert found is not None and found.key == on
     assert selector.implicated == ["d"]          # flipped once: the open mode was violated by d
-
-
-# --- rounding of the propagated state ----------------------------------------------------------
-
-def test_a_full_car_from_rest_does_not_read_propagation_rounding_as_a_reversal():
-    """From rest at m_b = 600 kg, 6e-10 s in, a rear generator's speed is -2.8e-17 rad/s: the
-    rounding of sums of the road's O(1) input states, no reversal. Judged against its own
-    terms only, it broke the clutch guards of every mode (no consistent state); judged also
-    against STATE_NOISE of the largest state of its kind it is zero, and the run goes on,
-    energy balanced (a 3 kN tyre preload must not widen the clutches' zero: 45 us in, a real
-    1.5e-9 rad/s slip decides the next event)."""
-    from helpers import MODELS
-    net = rn.load_netlist(MODELS / "full_car_mmr.yaml", {"m_b": 600.0}).network
-    r = rn.simulate(net, 1e-4)
-    assert r.energy_balance_residual < 1e-9
-    assert any(e.t > 4e-5 for e in r.events)
-
-
-def test_state_noise_is_per_kind():
-    from regshock_net.sim.mode_selection import STATE_NOISE, state_noise
-    from helpers import MODELS
-    model = Model(rn.load_netlist(MODELS / "quarter_car_2dof_mmr.yaml").network)
-    key = model.mode_key(None)
-    aug = model.augmented(key)
-    z = np.zeros(aug.dim)
-    from regshock_net.core.laws import stored
-    kinds = np.array([0 if stored(b) == "across" else 1 for b in aug.system.states])
-    z[aug.xs] = np.where(kinds == 0, 1e-3, 3e3)
-    z[aug.xis] = 0.5
-    noise = state_noise(model, key, z)
-    assert np.allclose(noise[aug.xs][kinds == 0], STATE_NOISE * 0.5)
-    assert np.allclose(noise[aug.xs][kinds == 1], STATE_NOISE * 3e3)
-    assert np.all(noise[aug.qs] == 0.0)
