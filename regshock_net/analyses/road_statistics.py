@@ -13,7 +13,8 @@ ensemble, spectral value) a run gives ``value +- (1.96 sigma + q)``:
   over the pairs (the two orders of a pair added first). The start from rest is not in it: the
   window should begin once it has died out. Where the network switches: batch means, the window
   cut into BATCHES equal parts, sigma their standard error and 2.262 (Student t, 9 degrees of
-  freedom) in place of 1.96.
+  freedom) in place of 1.96. A linear network on a road of several sources (delayed wheel paths,
+  two tracks) gets batch means too: the exact form above reads one source's transfer functions.
 - q, the road's quadrature error: |Q_N - Q_N/2|, the same long-run value from the road's N sines
   and from N/2 (random_response's convergence figure). Where the network switches there is no
   long-run closed form: a second run on the road of N/2 sines (same class, speed, seed, spacing)
@@ -88,11 +89,12 @@ def road_statistics(result: Result, quantities: Sequence[str] | None = None,
         return None
     quantities = list(model.nodes) if quantities is None else list(quantities)
     w = result.window
-    stats = RoadStatistics(el.name, el.waveform.n_frequencies, "random phases" if not model.switches else
+    exact = not model.switches and single_road(model)     # one road source's transfer functions
+    stats = RoadStatistics(el.name, el.waveform.n_frequencies, "random phases" if exact else
                            "batch means", (w.t0, w.t1))
     values = {n: e / (w.t1 - w.t0) for n, e in result.element_energies().items()}
     squares = {q: result.rms(q) ** 2 for q in quantities}
-    if model.switches:
+    if not exact:          # switching, or a road on several sources (delayed wheels, two tracks)
         sig_p, sig_q, z = _batch_sigmas(result, list(values), quantities)
         quad_p, quad_q = {n: None for n in values}, {q: None for q in quantities}
         if quadrature and single_road(model):
@@ -336,9 +338,10 @@ def weighted_intervals(result: Result, node: str, weightings: Sequence[str] = ("
     w = result.window
     out = {}
     other = half_road_result(result) if model.switches and single_road(model) else None
+    exact = not model.switches and single_road(model)
     for name in weightings:
         ms = weighted_rms(result, node, name) ** 2
-        if model.switches:
+        if not exact:
             se = _weighted_batch_error(result, node, name)
             h = T95_9 * se
             if other is not None:

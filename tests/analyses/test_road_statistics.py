@@ -284,3 +284,26 @@ def test_a_road_on_several_sources_gets_no_switching_quadrature():
     from regshock_net.analyses.road_statistics import single_road
     assert single_road(rn.Model(rn.loads_netlist(HALF_WAVE.format(n=8)).network))
     assert not single_road(rn.Model(rn.load_netlist(MODELS / "half_car_mmr.yaml").network))
+
+
+def test_a_linear_network_on_a_road_of_two_sources_gets_batch_means():
+    """The exact random-phase form reads one source's transfer functions: a linear network on
+    two delayed wheel paths must not get it (each path a mass on a spring and damper)."""
+    from regshock_net.analyses.road_statistics import road_statistics
+    text = ("regshock: 1\nname: two-paths\n"
+            "road: {class: C, speed: 20 m/s, seed: 4, n_frequencies: 20, sources: {r1: 0 m, r2: 2.5 m}}\n"
+            "elements:\n"
+            "  - {name: r1, type: displacement_source, nodes: [a, ground]}\n"
+            "  - {name: r2, type: displacement_source, nodes: [b, ground]}\n"
+            "  - {name: k1, type: spring, nodes: [a, m1], k: 160000}\n"
+            "  - {name: c1, type: damper, nodes: [a, m1], c: 500}\n"
+            "  - {name: m1, type: mass, nodes: [m1], m: 240}\n"
+            "  - {name: k2, type: spring, nodes: [b, m2], k: 160000}\n"
+            "  - {name: c2, type: damper, nodes: [b, m2], c: 500}\n"
+            "  - {name: m2, type: mass, nodes: [m2], m: 240}\n")
+    net = rn.loads_netlist(text).network
+    stats = road_statistics(rn.simulate(net, 4.0, average_from=1.0))
+    assert stats.method == "batch means"
+    for name in ("c1", "c2"):
+        lo, hi = stats.mean_power[name]
+        assert lo < hi and np.isfinite(lo)
