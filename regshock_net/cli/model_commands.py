@@ -91,14 +91,14 @@ def cmd_simulate(args) -> int:
         from ..io.tables import write_result
         write_result(result, out, names)
     from ..analyses.road_statistics import road_statistics
-    stats = road_statistics(result)
+    stats = road_statistics(result, quadrature=not args.no_quadrature)
     if plot:
         from ..io.plotting import plot_series
         plot_series(result, plot, names, args.dpi, args.all, road=stats)
     if args.json:
         print(json.dumps(_with_intervals(result.to_json(), stats), indent=None, default=float))
     else:
-        _print_summary(result, args.all, stats)
+        _print_summary(result, args.all, stats, args.no_quadrature)
     return 0
 
 
@@ -129,7 +129,7 @@ def _leading(convergence: dict, shown: set, share: float = 0.1) -> list[tuple[st
 NOISE_FLOOR = 1e-12      # energies below this fraction of the largest print as 0 (the JSON stays exact)
 
 
-def _print_summary(result, every: bool = False, stats=None) -> None:
+def _print_summary(result, every: bool = False, stats=None, skipped_quadrature: bool = False) -> None:
     """The run's powers (the elements that carry power; every one with `every`; with a road's
     `stats`, each mean power +- its 95 % interval's half width), switches and energy balance."""
     w = result.window
@@ -157,15 +157,23 @@ def _print_summary(result, every: bool = False, stats=None) -> None:
     print(f"  energy balance residual: {result.energy_balance_residual:.3e}")
     if stats is not None:
         print(f"  road {stats.source}: {stats.n_frequencies} sines; intervals by {stats.method} over the window "
-              f"+ the quadrature error |Q_N - Q_N/2|")
-        print(f"  convergence ({stats.n_frequencies} against {max(1, stats.n_frequencies // 2)} sines, "
-              f"{'long-run values' if stats.method == 'random phases' else 'window means of two runs'}): "
-              + ", ".join(f"{n} {a:.4g} / {b:.4g} W" for n, (a, b) in _leading(stats.convergence, shown)))
+              + ("+ the quadrature error |Q_N - Q_N/2|" if stats.convergence else _no_quadrature(skipped_quadrature)))
+        if stats.convergence:
+            print(f"  convergence ({stats.n_frequencies} against {max(1, stats.n_frequencies // 2)} sines, "
+                  f"{'long-run values' if stats.method == 'random phases' else 'window means of two runs'}): "
+                  + ", ".join(f"{n} {a:.4g} / {b:.4g} W" for n, (a, b) in _leading(stats.convergence, shown)))
         for line in stats.advice:
             print(f"  advice: {line}")
     scale = max((abs(e) for e in result.element_energies().values()), default=0.0)
     if abs(result.initial_jump_energy) > 1e-9 * scale:       # not rounding noise
         print(f"  initial jump energy: {result.initial_jump_energy:.6g} J")
+
+
+def _no_quadrature(skipped: bool) -> str:
+    """Why a road's intervals carry no quadrature term."""
+    if skipped:
+        return "(no quadrature term: --no-quadrature)"
+    return "(no quadrature term: the road is on several sources, which are not rebuilt from N/2 sines)"
 
 
 def cmd_equations(args) -> int:
@@ -197,6 +205,9 @@ def add_model_commands(sub) -> None:
     s.add_argument("--json", action="store_true", help="print the results as one JSON object")
     s.add_argument("--points", type=sample_count, default=None,
                    help="output samples (default: the analysis's points, else 2001)")
+    s.add_argument("--no-quadrature", action="store_true",
+                   help="on a switching network driven by a road, skip the second run on N/2 sines: the "
+                        "intervals then hold the window's batch means alone, without the road's quadrature term")
     s.set_defaults(func=cmd_simulate)
     e = sub.add_parser("equations", help="print the state equations of a mode")
     add_file_arguments(e)

@@ -65,14 +65,20 @@ class ImpactLog:
 
 
 def closing_contacts(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, boundary: set[str]
-                     ) -> dict[str, int]:
-    """{contact: guard number} of the impact-capable switches at `boundary` whose gap guard is
-    at zero and closing (an impact; one at a rounding-level speed rebounds at that speed, and
-    its repetition is passed as an accumulation)."""
+                     ) -> tuple[dict[str, int], dict[str, int]]:
+    """({contact: guard number} of the impact-capable switches at `boundary` whose gap guard is
+    at zero and closing, {the same} of those touching: gap at zero, opening or at rest). A
+    closing one makes an impact (one at a rounding-level speed rebounds at that speed, and its
+    repetition is passed as an accumulation); the touching ones (gap zero to mode selection's
+    ZERO) join it, since an impulse
+    through a struck body can press them too: the impact's LCP decides which take one. The
+    touching ones are empty where nothing closes."""
     model = logic.model
     gs = logic.guards(key)
     kern = logic.locator.kernel(key, model.augmented(key), gs.G)
-    out: dict[str, int] = {}
+    closing: dict[str, int] = {}
+    touching: dict[str, int] = {}
+    absz = np.abs(z)
     for name in sorted(boundary):
         el = model.element_of[name]
         if el.restitution(model.numeric_params[name]) is None or el.holds_across(dict(key)[name]):
@@ -80,29 +86,38 @@ def closing_contacts(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, bound
         for i, (owners, number) in enumerate(zip(gs.owners, gs.numbers)):
             if owners != {name} or number is None:
                 continue
-            value, rate = float(kern.G[i] @ z), float(kern.GM[i] @ z)
-            size = float(kern.absG[i] @ np.abs(z))
-            if abs(value) <= 1e-7 * size + 1e-300 and rate < 0.0:
-                out[name] = number
+            value, size = abs(float(kern.G[i] @ z)), float(kern.absG[i] @ absz)
+            if value > 1e-7 * size + 1e-300:
+                continue
+            if float(kern.GM[i] @ z) < 0.0:
+                closing[name] = number
+                touching.pop(name, None)
                 break
-    return out
+            if value <= ZERO * size + 1e-300:         # in contact to rounding, as mode selection reads a gap
+                touching.setdefault(name, number)
+    return closing, (touching if closing else {})
 
 
 def impact(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, t: float, closing: dict[str, int],
-           log: ImpactLog) -> tuple[ModeKey, np.ndarray, list[tuple[str, str]]] | None:
+           log: ImpactLog, touching: dict[str, int] | None = None
+           ) -> tuple[ModeKey, np.ndarray, list[tuple[str, str]]] | None:
     """(mode, state, switches changed) after the impact of the `closing` contacts at t from
-    state z in mode `key`, recorded in `log`; None if no contact takes an impulse."""
+    state z in mode `key` (with the `touching` ones that the impulse presses), recorded in
+    `log`; None if no contact takes an impulse."""
+    touching = touching or {}
     model = logic.model
     aug = model.augmented(key)
     before = model.store_values(key, z)
     q, xi = z[aug.qs].copy(), z[aug.xis].copy()
-    jump_key = logic.impulse_mode(key, closing, before, xi, q)
-    hit = [n for n in closing if model.element_of[n].holds_across(dict(jump_key)[n])]
+    jump_key = logic.impulse_mode(key, {**touching, **closing}, before, xi, q)
+    hit = [n for n in {**touching, **closing} if model.element_of[n].holds_across(dict(jump_key)[n])]
     if not hit:
         return None
     e = {n: model.element_of[n].restitution(model.numeric_params[n]) for n in hit}
     u_minus = {n: _across(aug, model.element_of[n].nodes, z) for n in hit}
-    jump_key, hit, jump = _newton(logic, key, jump_key, hit, {n: -e[n] * u_minus[n] for n in hit}, before, xi, q)
+    # Newton's law u+ = -e u- for a closing contact; a touching one the impulse presses is held, u+ = 0
+    target = {n: 0.0 if n in touching else -e[n] * u_minus[n] for n in hit}
+    jump_key, hit, jump = _newton(logic, key, jump_key, hit, target, before, xi, q)
     # the run goes on, where the stores allow: the struck contacts that rebound open as before, the
     # plastic ones closed (at a degenerate touch, where open would hold too, it stays closed)
     old = dict(key)

@@ -349,7 +349,7 @@ class SwitchingLogic:
         u = sum(s * float(potentials[self.model.node_index[n]]) for n, s in sides)
         x = sum(s * float(z[aug.qs.start + self.model.node_index[n]]) for n, s in sides)
         for number, g in enumerate(el.guards(state, self.model.numeric_params[el.name])):
-            at_gap = abs(g.gap * x + g.const) <= 1e-7 * (abs(g.gap * x) + abs(g.const)) + 1e-300
+            at_gap = abs(g.gap * x + g.const) <= ZERO * (abs(g.gap * x) + abs(g.const)) + 1e-300
             if g.gap and at_gap and g.gap * u < -tol:
                 return number
         return None
@@ -390,9 +390,9 @@ class SwitchingLogic:
         vals, rates = kern.G @ z, kern.GM @ z
         tol = 1e-7 * (kern.absG @ np.abs(z)) + 10 * time_tolerance(t) * np.abs(rates) + 1e-300
         boundary = set().union(*[o for o, v, t_ in zip(gs.owners, vals, tol) if abs(v) <= t_]) or set()
-        closing = closing_contacts(self, key, z, boundary) if self.rigid else {}
+        closing, touching = closing_contacts(self, key, z, boundary) if self.rigid else ({}, {})
         if closing:
-            done = impact(self, key, z, t, closing, ImpactLog() if impacts is None else impacts)
+            done = impact(self, key, z, t, closing, ImpactLog() if impacts is None else impacts, touching)
             if done is not None:
                 return done
         current = dict(key)

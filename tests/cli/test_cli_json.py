@@ -56,3 +56,39 @@ def test_points_below_two_are_a_usage_error_on_the_command_line_and_in_yaml(tmp_
                          text=True, timeout=120)
     assert out.returncode == 1 and "analysis points must be a whole number from 2 to 10000000" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and f"{path}:" in out.stderr
+
+
+HALF_WAVE = """regshock: 1
+name: half-wave-harvester
+parameters: {k_t: 160 kN/m, m: 36 kg, k_m: 40 V*s/m, R: 10 ohm}
+road: {class: C, speed: 20 m/s, seed: 2, source: road, n_frequencies: 8}
+elements:
+  - {name: road, type: displacement_source, nodes: [r, ground]}
+  - {name: tyre, type: spring, nodes: [r, wheel], k: k_t}
+  - {name: wheel_mass, type: mass, nodes: [wheel], m: m}
+  - {name: machine, type: linear_machine, nodes: [wheel, ground, e, ground], k: k_m}
+  - {name: rectifier, type: diode, nodes: [e, out]}
+  - {name: load, type: resistor, nodes: [out, ground], R: R}
+"""
+
+
+def test_no_quadrature_drops_exactly_the_second_runs_term(tmp_path):
+    """A switching harvester on a road: `--no-quadrature` skips the run on N/2 sines, so each
+    interval is the batch-means half width alone; with the term, it is wider by the quadrature
+    error the JSON reports (road_statistics: h = t95 se + q), and the mean is the same run's."""
+    path = tmp_path / "harvester.yaml"
+    path.write_text(HALF_WAVE)
+
+    def run(*extra):
+        cmd = [sys.executable, "-m", "regshock_net", "simulate", str(path), "--t-end", "10", "--average-from", "2",
+               "--json", *extra]
+        return json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+
+    full, bare = run(), run("--no-quadrature")
+    q = full["road"]["quadrature"]["load"]
+    assert q is not None and q > 0 and bare["road"]["quadrature"]["load"] is None
+    assert bare["road"]["convergence"] == {}
+    lo, hi = full["elements"]["load"]["mean_power_ci95"]
+    blo, bhi = bare["elements"]["load"]["mean_power_ci95"]
+    assert 0.5 * (lo + hi) == pytest.approx(0.5 * (blo + bhi), rel=1e-12)
+    assert 0.5 * (hi - lo) - 0.5 * (bhi - blo) == pytest.approx(q, rel=1e-9)

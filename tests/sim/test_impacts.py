@@ -264,3 +264,26 @@ elements:
     assert r.element_energies()["stop"] == pytest.approx(T * theta, rel=1e-12)
     assert r.series(["w.x"], times=np.array([4.0]))["w.x"][0] == pytest.approx(theta, rel=1e-12)
     assert r.energy_balance_residual < 1e-12
+
+
+def test_a_wall_strikes_two_touching_masses_as_one_body():
+    """Two masses moving together, in contact (a rigid stop at gap 0 between them, touching and
+    unloaded), reach a wall that strikes the first. The impulse through the first presses the
+    second: Newton's law at the wall (u+ = -e u-) and at the touching contact (u- = 0, so
+    u+ = 0) send both back at e v, the wall absorbing (1 - e^2)(m1 + m2) v^2 / 2."""
+    m1, m2, v, gap, e = 0.2, 8.5, 1.5e-3, 2e-5, 0.8
+    net = rn.Network()
+    net.add(Mass("m1", ["x1"], m=m1), Mass("m2", ["x2"], m=m2),
+            EndStop("wall", ["ground", "x1"], gap=gap, restitution=e),
+            EndStop("touch", ["x1", "x2"], gap=0.0, restitution=0.0))
+    net.set_initial("m1", -v)
+    net.set_initial("m2", -v)
+    r = rn.simulate(net, t_end=0.02)
+    [ev] = [ev for ev in r.events if ev.element == "wall"]
+    assert ev.t == pytest.approx(gap / v, rel=1e-12)
+    s = r.series(["x1.v", "x2.v"], times=np.array([0.015]))
+    assert s["x1.v"][0] == pytest.approx(e * v, rel=1e-12) and s["x2.v"][0] == pytest.approx(e * v, rel=1e-12)
+    energies = r.element_energies()
+    assert energies["wall"] == pytest.approx(0.5 * (1 - e * e) * (m1 + m2) * v * v, rel=1e-12)
+    assert abs(energies["touch"]) < 1e-12 * energies["wall"]
+    assert r.energy_balance_residual < 1e-12
