@@ -54,6 +54,21 @@ def pytest_unconfigure(config):
 
 
 @pytest.fixture(scope="session", autouse=True)
+def every_engine_module_imported() -> None:
+    """Import every module of regshock_net before the first test of this process. Hypothesis
+    draws some examples from the constants of the local modules loaded so far, so without this
+    a property test's examples would depend on which tests a pytest-xdist worker happened to run
+    before it (a failure in CI that a lone run of the file does not show)."""
+    import importlib
+    import pkgutil
+
+    import regshock_net
+    for info in pkgutil.walk_packages(regshock_net.__path__, "regshock_net."):
+        if not info.name.endswith("__main__"):
+            importlib.import_module(info.name)
+
+
+@pytest.fixture(scope="session", autouse=True)
 def disk_cache_dir() -> Path:
     """The disk cache folder of this test process (set by pytest_configure); fails if a test
     module moved it elsewhere."""
