@@ -31,7 +31,7 @@ from ..core.errors import SimulationError
 CHOICES = ("numpy", "numba", "auto")
 AUTO_EVENTS = 2000          # events located in this process before `auto` turns the compiled path on
 
-_state = {"choice": None, "events": 0, "compiled": None}
+_state = {"choice": None, "events": 0, "compiled": None, "loop": None}
 
 
 def use(choice: str | None) -> None:
@@ -70,6 +70,16 @@ def active():
     if chosen == "numpy" or chosen == "auto" and (_state["events"] <= AUTO_EVENTS or _state["compiled"] is None):
         return None
     return _load()
+
+
+def loop_module():
+    """The compiled per-event loop's kernels (``compiled_loop_kernels``), loaded with the other
+    compiled kernels (numba's cache folder set first); only once the compiled path is on."""
+    _load()
+    if _state["loop"] is None:
+        from . import compiled_loop_kernels
+        _state["loop"] = compiled_loop_kernels
+    return _state["loop"]
 
 
 def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float):

@@ -67,6 +67,7 @@ class SwitchingLogic:
         self._store_sets: dict[int, set[str]] = {}
         self._all_names, self._all_stores = frozenset(self.names), frozenset(model.store_names)
         self.rigid = any(sw.restitution(model.numeric_params[sw.name]) is not None for sw in model.switches)
+        self.loop_plans: dict = {}             # the compiled loop's packed modes and transitions (``compiled_loop``)
 
     # --- guards --------------------------------------------------------------------------------
     def guards(self, key: ModeKey) -> GuardSet:

@@ -23,6 +23,7 @@ from .impacts import Accumulation, ImpactLog
 from .moment_blocks import block_pairs
 from .sine_products import SineProducts
 from .switching import SwitchingLogic, switching_logic
+from .compiled_loop import Stepper
 from .threads import small_matrices
 
 
@@ -413,6 +414,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     if not (0 < t_end <= MAX_T_END):
         raise SimulationError(f"t_end must be a positive time of at most {MAX_T_END:g} s, got {t_end}")
     logic = switching or switching_logic(model)
+    step = Stepper(logic)                       # compiled where it runs (``compiled_loop``), else the logic's own
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
     key, z = logic.start(before, xi, continuing=mode)
@@ -429,7 +431,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
     while t < t_end:
         t_stop = next(b for b in breakpoints if b > t)
-        hit = logic.next_event(key, z, t, t_stop)
+        hit = step.next_event(key, z, t, t_stop)
         if hit is None:
             segments.append(Segment(t, t_stop, key, z))
             z = model.augmented(key).propagate(t_stop - t, z)
@@ -451,7 +453,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
                                   f"too large, or a network that grows without bound)")
         segments.append(Segment(t, t_e, key, z))
         held = _switch_stored(model, key, z_e)
-        key, z, changed = logic.transition(key, z_e, t_e, impacts)
+        key, z, changed = step.transition(key, z_e, t_e, impacts)
         if held:
             now = _switch_stored(model, key, z)
             event_losses += [(t_e, n, e - now[n]) for n, e in held.items() if e != now[n]]

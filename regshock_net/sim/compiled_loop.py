@@ -1,0 +1,200 @@
+"""The compiled per-event loop (issue 22): event location and mode selection of a run in
+compiled code (``compiled_loop_kernels``) for the modes where that is exact, the numpy
+reference (``SwitchingLogic``) everywhere else.
+
+A run on a network of few modes revisits the same transitions thousands of times (the torque
+rig: three modes, four transitions). Per mode, the guards' modal form, the propagator's
+eigenbasis and the guard rows are packed in arrays once (``ModePack``); an event on such a mode
+is located, refined and polished in one compiled call. Per transition (the mode and the bits of
+the guards at their boundary), the first one is made by the numpy selection while its
+candidates are recorded (``_Recorder``); each later one re-evaluates the same candidates in
+compiled code (carried state, forced jumps, lexicographic guard signs) and is taken only where
+every candidate's outcome is the recorded one, so that the numpy pivoting would have made the
+same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
+decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
+
+Not packed (the numpy path runs them): modes without the guards' modal form (a Jordan block, a
+many-sine road: the exact walk), cores without a trusted eigenbasis, rigid contacts (impacts),
+and a transition whose selection fell back on enumeration or failed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels
+from .mode_selection import _carry, time_tolerance
+from .model import ModeKey
+from .switching import SwitchingLogic
+
+MISSING = object()
+
+
+@dataclass
+class ModePack:
+    """A mode's arrays for ``modal_event`` (``walk``) and ``boundary_rows`` (``rows``), and
+    its store rows and M for the state before an event."""
+    walk: tuple
+    rows: tuple
+    store_rows: np.ndarray
+    M: np.ndarray
+    qs: slice
+    xis: slice
+
+
+@dataclass
+class Path:
+    """A recorded transition: each candidate's arrays for ``candidate``, the mode chosen, the
+    switches it changed."""
+    candidates: list[tuple]
+    key: ModeKey
+    changed: list[tuple[str, str]]
+
+
+class Stepper:
+    """``next_event`` and ``transition`` of a run: compiled where the mode and the transition
+    are packed and the compiled path is on (``kernels``), else the switching logic's own."""
+
+    def __init__(self, logic: SwitchingLogic):
+        self.logic = logic
+        self.usable = type(logic) is SwitchingLogic and logic.locator.modal and not logic.rigid \
+            and not _switch_stores(logic.model)
+        self.plans = logic.loop_plans
+        self.modes = self.plans.setdefault("modes", {})
+        self.paths = self.plans.setdefault("paths", {})
+
+    def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
+        """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
+        pack = self._pack(key) if self.usable else None
+        if pack is None or kernels.compiled() is None:
+            return self.logic.next_event(key, z, t0, t1)
+        status, t_e, z_e = kernels.loop_module().modal_event(np.ascontiguousarray(z, dtype=float), t0, t1, *pack.walk)
+        if status == 0:
+            return None
+        if status == 1:
+            return t_e, z_e
+        return self.logic.next_event(key, z, t0, t1)
+
+    def transition(self, key: ModeKey, z: np.ndarray, t: float, impacts=None):
+        """(mode, state, switches changed) after an event in mode `key` at state z."""
+        pack = self._pack(key) if self.usable else None
+        if pack is None or kernels.active() is None:
+            return self.logic.transition(key, z, t, impacts)
+        loop = kernels.loop_module()
+        z = np.ascontiguousarray(z, dtype=float)
+        entry = (key, loop.boundary_rows(z, t, *pack.rows))
+        path = self.paths.get(entry, MISSING)
+        if path is MISSING:
+            return self._record(entry, key, z, t, impacts)
+        if path is not None:
+            values, rates = loop.before_state(z, pack.store_rows, pack.M)
+            q, xi = z[pack.qs], z[pack.xis]
+            for arrays in path.candidates:
+                same, zc = loop.candidate(values, rates, q, xi, t, *arrays)
+                if not same:
+                    break
+            else:
+                return path.key, zc, list(path.changed)
+        return self.logic.transition(key, z, t, impacts)
+
+    # --- packing ---------------------------------------------------------------------------
+    def _pack(self, key: ModeKey) -> ModePack | None:
+        pack = self.modes.get(key, MISSING)
+        if pack is MISSING:
+            pack = self.modes[key] = _mode_pack(self.logic, key)
+        return pack
+
+    def _record(self, entry, key: ModeKey, z: np.ndarray, t: float, impacts):
+        """The numpy transition, its candidates recorded; the path kept where it is exact to
+        replay (every candidate had a state, no enumeration fallback)."""
+        logic = self.logic
+        fallbacks = logic.fallbacks
+        with _Recorder(logic.selector) as seen:
+            new_key, z_new, changed = logic.transition(key, z, t, impacts)
+        ok = seen and logic.fallbacks == fallbacks and all(c.z is not None for _, _, c in seen) \
+            and seen[-1][2].key == new_key and seen[-1][2].z is z_new
+        self.paths[entry] = Path([_candidate_arrays(logic, s, so, c, t) for s, so, c in seen],
+                                 new_key, list(changed)) if ok else None
+        return new_key, z_new, changed
+
+
+class _Recorder:
+    """Records every ``Selector.evaluate`` call (switches, stores_of, candidate) while active."""
+
+    def __init__(self, selector):
+        self.selector = selector
+        self.seen: list = []
+
+    def __enter__(self) -> list:
+        inner = self.selector.evaluate
+
+        def evaluate(key, before, switches, stores_of):
+            cand = inner(key, before, switches, stores_of)
+            self.seen.append((frozenset(switches), stores_of, cand))
+            return cand
+        self.selector.evaluate = evaluate
+        return self.seen
+
+    def __exit__(self, *exc) -> None:
+        del self.selector.evaluate
+
+
+def _switch_stores(model) -> bool:
+    return any(model.element_of[n].switching for n in model.store_branches)
+
+
+def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
+    """The arrays of mode `key`, or None where the compiled walk would not be the numpy one's
+    equal (no modal form, no core eigenbasis, no guards)."""
+    gs = logic.guards(key) if logic.switches else None
+    if gs is None or not gs.owners:
+        return None
+    aug = logic.model.augmented(key)
+    kern = logic.locator.kernel(key, aug, gs.G)
+    cv, prop = kern.curves, aug.propagator
+    basis = prop.eigenbasis if prop.ci.size else None
+    if cv is None or basis is None or aug.eigenvalues.size == 0:
+        return None
+    lamc, Vc, Vcinv = basis
+    c = np.ascontiguousarray
+    both = np.vstack([cv.both, kern.GMM[:, cv.S]])
+    GV = cv.G @ cv.V
+    rates = np.stack([GV, GV * cv.lam, GV * cv.lam * cv.lam])
+    eig = aug.eigenvalues
+    fastest, min_real = aug.grid_ladder
+    from .event_location import MODAL_CHUNK
+    walk = (c(cv.S, dtype=np.int64), c(cv.lam, dtype=complex), c(cv.V, dtype=complex), c(cv.Vinv, dtype=complex),
+            c(rates, dtype=complex), c(both, dtype=float), c(kern.size[:, cv.S], dtype=float),
+            c(np.abs(GV), dtype=float), c(np.abs(cv.lam)), c(np.maximum(cv.lam.real, 0.0)), float(fastest),
+            float(min_real), c(np.abs(eig)), c(eig.real), MODAL_CHUNK, bool(prop.split),
+            c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), c(prop.Y, dtype=float),
+            c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
+            c(prop.omega, dtype=float))
+    rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
+    return ModePack(walk, rows, c(aug.model_store_rows, dtype=float), c(aug.M, dtype=float), aug.qs, aug.xis)
+
+
+def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, t: float) -> tuple:
+    """``candidate``'s arrays for a recorded candidate and the outcome it had."""
+    model = logic.model
+    aug = model.augmented(cand.key)
+    carry = _carry(model, cand.key)
+    care = np.array([stores_of is None or n in stores_of for n in carry.names], dtype=bool)
+    jump = np.array([n in cand.impacts for n in carry.names], dtype=bool)
+    logic.selector.violations(aug, cand.key, cand.z, set(switches), t)     # builds the lexicographic rows
+    rows, lex = logic.selector._rows[(cand.key, frozenset(switches))]
+    if rows:
+        negative = np.array(lex.signs(cand.z, time_tolerance(t))) < 0
+        value, size, levels = lex.value, lex.size, lex.levels
+    else:
+        negative, value, size, levels = np.zeros(0, dtype=bool), np.zeros((0, aug.dim)), np.zeros((0, aug.dim)), 0
+    c = np.ascontiguousarray
+    rest = carry.rest if carry.rest is not None else np.zeros(0, dtype=int)
+    rest_q = carry.rest_q if carry.rest_q is not None else np.zeros((0, len(model.nodes)))
+    rest_c = carry.rest_c if carry.rest_c is not None else np.zeros(0)
+    return (c(carry.source, dtype=np.int64), c(rest, dtype=np.int64), c(rest_q, dtype=float).reshape(rest.size, -1)
+            if rest.size else np.zeros((0, len(model.nodes))), c(rest_c, dtype=float),
+            c(carry.dependent, dtype=np.int64), c(carry.rows, dtype=float), c(carry.terms, dtype=float), care, jump,
+            aug.xs.stop, aug.xis.start, c(aug.M, dtype=float), c(value, dtype=float), c(size, dtype=float),
+            int(levels), c(negative, dtype=bool))
