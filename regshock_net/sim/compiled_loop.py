@@ -63,23 +63,26 @@ class Stepper:
         self.plans = logic.loop_plans
         self.modes = self.plans.setdefault("modes", {})
         self.paths = self.plans.setdefault("paths", {})
+        # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
+        self.stats = self.plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed",
+                                                                   "selected"), 0))
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
-        pack = self._pack(key) if self.usable else None
+        pack = self._pack(key) if self.usable and kernels.choice() != "numpy" else None
         if pack is None or kernels.compiled() is None:
             return self.logic.next_event(key, z, t0, t1)
         status, t_e, z_e = kernels.loop_module().modal_event(np.ascontiguousarray(z, dtype=float), t0, t1, *pack.walk)
-        if status == 0:
-            return None
-        if status == 1:
-            return t_e, z_e
+        if status != 2:
+            self.stats["walked"] += 1
+            return (t_e, z_e) if status == 1 else None
+        self.stats["walk_fallbacks"] += 1
         return self.logic.next_event(key, z, t0, t1)
 
     def transition(self, key: ModeKey, z: np.ndarray, t: float, impacts=None):
         """(mode, state, switches changed) after an event in mode `key` at state z."""
-        pack = self._pack(key) if self.usable else None
-        if pack is None or kernels.active() is None:
+        pack = self._pack(key) if self.usable and kernels.active() is not None else None
+        if pack is None:
             return self.logic.transition(key, z, t, impacts)
         loop = kernels.loop_module()
         z = np.ascontiguousarray(z, dtype=float)
@@ -95,7 +98,9 @@ class Stepper:
                 if not same:
                     break
             else:
+                self.stats["replayed"] += 1
                 return path.key, zc, list(path.changed)
+        self.stats["selected"] += 1
         return self.logic.transition(key, z, t, impacts)
 
     # --- packing ---------------------------------------------------------------------------
@@ -109,6 +114,7 @@ class Stepper:
         """The numpy transition, its candidates recorded; the path kept where it is exact to
         replay (every candidate had a state, no enumeration fallback)."""
         logic = self.logic
+        self.stats["selected"] += 1
         fallbacks = logic.fallbacks
         with _Recorder(logic.selector) as seen:
             new_key, z_new, changed = logic.transition(key, z, t, impacts)

@@ -255,7 +255,12 @@ def _segment_samples(traj: Trajectory, times: np.ndarray):
     """(indices into times, segment, mode) of the times each segment holds: [t0, t1), the
     last segment [t0, t1 + 1e-12]."""
     last = len(traj.segments) - 1
+    if not times.size:
+        return
+    lo, hi = float(times.min()), float(times.max())
     for k, seg in enumerate(traj.segments):
+        if seg.t0 > hi or seg.t1 <= lo and k != last:    # holds none of the times: no test needed
+            continue
         sel = np.nonzero((times >= seg.t0) & ((times < seg.t1) | ((k == last) & (times <= seg.t1 + 1e-12))))[0]
         if sel.size:
             yield sel, seg, traj.model.augmented(seg.key)
