@@ -6,6 +6,7 @@ numpy path and on the numba path, in turn in one process, against scipy's event 
 - the 2-DOF MMR car on its 100-sine road (models/quarter_car_2dof_mmr.yaml, 20 s) against the
   scipy event loop of bench_road_scipy.py where that file exists            target >= 20x scipy
 
+Times are CPU seconds (time.process_time), the best of the repeats, taken in turn.
 Accuracy: the largest difference of the event instants and the relative difference of the mean
 electrical power between the two paths (and against scipy). numba's first compile is not timed
 (a warm-up run); it is reported on its own (a fresh process would load it from the disk cache).
@@ -50,9 +51,9 @@ def paths(model: rn.Model, t_end: float, t_avg: float, repeats: int) -> dict:
     for _ in range(repeats):
         for path in best:
             kernels.use(path)
-            t0 = time.perf_counter()
+            t0 = time.process_time()                # CPU time: the machine is shared
             runs[path] = rn.simulate(model, t_end, average_from=t_avg)
-            best[path] = min(best[path], time.perf_counter() - t0)
+            best[path] = min(best[path], time.process_time() - t0)
     kernels.use(None)
     ref, fast = runs["numpy"], runs["numba"]
     same = [(e.element, e.state) for e in ref.events] == [(e.element, e.state) for e in fast.events]
@@ -87,12 +88,19 @@ def main() -> None:
     print(f"{'run':<24} {'events':>6} {'numpy ms/ev':>12} {'numba ms/ev':>12} {'numpy/numba':>12} "
           f"{'scipy/numba':>12} {'max |dt| [s]':>13} {'P_e rel. diff':>14}")
     rig = paths(torque_model(), torque.T_END, torque.T_AVG, repeats)
-    t_ivp = min(torque.run_solve_ivp()[0] for _ in range(max(1, repeats // 2)))
+    t_ivp = min(_cpu(torque.run_solve_ivp) for _ in range(max(1, repeats)))
     _print("torque rig 10 s", rig, t_ivp)
     t_car = 5.0 if args.quick else 20.0
     car = paths(car_model(), t_car, t_car / 2, repeats)
     scipy_run = road_scipy()
     _print(f"2-DOF car K=100 {t_car:.0f} s", car, scipy_run(t_car)[0] if scipy_run else None)
+
+
+def _cpu(fn) -> float:
+    """CPU seconds of one call of fn."""
+    t0 = time.process_time()
+    fn()
+    return time.process_time() - t0
 
 
 def _print(label: str, r: dict, t_scipy: float | None) -> None:

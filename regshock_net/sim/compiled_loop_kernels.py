@@ -235,7 +235,12 @@ def propagate(h, z, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
 def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho, fastest, min_real,
                 eig_abs, eig_real, chunk, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
     """(status, t_event, exact state at it) of the first guard crossing in (t0, t1] from z at
-    t0 (``EventLocator.next_event`` with ``_ModalWalk``); status NONE, EVENT or FALLBACK."""
+    t0 (``EventLocator.next_event`` with ``_ModalWalk``); status NONE, EVENT or FALLBACK.
+
+    The numpy walk evaluates a whole chunk, then its flagged steps in time order; a step's flags
+    depend on that step alone (a floor is the cubic one only where the quick one is negative,
+    and the cubic floor is never below the quick one), so the chunk is walked step by step here
+    and left at the first step that holds the event: the same grid, the same decisions."""
     r = size.shape[0]
     ns = S.size
     m = lam.size
@@ -246,7 +251,7 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
     for j in range(m):
         for a in range(ns):
             c[j] += Vinv[j, a] * zs[a]
-    gk, dk, ek = np.empty(r), np.empty(r), np.empty(r)
+    gp, dp, ep = np.empty(r), np.empty(r), np.empty(r)
     for i in range(r):
         g = dd = e = tol = 0.0
         for a in range(ns):
@@ -254,11 +259,18 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
             dd += both[r + i, a] * zs[a]
             e += both[2 * r + i, a] * zs[a]
             tol += abs(zs[a]) * size[i, a]
-        gk[i], dk[i], ek[i] = (0.0 if abs(g) <= ZERO * tol + 1e-300 else g), dd, e
+        gp[i], dp[i], ep[i] = (0.0 if abs(g) <= ZERO * tol + 1e-300 else g), dd, e
     span = t1 - t0
     tau_k = 0.0
     h_guard, growth = _guard_step(c, mag, lam_abs, rho, fastest)
     empty = np.zeros(0)
+    gn, dn, en, tol = np.empty(r), np.empty(r), np.empty(r), np.empty(r)
+    b3 = np.zeros(r)
+    zj = np.empty(ns)
+    e_start = np.empty(m, dtype=np.complex128)
+    e_end = np.empty(m, dtype=np.complex128)
+    growth_h = np.empty(m)
+    found = np.empty((r, 2))                   # (root, where it was seen below -tol) per guard
     found_rows = np.empty(r, dtype=np.int64)
     while tau_k < span:
         h_fine = _grid_step(tau_k, fastest, min_real, eig_abs, eig_real)
@@ -271,16 +283,17 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
             h, k = left, 1
         else:
             k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
-        Gn, Dn, En, tol = np.empty((k, r)), np.empty((k, r)), np.empty((k, r)), np.empty((k, r))
-        b3 = np.zeros((k, r))
-        growth_h = np.empty(m)
+        half = 0.5 * h
         for q in range(m):
             growth_h[q] = lam_abs[q] ** 3 * math.exp(min(rho[q] * h, 700.0))
+            e_start[q] = np.exp(lam[q] * tau_k)
         for j in range(k):
+            a_j = tau_k + j * h
             tau = tau_k + h * (j + 1)
-            zj = np.zeros(ns)
+            zj[:] = 0.0
             for q in range(m):
-                e = np.exp(lam[q] * tau) * c[q]
+                e_end[q] = np.exp(lam[q] * tau)
+                e = e_end[q] * c[q]
                 for a in range(ns):
                     zj[a] += (e * V[a, q]).real
             for i in range(r):
@@ -290,82 +303,65 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
                     dd += zj[a] * both[r + i, a]
                     e2 += zj[a] * both[2 * r + i, a]
                     t_ += abs(zj[a]) * size[i, a]
-                Gn[j, i], Dn[j, i], En[j, i], tol[j, i] = g, dd, e2, ZERO * t_ + 1e-300
+                gn[i], dn[i], en[i], tol[i] = g, dd, e2, ZERO * t_ + 1e-300
+                b3[i] = 0.0
             if certified:
-                t_start = tau_k + h * j
                 for q in range(m):
-                    wq = abs(np.exp(lam[q] * t_start) * c[q]) * growth_h[q]
+                    wq = abs(e_start[q] * c[q]) * growth_h[q]
                     for i in range(r):
-                        b3[j, i] += wq * mag[i, q]
-        flagged = False
-        quick_ok = True
-        half = 0.5 * h
-        for j in range(k):
+                        b3[i] += wq * mag[i, q]
+            n_found = 0
             for i in range(r):
-                gp = gk[i] if j == 0 else Gn[j - 1, i]
-                dp = dk[i] if j == 0 else Dn[j - 1, i]
-                ep = ek[i] if j == 0 else En[j - 1, i]
-                if (dp < 0 and Dn[j, i] > 0) or Gn[j, i] < 0:
-                    flagged = True
-                if certified:
-                    quick = min(gp - abs(dp) * half + min(ep, 0.0) * (0.5 * half * half),
-                                Gn[j, i] - abs(Dn[j, i]) * half + min(En[j, i], 0.0) * (0.5 * half * half)) \
-                        - b3[j, i] * half ** 3 / 6.0
+                crossing = (dp[i] < 0 and dn[i] > 0) or gn[i] < -tol[i]
+                hidden = False
+                if certified and not crossing:
+                    quick = min(gp[i] - abs(dp[i]) * half + min(ep[i], 0.0) * (0.5 * half * half),
+                                gn[i] - abs(dn[i]) * half + min(en[i], 0.0) * (0.5 * half * half)) \
+                        - b3[i] * half ** 3 / 6.0
                     if quick < 0:
-                        quick_ok = False
-        if flagged or not quick_ok:
-            found = np.empty((r, 2))                   # (root, where it was seen below -tol) per guard
-            for j in range(k):
-                a = tau_k + j * h
-                n_found = 0
-                for i in range(r):
-                    gp = gk[i] if j == 0 else Gn[j - 1, i]
-                    dp = dk[i] if j == 0 else Dn[j - 1, i]
-                    ep = ek[i] if j == 0 else En[j - 1, i]
-                    crossing = (dp < 0 and Dn[j, i] > 0) or Gn[j, i] < -tol[j, i]
-                    hidden = False
-                    if certified and not quick_ok and not crossing:
-                        fl = min(_cubic_floor(gp, dp, ep, b3[j, i], half),
-                                 _cubic_floor(Gn[j, i], -Dn[j, i], En[j, i], b3[j, i], half))
-                        hidden = fl < -tol[j, i]
-                    if not (crossing or hidden):
-                        continue
-                    if gp <= 0:                    # on its boundary: the numpy walk's exact curve
+                        fl = min(_cubic_floor(gp[i], dp[i], ep[i], b3[i], half),
+                                 _cubic_floor(gn[i], -dn[i], en[i], b3[i], half))
+                        hidden = fl < -tol[i]
+                if not (crossing or hidden):
+                    continue
+                if gp[i] <= 0:                 # on its boundary: the numpy walk's exact curve
+                    return FALLBACK, 0.0, empty
+                if crossing and h <= h_fine:
+                    if not gn[i] < -tol[i]:    # a dip between grid points
                         return FALLBACK, 0.0, empty
-                    if crossing and h <= h_fine:
-                        if not Gn[j, i] < -tol[j, i]:     # a dip between grid points
-                            return FALLBACK, 0.0, empty
-                        root = _newton_bisection(rates, i, c, lam, a, a + h, 1e-13 * max(1.0, t0 + a + h),
-                                                 gp, Gn[j, i])
-                        seen = a + h
-                    else:
-                        status, root, seen = _search(rates, i, c, lam, a, a + h, gp, dp, ep, Gn[j, i], Dn[j, i],
-                                                     En[j, i], b3[j, i], h_fine, t0, tol[j, i])
-                        if status == FALLBACK:
-                            return FALLBACK, 0.0, empty
-                        if status == NONE:
-                            continue
-                    found[i, 0], found[i, 1] = root, seen
-                    n_found += 1
-                    found_rows[n_found - 1] = i
-                if n_found:
-                    first = np.inf
-                    for f in range(n_found):
-                        first = min(first, found[found_rows[f], 1])
-                    first += h_fine * (1 + 1e-9)
-                    best_root, best_seen, best_row = np.inf, np.inf, -1
-                    for f in range(n_found):     # as numpy's min of (root, seen, row) over the ones seen first
-                        i = found_rows[f]
-                        root, seen = found[i, 0], found[i, 1]
-                        if seen <= first and (root < best_root or root == best_root and seen < best_seen):
-                            best_root, best_seen, best_row = root, seen, i
-                    return _polish(best_root, best_row, z, t0, S, both, r, split, ci, si, Y, d, lamc, Vc,
-                                   Vcinv, omega)
+                    root = _newton_bisection(rates, i, c, lam, a_j, a_j + h, 1e-13 * max(1.0, t0 + a_j + h),
+                                             gp[i], gn[i])
+                    seen = a_j + h
+                else:
+                    status, root, seen = _search(rates, i, c, lam, a_j, a_j + h, gp[i], dp[i], ep[i], gn[i],
+                                                 dn[i], en[i], b3[i], h_fine, t0, tol[i])
+                    if status == FALLBACK:
+                        return FALLBACK, 0.0, empty
+                    if status == NONE:
+                        continue
+                found[i, 0], found[i, 1] = root, seen
+                found_rows[n_found] = i
+                n_found += 1
+            if n_found:
+                first = np.inf
+                for f in range(n_found):
+                    first = min(first, found[found_rows[f], 1])
+                first += h_fine * (1 + 1e-9)
+                best_root, best_seen, best_row = np.inf, np.inf, -1
+                for f in range(n_found):         # numpy's min of (root, seen, row) over those seen first
+                    i = found_rows[f]
+                    root, seen = found[i, 0], found[i, 1]
+                    if seen <= first and (root < best_root or root == best_root and seen < best_seen):
+                        best_root, best_seen, best_row = root, seen, i
+                return _polish(best_root, best_row, z, t0, S, both, r, split, ci, si, Y, d, lamc, Vc,
+                               Vcinv, omega)
+            for i in range(r):
+                gp[i], dp[i], ep[i] = gn[i], dn[i], en[i]
+            for q in range(m):
+                e_start[q] = e_end[q]
         for i in range(r):
-            if Gn[k - 1, i] <= 0:        # a guard left at zero or below: the numpy walk keeps its drop
+            if gp[i] <= 0:                   # a guard left at zero or below: the numpy walk keeps its drop
                 return FALLBACK, 0.0, empty
-        for i in range(r):
-            gk[i], dk[i], ek[i] = Gn[k - 1, i], Dn[k - 1, i], En[k - 1, i]
         tau_k = span if (k == 1 and h == left) else tau_k + k * h
     return NONE, 0.0, empty
 

@@ -434,8 +434,11 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     impacts = ImpactLog()
     t = 0.0
     breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
+    switch_stores = any(model.element_of[n].switching for n in model.store_branches)
+    t_stop = -np.inf
     while t < t_end:
-        t_stop = next(b for b in breakpoints if b > t)
+        if t >= t_stop:                        # else the first breakpoint after t is still t_stop
+            t_stop = next(b for b in breakpoints if b > t)
         hit = step.next_event(key, z, t, t_stop)
         if hit is None:
             segments.append(Segment(t, t_stop, key, z))
@@ -453,11 +456,11 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
                 breakpoint_jumps.append((t, model.stored_energy(model.store_values(key, z)) - before_jump))
             continue
         t_e, z_e = hit
-        if not np.all(np.isfinite(z_e)):
+        if not np.isfinite(z_e).all():
             raise SimulationError(f"the state is no longer finite at t = {t_e:.6g} s (inputs or initial values "
                                   f"too large, or a network that grows without bound)")
         segments.append(Segment(t, t_e, key, z))
-        held = _switch_stored(model, key, z_e)
+        held = _switch_stored(model, key, z_e) if switch_stores else {}
         key, z, changed = step.transition(key, z_e, t_e, impacts)
         if held:
             now = _switch_stored(model, key, z)
