@@ -33,14 +33,11 @@ MISSING = object()
 
 @dataclass
 class ModePack:
-    """A mode's arrays for ``modal_event`` (``walk``) and ``boundary_rows`` (``rows``), and
-    its store rows and M for the state before an event."""
+    """A mode's arrays for ``modal_event`` (``walk``), ``boundary_rows`` (``rows``) and the
+    state before an event in it (``before``, the first arguments of ``candidate``)."""
     walk: tuple
     rows: tuple
-    store_rows: np.ndarray
-    M: np.ndarray
-    qs: slice
-    xis: slice
+    before: tuple               # (store rows, M, first node displacement, first input state)
 
 
 @dataclass
@@ -49,7 +46,7 @@ class Path:
     switches it changed."""
     candidates: list[tuple]
     key: ModeKey
-    changed: list[tuple[str, str]]
+    changed: tuple[tuple[str, str], ...]
 
 
 class Stepper:
@@ -58,50 +55,66 @@ class Stepper:
 
     def __init__(self, logic: SwitchingLogic):
         self.logic = logic
-        self.usable = type(logic) is SwitchingLogic and logic.locator.modal and not logic.rigid \
-            and not _switch_stores(logic.model)
-        self.plans = logic.loop_plans
-        self.modes = self.plans.setdefault("modes", {})
-        self.paths = self.plans.setdefault("paths", {})
+        chosen = kernels.choice()
+        self.usable = chosen != "numpy" and type(logic) is SwitchingLogic and logic.locator.modal \
+            and not logic.rigid and not _switch_stores(logic.model)
+        self.forced = chosen == "numba"         # compiled from the first event; `auto` asks each time
+        self.loop = None                        # the kernels' module, once the compiled path is on
+        self._event, self._bits = None, 0       # the last state modal_event returned, its boundary rows
+        plans = logic.loop_plans
+        self.modes = plans.setdefault("modes", {})
+        self.paths = plans.setdefault("paths", {})
         # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
-        self.stats = self.plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed",
-                                                                   "selected"), 0))
+        self.stats = plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed", "selected"), 0))
 
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
-        pack = self._pack(key) if self.usable and kernels.choice() != "numpy" else None
-        if pack is None or kernels.compiled() is None:
+        pack = self._pack(key) if self.usable else None
+        loop = self._compiled() if pack is not None else None
+        if loop is None:
             return self.logic.next_event(key, z, t0, t1)
-        status, t_e, z_e = kernels.loop_module().modal_event(np.ascontiguousarray(z, dtype=float), t0, t1, *pack.walk)
+        status, t_e, z_e, bits = loop.modal_event(np.ascontiguousarray(z, dtype=float), t0, t1, *pack.walk)
         if status != 2:
             self.stats["walked"] += 1
+            self._event, self._bits = z_e, bits
             return (t_e, z_e) if status == 1 else None
         self.stats["walk_fallbacks"] += 1
         return self.logic.next_event(key, z, t0, t1)
 
     def transition(self, key: ModeKey, z: np.ndarray, t: float, impacts=None):
         """(mode, state, switches changed) after an event in mode `key` at state z."""
-        pack = self._pack(key) if self.usable and kernels.active() is not None else None
-        if pack is None:
-            return self.logic.transition(key, z, t, impacts)
-        loop = kernels.loop_module()
-        z = np.ascontiguousarray(z, dtype=float)
-        entry = (key, loop.boundary_rows(z, t, *pack.rows))
-        path = self.paths.get(entry, MISSING)
+        if z is self._event:                    # located by modal_event: packed, compiled path on
+            loop, pack, bits = self.loop, self.modes[key], self._bits
+        else:
+            pack = self._pack(key) if self.usable and kernels.active() is not None else None
+            if pack is None:
+                return self.logic.transition(key, z, t, impacts)
+            loop = self.loop = kernels.loop_module()
+            z = np.ascontiguousarray(z, dtype=float)
+            bits = loop.boundary_rows(z, t, *pack.rows)
+        path = self.paths.get((key, bits), MISSING)
         if path is MISSING:
-            return self._record(entry, key, z, t, impacts)
+            return self._record((key, bits), pack, key, z, t, impacts)
         if path is not None:
-            values, rates = loop.before_state(z, pack.store_rows, pack.M)
-            q, xi = z[pack.qs], z[pack.xis]
             for arrays in path.candidates:
-                same, zc = loop.candidate(values, rates, q, xi, t, *arrays)
+                same, zc = loop.candidate(z, t, *arrays)
                 if not same:
                     break
             else:
                 self.stats["replayed"] += 1
-                return path.key, zc, list(path.changed)
+                return path.key, zc, path.changed
         self.stats["selected"] += 1
         return self.logic.transition(key, z, t, impacts)
+
+    def _compiled(self):
+        """The loop's kernels if the compiled path runs this event (``kernels.compiled``, which
+        counts it for `auto`), else None."""
+        if self.forced and self.loop is not None:
+            return self.loop
+        if kernels.compiled() is None:
+            return None
+        self.loop = kernels.loop_module()
+        return self.loop
 
     # --- packing ---------------------------------------------------------------------------
     def _pack(self, key: ModeKey) -> ModePack | None:
@@ -110,7 +123,7 @@ class Stepper:
             pack = self.modes[key] = _mode_pack(self.logic, key)
         return pack
 
-    def _record(self, entry, key: ModeKey, z: np.ndarray, t: float, impacts):
+    def _record(self, entry, pack: ModePack, key: ModeKey, z: np.ndarray, t: float, impacts):
         """The numpy transition, its candidates recorded; the path kept where it is exact to
         replay (every candidate had a state, no enumeration fallback)."""
         logic = self.logic
@@ -120,8 +133,8 @@ class Stepper:
             new_key, z_new, changed = logic.transition(key, z, t, impacts)
         ok = seen and logic.fallbacks == fallbacks and all(c.z is not None for _, _, c in seen) \
             and seen[-1][2].key == new_key and seen[-1][2].z is z_new
-        self.paths[entry] = Path([_candidate_arrays(logic, s, so, c, t) for s, so, c in seen],
-                                 new_key, list(changed)) if ok else None
+        self.paths[entry] = Path([pack.before + _candidate_arrays(logic, s, so, c, t) for s, so, c in seen],
+                                 new_key, tuple(changed)) if ok else None
         return new_key, z_new, changed
 
 
@@ -178,7 +191,9 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
             c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
             c(prop.omega, dtype=float))
     rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
-    return ModePack(walk, rows, c(aug.model_store_rows, dtype=float), c(aug.M, dtype=float), aug.qs, aug.xis)
+    walk += rows
+    return ModePack(walk, rows, (c(aug.model_store_rows, dtype=float), c(aug.M, dtype=float), aug.qs.start,
+                                 aug.xis.start))
 
 
 def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, t: float) -> tuple:

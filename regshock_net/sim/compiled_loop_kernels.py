@@ -233,9 +233,10 @@ def propagate(h, z, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
 
 @njit(cache=True)
 def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho, fastest, min_real,
-                eig_abs, eig_real, chunk, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
-    """(status, t_event, exact state at it) of the first guard crossing in (t0, t1] from z at
-    t0 (``EventLocator.next_event`` with ``_ModalWalk``); status NONE, EVENT or FALLBACK.
+                eig_abs, eig_real, chunk, split, ci, si, Y, d, lamc, Vc, Vcinv, omega, G, GM, absG):
+    """(status, t_event, exact state at it, ``boundary_rows`` there) of the first guard
+    crossing in (t0, t1] from z at t0 (``EventLocator.next_event`` with ``_ModalWalk``); status
+    NONE, EVENT or FALLBACK.
 
     The numpy walk evaluates a whole chunk, then its flagged steps in time order; a step's flags
     depend on that step alone (a floor is the cubic one only where the quick one is negative,
@@ -325,10 +326,10 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
                 if not (crossing or hidden):
                     continue
                 if gp[i] <= 0:                 # on its boundary: the numpy walk's exact curve
-                    return FALLBACK, 0.0, empty
+                    return FALLBACK, 0.0, empty, 0
                 if crossing and h <= h_fine:
                     if not gn[i] < -tol[i]:    # a dip between grid points
-                        return FALLBACK, 0.0, empty
+                        return FALLBACK, 0.0, empty, 0
                     root = _newton_bisection(rates, i, c, lam, a_j, a_j + h, 1e-13 * max(1.0, t0 + a_j + h),
                                              gp[i], gn[i])
                     seen = a_j + h
@@ -336,7 +337,7 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
                     status, root, seen = _search(rates, i, c, lam, a_j, a_j + h, gp[i], dp[i], ep[i], gn[i],
                                                  dn[i], en[i], b3[i], h_fine, t0, tol[i])
                     if status == FALLBACK:
-                        return FALLBACK, 0.0, empty
+                        return FALLBACK, 0.0, empty, 0
                     if status == NONE:
                         continue
                 found[i, 0], found[i, 1] = root, seen
@@ -353,17 +354,18 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
                     root, seen = found[i, 0], found[i, 1]
                     if seen <= first and (root < best_root or root == best_root and seen < best_seen):
                         best_root, best_seen, best_row = root, seen, i
-                return _polish(best_root, best_row, z, t0, S, both, r, split, ci, si, Y, d, lamc, Vc,
-                               Vcinv, omega)
+                t_e, z_e = _polish(best_root, best_row, z, t0, S, both, r, split, ci, si, Y, d, lamc, Vc,
+                                   Vcinv, omega)
+                return EVENT, t_e, z_e, boundary_rows(z_e, t_e, G, GM, absG)
             for i in range(r):
                 gp[i], dp[i], ep[i] = gn[i], dn[i], en[i]
             for q in range(m):
                 e_start[q] = e_end[q]
         for i in range(r):
             if gp[i] <= 0:                   # a guard left at zero or below: the numpy walk keeps its drop
-                return FALLBACK, 0.0, empty
+                return FALLBACK, 0.0, empty, 0
         tau_k = span if (k == 1 and h == left) else tau_k + k * h
-    return NONE, 0.0, empty
+    return NONE, 0.0, empty, 0
 
 
 @njit(cache=True)
@@ -379,7 +381,7 @@ def _polish(tau, row, z0, t0, S, both, r, split, ci, si, Y, d, lamc, Vc, Vcinv, 
         if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
             tau += step
             z = propagate(tau, z0, split, ci, si, Y, d, lamc, Vc, Vcinv, omega)
-    return EVENT, t0 + tau, z
+    return t0 + tau, z
 
 
 @njit(cache=True)
@@ -406,10 +408,14 @@ def before_state(z, R, M):
 
 
 @njit(cache=True)
-def candidate(values, rates, q, xi, t, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
+def candidate(z, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
               expect_jump, n_x, xis0, M_c, lex_value, lex_size, levels, expect_neg):
     """(matches the recorded outcome, carried state) of one candidate mode
-    (``Selector.evaluate``: ``carried_state`` and ``violations``)."""
+    (``Selector.evaluate``: ``carried_state`` and ``violations``) from the state z before the
+    event (of a mode with store rows R, dynamics M, node displacements from qs0, inputs from
+    xis0_b)."""
+    values, rates = before_state(z, R, M)
+    q, xi = z[qs0:xis0_b], z[xis0_b:]
     nq, nxi = q.size, xi.size
     dim = n_x + nq + nxi
     zc = np.empty(dim)

@@ -80,7 +80,7 @@ def test_compiled_propagation_equals_the_propagator(loop):
         z = rng.standard_normal(aug.dim)
         for h in (1e-4, 0.013, 0.4):
             exact = aug.propagate(h, z)
-            assert np.allclose(loop.propagate(h, z, *pack.walk[15:]), exact, rtol=1e-13, atol=1e-14 * np.abs(exact).max())
+            assert np.allclose(loop.propagate(h, z, *pack.walk[15:24]), exact, rtol=1e-13, atol=1e-14 * np.abs(exact).max())
 
 
 def test_the_numpy_path_never_packs(monkeypatch):
@@ -89,4 +89,4 @@ def test_the_numpy_path_never_packs(monkeypatch):
     model = rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml").network)
     rn.simulate(model, 0.2)
     assert not model.logic.loop_plans.get("paths") and not model.logic.loop_plans.get("modes")
-    assert compiled_loop.Stepper(model.logic).usable
+    assert not compiled_loop.Stepper(model.logic).usable
