@@ -270,15 +270,18 @@ def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
     """Columns z(dt) = expm(M dt) z0 for increasing dts >= 0, `prop` a mode or a propagator
     (its propagate and steps); a uniform grid by repeated steps of one exponential."""
     Z = np.empty((z0.size, dts.size))
-    steps = np.diff(dts)
-    uniform = dts.size > 2 and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
+    steps = np.diff(dts) if dts.size > 2 else None
+    uniform = steps is not None and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
     z = prop.propagate(float(dts[0]), z0) if dts[0] > 0 else z0.copy()
     if uniform:
         Z[:, 0] = z
         Z[:, 1:] = prop.steps(float(steps[0]), dts.size - 1, z).T
     else:
-        for i, dt in enumerate(dts):
-            Z[:, i] = prop.propagate(float(dt), z0)
+        first = 0
+        if dts[0] > 0:                      # z is already the first column (the same propagation)
+            Z[:, 0], first = z, 1
+        for i in range(first, dts.size):
+            Z[:, i] = prop.propagate(float(dts[i]), z0)
     return Z
 
 
