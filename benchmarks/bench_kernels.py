@@ -2,7 +2,8 @@
 numpy path and on the numba path, in turn in one process, against scipy's event loops:
 
 - the torque MMR rig (Table 3-5, c_e = 1, 10 s, 399 events) against the hand-written DOP853
-  event loop of bench_mmr_torque.py                                          target >= 50x scipy
+  event loop of bench_mmr_torque.py (the compiled per-event loop, ``sim/compiled_loop.py``)
+                                                                             target >= 50x scipy
 - the 2-DOF MMR car on its 100-sine road (models/quarter_car_2dof_mmr.yaml, 20 s) against the
   scipy event loop of bench_road_scipy.py where that file exists            target >= 20x scipy
 
@@ -85,8 +86,8 @@ def main() -> None:
     kernels.compiled()
     load = time.perf_counter() - t0
     print(f"numba import + load of the compiled kernels: {load:.2f} s (cache {kernels.cache_dir()})")
-    print(f"{'run':<24} {'events':>6} {'numpy ms/ev':>12} {'numba ms/ev':>12} {'numpy/numba':>12} "
-          f"{'scipy/numba':>12} {'max |dt| [s]':>13} {'P_e rel. diff':>14}")
+    print(f"{'run':<24} {'events':>6} {'numpy ms/ev':>12} {'numba ms/ev':>12} {'scipy/numpy':>12} "
+          f"{'numpy/numba':>12} {'scipy/numba':>12} {'max |dt| [s]':>13} {'P_e rel. diff':>14}")
     rig = paths(torque_model(), torque.T_END, torque.T_AVG, repeats)
     t_ivp = min(_cpu(torque.run_solve_ivp) for _ in range(max(1, repeats)))
     _print("torque rig 10 s", rig, t_ivp)
@@ -106,8 +107,9 @@ def _cpu(fn) -> float:
 def _print(label: str, r: dict, t_scipy: float | None) -> None:
     n = max(r["events"], 1)
     vs_scipy = f"{t_scipy / r['numba']:.1f}x" if t_scipy else "n/a"
+    numpy_vs_scipy = f"{t_scipy / r['numpy']:.1f}x" if t_scipy else "n/a"
     print(f"{label:<24} {r['events']:>6} {r['numpy'] / n * 1e3:>12.3f} {r['numba'] / n * 1e3:>12.3f} "
-          f"{r['numpy'] / r['numba']:>11.2f}x {vs_scipy:>12} {r['dt']:>13.1e} {r['dp']:>14.1e}")
+          f"{numpy_vs_scipy:>12} {r['numpy'] / r['numba']:>11.2f}x {vs_scipy:>12} {r['dt']:>13.1e} {r['dp']:>14.1e}")
 
 
 if __name__ == "__main__":

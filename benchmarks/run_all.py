@@ -267,6 +267,8 @@ def compiled_kernels(quick):
         parts = line.split()
         vs_numpy, vs_scipy, dt, dp = parts[-4], parts[-3], parts[-2], parts[-1]
         ok = vs_scipy != "n/a" and float(vs_scipy.rstrip("x")) >= target
+        if label == "torque rig":             # the numpy reference path against scipy, for scale
+            row(f"compiled: {label}, scipy / numpy", parts[-5], "(reference)", None, "the numpy path alone")
         row(f"compiled: {label}, scipy / numba", f"{vs_scipy} (numpy/numba {vs_numpy})", f">= {target}x", ok,
             f"vs numpy: event instants {dt} s, P_e {dp}")
 
