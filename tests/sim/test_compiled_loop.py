@@ -23,6 +23,8 @@ def loop():
     """The compiled loop's kernels, loaded once (compiled the first time on this machine)."""
     kernels.use("numba")
     module = kernels.loop_module()
+    from regshock_net.sim import compiled_loop_kernels
+    assert module is compiled_loop_kernels
     yield module
     kernels.use(None)
 
