@@ -23,6 +23,7 @@ from .impacts import Accumulation, ImpactLog
 from .moment_blocks import block_pairs
 from .sine_products import SineProducts
 from .switching import SwitchingLogic, switching_logic
+from .compiled_loop import Stepper
 from .threads import small_matrices
 
 
@@ -254,7 +255,12 @@ def _segment_samples(traj: Trajectory, times: np.ndarray):
     """(indices into times, segment, mode) of the times each segment holds: [t0, t1), the
     last segment [t0, t1 + 1e-12]."""
     last = len(traj.segments) - 1
+    if not times.size:
+        return
+    lo, hi = float(times.min()), float(times.max())
     for k, seg in enumerate(traj.segments):
+        if seg.t0 > hi or seg.t1 <= lo and k != last:    # holds none of the times: no test needed
+            continue
         sel = np.nonzero((times >= seg.t0) & ((times < seg.t1) | ((k == last) & (times <= seg.t1 + 1e-12))))[0]
         if sel.size:
             yield sel, seg, traj.model.augmented(seg.key)
@@ -264,15 +270,18 @@ def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
     """Columns z(dt) = expm(M dt) z0 for increasing dts >= 0, `prop` a mode or a propagator
     (its propagate and steps); a uniform grid by repeated steps of one exponential."""
     Z = np.empty((z0.size, dts.size))
-    steps = np.diff(dts)
-    uniform = dts.size > 2 and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
+    steps = np.diff(dts) if dts.size > 2 else None
+    uniform = steps is not None and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
     z = prop.propagate(float(dts[0]), z0) if dts[0] > 0 else z0.copy()
     if uniform:
         Z[:, 0] = z
         Z[:, 1:] = prop.steps(float(steps[0]), dts.size - 1, z).T
     else:
-        for i, dt in enumerate(dts):
-            Z[:, i] = prop.propagate(float(dt), z0)
+        first = 0
+        if dts[0] > 0:                      # z is already the first column (the same propagation)
+            Z[:, 0], first = z, 1
+        for i in range(first, dts.size):
+            Z[:, i] = prop.propagate(float(dts[i]), z0)
     return Z
 
 
@@ -413,6 +422,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     if not (0 < t_end <= MAX_T_END):
         raise SimulationError(f"t_end must be a positive time of at most {MAX_T_END:g} s, got {t_end}")
     logic = switching or switching_logic(model)
+    step = Stepper(logic)                       # compiled where it runs (``compiled_loop``), else the logic's own
     xi = model.exo.state_at(0.0)
     before = initial_stores(model) if stores is None else dict(stores)
     key, z = logic.start(before, xi, continuing=mode)
@@ -427,9 +437,12 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     impacts = ImpactLog()
     t = 0.0
     breakpoints = model.exo.breakpoints(0.0, t_end) + [t_end]
+    switch_stores = any(model.element_of[n].switching for n in model.store_branches)
+    t_stop = -np.inf
     while t < t_end:
-        t_stop = next(b for b in breakpoints if b > t)
-        hit = logic.next_event(key, z, t, t_stop)
+        if t >= t_stop:                        # else the first breakpoint after t is still t_stop
+            t_stop = next(b for b in breakpoints if b > t)
+        hit = step.next_event(key, z, t, t_stop)
         if hit is None:
             segments.append(Segment(t, t_stop, key, z))
             z = model.augmented(key).propagate(t_stop - t, z)
@@ -446,12 +459,12 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
                 breakpoint_jumps.append((t, model.stored_energy(model.store_values(key, z)) - before_jump))
             continue
         t_e, z_e = hit
-        if not np.all(np.isfinite(z_e)):
+        if not np.isfinite(z_e).all():
             raise SimulationError(f"the state is no longer finite at t = {t_e:.6g} s (inputs or initial values "
                                   f"too large, or a network that grows without bound)")
         segments.append(Segment(t, t_e, key, z))
-        held = _switch_stored(model, key, z_e)
-        key, z, changed = logic.transition(key, z_e, t_e, impacts)
+        held = _switch_stored(model, key, z_e) if switch_stores else {}
+        key, z, changed = step.transition(key, z_e, t_e, impacts)
         if held:
             now = _switch_stored(model, key, z)
             event_losses += [(t_e, n, e - now[n]) for n, e in held.items() if e != now[n]]

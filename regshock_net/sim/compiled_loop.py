@@ -1,0 +1,221 @@
+"""The compiled per-event loop (issue 22): event location and mode selection of a run in
+compiled code (``compiled_loop_kernels``) for the modes where that is exact, the numpy
+reference (``SwitchingLogic``) everywhere else.
+
+A run on a network of few modes revisits the same transitions thousands of times (the torque
+rig: three modes, four transitions). Per mode, the guards' modal form, the propagator's
+eigenbasis and the guard rows are packed in arrays once (``ModePack``); an event on such a mode
+is located, refined and polished in one compiled call. Per transition (the mode and the bits of
+the guards at their boundary), the first one is made by the numpy selection while its
+candidates are recorded (``_Recorder``); each later one re-evaluates the same candidates in
+compiled code (carried state, forced jumps, lexicographic guard signs) and is taken only where
+every candidate's outcome is the recorded one, so that the numpy pivoting would have made the
+same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
+decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
+
+Not packed (the numpy path runs them): modes without the guards' modal form (a Jordan block, a
+many-sine road: the exact walk), cores without a trusted eigenbasis, rigid contacts (impacts),
+and a transition whose selection fell back on enumeration or failed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels
+from .mode_selection import _carry, time_tolerance
+from .model import ModeKey
+from .switching import SwitchingLogic
+
+MISSING = object()
+
+
+@dataclass
+class ModePack:
+    """A mode's arrays for ``modal_event`` (``walk``), ``boundary_rows`` (``rows``) and the
+    state before an event in it (``before``, the first arguments of ``candidate``)."""
+    walk: tuple
+    rows: tuple
+    before: tuple               # (store rows, M, first node displacement, first input state)
+
+
+@dataclass
+class Path:
+    """A recorded transition: each candidate's arrays for ``candidate``, the mode chosen, the
+    switches it changed."""
+    candidates: list[tuple]
+    key: ModeKey
+    changed: tuple[tuple[str, str], ...]
+
+
+class Stepper:
+    """``next_event`` and ``transition`` of a run: compiled where the mode and the transition
+    are packed and the compiled path is on (``kernels``), else the switching logic's own."""
+
+    def __init__(self, logic: SwitchingLogic):
+        self.logic = logic
+        chosen = kernels.choice()
+        self.usable = chosen != "numpy" and type(logic) is SwitchingLogic and logic.locator.modal \
+            and not logic.rigid and not _switch_stores(logic.model)
+        self.forced = chosen == "numba"         # compiled from the first event; `auto` asks each time
+        self.loop = None                        # the kernels' module, once the compiled path is on
+        self._event, self._bits = None, 0       # the last state modal_event returned, its boundary rows
+        plans = logic.loop_plans
+        self.modes = plans.setdefault("modes", {})
+        self.paths = plans.setdefault("paths", {})
+        # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
+        self.stats = plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed", "selected"), 0))
+
+    def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
+        """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
+        pack = self._pack(key) if self.usable else None
+        loop = self._compiled() if pack is not None else None
+        if loop is None:
+            return self.logic.next_event(key, z, t0, t1)
+        status, t_e, z_e, bits = loop.modal_event(np.ascontiguousarray(z, dtype=float), t0, t1, *pack.walk)
+        if status != 2:
+            self.stats["walked"] += 1
+            self._event, self._bits = z_e, bits
+            return (t_e, z_e) if status == 1 else None
+        self.stats["walk_fallbacks"] += 1
+        return self.logic.next_event(key, z, t0, t1)
+
+    def transition(self, key: ModeKey, z: np.ndarray, t: float, impacts=None):
+        """(mode, state, switches changed) after an event in mode `key` at state z."""
+        if z is self._event:                    # located by modal_event: packed, compiled path on
+            loop, pack, bits = self.loop, self.modes[key], self._bits
+        else:
+            pack = self._pack(key) if self.usable and kernels.active() is not None else None
+            if pack is None:
+                return self.logic.transition(key, z, t, impacts)
+            loop = self.loop = kernels.loop_module()
+            z = np.ascontiguousarray(z, dtype=float)
+            bits = loop.boundary_rows(z, t, *pack.rows)
+        path = self.paths.get((key, bits), MISSING)
+        if path is MISSING:
+            return self._record((key, bits), pack, key, z, t, impacts)
+        if path is not None:
+            for arrays in path.candidates:
+                same, zc = loop.candidate(z, t, *arrays)
+                if not same:
+                    break
+            else:
+                self.stats["replayed"] += 1
+                return path.key, zc, path.changed
+        self.stats["selected"] += 1
+        return self.logic.transition(key, z, t, impacts)
+
+    def _compiled(self):
+        """The loop's kernels if the compiled path runs this event (``kernels.compiled``, which
+        counts it for `auto`), else None."""
+        if self.forced and self.loop is not None:
+            return self.loop
+        if kernels.compiled() is None:
+            return None
+        self.loop = kernels.loop_module()
+        return self.loop
+
+    # --- packing ---------------------------------------------------------------------------
+    def _pack(self, key: ModeKey) -> ModePack | None:
+        pack = self.modes.get(key, MISSING)
+        if pack is MISSING:
+            pack = self.modes[key] = _mode_pack(self.logic, key)
+        return pack
+
+    def _record(self, entry, pack: ModePack, key: ModeKey, z: np.ndarray, t: float, impacts):
+        """The numpy transition, its candidates recorded; the path kept where it is exact to
+        replay (every candidate had a state, no enumeration fallback)."""
+        logic = self.logic
+        self.stats["selected"] += 1
+        fallbacks = logic.fallbacks
+        with _Recorder(logic.selector) as seen:
+            new_key, z_new, changed = logic.transition(key, z, t, impacts)
+        ok = seen and logic.fallbacks == fallbacks and all(c.z is not None for _, _, c in seen) \
+            and seen[-1][2].key == new_key and seen[-1][2].z is z_new
+        self.paths[entry] = Path([pack.before + _candidate_arrays(logic, s, so, c, t) for s, so, c in seen],
+                                 new_key, tuple(changed)) if ok else None
+        return new_key, z_new, changed
+
+
+class _Recorder:
+    """Records every ``Selector.evaluate`` call (switches, stores_of, candidate) while active."""
+
+    def __init__(self, selector):
+        self.selector = selector
+        self.seen: list = []
+
+    def __enter__(self) -> list:
+        inner = self.selector.evaluate
+
+        def evaluate(key, before, switches, stores_of):
+            cand = inner(key, before, switches, stores_of)
+            self.seen.append((frozenset(switches), stores_of, cand))
+            return cand
+        self.selector.evaluate = evaluate
+        return self.seen
+
+    def __exit__(self, *exc) -> None:
+        del self.selector.evaluate
+
+
+def _switch_stores(model) -> bool:
+    return any(model.element_of[n].switching for n in model.store_branches)
+
+
+def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
+    """The arrays of mode `key`, or None where the compiled walk would not be the numpy one's
+    equal (no modal form, no core eigenbasis, no guards)."""
+    gs = logic.guards(key) if logic.switches else None
+    if gs is None or not gs.owners:
+        return None
+    aug = logic.model.augmented(key)
+    kern = logic.locator.kernel(key, aug, gs.G)
+    cv, prop = kern.curves, aug.propagator
+    basis = prop.eigenbasis if prop.ci.size else None
+    if cv is None or basis is None or aug.eigenvalues.size == 0:
+        return None
+    lamc, Vc, Vcinv = basis
+    c = np.ascontiguousarray
+    both = np.vstack([cv.both, kern.GMM[:, cv.S]])
+    GV = cv.G @ cv.V
+    rates = np.stack([GV, GV * cv.lam, GV * cv.lam * cv.lam])
+    eig = aug.eigenvalues
+    fastest, min_real = aug.grid_ladder
+    from .event_location import MODAL_CHUNK
+    walk = (c(cv.S, dtype=np.int64), c(cv.lam, dtype=complex), c(cv.V, dtype=complex), c(cv.Vinv, dtype=complex),
+            c(rates, dtype=complex), c(both, dtype=float), c(kern.size[:, cv.S], dtype=float),
+            c(np.abs(GV), dtype=float), c(np.abs(cv.lam)), c(np.maximum(cv.lam.real, 0.0)), float(fastest),
+            float(min_real), c(np.abs(eig)), c(eig.real), MODAL_CHUNK, bool(prop.split),
+            c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), c(prop.Y, dtype=float),
+            c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
+            c(prop.omega, dtype=float))
+    rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
+    walk += rows
+    return ModePack(walk, rows, (c(aug.model_store_rows, dtype=float), c(aug.M, dtype=float), aug.qs.start,
+                                 aug.xis.start))
+
+
+def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, t: float) -> tuple:
+    """``candidate``'s arrays for a recorded candidate and the outcome it had."""
+    model = logic.model
+    aug = model.augmented(cand.key)
+    carry = _carry(model, cand.key)
+    care = np.array([stores_of is None or n in stores_of for n in carry.names], dtype=bool)
+    jump = np.array([n in cand.impacts for n in carry.names], dtype=bool)
+    logic.selector.violations(aug, cand.key, cand.z, set(switches), t)     # builds the lexicographic rows
+    rows, lex = logic.selector._rows[(cand.key, frozenset(switches))]
+    if rows:
+        negative = np.array(lex.signs(cand.z, time_tolerance(t))) < 0
+        value, size, levels = lex.value, lex.size, lex.levels
+    else:
+        negative, value, size, levels = np.zeros(0, dtype=bool), np.zeros((0, aug.dim)), np.zeros((0, aug.dim)), 0
+    c = np.ascontiguousarray
+    rest = carry.rest if carry.rest is not None else np.zeros(0, dtype=int)
+    rest_q = carry.rest_q if carry.rest_q is not None else np.zeros((0, len(model.nodes)))
+    rest_c = carry.rest_c if carry.rest_c is not None else np.zeros(0)
+    return (c(carry.source, dtype=np.int64), c(rest, dtype=np.int64), c(rest_q, dtype=float).reshape(rest.size, -1)
+            if rest.size else np.zeros((0, len(model.nodes))), c(rest_c, dtype=float),
+            c(carry.dependent, dtype=np.int64), c(carry.rows, dtype=float), c(carry.terms, dtype=float), care, jump,
+            aug.xs.stop, aug.xis.start, c(aug.M, dtype=float), c(value, dtype=float), c(size, dtype=float),
+            int(levels), c(negative, dtype=bool))
