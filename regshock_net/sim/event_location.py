@@ -66,14 +66,13 @@ class EventLocator:
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
         h_guard, growth = _guard_step(aug, walker, zk)
         fast = walker.fast = kernels.compiled_walk(self, key, aug, kern, walker, z)   # None: numpy alone
+        if fast is not None:                # the same walk, compiled in one call (``compiled_walk``)
+            hit = fast.walk(aug, kern, z, gk, dk, ek, span, t0, walker.chunk, h_guard, growth)
+            if hit is None:
+                return None
+            tau_hit, z_hit = walker.event(hit[0], hit[1], t0)
+            return t0 + tau_hit, z_hit
         while tau_k < span:
-            if fast is not None:            # chunks where nothing can happen, walked compiled
-                tau_q, peak = fast.skip(tau_k, span, dk, peak)
-                if tau_q > tau_k:
-                    tau_k, zk, drops = tau_q, walker.at(tau_q), {}    # every guard left > 0
-                    gk, dk, ek = np.split(both @ zk, [r, 2 * r])
-                    if tau_k >= span:
-                        break
             h_fine = grid_step(aug, tau_k)
             h = max(h_fine, h_guard)
             certified = growth * walker.chunk * h <= LOG_GROWTH       # else the ladder, as before

@@ -171,12 +171,48 @@ class ModalGuards:
                                  self.min_real, self.lam_abs, self.lam_real, dk, peak)
 
 
+    def walk_data(self, aug, kern) -> tuple:
+        """The mode's arrays for ``compiled_walk.walk`` (built on the first walk, once the
+        walk's ``guard_bounds.SplitBounds`` exist): the guard rows over the core's free
+        response and the sine states, the zero tolerance's sizes, the bounds' magnitudes, and
+        the propagator's split and eigenbasis for the exact curve."""
+        if getattr(self, "_walk_data", None) is None:
+            prop, c = aug.propagator, np.ascontiguousarray
+            ci, si = prop.ci, prop.si
+            both_c = kern.both[:, ci]
+            lam, Vc, Vinv = prop.eigenbasis
+            self._walk_data = (c(both_c), c(both_c @ prop.Y + kern.both[:, si]), c(kern.size),
+                               (c(kern.bounds.modal[0]), c(kern.bounds.q_norm)),
+                               (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(prop.balanced[1]),
+                                c(prop.omega, dtype=float)), c(kern.rows))
+        return self._walk_data
+
+
 class CompiledWalk:
-    """The compiled pieces of one walk along a mode from one state: ``skip`` over quiet chunks
-    and the guards' ``curve`` for the Newton refinement."""
+    """The compiled pieces of one walk along a mode from one state: the whole ``walk`` (the
+    exact walk of a split propagator: ``compiled_walk``), ``skip`` over quiet chunks and the
+    guards' ``curve`` for the Newton refinement."""
 
     def __init__(self, module, modal: ModalGuards, c: np.ndarray):
         self.module, self.modal, self.c = module, modal, c
+
+    def walk(self, aug, kern, z: np.ndarray, gk, dk, ek, span: float, t0: float, chunk: int, h_guard: float,
+             growth: float) -> tuple[float, int] | None:
+        """(tau from the walk's start, guard) of the first crossing in (0, span], or None:
+        ``compiled_walk.walk`` from the state z and its start values gk, dk, ek."""
+        from . import compiled_walk
+        both_c, Q, size, bound_data, split, rows = self.modal.walk_data(aug, kern)
+        ci, si, Y = split[0], split[1], split[2]
+        z = np.ascontiguousarray(z, dtype=float)
+        w0 = z[ci] - Y @ z[si]
+        modal = (self.modal.rows, self.modal.lam, self.c)
+        cv = (modal, (z, *split, w0), rows)
+        found, tau, row = compiled_walk.walk(
+            np.ascontiguousarray(gk, dtype=float), np.ascontiguousarray(dk, dtype=float),
+            np.ascontiguousarray(ek, dtype=float), float(span), float(t0), int(chunk), float(h_guard),
+            float(growth), (self.modal.fastest, self.modal.min_real), (self.modal.lam_abs, self.modal.lam_real),
+            both_c, Q, size, bound_data, cv)
+        return (float(tau), int(row)) if found else None
 
     def skip(self, tau_k: float, span: float, dk: np.ndarray, peak: np.ndarray) -> tuple[float, np.ndarray]:
         return self.modal.skip(self.module, self.c, tau_k, span, dk, peak)
