@@ -48,35 +48,41 @@ def _modal_curve(R, lam, c, tau):
 
 
 @njit(cache=True)
-def _exact_curve(rows, ex, tau):
-    """rows @ propagate(tau, z0) (``Propagator.propagate``): ex = (z0, ci, si, Y, Vc, Vinv, lam_c,
-    d, omega, w0), w0 = z0[ci] - Y z0[si]."""
+def _propagate(ex, tau):
+    """propagate(tau, z0) (``Propagator.propagate``) of the split with the core's eigenbasis:
+    ex = (z0, ci, si, Y, Vc, Vinv, lam_c, d, omega, w0), w0 = z0[ci] - Y z0[si]."""
     z0, ci, si, Y, Vc, Vinv, lam_c, d, omega, w0 = ex
     if tau == 0.0:
-        z = z0
-    else:
-        z = np.empty(z0.size)
-        K = omega.size
-        xi_h = np.empty(2 * K)
-        for k in range(K):
-            cs, sn = math.cos(omega[k] * tau), math.sin(omega[k] * tau)
-            s0, c0 = z0[si[2 * k]], z0[si[2 * k + 1]]
-            xi_h[2 * k] = s0 * cs + c0 * sn
-            xi_h[2 * k + 1] = c0 * cs - s0 * sn
-        n = ci.size
-        e = np.exp(lam_c * tau)
-        for a in range(n):
-            acc = 0.0
-            for b in range(n):
-                s = 0.0 + 0.0j
-                for q in range(lam_c.size):
-                    s += Vc[a, q] * e[q] * Vinv[q, b]
-                acc += d[a] * s.real / d[b] * w0[b]
-            for b in range(2 * K):
-                acc += Y[a, b] * xi_h[b]
-            z[ci[a]] = acc
+        return z0.copy()
+    z = np.empty(z0.size)
+    K = omega.size
+    xi_h = np.empty(2 * K)
+    for k in range(K):
+        cs, sn = math.cos(omega[k] * tau), math.sin(omega[k] * tau)
+        s0, c0 = z0[si[2 * k]], z0[si[2 * k + 1]]
+        xi_h[2 * k] = s0 * cs + c0 * sn
+        xi_h[2 * k + 1] = c0 * cs - s0 * sn
+    n = ci.size
+    e = np.exp(lam_c * tau)
+    for a in range(n):
+        acc = 0.0
+        for b in range(n):
+            s = 0.0 + 0.0j
+            for q in range(lam_c.size):
+                s += Vc[a, q] * e[q] * Vinv[q, b]
+            acc += d[a] * s.real / d[b] * w0[b]
         for b in range(2 * K):
-            z[si[b]] = xi_h[b]
+            acc += Y[a, b] * xi_h[b]
+        z[ci[a]] = acc
+    for b in range(2 * K):
+        z[si[b]] = xi_h[b]
+    return z
+
+
+@njit(cache=True)
+def _exact_curve(rows, ex, tau):
+    """rows @ propagate(tau, z0): (g, g', g'') of one guard's (3, dim) rows."""
+    z = _propagate(ex, tau)
     out = np.zeros(3)
     for row in range(3):
         acc = 0.0
@@ -492,3 +498,109 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
             xi[b] = XI[k, b]
         tau_k = span if k == 1 and h == left else tau_k + k * h
     return False, 0.0, -1
+
+
+@njit(cache=True)
+def _guard_step(z0, ci, si, Y, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
+    """``event_location._guard_step`` from the walk's start state z0 (``SplitBounds.terms``):
+    (0.2 / rate on the ladder's powers of two, the bounds' fastest growth rate [1/s])."""
+    r, n, K = rdv.shape[0], ci.size, omega.size
+    growth = 0.0
+    for q in range(lam_c.size):
+        growth = max(growth, lam_c[q].real)
+    xi = np.empty(2 * K)
+    for b in range(2 * K):
+        xi[b] = z0[si[b]]
+    cabs = np.empty(n)
+    w = np.empty(n)
+    for a in range(n):
+        acc = z0[ci[a]]
+        s = 0.0
+        for b in range(2 * K):
+            s += Y[a, b] * xi[b]
+        w[a] = (acc - s) / d[a]
+    for q in range(n):
+        s = 0.0 + 0.0j
+        for b in range(n):
+            s += Vinv[q, b] * w[b]
+        cabs[q] = abs(s)
+    rate = 0.0
+    for i in range(r):
+        b0, b3 = 0.0, 0.0                       # the core part
+        for q in range(n):
+            mag = rdv[i, q] * cabs[q]
+            b0 += mag
+            b3 += mag * abs(lam_c[q]) ** 3
+        if b0 > 0:
+            rate = max(rate, np.cbrt(b3 / b0))
+        b0, b3 = 0.0, 0.0                       # the sine part
+        for k in range(K):
+            x = math.hypot(xi[2 * k], xi[2 * k + 1])
+            b0 += q_norm[i, k] * x
+            b3 += q_norm[i, k] * (omega[k] ** 3 * x)
+        if b0 > 0:
+            rate = max(rate, np.cbrt(b3 / b0))
+    if not (rate > 0 and np.isfinite(rate)):
+        return 0.0, growth
+    return (0.2 / fastest) * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0))), growth
+
+
+@njit(cache=True)
+def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, size, bound_data, split, modal, rows):
+    """``EventLocator.next_event`` of the exact walk in one call: (found, instant from t0 [s],
+    the state there) of the first crossing in (0, span] from the state z0. The start values
+    (zero within the tolerance set to 0), the guard step, the ``walk``, and the polish of its
+    instant by one Newton step on the exactly propagated guard (``_ExactWalk.polish``). split =
+    (ci, si, Y, Vc, Vinv, lam_c, d, omega); modal = (the guards' rows (guards, 3, modes) over the
+    modal form, its exponents lam); rows (guards, 3, dim) over the state."""
+    ci, si, Y, Vc, Vinv, lam_c, dsc, omega = split
+    r = rows.shape[0]
+    dim = z0.size
+    n, K = ci.size, omega.size
+    w0 = np.empty(n)
+    for a in range(n):
+        s = 0.0
+        for b in range(2 * K):
+            s += Y[a, b] * z0[si[b]]
+        w0[a] = z0[ci[a]] - s
+    m = modal[1].size
+    c = np.empty(m, dtype=np.complex128)       # the modal coordinates (``ModalGuards.coordinates``)
+    for q in range(n):
+        s = 0.0 + 0.0j
+        for b in range(n):
+            s += Vinv[q, b] * (w0[b] / dsc[b])
+        c[q] = s
+    for k in range(K):
+        c[n + k] = z0[si[2 * k]] - 1j * z0[si[2 * k + 1]]
+    ex = (z0, ci, si, Y, Vc, Vinv, lam_c, dsc, omega, w0)
+    cv = ((modal[0], modal[1], c), ex, rows)
+    start = np.zeros(3 * r)
+    for row in range(3 * r):
+        acc = 0.0
+        for p in range(dim):
+            acc += both[row, p] * z0[p]
+        start[row] = acc
+    gk, dk, ek = start[:r].copy(), start[r:2 * r].copy(), start[2 * r:].copy()
+    for i in range(r):
+        acc = 0.0
+        for p in range(dim):
+            acc += abs(z0[p]) * size[i, p]
+        if abs(gk[i]) <= ZERO * acc + 1e-300:
+            gk[i] = 0.0                          # starts on its boundary
+    h_guard, growth = _guard_step(z0, ci, si, Y, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c,
+                                  ladder[0])
+    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, size,
+                           bound_data, cv)
+    if not found:
+        return False, 0.0, z0
+    z = _propagate(ex, tau)
+    g, slope = 0.0, 0.0
+    for p in range(dim):
+        g += rows[row, 0, p] * z[p]
+        slope += rows[row, 1, p] * z[p]
+    if slope < 0 and g != 0.0:
+        step = -g / slope
+        if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
+            tau += step
+            z = _propagate(ex, tau)
+    return True, tau, z

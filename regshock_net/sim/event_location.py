@@ -49,6 +49,9 @@ class EventLocator:
         time (one batched evaluation per chunk), on the guards' modal form where it is exact,
         else on exact steps."""
         kern = self.kernel(key, aug, G)
+        fast = kernels.compiled_walk(self, key, aug, kern, exact_chunk(aug))
+        if fast is not None:                # the same walk, compiled in one call (``compiled_walk``)
+            return fast.next_event(kernels.walk_module(), z, t0, t1 - t0)
         if kern.curves is not None:
             cv = kern.curves
             c = cv.coordinates(z)
@@ -65,13 +68,6 @@ class EventLocator:
         drops: dict[int, tuple] = {}        # guard -> the grid step where it last went from > 0 to <= 0
         peak = np.maximum(gk, 0.0)          # the largest value each guard has had on the grid so far
         h_guard, growth = _guard_step(aug, walker, zk)
-        fast = walker.fast = kernels.compiled_walk(self, key, aug, kern, walker, z)   # None: numpy alone
-        if fast is not None:                # the same walk, compiled in one call (``compiled_walk``)
-            hit = fast.walk(aug, kern, z, gk, dk, ek, span, t0, walker.chunk, h_guard, growth)
-            if hit is None:
-                return None
-            tau_hit, z_hit = walker.event(hit[0], hit[1], t0)
-            return t0 + tau_hit, z_hit
         while tau_k < span:
             h_fine = grid_step(aug, tau_k)
             h = max(h_fine, h_guard)
@@ -292,7 +288,6 @@ class Kernel:
 class _ExactWalk:
     """Bracketing on exact steps of the mode (any M)."""
     chunk = CHUNK
-    fast = None     # the compiled pieces (``kernels.compiled_walk``), where they run
 
     def __init__(self, aug: AugmentedMode, kern: Kernel, z: np.ndarray):
         self.aug, self.z, self.kern = aug, z, kern
@@ -326,16 +321,11 @@ class _ExactWalk:
         return self._z(tau)
 
     def curve(self, i: int, on_boundary: bool = False):
-        if self.fast is not None and not on_boundary:      # compiled, on the modal form
-            return self.fast.curve(i)
         rows = self.rows[i]
         return lambda tau: rows @ self._z(tau)
 
     def event(self, tau: float, row: int, t0: float) -> tuple[float, np.ndarray]:
-        """(instant, exact state) of the event found at tau on guard `row` (polished on the
-        exact guard where the compiled modal curve found it: ``_ModalWalk.event``)."""
-        if self.fast is not None:
-            return self.polish(tau, row, t0, self.rows[row][0], self.rows[row][1], slice(None))
+        """(instant, exact state) of the event found at tau on guard `row`."""
         return tau, self.aug.propagate(tau, self.z)
 
     def polish(self, tau: float, row: int, t0: float, g_row, slope_row, S) -> tuple[float, np.ndarray]:

@@ -120,123 +120,67 @@ def _load():
     return module
 
 
-class ModalGuards:
-    """A mode's guards and slopes as exponential polynomials over modal coordinates, for the
-    compiled walk: z(tau) = Re(V (c e^(lam tau))), rows GV = both @ V, from the split
-    propagator's core eigenbasis plus one e^(j w tau) per sine (a sine block (s, c) is
-    Re(a e^(j w t)), Re(j a e^(j w t)) with a = s - j c). Built for the exact walk only, the one
-    that walks many chunks an event (a many-sine road, a network of many states); the modal
-    walk of a few guard states (the torque rig: one chunk an event) gains nothing from it, and
-    a Jordan block (no eigenbasis) keeps the numpy walk."""
+class ModeWalk:
+    """A mode's exact walk (``event_location._ExactWalk``) as one compiled call per event
+    (``compiled_walk.next_event``): its guards' rows over the split propagator's coordinates
+    (the core's free response and the sine states), over its modal form (the core's eigenbasis
+    plus one e^(j w tau) per split sine, for the Newton refinement) and over the state (the
+    exact curve of a guard on its boundary, the polish), the zero tolerance's sizes, and the
+    bounds of ``guard_bounds.SplitBounds``. Built for the exact walk only, the one that walks
+    many chunks an event (a many-sine road, a network of many states); the modal walk of a few
+    guard states (the torque rig: one chunk an event) gains nothing from it, and a Jordan block
+    (no eigenbasis) keeps the numpy walk."""
 
-    def __init__(self, GV: np.ndarray, rows: np.ndarray, lam: np.ndarray, coordinates, aug, chunk: int):
-        self.GV, self.lam, self.coordinates, self.chunk = GV, lam, coordinates, chunk
-        self.rows = rows                           # (guards, 3, modes): g, g', g'' on the modes
-        eig = aug.eigenvalues
-        self.fastest, self.min_real = aug.grid_ladder
-        self.lam_abs, self.lam_real = np.abs(eig), np.ascontiguousarray(eig.real)
-
-    @classmethod
-    def build(cls, aug, kern, walker) -> "ModalGuards | None":
-        """From the split propagator of an exact walk, or None: the modal walk (``guard_curves``)
-        or a core without a trusted eigenbasis."""
-        if getattr(walker, "cv", None) is not None:
-            return None     # the guards' own modal form is a few states: numpy walks it in one chunk
-        prop = aug.propagator
-        basis = prop.eigenbasis if prop.ci.size else None
-        if basis is None:
-            return None
-        lam, Vc, Vinv = basis
-        d = prop.balanced[1]
-        ci, si = prop.ci, prop.si
-        K = prop.omega.size
-        V = np.zeros((prop.dim, lam.size + K), dtype=complex)
+    def __init__(self, aug, kern, bounds, chunk: int):
+        prop, c = aug.propagator, np.ascontiguousarray
+        lam, Vc, Vinv = prop.eigenbasis
+        d, ci, si, K = prop.balanced[1], prop.ci, prop.si, prop.omega.size
+        V = np.zeros((prop.dim, lam.size + K), dtype=complex)       # z(tau) = Re(V (c e^(lam tau)))
         V[ci, :lam.size] = d[:, None] * Vc
         if K:
             V[ci, lam.size:] = prop.Y[:, 0::2] + 1j * prop.Y[:, 1::2]
             V[si[0::2], lam.size + np.arange(K)] = 1.0
             V[si[1::2], lam.size + np.arange(K)] = 1j
+        both_c = kern.both[:, ci]
+        eig = aug.eigenvalues
+        self.args = (int(chunk), c(kern.both), tuple(map(float, aug.grid_ladder)),
+                     (c(np.abs(eig)), c(eig.real)), c(both_c), c(both_c @ prop.Y + kern.both[:, si]), c(kern.size),
+                     (c(bounds.modal[0]), c(bounds.q_norm)),
+                     (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(d), c(prop.omega, dtype=float)),
+                     (c(kern.rows @ V), c(np.concatenate([lam, 1j * prop.omega]))), c(kern.rows))
 
-        def coordinates(z: np.ndarray) -> np.ndarray:
-            xi = z[si]
-            w = z[ci] - prop.Y @ xi
-            return np.concatenate([Vinv @ (w / d), xi[0::2] - 1j * xi[1::2]])
-        return cls(np.ascontiguousarray(kern.both @ V), np.ascontiguousarray(kern.rows @ V),
-                   np.concatenate([lam, 1j * prop.omega]), coordinates, aug, walker.chunk)
+    @classmethod
+    def build(cls, aug, kern, chunk: int) -> "ModeWalk | None":
+        """For an exact walk (no guard curves) of a core with a trusted eigenbasis, else None."""
+        prop = aug.propagator
+        if kern.curves is not None or not prop.ci.size or prop.eigenbasis is None:
+            return None
+        from .guard_bounds import SplitBounds
+        if not isinstance(kern.bounds, SplitBounds):
+            kern.bounds = SplitBounds(prop, kern.G)
+        return cls(aug, kern, kern.bounds, chunk)
 
-    def skip(self, module, c: np.ndarray, tau_k: float, span: float, dk: np.ndarray,
-             peak: np.ndarray) -> tuple[float, np.ndarray]:
-        """(start of the first chunk that is not quiet, or span; running maxima): ``quiet_walk``."""
-        return module.quiet_walk(self.GV, self.lam, c, tau_k, span, self.chunk, self.fastest,
-                                 self.min_real, self.lam_abs, self.lam_real, dk, peak)
-
-
-    def walk_data(self, aug, kern) -> tuple:
-        """The mode's arrays for ``compiled_walk.walk`` (built on the first walk, once the
-        walk's ``guard_bounds.SplitBounds`` exist): the guard rows over the core's free
-        response and the sine states, the zero tolerance's sizes, the bounds' magnitudes, and
-        the propagator's split and eigenbasis for the exact curve."""
-        if getattr(self, "_walk_data", None) is None:
-            prop, c = aug.propagator, np.ascontiguousarray
-            ci, si = prop.ci, prop.si
-            both_c = kern.both[:, ci]
-            lam, Vc, Vinv = prop.eigenbasis
-            self._walk_data = (c(both_c), c(both_c @ prop.Y + kern.both[:, si]), c(kern.size),
-                               (c(kern.bounds.modal[0]), c(kern.bounds.q_norm)),
-                               (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(prop.balanced[1]),
-                                c(prop.omega, dtype=float)), c(kern.rows))
-        return self._walk_data
+    def next_event(self, module, z: np.ndarray, t0: float, span: float) -> tuple[float, np.ndarray] | None:
+        """(t_event, z_event) of the first crossing in (t0, t0 + span] from z at t0, or None."""
+        found, tau, z_hit = module.next_event(np.ascontiguousarray(z, dtype=float), float(t0), float(span),
+                                              *self.args)
+        return (t0 + tau, z_hit) if found else None
 
 
-class CompiledWalk:
-    """The compiled pieces of one walk along a mode from one state: the whole ``walk`` (the
-    exact walk of a split propagator: ``compiled_walk``), ``skip`` over quiet chunks and the
-    guards' ``curve`` for the Newton refinement."""
-
-    def __init__(self, module, modal: ModalGuards, c: np.ndarray):
-        self.module, self.modal, self.c = module, modal, c
-
-    def walk(self, aug, kern, z: np.ndarray, gk, dk, ek, span: float, t0: float, chunk: int, h_guard: float,
-             growth: float) -> tuple[float, int] | None:
-        """(tau from the walk's start, guard) of the first crossing in (0, span], or None:
-        ``compiled_walk.walk`` from the state z and its start values gk, dk, ek."""
-        from . import compiled_walk
-        both_c, Q, size, bound_data, split, rows = self.modal.walk_data(aug, kern)
-        ci, si, Y = split[0], split[1], split[2]
-        z = np.ascontiguousarray(z, dtype=float)
-        w0 = z[ci] - Y @ z[si]
-        modal = (self.modal.rows, self.modal.lam, self.c)
-        cv = (modal, (z, *split, w0), rows)
-        found, tau, row = compiled_walk.walk(
-            np.ascontiguousarray(gk, dtype=float), np.ascontiguousarray(dk, dtype=float),
-            np.ascontiguousarray(ek, dtype=float), float(span), float(t0), int(chunk), float(h_guard),
-            float(growth), (self.modal.fastest, self.modal.min_real), (self.modal.lam_abs, self.modal.lam_real),
-            both_c, Q, size, bound_data, cv)
-        return (float(tau), int(row)) if found else None
-
-    def skip(self, tau_k: float, span: float, dk: np.ndarray, peak: np.ndarray) -> tuple[float, np.ndarray]:
-        return self.modal.skip(self.module, self.c, tau_k, span, dk, peak)
-
-    def curve(self, i: int):
-        """tau -> (g, g', g'') of guard i [per s^k]."""
-        rows, lam, c, at = self.modal.rows[i], self.modal.lam, self.c, self.module.modal_curve
-        return lambda tau: at(rows, lam, c, float(tau))
-
-
-def compiled_walk(locator, key, aug, kern, walker, z) -> CompiledWalk | None:
-    """The compiled pieces for this mode and start state z, or None (the numpy path, or no
-    modal form); the mode's modal rows are kept in the locator's `compiled` store. Only the
-    exact walk counts towards `auto` (the modal walk gains nothing: ``ModalGuards``)."""
-    if getattr(walker, "cv", None) is not None:
-        return None
-    module = compiled()
-    if module is None:
+def compiled_walk(locator, key, aug, kern, chunk: int) -> ModeWalk | None:
+    """The compiled walk of this mode, or None (the numpy path, the modal walk, or no
+    eigenbasis); kept per mode in the locator's `compiled` store. Only the exact walk counts
+    towards `auto` (the modal walk gains nothing: ``ModeWalk``)."""
+    if kern.curves is not None or compiled() is None:
         return None
     store = locator.compiled
-    entry = (key, walker.__class__)
-    if entry not in store:
-        store[entry] = ModalGuards.build(aug, kern, walker)
-    modal = store[entry]
-    if modal is None:
-        return None
-    return CompiledWalk(module, modal, np.ascontiguousarray(modal.coordinates(z), dtype=complex))
+    if key not in store:
+        store[key] = ModeWalk.build(aug, kern, chunk)
+    return store[key]
+
+
+def walk_module():
+    """``compiled_walk`` (numba), once the compiled kernels are loaded (``_load``)."""
+    _load()
+    from . import compiled_walk as module
+    return module
