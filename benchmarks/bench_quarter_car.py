@@ -214,7 +214,11 @@ def main(argv=None) -> dict:
     aug = model.augmented(key)
 
     def warm_setup():
-        aug.propagator._expm.clear()   # no cached exponentials from the previous repeat
+        # no per-step caches from the previous repeat: the propagator keeps exponentials per step
+        # length (_expm) and the sines' cos/sin tables per (step, count) (_trig)
+        prop = aug.propagator
+        for cache in (getattr(prop, "_expm", {}), getattr(prop, "_trig", {})):
+            cache.clear()
 
     t_warm, res_w = best_of(lambda: rn.simulate(model, T_END, average_from=T_AVG), R, setup=warm_setup)
     assert res_w.mean_power("damper") == p_rs
