@@ -84,9 +84,9 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float):
 
 def core_sine_integral(B, d, omega, w0, wT, a, T):
     """``propagator._core_sine_integral``'s solves compiled, or None on the numpy path."""
-    module = active()
-    if module is None:
+    if active() is None:
         return None
+    from . import compiled_window as module          # the complex solves (a quarter of the real 2n ones)
     c = np.ascontiguousarray
     return module.core_sine_integral(c(B, dtype=float), c(d, dtype=float), c(omega, dtype=float), c(w0, dtype=float),
                                      c(wT, dtype=float), c(a, dtype=complex), float(T))

@@ -41,6 +41,16 @@ class MomentParts(NamedTuple):
     start: np.ndarray | None
     end: np.ndarray | None
     omega: np.ndarray | None
+    split: tuple | None = None      # (core indices, sine indices, Y) of z = basis u, where basis is not None
+
+    def in_basis(self, rows: np.ndarray) -> np.ndarray:
+        """rows @ basis (rows over z -> over u) from the basis' blocks, O(rows n_core 2K): u's
+        core part is z's core, its sine part rows_core Y + rows_sines (``Propagator._split_basis``)."""
+        if self.split is None:
+            return rows @ self.basis
+        ci, si, Y = self.split
+        core = rows[:, ci]
+        return np.concatenate([core, core @ Y + rows[:, si]], axis=1)
 
     @property
     def P(self) -> np.ndarray:

@@ -241,7 +241,7 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
         parts = aug.propagator.moment_parts(za, b - a, keep)
         if seg.key not in in_basis:
-            in_basis[seg.key] = rows if parts.basis is None else tuple(r @ parts.basis for r in rows)
+            in_basis[seg.key] = rows if parts.basis is None else tuple(parts.in_basis(r) for r in rows)
         yield info, in_basis[seg.key], parts.pairs
         if parts.basis is not None:
             acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
