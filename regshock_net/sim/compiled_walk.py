@@ -277,12 +277,13 @@ def _before(root, seen, row, root2, seen2, row2):
 # --- the walk -----------------------------------------------------------------------------------
 
 @njit(cache=True)
-def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, size, bound_data, cv):
+def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt, Yt, size, bound_data, cv):
     """``EventLocator.next_event`` of the exact walk from its start values gk, dk, ek (g, g', g''
     per guard, exact, gk already set to 0 within its zero tolerance) over (0, span] [s]:
     (found, tau of the first crossing from the walk's start, its guard). ladder = (fastest,
-    min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_c (3 guards, core)
-    and Q (3 guards, 2K): the rows of g, g', g'' over w and the sine states; size (guards, dim)
+    min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_ct (core, 3 guards)
+    and Qt (2K, 3 guards): the rows of g, g', g'' over w and the sine states, transposed (walked
+    side by side), Yt = Y^T; size (guards, dim)
     the zero tolerance's magnitudes; bound_data = (|G D V| (guards, core), |q| (guards, K))
     of ``guard_bounds.SplitBounds``; cv as ``_curve``."""
     z0, ci, si, Y, Vc, Vinv, lam_c, dsc, omega, w0 = cv[1]
@@ -325,6 +326,8 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     hidden = np.zeros((cmax, r), dtype=np.bool_)
     drop = np.zeros(4)
     cz = np.empty(dim)
+    core = np.empty(n)
+    accs = np.empty(3 * r)
     rot_c, rot_s = np.empty(K), np.empty(K)
     f_core = np.empty(n, dtype=np.complex128)
     h_rot = -1.0
@@ -370,20 +373,17 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
                 sn, cs = XI[j - 1, 2 * q], XI[j - 1, 2 * q + 1]
                 XI[j, 2 * q] = sn * rot_c[q] + cs * rot_s[q]
                 XI[j, 2 * q + 1] = cs * rot_c[q] - sn * rot_s[q]
+            accs[:] = 0.0                       # every row's sum in b order, the rows side by side
+            for b in range(n):
+                x = W[j, b]
+                for row in range(3 * r):
+                    accs[row] += both_ct[b, row] * x
+            for b in range(2 * K):
+                x = XI[j, b]
+                for row in range(3 * r):
+                    accs[row] += Qt[b, row] * x
             for i in range(r):
-                for part in range(3):
-                    row = part * r + i
-                    acc = 0.0
-                    for b in range(n):
-                        acc += both_c[row, b] * W[j, b]
-                    for b in range(2 * K):
-                        acc += Q[row, b] * XI[j, b]
-                    if part == 0:
-                        Gv[j, i] = acc
-                    elif part == 1:
-                        Dv[j, i] = acc
-                    else:
-                        Ev[j, i] = acc
+                Gv[j, i], Dv[j, i], Ev[j, i] = accs[i], accs[r + i], accs[2 * r + i]
         anything = False
         for j in range(k):
             for i in range(r):
@@ -416,11 +416,20 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
                             anything = True
         if anything:
             for j in range(k):                  # the zero tolerance from the states at the steps' ends
+                need = False                    # (where a guard is below zero, dips or has a floor below)
+                for i in range(r):
+                    if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
+                        need = True
+                if not need:
+                    continue
                 for b in range(n):
-                    acc = W[j + 1, b]
-                    for p in range(2 * K):
-                        acc += Y[b, p] * XI[j + 1, p]
-                    cz[ci[b]] = abs(acc)
+                    core[b] = W[j + 1, b]
+                for p in range(2 * K):
+                    x = XI[j + 1, p]
+                    for b in range(n):
+                        core[b] += Yt[p, b] * x
+                for b in range(n):
+                    cz[ci[b]] = abs(core[b])
                 for p in range(2 * K):
                     cz[si[p]] = abs(XI[j + 1, p])
                 for i in range(r):
@@ -546,7 +555,7 @@ def _guard_step(z0, ci, si, Y, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
 
 
 @njit(cache=True)
-def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, size, bound_data, split, modal, rows):
+def next_event(z0, t0, span, chunk, both, ladder, grid, both_ct, Qt, Yt, size, bound_data, split, modal, rows):
     """``EventLocator.next_event`` of the exact walk in one call: (found, instant from t0 [s],
     the state there) of the first crossing in (0, span] from the state z0. The start values
     (zero within the tolerance set to 0), the guard step, the ``walk``, and the polish of its
@@ -589,7 +598,7 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, size, bound_d
             gk[i] = 0.0                          # starts on its boundary
     h_guard, growth = _guard_step(z0, ci, si, Y, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c,
                                   ladder[0])
-    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, size,
+    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt, Yt, size,
                            bound_data, cv)
     if not found:
         return False, 0.0, z0

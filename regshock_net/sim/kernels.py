@@ -144,7 +144,8 @@ class ModeWalk:
         both_c = kern.both[:, ci]
         eig = aug.eigenvalues
         self.args = (int(chunk), c(kern.both), tuple(map(float, aug.grid_ladder)),
-                     (c(np.abs(eig)), c(eig.real)), c(both_c), c(both_c @ prop.Y + kern.both[:, si]), c(kern.size),
+                     (c(np.abs(eig)), c(eig.real)), c(both_c.T), c((both_c @ prop.Y + kern.both[:, si]).T), c(prop.Y.T),
+                     c(kern.size),
                      (c(bounds.modal[0]), c(bounds.q_norm)),
                      (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(d), c(prop.omega, dtype=float)),
                      (c(kern.rows @ V), c(np.concatenate([lam, 1j * prop.omega]))), c(kern.rows))
