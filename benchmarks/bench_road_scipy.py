@@ -17,13 +17,16 @@ dE/dt = c_e w_g^2. Road displacement x_r(t) - x_r(0) = sum a_k (sin(w_k t + p_k)
     w_g + v_rel >= 0, the clutch of the slip that reaches 0 engages (speeds equal there)
 
 DOP853 at rtol 1e-10 (atol 1e-10 of each state's scale), terminal events, the state set onto
-the engaged constraint at each engagement. Printed per K: events (both), ms/event, scipy time /
-regshock time, the largest event-instant difference and the mean electrical power's relative
-difference over [t_end / 2, t_end].
+the engaged constraint at each engagement. Printed per K: events (both), ms/event of each kernel path
+(numpy, and numba where regshock_net[fast] is installed) and of scipy, scipy time / regshock
+time per path, the largest event-instant difference and the mean electrical power's relative
+difference over [t_end / 2, t_end] against scipy (the worse path), and the two paths against
+each other; last, time(K = 400) / time(K = 100) per path.
 Times are CPU time of this process (time.process_time), so that a loaded host (other
 sessions sharing the cores) does not count against either side.
 
     python benchmarks/bench_road_scipy.py [--sines 10,100,200,400] [--t-end 5] [--repeats 2]
+                                          [--paths numpy,numba] [--quick]
 """
 from __future__ import annotations
 
@@ -41,6 +44,7 @@ from scipy.integrate import solve_ivp  # noqa: E402
 from scipy.optimize import brentq  # noqa: E402
 
 import regshock_net as rn  # noqa: E402
+from regshock_net.sim import kernels  # noqa: E402
 
 MODEL = Path(__file__).resolve().parent.parent / "models" / "quarter_car_2dof_mmr.yaml"
 CAR = {"m_s": 240.0, "m_us": 36.0, "k_s": 16e3, "k_t": 160e3, "c_m": 750.0, "c_e": 400.0,
@@ -201,25 +205,53 @@ def regshock_events(result) -> list[tuple[float, str]]:
     return [(float(e.t), f"{e.element.split('.')[-1]} {e.state}") for e in result.events]
 
 
-def measure(n_sines: int, t_end: float, repeats: int) -> dict:
+def measure(n_sines: int, t_end: float, repeats: int, paths: list[str]) -> dict:
+    """Best CPU times [s] of regshock on each kernel path and of the scipy loop, taken in turn;
+    the events and powers of each path against scipy and against each other."""
     nl = netlist(n_sines)
     model = rn.Model(nl.network)
-    rn.simulate(model, 0.3)                             # reduce the modes, fill the caches
+    for path in paths:                                  # reduce the modes, fill the caches, load numba
+        kernels.use(path)
+        rn.simulate(model, 0.3)
     ref = ScipyCar(*road_sines(nl))
-    best = {"regshock": np.inf, "scipy": np.inf}
+    best = {**{path: np.inf for path in paths}, "scipy": np.inf}
+    runs = {}
     for _ in range(repeats):
-        t0 = time.process_time()
-        result = rn.simulate(model, t_end, average_from=t_end / 2)
-        best["regshock"] = min(best["regshock"], time.process_time() - t0)
+        for path in paths:
+            kernels.use(path)
+            t0 = time.process_time()
+            runs[path] = rn.simulate(model, t_end, average_from=t_end / 2)
+            best[path] = min(best[path], time.process_time() - t0)
         t0 = time.process_time()
         ev_ref, p_ref = ref.run(t_end, t_end / 2)
         best["scipy"] = min(best["scipy"], time.process_time() - t0)
-    ev = regshock_events(result)
+    kernels.use(None)
+    out = {"K": n_sines, "events_ref": len(ev_ref), **best}
+    for path, result in runs.items():
+        out[f"dt {path}"], out[f"dp {path}"] = _differences(regshock_events(result), result.mean_power("electrical"),
+                                                            ev_ref, p_ref)
+    out["events"] = len(runs[paths[0]].events)
+    if len(paths) > 1:                                  # the two paths against each other
+        a, b = runs[paths[0]], runs[paths[1]]
+        out["dt paths"], out["dp paths"] = _differences(regshock_events(a), a.mean_power("electrical"),
+                                                        regshock_events(b), b.mean_power("electrical"))
+    return out
+
+
+def _differences(ev, p, ev_ref, p_ref) -> tuple[float, float]:
+    """(largest event-instant difference [s], inf if the events differ; relative power difference)."""
     same = [e[1] for e in ev] == [e[1] for e in ev_ref]
     dt = max((abs(a[0] - b[0]) for a, b in zip(ev, ev_ref)), default=0.0) if same else np.inf
-    p = result.mean_power("electrical")
-    return {"K": n_sines, "events": len(ev), "events_ref": len(ev_ref), **best,
-            "dt": dt, "dp": abs(p - p_ref) / abs(p_ref), "P": p}
+    return dt, abs(p - p_ref) / abs(p_ref)
+
+
+def run(t_end: float, n_sines: int = 100) -> tuple[float, list, float]:
+    """(CPU time [s], events, mean electrical power over [t_end / 2, t_end]) of the scipy loop
+    alone (``bench_kernels.py``)."""
+    ref = ScipyCar(*road_sines(netlist(n_sines)))
+    t0 = time.process_time()
+    events, p = ref.run(t_end, t_end / 2)
+    return time.process_time() - t0, events, p
 
 
 def main() -> None:
@@ -227,18 +259,37 @@ def main() -> None:
     ap.add_argument("--sines", default="10,100,200,400")
     ap.add_argument("--t-end", type=float, default=5.0)
     ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--paths", default=None, help="kernel paths, in turn (default numpy,numba where numba is "
+                                                   "installed, else numpy)")
     ap.add_argument("--quick", action="store_true", help="2 s runs, one repeat")
     args = ap.parse_args()
     t_end, repeats = (2.0, 1) if args.quick else (args.t_end, args.repeats)
-    print(f"{'K':>4} {'events':>6} {'scipy ev':>8} {'regshock ms/ev':>15} {'scipy ms/ev':>12} "
-          f"{'scipy / regshock':>17} {'max |dt_event| [s]':>19} {'P_e rel. diff':>14}")
-    rows = [measure(int(k), t_end, repeats) for k in args.sines.split(",")]
+    paths = args.paths.split(",") if args.paths else ["numpy"] + (["numba"] if kernels.numba_available() else [])
+    head = f"{'K':>4} {'events':>6} {'scipy ev':>8}"
+    for path in paths:
+        head += f" {path + ' ms/ev':>14}"
+    head += f" {'scipy ms/ev':>12}"
+    for path in paths:
+        head += f" {'scipy / ' + path:>14}"
+    head += f" {'max |dt_event| [s]':>19} {'P_e rel. diff':>14} {'paths: dt [s]':>14} {'dP':>8}"
+    print(head)
+    rows = [measure(int(k), t_end, repeats, paths) for k in args.sines.split(",")]
     for r in rows:
         n = max(r["events"], 1)
-        print(f"{r['K']:>4} {r['events']:>6} {r['events_ref']:>8} {r['regshock'] / n * 1e3:>15.2f} "
-              f"{r['scipy'] / n * 1e3:>12.2f} {r['scipy'] / r['regshock']:>16.2f}x {r['dt']:>19.1e} "
-              f"{r['dp']:>14.1e}")
-    print(f"worst dt {max(r['dt'] for r in rows):.1e} worst dP {max(r['dp'] for r in rows):.1e}")
+        line = f"{r['K']:>4} {r['events']:>6} {r['events_ref']:>8}"
+        for path in paths:
+            line += f" {r[path] / n * 1e3:>14.3f}"
+        line += f" {r['scipy'] / n * 1e3:>12.2f}"
+        for path in paths:
+            line += f" {r['scipy'] / r[path]:>13.2f}x"
+        dt, dp = max(r[f"dt {p}"] for p in paths), max(r[f"dp {p}"] for p in paths)
+        line += f" {dt:>19.1e} {dp:>14.1e} {r.get('dt paths', 0.0):>14.1e} {r.get('dp paths', 0.0):>8.1e}"
+        print(line)
+    growth = {p: r400[p] / r100[p] for p in paths
+              for r100 in rows if r100["K"] == 100 for r400 in rows if r400["K"] == 400}
+    print(f"worst dt {max(r[f'dt {p}'] for r in rows for p in paths):.1e} worst dP "
+          f"{max(r[f'dp {p}'] for r in rows for p in paths):.1e} paths {','.join(paths)}"
+          + "".join(f" time(400)/time(100) {p} {g:.2f}" for p, g in growth.items()))
 
 
 if __name__ == "__main__":

@@ -32,8 +32,10 @@ Measured here (each the best of a few runs in this process unless noted):
                  against the bracketing walk before issue 22 (same process); time(K = 400) /
                  time(K = 100)                                                    target <= 2
   road / scipy   bench_road_scipy.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines against
-                 a hand-written scipy DOP853 event loop (rtol 1e-10) of its own mode equations
+                 a hand-written scipy DOP853 event loop (rtol 1e-10) of its own mode equations,
+                 on the numpy path and (where numba is installed) the compiled path, in turn
                                                      targets >= 20x at K = 100, >= 10x at K = 400
+                 and time(K = 400) / time(K = 100) per path                       target <= 2
   comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
                  against regshock simulate of it (whole processes), and in one process
                  simulate + comfort_report against simulate                      target <= 2x
@@ -222,17 +224,28 @@ def road_sines(quick):
 
 def road_scipy(quick):
     """bench_road_scipy.py: the 2-DOF MMR car on its road against an independent scipy event loop,
-    scipy time / regshock time per K."""
+    scipy time / regshock time per K on each kernel path (numpy; numba where installed), in turn."""
     out = subprocess.run([sys.executable, str(HERE / "bench_road_scipy.py")] + (["--quick"] if quick else []),
                          capture_output=True, text=True, check=True).stdout.splitlines()
+    paths = out[-1].split(" paths ")[1].split()[0].split(",")
+    n = len(paths)
     targets = {100: 20.0, 400: 10.0}
     for line in out[1:-1]:
-        k, events, _, ms_rs, ms_sp, ratio, dt, dp = line.split()
+        parts = line.split()
+        k, events = parts[0], parts[1]
+        ms, ratios = parts[3:3 + n], parts[4 + n:4 + 2 * n]
+        dt, dp, dt_paths, dp_paths = parts[4 + 2 * n:8 + 2 * n]
         target = targets.get(int(k))
-        speed = float(ratio.rstrip("x"))
-        row(f"road car K = {k}: scipy / regshock", f"{ratio} ({float(ms_rs):.2f} ms/ev)",
-            f">= {target:g}x" if target else "-", target is None or speed >= target,
-            f"{events} events, event instants {dt} s, P_e {dp}")
+        for path, ms_path, ratio in zip(paths, ms, ratios):
+            speed = float(ratio.rstrip("x"))
+            row(f"road car K = {k} ({path}): scipy / regshock", f"{ratio} ({float(ms_path):.2f} ms/ev)",
+                f">= {target:g}x" if target else "-", target is None or speed >= target,
+                f"{events} events, vs scipy: event instants {dt} s, P_e {dp}"
+                + (f"; numpy vs numba {dt_paths} s, {dp_paths}" if n > 1 else ""))
+    for part in out[-1].split(" time(400)/time(100) ")[1:]:
+        path, growth = part.split()[:2]
+        row(f"road car ({path}): time(K = 400) / time(K = 100)", f"{float(growth):.2f}", "<= 2",
+            float(growth) <= 2)
 
 
 def comfort(quick):
