@@ -53,3 +53,13 @@ def test_the_rates_at_an_event_are_the_dense_products():
         z = rng.normal(size=aug.dim)
         assert np.array_equal(model.exo.rate(z[aug.xis]), model.exo.S @ z[aug.xis])
         assert np.array_equal(aug.rate(z), aug.M @ z)
+
+
+def test_rows_into_the_split_basis_by_blocks_are_the_dense_product():
+    """``MomentParts.in_basis``: rows over z taken into u = [w; xi] from the basis' blocks."""
+    rng = np.random.default_rng(11)
+    prop = _random_split_mode(rng)
+    parts = prop.moment_parts(rng.normal(size=prop.dim), 0.2)
+    rows = rng.normal(size=(9, prop.dim))
+    dense = rows @ parts.basis
+    assert np.allclose(parts.in_basis(rows), dense, rtol=1e-14, atol=1e-14 * np.abs(dense).max())

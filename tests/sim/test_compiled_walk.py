@@ -1,0 +1,68 @@
+"""Issue 22 item 1-2: the 2-DOF MMR car's walk from one event to the next as one compiled call
+(``compiled_walk`` and its searches ``compiled_search``, numba) against the numpy walk it mirrors: the same events to 1e-14 s and the
+same mean powers to 1e-13 on the car's road at K = 10 and K = 100 sines (short runs), with the
+compiled walk shown to have run; the window's compiled core-sine integral (``compiled_window``)
+against the numpy path's batched solves.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import regshock_net as rn
+from regshock_net.sim import event_location, kernels, propagator
+from helpers import MODELS
+from test_kernels import assert_same_run, both_paths, numba_installed
+
+CAR = (MODELS / "quarter_car_2dof_mmr.yaml").read_text()
+
+
+@pytest.fixture(scope="module")
+def walk_module():
+    """``compiled_walk`` and ``compiled_window``, loaded (compiled the first time on a machine)."""
+    kernels.use("numba")
+    kernels.walk_module()                          # numba's cache folder set first
+    from regshock_net.sim import compiled_search, compiled_walk, compiled_window
+    assert compiled_walk.walk is not None and compiled_search.SEARCH_BUDGET == event_location.SEARCH_BUDGET
+    yield compiled_walk, compiled_window
+    kernels.use(None)
+
+
+@numba_installed
+@pytest.mark.parametrize("n_sines", [10, 100])
+def test_the_compiled_walk_equals_the_numpy_walk_on_the_road_car(n_sines, walk_module, monkeypatch):
+    calls = []
+    walk = kernels.ModeWalk.next_event
+
+    def counted(self, module, z, t0, span):
+        calls.append(t0)
+        return walk(self, module, z, t0, span)
+    monkeypatch.setattr(kernels.ModeWalk, "next_event", counted)
+    network = rn.loads_netlist(CAR.replace("n_frequencies: 100", f"n_frequencies: {n_sines}")).network
+    ref, fast = both_paths(network, 1.2, 0.6)
+    assert len(ref.events) >= 10
+    # the compiled walk ran: at K = 100 on every mode; at K = 10 the modes whose guards see few
+    # states take the modal walk (``guard_curves``), which stays numpy
+    assert len(calls) >= (len(fast.events) if n_sines == 100 else 1)
+    assert_same_run(ref, fast)
+
+
+@numba_installed
+def test_the_compiled_core_sine_integral_is_the_numpy_solve(walk_module, monkeypatch):
+    """Without an eigenbasis: int_0^T expm(Mc t) w0 xi(t)^T dt, complex n x n solves against the
+    numpy path's batched solve of the same system."""
+    _, compiled_window = walk_module
+    rng = np.random.default_rng(7)
+    n, K, T = 5, 40, 0.031
+    B = rng.normal(size=(n, n)) - 2 * np.eye(n)
+    d, omega = rng.uniform(0.5, 2.0, n), rng.uniform(1.0, 600.0, K)
+    w0, wT = rng.normal(size=n), rng.normal(size=n)
+    a = rng.normal(size=2 * K) + 1j * rng.normal(size=2 * K)
+
+    class Part:                                    # a core without an eigenbasis (a restriction)
+        balanced, eigenbasis = (B, d), None
+    Part.omega = omega
+    monkeypatch.setattr(kernels, "core_sine_integral", lambda *args: None)      # the numpy reference
+    ref = propagator._core_sine_integral(Part, w0, wT, a, np.repeat(omega, 2), T)
+    got = compiled_window.core_sine_integral(B, d, omega, w0, wT, a, T)
+    assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
