@@ -3,13 +3,18 @@
 ``core_sine_integral`` is ``propagator._core_sine_integral`` where the core has no eigenbasis
 (a restriction of the split to the states a window's rows need): one complex n x n solve per
 sine, by Gaussian elimination with partial pivoting in complex arithmetic (a quarter of the
-work of the real 2n system ``compiled_kernels.core_sine_integral`` solves). Imported only
+work of the real 2n system ``compiled_kernels.core_sine_integral`` solves). ``moment_parts``
+is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
+the core, the core-sine block, the rotated sines), and ``block_pairs`` its quadratic forms
+(``moment_blocks.block_pairs`` without the sine block, which a window sums per mode). Imported only
 through ``kernels``, as the other compiled modules.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from .compiled_kernels import van_loan
 
 
 @njit(cache=True)
@@ -61,3 +66,77 @@ def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.n
             cols[i, 2 * k] = (a[2 * k] * v).real
             cols[i, 2 * k + 1] = (a[2 * k + 1] * v).real
     return cols
+
+
+@njit(cache=True)
+def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
+                 z0: np.ndarray, T: float):
+    """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
+    (P_w = int w w^T dt (Van Loan), the core-sine block C, z(T), the sines' amplitudes
+    a = xi_sin - j xi_cos at the start and the end)."""
+    n, K = ci.size, omega.size
+    xi0 = np.empty(2 * K)
+    for p in range(2 * K):
+        xi0[p] = z0[si[p]]
+    w0 = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for p in range(2 * K):
+            acc += Y[i, p] * xi0[p]
+        w0[i] = z0[ci[i]] - acc
+    if n == 1:                                   # closed form: w0^2 (e^{2 b T} - 1) / (2 b)
+        b = B[0, 0]
+        x = 2.0 * b * T
+        growth = np.expm1(x) / x if x != 0.0 else 1.0
+        Pw = np.array([[w0[0] ** 2 * T * growth]])
+        wT = d * (np.exp(b * T) * (w0 / d))
+    else:
+        Pw, wT = van_loan(B, d, w0, T)
+    a = np.empty(2 * K, dtype=np.complex128)     # xi_i(t) = Re(a_i exp(j w_i t))
+    for k in range(K):
+        a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
+        a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
+    C = core_sine_integral(B, d, omega, w0, wT, a, T)
+    xiT = np.empty(2 * K)
+    for k in range(K):
+        cs, sn = np.cos(omega[k] * T), np.sin(omega[k] * T)
+        xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
+        xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
+    zT = np.empty(z0.size)
+    for i in range(n):
+        acc = 0.0
+        for p in range(2 * K):
+            acc += Y[i, p] * xiT[p]
+        zT[ci[i]] = wT[i] + acc
+    for p in range(2 * K):
+        zT[si[p]] = xiT[p]
+    start, end = np.empty(K, dtype=np.complex128), np.empty(K, dtype=np.complex128)
+    for k in range(K):
+        start[k] = a[2 * k]
+        end[k] = xiT[2 * k] - 1j * xiT[2 * k + 1]
+    return Pw, C, zT, start, end
+
+
+@njit(cache=True)
+def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray) -> np.ndarray:
+    """``moment_blocks.block_pairs`` with the core and core-sine blocks (no sine block): left_i P
+    right_i per row pair, P = [[core, cross], [cross^T, 0]]."""
+    rows, m = left.shape[0], cross.shape[1]
+    out = np.zeros(rows)
+    lc_core = np.empty(n_core)
+    for i in range(rows):
+        acc = 0.0
+        for a in range(n_core):                  # lc core rc
+            s = 0.0
+            for b in range(n_core):
+                s += left[i, b] * core[b, a]
+            acc += s * right[i, a]
+        cross_part = 0.0
+        for p in range(m):                       # lc cross rs + rc cross ls
+            sl, sr = 0.0, 0.0
+            for a in range(n_core):
+                sl += left[i, a] * cross[a, p]
+                sr += right[i, a] * cross[a, p]
+            cross_part += sl * right[i, n_core + p] + sr * left[i, n_core + p]
+        out[i] = acc + cross_part
+    return out

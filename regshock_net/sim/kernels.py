@@ -92,6 +92,29 @@ def core_sine_integral(B, d, omega, w0, wT, a, T):
                                      c(wT, dtype=float), c(a, dtype=complex), float(T))
 
 
+def moment_parts(p, z0: np.ndarray, T: float):
+    """``propagator._moment_parts`` of a split without a core eigenbasis compiled (one call a
+    piece: ``compiled_window.moment_parts``), or None on the numpy path."""
+    if active() is None:
+        return None
+    from . import compiled_window
+    c = np.ascontiguousarray
+    B, d = p.balanced
+    return compiled_window.moment_parts(c(B, dtype=float), c(d, dtype=float), c(p.ci), c(p.si), c(p.Y, dtype=float),
+                                        c(p.omega, dtype=float), c(z0, dtype=float), float(T))
+
+
+def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray):
+    """``moment_blocks.block_pairs`` of the core and core-sine blocks compiled, or None on the
+    numpy path."""
+    if active() is None:
+        return None
+    from . import compiled_window
+    c = np.ascontiguousarray
+    return compiled_window.block_pairs(c(left, dtype=float), c(right, dtype=float), int(n_core), c(core, dtype=float),
+                                       c(cross, dtype=float))
+
+
 def numba_available() -> bool:
     """numba importable (without importing it)."""
     return importlib.util.find_spec("numba") is not None

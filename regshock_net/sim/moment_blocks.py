@@ -10,6 +10,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
+
 
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray | None = None,
                 cross: np.ndarray | None = None, sines: np.ndarray | None = None) -> np.ndarray:
@@ -63,5 +65,9 @@ class MomentParts(NamedTuple):
         return P
 
     def pairs(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
-        """left_i P right_i for every row pair i, block by block (``block_pairs``)."""
+        """left_i P right_i for every row pair i, block by block (``block_pairs``; compiled on the
+        compiled path, ``kernels.block_pairs``)."""
+        if self.cross is not None and self.cross.size and \
+                (compiled := kernels.block_pairs(left, right, self.n_core, self.core, self.cross)) is not None:
+            return compiled
         return block_pairs(left, right, self.n_core, self.core, self.cross)

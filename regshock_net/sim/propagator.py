@@ -366,6 +366,9 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
         P, zT = _van_loan(*p.balanced, z0, T)
         return MomentParts(P, None, zT, None, d, None, None, None)
     Y = p.Y
+    if p.eigenbasis is None and (compiled := kernels.moment_parts(p, z0, T)) is not None:     # else numpy
+        Pw, C, zT, start, end = compiled
+        return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], start, end, p.omega, (p.ci, p.si, Y))
     xi0 = z0[p.si]
     w0 = z0[p.ci] - Y @ xi0
     Pw, wT = _van_loan(*p.balanced, w0, T)

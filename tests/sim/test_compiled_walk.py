@@ -66,3 +66,27 @@ def test_the_compiled_core_sine_integral_is_the_numpy_solve(walk_module, monkeyp
     ref = propagator._core_sine_integral(Part, w0, wT, a, np.repeat(omega, 2), T)
     got = compiled_window.core_sine_integral(B, d, omega, w0, wT, a, T)
     assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+@numba_installed
+def test_the_compiled_window_piece_is_the_numpy_piece(walk_module):
+    """A piece's moment parts (Van Loan, core-sine block, rotated sines) and its quadratic forms
+    on the car's power rows, restricted to their states (no eigenbasis), on both paths."""
+    from regshock_net.sim.trajectory import _power_rows
+    model = rn.Model(rn.loads_netlist(CAR.replace("n_frequencies: 100", "n_frequencies: 20")).network)
+    traj = rn.simulate(model, 0.3).trajectory
+    seg = traj.segments[-1]
+    aug = model.augmented(seg.key)
+    rows = _power_rows(aug)
+    parts = {}
+    for path in ("numpy", "numba"):
+        kernels.use(path)
+        p = aug.propagator.moment_parts(seg.z0, 0.043, rows.support)
+        parts[path] = (p, p.pairs(p.in_basis(rows.flow), p.in_basis(rows.across)))
+    kernels.use("numba")
+    (ref, e_ref), (got, e_got) = parts["numpy"], parts["numba"]
+    assert aug.propagator._part(rows.support).eigenbasis is None
+    for name in ("core", "cross", "zT", "start", "end"):
+        a, b = getattr(ref, name), getattr(got, name)
+        assert np.abs(b - a).max() <= 1e-13 * np.abs(a).max(), name
+    assert np.abs(e_got - e_ref).max() <= 1e-13 * np.abs(e_ref).max()
