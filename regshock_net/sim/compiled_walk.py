@@ -87,6 +87,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
     drop = np.zeros(4)
     cz = np.empty(dim)
     core = np.empty(n)
+    weight3, cw3 = np.empty(n), np.empty(n)     # |lam|^3 e^(rho h), and times |c| at a step's start
     accs = np.empty(3 * r)
     rot_c, rot_s = np.empty(K), np.empty(K)
     f_core = np.empty(n, dtype=np.complex128)
@@ -154,11 +155,15 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
         if certified:                           # per step, |g'''| bound from its start (SplitBounds)
             quick_ok = True
             half = 0.5 * h
+            for q in range(n):
+                weight3[q] = lam_abs3[q] * math.exp(min(rho[q] * h, 700.0))
             for j in range(k):
+                for q in range(n):
+                    cw3[q] = abs(CC[j, q]) * weight3[q]
                 for i in range(r):
                     acc = sine_b3[i]
                     for q in range(n):
-                        acc += abs(CC[j, q]) * (lam_abs3[q] * math.exp(min(rho[q] * h, 700.0))) * rdv[i, q]
+                        acc += cw3[q] * rdv[i, q]
                     b3[j, i] = acc
                     cubic = acc * half ** 3 / 6.0
                     quick = min(Gv[j, i] - abs(Dv[j, i]) * half + min(Ev[j, i], 0.0) * (0.5 * half * half),
