@@ -38,18 +38,30 @@ class SineProducts:
         self._end.append(end)
         self._length.append(T)
 
-    def total(self) -> np.ndarray:
-        """P (2K x 2K, the blocks' (sin, cos) order) summed over the pieces added."""
+    @property
+    def pieces(self) -> int:
+        return len(self._start)
+
+    def outer_sums(self) -> tuple[np.ndarray, np.ndarray]:
+        """(sum of B B^T - A A^T, sum of B B^H - A A^H) over the pieces: the amplitudes' outer
+        products at the pieces' ends less those at their starts (K x K each)."""
+        A, B = np.array(self._start).T, np.array(self._end).T          # (K, pieces)
+        return B @ B.T - A @ A.T, B @ B.conj().T - A @ A.conj().T
+
+    def total(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """P (2K x 2K, the blocks' (sin, cos) order) summed over the pieces added; `sums`: their
+        ``outer_sums`` where the caller has them (``window_totals``)."""
         K = self.omega.size
         if not self._start or K == 0:
             return np.zeros((2 * K, 2 * K))
-        A, B = np.array(self._start).T, np.array(self._end).T          # (K, pieces)
+        A = np.array(self._start).T                                    # (K, pieces)
         w = self.omega
-        plus = (B @ B.T - A @ A.T) / (1j * (w[:, None] + w[None, :]))
+        bb, bh = self.outer_sums() if sums is None else sums
+        plus = bb / (1j * (w[:, None] + w[None, :]))
         nu = w[:, None] - w[None, :]
         near = np.abs(nu) <= NEAR * np.maximum(w[:, None], w[None, :])
         with np.errstate(divide="ignore", invalid="ignore"):
-            minus = (B @ B.conj().T - A @ A.conj().T) / (1j * nu)
+            minus = bh / (1j * nu)
         j, k = np.nonzero(near)
         T = np.array(self._length)
         x = 0.5 * np.multiply.outer(nu[j, k], T)                       # (pairs, pieces)
@@ -61,3 +73,25 @@ class SineProducts:
         P[1::2, 0::2] = 0.5 * np.real(1j * (plus + minus))
         P[1::2, 1::2] = 0.5 * np.real(minus - plus)
         return 0.5 * (P + P.T)
+
+
+def window_totals(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None
+                  ) -> list[np.ndarray]:
+    """``total`` of each mode's products over a window whose pieces (every piece of the window,
+    in time order, each in one of `products`, all of the same sines) run from the amplitudes
+    `first` at its start to `last` at its end. The ends of one piece are the start of the next,
+    so the outer sums of all the modes together telescope to last last^T - first first^T: the
+    mode with the most pieces takes its sums as that less the others' (half the products of a
+    car whose overrunning mode alternates with the two engaged ones). first, last None: each
+    mode on its own."""
+    if len(products) < 2 or first is None or last is None or \
+            any(not np.array_equal(p.omega, products[0].omega) for p in products):
+        return [p.total() for p in products]
+    big = max(range(len(products)), key=lambda i: products[i].pieces)
+    sums = {i: p.outer_sums() for i, p in enumerate(products) if i != big}
+    bb = np.outer(last, last) - np.outer(first, first)
+    bh = np.outer(last, last.conj()) - np.outer(first, first.conj())
+    for s_bb, s_bh in sums.values():
+        bb, bh = bb - s_bb, bh - s_bh
+    sums[big] = (bb, bh)
+    return [p.total(sums[i]) for i, p in enumerate(products)]

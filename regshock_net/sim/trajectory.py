@@ -21,7 +21,7 @@ from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
 from .impacts import Accumulation, ImpactLog
 from .moment_blocks import block_pairs
-from .sine_products import SineProducts
+from .sine_products import SineProducts, window_totals
 from .switching import SwitchingLogic, switching_logic
 from .threads import small_matrices
 
@@ -236,6 +236,8 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
     a piece costs O(rows n_core K), not a dense (n_core + 2K)-square product."""
     sines: dict[ModeKey, tuple] = {}
     in_basis: dict[ModeKey, tuple] = {}
+    first = last = None                  # the sines' amplitudes at the window's start and end
+    complete, count = True, 0            # ... if every piece has them (``window_totals``)
     for seg, aug, a, b in _pieces(traj, t0, t1):
         info, keep, rows = plan(aug)
         za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
@@ -243,11 +245,17 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         if seg.key not in in_basis:
             in_basis[seg.key] = rows if parts.basis is None else tuple(parts.in_basis(r) for r in rows)
         yield info, in_basis[seg.key], parts.pairs
+        count += 1
         if parts.basis is not None:
             acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
             acc[2].add(parts.start, parts.end, b - a)
-    for key, (info, nc, acc) in sines.items():
-        yield info, in_basis[key], partial(block_pairs, n_core=nc, sines=acc.total())
+            first, last = parts.start if count == 1 else first, parts.end
+        else:
+            complete = False
+    products = list(sines.values())
+    totals = window_totals([acc for _, _, acc in products], *((first, last) if complete else (None, None)))
+    for key, (info, nc, _), total in zip(sines, products, totals):
+        yield info, in_basis[key], partial(block_pairs, n_core=nc, sines=total)
 
 
 def _segment_samples(traj: Trajectory, times: np.ndarray):

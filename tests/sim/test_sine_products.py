@@ -98,3 +98,23 @@ def test_a_switching_run_on_a_many_sine_road_equals_the_monolithic_exponential()
     for n in names:
         assert split.mean_power(n) == pytest.approx(whole.mean_power(n), abs=1e-11 * scale), n
     assert split.energy_balance_residual <= 1e-12
+
+
+def test_window_totals_telescope_over_the_modes_of_a_window():
+    """Pieces that tile a window, alternating over three modes (as the car's overrunning mode
+    between its two engaged ones): each mode's total with the busiest mode's sums taken by
+    telescoping equals its own total."""
+    from regshock_net.sim.sine_products import SineProducts, window_totals
+    rng = np.random.default_rng(4)
+    w = np.sort(rng.uniform(1.0, 300.0, 25))
+    a0 = rng.normal(size=w.size) + 1j * rng.normal(size=w.size)
+    modes = [SineProducts(w) for _ in range(3)]
+    t, start = 0.0, a0
+    for k, T in enumerate(rng.uniform(0.005, 0.08, 17)):
+        end = a0 * np.exp(1j * w * (t + T))
+        modes[[0, 1, 0, 2][k % 4]].add(start, end, T)
+        t, start = t + T, end
+    separate = [m.total() for m in modes]
+    telescoped = window_totals(modes, a0, start)
+    for ref, got in zip(separate, telescoped):
+        assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
