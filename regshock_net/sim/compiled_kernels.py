@@ -2,13 +2,9 @@
 
 Imported only through ``kernels`` (which sets numba's disk cache first and decides when they
 pay); never by ``regshock check`` or a short ``simulate``. Each function here has a numpy
-counterpart that stays the reference: ``event_location.grid_step`` for ``grid_step`` and the
-chunk loop of ``EventLocator.next_event`` for ``quiet_walk``.
-
-A guard's values along a mode are an exponential polynomial over the mode's modal coordinates,
-g(tau) = Re(sum_m GV[i, m] c_m e^(lam_m tau)) (the core's eigenbasis and one e^(j w tau) per
-split sine; ``kernels.ModalGuards``), so the walk costs O(guards x modes) a grid point and no
-state is formed.
+counterpart that stays the reference: ``event_location.grid_step`` for ``grid_step`` (used by
+the compiled walk, ``compiled_walk``) and ``propagator._van_loan`` for ``van_loan``
+(the window's other compiled pieces are in ``compiled_window``).
 """
 from __future__ import annotations
 
@@ -16,10 +12,6 @@ import math
 
 import numpy as np
 from numba import njit
-
-QUIET_MARGIN = 1e-11   # a guard counts as clearly positive (or a slope as clearly signed) only above
-                       # this fraction of the sum of its terms' magnitudes: far above rounding, so a
-                       # chunk the kernel calls quiet is quiet for the numpy walk too
 
 
 @njit(cache=True)
@@ -38,91 +30,6 @@ def grid_step(tau: float, fastest: float, min_real: float, lam_abs: np.ndarray,
     rate = max(rate, 1e-9)
     h_min = 0.2 / fastest
     return h_min * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0)))
-
-
-@njit(cache=True)
-def quiet_walk(GV: np.ndarray, lam: np.ndarray, c: np.ndarray, tau_k: float, span: float, chunk: int,
-               fastest: float, min_real: float, lam_abs: np.ndarray, lam_real: np.ndarray,
-               dk: np.ndarray, peak: np.ndarray) -> tuple[float, np.ndarray]:
-    """Walk the bracketing grid of ``next_event`` from tau_k [s] over chunks in which nothing can
-    happen: every guard clearly positive at every grid point and no slope that could go from
-    negative to positive (a dip). Returns (the start of the first chunk that is not quiet, or
-    span; the guards' running maxima over the grid). GV: (2 guards, modes) rows of the guards
-    and their slopes on the modal coordinates c, dk the slopes at tau_k."""
-    r = GV.shape[0] // 2
-    m = lam.size
-    absGV = np.abs(GV)
-    peak = peak.copy()
-    d_prev = dk.copy()
-    val = np.empty(2 * r)
-    mag = np.empty(2 * r)
-    gmax = np.empty(r)
-    d_last = np.empty(r)
-    e = np.empty(m, dtype=np.complex128)       # c e^(lam t) at the current grid point
-    f = np.empty(m, dtype=np.complex128)       # e^(lam h): one grid step
-    grow = np.empty(m)                         # e^(Re lam h)
-    bound = np.empty(m)                        # the largest |e| over the chunk
-    for q in range(m):                         # chained from here: k eps a step, far below the margin
-        e[q] = c[q] * np.exp(lam[q] * tau_k)
-    h_last = -1.0
-    while tau_k < span:
-        h = grid_step(tau_k, fastest, min_real, lam_abs, lam_real)
-        left = span - tau_k
-        if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
-            h, k = left, 1
-        else:
-            k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
-        if h != h_last:
-            for q in range(m):
-                f[q] = np.exp(lam[q] * h)
-                grow[q] = math.exp(lam[q].real * h)
-            h_last = h
-        for q in range(m):
-            bound[q] = abs(e[q]) * max(1.0, grow[q] ** k)
-        for row in range(2 * r):               # the terms' size over the chunk, bounded once
-            a = 0.0
-            for q in range(m):
-                a += absGV[row, q] * bound[q]
-            mag[row] = a
-        quiet = True
-        for i in range(r):
-            gmax[i] = -np.inf
-            d_last[i] = d_prev[i]
-        for j in range(k):
-            for q in range(m):
-                e[q] *= f[q]
-            for row in range(2 * r):
-                s = 0.0
-                for q in range(m):
-                    s += GV[row, q].real * e[q].real - GV[row, q].imag * e[q].imag
-                val[row] = s
-            for i in range(r):
-                g, dn = val[i], val[r + i]
-                if g <= QUIET_MARGIN * mag[i]:
-                    quiet = False                    # at or near zero, or below: the numpy walk decides
-                if d_last[i] < QUIET_MARGIN * mag[r + i] and dn > -QUIET_MARGIN * mag[r + i]:
-                    quiet = False                    # a slope that may turn from negative to positive
-                d_last[i] = dn
-                if g > gmax[i]:
-                    gmax[i] = g
-            if not quiet:
-                return tau_k, peak
-        for i in range(r):
-            peak[i] = max(peak[i], gmax[i])
-            d_prev[i] = d_last[i]
-        tau_k = span if k == 1 and h == left else tau_k + k * h
-    return tau_k, peak
-
-
-@njit(cache=True)
-def modal_curve(R: np.ndarray, lam: np.ndarray, c: np.ndarray, tau: float) -> np.ndarray:
-    """(g, g', g'') of one guard at tau [s]: Re(R (c e^(lam tau))), R its (3, modes) rows."""
-    out = np.zeros(R.shape[0])
-    for q in range(lam.size):
-        e = c[q] * np.exp(lam[q] * tau)
-        for row in range(R.shape[0]):
-            out[row] += R[row, q].real * e.real - R[row, q].imag * e.imag
-    return out
 
 
 PADE13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
@@ -272,33 +179,3 @@ def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float) -> tupl
             acc += Phi_acc[i, j] * w0[j]
         zT[i] = scale[i] * acc
     return 0.5 * (P + P.T), zT
-
-
-@njit(cache=True)
-def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.ndarray, wT: np.ndarray,
-                       a: np.ndarray, T: float) -> np.ndarray:
-    """``propagator._core_sine_integral`` without an eigenbasis: int_0^T expm(Mc t) w0 xi(t)^T dt,
-    column pair k from one complex solve (B + j w_k) v = (e^(j w_k T) w(T) - w0) / d (as the
-    real 2n system [[B, -w], [w, B]] [Re v; Im v] = [Re; Im]), n x 2K."""
-    n, K = B.shape[0], omega.size
-    cols = np.empty((n, 2 * K))
-    shifted = np.zeros((2 * n, 2 * n))
-    rhs = np.empty((2 * n, 1))
-    for k in range(K):
-        rot = np.exp(1j * omega[k] * T)
-        for i in range(n):
-            for j in range(n):
-                shifted[i, j] = B[i, j]
-                shifted[n + i, n + j] = B[i, j]
-                shifted[i, n + j] = 0.0
-                shifted[n + i, j] = 0.0
-            shifted[i, n + i] = -omega[k]
-            shifted[n + i, i] = omega[k]
-            r = (rot * wT[i] - w0[i]) / d[i]
-            rhs[i, 0], rhs[n + i, 0] = r.real, r.imag
-        x = _solve(shifted, rhs)
-        for i in range(n):
-            v = d[i] * (x[i, 0] + 1j * x[n + i, 0])
-            cols[i, 2 * k] = (a[2 * k] * v).real
-            cols[i, 2 * k + 1] = (a[2 * k + 1] * v).real
-    return cols

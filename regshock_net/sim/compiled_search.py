@@ -19,7 +19,7 @@ SEARCH_BUDGET = 64                # event_location.SEARCH_BUDGET
 
 @njit(cache=True)
 def _modal_curve(R, lam, c, tau):
-    """``compiled_kernels.modal_curve``: Re(R (c e^(lam tau))) of one guard's (3, modes) rows."""
+    """Re(R (c e^(lam tau))) of one guard's (3, modes) rows R over the modal coordinates c."""
     out = np.zeros(3)
     for q in range(lam.size):
         e = c[q] * np.exp(lam[q] * tau)

@@ -14,7 +14,7 @@ core's free response w = Re(D V (c e^(lam t))) from its eigenbasis and the sine 
 state is taken as its core part on w plus Q = G_core Y + G_sines on the sine states, O(guards
 (core + 2K)) a grid point; states themselves (for the zero tolerance) are formed only in a batch
 where something happens. Guards are followed, as on the numpy path, on the modal form from the
-walk's start (``kernels.ModalGuards``), and a guard that starts on its boundary on the exact
+walk's start (``kernels.ModeWalk``), and a guard that starts on its boundary on the exact
 propagation from the walk's start state.
 
 Imported only through ``kernels`` (``compiled_kernels``' rule: never by ``regshock check`` or a
@@ -338,7 +338,7 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_ct, Qt, Yt, size, b
             s += Y[a, b] * z0[si[b]]
         w0[a] = z0[ci[a]] - s
     m = modal[1].size
-    c = np.empty(m, dtype=np.complex128)       # the modal coordinates (``ModalGuards.coordinates``)
+    c = np.empty(m, dtype=np.complex128)       # the modal coordinates: core eigenbasis, then a = s - j c per sine
     for q in range(n):
         s = 0.0 + 0.0j
         for b in range(n):

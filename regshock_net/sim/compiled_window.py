@@ -3,7 +3,7 @@
 ``core_sine_integral`` is ``propagator._core_sine_integral`` where the core has no eigenbasis
 (a restriction of the split to the states a window's rows need): one complex n x n solve per
 sine, by Gaussian elimination with partial pivoting in complex arithmetic (a quarter of the
-work of the real 2n system ``compiled_kernels.core_sine_integral`` solves). ``moment_parts``
+work of the real 2n system it replaced). ``moment_parts``
 is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
 the core, the core-sine block, the rotated sines), and ``block_pairs`` its quadratic forms
 (``moment_blocks.block_pairs`` without the sine block, which a window sums per mode). Imported only

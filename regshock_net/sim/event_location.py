@@ -40,7 +40,7 @@ class EventLocator:
     def __init__(self, modal: bool = True):
         self.modal = modal
         self.kernels: dict[ModeKey, Kernel] = {}
-        self.compiled: dict = {}        # per mode, the compiled walk's modal rows (``kernels``)
+        self.compiled: dict = {}        # per mode, its compiled walk or None (``kernels.ModeWalk``)
 
     def next_event(self, key: ModeKey, aug: AugmentedMode, G: np.ndarray, z: np.ndarray, t0: float,
                    t1: float) -> tuple[float, np.ndarray] | None:
