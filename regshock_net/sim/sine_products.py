@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 NEAR = 1e-2      # |w_j - w_k| / max(w_j, w_k) under which a pair is integrated piece by piece
+TELESCOPE = 64   # sines from which a window's busiest mode takes its sums by telescoping (``window_totals``)
 
 
 class SineProducts:
@@ -83,8 +84,10 @@ def window_totals(products: list[SineProducts], first: np.ndarray | None, last: 
     so the outer sums of all the modes together telescope to last last^T - first first^T: the
     mode with the most pieces takes its sums as that less the others' (half the products of a
     car whose overrunning mode alternates with the two engaged ones). first, last None: each
-    mode on its own."""
-    if len(products) < 2 or first is None or last is None or \
+    mode on its own, as with fewer than TELESCOPE sines: there the products are cheap, and the
+    difference rounds against the window's largest amplitudes rather than the mode's own (a
+    heavy flywheel's 2e-13 J damper energy moved by 1e-11 of itself)."""
+    if len(products) < 2 or first is None or last is None or products[0].omega.size < TELESCOPE or \
             any(not np.array_equal(p.omega, products[0].omega) for p in products):
         return [p.total() for p in products]
     big = max(range(len(products)), key=lambda i: products[i].pieces)

@@ -106,7 +106,7 @@ def test_window_totals_telescope_over_the_modes_of_a_window():
     telescoping equals its own total."""
     from regshock_net.sim.sine_products import SineProducts, window_totals
     rng = np.random.default_rng(4)
-    w = np.sort(rng.uniform(1.0, 300.0, 25))
+    w = np.sort(rng.uniform(1.0, 300.0, 70))                # past TELESCOPE
     a0 = rng.normal(size=w.size) + 1j * rng.normal(size=w.size)
     modes = [SineProducts(w) for _ in range(3)]
     t, start = 0.0, a0
@@ -118,3 +118,9 @@ def test_window_totals_telescope_over_the_modes_of_a_window():
     telescoped = window_totals(modes, a0, start)
     for ref, got in zip(separate, telescoped):
         assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+    few = [SineProducts(w[:10]) for _ in range(2)]            # fewer sines: each mode on its own
+    few[0].add(a0[:10], a0[:10] * np.exp(1j * w[:10] * 0.01), 0.01)
+    few[1].add(a0[:10] * np.exp(1j * w[:10] * 0.01), a0[:10] * np.exp(1j * w[:10] * 0.03), 0.02)
+    assert all(np.array_equal(f.total(), t) for f, t in zip(few, window_totals(few, a0[:10], None)))
+    assert all(np.array_equal(f.total(), t) for f, t in
+               zip(few, window_totals(few, a0[:10], a0[:10] * np.exp(1j * w[:10] * 0.03))))
