@@ -10,6 +10,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
+
 
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray | None = None,
                 cross: np.ndarray | None = None, sines: np.ndarray | None = None) -> np.ndarray:
@@ -41,6 +43,16 @@ class MomentParts(NamedTuple):
     start: np.ndarray | None
     end: np.ndarray | None
     omega: np.ndarray | None
+    split: tuple | None = None      # (core indices, sine indices, Y) of z = basis u, where basis is not None
+
+    def in_basis(self, rows: np.ndarray) -> np.ndarray:
+        """rows @ basis (rows over z -> over u) from the basis' blocks, O(rows n_core 2K): u's
+        core part is z's core, its sine part rows_core Y + rows_sines (``Propagator._split_basis``)."""
+        if self.split is None:
+            return rows @ self.basis
+        ci, si, Y = self.split
+        core = rows[:, ci]
+        return np.concatenate([core, core @ Y + rows[:, si]], axis=1)
 
     @property
     def P(self) -> np.ndarray:
@@ -53,5 +65,9 @@ class MomentParts(NamedTuple):
         return P
 
     def pairs(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
-        """left_i P right_i for every row pair i, block by block (``block_pairs``)."""
+        """left_i P right_i for every row pair i, block by block (``block_pairs``; compiled on the
+        compiled path, ``kernels.block_pairs``)."""
+        if self.cross is not None and self.cross.size and \
+                (compiled := kernels.block_pairs(left, right, self.n_core, self.core, self.cross)) is not None:
+            return compiled
         return block_pairs(left, right, self.n_core, self.core, self.cross)

@@ -1,0 +1,380 @@
+"""numba-compiled bracketing walk of one mode from one event to the next (``regshock_net[fast]``).
+
+``walk`` is ``event_location.EventLocator.next_event`` on the exact walk of a split propagator
+with a core eigenbasis (a car on a many-sine road), as one compiled call: the same grid (the
+ladder's step or the certified guard step), the same batches, floors (``guard_bounds``), drops,
+dip and graze handling, the certified bisection (``_search``) and the Newton refinement
+(``_root``, ``_rise``, ``_newton_bisection``; ``compiled_search``), in the same order and with the
+same tolerances. ``next_event`` adds the start values, the guard step and the polish of the
+instant by one Newton step on the exactly propagated guard (as ``_ExactWalk.polish``).
+
+The states of a batch are formed in the split coordinates, as ``Propagator.steps`` does: the
+core's free response w = Re(D V (c e^(lam t))) from its eigenbasis and the sine states rotated
+(chained rotations by one step's cos/sin, k eps over a batch of k steps). A guard row over the
+state is taken as its core part on w plus Q = G_core Y + G_sines on the sine states, O(guards
+(core + 2K)) a grid point; states themselves (for the zero tolerance) are formed only in a batch
+where something happens. Guards are followed, as on the numpy path, on the modal form from the
+walk's start (``kernels.ModeWalk``), and a guard that starts on its boundary on the exact
+propagation from the walk's start state.
+
+Imported only through ``kernels`` (``compiled_kernels``' rule: never by ``regshock check`` or a
+short ``simulate``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .compiled_kernels import grid_step
+from .compiled_search import _before, _drop_root, _floor, _last_drop, _propagate, _root, _search
+
+ZERO = 1e-9                       # mode_selection.ZERO
+LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH
+
+
+# --- the walk -----------------------------------------------------------------------------------
+
+@njit(cache=True)
+def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt, Yt, size, bound_data, cv):
+    """``EventLocator.next_event`` of the exact walk from its start values gk, dk, ek (g, g', g''
+    per guard, exact, gk already set to 0 within its zero tolerance) over (0, span] [s]:
+    (found, tau of the first crossing from the walk's start, its guard). ladder = (fastest,
+    min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_ct (core, 3 guards)
+    and Qt (2K, 3 guards): the rows of g, g', g'' over w and the sine states, transposed (walked
+    side by side), Yt = Y^T; size (guards, dim)
+    the zero tolerance's magnitudes; bound_data = (|G D V| (guards, core), |q| (guards, K))
+    of ``guard_bounds.SplitBounds``; cv as ``_curve``."""
+    z0, ci, si, Y, Vc, Vinv, lam_c, dsc, omega, w0 = cv[1]
+    rdv, q_norm = bound_data
+    r = gk.size
+    n, K, dim = ci.size, omega.size, z0.size
+    lam_abs3 = np.abs(lam_c) ** 3
+    rho = np.maximum(lam_c.real, 0.0)
+    om3 = omega ** 3
+    # the walk's state at tau_k: core coordinates (free response) and sine states
+    xi = np.empty(2 * K)
+    for b in range(2 * K):
+        xi[b] = z0[si[b]]
+    w = w0.copy()
+    x_norm = np.empty(K)
+    for k in range(K):
+        x_norm[k] = math.hypot(xi[2 * k], xi[2 * k + 1])
+    sine_b3 = np.zeros(r)                       # |g'''| bound's sine part: constant along the mode
+    for i in range(r):
+        acc = 0.0
+        for k in range(K):
+            acc += x_norm[k] * om3[k] * q_norm[i, k]
+        sine_b3[i] = acc
+    peak = np.maximum(gk, 0.0)
+    gk, dk, ek = gk.copy(), dk.copy(), ek.copy()
+    has_drop = np.zeros(r, dtype=np.bool_)
+    drops = np.zeros((r, 4))
+    tau_k = 0.0
+    cmax = chunk + 1
+    Gv = np.empty((cmax, r))                    # values at tau_k + j h, j = 0..k (row 0: gk)
+    Dv = np.empty((cmax, r))
+    Ev = np.empty((cmax, r))
+    W = np.empty((cmax, n))
+    XI = np.empty((cmax, 2 * K))
+    CC = np.empty((cmax, n), dtype=np.complex128)   # core modal coordinates at each grid point
+    b3 = np.empty((cmax, r))
+    fl = np.empty((cmax, r))
+    tol = np.empty((cmax, r))
+    crossing = np.zeros((cmax, r), dtype=np.bool_)
+    hidden = np.zeros((cmax, r), dtype=np.bool_)
+    drop = np.zeros(4)
+    cz = np.empty(dim)
+    core = np.empty(n)
+    weight3, cw3 = np.empty(n), np.empty(n)     # |lam|^3 e^(rho h), and times |c| at a step's start
+    accs = np.empty(3 * r)
+    rot_c, rot_s = np.empty(K), np.empty(K)
+    f_core = np.empty(n, dtype=np.complex128)
+    h_rot = -1.0
+    while tau_k < span:
+        h_fine = grid_step(tau_k, ladder[0], ladder[1], grid[0], grid[1])
+        h = max(h_fine, h_guard)
+        certified = growth * chunk * h <= LOG_GROWTH
+        if not certified:
+            h = h_fine
+        left = span - tau_k
+        if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
+            h, k = left, 1
+        else:
+            k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
+        if h != h_rot:
+            for q in range(K):
+                rot_c[q], rot_s[q] = math.cos(omega[q] * h), math.sin(omega[q] * h)
+            for q in range(n):
+                f_core[q] = np.exp(lam_c[q] * h)
+            h_rot = h
+        # modal core coordinates at tau_k: c = V^-1 (w / d) (Propagator._core_steps)
+        for q in range(n):
+            s = 0.0 + 0.0j
+            for b in range(n):
+                s += Vinv[q, b] * (w[b] / dsc[b])
+            CC[0, q] = s
+        for b in range(2 * K):
+            XI[0, b] = xi[b]
+        for b in range(n):
+            W[0, b] = w[b]
+        Gv[0, :] = gk
+        Dv[0, :] = dk
+        Ev[0, :] = ek
+        for j in range(1, k + 1):
+            for q in range(n):
+                CC[j, q] = CC[0, q] * np.exp(lam_c[q] * (h * j))
+            for b in range(n):
+                s = 0.0
+                for q in range(n):
+                    s += (Vc[b, q] * CC[j, q]).real
+                W[j, b] = s * dsc[b]
+            for q in range(K):
+                sn, cs = XI[j - 1, 2 * q], XI[j - 1, 2 * q + 1]
+                XI[j, 2 * q] = sn * rot_c[q] + cs * rot_s[q]
+                XI[j, 2 * q + 1] = cs * rot_c[q] - sn * rot_s[q]
+            accs[:] = 0.0                       # every row's sum in b order, the rows side by side
+            for b in range(n):
+                x = W[j, b]
+                for row in range(3 * r):
+                    accs[row] += both_ct[b, row] * x
+            for b in range(2 * K):
+                x = XI[j, b]
+                for row in range(3 * r):
+                    accs[row] += Qt[b, row] * x
+            for i in range(r):
+                Gv[j, i], Dv[j, i], Ev[j, i] = accs[i], accs[r + i], accs[2 * r + i]
+        anything = False
+        for j in range(k):
+            for i in range(r):
+                crossing[j, i] = Dv[j, i] < 0 and Dv[j + 1, i] > 0
+                hidden[j, i] = False
+                if crossing[j, i] or Gv[j + 1, i] < 0:
+                    anything = True
+        if certified:                           # per step, |g'''| bound from its start (SplitBounds)
+            quick_ok = True
+            half = 0.5 * h
+            for q in range(n):
+                weight3[q] = lam_abs3[q] * math.exp(min(rho[q] * h, 700.0))
+            for j in range(k):
+                for q in range(n):
+                    cw3[q] = abs(CC[j, q]) * weight3[q]
+                for i in range(r):
+                    acc = sine_b3[i]
+                    for q in range(n):
+                        acc += cw3[q] * rdv[i, q]
+                    b3[j, i] = acc
+                    cubic = acc * half ** 3 / 6.0
+                    quick = min(Gv[j, i] - abs(Dv[j, i]) * half + min(Ev[j, i], 0.0) * (0.5 * half * half),
+                                Gv[j + 1, i] - abs(Dv[j + 1, i]) * half + min(Ev[j + 1, i], 0.0) * (0.5 * half * half)
+                                ) - cubic
+                    fl[j, i] = quick
+                    if quick < 0:
+                        quick_ok = False
+            if not quick_ok:
+                for j in range(k):
+                    for i in range(r):
+                        fl[j, i] = _floor(Gv[j, i], Dv[j, i], Ev[j, i], Gv[j + 1, i], Dv[j + 1, i], Ev[j + 1, i],
+                                          h, b3[j, i])
+                        if fl[j, i] < 0:
+                            anything = True
+        if anything:
+            for j in range(k):                  # the zero tolerance from the states at the steps' ends
+                need = False                    # (where a guard is below zero, dips or has a floor below)
+                for i in range(r):
+                    if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
+                        need = True
+                if not need:
+                    continue
+                for b in range(n):
+                    core[b] = W[j + 1, b]
+                for p in range(2 * K):
+                    x = XI[j + 1, p]
+                    for b in range(n):
+                        core[b] += Yt[p, b] * x
+                for b in range(n):
+                    cz[ci[b]] = abs(core[b])
+                for p in range(2 * K):
+                    cz[si[p]] = abs(XI[j + 1, p])
+                for i in range(r):
+                    acc = 0.0
+                    for p in range(dim):
+                        acc += cz[p] * size[i, p]
+                    tol[j, i] = ZERO * acc + 1e-300
+                    if Gv[j + 1, i] < -tol[j, i]:
+                        crossing[j, i] = True
+                    hidden[j, i] = certified and fl[j, i] < -tol[j, i] and not crossing[j, i]
+            for j in range(k):
+                any_j = False
+                for i in range(r):
+                    if crossing[j, i] or hidden[j, i]:
+                        any_j = True
+                if not any_j:
+                    continue
+                a = tau_k + j * h
+                n_found = 0
+                f_root, f_seen, f_row = np.empty(r), np.empty(r), np.empty(r, dtype=np.int64)
+                for i in range(r):
+                    if not (crossing[j, i] or hidden[j, i]):
+                        continue
+                    seen = a + h
+                    have = False
+                    if crossing[j, i] and Gv[j, i] <= 0:
+                        top = peak[i]
+                        for jj in range(j + 1):
+                            top = max(top, Gv[jj, i])
+                        if top > tol[j, i]:
+                            have = _last_drop(Gv, j + 1, i, tau_k, h, drop)
+                            if not have and has_drop[i]:
+                                drop[:] = drops[i]
+                                have = True
+                    on_b = Gv[j, i] <= 0
+                    root = np.nan
+                    if have:
+                        root = _drop_root(i, cv, drop, t0)
+                    elif crossing[j, i] and h <= h_fine:
+                        root = _root(i, on_b, cv, a, a + h, Gv[j, i], Gv[j + 1, i], t0, tol[j, i])
+                        if np.isnan(root) and certified and fl[j, i] < -tol[j, i]:
+                            hidden[j, i] = True
+                    if not have and (hidden[j, i] or not crossing[j, i] or h > h_fine):
+                        root, seen = _search(i, on_b, cv, a, a + h,
+                                             np.array([Gv[j, i], Dv[j, i], Ev[j, i]]),
+                                             np.array([Gv[j + 1, i], Dv[j + 1, i], Ev[j + 1, i]]),
+                                             b3[j, i], h_fine, t0, tol[j, i])
+                    if not np.isnan(root):
+                        f_root[n_found], f_seen[n_found], f_row[n_found] = root, seen, i
+                        n_found += 1
+                if n_found:
+                    first = f_seen[:n_found].min() + h_fine * (1 + 1e-9)
+                    best = -1
+                    for f in range(n_found):          # the least (root, seen, guard) seen in time
+                        if f_seen[f] <= first:
+                            if best < 0 or _before(f_root[f], f_seen[f], f_row[f], f_root[best], f_seen[best],
+                                                   f_row[best]):
+                                best = f
+                    return True, f_root[best], f_row[best]
+        for i in range(r):
+            if Gv[k, i] <= 0:                   # where each guard now at or below zero went there
+                if _last_drop(Gv, k + 1, i, tau_k, h, drop):
+                    drops[i, :] = drop
+                    has_drop[i] = True
+            else:
+                has_drop[i] = False
+            for j in range(1, k + 1):
+                peak[i] = max(peak[i], Gv[j, i])
+        gk[:] = Gv[k]
+        dk[:] = Dv[k]
+        ek[:] = Ev[k]
+        for b in range(n):
+            w[b] = W[k, b]
+        for b in range(2 * K):
+            xi[b] = XI[k, b]
+        tau_k = span if k == 1 and h == left else tau_k + k * h
+    return False, 0.0, -1
+
+
+@njit(cache=True)
+def _guard_step(z0, ci, si, Y, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
+    """``event_location._guard_step`` from the walk's start state z0 (``SplitBounds.terms``):
+    (0.2 / rate on the ladder's powers of two, the bounds' fastest growth rate [1/s])."""
+    r, n, K = rdv.shape[0], ci.size, omega.size
+    growth = 0.0
+    for q in range(lam_c.size):
+        growth = max(growth, lam_c[q].real)
+    xi = np.empty(2 * K)
+    for b in range(2 * K):
+        xi[b] = z0[si[b]]
+    cabs = np.empty(n)
+    w = np.empty(n)
+    for a in range(n):
+        acc = z0[ci[a]]
+        s = 0.0
+        for b in range(2 * K):
+            s += Y[a, b] * xi[b]
+        w[a] = (acc - s) / d[a]
+    for q in range(n):
+        s = 0.0 + 0.0j
+        for b in range(n):
+            s += Vinv[q, b] * w[b]
+        cabs[q] = abs(s)
+    rate = 0.0
+    for i in range(r):
+        b0, b3 = 0.0, 0.0                       # the core part
+        for q in range(n):
+            mag = rdv[i, q] * cabs[q]
+            b0 += mag
+            b3 += mag * abs(lam_c[q]) ** 3
+        if b0 > 0:
+            rate = max(rate, np.cbrt(b3 / b0))
+        b0, b3 = 0.0, 0.0                       # the sine part
+        for k in range(K):
+            x = math.hypot(xi[2 * k], xi[2 * k + 1])
+            b0 += q_norm[i, k] * x
+            b3 += q_norm[i, k] * (omega[k] ** 3 * x)
+        if b0 > 0:
+            rate = max(rate, np.cbrt(b3 / b0))
+    if not (rate > 0 and np.isfinite(rate)):
+        return 0.0, growth
+    return (0.2 / fastest) * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0))), growth
+
+
+@njit(cache=True)
+def next_event(z0, t0, span, chunk, both, ladder, grid, both_ct, Qt, Yt, size, bound_data, split, modal, rows):
+    """``EventLocator.next_event`` of the exact walk in one call: (found, instant from t0 [s],
+    the state there) of the first crossing in (0, span] from the state z0. The start values
+    (zero within the tolerance set to 0), the guard step, the ``walk``, and the polish of its
+    instant by one Newton step on the exactly propagated guard (``_ExactWalk.polish``). split =
+    (ci, si, Y, Vc, Vinv, lam_c, d, omega); modal = (the guards' rows (guards, 3, modes) over the
+    modal form, its exponents lam); rows (guards, 3, dim) over the state."""
+    ci, si, Y, Vc, Vinv, lam_c, dsc, omega = split
+    r = rows.shape[0]
+    dim = z0.size
+    n, K = ci.size, omega.size
+    w0 = np.empty(n)
+    for a in range(n):
+        s = 0.0
+        for b in range(2 * K):
+            s += Y[a, b] * z0[si[b]]
+        w0[a] = z0[ci[a]] - s
+    m = modal[1].size
+    c = np.empty(m, dtype=np.complex128)       # the modal coordinates: core eigenbasis, then a = s - j c per sine
+    for q in range(n):
+        s = 0.0 + 0.0j
+        for b in range(n):
+            s += Vinv[q, b] * (w0[b] / dsc[b])
+        c[q] = s
+    for k in range(K):
+        c[n + k] = z0[si[2 * k]] - 1j * z0[si[2 * k + 1]]
+    ex = (z0, ci, si, Y, Vc, Vinv, lam_c, dsc, omega, w0)
+    cv = ((modal[0], modal[1], c), ex, rows)
+    start = np.zeros(3 * r)
+    for row in range(3 * r):
+        acc = 0.0
+        for p in range(dim):
+            acc += both[row, p] * z0[p]
+        start[row] = acc
+    gk, dk, ek = start[:r].copy(), start[r:2 * r].copy(), start[2 * r:].copy()
+    for i in range(r):
+        acc = 0.0
+        for p in range(dim):
+            acc += abs(z0[p]) * size[i, p]
+        if abs(gk[i]) <= ZERO * acc + 1e-300:
+            gk[i] = 0.0                          # starts on its boundary
+    h_guard, growth = _guard_step(z0, ci, si, Y, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c,
+                                  ladder[0])
+    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt, Yt, size,
+                           bound_data, cv)
+    if not found:
+        return False, 0.0, z0
+    z = _propagate(ex, tau)
+    g, slope = 0.0, 0.0
+    for p in range(dim):
+        g += rows[row, 0, p] * z[p]
+        slope += rows[row, 1, p] * z[p]
+    if slope < 0 and g != 0.0:
+        step = -g / slope
+        if abs(step) > 1e-16 * max(1.0, t0 + tau) and tau + step > 0:
+            tau += step
+            z = _propagate(ex, tau)
+    return True, tau, z

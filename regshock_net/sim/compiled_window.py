@@ -1,0 +1,142 @@
+"""numba-compiled per-piece work of the window integrals (``regshock_net[fast]``).
+
+``core_sine_integral`` is ``propagator._core_sine_integral`` where the core has no eigenbasis
+(a restriction of the split to the states a window's rows need): one complex n x n solve per
+sine, by Gaussian elimination with partial pivoting in complex arithmetic (a quarter of the
+work of the real 2n system it replaced). ``moment_parts``
+is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
+the core, the core-sine block, the rotated sines), and ``block_pairs`` its quadratic forms
+(``moment_blocks.block_pairs`` without the sine block, which a window sums per mode). Imported only
+through ``kernels``, as the other compiled modules.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .compiled_kernels import van_loan
+
+
+@njit(cache=True)
+def _solve_complex(A: np.ndarray, x: np.ndarray) -> None:
+    """x <- A^-1 x in place (A (n, n) complex, overwritten), partial pivoting."""
+    n = A.shape[0]
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(A[r, c]) > abs(A[piv, c]):
+                piv = r
+        if piv != c:
+            for j in range(n):
+                A[c, j], A[piv, j] = A[piv, j], A[c, j]
+            x[c], x[piv] = x[piv], x[c]
+        for r in range(c + 1, n):
+            f = A[r, c] / A[c, c]
+            if f != 0:
+                for j in range(c, n):
+                    A[r, j] -= f * A[c, j]
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for k in range(c + 1, n):
+            acc -= A[c, k] * x[k]
+        x[c] = acc / A[c, c]
+
+
+@njit(cache=True)
+def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.ndarray, wT: np.ndarray,
+                       a: np.ndarray, T: float) -> np.ndarray:
+    """int_0^T expm(Mc t) w0 xi(t)^T dt without an eigenbasis (Mc = D B D^-1), n x 2K: column
+    pair k from (B + j w_k) v = (e^(j w_k T) w(T) - w0) / d, v scaled back by d, times the
+    sine's amplitudes a (a_sin, a_cos per block)."""
+    n, K = B.shape[0], omega.size
+    cols = np.empty((n, 2 * K))
+    A = np.empty((n, n), dtype=np.complex128)
+    x = np.empty(n, dtype=np.complex128)
+    for k in range(K):
+        rot = np.exp(1j * omega[k] * T)
+        for i in range(n):
+            for j in range(n):
+                A[i, j] = B[i, j]
+            A[i, i] += 1j * omega[k]
+            x[i] = (rot * wT[i] - w0[i]) / d[i]
+        _solve_complex(A, x)
+        for i in range(n):
+            v = d[i] * x[i]
+            cols[i, 2 * k] = (a[2 * k] * v).real
+            cols[i, 2 * k + 1] = (a[2 * k + 1] * v).real
+    return cols
+
+
+@njit(cache=True)
+def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
+                 z0: np.ndarray, T: float):
+    """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
+    (P_w = int w w^T dt (Van Loan), the core-sine block C, z(T), the sines' amplitudes
+    a = xi_sin - j xi_cos at the start and the end)."""
+    n, K = ci.size, omega.size
+    xi0 = np.empty(2 * K)
+    for p in range(2 * K):
+        xi0[p] = z0[si[p]]
+    w0 = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for p in range(2 * K):
+            acc += Y[i, p] * xi0[p]
+        w0[i] = z0[ci[i]] - acc
+    if n == 1:                                   # closed form: w0^2 (e^{2 b T} - 1) / (2 b)
+        b = B[0, 0]
+        x = 2.0 * b * T
+        growth = np.expm1(x) / x if x != 0.0 else 1.0
+        Pw = np.array([[w0[0] ** 2 * T * growth]])
+        wT = d * (np.exp(b * T) * (w0 / d))
+    else:
+        Pw, wT = van_loan(B, d, w0, T)
+    a = np.empty(2 * K, dtype=np.complex128)     # xi_i(t) = Re(a_i exp(j w_i t))
+    for k in range(K):
+        a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
+        a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
+    C = core_sine_integral(B, d, omega, w0, wT, a, T)
+    xiT = np.empty(2 * K)
+    for k in range(K):
+        cs, sn = np.cos(omega[k] * T), np.sin(omega[k] * T)
+        xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
+        xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
+    zT = np.empty(z0.size)
+    for i in range(n):
+        acc = 0.0
+        for p in range(2 * K):
+            acc += Y[i, p] * xiT[p]
+        zT[ci[i]] = wT[i] + acc
+    for p in range(2 * K):
+        zT[si[p]] = xiT[p]
+    start, end = np.empty(K, dtype=np.complex128), np.empty(K, dtype=np.complex128)
+    for k in range(K):
+        start[k] = a[2 * k]
+        end[k] = xiT[2 * k] - 1j * xiT[2 * k + 1]
+    return Pw, C, zT, start, end
+
+
+@njit(cache=True)
+def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray) -> np.ndarray:
+    """``moment_blocks.block_pairs`` with the core and core-sine blocks (no sine block): left_i P
+    right_i per row pair, P = [[core, cross], [cross^T, 0]]."""
+    rows, m = left.shape[0], cross.shape[1]
+    out = np.zeros(rows)
+    lc_core = np.empty(n_core)
+    for i in range(rows):
+        acc = 0.0
+        for a in range(n_core):                  # lc core rc
+            s = 0.0
+            for b in range(n_core):
+                s += left[i, b] * core[b, a]
+            acc += s * right[i, a]
+        cross_part = 0.0
+        for p in range(m):                       # lc cross rs + rc cross ls
+            sl, sr = 0.0, 0.0
+            for a in range(n_core):
+                sl += left[i, a] * cross[a, p]
+                sr += right[i, a] * cross[a, p]
+            cross_part += sl * right[i, n_core + p] + sr * left[i, n_core + p]
+        out[i] = acc + cross_part
+    return out
