@@ -32,8 +32,11 @@ RC = NETLISTS / "export" / "rc_held_input.yaml"
 # pythonfmu's binary embeds the Python it is loaded into, and a second FMU instance in one Python
 # process fails to instantiate (its first one finalizes state it needs): each fmpy run gets its
 # own process, as an importing tool's would
+# The child leaves by os._exit once its result is on disk: pythonfmu's embedded interpreter can
+# abort in the teardown after a finished simulation ("corrupted double-linked list", seen once
+# under load here; NTNU-IHB/PythonFMU issue 228), and nothing is left to do by then
 FMPY_RUN = """
-import json, sys
+import json, os, sys
 import numpy as np
 from fmpy import simulate_fmu
 fmu, out, stop, step, start, signal = json.loads(sys.argv[1])
@@ -41,6 +44,9 @@ if signal is not None:
     signal = np.array([tuple(r) for r in signal["rows"]], dtype=[(n, float) for n in signal["names"]])
 res = simulate_fmu(fmu, stop_time=stop, output_interval=step, start_values=start, input=signal)
 np.save(out, res)
+sys.stdout.flush()
+sys.stderr.flush()
+os._exit(0)
 """
 
 

@@ -157,8 +157,10 @@ def test_check_and_a_short_simulate_never_import_numba():
             f"rn.simulate(rn.load_netlist({car!r}).network, 0.05)\n"
             "print('numba' in sys.modules, file=sys.stderr)\n")
     env = {k: v for k, v in os.environ.items() if k != "REGSHOCK_KERNELS"}
+    # the control compiles every kernel where numba's disk cache is cold (a fresh CI machine:
+    # about 55 s of CPU), so the process gets room for that
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env,
-                         timeout=120)
+                         timeout=900)
     assert out.returncode == 0, out.stderr
     assert out.stderr.strip().splitlines()[-2:] == ["False", str(kernels.numba_available())]
 
