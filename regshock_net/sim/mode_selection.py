@@ -16,7 +16,10 @@ Every zero test is judged against the terms that cancel in it: a guard derivativ
 against |G| |M|^k |z| (its terms) plus the event-time tolerance times the next derivative
 (the root is only known to within that time), and a store that a candidate mode makes
 dependent against the terms of its dependency (the other stores and the sources in the loop
-or cut-set) plus the time tolerance times its rate. Rounding can never read as an impact.
+or cut-set) plus the time tolerance times its rate; both also against the rounding the
+propagation to the event left in each state (``propagation_rounding``: ROUNDING times the terms
+that propagation summed into it, the core's free response and the sines' forced response).
+Rounding can never read as an impact or as a reversal.
 """
 from __future__ import annotations
 
@@ -28,7 +31,7 @@ import numpy as np
 
 from ..core.laws import store_quantity, stored
 from ..core.errors import TopologyError
-from .model import AugmentedMode, Model, ModeKey
+from .model import ROUNDING, AugmentedMode, Model, ModeKey
 
 LEX_ORDER = 8          # derivatives looked at when a guard value is zero
 ZERO = 1e-9            # relative size, against the terms that cancel, under which a value is zero
@@ -57,17 +60,21 @@ class LexicographicRows:
         self.value = np.concatenate(value)        # ((levels + 1) rows, dim)
         self.size = np.concatenate(size[:-1])
 
-    def signs(self, z: np.ndarray, dt: float) -> list[float]:
-        """The signs at state z, the instant known within dt (a row's scalars are walked in
-        Python: there are a few rows, and most are decided at the first level)."""
+    def signs(self, z: np.ndarray, dt: float, noise: np.ndarray | None = None) -> list[float]:
+        """The signs at state z, the instant known within dt and each component of z within
+        `noise` (its rounding, ``propagation_rounding``); a row's scalars are walked in Python:
+        there are a few rows, and most are decided at the first level."""
         r = self.rows
         vals = (self.value @ z).tolist()
-        mags = (self.size @ np.abs(z)).tolist()
+        mags = ZERO * (self.size @ np.abs(z))
+        if noise is not None:
+            mags = mags + self.size @ noise
+        mags = mags.tolist()
         out = [0.0] * r
         for i in range(r):
             for k in range(i, self.levels * r, r):
                 v = vals[k]
-                if abs(v) > ZERO * mags[k] + dt * abs(vals[k + r]) + 1e-300:
+                if abs(v) > mags[k] + dt * abs(vals[k + r]) + 1e-300:
                     out[i] = 1.0 if v > 0 else -1.0
                     break
         return out
@@ -92,12 +99,15 @@ class Candidate:
 class Before:
     """The network just before the event: its store values and their rates (arrays over
     ``Model.store_names`` and a trailing 0 that stands for an absent store), the node
-    displacements and the exosystem state, and the instant."""
+    displacements and the exosystem state, the instant, and where the state was propagated to
+    the event, the rounding that left in each of them (`noise`: over the stores with their
+    trailing 0, then q, then xi; None: exact, a state given or made by a jump)."""
     stores: np.ndarray
     rates: np.ndarray
     q: np.ndarray
     xi: np.ndarray
     t: float
+    noise: np.ndarray | None = None
 
     @classmethod
     def of(cls, model: Model, stores: Mapping[str, float], rates: Mapping[str, float] | None,
@@ -190,13 +200,41 @@ def _carry(model: Model, key: ModeKey) -> _Carry:
     return cache[key]
 
 
+def propagation_rounding(aug: AugmentedMode, z: np.ndarray) -> np.ndarray:
+    """Per component of z, a state that ``Propagator.propagate`` reached in mode `aug`, the
+    rounding that left in it: ROUNDING times the terms it summed into the component, the core's
+    free response w = z_c - Y xi and the forced response Y xi of the split sines (|w| + |Y| |xi|),
+    or the component itself. A generator at rest on a road is the difference of the two (its
+    0.25 rad/s of forced response against as much of free response), known only to 1e-17."""
+    p = aug.propagator
+    noise = ROUNDING * np.abs(z)
+    if p.split and p.Y.size:
+        xi = z[p.si]
+        w = z[p.ci] - p.Y @ xi
+        noise[p.ci] += ROUNDING * (np.abs(w) + np.abs(p.Y) @ np.abs(xi))
+    return noise
+
+
+def _carried_noise(model: Model, key: ModeKey, before: Before) -> np.ndarray | None:
+    """The rounding `before.noise` as it falls on the state of mode `key` (None if exact)."""
+    if before.noise is None:
+        return None
+    carry = _carry(model, key)
+    n = len(model.store_names) + 1
+    noise = np.concatenate([before.noise[:n][carry.source], before.noise[n:]])
+    if carry.rest.size:
+        aug = model.augmented(key)
+        noise[carry.rest] = np.abs(carry.rest_q) @ noise[aug.qs]
+    return noise
+
+
 def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str] | None = None
                   ) -> tuple[np.ndarray, list[str]]:
     """State of mode `key` with every independent store carried over unchanged, and the
     dependent stores (of `stores_of`, default all) that this mode would force to jump: a store
     whose dependency (loop or cut-set) does not hold for the values before, beyond the terms
-    of that dependency and the time tolerance times its rate (the rates before, of the store
-    and of what the dependency sums, and in this mode)."""
+    of that dependency, the time tolerance times its rate (the rates before, of the store
+    and of what the dependency sums, and in this mode) and the rounding of the values before."""
     aug = model.augmented(key)
     carry = _carry(model, key)
     values, rates = before.stores, before.rates
@@ -213,6 +251,9 @@ def carried_state(model: Model, key: ModeKey, before: Before, stores_of: set[str
     drift = np.abs(carry.rows[:, xs] @ rates[carry.source] + carry.rows[:, xis] @ model.exo.rate(before.xi))
     tol = ZERO * (np.abs(old) + carry.terms @ absz) + \
         dt * (np.abs(rates[carry.dependent]) + np.abs(carry.rows @ aug.rate(z)) + drift) + 1e-300
+    noise = _carried_noise(model, key, before)
+    if noise is not None:
+        tol = tol + before.noise[carry.dependent] + np.abs(carry.rows) @ noise
     bad = np.abs(residual) > tol
     return z, [n for n, b in zip(carry.names, bad) if b and (stores_of is None or n in stores_of)]
 
@@ -237,13 +278,14 @@ class Selector:
             self.singular = exc.message
             return Candidate(key, None, [(n, None) for n in sorted(switches, key=self._order)])
         z, jumps = carried_state(self.model, key, before, stores_of)
-        violated = self.violations(aug, key, z, switches, before.t)
+        violated = self.violations(aug, key, z, switches, before.t, _carried_noise(self.model, key, before))
         return Candidate(key, z, violated, jumps, frozenset(switches),
                          None if stores_of is None else frozenset(stores_of))
 
     def violations(self, aug: AugmentedMode, key: ModeKey, z: np.ndarray, switches: set[str],
-                   t: float) -> list[tuple[str, int | None]]:
-        """(switch, guard number) of every guard of `switches` lexicographically negative at z."""
+                   t: float, noise: np.ndarray | None = None) -> list[tuple[str, int | None]]:
+        """(switch, guard number) of every guard of `switches` lexicographically negative at z
+        (each component known within `noise`, default exactly)."""
         gs = self.guards(key)
         cache_key = (key, frozenset(switches))
         sel = self._rows.get(cache_key)
@@ -253,7 +295,7 @@ class Selector:
         rows, lex = sel
         if not rows:
             return []
-        signs = lex.signs(z, time_tolerance(t))
+        signs = lex.signs(z, time_tolerance(t), noise)
         out = []
         for i, s in zip(rows, signs):
             if s < 0:

@@ -20,7 +20,8 @@ from .interaction import switch_clusters
 from .event_location import EventLocator
 from .flux_impulse import flow_store_jumps, switch_flux
 from .impacts import ImpactLog, closing_contacts, impact
-from .mode_selection import ZERO, Before, Candidate, Selector, carried_state, time_tolerance, with_rests
+from .mode_selection import (ZERO, Before, Candidate, Selector, carried_state, propagation_rounding,
+                             time_tolerance, with_rests)
 from .model import Model, ModeKey
 
 MAX_ENUMERATION = 4096   # the enumeration fallback (degenerate pivoting) stops here
@@ -148,11 +149,16 @@ class SwitchingLogic:
         return cand.switches >= self._all_names and (
             cand.stores_of is None or cand.stores_of >= self._all_stores)
 
-    def _before(self, key: ModeKey, z: np.ndarray, t: float) -> Before:
-        """The state at an event in mode `key`, as mode selection needs it."""
+    def _before(self, key: ModeKey, z: np.ndarray, t: float, propagated: bool = False) -> Before:
+        """The state at an event in mode `key`, as mode selection needs it (`propagated`: z
+        was propagated there, with the rounding ``propagation_rounding`` says)."""
         aug = self.model.augmented(key)
         rows = aug.model_store_rows
-        return Before(rows @ z, rows @ aug.rate(z), z[aug.qs], z[aug.xis], t)
+        noise = None
+        if propagated:
+            nz = propagation_rounding(aug, z)
+            noise = np.concatenate([np.abs(rows) @ nz, nz[aug.qs], nz[aug.xis]])
+        return Before(rows @ z, rows @ aug.rate(z), z[aug.qs], z[aug.xis], t, noise)
 
     def _select(self, state: dict[str, str], cluster: int, before: Before, start: Mapping[str, str]
                 ) -> Candidate | None:
@@ -396,7 +402,7 @@ class SwitchingLogic:
             if done is not None:
                 return done
         current = dict(key)
-        before = self._before(key, z, t)
+        before = self._before(key, z, t, propagated=True)
         clusters = sorted({self.clusters.of_switch[n] for n in boundary})
         start = {n: (self.model.element_of[n].rest_state() if n in boundary else current[n])
                  for n in self.names}
