@@ -41,6 +41,17 @@ def test_full_car_simulate_has_eight_clutches_and_balances_energy(capsys):
     assert {f"tyre_{c}" for c in ("fl", "fr", "rl", "rr")} <= set(out["switches"])
 
 
+def test_the_full_car_starts_from_rest_at_a_light_body(capsys):
+    """A user's first command. At m_b = 600 kg, 2e-11 s in, the front left generator's speed is
+    -2.8e-17 rad/s: the difference of its free and forced responses to the road (0.17 rad/s
+    each), rounding. Read against its own size it was a reversal and the run stopped with "no
+    consistent state"; read against the rounding of those terms it is zero, the next
+    derivative decides, and the run goes on to the first real switch (46 us)."""
+    out = _json(capsys, "simulate", FULL, "--t-end", "1e-4", "--set", "m_b=600", "--json")
+    assert out["energy_balance_residual"] < 1e-9
+    assert out["switches"]["rectifier_rl.backward"]["events"] >= 1
+
+
 def test_comfort_reports_the_gravity_loads_at_a_body_point(capsys):
     nl = load_netlist(HALF)
     p = nl.parameters

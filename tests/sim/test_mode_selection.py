@@ -156,3 +156,48 @@ def test_at_the_peak_the_diode_closes_to_feed_the_load():
     found = selector.pivot({}, ["d"], before, None)
     assert found is not None and found.key == on
     assert selector.implicated == ["d"]          # flipped once: the open mode was violated by d
+
+
+# --- the rounding a propagation leaves in the state -------------------------------------------------
+
+def test_a_value_within_its_rounding_is_zero_and_the_next_derivative_decides():
+    """g = x on x' = v at x = -5.6e-17, v = 1e-8: judged against its own size x is negative (a
+    clutch reversal); known only within 1e-16 (the rounding of the sums that formed it) it is
+    zero and v decides (+1). Rounding on v alone does not hide a value beyond it."""
+    lex = LexicographicRows(shift(2), np.array([[1.0, 0.0]]))
+    z = np.array([-5.6e-17, 1e-8])
+    assert lex.signs(z, dt=0.0) == [-1.0]
+    assert lex.signs(z, dt=0.0, noise=np.array([1e-16, 0.0])) == [1.0]
+    assert lex.signs(z, dt=0.0, noise=np.array([0.0, 1e-16])) == [-1.0]
+    assert lex.signs(np.array([-5.6e-17, 1e-17]), dt=0.0, noise=np.array([1e-16, 1e-16])) == [0.0]
+
+
+def _forced_oscillator() -> rn.Network:
+    from regshock_net.components import Damper, ForceSource, Mass, Spring
+    return rn.Network("forced").add(
+        ForceSource("drive", ["x", "ground"], waveform=rn.Sine(amplitude=1.0, frequency=3.0)),
+        Mass("m", ["x"], m=0.25), Spring("k", ["x", "ground"], k=400.0), Damper("c", ["x", "ground"], c=0.7))
+
+
+def test_propagation_rounding_bounds_the_error_of_a_start_on_a_sine():
+    """From rest under a sine force, 1e-5 s in, the mass's velocity (3.8e-9 m/s) is the
+    difference of the free response and the forced one (each 0.06 m/s): its rounding is that of
+    those terms, far above its own size. Against a 40-digit expm of the same M, every
+    component's error is within ``propagation_rounding``, 64 eps of the terms, not of the value."""
+    import mpmath
+    from regshock_net.sim.mode_selection import propagation_rounding
+    from regshock_net.sim.model import ROUNDING
+    model = Model(_forced_oscillator())
+    aug = model.augmented(model.mode_key(None))
+    assert aug.propagator.split                     # the sine is split off: z = w + Y xi
+    z0 = np.zeros(aug.dim)
+    z0[aug.xis] = model.exo.state_at(0.0)
+    h = 1e-5
+    z = aug.propagate(h, z0)
+    with mpmath.workdps(40):
+        exact = mpmath.expm(mpmath.matrix(aug.M.tolist()) * h) * mpmath.matrix(z0.tolist())
+        exact = np.array([float(v) for v in exact])
+    noise = propagation_rounding(aug, z)
+    assert np.all(np.abs(z - exact) <= noise)
+    v = aug.output("x")
+    assert abs(v @ z) < 1e-8 and np.abs(v) @ noise > 1e6 * ROUNDING * abs(v @ z)
