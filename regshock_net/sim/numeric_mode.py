@@ -24,7 +24,7 @@ from ..core.errors import TopologyError
 from ..core.quantities import BRANCH_WHATS, resolve_quantity
 
 EPS = np.finfo(float).eps
-NULL_TOL = 1e-12       # relative size under which an eliminated coefficient of the across laws is zero
+NULL_TOL = 1e-12       # relative size, against its terms, under which an eliminated coefficient of the across laws is zero
 
 
 class KinematicRows:
@@ -64,27 +64,35 @@ class KinematicRows:
 
 def _row_operations(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(columns of A that the equations fix, the rows of E giving them): Gauss-Jordan on
-    [A | I] with partial pivoting; coefficients below 1e-12 max|A| count as zero."""
+    [A | I] with partial pivoting. An entry counts as zero within NULL_TOL of the terms summed
+    into it (carried along as S), not of max|A|: a lead screw of 6e6 rad/m beside unit
+    incidences leaves a genuine 1.6e-7 in an eliminated row, which must stay."""
     m, n = A.shape
     W = np.hstack([A, np.eye(m)])
-    tol = NULL_TOL * np.abs(A).max(initial=0.0)
+    S = np.abs(W)                             # magnitudes of the terms summed into each entry
     pivots: list[int] = []
     for j in range(n):
         r = len(pivots)
         if r == m:
             break
-        i = r + int(np.argmax(np.abs(W[r:, j])))
-        if abs(W[i, j]) <= tol:
+        col = np.abs(W[r:, j])
+        col[col <= NULL_TOL * S[r:, j]] = 0.0
+        if not col.any():
             continue
-        W[[r, i]] = W[[i, r]]
-        W[r] /= W[r, j]
+        i = r + int(np.argmax(col))
+        W[[r, i]], S[[r, i]] = W[[i, r]], S[[i, r]]
+        pivot = W[r, j]
+        W[r] /= pivot
+        S[r] /= abs(pivot)
         f = W[:, j].copy()
         f[r] = 0.0
         W -= np.outer(f, W[r])
+        S += np.outer(np.abs(f), S[r])
         pivots.append(j)
     free = np.ones(n, dtype=bool)
     free[pivots] = False
-    fixed = [k for k in range(len(pivots)) if not np.any(np.abs(W[k, :n][free]) > tol)]
+    fixed = [k for k in range(len(pivots))
+             if not np.any(np.abs(W[k, :n][free]) > NULL_TOL * S[k, :n][free])]
     return np.array([pivots[k] for k in fixed], dtype=int), W[fixed, n:]
 
 

@@ -155,12 +155,19 @@ elements:
   - {name: generator, type: inertia, nodes: [w_g], J: J_g}
   - {name: electrical, type: rotational_damper, nodes: [w_g, ground], c: c_e}
 """
-# the same harvester 1000 times heavier and larger (kg and m): the same instants, powers x 1e9
-TWIN = {"m": "1 kg", "k": "1e5 N/m", "c_m": "1 N*s/m", "F0": "50 N", "lead": "1 m", "J_g": "0.01 kg*m^2",
-        "c_e": "1 N*m*s/rad"}
+# the same harvester 1000 times heavier and larger (kg and m), and 1000 times lighter and smaller
+# (mg, um, pN): masses x s, lengths x s, forces x s^2, so the same instants and powers x s^3
+TWINS = {1e3: {"m": "1 kg", "k": "1e5 N/m", "c_m": "1 N*s/m", "F0": "50 N", "lead": "1 m", "J_g": "0.01 kg*m^2",
+               "c_e": "1 N*m*s/rad"},
+         1e-3: {"m": "1 mg", "k": "0.1 N/m", "c_m": "1 uN*s/m", "F0": "50 pN", "lead": "1 um",
+                "J_g": "1e-11 g*mm^2", "c_e": "1e-6 nN*mm*s/rad"}}
 
 
-def test_a_micro_harvester_matches_its_equations_and_its_large_twin():
+def test_a_micro_harvester_matches_its_equations_and_its_twins():
+    """The small twin's lead screw (6.3e6 rad/m) beside unit incidences: its across laws were
+    eliminated with a zero test relative to max|A|, which took the genuine 1/n = 1.6e-7 of an
+    eliminated row for rounding, and the free proof mass's velocity read zero (1 event instead
+    of 11, an energy balance residual of 0.49)."""
     m, k, c_m, F0, w, n, J, c_e = 1e-3, 100.0, 1e-3, 5e-5, 100 * math.pi, 2 * math.pi / 1e-3, 1e-11, 1e-9
     r = rn.simulate(rn.loads_netlist(MICRO).network, 0.06)
     assert r.trajectory.initial_modes == {"rectifier.forward": "on", "rectifier.backward": "off"}
@@ -170,11 +177,13 @@ def test_a_micro_harvester_matches_its_equations_and_its_large_twin():
     assert max(abs(e.t - te) for e, (te, _, _) in zip(r.events, ref.events)) < 1e-9
     assert rel(r.mean_power("electrical"), ref.means[0]) < 1e-7
     assert r.energy_balance_residual < 1e-9
-    twin = rn.simulate(rn.loads_netlist(MICRO, TWIN).network, 0.06)
-    assert [(e.element, e.state) for e in twin.events] == [(e.element, e.state) for e in r.events]
-    assert max(abs(a.t - b.t) for a, b in zip(twin.events, r.events)) < 1e-12
-    for element in ("electrical", "mechanical", "drive"):
-        assert rel(twin.mean_power(element), 1e9 * r.mean_power(element)) < 1e-10
+    for scale, values in TWINS.items():
+        twin = rn.simulate(rn.loads_netlist(MICRO, values).network, 0.06)
+        assert [(e.element, e.state) for e in twin.events] == [(e.element, e.state) for e in r.events]
+        assert max(abs(a.t - b.t) for a, b in zip(twin.events, r.events)) < 1e-12
+        for element in ("electrical", "mechanical", "drive"):
+            assert rel(twin.mean_power(element), scale ** 3 * r.mean_power(element)) < 1e-10
+        assert twin.energy_balance_residual < 1e-9
 
 
 # --- a velocity drive that starts exactly at zero velocity ---------------------------------------
