@@ -204,8 +204,8 @@ def propagation_rounding(aug: AugmentedMode, z: np.ndarray) -> np.ndarray:
     """Per component of z, a state that ``Propagator.propagate`` reached in mode `aug`, the
     rounding that left in it: ROUNDING times the terms it summed into the component, the core's
     free response w = z_c - Y xi and the forced response Y xi of the split sines (|w| + |Y| |xi|),
-    or the component itself. A generator at rest on a road is the difference of the two (its
-    0.25 rad/s of forced response against as much of free response), known only to 1e-17."""
+    and the component itself (all there is to go on where no sine is split off). Just after a
+    start a generator on a road is the difference of the two (0.17 rad/s each): known to 1e-17."""
     p = aug.propagator
     noise = ROUNDING * np.abs(z)
     if p.split and p.Y.size:
