@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernels
-from .mode_selection import _carry, time_tolerance
+from .mode_selection import Before, _carried_noise, _carry, propagation_rounding, time_tolerance
 from .model import ModeKey
 from .switching import SwitchingLogic
 
@@ -96,8 +96,9 @@ class Stepper:
         if path is MISSING:
             return self._record((key, bits), pack, key, z, t, impacts)
         if path is not None:
+            nz = propagation_rounding(self.logic.model.augmented(key), z)     # as the numpy selection reads z
             for arrays in path.candidates:
-                same, zc = loop.candidate(z, t, *arrays)
+                same, zc = loop.candidate(z, nz, t, *arrays)
                 if not same:
                     break
             else:
@@ -133,7 +134,8 @@ class Stepper:
             new_key, z_new, changed = logic.transition(key, z, t, impacts)
         ok = seen and logic.fallbacks == fallbacks and all(c.z is not None for _, _, c in seen) \
             and seen[-1][2].key == new_key and seen[-1][2].z is z_new
-        self.paths[entry] = Path([pack.before + _candidate_arrays(logic, s, so, c, t) for s, so, c in seen],
+        before = logic._before(key, z, t, propagated=True)
+        self.paths[entry] = Path([pack.before + _candidate_arrays(logic, s, so, c, before) for s, so, c in seen],
                                  new_key, tuple(changed)) if ok else None
         return new_key, z_new, changed
 
@@ -196,8 +198,10 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
                                  aug.xis.start))
 
 
-def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, t: float) -> tuple:
-    """``candidate``'s arrays for a recorded candidate and the outcome it had."""
+def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, before: Before) -> tuple:
+    """``candidate``'s arrays for a recorded candidate and the outcome it had (its guards'
+    signs read as the numpy selection read them, within the rounding of the state `before`)."""
+    t = before.t
     model = logic.model
     aug = model.augmented(cand.key)
     carry = _carry(model, cand.key)
@@ -206,7 +210,7 @@ def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, can
     logic.selector.violations(aug, cand.key, cand.z, set(switches), t)     # builds the lexicographic rows
     rows, lex = logic.selector._rows[(cand.key, frozenset(switches))]
     if rows:
-        negative = np.array(lex.signs(cand.z, time_tolerance(t))) < 0
+        negative = np.array(lex.signs(cand.z, time_tolerance(t), _carried_noise(model, cand.key, before))) < 0
         value, size, levels = lex.value, lex.size, lex.levels
     else:
         negative, value, size, levels = np.zeros(0, dtype=bool), np.zeros((0, aug.dim)), np.zeros((0, aug.dim)), 0

@@ -408,26 +408,34 @@ def before_state(z, R, M):
 
 
 @njit(cache=True)
-def candidate(z, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
+def candidate(z, nz, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
               expect_jump, n_x, xis0, M_c, lex_value, lex_size, levels, expect_neg):
     """(matches the recorded outcome, carried state) of one candidate mode
     (``Selector.evaluate``: ``carried_state`` and ``violations``) from the state z before the
-    event (of a mode with store rows R, dynamics M, node displacements from qs0, inputs from
-    xis0_b)."""
+    event, each component known within nz (``propagation_rounding``), of a mode with store rows
+    R, dynamics M, node displacements from qs0, inputs from xis0_b."""
     values, rates = before_state(z, R, M)
+    noise_v = np.abs(R) @ nz
     q, xi = z[qs0:xis0_b], z[xis0_b:]
     nq, nxi = q.size, xi.size
     dim = n_x + nq + nxi
     zc = np.empty(dim)
+    nc = np.empty(dim)                      # the rounding carried onto the candidate's state
     for a in range(n_x):
         zc[a] = values[source[a]]
+        nc[a] = noise_v[source[a]]
     zc[n_x:n_x + nq] = q
     zc[n_x + nq:] = xi
+    nc[n_x:n_x + nq] = nz[qs0:xis0_b]
+    nc[n_x + nq:] = nz[xis0_b:]
     for a in range(rest.size):
         s = rest_c[a]
+        e = 0.0
         for b in range(nq):
             s += rest_q[a, b] * q[b]
+            e += abs(rest_q[a, b]) * nz[qs0 + b]
         zc[rest[a]] = s
+        nc[rest[a]] = e
     dt = TIME_TOL * max(1.0, abs(t))
     absz = np.abs(zc)
     nd = dependent.size
@@ -440,27 +448,30 @@ def candidate(z, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, 
             terms = 0.0
             drift = 0.0
             own = 0.0
+            carried = noise_v[dependent[a]]
             for b in range(dim):
                 res -= dep_rows[a, b] * zc[b]
                 terms += dep_terms[a, b] * absz[b]
                 own += dep_rows[a, b] * rate_c[b]
+                carried += abs(dep_rows[a, b]) * nc[b]
             for b in range(n_x):
                 drift += dep_rows[a, b] * rates[source[b]]
             for b in range(nxi):
                 drift += dep_rows[a, xis0 + b] * xi_rate[b]
-            tol = ZERO * (abs(old) + terms) + dt * (abs(rates[dependent[a]]) + abs(own) + abs(drift)) + 1e-300
+            tol = ZERO * (abs(old) + terms) + dt * (abs(rates[dependent[a]]) + abs(own) + abs(drift)) + 1e-300 \
+                + carried
             if care[a] and (abs(res) > tol) != expect_jump[a]:
                 return False, zc
     rs = expect_neg.size
     if rs:
         vals = lex_value @ zc
-        mags = lex_size @ absz
+        mags = ZERO * (lex_size @ absz) + lex_size @ nc
         for i in range(rs):
             sign = 0.0
             for kk in range(levels):
                 idx = kk * rs + i
                 v = vals[idx]
-                if abs(v) > ZERO * mags[idx] + dt * abs(vals[idx + rs]) + 1e-300:
+                if abs(v) > mags[idx] + dt * abs(vals[idx + rs]) + 1e-300:
                     sign = 1.0 if v > 0 else -1.0
                     break
             if (sign < 0) != expect_neg[i]:

@@ -92,3 +92,21 @@ def test_the_numpy_path_never_packs(monkeypatch):
     rn.simulate(model, 0.2)
     assert not model.logic.loop_plans.get("paths") and not model.logic.loop_plans.get("modes")
     assert not compiled_loop.Stepper(model.logic).usable
+
+
+@numba_installed
+def test_a_light_generator_replays_as_numpy_selects_within_the_propagations_rounding(loop):
+    """The torque rig with J_g = 1e-6, c_e = 1e4 (tests/sim/test_guard_curves.py): its generator
+    follows the input within 1e-10 s of each reversal, so every event reads slips near the
+    propagation's rounding, which the replayed transitions take into account as the numpy
+    selection does (``propagation_rounding``). The same run as numpy, and the closed form of
+    the rigid lock."""
+    values = {"J_g": 1e-6, "c_e": 1e4}
+    ref = run_on("numpy", rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml", values).network), 1.2)
+    model = rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml", values).network)
+    run_on("numba", model, 1.2)
+    fast = run_on("numba", model, 1.2)
+    assert_same_run(ref, fast)
+    assert model.logic.loop_plans["stats"]["replayed"] > 0
+    w, c_m, c_e, J = 2 * np.pi * 10, 15.0, 1e4, 0.105 + 1e-6
+    assert fast.mean_power("electrical") == pytest.approx(c_e * 0.5 / ((c_m + c_e) ** 2 + (J * w) ** 2), rel=1e-10)
