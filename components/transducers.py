@@ -1,7 +1,7 @@
 """Ideal two-ports (DESIGN section 3): nodes [a1, b1, a2, b2], u2 = n u1 and f1 = -n f2."""
 from __future__ import annotations
 
-import sympy as sp
+from regshock_net.core.lazy_sympy import sympy as sp
 
 from regshock_net.core.elements import (ELECTRICAL, ROTATIONAL, TRANSLATIONAL, Branch, Coupling, Element,
                                    Param, register)

@@ -231,11 +231,21 @@ def single_road(model) -> bool:
 
 def half_road_result(result: Result) -> Result:
     """The run of `result` again with every road source's sines halved (N/2: same class, speed,
-    seed, band and spacing), the same values, window and points; the Models share a cache."""
+    seed, band and spacing), the same values, window and points; the Models share a cache. The
+    halved model is kept as the model's ``half_road_model`` (a snapshot of the disk cache holds
+    it too, io.netlist_snapshot)."""
+    from .results import simulate
+    model = getattr(result.model, "half_road_model", None)
+    if model is None:
+        model = result.model.half_road_model = _half_road_model(result.model)
+    return simulate(model, result.t_end, average_from=result.window.t0, points=result.points)
+
+
+def _half_road_model(full):
+    """The Model of ``half_road_result``: `full`'s network with every road's sines halved."""
     from ..core.network import Network
     from ..sim.model import Model
-    from .results import simulate
-    net = result.model.network
+    net = full.network
     half = Network(net.name)
     for k, v in net.parameters.items():
         half.set_parameter(k, v, checked=False)           # as the netlist bound them (some feed the road alone)
@@ -245,8 +255,7 @@ def half_road_result(result: Result) -> Result:
             el = copy.copy(el)
             el.waveform = el.waveform.with_n_frequencies(max(1, el.waveform.n_frequencies // 2))
         half.add(el)
-    model = Model(half, {str(k): v for k, v in result.model.env.items()}, cache=result.model.cache)
-    return simulate(model, result.t_end, average_from=result.window.t0, points=result.points)
+    return Model(half, {str(k): v for k, v in full.env.items()}, cache=full.cache)
 
 
 def _switching_quadrature(result: Result, values: dict, squares: dict, sig_p: dict, sig_q: dict):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import re
 import sys
 from typing import Iterator, Sequence
 
@@ -31,17 +32,39 @@ def parse_time(text: str | None, flag: str) -> float | None:
     """A time option ('10', '10 s', '200 ms') in seconds, or None."""
     if text is None:
         return None
-    from ..core.units import to_si
-    try:
-        value = float(to_si(text, "s"))
-    except RegshockError as exc:
-        raise UsageError(f"{flag} {text}: {exc.message}") from None
+    value = plain_seconds(text)
+    if value is None:
+        from ..core.units import to_si
+        try:
+            value = float(to_si(text, "s"))
+        except RegshockError as exc:
+            raise UsageError(f"{flag} {text}: {exc.message}") from None
     from ..core.limits import MAX_T_END, MIN_DURATION
     if not 0 <= value <= MAX_T_END:
         raise UsageError(f"{flag} {text}: a time must be from 0 to 1e9 s")
     if flag == "--t-end" and value < MIN_DURATION:
         raise UsageError(f"{flag} {text}: the run must last at least {MIN_DURATION:g} s (the engine's time "
                          f"resolution)")
+    return value
+
+
+_PLAIN_TIME = re.compile(r"\s*([0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?)(\s+s)?\s*\Z")
+
+
+def plain_seconds(text: str) -> float | None:
+    """A time that core.units.to_si reads to the same float without sympy or pint: a decimal
+    number whose value is a double exactly ('10', '9.5', '2e-3' is not), or such a number or any
+    decimal with ' s' (a coherent SI unit, factor 1: to_si multiplies float(number) by 1); None
+    for anything else (to_si reads it)."""
+    m = _PLAIN_TIME.match(text)
+    if m is None:
+        return None
+    from fractions import Fraction
+    value = float(m.group(1))
+    if not math.isfinite(value):
+        return None
+    if m.group(2) is None and Fraction(m.group(1)) != Fraction(value):
+        return None          # to_si rounds the decimal through sympy's Float(text, 17): leave it to it
     return value
 
 
@@ -53,6 +76,30 @@ def parse_mode(text: str | None) -> dict[str, str] | None:
         return parse(text) or None
     except RegshockError as exc:
         raise UsageError(f"--mode: {exc.message}") from None
+
+
+def load_with_snapshot(args: argparse.Namespace, command) -> int:
+    """``command(netlist, model)`` on the numeric snapshot of args.file kept in the disk cache
+    (io.netlist_snapshot: no netlist reader, sympy or pint); where there is none, or the run needs
+    what it does not hold (``ModeNotCached``) or ends in an error (worded by the full path), on
+    the netlist read afresh and its symbolic Model, whose snapshot is then kept. `command`
+    computes everything before it prints or writes anything."""
+    from ..io.netlist_snapshot import cached, keep
+    from ..sim.frozen_model import ModeNotCached
+    overrides = parse_overrides(getattr(args, "set", None))
+    outside = bool(getattr(args, "allow_outside", False))
+    hit = cached(args.file, overrides, outside)
+    if hit is not None:
+        try:
+            return command(hit, hit.model)
+        except (ModeNotCached, RegshockError):
+            pass
+    from ..sim.model import Model
+    nl = load(args)
+    model = Model(nl.network)
+    code = command(nl, model)
+    keep(args.file, overrides, outside, nl, model)
+    return code
 
 
 def load(args: argparse.Namespace):

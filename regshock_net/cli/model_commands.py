@@ -9,7 +9,8 @@ import json
 import math
 
 from .common import (PLOT_SUFFIXES, TABLE_SUFFIXES, add_file_arguments, add_mkdir_argument, add_plot_arguments,
-                     check_outputs, load, netlist_inputs, output_path, parse_mode, run_first_analysis, sample_count)
+                     check_outputs, load, load_with_snapshot, netlist_inputs, output_path, parse_mode, run_first_analysis,
+                     sample_count)
 
 
 # --- commands --------------------------------------------------------------------------------------
@@ -37,12 +38,13 @@ LISTED = 24     # check lists at most this many nodes and switches
 
 def cmd_check(args) -> int:
     """Validate and summarise; everything is computed before anything is printed."""
-    from ..sim.model import Model
+    return load_with_snapshot(args, lambda nl, model: _check(args, nl, model))
+
+
+def _check(args, nl, model) -> int:
     from ..sim.switching import switching_logic
     from ..sim.trajectory import initial_stores
-    nl = load(args)
     net = nl.network
-    model = Model(net)
     doms = net.node_domains()
     key = switching_logic(model).initial_mode(initial_stores(model), model.exo.state_at(0.0))
     sysm = model.system(key)
@@ -79,19 +81,23 @@ def cmd_check(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from ..sim.model import Model
     out = output_path(args.out, "--out", args, TABLE_SUFFIXES)
     plot = output_path(args.plot, "--plot", args, PLOT_SUFFIXES)
-    nl = load(args)
+    return load_with_snapshot(args, lambda nl, model: _simulate(args, nl, model, out, plot))
+
+
+def _simulate(args, nl, model, out: str | None, plot: str | None) -> int:
+    """The run, its road statistics, then the files and the output (nothing written before the
+    run and its statistics are done: ``load_with_snapshot`` may run it again)."""
     check_outputs(args, [("--out", out), ("--plot", plot)], netlist_inputs(args, nl))
-    result = run_first_analysis(args, nl, Model(nl.network), args.points)
+    result = run_first_analysis(args, nl, model, args.points)
     result.event_rows = args.events
     names = nl.outputs or None
+    from ..analyses.road_statistics import road_statistics
+    stats = road_statistics(result)
     if out:
         from ..io.tables import write_result
         write_result(result, out, names)
-    from ..analyses.road_statistics import road_statistics
-    stats = road_statistics(result)
     if plot:
         from ..io.plotting import plot_series
         plot_series(result, plot, names, args.dpi, args.all, road=stats)

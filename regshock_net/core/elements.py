@@ -27,10 +27,8 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Callable, ClassVar, Mapping, Sequence
 
-import sympy as sp
-
 from .errors import ParameterError, RegshockError, TopologyError
-from .expressions import as_sympy, api_value
+from .lazy_sympy import sympy as sp
 from .waveforms import Constant, Waveform
 
 TRANSLATIONAL, ROTATIONAL, ELECTRICAL = "translational", "rotational", "electrical"
@@ -162,6 +160,7 @@ class Element:
         if unknown:
             raise ParameterError(f"{self.type_name} has no parameter {', '.join(unknown)} "
                                  f"(it takes {', '.join(sorted(known)) or 'none'})", element=self.name)
+        from .expressions import api_value
         self.values: dict[str, Any] = {}
         for p in self.params:
             if p.name in values and values[p.name] is not None:
@@ -213,6 +212,9 @@ class Element:
         """Value of one parameter with the user parameters bound in env (a bare user parameter
         or a plain number is read straight; anything else, and every error, through sympy)."""
         expr = self.values[param]
+        if type(expr) is float:             # a value of a numeric snapshot (sim.frozen_model)
+            return expr
+        from .expressions import as_sympy
         plain = env.get(expr) if isinstance(expr, sp.Symbol) else \
             float(expr) if isinstance(expr, (sp.Integer, sp.Float)) else None
         if type(plain) is float and math.isfinite(plain):

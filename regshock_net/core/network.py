@@ -5,12 +5,11 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable, Hashable, Iterable, Mapping, Sequence
 
-import sympy as sp
-
 from .cache import NetworkCache
 from .elements import GROUND, REGISTRY, Branch, Coupling, Element, Kind, check_name
 from .errors import ParameterError, RegshockError, TopologyError
 from .laws import fixes
+from .lazy_sympy import sympy as sp
 from .waveforms import Waveform
 
 

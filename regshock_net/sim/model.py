@@ -12,12 +12,10 @@ from functools import cached_property
 from typing import Mapping
 
 import numpy as np
-import sympy as sp
 
 from ..core.cache import NetworkCache
 from ..core.elements import GROUND, Branch, Element, constant_waveform
 from ..core.errors import TopologyError
-from ..core.expressions import as_sympy
 from ..core.laws import incidence, store_quantity, stored
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
@@ -26,9 +24,6 @@ from .numeric_mode import NumericMode, equilibrated_pinv, numeric_mode
 from .propagator import Propagator
 from ..core.network import Network, as_network
 from ..core.quantities import NODE_WHATS, resolve_quantity
-from ..symbolic.reduction import ModeSystem, mode_system
-from ..symbolic.structure import Structure
-from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
 
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
 
@@ -78,7 +73,8 @@ class Model:
 
     def __init__(self, network: Network, overrides: Mapping[str, float] | None = None,
                  cache: NetworkCache | None = None):
-        network = as_network(network)
+        from ..symbolic.structure import Structure       # symbolic imports here: a model rebuilt from
+        network = as_network(network)                  # the disk cache (sim.frozen_model) needs none
         self.network = network
         self.cache: NetworkCache = network.cache if cache is None else cache
         self.env = network.environment(overrides)
@@ -133,6 +129,7 @@ class Model:
             if key in failed:
                 raise failed[key]
             br, cp = self.branches(key)
+            from ..symbolic.reduction import mode_system
             try:
                 self._systems[key] = mode_system(self.cache, br, cp, dict(key), self.nodes)
             except TopologyError as exc:
@@ -153,6 +150,7 @@ class Model:
     def coef(self, expr) -> float:
         """Numeric value of a branch coefficient expression."""
         if expr not in self._coef_cache:
+            from ..core.expressions import as_sympy
             e = as_sympy(expr)
             self._coef_cache[expr] = float(e.xreplace({s: self.values[s] for s in e.free_symbols}))
         return self._coef_cache[expr]
@@ -246,6 +244,7 @@ class Model:
         cache = self._jump_systems
         if key in cache:
             return cache[key]
+        from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
         sysm = self.system(key)
         laws = {b.name: impulse_stamp(b) for b in sysm.branches if b.kind is not None}
         br = [b for b in sysm.branches if b.kind is None or laws[b.name] is not None]

@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable, Sequence
 
-import sympy as sp
+from ..core.lazy_sympy import sympy as sp
 
 from ..core.elements import GROUND, Branch, Coupling
 from ..core.laws import Law, incidence, law_of, transformer_rows
