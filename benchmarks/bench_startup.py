@@ -30,9 +30,11 @@ models/mmr_rig_velocity.yaml` and `regshock simulate models/mmr_rig_torque.yaml 
 --average-from 9 --json`, each with an empty cache folder (a new one per process: cold) and with
 the folder a first run filled (cached), interleaved, best wall and CPU of --repeats; and the
 cached check against `python -c "import numpy, scipy.linalg"` of the same run (issue 22, item 5:
-target <= 2x). Every process here uses a cache folder of its own under the temporary directory,
-never the user's.
-Usage: python benchmarks/bench_startup.py [--repeats N] [--as-is] [--json FILE]
+target <= 2x), and the cached 10 s simulate against it too; then which heavy modules a process
+running both commands on a filled cache loads (the numeric snapshot, io.netlist_snapshot: neither
+sympy nor pint). Every process here uses a cache folder of its own under the temporary
+directory, never the user's; --cache-only runs this part alone.
+Usage: python benchmarks/bench_startup.py [--repeats N] [--as-is] [--cache-only] [--json FILE]
 """
 from __future__ import annotations
 
@@ -173,7 +175,30 @@ def print_cold_versus_cached(best: dict, repeats: int) -> dict:
     print(f"cache ratio {ratio:.2f} cpu {cpu:.2f} target {CACHE_TARGET:.1f} {'ok' if ratio <= CACHE_TARGET else 'MISSED'}"
           f" (cached check / python -c 'import numpy, scipy.linalg')")
     summary["check_over_linalg_import"] = {"wall": ratio, "cpu": cpu, "target": CACHE_TARGET}
+    run10 = best[f"{CACHE_CASES[1][0]}, cached"]
+    print(f"lean simulate ratio {run10[0] / base[0]:.2f} cpu {run10[1] / base[1]:.2f} (cached 10 s simulate / "
+          f"python -c 'import numpy, scipy.linalg')")
+    summary["simulate_over_linalg_import"] = {"wall": run10[0] / base[0], "cpu": run10[1] / base[1]}
     return summary
+
+
+LEAN_CODE = """import contextlib, io, sys
+from regshock_net.cli import main
+for argv in {argvs!r}:
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(argv) == 0
+print(sorted(m for m in ('sympy', 'pint', 'numba') if m in sys.modules))
+"""
+
+
+def cached_heavy_modules(env: dict[str, str]) -> str:
+    """The heavy modules a process running every CACHE_CASES command on a filled cache loads
+    (issue 22, item 5: neither sympy nor pint); the cache filled by a first process."""
+    code = LEAN_CODE.format(argvs=[cmd[len(REGSHOCK):] for _, cmd in CACHE_CASES])
+    with tempfile.TemporaryDirectory() as folder:
+        filled = dict(env, REGSHOCK_CACHE_DIR=folder)
+        run([PY, "-c", code], filled)
+        return run([PY, "-c", code], filled)[1].strip()
 
 
 def main() -> int:
@@ -182,8 +207,17 @@ def main() -> int:
     ap.add_argument("--as-is", action="store_true", help="keep the caller's environment (no bytecode cache "
                     "where PYTHONDONTWRITEBYTECODE is set)")
     ap.add_argument("--json", help="write every number to this file")
+    ap.add_argument("--cache-only", action="store_true", help="only the disk cache's cold-versus-cached rows")
     args = ap.parse_args()
     env = python_env(args.as_is)
+    if args.cache_only:
+        summary = print_cold_versus_cached(cold_versus_cached(args.repeats, env), args.repeats)
+        summary["cached_heavy_modules"] = lean = cached_heavy_modules(env)
+        print(f"heavy modules after the cached commands: {lean}")
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump({"disk_cache": summary}, fh, indent=1)
+        return 0
     for _, cmd, _ in CASES:        # warm the disk caches (pint, .pyc)
         subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, check=True)
     times = {label: float("inf") for label, _, _ in CASES}
@@ -217,6 +251,8 @@ def main() -> int:
         budget_rows.append({"command": label, "seconds": spent[label], "ratio": spent[label] / base, "budget": budget})
     cache_best = cold_versus_cached(args.repeats, env)
     cache_summary = print_cold_versus_cached(cache_best, args.repeats)
+    cache_summary["cached_heavy_modules"] = lean = cached_heavy_modules(env)
+    print(f"heavy modules after the cached commands: {lean}")
     mods = heavy_modules()
     print(f"heavy modules after 'import regshock_net': {mods}")
     by_command = {label: heavy_modules(cmd[len(REGSHOCK):]) for label, cmd, _ in CASES[3:]}

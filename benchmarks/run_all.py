@@ -15,6 +15,8 @@ Measured here (each the best of a few runs in this process unless noted):
                  and the disk cache of reduced modes: check and the 10 s simulate cached against
                  cold (an empty cache), and the cached check against python -c 'import numpy,
                  scipy.linalg'                                                    target <= 2x
+                 and, from the numeric snapshot, the cached 10 s simulate against that import
+                 (reported) and the heavy modules of a cached check + simulate    target: none
   frequency      bench_frequency.py: 40-mass chain mobility at 1000 frequencies against a numpy
                  solve per frequency of the same nodal matrix                    target <= 5x
   reduction      every mode of the quarter car with MMR, cold (a fresh process, after the
@@ -168,6 +170,14 @@ def startup():
             parts = line.split()
             row("CLI check, cached / import numpy, scipy.linalg", f"{parts[2]}x (CPU {parts[4]}x)",
                 f"<= {parts[6]}x", float(parts[2]) <= float(parts[6]))
+        elif line.startswith("lean simulate ratio "):   # lean simulate ratio R cpu C (...)
+            parts = line.split()
+            row("CLI 10 s simulate, cached / import numpy, scipy.linalg", f"{parts[3]}x (CPU {parts[5]}x)",
+                "(reported)", None, "numeric snapshot: no sympy")
+        elif line.startswith("heavy modules after the cached commands: "):
+            loaded = line.rpartition(": ")[2]
+            row("CLI cached check + simulate: sympy, pint imported", loaded, "[]", loaded == "[]",
+                "io.netlist_snapshot")
 
 
 def cli_ngspice(repeats):

@@ -48,24 +48,39 @@ def parse_time(text: str | None, flag: str) -> float | None:
     return value
 
 
-_PLAIN_TIME = re.compile(r"\s*([0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?)(\s+s)?\s*\Z")
+_PLAIN_TIME = re.compile(r"\s*([0-9]{1,30}(?:\.[0-9]{1,30})?(?:[eE][-+]?[0-9]{1,3})?)(\s+s)?\s*\Z")
+_FLOAT_BITS = 60        # sympy's Float(text, 17), which the expression parser makes of a literal
 
 
 def plain_seconds(text: str) -> float | None:
-    """A time that core.units.to_si reads to the same float without sympy or pint: a decimal
-    number whose value is a double exactly ('10', '9.5', '2e-3' is not), or such a number or any
-    decimal with ' s' (a coherent SI unit, factor 1: to_si multiplies float(number) by 1); None
-    for anything else (to_si reads it)."""
+    """The float core.units.to_si(text, "s") gives, read without sympy or pint, for a decimal
+    number ('10', '0.3', '2e-3': the parser's Float of 17 digits, the decimal rounded to 60 bits,
+    then to a double, both to nearest) or a decimal with ' s' (a coherent unit: float(number)
+    times 1); None for anything else (to_si reads it)."""
     m = _PLAIN_TIME.match(text)
     if m is None:
         return None
-    from fractions import Fraction
-    value = float(m.group(1))
-    if not math.isfinite(value):
-        return None
-    if m.group(2) is None and Fraction(m.group(1)) != Fraction(value):
-        return None          # to_si rounds the decimal through sympy's Float(text, 17): leave it to it
-    return value
+    if m.group(2) is not None:
+        value = float(m.group(1))
+    else:
+        number = m.group(1)
+        if number[0] == "0" and number.strip("0") and number.isdigit():
+            return None                     # '0673': Python's (and the parser's) error, worded by to_si
+        from fractions import Fraction
+        exact = Fraction(number)
+        if exact == 0:
+            return 0.0
+        if not Fraction(1, 2 ** 1000) < exact < 2 ** 1000:
+            return None                     # subnormal or huge: to_si's own roundings
+        shift = _FLOAT_BITS - (exact.numerator.bit_length() - exact.denominator.bit_length())
+        scaled = exact * Fraction(2) ** shift                  # its integer part has 60 or 61 bits
+        if scaled >= 2 ** _FLOAT_BITS:
+            shift, scaled = shift - 1, scaled / 2
+        try:
+            value = float(Fraction(round(scaled)) / Fraction(2) ** shift)     # round(): ties to even
+        except OverflowError:
+            return None
+    return value if math.isfinite(value) else None
 
 
 def parse_mode(text: str | None) -> dict[str, str] | None:

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+import regshock_net.components  # noqa: F401  (the element classes a snapshot names)
+
 from ..core import disk_cache
 from ..sim.frozen_model import FrozenModel, Unfreezable, freeze, thaw
 
@@ -55,7 +57,7 @@ def _source_digest() -> str:
     a snapshot holds); the CLI's own modules excluded (they only print)."""
     if _state["source"] is None:
         import regshock_net
-        from .. import components
+        components = regshock_net.components
         package = Path(regshock_net.__file__).resolve().parent
         folders = [package] + sorted(p for p in package.iterdir() if p.is_dir() and p.name not in ("cli", "__pycache__"))
         folders.append(Path(components.__file__).resolve().parent)

@@ -13,7 +13,6 @@ and the caller runs the full path instead (cli: the symbolic model, which writes
 """
 from __future__ import annotations
 
-from functools import cached_property
 from typing import Any, Mapping
 
 import numpy as np
@@ -76,9 +75,9 @@ class FrozenModel(Model):
 
     def __init__(self, body: Mapping[str, Any]):          # no Model.__init__: nothing symbolic
         self.cache = NetworkCache()
-        elements = {}
+        elements, classes = {}, _element_classes()
         for doc in body["elements"]:
-            el = _element_of(doc)
+            el = _element_of(doc, classes)
             elements[el.name] = el
         self.elements = list(elements.values())
         self.element_of = elements
@@ -145,9 +144,12 @@ class FrozenModel(Model):
         return self._numeric[key]
 
     def coef(self, expr) -> float:
-        if type(expr) is not float:
-            raise ModeNotCached(f"coefficient {expr!r}")
-        return expr
+        """A coefficient: the snapshot's branches hold floats, the law table's own are 0, 1, -1."""
+        if type(expr) is float:
+            return expr
+        if type(expr) is int:
+            return float(expr)
+        raise ModeNotCached(f"coefficient {expr!r}")
 
     def _jump_system(self, key: ModeKey) -> _JumpSystem:
         if key not in self._jump_systems:
@@ -173,12 +175,29 @@ def _key_of(doc: Any) -> ModeKey:
     return tuple((str(n), str(s)) for n, s in doc)
 
 
-def _element_of(doc: Mapping[str, Any]) -> Element:
-    """A primitive element of a registered class with float values, made without its __init__
+def _class_name(cls: type) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def _element_classes() -> dict[str, type]:
+    """Every loaded element class of the library (core, components: io imports them), by module
+    and name: the registered ones and the variants a registered type picks by its values (an
+    elastic or a rigid end stop)."""
+    found, todo = {}, [Element]
+    while todo:
+        cls = todo.pop()
+        if cls.__module__.startswith(("regshock_net.components", "regshock_net.core")):
+            found[_class_name(cls)] = cls
+        todo += cls.__subclasses__()
+    return found
+
+
+def _element_of(doc: Mapping[str, Any], classes: Mapping[str, type]) -> Element:
+    """A primitive element of a library class with float values, made without its __init__
     (which would parse its values through sympy); the values were validated by the first run."""
-    cls = REGISTRY.get(doc["type"])
-    if cls is None:
-        raise ValueError(f"unknown element type {doc['type']!r}")
+    cls = classes.get(doc["class"])
+    if cls is None or cls.type_name != doc["type"]:
+        raise ValueError(f"unknown element class {doc['class']!r}")
     el = cls.__new__(cls)
     el.name, el.nodes, el.line = str(doc["name"]), [str(n) for n in doc["nodes"]], doc["line"]
     el.values = {str(k): float(v) for k, v in doc["values"].items()}
@@ -210,10 +229,10 @@ def _branches_data(model: Model, branches) -> list:
     return [branch_data(_numeric_branch(model, b)) for b in branches]
 
 
-def _element_data(model: Model, el: Element) -> dict:
-    if REGISTRY.get(el.type_name) is not type(el):
-        raise Unfreezable(f"element {el.name} of an unregistered class")
-    return {"type": el.type_name, "name": el.name, "nodes": list(el.nodes), "line": el.line,
+def _element_data(model: Model, el: Element, classes: Mapping[str, type]) -> dict:
+    if classes.get(_class_name(type(el))) is not type(el) or el.type_name not in REGISTRY:
+        raise Unfreezable(f"element {el.name} of a class outside the library")
+    return {"type": el.type_name, "class": _class_name(type(el)), "name": el.name, "nodes": list(el.nodes), "line": el.line,
             "values": dict(model.numeric_params[el.name]),
             "waveform": None if el.waveform is None else value_data(el.waveform)}
 
@@ -249,13 +268,13 @@ def freeze(model: Model) -> dict:
     keys = list(model._systems)
     first = model.mode_key(None)
     branch_keys = list(dict.fromkeys(keys + [first] + list(model._failed)))
-    top = list(model.network.elements)
+    top, classes = list(model.network.elements), _element_classes()
     missing = [n for n in top if n not in model.element_of and n not in model.macro_members]
     if missing:
         raise Unfreezable(f"top-level elements {missing} are neither primitives nor macros")
     return {"format": FORMAT, "name": model.network.name, "nodes": list(model.nodes),
             "domains": dict(model.network.node_domains()), "top": [n for n in top if n in model.element_of],
-            "elements": [_element_data(model, el) for el in model.elements],
+            "elements": [_element_data(model, el, classes) for el in model.elements],
             "numeric_params": {n: dict(p) for n, p in model.numeric_params.items()},
             "macro_members": {k: list(v) for k, v in model.macro_members.items()},
             "switches": [s.name for s in model.switches],

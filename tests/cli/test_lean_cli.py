@@ -7,12 +7,14 @@ from __future__ import annotations
 import json
 import math
 import os
+import random
 import subprocess
 import sys
 
 import pytest
 
 from regshock_net.cli.common import plain_seconds
+from regshock_net.core.errors import RegshockError
 from regshock_net.core.units import to_si
 
 from helpers import MODELS, ROOT
@@ -82,7 +84,23 @@ def test_a_cached_run_prints_what_the_cold_run_printed(runs, i):
 
 
 def test_plain_times_read_as_to_si_reads_them():
-    for text in ("10", "9.5", " 2 ", "0.25 s", "0.1 s", "1e3", "3.0e-1 s", "20 s"):
-        assert plain_seconds(text) == to_si(text, "s"), text
-    for text in ("0.1", "200 ms", "1 min", "-1", "1e999 s", "ten"):
+    rng = random.Random(22)
+    texts = ["10", "9.5", " 2 ", "0.25 s", "0.1 s", "0.3", "1e3", "3.0e-1 s", "20 s", "0", "0.0 s", "1e-300",
+             "123456789012345678901234567890"]
+    for _ in range(3000):
+        digits = "".join(rng.choice("0123456789") for _ in range(rng.randint(1, 20)))
+        cut = rng.randint(1, len(digits))
+        text = digits[:cut] + ("." + digits[cut:] if cut < len(digits) else "")
+        texts.append(text + (f"e{rng.randint(-40, 40)}" if rng.random() < 0.4 else "") + rng.choice(["", "", " s"]))
+    read = 0
+    for text in texts:
+        try:
+            expected = to_si(text, "s")
+        except RegshockError:
+            expected = None                          # the full path words the error
+        got = plain_seconds(text)
+        assert got is None and expected is None or got == expected, text
+        read += got is not None
+    assert read > 0.9 * len(texts)
+    for text in ("200 ms", "1 min", "-1", "1e999 s", "1e999", "ten", ".5", "1.", "2*3"):
         assert plain_seconds(text) is None, text
