@@ -96,19 +96,18 @@ def parse_mode(text: str | None) -> dict[str, str] | None:
 def load_with_snapshot(args: argparse.Namespace, command) -> int:
     """``command(netlist, model)`` on the numeric snapshot of args.file kept in the disk cache
     (io.netlist_snapshot: no netlist reader, sympy or pint); where there is none, or the run needs
-    what it does not hold (``ModeNotCached``) or ends in an error (worded by the full path), on
+    what it does not hold (``ModeNotCached``) or ends in any error (worded by the full path), on
     the netlist read afresh and its symbolic Model, whose snapshot is then kept. `command`
     computes everything before it prints or writes anything."""
     from ..io.netlist_snapshot import cached, keep
-    from ..sim.frozen_model import ModeNotCached
     overrides = parse_overrides(getattr(args, "set", None))
     outside = bool(getattr(args, "allow_outside", False))
     hit = cached(args.file, overrides, outside)
     if hit is not None:
         try:
             return command(hit, hit.model)
-        except (ModeNotCached, RegshockError):
-            pass
+        except Exception:       # noqa: BLE001  ModeNotCached, a user error or anything else: the full
+            pass                # path runs (and words the error, or reports a bug, itself)
     from ..sim.model import Model
     nl = load(args)
     model = Model(nl.network)

@@ -6,7 +6,8 @@ After a command has read a netlist and run it, ``keep`` stores (core.disk_cache,
 what the file asks to run (analyses, outputs, the other files it read, with their digests).
 The key is the engine's source (every module of the package and of components/), the netlist's
 path as given and resolved, its bytes, the --set pairs and --allow-outside; a file it includes
-or reads a table from is checked by its digest when the entry is read. ``cached`` gives the
+or reads a table from is checked by its digest when the entry is read (a linear network on a
+road keeps none: its road intervals need the symbolic transfer functions). ``cached`` gives the
 netlist and model of an entry, or None (absent, off, foreign, corrupt, an included file
 changed): the caller then reads the netlist (cli.common.load) and keeps a new entry.
 """
@@ -106,10 +107,18 @@ def cached(path: str, overrides: Mapping[str, str], allow_outside: bool = False)
         return None
 
 
+def _needs_symbolic(model: Any) -> bool:
+    """True for a linear network on a road: its intervals come from the symbolic transfer
+    functions (analyses.road_statistics, random phases), so sympy is imported whatever."""
+    from ..core.waveforms import RoadProfile
+    return not model.switches and any(isinstance(getattr(el, "waveform", None), RoadProfile)
+                                      for el in model.elements)
+
+
 def keep(path: str, overrides: Mapping[str, str], allow_outside: bool, netlist: Any, model: Any) -> bool:
     """Store the snapshot of `netlist` (io.netlist.Netlist) and `model` after a successful run;
     False where the cache is off or the model has no numeric snapshot (``Unfreezable``)."""
-    if disk_cache.cache_dir() is None:
+    if disk_cache.cache_dir() is None or _needs_symbolic(model):
         return False
     key = snapshot_key(path, overrides, allow_outside)
     if key is None:

@@ -124,7 +124,7 @@ def value_data(v: Any) -> Any:
     if v is None or isinstance(v, (bool, str)) or type(v) is int:
         return v
     if isinstance(v, (float, np.floating)):
-        return {"f": float(v)} if not np.isfinite(v) else float(v)
+        return {"f": repr(float(v))} if not np.isfinite(v) else float(v)
     if isinstance(v, (int, np.integer)):
         return int(v)
     if isinstance(v, np.ndarray):
@@ -148,6 +148,8 @@ def value_of(doc: Any) -> Any:
     if not isinstance(doc, dict) or len(doc) not in (1, 2):
         raise ValueError("a malformed waveform value")
     if "f" in doc:
+        if doc["f"] not in ("inf", "-inf", "nan"):
+            raise ValueError("a malformed non-finite number")
         return float(doc["f"])
     if "array" in doc:
         return array_of(doc["array"])
