@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 from typing import Mapping
 
-import sympy as sp
+from ..core.lazy_sympy import is_sympy, sympy as sp
 
 from ..core.quantities import (canonical_quantity, ACCELERATION_UNITS, ACCELERATION_WHATS, ACROSS_UNITS, DISPLACEMENT_UNITS, FLOW_UNITS, BRANCH_WHATS, ENERGY_WHATS, QUANTITY_WHATS, resolve_quantity,
                                split_metric_name, split_quantity_name)
@@ -85,7 +85,7 @@ def parameter_units(network) -> dict[str, str]:
     for el in network.flat_elements():
         declared = {p.name: p.unit for p in el.params}
         for key, value in el.values.items():
-            if isinstance(value, sp.Symbol) and declared.get(key):
+            if is_sympy(value) and isinstance(value, sp.Symbol) and declared.get(key):
                 units.setdefault(str(value), declared[key].replace("*", " "))
     return units
 
