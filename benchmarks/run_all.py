@@ -172,11 +172,11 @@ def startup():
                 f"<= {parts[6]}x", float(parts[2]) <= float(parts[6]))
         elif line.startswith("lean simulate ratio "):   # lean simulate ratio R cpu C (...)
             parts = line.split()
-            row("CLI 10 s simulate, cached / import numpy, scipy.linalg", f"{parts[3]}x (CPU {parts[5]}x)",
+            row("CLI simulate, cached / import numpy, linalg", f"{parts[3]}x (CPU {parts[5]}x)",
                 "(reported)", None, "numeric snapshot: no sympy")
         elif line.startswith("heavy modules after the cached commands: "):
             loaded = line.rpartition(": ")[2]
-            row("CLI cached check + simulate: sympy, pint imported", loaded, "[]", loaded == "[]",
+            row("CLI cached check, simulate: sympy, pint", loaded, "[]", loaded == "[]",
                 "io.netlist_snapshot")
 
 
