@@ -106,7 +106,7 @@ class FrozenModel(Model):
         self._branch_sets = {_key_of(k): ([branch_of(b) for b in br], [coupling_of(c) for c in cp])
                              for k, br, cp in body["branch_sets"]}
         self._defaults = {n: [branch_of(b) for b in br] for n, br in body["default_branches"].items()}
-        self.__dict__["store_branches"] = {n: [branch_of(b) for b in br] for n, br in body["store_branches"].items()}
+        self.store_branches = {n: [branch_of(b) for b in br] for n, br in body["store_branches"].items()}
         self._numeric: dict[ModeKey, NumericMode] = {}
 
     def mode_key(self, mode: Mapping[str, str] | None) -> ModeKey:
