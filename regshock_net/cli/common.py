@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import re
 import sys
 from typing import Iterator, Sequence
 
@@ -31,11 +32,13 @@ def parse_time(text: str | None, flag: str) -> float | None:
     """A time option ('10', '10 s', '200 ms') in seconds, or None."""
     if text is None:
         return None
-    from ..core.units import to_si
-    try:
-        value = float(to_si(text, "s"))
-    except RegshockError as exc:
-        raise UsageError(f"{flag} {text}: {exc.message}") from None
+    value = plain_seconds(text)
+    if value is None:
+        from ..core.units import to_si
+        try:
+            value = float(to_si(text, "s"))
+        except RegshockError as exc:
+            raise UsageError(f"{flag} {text}: {exc.message}") from None
     from ..core.limits import MAX_T_END, MIN_DURATION
     if not 0 <= value <= MAX_T_END:
         raise UsageError(f"{flag} {text}: a time must be from 0 to 1e9 s")
@@ -43,6 +46,41 @@ def parse_time(text: str | None, flag: str) -> float | None:
         raise UsageError(f"{flag} {text}: the run must last at least {MIN_DURATION:g} s (the engine's time "
                          f"resolution)")
     return value
+
+
+_PLAIN_TIME = re.compile(r"\s*([0-9]{1,30}(?:\.[0-9]{1,30})?(?:[eE][-+]?[0-9]{1,3})?)(\s+s)?\s*\Z")
+_FLOAT_BITS = 60        # sympy's Float(text, 17), which the expression parser makes of a literal
+
+
+def plain_seconds(text: str) -> float | None:
+    """The float core.units.to_si(text, "s") gives, read without sympy or pint, for a decimal
+    number ('10', '0.3', '2e-3': the parser's Float of 17 digits, the decimal rounded to 60 bits,
+    then to a double, both to nearest) or a decimal with ' s' (a coherent unit: float(number)
+    times 1); None for anything else (to_si reads it)."""
+    m = _PLAIN_TIME.match(text)
+    if m is None:
+        return None
+    if m.group(2) is not None:
+        value = float(m.group(1))
+    else:
+        number = m.group(1)
+        if number[0] == "0" and number.strip("0") and number.isdigit():
+            return None                     # '0673': Python's (and the parser's) error, worded by to_si
+        from fractions import Fraction
+        exact = Fraction(number)
+        if exact == 0:
+            return 0.0
+        if not Fraction(1, 2 ** 1000) < exact < 2 ** 1000:
+            return None                     # subnormal or huge: to_si's own roundings
+        shift = _FLOAT_BITS - (exact.numerator.bit_length() - exact.denominator.bit_length())
+        scaled = exact * Fraction(2) ** shift                  # its integer part has 60 or 61 bits
+        if scaled >= 2 ** _FLOAT_BITS:
+            shift, scaled = shift - 1, scaled / 2
+        try:
+            value = float(Fraction(round(scaled)) / Fraction(2) ** shift)     # round(): ties to even
+        except OverflowError:
+            return None
+    return value if math.isfinite(value) else None
 
 
 def parse_mode(text: str | None) -> dict[str, str] | None:
@@ -53,6 +91,29 @@ def parse_mode(text: str | None) -> dict[str, str] | None:
         return parse(text) or None
     except RegshockError as exc:
         raise UsageError(f"--mode: {exc.message}") from None
+
+
+def load_with_snapshot(args: argparse.Namespace, command) -> int:
+    """``command(netlist, model)`` on the numeric snapshot of args.file kept in the disk cache
+    (io.netlist_snapshot: no netlist reader, sympy or pint); where there is none, or the run needs
+    what it does not hold (``ModeNotCached``) or ends in any error (worded by the full path), on
+    the netlist read afresh and its symbolic Model, whose snapshot is then kept. `command`
+    computes everything before it prints or writes anything."""
+    from ..io.netlist_snapshot import cached, keep
+    overrides = parse_overrides(getattr(args, "set", None))
+    outside = bool(getattr(args, "allow_outside", False))
+    hit = cached(args.file, overrides, outside)
+    if hit is not None:
+        try:
+            return command(hit, hit.model)
+        except Exception:       # noqa: BLE001  ModeNotCached, a user error or anything else: the full
+            pass                # path runs (and words the error, or reports a bug, itself)
+    from ..sim.model import Model
+    nl = load(args)
+    model = Model(nl.network)
+    code = command(nl, model)
+    keep(args.file, overrides, outside, nl, model)
+    return code
 
 
 def load(args: argparse.Namespace):
