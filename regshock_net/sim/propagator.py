@@ -27,6 +27,7 @@ import numpy as np
 from . import kernels
 from .moment_blocks import MomentParts
 from .sine_products import SineProducts
+from .unsplit_pieces import MOMENT_RHO, STATE_RHO, cancelling_rows, cancels, unsplit_moments, unsplit_state, unsplit_steps
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
 EIGEN_COND = 1e3         # cond_1(V) of the core's eigenvectors above which expm is used
@@ -205,17 +206,22 @@ class Propagator:
         """z(h) from z(0) = z."""
         if not self.split:
             return self.core_expm(h) @ z
-        xi = z[self.si]
-        w = z[self.ci] - self.Y @ xi
+        xi, y = z[self.si], z[self.ci]
+        w = y - self.Y @ xi
         xi_h = self._rotated(xi, h, 0)
         out = np.empty_like(z)
-        out[self.ci] = self.core_expm(h) @ w + self.Y @ xi_h
+        free = self.core_expm(h) @ w
+        out[self.ci] = y_h = free + self.Y @ xi_h
         out[self.si] = xi_h
+        if cancels(w, free, y, y_h, STATE_RHO):         # from rest near a resonance: unsplit
+            return unsplit_state(self, h, z, out)
         return out
 
-    def steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
+    def steps(self, h: float, k: int, z: np.ndarray, exact: bool = False) -> np.ndarray:
         """States at h, 2h, ..., kh from z, shape (k, dim): the core at all k times at once
-        from its eigenbasis, else by repeated products with expm(Mc h)."""
+        from its eigenbasis, else by repeated products with expm(Mc h). `exact`: states where
+        the split form cancels (from rest near a resonance) redone unsplit, as ``propagate``
+        does (sampled outputs; an event grid only brackets and skips the check)."""
         if not self.split:
             return self._core_steps(h, k, z)
         xi = z[self.si]
@@ -225,7 +231,8 @@ class Propagator:
         out = np.empty((k, self.dim))
         out[:, self.ci] = W + Xi @ self.Y.T
         out[:, self.si] = Xi
-        return out
+        bad = cancelling_rows(w, W, z[self.ci], out[:, self.ci], STATE_RHO) if exact else ()
+        return unsplit_steps(self, h, int(bad[-1]) + 1, z, out) if len(bad) else out
 
     def _core_steps(self, h: float, k: int, w: np.ndarray) -> np.ndarray:
         """expm(Mc j h) w for j = 1..k, shape (k, core size)."""
@@ -316,6 +323,7 @@ class _Restriction:
             core = keep
             self.ci, self.si = np.arange(keep.size), np.zeros(0, dtype=int)
             self.omega, self.Y = np.zeros(0), np.zeros((keep.size, 0))
+        self.M = prop.M[np.ix_(keep, keep)]
         Mc = prop.M[np.ix_(core, core)]
         self.balanced = _balance(Mc) if core.size > 1 else (Mc.copy(), np.ones(core.size))   # 1 x 1: balanced
 
@@ -377,6 +385,8 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
+    if cancels(w0, wT, z0[p.ci], zT[p.ci], MOMENT_RHO) and (exact := unsplit_moments(p, z0, T)) is not None:
+        return exact                         # from rest near a resonance: over z, unsplit
     return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
 
 

@@ -240,12 +240,14 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         info, keep, rows = plan(aug)
         za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
         parts = aug.propagator.moment_parts(za, b - a, keep)
+        if parts.basis is None:              # not split, or a piece taken unsplit (``unsplit_pieces``)
+            yield info, rows, parts.pairs
+            continue
         if seg.key not in in_basis:
-            in_basis[seg.key] = rows if parts.basis is None else tuple(r @ parts.basis for r in rows)
+            in_basis[seg.key] = tuple(r @ parts.basis for r in rows)
         yield info, in_basis[seg.key], parts.pairs
-        if parts.basis is not None:
-            acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
-            acc[2].add(parts.start, parts.end, b - a)
+        acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
+        acc[2].add(parts.start, parts.end, b - a)
     for key, (info, nc, acc) in sines.items():
         yield info, in_basis[key], partial(block_pairs, n_core=nc, sines=acc.total())
 
@@ -267,9 +269,9 @@ def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
     steps = np.diff(dts)
     uniform = dts.size > 2 and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
     z = prop.propagate(float(dts[0]), z0) if dts[0] > 0 else z0.copy()
-    if uniform:
+    if uniform:                              # exact where the split form cancels (``unsplit_pieces``)
         Z[:, 0] = z
-        Z[:, 1:] = prop.steps(float(steps[0]), dts.size - 1, z).T
+        Z[:, 1:] = getattr(prop, "propagator", prop).steps(float(steps[0]), dts.size - 1, z, exact=True).T
     else:
         for i, dt in enumerate(dts):
             Z[:, i] = prop.propagate(float(dt), z0)
