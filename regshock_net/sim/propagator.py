@@ -27,7 +27,7 @@ import numpy as np
 from . import kernels
 from .moment_blocks import MomentParts
 from .sine_products import SineProducts
-from .unsplit_pieces import MOMENT_RHO, STATE_RHO, cancelling_rows, cancels, unsplit_moments, unsplit_state, unsplit_steps
+from .unsplit_pieces import moment_cancels, state_cancels, unsplit_moments, unsplit_state, unsplit_steps
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
 EIGEN_COND = 1e3         # cond_1(V) of the core's eigenvectors above which expm is used
@@ -213,8 +213,8 @@ class Propagator:
         free = self.core_expm(h) @ w
         out[self.ci] = y_h = free + self.Y @ xi_h
         out[self.si] = xi_h
-        if cancels(w, free, y, y_h, STATE_RHO):         # from rest near a resonance: unsplit
-            return unsplit_state(self, h, z, out)
+        if state_cancels(self, h, w, free, y, y_h):     # from rest near a resonance: unsplit
+            return unsplit_state(self, h, z)
         return out
 
     def steps(self, h: float, k: int, z: np.ndarray, exact: bool = False) -> np.ndarray:
@@ -231,8 +231,7 @@ class Propagator:
         out = np.empty((k, self.dim))
         out[:, self.ci] = W + Xi @ self.Y.T
         out[:, self.si] = Xi
-        bad = cancelling_rows(w, W, z[self.ci], out[:, self.ci], STATE_RHO) if exact else ()
-        return unsplit_steps(self, h, int(bad[-1]) + 1, z, out) if len(bad) else out
+        return unsplit_steps(self, h, w, W, z, out) if exact else out
 
     def _core_steps(self, h: float, k: int, w: np.ndarray) -> np.ndarray:
         """expm(Mc j h) w for j = 1..k, shape (k, core size)."""
@@ -385,8 +384,8 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
-    if cancels(w0, wT, z0[p.ci], zT[p.ci], MOMENT_RHO) and (exact := unsplit_moments(p, z0, T)) is not None:
-        return exact                         # from rest near a resonance: over z, unsplit
+    if moment_cancels(p, T, w0, wT, z0[p.ci], zT[p.ci]):
+        return unsplit_moments(p, z0, T)     # from rest near a resonance: over z, unsplit
     return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega)
 
 

@@ -28,13 +28,13 @@ import numpy as np
 
 from .moment_blocks import MomentParts
 
-STATE_RHO = 100.0       # rho above which a propagated state is redone unsplit (> 2 digits, ~2e-14)
-MOMENT_RHO = 10.0       # rho above which a window moment is redone unsplit (rho^2 eps > 2e-14)
-STEP_REACH = 0.5        # (|B|_inf + max w) h of one Taylor step
-TAIL = 1e-34            # a step keeps the terms j with reach^j / j! above this (the leading
+STATE_LIMIT = 100.0     # rho (1 + r T) above which a state is redone unsplit (its rounding > ~2e-14)
+MOMENT_LIMIT = 100.0    # rho^2 (1 + r T) above which a window moment is redone unsplit (likewise)
+STEP_REACH = 0.5        # r h of one Taylor step, r = |B|_inf + max w
+TAIL = 1e-34            # a step keeps the terms j with (r h)^j / j! above this (the leading
                         # term of a state from rest can be a few orders in: its own rounding then)
 MAX_TERMS = 40
-STEP_BUDGET = 8192      # steps x states of a piece above which the split form is kept
+WORK_BUDGET = 2 ** 18   # multiply-adds of an unsplit piece above which the split form is kept
 
 
 def cancels(w0: np.ndarray, w1: np.ndarray, y0: np.ndarray, y1: np.ndarray, limit: float) -> bool:
@@ -47,11 +47,27 @@ def cancels(w0: np.ndarray, w1: np.ndarray, y0: np.ndarray, y1: np.ndarray, limi
     return False
 
 
-def cancelling_rows(w0: np.ndarray, W: np.ndarray, y0: np.ndarray, Y: np.ndarray, limit: float) -> np.ndarray:
+def cancelling_rows(w0: np.ndarray, W: np.ndarray, y0: np.ndarray, Y: np.ndarray, limit) -> np.ndarray:
     """Indices of the rows of W (free responses) and Y (core states) whose piece from the start
-    (w0, y0) has rho_i > limit for some state i."""
+    (w0, y0) has rho_i > limit (a number, or one per row) for some state i."""
+    limit = np.reshape(limit, (-1, 1)) if np.ndim(limit) else limit
     bad = np.abs(w0)[None, :] + np.abs(W) > limit * (np.abs(y0)[None, :] + np.abs(Y))
     return np.flatnonzero(bad.any(axis=1))
+
+
+def state_cancels(p, T: float, w0, w1, y0, y1) -> bool:
+    """Whether the split form's state of `p` after T [s] from (w0, y0) to (w1, y1) carries more
+    rounding than STATE_LIMIT eps (rho (1 + r T): the free response's phase error grows with
+    T) and the piece is affordable unsplit."""
+    u = _unsplit(p)
+    return cancels(w0, w1, y0, y1, STATE_LIMIT / (1.0 + u.rate * T)) and u.affordable(T, False)
+
+
+def moment_cancels(p, T: float, w0, w1, y0, y1) -> bool:
+    """Whether a window moment of `p` over T [s] (ends as ``state_cancels``) carries more than
+    MOMENT_LIMIT eps (rho^2 (1 + r T)) and the piece is affordable unsplit."""
+    u = _unsplit(p)
+    return cancels(w0, w1, y0, y1, math.sqrt(MOMENT_LIMIT / (1.0 + u.rate * T))) and u.affordable(T, True)
 
 
 def _terms(reach: float) -> int:
@@ -73,9 +89,13 @@ class _Unsplit:
         self.omega, self.ci, self.si, self.dim = p.omega, p.ci, p.si, p.dim
         self.rate = float(np.linalg.norm(self.B, np.inf)) + float(np.max(self.omega, initial=0.0))
 
-    def affordable(self, T: float) -> bool:
-        """Whether a piece of length T [s] is within the budget of Taylor steps."""
-        return max(1.0, self.rate * T / STEP_REACH) * self.dim <= STEP_BUDGET
+    def affordable(self, T: float, moments: bool) -> bool:
+        """Whether a piece of length T [s] costs at most WORK_BUDGET unsplit (its Taylor steps,
+        each terms x (core x (core + sines)), and (`moments`) x dim^2 more for int z z^T)."""
+        n = max(1.0, math.ceil(self.rate * T / STEP_REACH))
+        nc = self.ci.size
+        per_term = nc * self.dim + (self.dim * self.dim if moments else 0)
+        return n * _terms(self.rate * T / n) * per_term <= WORK_BUDGET
 
     def coefficients(self, yb: np.ndarray, xi: np.ndarray, h: float) -> np.ndarray:
         """(terms, dim): the Taylor terms c_j h^j over [balanced core, sines] of a step of
@@ -164,30 +184,30 @@ def _unsplit(p) -> _Unsplit:
     return u
 
 
-def unsplit_state(p, h: float, z: np.ndarray, split: np.ndarray) -> np.ndarray:
-    """z(h) of the split propagator `p` from z, unsplit (Taylor steps); `split` (its split-form
-    result) where the piece is over the budget."""
-    u = _unsplit(p)
-    return u.states(z, np.array([h]))[0] if u.affordable(h) else split
+def unsplit_state(p, h: float, z: np.ndarray) -> np.ndarray:
+    """z(h) of the split propagator `p` from z, unsplit (Taylor steps)."""
+    return _unsplit(p).states(z, np.array([h]))[0]
 
 
-def unsplit_steps(p, h: float, rows: int, z: np.ndarray, split: np.ndarray) -> np.ndarray:
-    """``Propagator.steps`` with its first `rows` states (of the split form's `split`, (k, dim))
-    redone unsplit."""
+def unsplit_steps(p, h: float, w: np.ndarray, W: np.ndarray, z: np.ndarray, split: np.ndarray) -> np.ndarray:
+    """``Propagator.steps`` from z (w its free response, W that at the steps) with the states of
+    `split` (the split form's, (k, dim)) where it cancels (``state_cancels``) redone unsplit, up
+    to the last."""
     u = _unsplit(p)
-    if not u.affordable(rows * h):
+    k = split.shape[0]
+    bad = cancelling_rows(w, W, z[p.ci], split[:, p.ci], STATE_LIMIT / (1.0 + u.rate * h * np.arange(1, k + 1)))
+    if not bad.size or not u.affordable((bad[-1] + 1) * h, False):
         return split
+    rows = int(bad[-1]) + 1
     out = split.copy()
     out[:rows] = u.states(z, h * np.arange(1, rows + 1))
     return out
 
 
-def unsplit_moments(p, z0: np.ndarray, T: float) -> MomentParts | None:
+def unsplit_moments(p, z0: np.ndarray, T: float) -> MomentParts:
     """The window moment of a piece of `p` from z0 over T [s] over z itself (no basis: rows are
-    taken over z), unsplit, or None over the budget."""
+    taken over z), unsplit."""
     u = _unsplit(p)
-    if not u.affordable(T):
-        return None
     zT, Pu = u.moments(z0, T)
     scale = np.concatenate([u.d, np.ones(u.si.size)])
     order = np.concatenate([u.ci, u.si])
