@@ -217,11 +217,15 @@ class Propagator:
             return unsplit_state(self, h, z)
         return out
 
-    def steps(self, h: float, k: int, z: np.ndarray, exact: bool = False) -> np.ndarray:
+    def sampled_steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
+        """``steps`` for sampled outputs: states where the split form cancels (from rest near a
+        resonance) redone unsplit, as ``propagate`` does (an event grid only brackets: ``steps``)."""
+        out = self.steps(h, k, z)
+        return unsplit_steps(self, h, z, out) if self.split else out
+
+    def steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
         """States at h, 2h, ..., kh from z, shape (k, dim): the core at all k times at once
-        from its eigenbasis, else by repeated products with expm(Mc h). `exact`: states where
-        the split form cancels (from rest near a resonance) redone unsplit, as ``propagate``
-        does (sampled outputs; an event grid only brackets and skips the check)."""
+        from its eigenbasis, else by repeated products with expm(Mc h)."""
         if not self.split:
             return self._core_steps(h, k, z)
         xi = z[self.si]
@@ -231,7 +235,7 @@ class Propagator:
         out = np.empty((k, self.dim))
         out[:, self.ci] = W + Xi @ self.Y.T
         out[:, self.si] = Xi
-        return unsplit_steps(self, h, w, W, z, out) if exact else out
+        return out
 
     def _core_steps(self, h: float, k: int, w: np.ndarray) -> np.ndarray:
         """expm(Mc j h) w for j = 1..k, shape (k, core size)."""

@@ -271,7 +271,7 @@ def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
     z = prop.propagate(float(dts[0]), z0) if dts[0] > 0 else z0.copy()
     if uniform:                              # exact where the split form cancels (``unsplit_pieces``)
         Z[:, 0] = z
-        Z[:, 1:] = getattr(prop, "propagator", prop).steps(float(steps[0]), dts.size - 1, z, exact=True).T
+        Z[:, 1:] = getattr(prop, "propagator", prop).sampled_steps(float(steps[0]), dts.size - 1, z).T
     else:
         for i, dt in enumerate(dts):
             Z[:, i] = prop.propagate(float(dt), z0)

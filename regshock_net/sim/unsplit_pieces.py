@@ -8,33 +8,37 @@ window energy 5 % off (the quadratic forms cancel to the square). Per core state
 
     rho_i = (|w_i(0)| + |w_i(T)|) / (|y_i(0)| + |y_i(T)|)
 
-bounds the digits the sum loses (a state carries about rho eps of rounding, a quadratic form
-of the window rho^2 eps). Where rho exceeds STATE_RHO (a state) or MOMENT_RHO (a window
-moment) the piece is taken from the unsplit system dy/dt = Mc y + Gs xi, d(xi)/dt = S xi
-(balanced core, the sines as they are) by Taylor steps of reach (|B| + max w) h <= STEP_REACH:
-every term of such a series is a product of the inputs and the matrix entries with no
-subtraction of large terms, so each state and each entry of int z z^T dt = h C^T H C (C the
-step's Taylor coefficients, H_jl = 1 / (j + l + 1)) is exact to rounding of itself. The sines'
-states at the step ends are the exact rotations. A piece that needs more than STEP_BUDGET
-steps x states keeps the split form (a long piece of a many-sine road; its cancellation is
-mild there: rho <= 10 on the 2-DOF car's window).
+bounds the digits the sum loses: a state carries about rho (1 + r T) eps of rounding (the
+free response's phase error grows with r T, r = |B|_inf + max w of the balanced core B), a
+quadratic form of the window rho^2 (1 + r T) eps. Where that exceeds STATE_LIMIT eps (1000 eps
+~ 2e-13: a state keeps 12.6 digits) or MOMENT_LIMIT eps (100 eps ~ 2e-14, under the engine's
+1e-13 for powers: the window's energies and its balance), and GAIN times the unsplit walk's own
+rounding (about one eps a step: on a long piece both grow with r T), the piece is taken
+from the unsplit system dy/dt = Mc y + Gs xi, d(xi)/dt = S xi (balanced core, the sines as they
+are) by Taylor steps of reach r h <= STEP_REACH: every term of such a series is a product of
+the inputs and the matrix entries with no subtraction of large terms, so each state and each
+entry of int z z^T dt = h C^T H C (C the step's Taylor terms, H_jl = 1 / (j + l + 1)) is exact
+to rounding of itself. The sines' states at the step ends are the exact rotations. A piece
+that would cost more than WORK_BUDGET multiply-adds keeps the split form (a long piece of a
+many-sine road, whose cancellation is mild: rho <= 22 on the 2-DOF car's 100-sine road).
 """
 from __future__ import annotations
 
 import math
-import weakref
 
 import numpy as np
 
 from .moment_blocks import MomentParts
 
-STATE_LIMIT = 100.0     # rho (1 + r T) above which a state is redone unsplit (its rounding > ~2e-14)
+STATE_LIMIT = 1000.0    # rho (1 + r T) above which a state is redone unsplit (its rounding > ~2e-13)
 MOMENT_LIMIT = 100.0    # rho^2 (1 + r T) above which a window moment is redone unsplit (likewise)
 STEP_REACH = 0.5        # r h of one Taylor step, r = |B|_inf + max w
 TAIL = 1e-34            # a step keeps the terms j with (r h)^j / j! above this (the leading
                         # term of a state from rest can be a few orders in: its own rounding then)
 MAX_TERMS = 40
-WORK_BUDGET = 2 ** 18   # multiply-adds of an unsplit piece above which the split form is kept
+WORK_BUDGET = 2 ** 21   # multiply-adds of an unsplit piece above which the split form is kept
+STEP_OVERHEAD = 2000    # multiply-adds a Taylor term costs in numpy's call overhead (~1 us)
+GAIN = 4.0              # how much more exact than the split form the unsplit walk must be
 
 
 def cancels(w0: np.ndarray, w1: np.ndarray, y0: np.ndarray, y1: np.ndarray, limit: float) -> bool:
@@ -55,19 +59,27 @@ def cancelling_rows(w0: np.ndarray, W: np.ndarray, y0: np.ndarray, Y: np.ndarray
     return np.flatnonzero(bad.any(axis=1))
 
 
+def _limit(u: "_Unsplit", T: float, floor: float) -> float:
+    """The rounding (in eps) above which the split form's piece of length T [s] is redone: `floor`,
+    or GAIN times the unsplit walk's own (one eps a Taylor step) where that is larger (a long
+    piece: both forms' errors grow with r T, the split's by rho)."""
+    return max(floor, GAIN * (1.0 + max(1.0, math.ceil(u.rate * T / STEP_REACH)))) / (1.0 + u.rate * T)
+
+
 def state_cancels(p, T: float, w0, w1, y0, y1) -> bool:
     """Whether the split form's state of `p` after T [s] from (w0, y0) to (w1, y1) carries more
     rounding than STATE_LIMIT eps (rho (1 + r T): the free response's phase error grows with
-    T) and the piece is affordable unsplit."""
+    r T), more than GAIN times the unsplit walk's, and the piece is affordable unsplit."""
     u = _unsplit(p)
-    return cancels(w0, w1, y0, y1, STATE_LIMIT / (1.0 + u.rate * T)) and u.affordable(T, False)
+    return cancels(w0, w1, y0, y1, _limit(u, T, STATE_LIMIT)) and u.affordable(T, False)
 
 
 def moment_cancels(p, T: float, w0, w1, y0, y1) -> bool:
     """Whether a window moment of `p` over T [s] (ends as ``state_cancels``) carries more than
-    MOMENT_LIMIT eps (rho^2 (1 + r T)) and the piece is affordable unsplit."""
+    MOMENT_LIMIT eps (rho^2 (1 + r T)), more than GAIN times the unsplit walk's, and the piece
+    is affordable unsplit."""
     u = _unsplit(p)
-    return cancels(w0, w1, y0, y1, math.sqrt(MOMENT_LIMIT / (1.0 + u.rate * T))) and u.affordable(T, True)
+    return cancels(w0, w1, y0, y1, math.sqrt(_limit(u, T, MOMENT_LIMIT))) and u.affordable(T, True)
 
 
 def _terms(reach: float) -> int:
@@ -80,44 +92,37 @@ def _terms(reach: float) -> int:
 
 
 class _Unsplit:
-    """The unsplit system of a split propagator or restriction `p` in balanced core coordinates:
-    B = D^-1 Mc D, G = D^-1 Gs, the sines' angular frequencies, and the rate that sets a step."""
+    """The unsplit system of a split propagator or restriction `p` over u = [balanced core,
+    sines] (z[order] = scale u): A = [[B, D^-1 Gs], [0, S]] with B = D^-1 Mc D, and the rate
+    r = |B|_inf + max w that sets a step (the coupling D^-1 Gs enters each term once: no rate)."""
 
     def __init__(self, p):
-        self.B, self.d = p.balanced
-        self.G = p.M[np.ix_(p.ci, p.si)] / self.d[:, None]
-        self.omega, self.ci, self.si, self.dim = p.omega, p.ci, p.si, p.dim
-        self.rate = float(np.linalg.norm(self.B, np.inf)) + float(np.max(self.omega, initial=0.0))
+        B, d = p.balanced
+        nc, ns = p.ci.size, p.si.size
+        self.A = np.zeros((nc + ns, nc + ns))
+        self.A[:nc, :nc] = B
+        self.A[:nc, nc:] = p.M[np.ix_(p.ci, p.si)] / d[:, None]
+        self.A[nc:, nc:] = p.M[np.ix_(p.si, p.si)]
+        self.order, self.scale = np.concatenate([p.ci, p.si]), np.concatenate([d, np.ones(ns)])
+        self.nc, self.omega, self.dim = nc, p.omega, p.dim
+        self.rate = float(np.linalg.norm(B, np.inf)) + float(np.max(self.omega, initial=0.0))
 
     def affordable(self, T: float, moments: bool) -> bool:
-        """Whether a piece of length T [s] costs at most WORK_BUDGET unsplit (its Taylor steps,
-        each terms x (core x (core + sines)), and (`moments`) x dim^2 more for int z z^T)."""
+        """Whether a piece of length T [s] costs at most WORK_BUDGET unsplit: its Taylor steps,
+        each terms x (dim^2 + STEP_OVERHEAD) multiply-adds (twice the dim^2 with `moments`)."""
         n = max(1.0, math.ceil(self.rate * T / STEP_REACH))
-        nc = self.ci.size
-        per_term = nc * self.dim + (self.dim * self.dim if moments else 0)
+        per_term = self.dim ** 2 * (2 if moments else 1) + STEP_OVERHEAD
         return n * _terms(self.rate * T / n) * per_term <= WORK_BUDGET
 
-    def coefficients(self, yb: np.ndarray, xi: np.ndarray, h: float) -> np.ndarray:
-        """(terms, dim): the Taylor terms c_j h^j over [balanced core, sines] of a step of
-        length h [s] from (yb, xi); a sine block's j-th term is (w h)^j / j! turned by j pi / 2."""
-        nc = self.ci.size
-        j = np.arange(_terms(self.rate * h) + 1)
-        fact = np.cumprod(np.maximum(j, 1).astype(float))
-        scale = np.power.outer(self.omega * h, j).T / fact[:, None]                # (terms, K)
-        turn = j % 4
-        sn, cs = xi[0::2], xi[1::2]
-        sign_s = np.where(turn[:, None] < 2, 1.0, -1.0)
-        odd = (turn % 2 == 1)[:, None]
-        C = np.empty((j.size, nc + xi.size))
-        X = C[:, nc:]
-        X[:, 0::2] = scale * np.where(odd, cs, sn) * sign_s                         # sn^(j): sn, cs, -sn, -cs
-        X[:, 1::2] = scale * np.where(odd, -sn, cs) * sign_s                        # cs^(j): cs, -sn, -cs, sn
-        forcing = h * (X @ self.G.T)                                               # (terms, core)
-        Bh = h * self.B
-        y = yb
-        for k in range(j.size):
-            C[k, :nc] = y
-            y = (Bh @ y + forcing[k]) / (k + 1)
+    def series(self, v: np.ndarray, h: float) -> np.ndarray:
+        """(terms, dim): the Taylor terms (h A)^j v / j! of a step of length h [s] from u = v."""
+        n = _terms(self.rate * h) + 1
+        C = np.empty((n, v.size))
+        C[0] = v
+        hA = h * self.A
+        for j in range(1, n):
+            np.dot(hA, C[j - 1], out=C[j])
+            C[j] *= 1.0 / j
         return C
 
     def rotated(self, xi: np.ndarray, t) -> np.ndarray:
@@ -130,71 +135,79 @@ class _Unsplit:
         return out
 
     def states(self, z: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """z at the increasing times > 0 [s] from z at 0, (k, dim): Taylor steps of reach <=
+        """z at the increasing times >= 0 [s] from z at 0, (k, dim): Taylor steps of reach <=
         STEP_REACH, each evaluated at every requested time it spans."""
-        nc, reach = self.ci.size, STEP_REACH / max(self.rate, 1e-300)
-        out = np.empty((times.size, self.dim))
-        out[:, self.si] = self.rotated(z[self.si], times)
-        anchor, yb, xi, i = 0.0, z[self.ci] / self.d, z[self.si], 0
+        nc, reach = self.nc, STEP_REACH / max(self.rate, 1e-300)
+        v = z[self.order] / self.scale
+        xi0 = v[nc:].copy()
+        U = np.empty((times.size, self.dim))
+        anchor, i = 0.0, 0
         while i < times.size:
-            span = np.searchsorted(times, anchor + reach, side="right")
+            span = int(np.searchsorted(times, anchor + reach, side="right"))
             if span == i:                                    # no time within reach: step on
-                h = reach
-                C = self.coefficients(yb, xi, h)
-                anchor, yb = anchor + h, C[:, :nc].sum(axis=0)
-                xi = self.rotated(z[self.si], anchor)[0]
+                anchor += reach
+                v = self.series(v, reach).sum(axis=0)
+                v[nc:] = self.rotated(xi0, anchor)[0]
                 continue
             h = float(times[span - 1] - anchor)
             if h > 0:
-                C = self.coefficients(yb, xi, h)
-                s = (times[i:span] - anchor) / h
-                out[i:span, self.ci] = (np.power.outer(s, np.arange(C.shape[0])) @ C[:, :nc]) * self.d
+                C = self.series(v, h)
+                U[i:span] = np.power.outer((times[i:span] - anchor) / h, np.arange(C.shape[0])) @ C
             else:                                            # times at the anchor itself
-                out[i:span, self.ci] = yb * self.d
-            anchor, i = float(times[span - 1]), span
-            yb, xi = out[span - 1, self.ci] / self.d, out[span - 1, self.si]
+                U[i:span] = v
+            U[i:span, nc:] = self.rotated(xi0, times[i:span])
+            anchor, i, v = float(times[span - 1]), span, U[span - 1]
+        out = np.empty_like(U)
+        out[:, self.order] = U * self.scale
         return out
 
     def moments(self, z: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-        """z(T) from z and int_0^T u u^T dt over u = [balanced core, sines], by Taylor steps."""
-        nc = self.ci.size
+        """z(T) from z and int_0^T u u^T dt (u as ``A``), by Taylor steps: per step h C^T H C,
+        H_jl = 1 / (j + l + 1)."""
+        nc = self.nc
         n = max(1, math.ceil(self.rate * T / STEP_REACH))
         h = T / n
-        yb, xi0 = z[self.ci] / self.d, z[self.si]
-        xi = xi0
+        v = z[self.order] / self.scale
+        xi0 = v[nc:].copy()
         P = np.zeros((self.dim, self.dim))
         for k in range(n):
-            C = self.coefficients(yb, xi, h)
+            C = self.series(v, h)
             j = np.arange(C.shape[0])
             P += h * (C.T @ (1.0 / (j[:, None] + j[None, :] + 1.0)) @ C)
-            yb = C[:, :nc].sum(axis=0)
-            xi = self.rotated(xi0, (k + 1) * h)[0]
+            v = C.sum(axis=0)
+            v[nc:] = self.rotated(xi0, (k + 1) * h)[0]
         zT = np.empty_like(z)
-        zT[self.ci], zT[self.si] = yb * self.d, xi
+        zT[self.order] = v * self.scale
         return zT, P
 
 
-_CACHE: "weakref.WeakKeyDictionary[object, _Unsplit]" = weakref.WeakKeyDictionary()
-
-
 def _unsplit(p) -> _Unsplit:
-    u = _CACHE.get(p)
+    """The unsplit system of `p`, kept on it (formed at its first check)."""
+    u = p.__dict__.get("_unsplit")
     if u is None:
-        u = _CACHE[p] = _Unsplit(p)
+        u = p.__dict__["_unsplit"] = _Unsplit(p)
     return u
 
 
 def unsplit_state(p, h: float, z: np.ndarray) -> np.ndarray:
     """z(h) of the split propagator `p` from z, unsplit (Taylor steps)."""
-    return _unsplit(p).states(z, np.array([h]))[0]
+    u = _unsplit(p)
+    if u.rate * h > STEP_REACH:
+        return u.states(z, np.array([h]))[0]
+    v = u.series(z[u.order] / u.scale, h).sum(axis=0)        # one step (most pieces: an event's Newton)
+    v[u.nc:] = u.rotated(z[p.si], h)[0]
+    out = np.empty_like(z)
+    out[u.order] = v * u.scale
+    return out
 
 
-def unsplit_steps(p, h: float, w: np.ndarray, W: np.ndarray, z: np.ndarray, split: np.ndarray) -> np.ndarray:
-    """``Propagator.steps`` from z (w its free response, W that at the steps) with the states of
-    `split` (the split form's, (k, dim)) where it cancels (``state_cancels``) redone unsplit, up
-    to the last."""
+def unsplit_steps(p, h: float, z: np.ndarray, split: np.ndarray) -> np.ndarray:
+    """``Propagator.steps`` from z with the states of `split` (the split form's, (k, dim)) where
+    it cancels (``state_cancels``) redone unsplit, up to the last."""
     u = _unsplit(p)
     k = split.shape[0]
+    w = z[p.ci] - p.Y @ z[p.si]
+    W = split[:, p.ci] - split[:, p.si] @ p.Y.T
     bad = cancelling_rows(w, W, z[p.ci], split[:, p.ci], STATE_LIMIT / (1.0 + u.rate * h * np.arange(1, k + 1)))
     if not bad.size or not u.affordable((bad[-1] + 1) * h, False):
         return split
@@ -209,9 +222,6 @@ def unsplit_moments(p, z0: np.ndarray, T: float) -> MomentParts:
     taken over z), unsplit."""
     u = _unsplit(p)
     zT, Pu = u.moments(z0, T)
-    scale = np.concatenate([u.d, np.ones(u.si.size)])
-    order = np.concatenate([u.ci, u.si])
     P = np.empty((u.dim, u.dim))
-    P[np.ix_(order, order)] = scale[:, None] * Pu * scale[None, :]
-    P = 0.5 * (P + P.T)
-    return MomentParts(P, None, zT, None, u.dim, None, None, None)
+    P[np.ix_(u.order, u.order)] = u.scale[:, None] * Pu * u.scale[None, :]
+    return MomentParts(0.5 * (P + P.T), None, zT, None, u.dim, None, None, None)
