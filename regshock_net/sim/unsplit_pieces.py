@@ -51,14 +51,6 @@ def cancels(w0: np.ndarray, w1: np.ndarray, y0: np.ndarray, y1: np.ndarray, limi
     return False
 
 
-def cancelling_rows(w0: np.ndarray, W: np.ndarray, y0: np.ndarray, Y: np.ndarray, limit) -> np.ndarray:
-    """Indices of the rows of W (free responses) and Y (core states) whose piece from the start
-    (w0, y0) has rho_i > limit (a number, or one per row) for some state i."""
-    limit = np.reshape(limit, (-1, 1)) if np.ndim(limit) else limit
-    bad = np.abs(w0)[None, :] + np.abs(W) > limit * (np.abs(y0)[None, :] + np.abs(Y))
-    return np.flatnonzero(bad.any(axis=1))
-
-
 def _limit(u: "_Unsplit", T: float, floor: float) -> float:
     """The rounding (in eps) above which the split form's piece of length T [s] is redone: `floor`,
     or GAIN times the unsplit walk's own (one eps a Taylor step) where that is larger (a long
@@ -202,19 +194,14 @@ def unsplit_state(p, h: float, z: np.ndarray) -> np.ndarray:
 
 
 def unsplit_steps(p, h: float, z: np.ndarray, split: np.ndarray) -> np.ndarray:
-    """``Propagator.steps`` from z with the states of `split` (the split form's, (k, dim)) where
-    it cancels (``state_cancels``) redone unsplit, up to the last."""
-    u = _unsplit(p)
+    """``Propagator.steps`` from z, the split form's states `split` ((k, dim)) redone unsplit
+    where the span [0, k h] cancels (``state_cancels`` on its ends, as one piece)."""
     k = split.shape[0]
-    w = z[p.ci] - p.Y @ z[p.si]
-    W = split[:, p.ci] - split[:, p.si] @ p.Y.T
-    bad = cancelling_rows(w, W, z[p.ci], split[:, p.ci], STATE_LIMIT / (1.0 + u.rate * h * np.arange(1, k + 1)))
-    if not bad.size or not u.affordable((bad[-1] + 1) * h, False):
+    y, y_end = z[p.ci], split[-1, p.ci]
+    w, w_end = y - p.Y @ z[p.si], y_end - p.Y @ split[-1, p.si]
+    if not state_cancels(p, k * h, w, w_end, y, y_end):
         return split
-    rows = int(bad[-1]) + 1
-    out = split.copy()
-    out[:rows] = u.states(z, h * np.arange(1, rows + 1))
-    return out
+    return _unsplit(p).states(z, h * np.arange(1, k + 1))
 
 
 def unsplit_moments(p, z0: np.ndarray, T: float) -> MomentParts:

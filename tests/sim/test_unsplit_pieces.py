@@ -12,7 +12,7 @@ import pytest
 import regshock_net as rn
 from regshock_net.components import Capacitor, Damper, ForceSource, Inductor, Mass, Resistor, Spring, VoltageSource
 from regshock_net.sim import unsplit_pieces
-from regshock_net.sim.unsplit_pieces import cancelling_rows, cancels
+from regshock_net.sim.unsplit_pieces import cancels
 
 mp.mp.dps = 40
 M_KG, K_N_M, AMPLITUDE, HZ = 5.8921609320195305, 10.0, 13.108061150913091, 0.2    # the defect's mass on a spring
@@ -154,9 +154,6 @@ def test_cancellation_ratio_flags_only_the_cancelling_state():
     small, large = np.array([1e-3, 5.0]), np.array([1.0, 5.0])
     assert cancels(w0, w1, small, small, 100.0) and not cancels(w0, w1, large, large, 100.0)
     assert not cancels(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), 100.0)    # nothing there
-    W = np.array([[1.0, 5.0], [1.0, 5.0], [1.0, 5.0]])
-    Y = np.array([[1.0, 5.0], [1e-3, 5.0], [1.0, 5.0]])
-    assert cancelling_rows(np.ones(2), W, np.array([1e-3, 5.0]), Y, 100.0).tolist() == [1]
 
 
 def test_taylor_terms_reach_the_tail():
