@@ -9,14 +9,14 @@ window energy 5 % off (the quadratic forms cancel to the square). Per core state
     rho_i = (|w_i(0)| + |w_i(T)|) / (|y_i(0)| + |y_i(T)|)
 
 bounds the digits the sum loses: a state carries about rho (1 + r T) eps of rounding (the
-free response's phase error grows with r T, r = |B|_inf + max w of the balanced core B), a
-quadratic form of the window rho^2 (1 + r T) eps. Where that exceeds STATE_LIMIT eps (1000 eps
-~ 2e-13: a state keeps 12.6 digits) or MOMENT_LIMIT eps (100 eps ~ 2e-14, under the engine's
-1e-13 for powers: the window's energies and its balance), and GAIN times the unsplit walk's own
-rounding (about one eps a step: on a long piece both grow with r T), the piece is taken
-from the unsplit system dy/dt = Mc y + Gs xi, d(xi)/dt = S xi (balanced core, the sines as they
-are) by Taylor steps of reach r h <= STEP_REACH: every term of such a series is a product of
-the inputs and the matrix entries with no subtraction of large terms, so each state and each
+free response's phase error grows with r T, r = |B|_inf + max w of the balanced core B, and the
+cancellation multiplies it), a quadratic form of the window rho^2 eps more than it would without
+the cancellation. Where a state's exceeds STATE_LIMIT eps (1000 eps ~ 2e-13: 12.6 digits kept)
+or rho exceeds MOMENT_RHO (10: a window moment loses two digits, ~2e-14, under the engine's
+1e-13 for powers and the energy balance), the piece is taken from the unsplit system
+dy/dt = Mc y + Gs xi, d(xi)/dt = S xi (balanced core, the sines as they are) by Taylor steps
+of reach r h <= STEP_REACH: every term of such a series is a product of the inputs and the
+matrix entries with no subtraction of large terms, so each state and each
 entry of int z z^T dt = h C^T H C (C the step's Taylor terms, H_jl = 1 / (j + l + 1)) is exact
 to rounding of itself. The sines' states at the step ends are the exact rotations. A piece
 that would cost more than WORK_BUDGET multiply-adds keeps the split form (a long piece of a
@@ -31,14 +31,14 @@ import numpy as np
 from .moment_blocks import MomentParts
 
 STATE_LIMIT = 1000.0    # rho (1 + r T) above which a state is redone unsplit (its rounding > ~2e-13)
-MOMENT_LIMIT = 100.0    # rho^2 (1 + r T) above which a window moment is redone unsplit (likewise)
+MOMENT_RHO = 10.0       # rho above which a window moment is redone unsplit (rho^2 = 100: two
+                        # digits lost to the cancellation itself, ~2e-14 of the piece's energies)
 STEP_REACH = 0.5        # r h of one Taylor step, r = |B|_inf + max w
 TAIL = 1e-34            # a step keeps the terms j with (r h)^j / j! above this (the leading
                         # term of a state from rest can be a few orders in: its own rounding then)
 MAX_TERMS = 40
 WORK_BUDGET = 2 ** 21   # multiply-adds of an unsplit piece above which the split form is kept
 STEP_OVERHEAD = 2000    # multiply-adds a Taylor term costs in numpy's call overhead (~1 us)
-GAIN = 4.0              # how much more exact than the split form the unsplit walk must be
 
 
 def cancels(w0: np.ndarray, w1: np.ndarray, y0: np.ndarray, y1: np.ndarray, limit: float) -> bool:
@@ -51,27 +51,22 @@ def cancels(w0: np.ndarray, w1: np.ndarray, y0: np.ndarray, y1: np.ndarray, limi
     return False
 
 
-def _limit(u: "_Unsplit", T: float, floor: float) -> float:
-    """The rounding (in eps) above which the split form's piece of length T [s] is redone: `floor`,
-    or GAIN times the unsplit walk's own (one eps a Taylor step) where that is larger (a long
-    piece: both forms' errors grow with r T, the split's by rho)."""
-    return max(floor, GAIN * (1.0 + max(1.0, math.ceil(u.rate * T / STEP_REACH)))) / (1.0 + u.rate * T)
-
-
 def state_cancels(p, T: float, w0, w1, y0, y1) -> bool:
     """Whether the split form's state of `p` after T [s] from (w0, y0) to (w1, y1) carries more
     rounding than STATE_LIMIT eps (rho (1 + r T): the free response's phase error grows with
-    r T), more than GAIN times the unsplit walk's, and the piece is affordable unsplit."""
+    r T, the cancellation multiplies it), with rho >= MOMENT_RHO (below, the unsplit walk's own
+    rounding, an eps a step, is no better on a long piece), and is affordable unsplit."""
+    if not cancels(w0, w1, y0, y1, MOMENT_RHO):        # the least limit: most pieces stop here
+        return False
     u = _unsplit(p)
-    return cancels(w0, w1, y0, y1, _limit(u, T, STATE_LIMIT)) and u.affordable(T, False)
+    limit = STATE_LIMIT / (1.0 + u.rate * T)
+    return (limit <= MOMENT_RHO or cancels(w0, w1, y0, y1, limit)) and u.affordable(T, False)
 
 
 def moment_cancels(p, T: float, w0, w1, y0, y1) -> bool:
-    """Whether a window moment of `p` over T [s] (ends as ``state_cancels``) carries more than
-    MOMENT_LIMIT eps (rho^2 (1 + r T)), more than GAIN times the unsplit walk's, and the piece
-    is affordable unsplit."""
-    u = _unsplit(p)
-    return cancels(w0, w1, y0, y1, math.sqrt(_limit(u, T, MOMENT_LIMIT))) and u.affordable(T, True)
+    """Whether a window moment of `p` over T [s] (ends as ``state_cancels``) cancels by rho >
+    MOMENT_RHO and is affordable unsplit."""
+    return cancels(w0, w1, y0, y1, MOMENT_RHO) and _unsplit(p).affordable(T, True)
 
 
 def _terms(reach: float) -> int:
