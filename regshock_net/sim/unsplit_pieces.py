@@ -25,6 +25,7 @@ many-sine road, whose cancellation is mild: rho <= 22 on the 2-DOF car's 100-sin
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -168,11 +169,14 @@ class _Unsplit:
         return zT, P
 
 
+_UNSPLIT: "weakref.WeakKeyDictionary[object, _Unsplit]" = weakref.WeakKeyDictionary()
+
+
 def _unsplit(p) -> _Unsplit:
-    """The unsplit system of `p`, kept on it (formed at its first check)."""
-    u = p.__dict__.get("_unsplit")
+    """The unsplit system of `p`, kept while `p` lives (formed at its first check)."""
+    u = _UNSPLIT.get(p)
     if u is None:
-        u = p.__dict__["_unsplit"] = _Unsplit(p)
+        u = _UNSPLIT[p] = _Unsplit(p)
     return u
 
 
