@@ -27,6 +27,7 @@ import numpy as np
 from . import kernels
 from .moment_blocks import MomentParts
 from .sine_products import SineProducts
+from .unsplit_pieces import moment_cancels, state_cancels, unsplit_moments, unsplit_state, unsplit_steps
 
 RESONANCE_COND = 1e5     # cond(Mc - j w I) above which a sine stays in the core (exact there)
 EIGEN_COND = 1e3         # cond_1(V) of the core's eigenvectors above which expm is used
@@ -205,13 +206,22 @@ class Propagator:
         """z(h) from z(0) = z."""
         if not self.split:
             return self.core_expm(h) @ z
-        xi = z[self.si]
-        w = z[self.ci] - self.Y @ xi
+        xi, y = z[self.si], z[self.ci]
+        w = y - self.Y @ xi
         xi_h = self._rotated(xi, h, 0)
         out = np.empty_like(z)
-        out[self.ci] = self.core_expm(h) @ w + self.Y @ xi_h
+        free = self.core_expm(h) @ w
+        out[self.ci] = y_h = free + self.Y @ xi_h
         out[self.si] = xi_h
+        if state_cancels(self, h, w, free, y, y_h):     # from rest near a resonance: unsplit
+            return unsplit_state(self, h, z)
         return out
+
+    def sampled_steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
+        """``steps`` for sampled outputs: states where the split form cancels (from rest near a
+        resonance) redone unsplit, as ``propagate`` does (an event grid only brackets: ``steps``)."""
+        out = self.steps(h, k, z)
+        return unsplit_steps(self, h, z, out) if self.split else out
 
     def steps(self, h: float, k: int, z: np.ndarray) -> np.ndarray:
         """States at h, 2h, ..., kh from z, shape (k, dim): the core at all k times at once
@@ -316,6 +326,7 @@ class _Restriction:
             core = keep
             self.ci, self.si = np.arange(keep.size), np.zeros(0, dtype=int)
             self.omega, self.Y = np.zeros(0), np.zeros((keep.size, 0))
+        self.M = prop.M[np.ix_(keep, keep)]
         Mc = prop.M[np.ix_(core, core)]
         self.balanced = _balance(Mc) if core.size > 1 else (Mc.copy(), np.ones(core.size))   # 1 x 1: balanced
 
@@ -368,6 +379,8 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     Y = p.Y
     if p.eigenbasis is None and (compiled := kernels.moment_parts(p, z0, T)) is not None:     # else numpy
         Pw, C, zT, start, end = compiled
+        if moment_cancels(p, T, z0[p.ci] - Y @ z0[p.si], zT[p.ci] - Y @ zT[p.si], z0[p.ci], zT[p.ci]):
+            return unsplit_moments(p, z0, T)     # as on the numpy path below
         return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], start, end, p.omega, (p.ci, p.si, Y))
     xi0 = z0[p.si]
     w0 = z0[p.ci] - Y @ xi0
@@ -380,6 +393,8 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     zT = np.empty(d)
     zT[p.ci] = wT + Y @ xiT
     zT[p.si] = xiT
+    if moment_cancels(p, T, w0, wT, z0[p.ci], zT[p.ci]):
+        return unsplit_moments(p, z0, T)     # from rest near a resonance: over z, unsplit
     return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega,
                        (p.ci, p.si, Y))
 

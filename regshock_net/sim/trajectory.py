@@ -243,16 +243,18 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         info, keep, rows = plan(aug)
         za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
         parts = aug.propagator.moment_parts(za, b - a, keep)
+        if parts.basis is None:              # not split, or a piece taken unsplit (``unsplit_pieces``)
+            yield info, rows, parts.pairs
+            count += 1
+            complete = False                 # the window's sine amplitudes are not all at hand
+            continue
         if seg.key not in in_basis:
-            in_basis[seg.key] = rows if parts.basis is None else tuple(parts.in_basis(r) for r in rows)
+            in_basis[seg.key] = tuple(parts.in_basis(r) for r in rows)
         yield info, in_basis[seg.key], parts.pairs
         count += 1
-        if parts.basis is not None:
-            acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
-            acc[2].add(parts.start, parts.end, b - a)
-            first, last = parts.start if count == 1 else first, parts.end
-        else:
-            complete = False
+        acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
+        acc[2].add(parts.start, parts.end, b - a)
+        first, last = parts.start if count == 1 else first, parts.end
     products = list(sines.values())
     totals = window_totals([acc for _, _, acc in products], *((first, last) if complete else (None, None)))
     for key, (info, nc, _), total in zip(sines, products, totals):
@@ -281,9 +283,9 @@ def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
     steps = np.diff(dts) if dts.size > 2 else None
     uniform = steps is not None and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
     z = prop.propagate(float(dts[0]), z0) if dts[0] > 0 else z0.copy()
-    if uniform:
+    if uniform:                              # exact where the split form cancels (``unsplit_pieces``)
         Z[:, 0] = z
-        Z[:, 1:] = prop.steps(float(steps[0]), dts.size - 1, z).T
+        Z[:, 1:] = getattr(prop, "propagator", prop).sampled_steps(float(steps[0]), dts.size - 1, z).T
     else:
         first = 0
         if dts[0] > 0:                      # z is already the first column (the same propagation)
