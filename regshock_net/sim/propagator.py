@@ -379,24 +379,23 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
     Y = p.Y
     if p.eigenbasis is None and (compiled := kernels.moment_parts(p, z0, T)) is not None:     # else numpy
         Pw, C, zT, start, end = compiled
-        if moment_cancels(p, T, z0[p.ci] - Y @ z0[p.si], zT[p.ci] - Y @ zT[p.si], z0[p.ci], zT[p.ci]):
-            return unsplit_moments(p, z0, T)     # as on the numpy path below
-        return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], start, end, p.omega, (p.ci, p.si, Y))
-    xi0 = z0[p.si]
-    w0 = z0[p.ci] - Y @ xi0
-    Pw, wT = _van_loan(*p.balanced, w0, T)
-    a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
-    a[0::2] = xi0[0::2] - 1j * xi0[1::2]
-    a[1::2] = xi0[1::2] + 1j * xi0[0::2]
-    C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T)
-    xiT = _rotate(p.omega, xi0, T)
-    zT = np.empty(d)
-    zT[p.ci] = wT + Y @ xiT
-    zT[p.si] = xiT
+        w0, wT = z0[p.ci] - Y @ z0[p.si], zT[p.ci] - Y @ zT[p.si]
+    else:
+        xi0 = z0[p.si]
+        w0 = z0[p.ci] - Y @ xi0
+        Pw, wT = _van_loan(*p.balanced, w0, T)
+        a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
+        a[0::2] = xi0[0::2] - 1j * xi0[1::2]
+        a[1::2] = xi0[1::2] + 1j * xi0[0::2]
+        C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T)
+        xiT = _rotate(p.omega, xi0, T)
+        zT = np.empty(d)
+        zT[p.ci] = wT + Y @ xiT
+        zT[p.si] = xiT
+        start, end = a[0::2], xiT[0::2] - 1j * xiT[1::2]
     if moment_cancels(p, T, w0, wT, z0[p.ci], zT[p.ci]):
         return unsplit_moments(p, z0, T)     # from rest near a resonance: over z, unsplit
-    return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], a[0::2], xiT[0::2] - 1j * xiT[1::2], p.omega,
-                       (p.ci, p.si, Y))
+    return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], start, end, p.omega, (p.ci, p.si, Y))
 
 
 def _split_basis(p) -> np.ndarray:
