@@ -122,12 +122,12 @@ def impact(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, t: float, closi
     # plastic ones closed (at a degenerate touch, where open would hold too, it stays closed)
     old = dict(key)
     going_on = model.mode_key({**dict(jump_key), **{n: old[n] for n in hit if e[n] > 0}})
-    new_key, z_new = logic.start(jump.stores, xi, continuing=going_on, q=q, t=t)
+    new_key, z_new = logic.start(jump.stores, xi, continuing=going_on, q=q, t=t, cause="the impact")
     if len(hit) == 1 and e[hit[0]] > 0:
         passed = _accumulation(logic, log, hit[0], e[hit[0]], new_key, z_new, q, t)
         if passed is not None:                     # the rest of the bounce sequence: plastic, now
             plastic = _Jump.of(model, jump_key, before, xi, q, {})
-            new_key, z_new = logic.start(plastic.stores, xi, continuing=jump_key, q=q, t=t)
+            new_key, z_new = logic.start(plastic.stores, xi, continuing=jump_key, q=q, t=t, cause="the impact")
             skipped = model.stored_energy(jump.stores) - model.stored_energy(plastic.stores)
             log.accumulations.append(Accumulation(hit[0], t, t + passed, skipped))
             log.bounces.pop(hit[0], None)

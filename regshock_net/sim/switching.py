@@ -243,7 +243,8 @@ class SwitchingLogic:
         return self.start(stores, xi)[0]
 
     def start(self, stores: Mapping[str, float], xi: np.ndarray, continuing: ModeKey | None = None,
-              q: np.ndarray | None = None, t: float = 0.0) -> tuple[ModeKey, np.ndarray]:
+              q: np.ndarray | None = None, t: float = 0.0, cause: str = "the input's breakpoint"
+              ) -> tuple[ModeKey, np.ndarray]:
         """Mode and augmented state at t = 0+. The network first makes its impulsive jump in
         the mode J whose closed switches carry forward impulses and whose open ones are not
         left with a negative gap (an LCP at the impulse level, pivoted like the others); from
@@ -253,7 +254,7 @@ class SwitchingLogic:
         state `continuing` in a mode (the end of the previous period) keeps that mode where
         the stores are consistent with it: the run goes on, nothing jumps. The same start serves
         a jump mid-run (an input table's breakpoint, where a displacement's velocity steps), at
-        time t from node positions q (default 0)."""
+        time t from node positions q (default 0); `cause` names that jump in an error."""
         n_nodes = len(self.model.nodes)
         q = np.zeros(n_nodes) if q is None else q
         if continuing is not None and self.switches:   # a state going on in its mode: no jump if consistent
@@ -268,12 +269,12 @@ class SwitchingLogic:
         rest = {n: self.model.element_of[n].rest_state() for n in self.names}
         clusters = sorted(set(self.clusters.of_switch.values()))
         try:
-            return self._start_from(rest, clusters, stores, xi, q, t, flux=True)
+            return self._start_from(rest, clusters, stores, xi, q, t, True, cause)
         except SimulationError:           # no mode keeps every flow store: the laws cut one
-            return self._start_from(rest, clusters, stores, xi, q, t, flux=False)
+            return self._start_from(rest, clusters, stores, xi, q, t, False, cause)
 
     def _start_from(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
-                    q: np.ndarray, t: float, flux: bool) -> tuple[ModeKey, np.ndarray]:
+                    q: np.ndarray, t: float, flux: bool, cause: str) -> tuple[ModeKey, np.ndarray]:
         jump_key = self._impulse_mode(rest, clusters, stores, xi, q, flux)
         x = self.model.consistent_state(jump_key, stores, xi)
         z_j = with_rests(self.model, jump_key, np.concatenate([x, q, xi]))
@@ -281,7 +282,7 @@ class SwitchingLogic:
         # tolerance (a period map's end lands within 1e-14 s of an engagement: its stores are
         # then that close to the lock, but slip at the rate J gives them)
         return self._solve(dict(jump_key), clusters, self._before(jump_key, z_j, t), dict(jump_key),
-                           "at t = 0" if t == 0 else f"at the input's breakpoint t = {t:.12g} s")
+                           "at t = 0" if t == 0 else f"after {cause} at t = {t:.12g} s")
 
     def _impulse_mode(self, rest: dict[str, str], clusters, stores: Mapping[str, float], xi: np.ndarray,
                       q: np.ndarray, flux: bool = True) -> ModeKey:
