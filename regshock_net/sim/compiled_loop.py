@@ -13,9 +13,12 @@ every candidate's outcome is the recorded one, so that the numpy pivoting would 
 same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
 decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
 
-Not packed (the numpy path runs them): modes without the guards' modal form (a Jordan block, a
-many-sine road: the exact walk), cores without a trusted eigenbasis, rigid contacts (impacts),
-and a transition whose selection fell back on enumeration or failed.
+Modes without the guards' modal form (a Jordan block, a many-sine road: the exact walk) or
+without a trusted core eigenbasis keep their own event location, but their transitions are
+recorded and replayed as well (the car on its road). Not packed (the numpy path runs them):
+rigid contacts (impacts), and a transition whose selection fell back on enumeration or failed.
+A candidate's rates come from rows premultiplied by the mode's matrix once (R M, the
+dependencies' rows times M), so a replay costs no product with the (n + 2K)-square M.
 """
 from __future__ import annotations
 
@@ -33,9 +36,11 @@ MISSING = object()
 
 @dataclass
 class ModePack:
-    """A mode's arrays for ``modal_event`` (``walk``), ``boundary_rows`` (``rows``) and the
-    state before an event in it (``before``, the first arguments of ``candidate``)."""
-    walk: tuple
+    """A mode's arrays for ``modal_event`` (``walk``; None where the mode has no modal form:
+    its events are the numpy logic's, its transitions still replayed), ``boundary_rows``
+    (``rows``) and the state before an event in it (``before``, the first arguments of
+    ``candidate``)."""
+    walk: tuple | None
     rows: tuple
     before: tuple               # (store rows, M, first node displacement, first input state)
 
@@ -70,7 +75,7 @@ class Stepper:
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
         pack = self._pack(key) if self.usable else None
-        loop = self._compiled() if pack is not None else None
+        loop = self._compiled() if pack is not None and pack.walk is not None else None
         if loop is None:
             return self.logic.next_event(key, z, t0, t1)
         status, t_e, z_e, bits = loop.modal_event(np.ascontiguousarray(z, dtype=float), t0, t1, *pack.walk)
@@ -164,8 +169,8 @@ def _switch_stores(model) -> bool:
 
 
 def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
-    """The arrays of mode `key`, or None where the compiled walk would not be the numpy one's
-    equal (no modal form, no core eigenbasis, no guards)."""
+    """The arrays of mode `key`, or None where it has no guards; without the walk's arrays where
+    the compiled walk would not be the numpy one's equal (no modal form, no core eigenbasis)."""
     gs = logic.guards(key) if logic.switches else None
     if gs is None or not gs.owners:
         return None
@@ -173,10 +178,11 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
     kern = logic.locator.kernel(key, aug, gs.G)
     cv, prop = kern.curves, aug.propagator
     basis = prop.eigenbasis if prop.ci.size else None
-    if cv is None or basis is None or aug.eigenvalues.size == 0:
-        return None
-    lamc, Vc, Vcinv = basis
     c = np.ascontiguousarray
+    rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
+    if cv is None or basis is None or aug.eigenvalues.size == 0:
+        return ModePack(None, rows, _before_arrays(aug))     # the transition only (the car's exact walk)
+    lamc, Vc, Vcinv = basis
     both = np.vstack([cv.both, kern.GMM[:, cv.S]])
     GV = cv.G @ cv.V
     rates = np.stack([GV, GV * cv.lam, GV * cv.lam * cv.lam])
@@ -190,10 +196,15 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
             c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), c(prop.Y, dtype=float),
             c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
             c(prop.omega, dtype=float))
-    rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
     walk += rows
-    return ModePack(walk, rows, (c(aug.model_store_rows, dtype=float), c(aug.M, dtype=float), aug.qs.start,
-                                 aug.xis.start))
+    return ModePack(walk, rows, _before_arrays(aug))
+
+
+def _before_arrays(aug) -> tuple:
+    """``candidate``'s first arrays: the mode's store rows R, their rates' rows R M, where its
+    node displacements and inputs start."""
+    R = np.ascontiguousarray(aug.model_store_rows, dtype=float)
+    return R, np.ascontiguousarray(R @ aug.M), aug.qs.start, aug.xis.start
 
 
 def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, t: float) -> tuple:
@@ -217,5 +228,6 @@ def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, can
     return (c(carry.source, dtype=np.int64), c(rest, dtype=np.int64), c(rest_q, dtype=float).reshape(rest.size, -1)
             if rest.size else np.zeros((0, len(model.nodes))), c(rest_c, dtype=float),
             c(carry.dependent, dtype=np.int64), c(carry.rows, dtype=float), c(carry.terms, dtype=float), care, jump,
-            aug.xs.stop, aug.xis.start, c(aug.M, dtype=float), c(value, dtype=float), c(size, dtype=float),
-            int(levels), c(negative, dtype=bool))
+            aug.xs.stop, aug.xis.start, c(carry.rows @ aug.M, dtype=float),
+            c(carry.rows[:, aug.xis] @ aug.M[aug.xis, aug.xis], dtype=float), c(value, dtype=float),
+            c(size, dtype=float), int(levels), c(negative, dtype=bool))

@@ -401,20 +401,21 @@ def boundary_rows(z, t, G, GM, absG):
 
 
 @njit(cache=True)
-def before_state(z, R, M):
-    """(store values, their rates) before an event (``SwitchingLogic._before``)."""
-    rate = M @ z
-    return R @ z, R @ rate
+def before_state(z, R, RM):
+    """(store values, their rates) before an event (``SwitchingLogic._before``); RM = R M."""
+    return R @ z, RM @ z
 
 
 @njit(cache=True)
-def candidate(z, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
-              expect_jump, n_x, xis0, M_c, lex_value, lex_size, levels, expect_neg):
+def candidate(z, t, R, RM, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
+              expect_jump, n_x, xis0, dep_rate, dep_drift, lex_value, lex_size, levels, expect_neg):
     """(matches the recorded outcome, carried state) of one candidate mode
     (``Selector.evaluate``: ``carried_state`` and ``violations``) from the state z before the
-    event (of a mode with store rows R, dynamics M, node displacements from qs0, inputs from
-    xis0_b)."""
-    values, rates = before_state(z, R, M)
+    event (of a mode with store rows R, their rates' rows RM = R M, node displacements from
+    qs0, inputs from xis0_b). The candidate's dependency rows come with their rates' rows
+    (dep_rate = dep_rows M_c) and the inputs' part of their drift (dep_drift = dep_rows[:, xis]
+    S), so that no product with a mode's (n + 2K)-square matrix is taken per event."""
+    values, rates = before_state(z, R, RM)
     q, xi = z[qs0:xis0_b], z[xis0_b:]
     nq, nxi = q.size, xi.size
     dim = n_x + nq + nxi
@@ -432,8 +433,6 @@ def candidate(z, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, 
     absz = np.abs(zc)
     nd = dependent.size
     if nd:
-        rate_c = M_c @ zc
-        xi_rate = np.ascontiguousarray(M_c[xis0:, xis0:]) @ xi
         for a in range(nd):
             old = values[dependent[a]]
             res = old
@@ -443,11 +442,11 @@ def candidate(z, t, R, M, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, 
             for b in range(dim):
                 res -= dep_rows[a, b] * zc[b]
                 terms += dep_terms[a, b] * absz[b]
-                own += dep_rows[a, b] * rate_c[b]
+                own += dep_rate[a, b] * zc[b]
             for b in range(n_x):
                 drift += dep_rows[a, b] * rates[source[b]]
             for b in range(nxi):
-                drift += dep_rows[a, xis0 + b] * xi_rate[b]
+                drift += dep_drift[a, b] * xi[b]
             tol = ZERO * (abs(old) + terms) + dt * (abs(rates[dependent[a]]) + abs(own) + abs(drift)) + 1e-300
             if care[a] and (abs(res) > tol) != expect_jump[a]:
                 return False, zc

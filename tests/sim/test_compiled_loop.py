@@ -54,6 +54,25 @@ def test_compiled_loop_equals_numpy(stem, loop):
 
 
 @numba_installed
+@pytest.mark.parametrize("n_sines", [10, 100])
+def test_the_road_cars_transitions_are_replayed_compiled(n_sines, loop):
+    """The car's modes have no modal form at K = 100 (their events are the exact walk's), but
+    their transitions are recorded and replayed all the same: the same run as numpy, and every
+    transition of the second run replayed."""
+    text = (MODELS / "quarter_car_2dof_mmr.yaml").read_text().replace("n_frequencies: 100",
+                                                                        f"n_frequencies: {n_sines}")
+    model = rn.Model(rn.loads_netlist(text).network)
+    ref = run_on("numpy", model, 1.2)                # packs nothing (test_the_numpy_path_never_packs)
+    run_on("numba", model, 1.2)                      # records the transitions
+    first = dict(model.logic.loop_plans["stats"])
+    fast = run_on("numba", model, 1.2)               # replays them
+    assert len(ref.events) >= 10
+    assert_same_run(ref, fast)
+    stats = model.logic.loop_plans["stats"]
+    assert stats["replayed"] - first["replayed"] == len(fast.events) and stats["selected"] == first["selected"]
+
+
+@numba_installed
 def test_a_replay_that_does_not_reproduce_its_outcomes_is_decided_by_numpy(loop):
     model = rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml").network)
     ref = run_on("numpy", rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml").network), 1.0)
