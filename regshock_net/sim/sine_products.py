@@ -49,12 +49,9 @@ class SineProducts:
         A, B = np.array(self._start).T, np.array(self._end).T          # (K, pieces)
         return B @ B.T - A @ A.T, B @ B.conj().T - A @ A.conj().T
 
-    def total(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
-        """P (2K x 2K, the blocks' (sin, cos) order) summed over the pieces added; `sums`: their
-        ``outer_sums`` where the caller has them (``window_totals``)."""
-        K = self.omega.size
-        if not self._start or K == 0:
-            return np.zeros((2 * K, 2 * K))
+    def integrals(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(int a a^T dt, int a a^H dt) summed over the pieces added (K x K complex; the second
+        Hermitian); `sums`: their ``outer_sums`` where the caller has them (``window_sums``)."""
         A = np.array(self._start).T                                    # (K, pieces)
         w = self.omega
         bb, bh = self.outer_sums() if sums is None else sums
@@ -67,6 +64,15 @@ class SineProducts:
         T = np.array(self._length)
         x = 0.5 * np.multiply.outer(nu[j, k], T)                       # (pairs, pieces)
         minus[j, k] = np.sum(A[j] * A[k].conj() * T * np.exp(1j * x) * np.sinc(x / np.pi), axis=1)
+        return plus, minus
+
+    def total(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """P (2K x 2K, the blocks' (sin, cos) order) summed over the pieces added; `sums`: their
+        ``outer_sums`` where the caller has them (``window_totals``)."""
+        K = self.omega.size
+        if not self._start or K == 0:
+            return np.zeros((2 * K, 2 * K))
+        plus, minus = self.integrals(sums)
         P = np.empty((2 * K, 2 * K))
         # a_cos = j a_sin for every block, so the four (sin, cos) blocks follow from the two sums
         P[0::2, 0::2] = 0.5 * np.real(plus + minus)
@@ -74,6 +80,46 @@ class SineProducts:
         P[1::2, 0::2] = 0.5 * np.real(1j * (plus + minus))
         P[1::2, 1::2] = 0.5 * np.real(minus - plus)
         return 0.5 * (P + P.T)
+
+
+class SinePairs:
+    """Row-pair quadratic forms left_i P right_i of a mode's summed sine products P (``total``)
+    without forming the 2K-square P: with u~ = u_sin + j u_cos per block (rows over the 2K sine
+    states in their (sin, cos) order), u P v = Re(u~ I_+ v~ + u~ I_- conj(v~)) / 2, I_+ and
+    I_- the ``integrals``: O(rows K^2) in two complex products, against the assembly of P and
+    its products."""
+
+    def __init__(self, products: SineProducts, sums: tuple[np.ndarray, np.ndarray] | None = None):
+        self.products, self.sums = products, sums
+        self._integrals: tuple[np.ndarray, np.ndarray] | None = None
+
+    def __call__(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+        """left_i P right_i per row pair (left, right: (rows, 2K))."""
+        if not self.products.pieces or self.products.omega.size == 0:
+            return np.zeros(left.shape[0])
+        if self._integrals is None:
+            self._integrals = self.products.integrals(self.sums)
+        plus, minus = self._integrals
+        u = left[:, 0::2] + 1j * left[:, 1::2]
+        v = right[:, 0::2] + 1j * right[:, 1::2]
+        return 0.5 * np.real(np.sum((u @ plus) * v + (u @ minus) * v.conj(), axis=1))
+
+
+def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None
+                ) -> list[tuple[np.ndarray, np.ndarray] | None]:
+    """The ``outer_sums`` to take each mode's total from (``window_totals``): None where the
+    mode sums its own pieces."""
+    if len(products) < 2 or first is None or last is None or products[0].omega.size < TELESCOPE or \
+            any(not np.array_equal(p.omega, products[0].omega) for p in products):
+        return [None] * len(products)
+    big = max(range(len(products)), key=lambda i: products[i].pieces)
+    sums = {i: p.outer_sums() for i, p in enumerate(products) if i != big}
+    bb = np.outer(last, last) - np.outer(first, first)
+    bh = np.outer(last, last.conj()) - np.outer(first, first.conj())
+    for s_bb, s_bh in sums.values():
+        bb, bh = bb - s_bb, bh - s_bh
+    sums[big] = (bb, bh)
+    return [sums[i] for i in range(len(products))]
 
 
 def window_totals(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None
@@ -87,14 +133,4 @@ def window_totals(products: list[SineProducts], first: np.ndarray | None, last: 
     mode on its own, as with fewer than TELESCOPE sines: there the products are cheap, and the
     difference rounds against the window's largest amplitudes rather than the mode's own (a
     heavy flywheel's 2e-13 J damper energy moved by 1e-11 of itself)."""
-    if len(products) < 2 or first is None or last is None or products[0].omega.size < TELESCOPE or \
-            any(not np.array_equal(p.omega, products[0].omega) for p in products):
-        return [p.total() for p in products]
-    big = max(range(len(products)), key=lambda i: products[i].pieces)
-    sums = {i: p.outer_sums() for i, p in enumerate(products) if i != big}
-    bb = np.outer(last, last) - np.outer(first, first)
-    bh = np.outer(last, last.conj()) - np.outer(first, first.conj())
-    for s_bb, s_bh in sums.values():
-        bb, bh = bb - s_bb, bh - s_bh
-    sums[big] = (bb, bh)
-    return [p.total(sums[i]) for i, p in enumerate(products)]
+    return [p.total(s) for p, s in zip(products, window_sums(products, first, last))]

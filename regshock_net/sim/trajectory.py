@@ -20,8 +20,7 @@ from .mode_selection import rested
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
 from .impacts import Accumulation, ImpactLog
-from .moment_blocks import block_pairs
-from .sine_products import SineProducts, window_totals
+from .sine_products import SinePairs, SineProducts, window_sums
 from .switching import SwitchingLogic, switching_logic
 from .compiled_loop import Stepper
 from .threads import small_matrices
@@ -254,9 +253,14 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         else:
             complete = False
     products = list(sines.values())
-    totals = window_totals([acc for _, _, acc in products], *((first, last) if complete else (None, None)))
-    for key, (info, nc, _), total in zip(sines, products, totals):
-        yield info, in_basis[key], partial(block_pairs, n_core=nc, sines=total)
+    sums = window_sums([acc for _, _, acc in products], *((first, last) if complete else (None, None)))
+    for key, (info, nc, acc), mode_sums in zip(sines, products, sums):
+        yield info, in_basis[key], partial(_sine_pairs, SinePairs(acc, mode_sums), nc)
+
+
+def _sine_pairs(sines: SinePairs, n_core: int, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """left_i P right_i over a mode's summed sine block (the rows' parts past n_core)."""
+    return sines(left[:, n_core:], right[:, n_core:])
 
 
 def _segment_samples(traj: Trajectory, times: np.ndarray):

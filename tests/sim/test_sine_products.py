@@ -124,3 +124,23 @@ def test_window_totals_telescope_over_the_modes_of_a_window():
     assert all(np.array_equal(f.total(), t) for f, t in zip(few, window_totals(few, a0[:10], None)))
     assert all(np.array_equal(f.total(), t) for f, t in
                zip(few, window_totals(few, a0[:10], a0[:10] * np.exp(1j * w[:10] * 0.03))))
+
+
+def test_sine_pairs_are_the_rowwise_quadratic_forms_of_the_total():
+    """``SinePairs`` (the quadratic forms from the two complex integrals, P never formed) equals
+    left_i P right_i with P = ``total`` (a near pair of frequencies included, which takes the
+    per-piece closed form)."""
+    from regshock_net.sim.sine_products import SinePairs, SineProducts
+    rng = np.random.default_rng(7)
+    w = np.sort(rng.uniform(1.0, 300.0, 40))
+    w[5] = w[4] * (1 + 1e-4)                                  # a near pair
+    a0 = rng.normal(size=w.size) + 1j * rng.normal(size=w.size)
+    acc = SineProducts(w)
+    for t, T in ((0.0, 0.03), (0.05, 0.02), (0.11, 0.07)):
+        acc.add(a0 * np.exp(1j * w * t), a0 * np.exp(1j * w * (t + T)), T)
+    left, right = rng.normal(size=(6, 2 * w.size)), rng.normal(size=(6, 2 * w.size))
+    P = acc.total()
+    want = np.einsum("ij,ij->i", left @ P, right)
+    got = SinePairs(acc)(left, right)
+    assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+    assert np.array_equal(SinePairs(SineProducts(w))(left, right), np.zeros(6))
