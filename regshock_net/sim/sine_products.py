@@ -47,22 +47,18 @@ class SineProducts:
         """(sum of B B^T - A A^T, sum of B B^H - A A^H) over the pieces: the amplitudes' outer
         products at the pieces' ends less those at their starts (K x K each)."""
         A, B = np.array(self._start).T, np.array(self._end).T          # (K, pieces)
-        return B @ B.T - A @ A.T, B @ B.conj().T - A @ A.conj().T
+        # one product each of the stacked amplitudes: [B, jA][B, jA]^T and [B, A][B, -A]^H
+        return _stacked_product(B, 1j * A, B, 1j * A), _stacked_product(B, A, B.conj(), -A.conj())
 
     def integrals(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(int a a^T dt, int a a^H dt) summed over the pieces added (K x K complex; the second
         Hermitian); `sums`: their ``outer_sums`` where the caller has them (``window_sums``)."""
         A = np.array(self._start).T                                    # (K, pieces)
-        w = self.omega
         bb, bh = self.outer_sums() if sums is None else sums
-        plus = bb / (1j * (w[:, None] + w[None, :]))
-        nu = w[:, None] - w[None, :]
-        near = np.abs(nu) <= NEAR * np.maximum(w[:, None], w[None, :])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            minus = bh / (1j * nu)
-        j, k = np.nonzero(near)
+        over_plus, over_minus, j, k, nu_near = _divisors(self.omega)
+        plus, minus = bb * over_plus, bh * over_minus
         T = np.array(self._length)
-        x = 0.5 * np.multiply.outer(nu[j, k], T)                       # (pairs, pieces)
+        x = 0.5 * np.multiply.outer(nu_near, T)                        # (pairs, pieces)
         minus[j, k] = np.sum(A[j] * A[k].conj() * T * np.exp(1j * x) * np.sinc(x / np.pi), axis=1)
         return plus, minus
 
@@ -80,6 +76,32 @@ class SineProducts:
         P[1::2, 0::2] = 0.5 * np.real(1j * (plus + minus))
         P[1::2, 1::2] = 0.5 * np.real(minus - plus)
         return 0.5 * (P + P.T)
+
+
+_DIVISORS: dict[bytes, tuple] = {}
+
+
+def _divisors(omega: np.ndarray) -> tuple:
+    """(1 / (j (w_j + w_k)), 1 / (j (w_j - w_k)) with the near pairs' entries 0, the near pairs'
+    rows and columns, their w_j - w_k) of the angular frequencies `omega`, kept for the last few
+    sets of sines (a window's modes and the next window's share them)."""
+    key = omega.tobytes()
+    if key not in _DIVISORS:
+        if len(_DIVISORS) >= 4:
+            _DIVISORS.pop(next(iter(_DIVISORS)))
+        w = omega
+        nu = w[:, None] - w[None, :]
+        near = np.abs(nu) <= NEAR * np.maximum(w[:, None], w[None, :])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            over_minus = np.where(near, 0.0, 1.0 / (1j * np.where(near, 1.0, nu)))
+        j, k = np.nonzero(near)
+        _DIVISORS[key] = (1.0 / (1j * (w[:, None] + w[None, :])), over_minus, j, k, nu[j, k])
+    return _DIVISORS[key]
+
+
+def _stacked_product(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """a c^T + b d^T as one product of the stacked [a, b] [c, d]^T (K x 2 pieces each)."""
+    return np.hstack([a, b]) @ np.hstack([c, d]).T
 
 
 class SinePairs:
