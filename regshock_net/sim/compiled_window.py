@@ -4,7 +4,7 @@
 (a restriction of the split to the states a window's rows need): one complex n x n solve per
 sine, by Gaussian elimination with partial pivoting in complex arithmetic (a quarter of the
 work of the real 2n system it replaced). ``moment_parts``
-is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
+(the eliminations kept per restriction, ``sine_factors``, replayed per piece) is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
 the core, the core-sine block, the rotated sines), and ``block_pairs`` its quadratic forms
 (``moment_blocks.block_pairs`` without the sine block, which a window sums per mode). Imported only
 through ``kernels``, as the other compiled modules.
@@ -69,11 +69,76 @@ def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.n
 
 
 @njit(cache=True)
+def sine_factors(B: np.ndarray, omega: np.ndarray):
+    """The elimination of ``_solve_complex`` on B + j w_k for every sine k, kept to replay on
+    each piece's right-hand side (``core_sine_factored``): (U (K, n, n), the multipliers F
+    (K, n, n), F[k, c, r] of row r at step c, the pivots (K, n))."""
+    n, K = B.shape[0], omega.size
+    U = np.empty((K, n, n), dtype=np.complex128)
+    F = np.zeros((K, n, n), dtype=np.complex128)
+    piv = np.empty((K, n), dtype=np.int64)
+    A = np.empty((n, n), dtype=np.complex128)
+    for k in range(K):
+        for i in range(n):
+            for j in range(n):
+                A[i, j] = B[i, j]
+            A[i, i] += 1j * omega[k]
+        for c in range(n):
+            p = c
+            for r in range(c + 1, n):
+                if abs(A[r, c]) > abs(A[p, c]):
+                    p = r
+            piv[k, c] = p
+            if p != c:
+                for j in range(n):
+                    A[c, j], A[p, j] = A[p, j], A[c, j]
+            for r in range(c + 1, n):
+                f = A[r, c] / A[c, c]
+                F[k, c, r] = f
+                if f != 0:
+                    for j in range(c, n):
+                        A[r, j] -= f * A[c, j]
+        U[k] = A
+    return U, F, piv
+
+
+@njit(cache=True)
+def core_sine_factored(U, F, piv, d, omega, w0, wT, a, T) -> np.ndarray:
+    """``core_sine_integral`` from the kept elimination (``sine_factors``): the same operations
+    on each right-hand side in the same order, so the same columns to the bit, at O(K n^2)."""
+    n, K = U.shape[1], omega.size
+    cols = np.empty((n, 2 * K))
+    x = np.empty(n, dtype=np.complex128)
+    for k in range(K):
+        rot = np.exp(1j * omega[k] * T)
+        for i in range(n):
+            x[i] = (rot * wT[i] - w0[i]) / d[i]
+        for c in range(n):
+            p = piv[k, c]
+            if p != c:
+                x[c], x[p] = x[p], x[c]
+            for r in range(c + 1, n):
+                f = F[k, c, r]
+                if f != 0:
+                    x[r] -= f * x[c]
+        for c in range(n - 1, -1, -1):
+            acc = x[c]
+            for j in range(c + 1, n):
+                acc -= U[k, c, j] * x[j]
+            x[c] = acc / U[k, c, c]
+        for i in range(n):
+            v = d[i] * x[i]
+            cols[i, 2 * k] = (a[2 * k] * v).real
+            cols[i, 2 * k + 1] = (a[2 * k + 1] * v).real
+    return cols
+
+
+@njit(cache=True)
 def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
-                 z0: np.ndarray, T: float):
+                 z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray):
     """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
     (P_w = int w w^T dt (Van Loan), the core-sine block C, z(T), the sines' amplitudes
-    a = xi_sin - j xi_cos at the start and the end)."""
+    a = xi_sin - j xi_cos at the start and the end); U, F, piv: ``sine_factors`` of B."""
     n, K = ci.size, omega.size
     xi0 = np.empty(2 * K)
     for p in range(2 * K):
@@ -96,7 +161,7 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
     for k in range(K):
         a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
         a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
-    C = core_sine_integral(B, d, omega, w0, wT, a, T)
+    C = core_sine_factored(U, F, piv, d, omega, w0, wT, a, T)
     xiT = np.empty(2 * K)
     for k in range(K):
         cs, sn = np.cos(omega[k] * T), np.sin(omega[k] * T)

@@ -110,8 +110,11 @@ def moment_parts(p, z0: np.ndarray, T: float):
     from . import compiled_window
     c = np.ascontiguousarray
     B, d = p.balanced
+    factors = p.__dict__.get("_sine_factors")           # kept with the restriction: its B and sines are fixed
+    if factors is None:
+        factors = p.__dict__["_sine_factors"] = compiled_window.sine_factors(c(B, dtype=float), c(p.omega, dtype=float))
     return compiled_window.moment_parts(c(B, dtype=float), c(d, dtype=float), c(p.ci), c(p.si), c(p.Y, dtype=float),
-                                        c(p.omega, dtype=float), c(z0, dtype=float), float(T))
+                                        c(p.omega, dtype=float), c(z0, dtype=float), float(T), *factors)
 
 
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray):

@@ -50,7 +50,8 @@ def test_the_compiled_walk_equals_the_numpy_walk_on_the_road_car(n_sines, walk_m
 @numba_installed
 def test_the_compiled_core_sine_integral_is_the_numpy_solve(walk_module, monkeypatch):
     """Without an eigenbasis: int_0^T expm(Mc t) w0 xi(t)^T dt, complex n x n solves against the
-    numpy path's batched solve of the same system."""
+    numpy path's batched solve of the same system; the kept eliminations (``sine_factors``)
+    replayed give the solves' columns to the bit."""
     _, compiled_window = walk_module
     rng = np.random.default_rng(7)
     n, K, T = 5, 40, 0.031
@@ -66,6 +67,9 @@ def test_the_compiled_core_sine_integral_is_the_numpy_solve(walk_module, monkeyp
     ref = propagator._core_sine_integral(Part, w0, wT, a, np.repeat(omega, 2), T)
     got = compiled_window.core_sine_integral(B, d, omega, w0, wT, a, T)
     assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
+    # the elimination kept per restriction and replayed on a piece's right-hand side: the same bits
+    kept = compiled_window.core_sine_factored(*compiled_window.sine_factors(B, omega), d, omega, w0, wT, a, T)
+    assert np.array_equal(kept, got)
 
 
 @numba_installed
