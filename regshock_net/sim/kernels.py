@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -102,6 +103,9 @@ def core_sine_integral(B, d, omega, w0, wT, a, T):
                                      c(wT, dtype=float), c(a, dtype=complex), float(T))
 
 
+_SINE_FACTORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> ``sine_factors``
+
+
 def moment_parts(p, z0: np.ndarray, T: float):
     """``propagator._moment_parts`` of a split without a core eigenbasis compiled (one call a
     piece: ``compiled_window.moment_parts``), or None on the numpy path."""
@@ -110,9 +114,9 @@ def moment_parts(p, z0: np.ndarray, T: float):
     from . import compiled_window
     c = np.ascontiguousarray
     B, d = p.balanced
-    factors = p.__dict__.get("_sine_factors")           # kept with the restriction: its B and sines are fixed
+    factors = _SINE_FACTORS.get(p)                      # kept while the restriction lives: its B and sines are fixed
     if factors is None:
-        factors = p.__dict__["_sine_factors"] = compiled_window.sine_factors(c(B, dtype=float), c(p.omega, dtype=float))
+        factors = _SINE_FACTORS[p] = compiled_window.sine_factors(c(B, dtype=float), c(p.omega, dtype=float))
     return compiled_window.moment_parts(c(B, dtype=float), c(d, dtype=float), c(p.ci), c(p.si), c(p.Y, dtype=float),
                                         c(p.omega, dtype=float), c(z0, dtype=float), float(T), *factors)
 
