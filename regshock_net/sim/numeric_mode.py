@@ -152,6 +152,9 @@ class NumericMode:
     """A mode with numbers bound: every unknown as a row over the knowns."""
     system: Any              # the reduction.ModeSystem
     T: np.ndarray
+    # name -> how its row is read from T (``_quantity_plan``): structure only, so the modes of
+    # one system at other values share it (``BoundModes.plans``)
+    plans: dict = field(default_factory=dict, repr=False)
 
     @cached_property
     def _x_cols(self) -> np.ndarray:
@@ -168,18 +171,33 @@ class NumericMode:
 
     def quantity_row(self, name: str) -> np.ndarray | None:
         """Row over knowns of a potential 'NODE', or 'BRANCH.flow' / 'BRANCH.across'."""
+        plan = self.plans.get(name, _UNPLANNED)
+        if plan is _UNPLANNED:
+            plan = self.plans[name] = self._quantity_plan(name)
+        if plan is None:
+            return None
+        kind, a, b = plan
+        if kind == "row":
+            return self.T[a]
+        if kind == "zero":
+            return np.zeros(len(self.system.known_labels))
+        return self.node_row(a) - self.node_row(b)
+
+    def _quantity_plan(self, name: str) -> tuple | None:
+        """("row", index into T, None), ("zero", None, None), ("across", node a, node b) or
+        None (no such quantity) for the name (``quantity_row``)."""
         s = self.system
         if name == GROUND:
-            return np.zeros(len(s.known_labels))
+            return "zero", None, None
         q = resolve_quantity(name, self.node_names, branches=s.by_name, whats=BRANCH_WHATS)
         if q is None:
             return None
         if q.what is None:
-            return self.row(("e", q.subject))
+            return "row", s.unknown_index[("e", q.subject)], None
         if q.what == "flow":
-            return self.row(("f", q.subject))
-        b = s.by_name[q.subject]
-        return self.node_row(b.a) - self.node_row(b.b)
+            return "row", s.unknown_index[("f", q.subject)], None
+        br = s.by_name[q.subject]
+        return "across", br.a, br.b
 
     @cached_property
     def node_names(self) -> frozenset:
@@ -195,6 +213,7 @@ class NumericMode:
 
 
 NUMERIC_CACHE = 64     # numeric modes kept per mode system (a sweep visits each point once)
+_UNPLANNED = object()
 
 
 @dataclass
@@ -203,6 +222,7 @@ class BoundModes:
     NUMERIC_CACHE value sets solved."""
     kinematic: KinematicRows
     modes: dict[tuple[float, ...], NumericMode] = field(default_factory=dict)
+    plans: dict = field(default_factory=dict)       # NumericMode.plans, shared by its modes
 
 
 def numeric_mode(system: Any, values: dict, cache: dict) -> NumericMode:
@@ -219,5 +239,5 @@ def numeric_mode(system: Any, values: dict, cache: dict) -> NumericMode:
     T = solve_mode(M, K, system.kind_rows, bound.kinematic.rows(M, K), system.mode)
     if len(bound.modes) >= NUMERIC_CACHE:
         bound.modes.pop(next(iter(bound.modes)))
-    bound.modes[key] = NumericMode(system, T)
+    bound.modes[key] = NumericMode(system, T, bound.plans)
     return bound.modes[key]
