@@ -35,6 +35,28 @@ def test_rows_of_a_geared_damper():
     assert num.quantity_row("nowhere") is None
 
 
+
+def test_a_mode_at_other_values_reads_its_rows_by_the_same_plans():
+    """The rows of c.flow and c.across at damper 2 C come from the plans made at C (structure
+    only: the two networks share one cache), and are the closed form there: r c w and r w."""
+    from regshock_net.core.cache import NetworkCache
+
+    def geared(c: float) -> rn.Network:
+        net = rn.Network("geared")
+        net.add(TorqueSource("T", ["w", "ground"], waveform=rn.Sine(amplitude=1, frequency=1)),
+                Inertia("J", ["w"], J=J), Gear("g", ["w", "ground", "o", "ground"], r=R),
+                RotationalDamper("c", ["o", "ground"], c=c))
+        return net
+    cache = NetworkCache()
+    models = [Model(geared(c), cache=cache) for c in (C, 2 * C)]
+    first, second = (m.numeric(m.mode_key(None)) for m in models)
+    np.testing.assert_allclose(first.quantity_row("c.flow"), [R * C, 0.0], rtol=1e-15)
+    assert first.quantity_row("nowhere") is None
+    assert second is not first and second.plans is first.plans and "c.flow" in second.plans
+    np.testing.assert_allclose(second.quantity_row("c.flow"), [R * 2 * C, 0.0], rtol=1e-15)
+    np.testing.assert_allclose(second.quantity_row("c.across"), [R, 0.0], rtol=1e-15)
+    assert second.quantity_row("nowhere") is None
+
 def test_equilibrated_pinv():
     A = np.array([[1e-12, 0.0], [0.0, 6e6]])
     np.testing.assert_allclose(equilibrated_pinv(A) @ A, np.eye(2), rtol=1e-15, atol=1e-15)
