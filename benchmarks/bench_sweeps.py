@@ -1,7 +1,7 @@
 """Sweeps at scale (issue 22 item 4): rn.sweep of velocity-rig steady states and of the 2-DOF MMR
 car's 20 s road transient, in this process and on two worker processes.
 
-    python benchmarks/bench_sweeps.py [--quick] [--car-points N]
+    python benchmarks/bench_sweeps.py [--quick] [--car-points N] [--rig-only]
 
 Each figure is the marginal cost of a point: the difference of two runs of different sizes over
 the difference of their sizes, so the pool's start-up and the first reductions count once, as in
@@ -119,6 +119,7 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="smaller grids")
     ap.add_argument("--car-points", type=int, nargs=2, default=None, metavar=("N1", "N2"),
                     help="the two car runs' sizes (default 4 8; 2 4 with --quick)")
+    ap.add_argument("--rig-only", action="store_true", help="the velocity rig's study only, not the car's")
     args = ap.parse_args()
     r = rig(args.quick)
     print(f"rig: 10,000 steady states on 2 workers {r['per_10k']:.0f} s; marginal {r['local']['per_point'] * 1e3:.2f} "
@@ -128,6 +129,8 @@ def main() -> int:
     print(f"rig CPU per point: {r['serial']['cpu'] * 1e3:.2f} ms serial, {r['local']['cpu'] * 1e3:.2f} ms on the "
           f"workers (summed); 10,000 points on two idle cores would take about "
           f"{r['local']['cpu'] * 10_000 / 2:.0f} s of wall time")
+    if args.rig_only:
+        return 0
     c = car(tuple(args.car_points or ((2, 4) if args.quick else (4, 8))))
     print(f"car: 200 points of 20 s on 2 workers {c['per_200']:.0f} s; marginal {c['per_point']:.2f} s/pt; "
           f"{c['ok']}/{c['n']} ok; load {', '.join(c['loads'])}; CPU {c['cpu']:.2f} s/pt summed over the workers "
