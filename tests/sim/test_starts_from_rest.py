@@ -38,12 +38,12 @@ def mass_parameters(doc: dict) -> list[str]:
 
 
 NETLISTS = sorted(p.name for p in MODELS.glob("*.yaml") if "regshock" in yaml.safe_load(p.read_text()))
-# The window integrals of a run from rest over 1 ms cancel: a state of 1e-9 is the difference of
-# a free and a forced response of 1e-3 each, so int z z^T carries eps (1e-3 / 1e-9)^2 (the
-# clamped rig's electrical energy is 5e-3 off, against a quadrature of its exact trajectory); the
-# start itself is right. Left to the window integrals (sim/propagator.py, sine_products.py).
-SHORT_WINDOW = {("clamped_rig_linear.yaml", 0.5), ("clamped_rig_linear.yaml", 2.0),
-                ("quarter_car_2dof_mmr.yaml", 2.0)}
+# The window integrals of a run from rest over 1 ms cancel where a state of 1e-9 is the
+# difference of a free and a forced response of 1e-3 each: int z z^T then carries
+# eps (1e-3 / 1e-9)^2. sim/unsplit_pieces.py takes such pieces unsplit; the clamped rig (5e-3 off
+# before it) now balances to 2e-16. The 2-DOF MMR car with doubled masses still balances only to
+# 1.2e-9 over its first 1 ms on its 100-sine road (not investigated yet).
+SHORT_WINDOW = {("quarter_car_2dof_mmr.yaml", 2.0)}
 
 
 @pytest.mark.parametrize("factor", [0.5, 2.0])
