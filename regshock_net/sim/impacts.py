@@ -70,9 +70,8 @@ def closing_contacts(logic: "SwitchingLogic", key: ModeKey, z: np.ndarray, bound
     at zero and closing, {the same} of those touching: gap at zero, opening or at rest). A
     closing one makes an impact (one at a rounding-level speed rebounds at that speed, and its
     repetition is passed as an accumulation); the touching ones (gap zero to mode selection's
-    ZERO) join it, since an impulse
-    through a struck body can press them too: the impact's LCP decides which take one. The
-    touching ones are empty where nothing closes."""
+    ZERO) join it, since an impulse through a struck body can press them too: the impact's LCP
+    decides which take one. The touching ones are empty where nothing closes."""
     model = logic.model
     gs = logic.guards(key)
     kern = logic.locator.kernel(key, model.augmented(key), gs.G)
