@@ -27,6 +27,7 @@ from ..core.units import (angle_units, check_expression_dimension, expression_di
 from ..symbolic.reduction import check_network
 from .gravity_reader import apply_gravity, prepare_gravity
 from .netlist_checks import check_parameter_names, check_size, check_subcircuits
+from .analysis_entry import Analysis  # noqa: F401  (io.netlist.Analysis, as before)
 from .netlist_context import Context, line_of, resolve_file, with_line
 from .road_reader import apply_road, prepare_road
 from .waveform_reader import read_waveform
@@ -36,17 +37,6 @@ RESERVED = {"pi", "e", "s", "t", "sqrt", "sin", "cos", "tan", "exp", "log", "abs
 TOP_KEYS = {"regshock", "name", "description", "parameters", "elements", "initial", "analyses",
             "subcircuits", "include", "outputs", "road", "gravity"}
 ANALYSIS_TYPES = {"transient", "steady_state"}
-
-
-@dataclass
-class Analysis:
-    """One entry of ``analyses:`` with its times resolved to seconds."""
-    type: str
-    t_end: float | None = None
-    average_from: float | None = None
-    points: int | None = None
-    periods: int | None = None
-    line: int | None = None
 
 
 @dataclass

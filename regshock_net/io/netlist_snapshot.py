@@ -23,30 +23,19 @@ from typing import Any, Mapping
 import regshock_net.components  # noqa: F401  (the element classes a snapshot names)
 
 from ..core import disk_cache
+from .analysis_entry import FIELDS as ANALYSIS_FIELDS, Analysis
 from ..sim.frozen_model import FrozenModel, Unfreezable, freeze, thaw
 
 KIND = "netlist-snapshot"
 FORMAT = 1
-_ANALYSIS_FIELDS = ("type", "t_end", "average_from", "points", "periods", "line")
 _state: dict[str, Any] = {"source": None}
-
-
-@dataclass
-class CachedAnalysis:
-    """An analysis of the netlist as io.netlist.Analysis read it."""
-    type: str
-    t_end: float | None = None
-    average_from: float | None = None
-    points: int | None = None
-    periods: int | None = None
-    line: int | None = None
 
 
 @dataclass
 class CachedNetlist:
     """The parts of io.netlist.Netlist that the commands read, with the snapshot's network."""
     network: Any
-    analyses: list[CachedAnalysis]
+    analyses: list[Analysis]
     outputs: list[str]
     path: str
     files: tuple[str, ...] = ()
@@ -100,7 +89,7 @@ def cached(path: str, overrides: Mapping[str, str], allow_outside: bool = False)
         model = thaw(body["model"])
         if body.get("half_road") is not None:
             model.half_road_model = thaw(body["half_road"])
-        analyses = [CachedAnalysis(**{k: a[k] for k in _ANALYSIS_FIELDS}) for a in body["analyses"]]
+        analyses = [Analysis(**{k: a[k] for k in ANALYSIS_FIELDS}) for a in body["analyses"]]
         return CachedNetlist(model.network, analyses, [str(o) for o in body["outputs"]], str(body["path"]), files,
                              model)
     except (ValueError, TypeError, KeyError, IndexError, AttributeError, RecursionError):
@@ -125,7 +114,7 @@ def keep(path: str, overrides: Mapping[str, str], allow_outside: bool, netlist: 
         return False
     try:
         analyses = [dataclasses.asdict(a) for a in netlist.analyses]
-        if any(set(a) != set(_ANALYSIS_FIELDS) for a in analyses):
+        if any(set(a) != set(ANALYSIS_FIELDS) for a in analyses):
             return False
         half = getattr(model, "half_road_model", None)
         body = {"model": freeze(model), "half_road": None if half is None else freeze(half),

@@ -81,3 +81,16 @@ def test_a_mode_the_entry_lacks_falls_back_to_the_symbolic_path(cache, capsys):
     full = _out(capsys, argv)                              # needs the modes check never reduced
     assert len(cached(path, {}).model._frozen) > few
     assert _out(capsys, ["--no-cache", *argv]) == full
+
+
+def test_the_analyses_read_back_are_the_readers_own(cache, capsys):
+    """The snapshot keeps the netlist's `analyses:` as io.netlist read them (one Analysis type,
+    io.analysis_entry, shared by both readers)."""
+    from regshock_net.io.analysis_entry import Analysis
+    from regshock_net.io.netlist import load_netlist
+    path = str(MODELS / "mmr_rig_torque.yaml")
+    _out(capsys, ["check", path])
+    entry = cached(path, {})
+    assert entry is not None
+    assert entry.analyses and entry.analyses == load_netlist(path).analyses
+    assert all(type(a) is Analysis for a in entry.analyses)
