@@ -21,25 +21,12 @@ import math
 import numpy as np
 from numba import njit
 
+from .compiled_kernels import grid_step
+
 NONE, EVENT, FALLBACK = 0, 1, 2
 ZERO = 1e-9                       # mode_selection.ZERO
 LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH
 TIME_TOL = 1e-12                  # mode_selection.TIME_TOL
-
-
-@njit(cache=True)
-def _grid_step(tau, fastest, min_real, eig_abs, eig_real):
-    """``event_location.grid_step``."""
-    if eig_abs.size == 0:
-        return np.inf
-    if tau * min_real > -40.0:
-        return 0.2 / fastest
-    rate = 0.0
-    for i in range(eig_abs.size):
-        if eig_real[i] * tau > -40.0 and eig_abs[i] > rate:
-            rate = eig_abs[i]
-    rate = max(rate, 1e-9)
-    return (0.2 / fastest) * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0)))
 
 
 @njit(cache=True)
@@ -274,7 +261,7 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
     found = np.empty((r, 2))                   # (root, where it was seen below -tol) per guard
     found_rows = np.empty(r, dtype=np.int64)
     while tau_k < span:
-        h_fine = _grid_step(tau_k, fastest, min_real, eig_abs, eig_real)
+        h_fine = grid_step(tau_k, fastest, min_real, eig_abs, eig_real)
         h = max(h_fine, h_guard)
         certified = growth * chunk * h <= LOG_GROWTH
         if not certified:
