@@ -5,12 +5,14 @@ Two baselines, measured in the same process and taken in turn with it:
             event (the rates by aug.M) and per window piece (its moment matrix), and the
             ladder's grid step (0.2 / the fastest eigenvalue, the top road sine) without the
             certificate (``Exosystem.rate``, ``AugmentedMode.rate``, ``MomentParts.pairs``,
-            ``trajectory.block_pairs``, ``event_location._guard_step`` patched back)
+            ``event_location._guard_step`` patched back)
   before    also the walk before issue 22: a batch sized by a dim x dim matrix per step (one
             step a batch at K = 400) and the sines' cos/sin formed at every call
             (``event_location.exact_chunk`` and ``propagator.TRIG_TABLES`` patched back)
 Accuracy: the largest difference of the event instants and of the mean electrical power
 between now and either baseline.
+All three run on the numpy path (``kernels.use("numpy")``: the baselines are numpy code;
+bench_road_scipy.py times both paths).
 Times are CPU time of this process (time.process_time), so that a loaded host (other
 sessions sharing the cores) does not count against either side.
 
@@ -26,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 import regshock_net as rn
-from regshock_net.sim import event_location, propagator, trajectory
+from regshock_net.sim import event_location, kernels, propagator
 from regshock_net.sim.exosystem import Exosystem
 from regshock_net.sim.model import AugmentedMode
 from regshock_net.sim.moment_blocks import MomentParts
@@ -47,12 +49,6 @@ def _dense_pairs(self, left, right):
     return np.einsum("ij,ij->i", left @ self.P, right)
 
 
-def _dense_block_pairs(left, right, n_core, core=None, cross=None, sines=None):
-    P = np.zeros((left.shape[1],) * 2)
-    P[n_core:, n_core:] = sines
-    return np.einsum("ij,ij->i", left @ P, right)
-
-
 def _ladder_step(aug, walker, z):
     return 0.0, np.inf
 
@@ -60,17 +56,15 @@ def _ladder_step(aug, walker, z):
 @contextmanager
 def at_dfd71c7():
     """The dense products and the ladder's step, as at dfd71c7."""
-    saved = (Exosystem.rate, AugmentedMode.rate, MomentParts.pairs, trajectory.block_pairs,
-             event_location._guard_step)
+    saved = (Exosystem.rate, AugmentedMode.rate, MomentParts.pairs, event_location._guard_step)
     Exosystem.rate = lambda self, xi: self.S @ xi
     AugmentedMode.rate = lambda self, z: self.M @ z
-    MomentParts.pairs, trajectory.block_pairs = _dense_pairs, _dense_block_pairs
+    MomentParts.pairs = _dense_pairs
     event_location._guard_step = _ladder_step
     try:
         yield
     finally:
-        (Exosystem.rate, AugmentedMode.rate, MomentParts.pairs, trajectory.block_pairs,
-         event_location._guard_step) = saved
+        Exosystem.rate, AugmentedMode.rate, MomentParts.pairs, event_location._guard_step = saved
 
 
 @contextmanager
@@ -124,6 +118,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="2 s runs, one repeat")
     args = ap.parse_args()
     t_end, repeats = (2.0, 1) if args.quick else (args.t_end, args.repeats)
+    kernels.use("numpy")
     print(f"{'K':>4} {'events':>6} {'now ms/event':>13} {'before ms/event':>16} {'before / now':>13} "
           f"{'dfd71c7 ms/event':>17} {'dfd71c7 / now':>14} {'max |dt_event| [s]':>19} {'P_e rel. diff':>14}")
     rows = [measure(int(k), t_end, repeats) for k in args.sines.split(",")]
