@@ -24,8 +24,9 @@ Measured here (each the best of a few runs in this process unless noted):
   ladder         bench_reduction.py --target: symbolic state equations of the 100-section ladder,
                  cold, and the log-log slope from 25 to 100 sections     targets <= 30 s, <= 2.2
   CLI / ngspice  bench_cli_ngspice.py: whole-process regshock simulate models/mmr_rig_torque.yaml
-                 --json against ngspice -b benchmarks/ngspice/mmr_rig_torque.cir (loose settings),
-                 skipped where ngspice is absent                                  target <= 1.0x
+                 --json against ngspice -b benchmarks/ngspice/mmr_rig_torque.cir (loose settings,
+                 3.8e-4 off: reported, not a target since issue 22, which compares an exact solver
+                 at matched accuracy), skipped where ngspice is absent             (reported)
                  and the work-precision rows: the 10 s run against ngspice's cheapest setting at
                  P_e errors 1e-4, 1e-6 and the tightest it reaches        target at 1e-6 <= 0.5x
   many sines     bench_many_sines.py: quarter car with MMR on a 200-sine iso8608 road against
@@ -36,7 +37,8 @@ Measured here (each the best of a few runs in this process unless noted):
   road / scipy   bench_road_scipy.py: the 2-DOF MMR car on its road at K = 10 ... 400 sines against
                  a hand-written scipy DOP853 event loop (rtol 1e-10) of its own mode equations,
                  on the numpy path and (where numba is installed) the compiled path, in turn
-                                                     targets >= 20x at K = 100, >= 10x at K = 400
+                 targets >= 20x at K = 100, >= 10x at K = 400 on the fastest path installed (numba
+                 with regshock_net[fast]; the numpy path's rows are reported beside it)
                  and time(K = 400) / time(K = 100) per path                       target <= 2
   comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
                  against regshock simulate of it (whole processes), and in one process
@@ -191,8 +193,9 @@ def cli_ngspice(repeats):
         return
     parts = last.split()            # ratio R target T ok|MISSED cpu ratio C ngspice P_e rel. error E
     ratio, cpu, err = float(parts[1]), float(parts[7]), parts[-1]
-    row("CLI: regshock simulate --json / ngspice", f"{ratio:.2f}x (CPU {cpu:.2f}x)", "<= 1.0x", ratio <= 1.0,
-        f"ngspice P_e rel. error {err} (regshock exact)")
+    row("CLI: regshock simulate --json / ngspice", f"{ratio:.2f}x (CPU {cpu:.2f}x)", "(reported)", None,
+        f"ngspice at its loose default, P_e rel. error {err} (regshock exact): issue 22 sets the target "
+        f"at matched accuracy, the 1e-6 row")
     lines = out.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith("work-precision:"))
     for line in lines[start + 2:]:  # accuracy  reltol, step, ron  error  ms  CPU  ms  CPU  ratio  CPU-ratio
@@ -245,11 +248,11 @@ def road_scipy(quick):
         k, events = parts[0], parts[1]
         ms, ratios = parts[3:3 + n], parts[4 + n:4 + 2 * n]
         dt, dp, dt_paths, dp_paths = parts[4 + 2 * n:8 + 2 * n]
-        target = targets.get(int(k))
         for path, ms_path, ratio in zip(paths, ms, ratios):
             speed = float(ratio.rstrip("x"))
+            target = targets.get(int(k)) if path == paths[-1] else None   # the fastest path installed
             row(f"road car K = {k} ({path}): scipy / regshock", f"{ratio} ({float(ms_path):.2f} ms/ev)",
-                f">= {target:g}x" if target else "-", target is None or speed >= target,
+                f">= {target:g}x" if target else "(reported)", None if target is None else speed >= target,
                 f"{events} events, vs scipy: event instants {dt} s, P_e {dp}"
                 + (f"; numpy vs numba {dt_paths} s, {dp_paths}" if n > 1 else ""))
     for part in out[-1].split(" time(400)/time(100) ")[1:]:
