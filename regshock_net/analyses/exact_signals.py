@@ -96,8 +96,10 @@ _TAYLOR: "weakref.WeakKeyDictionary[Propagator, _Taylor]" = weakref.WeakKeyDicti
 
 
 def _taylor(prop: Propagator, M: np.ndarray) -> _Taylor:
-    """The propagator's _Taylor (made on first use, dropped with the propagator)."""
-    if prop.M is not M:
+    """The propagator's _Taylor (made on first use, dropped with the propagator). A propagator
+    is shared by the Models whose mode matrix is the same to the bit (``AugmentedMode.propagator``),
+    so M may be another Model's equal copy of prop.M: that one is kept too."""
+    if prop.M is not M and not np.array_equal(prop.M, M):
         return _Taylor(M)
     if prop not in _TAYLOR:
         _TAYLOR[prop] = _Taylor(M)

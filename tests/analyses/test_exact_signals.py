@@ -63,3 +63,16 @@ def one_row(aug, exo) -> np.ndarray:
     r = np.zeros(aug.dim)
     r[-exo.size:] = exo.one_row()
     return r
+
+
+def test_taylor_rows_shared_by_models_with_the_same_mode_matrix(result):
+    """A second Model of the same network shares the first one's propagators (the same mode
+    matrix to the bit) but has its own copy of M: its pieces reuse the propagator's Taylor rows
+    (one matrix balance per propagator, not one per piece) and give the same peak."""
+    from regshock_net.analyses.exact_signals import _taylor
+    again = steady_state(result.model.network)
+    first, second = signal_cache(result).pieces[0][0], signal_cache(again).pieces[0][0]
+    assert second.prop is first.prop and second.M is not first.M
+    assert _taylor(second.prop, second.M) is _taylor(first.prop, first.M)
+    row = lambda aug: aug.output("body")                                   # noqa: E731
+    assert peak(signal_cache(again).rows(row)) == peak(signal_cache(result).rows(row))
