@@ -2,7 +2,9 @@
 models/quarter_car_2dof_mmr.yaml --node body` (the 2-DOF MMR car on its 100-sine ISO 8608 road,
 20 s, window [10, 20] s) against `regshock simulate` of the same netlist, both whole processes,
 taken in turn repeat after repeat (each one's best); and in one process, simulate plus
-`comfort_report` against simulate alone, each repeat on a fresh Model. Accuracy: the report's
+`comfort_report` against simulate alone, each repeat on a fresh Model, CPU time, on the numpy
+path and (where numba is installed) the compiled path, where the simulation is about 6x faster
+and the report mostly numpy. Accuracy: the report's
 Wk mean square against the whole augmented state's second moment per piece (``Piece.P``, the
 implementation before issue 22).
 
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import regshock_net as rn
 from regshock_net.analyses.comfort import comfort_report
+from regshock_net.sim import kernels
 from regshock_net.analyses.exact_signals import mean_square, signal_cache
 from regshock_net.analyses.weighting import weighting_filter
 
@@ -27,19 +30,23 @@ MODEL = HERE.parent / "models" / "quarter_car_2dof_mmr.yaml"
 REGSHOCK = [sys.executable, "-m", "regshock_net"]
 
 
-def in_process(repeats: int, t_end: float) -> tuple[float, float, float]:
-    """(best simulate [s], best simulate + comfort_report [s], Wk rel. diff against Piece.P)."""
+def in_process(repeats: int, t_end: float, path: str = "numpy") -> tuple[float, float, float]:
+    """(best simulate [s], best simulate + comfort_report [s], Wk rel. diff against Piece.P) on
+    kernel path `path`, CPU time."""
     net = rn.load_netlist(MODEL).network
+    kernels.use(path)
+    comfort_report(rn.simulate(rn.Model(net), 1.0), "body")            # numba's code loaded, if compiled
     t_sim = t_all = float("inf")
     result = None
     for _ in range(repeats):
         model = rn.Model(net)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         result = rn.simulate(model, t_end, average_from=t_end / 2)
-        t1 = time.perf_counter()
+        t1 = time.process_time()
         comfort_report(result, "body")
-        t2 = time.perf_counter()
+        t2 = time.process_time()
         t_sim, t_all = min(t_sim, t1 - t0), min(t_all, t2 - t0)
+    kernels.use(None)
     sig = signal_cache(result).filtered_acceleration("body", "Wk", weighting_filter("Wk"))
     whole = sum(float(row @ p.P @ row) for p, row in sig) / sum(p.T for p, _ in sig)
     return t_sim, t_all, abs(mean_square(sig) - whole) / whole
@@ -66,13 +73,17 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="a 6 s run instead of 20 s, 2 repeats")
     args = ap.parse_args()
     t_end, repeats = (6.0, 2) if args.quick else (20.0, args.repeats)
-    t_sim, t_all, err = in_process(repeats, t_end)
-    print(f"in one process: simulate {t_sim:.2f} s, simulate + comfort_report {t_all:.2f} s, "
-          f"ratio {t_all / t_sim:.2f}")
+    ratios = {}
+    for path in ("numpy", "numba") if kernels.numba_available() else ("numpy",):
+        t_sim, t_all, err = in_process(repeats, t_end, path)
+        ratios[path] = t_all / t_sim
+        print(f"in one process, {path} path: simulate {t_sim:.2f} s, simulate + comfort_report {t_all:.2f} s "
+              f"(CPU), ratio {t_all / t_sim:.2f}")
     p_sim, p_comfort = processes(repeats, t_end)
     print(f"processes: regshock simulate {p_sim:.2f} s, regshock comfort {p_comfort:.2f} s")
-    print(f"ratio {p_comfort / p_sim:.2f} in-process {t_all / t_sim:.2f} target 2 Wk mean square vs whole-state "
-          f"Van Loan rel. diff {err:.1e}")
+    compiled = f"{ratios['numba']:.2f}" if "numba" in ratios else "n/a"
+    print(f"ratio {p_comfort / p_sim:.2f} in-process {ratios['numpy']:.2f} compiled {compiled} target 2 Wk mean "
+          f"square vs whole-state Van Loan rel. diff {err:.1e}")
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ Measured here (each the best of a few runs in this process unless noted):
                  and time(K = 400) / time(K = 100) per path                       target <= 2
   comfort        bench_comfort.py: regshock comfort of the 2-DOF MMR car on its 100-sine road
                  against regshock simulate of it (whole processes), and in one process
-                 simulate + comfort_report against simulate                      target <= 2x
+                 simulate + comfort_report against simulate, on each kernel path  target <= 2x
   records        bench_records.py: rn.read_record of a CSV of 999,999 samples against
                  pandas.read_csv of it, in turn, both warm                        target <= 2x
   compiled       bench_kernels.py: the numba path (regshock_net[fast]) against the numpy path and
@@ -267,9 +267,12 @@ def comfort(quick):
     out = subprocess.run([sys.executable, str(HERE / "bench_comfort.py")] + (["--quick"] if quick else []),
                          capture_output=True, text=True, check=True).stdout.splitlines()
     parts = out[-1].split()
-    ratio, in_process, diff = float(parts[1]), float(parts[3]), out[-1].split("rel. diff ")[1]
+    ratio, in_process, compiled, diff = float(parts[1]), float(parts[3]), parts[5], out[-1].split("rel. diff ")[1]
     row("comfort: regshock comfort / simulate", f"{ratio:.2f}x (in-process {in_process:.2f}x)", "<= 2x",
-        ratio <= 2 and in_process <= 2, f"Wk mean square vs whole-state Van Loan {diff}")
+        ratio <= 2 and in_process <= 2, f"numpy path; Wk mean square vs whole-state Van Loan {diff}")
+    if compiled != "n/a":
+        row("comfort: (simulate + comfort) / simulate, numba", f"{float(compiled):.2f}x", "<= 2x",
+            float(compiled) <= 2, "in-process, compiled path: the simulation compiled, the report mostly numpy")
 
 
 def records(quick):

@@ -159,22 +159,26 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
         rows = np.array([sig[i][1] for sig in sigs])
         for h, k0, C, last in p.expansions(rows):
             for j, offset in enumerate(offsets):
-                top, at = _chunk_peak(C[j], offset, h, p.t0, k0, last)
+                top, at = _chunk_peak(C[j], offset, h, p.t0, k0, last, best[j][0])
                 if top > best[j][0]:
                     best[j] = (top, at)
     return [(max(top, 0.0), at) for top, at in best]
 
 
-def _chunk_peak(C: np.ndarray, offset: float, h: float, t0: float, k0: int, last: bool) -> tuple[float, float]:
+def _chunk_peak(C: np.ndarray, offset: float, h: float, t0: float, k0: int, last: bool,
+                floor: float = -1.0) -> tuple[float, float]:
     """(max |y - offset|, its time) over the intervals k0, k0 + 1, ... (from t0) of one chunk of
-    Taylor series."""
+    Taylor series, where that maximum exceeds `floor` (the peak found so far): an interval whose
+    bound sum_j |C_j| h^j on |y - offset| is at most the floor or the chunk's largest end cannot
+    hold a larger value, so its derivative's zero is not searched."""
     C = C.copy()
     C[0] -= offset
     dC = C[1:] * np.arange(1, C.shape[0])[:, None]
     ends = np.concatenate([C[0], [poly_values(C[:, -1:], h)[0]]]) if last else C[0]
     times = t0 + h * (k0 + np.arange(ends.size))
     d0, d1 = dC[0], poly_values(dC, h)
-    k = np.nonzero(d0 * d1 < 0)[0]
+    bound = poly_values(np.abs(C), h)
+    k = np.nonzero((d0 * d1 < 0) & (bound > max(floor, float(np.max(np.abs(ends))))))[0]
     tau = _bracketed_zeros(dC[:, k], d0[k], h) if k.size else np.zeros(0)
     vals = np.concatenate([ends, poly_values(C[:, k], tau)])
     times = np.concatenate([times, t0 + (k0 + k) * h + tau])

@@ -76,3 +76,21 @@ def test_taylor_rows_shared_by_models_with_the_same_mode_matrix(result):
     assert _taylor(second.prop, second.M) is _taylor(first.prop, first.M)
     row = lambda aug: aug.output("body")                                   # noqa: E731
     assert peak(signal_cache(again).rows(row)) == peak(signal_cache(result).rows(row))
+
+
+def test_pruned_peak_search_equals_the_full_search_on_a_switching_run(monkeypatch):
+    """The peak search skips the intervals whose Taylor bound cannot beat the peak found so far;
+    on the clutch rig's steady state (several modes, pieces and zeros of the derivative) it gives
+    the same peak and time as the search of every interval."""
+    from pathlib import Path
+
+    from regshock_net.analyses import exact_signals
+    model_file = Path(__file__).resolve().parents[2] / "models" / "mmr_rig_velocity.yaml"
+    res = steady_state(rn.load_netlist(model_file).network)
+    cache = signal_cache(res)
+    node = next(n for n in res.model.nodes if n != "ground")
+    sig = cache.rows(lambda aug: aug.output(node))
+    pruned = peak(sig)
+    full = exact_signals._chunk_peak
+    monkeypatch.setattr(exact_signals, "_chunk_peak", lambda *a: full(*a[:6]))     # no floor: every interval
+    assert peak(sig) == pruned and pruned[0] > 0
