@@ -1,7 +1,7 @@
 """Records at library speed (issue 22, item 6): `rn.read_record` of a CSV of 999,999 samples
 (t and two quantities, 17 significant digits; with its header, the 1,000,000 lines a record
 may have) against `pandas.read_csv` of the same file, taken in turn repeat after repeat (each
-one's best), both warm (pandas imported). Accuracy: the samples against pandas' bit for bit
+one's best, CPU time of this process), both warm (pandas imported). Accuracy: the samples against pandas' bit for bit
 (the number of cells that differ).
 
     python benchmarks/bench_records.py [--repeats 5] [--rows 999999]
@@ -39,9 +39,9 @@ def main() -> None:
         best = {"pandas": float("inf"), "regshock": float("inf")}
         for _ in range(args.repeats):
             for name, fn in (("pandas", lambda: pd.read_csv(path)), ("regshock", lambda: rn.read_record(path))):
-                t0 = time.perf_counter()
+                t0 = time.process_time()            # CPU (user + system): the machine may be shared
                 fn()
-                best[name] = min(best[name], time.perf_counter() - t0)
+                best[name] = min(best[name], time.process_time() - t0)
         size = os.path.getsize(path)
     ours = np.column_stack([rec.times, rec.columns["load_cell.flow"], rec.columns["load.across"]])
     differ = int(np.sum(ours != frame.to_numpy(dtype=float)))
