@@ -41,6 +41,8 @@ class NetworkCache:
     propagators: dict[Hashable, object] = field(default_factory=dict)
     # switch clusters (sim.interaction.Clusters) per structure (``SwitchingLogic``)
     clusters: dict[Hashable, object] = field(default_factory=dict)
+    # sim.jump_system.JumpTemplate per ModeSystem: its jump balance's rows without the values
+    jump_templates: dict[object, object] = field(default_factory=dict)
 
     def clear(self) -> None:
         """Forget every entry (the Models made so far keep what they already hold)."""
@@ -50,6 +52,7 @@ class NetworkCache:
         self.topology_passed.clear()
         self.propagators.clear()
         self.clusters.clear()
+        self.jump_templates.clear()
 
     def __reduce__(self):
         return NetworkCache, ()            # pickled (and copied) empty: the entries are rebuilt

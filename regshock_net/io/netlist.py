@@ -126,10 +126,10 @@ def check_values(net: Network, path: str, overrides: Mapping[str, float] | None 
         net.node_domains()
         check_network(net, net.environment(overrides))
     except RegshockError as exc:
-        raise exc.located(path, _elementline_of(net, exc.element)) from None
+        raise exc.located(path, element_line(net, exc.element)) from None
 
 
-def _elementline_of(net: Network, name: str | None) -> int | None:
+def element_line(net: Network, name: str | None) -> int | None:
     """The netlist line of an element, or of the top-level macro that holds it."""
     top = (name or "").split(".")[0]
     return next((el.line for el in net.elements.values() if name and el.name in (name, top)), None)

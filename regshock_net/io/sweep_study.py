@@ -19,10 +19,10 @@ from ..analyses.sweep import (AnalysisRequest, AnalysisSpec, Execution, ModelFor
                               StudyPoints, check_study, run_study)
 from ..analyses.sweep_points import point_key
 from ..core.cache import NetworkCache
-from ..core.errors import AnalysisError
+from ..core.errors import AnalysisError, RegshockError
 from ..core.network import Network
 from ..sim.model import Model
-from .netlist import Netlist, build_netlist, check_values
+from .netlist import Netlist, build_netlist, element_line
 from .yaml_reader import load_yaml, read_text_file
 
 
@@ -80,8 +80,10 @@ class NetlistModels:
     def __call__(self, point: Mapping[str, float]) -> tuple[Model, AnalysisSpec]:
         base, analysis = self.base
         if base.element_only.issuperset(point):       # the loaded network, the values bound
-            check_values(base.network, base.path, point)        # what loading with them would check
-            return Model(base.network, dict(point), cache=self.cache), analysis
+            try:        # the Model's checks are the reader's (``check_values``), the topology's once per structure
+                return Model(base.network, dict(point), cache=self.cache), analysis
+            except RegshockError as exc:                # located as loading the netlist with them would
+                raise exc.located(base.path, element_line(base.network, exc.element)) from None
         nl = self.netlist(point)                      # its network holds the study's cache
         return Model(nl.network, cache=self.cache), analysis_of(nl, self.analysis)
 

@@ -21,7 +21,8 @@ from ..core.cache import NetworkCache
 from ..core.elements import REGISTRY, Branch, Element
 from .frozen_codec import (Unfreezable, array_data, array_of, branch_data, branch_of, coupling_data, coupling_of,
                            error_data, error_of, label_of, value_data, value_of)
-from .model import Model, ModeKey, _JumpSystem, _exosystem
+from .jump_system import JumpSystem
+from .model import Model, ModeKey, _exosystem
 from .numeric_mode import NumericMode
 
 FORMAT = 1
@@ -99,7 +100,7 @@ class FrozenModel(Model):
                 channels.update(e.constant_inputs(self.numeric_params[e.name]))
         self.exo = _exosystem(self.cache, channels)
         self._systems, self._augmented, self._coef_cache, self._flux_systems = {}, {}, {}, {}
-        self._jump_systems: dict[ModeKey, _JumpSystem] = {}
+        self._jump_systems: dict[ModeKey, JumpSystem] = {}
         self.logic, self.carries, self.topology = None, {}, ("frozen",)
         self._frozen = {_key_of(m["key"]): m for m in body["modes"]}
         self._failed = {_key_of(k): error_of(e) for k, e in body["failed"]}
@@ -151,7 +152,7 @@ class FrozenModel(Model):
             return float(expr)
         raise ModeNotCached(f"coefficient {expr!r}")
 
-    def _jump_system(self, key: ModeKey) -> _JumpSystem:
+    def _jump_system(self, key: ModeKey) -> JumpSystem:
         if key not in self._jump_systems:
             doc = self._frozen.get(key, {}).get("jump")
             if doc is None:
@@ -205,9 +206,9 @@ def _element_of(doc: Mapping[str, Any], classes: Mapping[str, type]) -> Element:
     return el
 
 
-def _jump_of(doc: Mapping[str, Any]) -> _JumpSystem:
+def _jump_of(doc: Mapping[str, Any]) -> JumpSystem:
     states = [(array_of(r), None) if r is not None else (None, str(n)) for r, n in doc["states"]]
-    return _JumpSystem(int(doc["size"]), array_of(doc["solve"]),
+    return JumpSystem(int(doc["size"]), array_of(doc["solve"]),
                        [(int(i), str(n), float(c)) for i, n, c in doc["store_terms"]],
                        [(int(i), array_of(r)) for i, r in doc["source_terms"]], states,
                        [(str(n), int(c)) for n, c in doc["impulses"]], array_of(doc["A"]),
@@ -237,7 +238,7 @@ def _element_data(model: Model, el: Element, classes: Mapping[str, type]) -> dic
             "waveform": None if el.waveform is None else value_data(el.waveform)}
 
 
-def _jump_data(jump: _JumpSystem) -> dict:
+def _jump_data(jump: JumpSystem) -> dict:
     return {"size": jump.size, "solve": array_data(jump.solve),
             "store_terms": [[int(i), n, float(c)] for i, n, c in jump.store_terms],
             "source_terms": [[int(i), array_data(r)] for i, r in jump.source_terms],

@@ -16,11 +16,12 @@ import numpy as np
 from ..core.cache import NetworkCache
 from ..core.elements import GROUND, Branch, Element, constant_waveform
 from ..core.errors import TopologyError
-from ..core.laws import incidence, store_quantity, stored
+from ..core.laws import store_quantity, stored
 from ..core.waveforms import Waveform
 from .exosystem import Exosystem
 from .flux_balance import flux_balance
-from .numeric_mode import NumericMode, equilibrated_pinv, numeric_mode
+from .jump_system import JumpSystem, jump_system, jump_template
+from .numeric_mode import NumericMode, numeric_mode
 from .propagator import Propagator
 from ..core.network import Network, as_network
 from ..core.quantities import NODE_WHATS, resolve_quantity
@@ -54,19 +55,6 @@ def _snap(value, terms):
     return np.where(np.abs(value) <= ROUNDING * terms, 0.0, value)
 
 
-@dataclass
-class _JumpSystem:
-    """A mode's impulse balance at a jump (``Model._jump_system``)."""
-    size: int                    # equations
-    solve: np.ndarray            # pseudo-inverse of the balance matrix
-    store_terms: list            # (equation, store branch, factor of its value before)
-    source_terms: list           # (equation, exosystem row giving the source's value)
-    states: list                 # per state: (row of its across over the solution, None) or (None, store)
-    impulses: list               # (across source, index of its impulse in the solution)
-    A: np.ndarray                # the balance matrix
-    across_rows: dict            # across source -> its equation u+ = s (an impact sets s)
-
-
 class Model:
     """Compiled network: element values bound, modes reduced lazily. What does not depend on
     the values is shared through `cache` (core.cache.NetworkCache; default the network's own)."""
@@ -96,7 +84,7 @@ class Model:
         self._coef_cache: dict[sp.Expr, float] = {}
         self._failed: dict[ModeKey, TopologyError] = {}     # modes the network cannot take
         self._flux_systems: dict[ModeKey, tuple | None] = {}
-        self._jump_systems: dict[ModeKey, _JumpSystem] = {}
+        self._jump_systems: dict[ModeKey, JumpSystem] = {}
         self.logic = None          # sim.switching.SwitchingLogic, made once by switching_logic()
         self.carries: dict[ModeKey, object] = {}     # sim.mode_selection._Carry per mode
         self.topology: tuple = ()  # the structural key of the topology checks and switch clusters
@@ -236,52 +224,17 @@ class Model:
                 np.array([f for f, _, _ in dependent], dtype=int), positions, order)
         return cache[key]
 
-    def _jump_system(self, key: ModeKey) -> "_JumpSystem":
-        """The impulse balance of mode `key` at a jump, A [potentials after, impulses] = rhs:
-        impulse KCL at every node, P = C (u+ - u-) for across stores, the across sources'
-        values, and transformer ratios; rhs from the stores before and the inputs. Built once
-        per mode, with A's pseudo-inverse (lstsq's minimum-norm solution, its cutoff)."""
+    def _jump_system(self, key: ModeKey) -> JumpSystem:
+        """The impulse balance of mode `key` at a jump (sim.jump_system), with A's pseudo-inverse
+        (lstsq's minimum-norm solution, its cutoff): built once per mode from its mode system's
+        template (``NetworkCache.jump_templates``), which the Models of a sweep share."""
         cache = self._jump_systems
-        if key in cache:
-            return cache[key]
-        from ..symbolic.stamps import across_of, coupled_ports, impulse_stamp, merge, scaled, transformer_stamp
-        sysm = self.system(key)
-        laws = {b.name: impulse_stamp(b) for b in sysm.branches if b.kind is not None}
-        br = [b for b in sysm.branches if b.kind is None or laws[b.name] is not None]
-        N = len(self.nodes)
-        col = {("e", n): i for n, i in self.node_index.items()} | {("P", b.name): N + i for i, b in enumerate(br)}
-        rows: list[np.ndarray] = []
-        store_terms, source_terms = [], []
-        across_rows: dict[str, int] = {}
-
-        def dense(row: dict) -> np.ndarray:
-            r = np.zeros(N + len(br))
-            for lab, v in row.items():
-                r[col[lab]] += v
-            return r
-        for n in self.nodes:                      # impulse KCL
-            rows.append(dense({("P", b.name): v for b in br for m, v in incidence(b.a, b.b).items() if m == n}))
-        for b in br:
-            law = laws.get(b.name)
-            if law is None:
-                continue
-            if law.form == "store":               # flow P + rate (u+ - u-) = 0
-                rate = self.coef(law.rate)
-                store_terms.append((len(rows), b.name, rate))
-                rows.append(dense(merge({("P", b.name): law.flow}, scaled(across_of(b), rate))))
-            else:                                 # across u+ = signal s
-                across_rows[b.name] = len(rows)
-                source_terms.append((len(rows), self.exo.row(b.signal.channel, b.signal.order)
-                                     * law.signal * self.coef(b.signal.scale)))
-                rows.append(dense(scaled(across_of(b), law.across)))
-        for p1, p2, ratio in coupled_ports(sysm.couplings, sysm.by_name):
-            rows += [dense(r) for r in transformer_stamp(p1, p2, self.coef(ratio), flow_label="P")]
-        A = np.array(rows)
-        solve = equilibrated_pinv(A) if rows else np.zeros((N, 0))
-        states = [(dense(across_of(b)), None) if stored(b) == "across" else (None, b.name)
-                  for b in sysm.states]
-        impulses = [(b.name, col[("P", b.name)]) for b in br if laws.get(b.name) and laws[b.name].form == "across"]
-        cache[key] = _JumpSystem(len(rows), solve, store_terms, source_terms, states, impulses, A, across_rows)
+        if key not in cache:
+            sysm = self.system(key)
+            templates = self.cache.jump_templates
+            if sysm not in templates:
+                templates[sysm] = jump_template(sysm, self.nodes, self.node_index)
+            cache[key] = jump_system(templates[sysm], self.coef, self.exo)
         return cache[key]
 
     def store_values(self, key: ModeKey, z: np.ndarray) -> dict[str, float]:
