@@ -11,6 +11,7 @@ import numpy as np
 from ..core.errors import AnalysisError, SimulationError
 from ..core.network import Network, as_network
 from ..sim.model import Model
+from ..sim.element_energies import PendingWindow
 from ..sim.shooting import periodic_orbit
 from ..core.limits import time_window_problem
 from ..sim.trajectory import Trajectory, WindowReport, run
@@ -118,10 +119,21 @@ class Result:
 
     def energy(self, element: str) -> float:
         """Absorbed energy [J] over the window."""
-        totals = self.element_energies()
-        if element not in totals:
-            raise AnalysisError(f"no element '{element}'; elements: {', '.join(totals)}")
-        return totals[element]
+        return self.energies([element])[element]
+
+    def energies(self, elements: Sequence[str]) -> dict[str, float]:
+        """{element or macro: absorbed energy [J] over the window} (a macro's: the sum over its
+        members), of these elements' rows alone while the window is pending (``PendingWindow``)."""
+        model = self.model
+        bad = next((n for n in elements if n not in model.element_of and n not in model.macro_members), None)
+        if bad is not None:
+            raise AnalysisError(f"no element '{bad}'; elements: {', '.join(self.element_energies())}")
+        primitive = list(dict.fromkeys(m for n in elements for m in model.macro_members.get(n, [n])
+                                       if m in model.element_of))
+        w = self.window
+        known = w.energies(primitive) if isinstance(w, PendingWindow) else {m: w.energy[m] for m in primitive}
+        return {n: known[n] if n in model.element_of else sum(known.get(m, 0.0) for m in model.macro_members[n])
+                for n in elements}
 
     def element_energies(self) -> dict[str, float]:
         """Window energy of every primitive element and, under its own name, every macro."""
@@ -309,5 +321,6 @@ def steady_state(network: Network | Model, *, period: float | None = None, perio
                               "have no common period: use a transient (simulate --t-end T), or steady_state("
                               "period=T) with a T that holds a whole number of every sine's periods")
     traj, residual = periodic_orbit(model, T, periods)
-    return Result(traj, traj.window((periods - 1) * T, periods * T), "steady_state", period=T,
+    # computed when read: a study asking for one element's mean power integrates that element only
+    return Result(traj, PendingWindow(traj, (periods - 1) * T, periods * T), "steady_state", period=T,
                   steady_state_residual=residual, points=points)

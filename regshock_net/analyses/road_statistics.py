@@ -311,7 +311,12 @@ def metric_values(result: Result, names: Sequence[str]) -> dict[str, float]:
     one ``road_statistics`` of the run."""
     from ..core.quantities import split_metric_name
     from .metrics import metric_value
-    out = {n: metric_value(result, n) for n in strip_interval_metrics(names)}
+    plain = strip_interval_metrics(names)
+    energies = [m.subject for m in map(split_metric_name, plain) if m and m.stat in ("mean_power", "energy")]
+    known = [n for n in energies if n in result.model.element_of or n in result.model.macro_members]
+    if known:
+        result.energies(known)           # in one pass over the window (its elements' rows alone, if pending)
+    out = {n: metric_value(result, n) for n in plain}
     wanted = [n for n in names if n.endswith(INTERVAL_SUFFIXES)]
     if not wanted:
         return out

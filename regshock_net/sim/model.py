@@ -55,6 +55,18 @@ def _snap(value, terms):
     return np.where(np.abs(value) <= ROUNDING * terms, 0.0, value)
 
 
+def _value(e, values: Mapping) -> float:
+    """The number of a sympy expression at `values` {symbol: number}: a number, a symbol and
+    minus a symbol directly (exact, as the substitution gives them), else by substitution."""
+    if e.is_Number:
+        return float(e)
+    if e.is_Symbol:
+        return float(values[e])
+    if e.is_Mul and len(e.args) == 2 and e.args[0] == -1 and e.args[1].is_Symbol:
+        return -float(values[e.args[1]])
+    return float(e.xreplace({s: values[s] for s in e.free_symbols}))
+
+
 class Model:
     """Compiled network: element values bound, modes reduced lazily. What does not depend on
     the values is shared through `cache` (core.cache.NetworkCache; default the network's own)."""
@@ -139,8 +151,7 @@ class Model:
         """Numeric value of a branch coefficient expression."""
         if expr not in self._coef_cache:
             from ..core.expressions import as_sympy
-            e = as_sympy(expr)
-            self._coef_cache[expr] = float(e.xreplace({s: self.values[s] for s in e.free_symbols}))
+            self._coef_cache[expr] = _value(as_sympy(expr), self.values)
         return self._coef_cache[expr]
 
     # --- consistent (impulsive) start ----------------------------------------------------------
