@@ -81,6 +81,9 @@ def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
     w = _weights(model, names)
     s0 = w * _store_vector(model, traj, 0.0, names)
     s1 = w * _store_vector(model, traj, T, names)
+    gap = float(np.linalg.norm(s1 - s0))
+    if gap == 0.0:                           # an orbit closed to the bit: 0 whatever the scale
+        return 0.0
     scale = max(np.linalg.norm(s0), np.linalg.norm(s1))
     col = {n: i for i, n in enumerate(names)}
     for _, aug, V in store_samples(traj, np.linspace(0, T, WINDOW_SAMPLES)):
@@ -93,7 +96,7 @@ def _residual(model: Model, traj: Trajectory, stores: dict, T: float) -> float:
         if V.size:
             V = w[:, None] * V
             scale = max(scale, float(np.sqrt(np.max(np.sum(V * V, axis=0)))))
-    return float(np.linalg.norm(s1 - s0) / max(scale, 1e-300))
+    return float(gap / max(scale, 1e-300))
 
 
 def _linear_orbit(model: Model, T: float) -> dict[str, float]:
