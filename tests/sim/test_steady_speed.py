@@ -116,6 +116,28 @@ def test_residual_is_the_return_of_the_stores_over_their_largest_sample():
     assert got > 1e-3 and got == pytest.approx(want, rel=1e-12)
 
 
+def test_an_orbit_closed_to_the_bit_has_residual_zero_without_sampling(monkeypatch):
+    """The velocity rig's first period from rest is its orbit: where its stores return to the
+    bit the residual is 0 at any scale and the stores along it are not sampled for one; where
+    they return within an ulp, they are (both happen among these c_e)."""
+    seen = set()
+    for c_e in (0.5, 1.0, 2.0, 3.0, 12.0):
+        model = _model("mmr_rig_velocity.yaml", {"c_e": c_e})
+        T = model.exo.period()
+        with single_threaded_blas():
+            stores, traj = shooting._newton_orbit(model, T)
+        names = list(stores)
+        s0, s1 = (shooting._store_vector(model, traj, t, names) for t in (0.0, T))
+        closed = bool(np.array_equal(s0, s1))
+        sampled = []
+        with monkeypatch.context() as patch:
+            patch.setattr(shooting, "store_samples", lambda *a: sampled.append(a) or [])
+            got = shooting._residual(model, traj, stores, T)
+        assert (got == 0.0 and not sampled) if closed else (0.0 < got < 1e-15 and sampled), c_e
+        seen.add(closed)
+    assert seen == {True, False}
+
+
 # --- window integrals --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name, kind", [
