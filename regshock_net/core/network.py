@@ -9,6 +9,7 @@ from .cache import NetworkCache
 from .elements import GROUND, REGISTRY, Branch, Coupling, Element, Kind, check_name
 from .errors import ParameterError, RegshockError, TopologyError
 from .laws import fixes
+from .read_values import ReadValues
 from .lazy_sympy import sympy as sp
 from .waveforms import Waveform
 
@@ -92,6 +93,9 @@ class Subcircuit(Macro):
         return [r.build() for r in self.records]
 
 
+FLAT_READS = 16        # flattenings kept for reuse by the values their macros read
+
+
 class Network:
     """A lumped multi-domain network. ``ground`` is the reference of every domain."""
 
@@ -104,6 +108,9 @@ class Network:
         # the values of symbols that no user sets (``analyses.static_load.use_gravity``)
         self.derived: list[Callable[[Mapping[sp.Symbol, float]], Mapping[sp.Symbol, float]]] = []
         self._flat_cache: dict[tuple, tuple[list[Element], dict[str, list[str]]]] = {}
+        # (the values the macros' expansions read, that flattening): ``flat_elements`` of other
+        # values that agree on those (a sweep over values no macro reads) reuses it
+        self._flat_reads: list[tuple[tuple[dict, frozenset], tuple]] = []
         self.cache = NetworkCache()                    # what its Models share (core.cache)
         self._checked: set[sp.Symbol] = set()          # set_parameter names an element must read
         for k, v in (parameters or {}).items():
@@ -123,6 +130,7 @@ class Network:
                                     element=el.name)
             self.elements[el.name] = el
         self._flat_cache.clear()
+        self._flat_reads.clear()
         return self
 
     def __repr__(self) -> str:
@@ -180,6 +188,7 @@ class Network:
             raise ParameterError(f"parameter {sym}: {number} is not a finite number")
         self.parameters[sym] = number
         self._flat_cache.clear()
+        self._flat_reads.clear()
 
     def check_parameters(self) -> None:
         """ParameterError naming a parameter bound by ``set_parameter`` that no element value
@@ -229,7 +238,13 @@ class Network:
         cache = self._flat_cache
         if key not in cache:
             values = dict(key)
-            env_syms = {sp.Symbol(k): v for k, v in values.items()}
+            env_syms = ReadValues({sp.Symbol(k): v for k, v in values.items()})
+            seen = next((flat for (read, symbols), flat in self._flat_reads if env_syms.same_as(read, symbols)), None)
+            if seen is not None:              # the macros read the same values: the same expansion
+                if len(cache) >= 256:
+                    del cache[next(iter(cache))]
+                cache[key] = seen
+                return seen[0]
             out: list[Element] = []
             groups: dict[str, list[str]] = {}
 
@@ -250,6 +265,10 @@ class Network:
             if len(cache) >= 256:              # a sweep: keep the latest parameter sets only
                 del cache[next(iter(cache))]
             cache[key] = (out, groups)
+            record = env_syms.record()
+            if record is not None:             # expansions are pure: reused where these values recur
+                self._flat_reads.insert(0, (record, cache[key]))
+                del self._flat_reads[FLAT_READS:]
         return cache[key][0]
 
     def macro_members(self, env: Mapping[sp.Symbol, float] | None = None) -> dict[str, list[str]]:
