@@ -1,7 +1,7 @@
 """Sweeps at scale (issue 22 item 4): rn.sweep of velocity-rig steady states and of the 2-DOF MMR
 car's 20 s road transient, in this process and on two worker processes.
 
-    python benchmarks/bench_sweeps.py [--quick] [--car-points N] [--rig-only]
+    python benchmarks/bench_sweeps.py [--quick] [--car-points N] [--rig-only] [--paths numpy numba]
 
 Each figure is the marginal cost of a point: the difference of two runs of different sizes over
 the difference of their sizes, so the pool's start-up and the first reductions count once, as in
@@ -9,6 +9,8 @@ a real long sweep; a study of N points is then the smaller run plus (N - its siz
 costs. Beside them: the speed-up of two workers over the serial study, and the machine's own
 ceiling, two processes of pure Python against one (2.0 on two idle cores). The load average is
 printed with every timing: on a shared machine the absolute times are not an idle machine's.
+``--paths`` runs the rig's study once per value of REGSHOCK_KERNELS given, in turn in this
+process (the workers inherit it), so both paths are measured under the same load.
 """
 from __future__ import annotations
 
@@ -120,15 +122,13 @@ def main() -> int:
     ap.add_argument("--car-points", type=int, nargs=2, default=None, metavar=("N1", "N2"),
                     help="the two car runs' sizes (default 4 8; 2 4 with --quick)")
     ap.add_argument("--rig-only", action="store_true", help="the velocity rig's study only, not the car's")
+    ap.add_argument("--paths", nargs="+", choices=("numpy", "numba", "auto"), default=None,
+                    help="run the rig's study once per REGSHOCK_KERNELS value (default: the environment's)")
     args = ap.parse_args()
-    r = rig(args.quick)
-    print(f"rig: 10,000 steady states on 2 workers {r['per_10k']:.0f} s; marginal {r['local']['per_point'] * 1e3:.2f} "
-          f"ms/pt on 2 workers, {r['serial']['per_point'] * 1e3:.2f} ms/pt serial: 2 workers {r['speedup']:.2f}x; "
-          f"{r['local']['ok']}/{r['local']['n']} ok; pure-Python ceiling {r['ceiling_before']:.2f}x before, "
-          f"{r['ceiling_after']:.2f}x after; load {', '.join(r['serial']['loads'] + r['local']['loads'])}")
-    print(f"rig CPU per point: {r['serial']['cpu'] * 1e3:.2f} ms serial, {r['local']['cpu'] * 1e3:.2f} ms on the "
-          f"workers (summed); 10,000 points on two idle cores would take about "
-          f"{r['local']['cpu'] * 10_000 / 2:.0f} s of wall time")
+    for path in args.paths or [None]:
+        if path is not None:
+            os.environ["REGSHOCK_KERNELS"] = path
+        rig_rows(args.quick, os.environ.get("REGSHOCK_KERNELS", "auto"))
     if args.rig_only:
         return 0
     c = car(tuple(args.car_points or ((2, 4) if args.quick else (4, 8))))
@@ -136,6 +136,18 @@ def main() -> int:
           f"{c['ok']}/{c['n']} ok; load {', '.join(c['loads'])}; CPU {c['cpu']:.2f} s/pt summed over the workers "
           f"(200 points on two idle cores: about {c['cpu'] * 200 / 2:.0f} s)")
     return 0
+
+
+def rig_rows(quick: bool, path: str) -> None:
+    """The rig's study on one path (REGSHOCK_KERNELS), printed."""
+    r = rig(quick)
+    print(f"rig [{path}]: 10,000 steady states on 2 workers {r['per_10k']:.0f} s; marginal {r['local']['per_point'] * 1e3:.2f} "
+          f"ms/pt on 2 workers, {r['serial']['per_point'] * 1e3:.2f} ms/pt serial: 2 workers {r['speedup']:.2f}x; "
+          f"{r['local']['ok']}/{r['local']['n']} ok; pure-Python ceiling {r['ceiling_before']:.2f}x before, "
+          f"{r['ceiling_after']:.2f}x after; load {', '.join(r['serial']['loads'] + r['local']['loads'])}")
+    print(f"rig [{path}] CPU per point: {r['serial']['cpu'] * 1e3:.2f} ms serial, {r['local']['cpu'] * 1e3:.2f} ms on "
+          f"the workers (summed); 10,000 points on two idle cores would take about "
+          f"{r['local']['cpu'] * 10_000 / 2:.0f} s of wall time")
 
 
 if __name__ == "__main__":
