@@ -209,10 +209,10 @@ def _element_of(doc: Mapping[str, Any], classes: Mapping[str, type]) -> Element:
 def _jump_of(doc: Mapping[str, Any]) -> JumpSystem:
     states = [(array_of(r), None) if r is not None else (None, str(n)) for r, n in doc["states"]]
     return JumpSystem(int(doc["size"]), array_of(doc["solve"]),
-                       [(int(i), str(n), float(c)) for i, n, c in doc["store_terms"]],
-                       [(int(i), array_of(r)) for i, r in doc["source_terms"]], states,
-                       [(str(n), int(c)) for n, c in doc["impulses"]], array_of(doc["A"]),
-                       {str(k): int(v) for k, v in doc["across_rows"].items()})
+                      [(int(i), str(n), float(c)) for i, n, c in doc["store_terms"]],
+                      [(int(i), array_of(r)) for i, r in doc["source_terms"]], states,
+                      [(str(n), int(c)) for n, c in doc["impulses"]], array_of(doc["A"]),
+                      {str(k): int(v) for k, v in doc["across_rows"].items()})
 
 
 # --- freezing a model that ran -----------------------------------------------------------------
