@@ -29,7 +29,10 @@ import numpy as np
 from . import kernels
 from .mode_selection import Before, _carried_noise, _carry, propagation_rounding, time_tolerance
 from .model import ModeKey
+from .replay import replay
 from .switching import SwitchingLogic
+
+NONE, FALLBACK, LOCATED, STOPPED = 0, 2, 3, 4      # how a replayed stretch ends (``compiled_replay``)
 
 MISSING = object()
 
@@ -66,14 +69,41 @@ class Stepper:
         self.forced = chosen == "numba"         # compiled from the first event; `auto` asks each time
         self.loop = None                        # the kernels' module, once the compiled path is on
         self._event, self._bits = None, 0       # the last state modal_event returned, its boundary rows
-        plans = logic.loop_plans
+        self._pending = None                    # (state, how ``replay`` ended there) for next_event
+        self.plans = plans = logic.loop_plans
         self.modes = plans.setdefault("modes", {})
         self.paths = plans.setdefault("paths", {})
         # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
         self.stats = plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed", "selected"), 0))
 
+    def replay(self, key: ModeKey, z: np.ndarray, t: float, t1: float, segments: list, events: list, progress):
+        """(mode, state, time) after the events from z at t [s] before t1 [s] that replay
+        recorded transitions, in one compiled call (``replay``) where the compiled path is on
+        and mode `key` is packed; their segments and events appended to the run's."""
+        self._pending = None
+        pack = self._pack(key) if self.usable else None
+        if pack is None or pack.walk is None or kernels.active() is None:
+            return key, z, t
+        self.loop = kernels.loop_module()
+        key, z, t, end = replay(kernels.replay_module(), self.logic, self.plans, key, z, t, t1, segments, events,
+                                progress)
+        if end is not None:
+            status = end[0]
+            self.stats["replayed"] += end[4]
+            self.stats["walked"] += end[4] + (status in (NONE, LOCATED))
+            self.stats["walk_fallbacks"] += status == FALLBACK
+            self._pending = None if status == STOPPED else (z, end)
+        return key, z, t
+
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
+        pending, self._pending = self._pending, None
+        if pending is not None and pending[0] is z:       # where ``replay`` stopped
+            status, t_e, z_e, bits = pending[1][:4]
+            if status != FALLBACK:
+                self._event, self._bits = z_e, bits
+                return (t_e, z_e) if status == LOCATED else None
+            return self.logic.next_event(key, z, t0, t1)
         pack = self._pack(key) if self.usable else None
         loop = self._compiled() if pack is not None and pack.walk is not None else None
         if loop is None:

@@ -83,6 +83,13 @@ def loop_module():
     return _state["loop"]
 
 
+def replay_module():
+    """``compiled_replay`` (stretches of replayed events in one call), once the compiled path is on."""
+    _load()
+    from . import compiled_replay
+    return compiled_replay
+
+
 def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float):
     """``propagator._van_loan`` compiled, for d >= 2 states, or None on the numpy path."""
     module = active()

@@ -23,25 +23,11 @@ from .impacts import Accumulation, ImpactLog
 from .sine_products import SinePairs, SineProducts, window_sums
 from .switching import SwitchingLogic, switching_logic
 from .compiled_loop import Stepper
+from .segments import Event, Segment
 from .threads import small_matrices
 
 
 WINDOW_SAMPLES = 65     # times in a window where the stored energy is sampled (its peak scales the balance)
-
-
-@dataclass
-class Segment:
-    t0: float
-    t1: float
-    key: ModeKey
-    z0: np.ndarray
-
-
-@dataclass
-class Event:
-    t: float
-    element: str
-    state: str
 
 
 @dataclass
@@ -456,6 +442,7 @@ def run(model: Model, t_end: float, switching: SwitchingLogic | None = None,
     while t < t_end:
         if t >= t_stop:                        # else the first breakpoint after t is still t_stop
             t_stop = next(b for b in breakpoints if b > t)
+        key, z, t = step.replay(key, z, t, t_stop, segments, events, progress)    # compiled stretches of replayed events
         hit = step.next_event(key, z, t, t_stop)
         if hit is None:
             segments.append(Segment(t, t_stop, key, z))
