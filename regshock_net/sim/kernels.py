@@ -6,17 +6,21 @@ The environment variable REGSHOCK_KERNELS chooses:
 - ``numpy``: the reference path only; numba is never imported.
 - ``numba``: the compiled kernels from the first event (a SimulationError if numba is absent).
 - ``auto`` (the default): the compiled kernels once this process has located AUTO_EVENTS
-  events on exact walks (modes whose guards see many states: a car on a many-sine road, where
-  the compiled walk pays), if numba is installed. A short run (``regshock check``, a single
-  short ``simulate``) never gets there and never imports numba (its import costs about 0.8 s,
-  loading the cached compiled code about 0.3 s more); a long run, a sweep worker or a fit
-  gets there within its first points and runs the rest compiled. The clutch rigs' modal walk
-  never counts: compiled, it gains about 5 %, less than the import costs.
+  events (on exact walks, a car on a many-sine road, and on the compiled loop's modal walks, the
+  clutch rigs), if numba is installed. AUTO_EVENTS is where the compiled path pays: numba's
+  import and the load of the cached compiled code cost about 0.55 s of CPU (0.15 s import, 0.4 s
+  load; more on a cold disk), and the compiled path saves about 0.6 ms an event on the torque
+  rig (1.3 ms on the road car), so about 900 events repay it. A process that stops short of
+  the threshold pays nothing; a longer one loses at most about the import's cost against having
+  run compiled from its first event (the rent-or-buy rule). A short run (``regshock check``, a single short ``simulate``, a single 10 s run of
+  the torque rig: 399 events) never gets there and never imports numba; a long run, a sweep
+  worker, a fit or a benchmark's repeated runs get there within their first runs and run the
+  rest compiled.
 
 ``use(name)`` sets the choice in the process (tests, benchmarks). The compiled code is cached
 on disk (numba's ``cache=True``) in NUMBA_CACHE_DIR, which is set, when unset, to the user's
 cache folder: $XDG_CACHE_HOME/regshock_net/numba (~/.cache/regshock_net/numba), writable even
-where the package is installed read-only. The first run compiles (about 15 s of CPU) and writes it.
+where the package is installed read-only. The first run compiles (about a minute of CPU) and writes it.
 """
 from __future__ import annotations
 
@@ -30,7 +34,8 @@ import numpy as np
 from ..core.errors import SimulationError
 
 CHOICES = ("numpy", "numba", "auto")
-AUTO_EVENTS = 2000          # events located in this process before `auto` turns the compiled path on
+AUTO_EVENTS = 1000          # events located in this process before `auto` turns the compiled path on (about
+                            # where numba's import and load, 0.55 s, are repaid at 0.6 ms an event)
 
 _state = {"choice": None, "events": 0, "compiled": None, "loop": None}
 
@@ -175,7 +180,7 @@ class ModeWalk:
     exact curve of a guard on its boundary, the polish), the zero tolerance's sizes, and the
     bounds of ``guard_bounds.SplitBounds``. Built for the exact walk only, the one that walks
     many chunks an event (a many-sine road, a network of many states); the modal walk of a few
-    guard states (the torque rig: one chunk an event) gains nothing from it, and a Jordan block
+    guard states (the torque rig: one chunk an event) has its own (``compiled_loop_kernels``), and a Jordan block
     (no eigenbasis) keeps the numpy walk."""
 
     def __init__(self, aug, kern, bounds, chunk: int):
@@ -217,8 +222,8 @@ class ModeWalk:
 
 def compiled_walk(locator, key, aug, kern, chunk: int) -> ModeWalk | None:
     """The compiled walk of this mode, or None (the numpy path, the modal walk, or no
-    eigenbasis); kept per mode in the locator's `compiled` store. Only the exact walk counts
-    towards `auto` (the modal walk gains nothing: ``ModeWalk``)."""
+    eigenbasis); kept per mode in the locator's `compiled` store. An exact walk's event counts
+    towards `auto` here (a modal walk's counts in the compiled loop, ``compiled_loop.Stepper``)."""
     if kern.curves is not None or compiled() is None:
         return None
     store = locator.compiled
