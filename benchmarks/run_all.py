@@ -7,6 +7,9 @@ accuracy next to the speed. Targets not yet met say MISSED.
 Measured here (each the best of a few runs in this process unless noted):
   event loop     torque MMR (Table 3-5, c_e = 1, 10 s, 399 events), warm in-process, against the
                  hand-written scipy DOP853 event loop of bench_mmr_torque.py    target >= 20x faster
+                 on the default path (REGSHOCK_KERNELS=auto: compiled once the process has located
+                 kernels.AUTO_EVENTS = 1000 events, here from the third run, where numba is
+                 installed; the row says which path its best run took)
   steady state   velocity rig steady_state, warm (best of 20)                    target <= 5 ms
   BLAS threads   the torque MMR run under the default BLAS threading against the same run with
                  BLAS limited by the environment to one thread                   target ratio ~1
@@ -70,6 +73,7 @@ sys.path.insert(0, str(HERE))
 
 import bench_mmr_torque as torque                         # noqa: E402
 import regshock_net as rn                                 # noqa: E402
+from regshock_net.sim import kernels                      # noqa: E402
 
 
 def best(fn, repeats):
@@ -91,12 +95,21 @@ def event_loop(repeats):
                           "c_e": torque.CE})
     model = rn.Model(nl.network)
     rn.simulate(model, torque.T_END, average_from=torque.T_AVG)          # warm: modes reduced
-    t_rs, r = best(lambda: rn.simulate(model, torque.T_END, average_from=torque.T_AVG), repeats)
+    paths = []                          # the path each run took (`auto` turns compiled on after 1000 events)
+
+    def timed():
+        out = rn.simulate(model, torque.T_END, average_from=torque.T_AVG)
+        paths.append("numpy" if kernels.active() is None else "compiled")
+        return out
+    times = [best(timed, 1) for _ in range(repeats)]
+    k = min(range(repeats), key=lambda i: times[i][0])
+    t_rs, r = times[k]
     t_ivp, ivp = best(lambda: torque.run_solve_ivp(), max(1, repeats // 2))
     p_rs, p_ivp = r.mean_power("electrical"), ivp[1]
     ratio = t_ivp / t_rs
     row("event loop: scipy DOP853 time / regshock time", f"{ratio:.2f}x ({t_rs * 1e3:.0f} ms)", ">= 20x",
-        ratio >= 20, f"P_e rel. diff {abs(p_rs - p_ivp) / p_ivp:.1e}")
+        ratio >= 20, f"P_e rel. diff {abs(p_rs - p_ivp) / p_ivp:.1e}; default path (auto), best run "
+        f"{paths[k]}, runs {'/'.join(paths)}")
 
 
 def steady(repeats):
