@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from .compiled_kernels import van_loan
+from .compiled_loop_kernels import propagate
 
 
 @njit(cache=True)
@@ -205,3 +206,55 @@ def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarr
             cross_part += sl * right[i, n_core + p] + sr * left[i, n_core + p]
         out[i] = acc + cross_part
     return out
+
+
+
+@njit(cache=True)
+def _free(z, ci, si, Y):
+    """The core's free response w = y - Y xi of a split state z."""
+    w = np.empty(ci.size)
+    for a in range(ci.size):
+        forced = 0.0
+        for k in range(si.size):
+            forced += Y[a, k] * z[si[k]]
+        w[a] = z[ci[a]] - forced
+    return w
+
+
+@njit(cache=True)
+def _cancels(w0, w1, z0, z1, ci, rho):
+    """``unsplit_pieces.cancels`` of a piece from z0 to z1 (free responses w0, w1)."""
+    for a in range(ci.size):
+        if abs(w0[a]) + abs(w1[a]) > rho * (abs(z0[ci[a]]) + abs(z1[ci[a]])):
+            return True
+    return False
+
+
+@njit(cache=True)
+def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
+    """(ok, columns z(dts[j])) of a split propagator with a core eigenbasis
+    (``trajectory._sample``); not ok where one of the pieces whose ends the numpy sampling
+    checks (``Propagator.propagate``, ``unsplit_pieces.unsplit_steps``) cancels by more than
+    rho, so that it might be redone unsplit: the numpy path samples that segment."""
+    n = dts.size
+    Z = np.empty((z0.size, n))
+    W = np.empty((ci.size, n))
+    for j in range(n):
+        z = propagate(dts[j], z0, True, ci, si, Y, d, lamc, Vc, Vcinv, omega) if dts[j] > 0 else z0.copy()
+        Z[:, j] = z
+        W[:, j] = _free(z, ci, si, Y)
+    if n == 0:
+        return True, Z
+    uniform = n > 2
+    for j in range(1, n - 1):
+        if abs((dts[j + 1] - dts[j]) - (dts[1] - dts[0])) > 1e-9 * abs(dts[1] - dts[0]):
+            uniform = False
+    w0 = _free(z0, ci, si, Y)
+    if (dts[0] > 0 or not uniform) and _cancels(w0, W[:, 0], z0, Z[:, 0], ci, rho):
+        return False, Z
+    if uniform:
+        return not _cancels(W[:, 0], W[:, n - 1], Z[:, 0], Z[:, n - 1], ci, rho), Z
+    for j in range(1, n):
+        if _cancels(w0, W[:, j], z0, Z[:, j], ci, rho):
+            return False, Z
+    return True, Z

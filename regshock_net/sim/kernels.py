@@ -115,7 +115,7 @@ def core_sine_integral(B, d, omega, w0, wT, a, T):
                                      c(wT, dtype=float), c(a, dtype=complex), float(T))
 
 
-_SINE_FACTORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> ``sine_factors``
+_MOMENT_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> its fixed arguments
 
 
 def moment_parts(p, z0: np.ndarray, T: float):
@@ -124,13 +124,42 @@ def moment_parts(p, z0: np.ndarray, T: float):
     if active() is None:
         return None
     from . import compiled_window
-    c = np.ascontiguousarray
-    B, d = p.balanced
-    factors = _SINE_FACTORS.get(p)                      # kept while the restriction lives: its B and sines are fixed
-    if factors is None:
-        factors = _SINE_FACTORS[p] = compiled_window.sine_factors(c(B, dtype=float), c(p.omega, dtype=float))
-    return compiled_window.moment_parts(c(B, dtype=float), c(d, dtype=float), c(p.ci), c(p.si), c(p.Y, dtype=float),
-                                        c(p.omega, dtype=float), c(z0, dtype=float), float(T), *factors)
+    args = _MOMENT_ARGS.get(p)                          # kept while the restriction lives: its B and sines are fixed
+    if args is None:
+        c = np.ascontiguousarray
+        B, d = (c(a, dtype=float) for a in p.balanced)
+        omega = c(p.omega, dtype=float)
+        args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y, dtype=float), omega) + \
+            tuple(compiled_window.sine_factors(B, omega))
+    B, d, ci, si, Y, omega, U, F, piv = args
+    return compiled_window.moment_parts(B, d, ci, si, Y, omega, np.ascontiguousarray(z0, dtype=float), float(T),
+                                        U, F, piv)
+
+
+_SAMPLE_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> its arguments, or ()
+
+
+def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | None:
+    """``trajectory._sample`` (columns z(dts)) compiled for a split propagator with a core
+    eigenbasis (``compiled_window.split_samples``), or None: the numpy path, another
+    propagator, or a segment whose split form may cancel by more than rho
+    (``unsplit_pieces.MOMENT_RHO``), which the numpy path may redo unsplit."""
+    if active() is None:
+        return None
+    p = getattr(prop, "propagator", prop)
+    args = _SAMPLE_ARGS.get(p)
+    if args is None:
+        basis = p.eigenbasis if p.split and p.ci.size else None
+        c = np.ascontiguousarray
+        args = _SAMPLE_ARGS[p] = () if basis is None else \
+            (c(p.ci), c(p.si), c(p.Y, dtype=float), c(p.balanced[1], dtype=float), c(basis[0], dtype=complex),
+             c(basis[1], dtype=complex), c(basis[2], dtype=complex), c(p.omega, dtype=float))
+    if not args:
+        return None
+    from . import compiled_window
+    ok, Z = compiled_window.split_samples(np.ascontiguousarray(z0, dtype=float), np.ascontiguousarray(dts, dtype=float),
+                                          *args, float(rho))
+    return Z if ok else None
 
 
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray):

@@ -19,12 +19,14 @@ from ..core.quantities import BRANCH_WHATS, ENERGY_WHATS, split_quantity_name
 from .mode_selection import rested
 from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
+from . import kernels
 from .impacts import Accumulation, ImpactLog
 from .sine_products import SinePairs, SineProducts, window_sums
 from .switching import SwitchingLogic, switching_logic
 from .compiled_loop import Stepper
 from .segments import Event, Segment
 from .threads import small_matrices
+from .unsplit_pieces import MOMENT_RHO
 
 
 WINDOW_SAMPLES = 65     # times in a window where the stored energy is sampled (its peak scales the balance)
@@ -268,7 +270,10 @@ def _segment_samples(traj: Trajectory, times: np.ndarray):
 
 def _sample(prop, z0: np.ndarray, dts: np.ndarray) -> np.ndarray:
     """Columns z(dt) = expm(M dt) z0 for increasing dts >= 0, `prop` a mode or a propagator
-    (its propagate and steps); a uniform grid by repeated steps of one exponential."""
+    (its propagate and steps); a uniform grid by repeated steps of one exponential; compiled
+    where that is exact (``kernels.sample``)."""
+    if (compiled := kernels.sample(prop, z0, dts, MOMENT_RHO)) is not None:
+        return compiled
     Z = np.empty((z0.size, dts.size))
     steps = np.diff(dts) if dts.size > 2 else None
     uniform = steps is not None and float(np.max(np.abs(steps - steps[0]))) <= 1e-9 * abs(steps[0])
