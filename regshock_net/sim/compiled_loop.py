@@ -12,6 +12,9 @@ compiled code (carried state, forced jumps, lexicographic guard signs) and is ta
 every candidate's outcome is the recorded one, so that the numpy pivoting would have made the
 same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
 decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
+Once a stretch of events has only recorded transitions to replay, ``Stepper.replay`` runs it
+event to event in one compiled call (``replay``, ``compiled_replay``), with the same
+decisions; Python then only appends the segments and events.
 
 Modes without the guards' modal form (a Jordan block, a many-sine road: the exact walk) or
 without a trusted core eigenbasis keep their own event location, but their transitions are
