@@ -8,7 +8,7 @@ Measured here (each the best of a few runs in this process unless noted):
   event loop     torque MMR (Table 3-5, c_e = 1, 10 s, 399 events), warm in-process, against the
                  hand-written scipy DOP853 event loop of bench_mmr_torque.py    target >= 20x faster
                  on the default path (REGSHOCK_KERNELS=auto: compiled once the process has located
-                 kernels.AUTO_EVENTS = 1000 events, here from the third run, where numba is
+                 kernels.AUTO_EVENTS = 1000 events, here from the third timed run, where numba is
                  installed; the row says which path its best run took)
   steady state   velocity rig steady_state, warm (best of 20)                    target <= 5 ms
   BLAS threads   the torque MMR run under the default BLAS threading against the same run with

@@ -115,3 +115,30 @@ def test_the_table_is_rebuilt_when_a_records_candidates_are_replaced(module):
     path = next(p for p in plans["paths"].values() if p is not None)
     path.candidates = list(path.candidates)
     assert replay.table(plans, model) is not first
+
+
+@numba_installed
+def test_the_chatter_budget_stops_a_replayed_stretch_at_the_same_event(module, monkeypatch):
+    """The budget is kept per replayed event: with a budget the rig's ordinary switching trips
+    (30 instants within 1 s), the replayed run stops with the numpy run's message."""
+    from regshock_net.core.errors import SimulationError
+    from regshock_net.sim import switching
+    from regshock_net.sim.trajectory import run
+
+    def stopped(path: str, logic) -> str:
+        kernels.use(path)
+        with pytest.raises(SimulationError) as info:
+            run(logic.model, 1.5, switching=logic)
+        kernels.use("numba")
+        return str(info.value)
+    model = torque_model()
+    logic = switching.SwitchingLogic(model, chatter_events=30)
+    kernels.use("numba")
+    run(model, 1.5, switching=logic)                          # records the transitions
+    monkeypatch.setattr(switching, "CHATTER_WINDOW", 1.0)
+    ref = stopped("numpy", switching.SwitchingLogic(torque_model(), chatter_events=30))
+    replayed = []
+    inner = module.replay
+    monkeypatch.setattr(module, "replay", lambda *a: (lambda out: replayed.append(out[0]) or out)(inner(*a)))
+    assert "chattering" in ref and stopped("numba", logic) == ref
+    assert max(replayed) >= 30                                # the 30th instant came out of a replayed stretch
