@@ -12,12 +12,17 @@ Accuracy: the largest difference of the event instants and the relative differen
 electrical power between the two paths (and against scipy). numba's first compile is not timed
 (a warm-up run); it is reported on its own (a fresh process would load it from the disk cache).
 
-    python benchmarks/bench_kernels.py [--repeats 3] [--quick]
+With --auto, what `auto`'s threshold (kernels.AUTO_EVENTS) rests on, in a fresh process: a
+warm numpy run of the rig, then `import numba`, then the first compiled run against a warm one
+(the load of the cached compiled code), the saving per event, and the events that repay both.
+
+    python benchmarks/bench_kernels.py [--repeats 3] [--quick] [--auto]
 """
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -76,9 +81,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="one repeat, a 5 s car run")
+    ap.add_argument("--auto", action="store_true", help="the cost and saving behind auto's threshold, fresh process")
+    ap.add_argument("--auto-child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if not kernels.numba_available():
         print("skipped: numba is not installed (pip install 'regshock_net[fast]')")
+        return
+    if args.auto_child:
+        return auto_cost()
+    if args.auto:
+        subprocess.run([sys.executable, __file__, "--auto-child"], check=True)
         return
     repeats = 1 if args.quick else args.repeats
     t0 = time.perf_counter()
@@ -95,6 +107,27 @@ def main() -> None:
     car = paths(car_model(), t_car, t_car / 2, repeats)
     scipy_run = road_scipy()
     _print(f"2-DOF car K=100 {t_car:.0f} s", car, scipy_run(t_car)[0] if scipy_run else None)
+
+
+def auto_cost() -> None:
+    """In this (fresh) process: numba's import, the cached kernels' load and the rig's saving
+    per event, CPU seconds."""
+    assert "numba" not in sys.modules, "run in a fresh process"
+    model = torque_model()
+    kernels.use("numpy")
+    rn.simulate(model, torque.T_END, average_from=torque.T_AVG)
+    run = lambda: rn.simulate(model, torque.T_END, average_from=torque.T_AVG)     # noqa: E731
+    t_numpy = min(_cpu(run) for _ in range(3))
+    t_import = _cpu(lambda: __import__("numba"))
+    kernels.use("numba")
+    t_first = _cpu(run)
+    t_numba = min(_cpu(run) for _ in range(3))
+    n = len(run().events)
+    saving = (t_numpy - t_numba) / n
+    print(f"import numba {t_import:.3f} s CPU; load of the cached kernels (first compiled run - warm) "
+          f"{t_first - t_numba:.3f} s; numpy {t_numpy / n * 1e3:.3f} ms/ev, numba {t_numba / n * 1e3:.3f} ms/ev, "
+          f"saving {saving * 1e3:.3f} ms/ev; repaid after {(t_import + t_first - t_numba) / saving:.0f} events "
+          f"(kernels.AUTO_EVENTS = {kernels.AUTO_EVENTS})")
 
 
 def _cpu(fn) -> float:

@@ -76,6 +76,7 @@ class Stepper:
         self.plans = plans = logic.loop_plans
         self.modes = plans.setdefault("modes", {})
         self.paths = plans.setdefault("paths", {})
+        self.starts = plans.setdefault("starts", set())     # modes some path was replayed from, one event a call
         # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
         self.stats = plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed", "selected"), 0))
 
@@ -84,6 +85,8 @@ class Stepper:
         recorded transitions, in one compiled call (``replay``) where the compiled path is on
         and mode `key` is packed; their segments and events appended to the run's."""
         self._pending = None
+        if key not in self.starts:              # no transition from this mode replayed yet: nothing to pack
+            return key, z, t
         pack = self._pack(key) if self.usable else None
         if pack is None or pack.walk is None or kernels.active() is None:
             return key, z, t
@@ -141,6 +144,7 @@ class Stepper:
                     break
             else:
                 self.stats["replayed"] += 1
+                self.starts.add(key)            # a mode revisited: its stretches go to ``replay``
                 return path.key, zc, path.changed
         self.stats["selected"] += 1
         return self.logic.transition(key, z, t, impacts)

@@ -21,15 +21,19 @@ CAP = 1024                  # events a call replays at most
 
 class Flat:
     """Arrays and scalars flattened into float, complex, int and bool buffers, each item a row
-    (offset, shape) of ``meta``; ``add`` returns an item list's first row."""
+    (offset, shape) of ``meta``; ``add`` returns an item list's first row. Items are appended:
+    ``buffers`` joins only what was added since its last call to the buffers it returned."""
+
+    KINDS = {"f": np.float64, "c": np.complex128, "i": np.int64, "b": np.bool_}
 
     def __init__(self):
-        self.chunks: dict[str, list[np.ndarray]] = {"f": [], "c": [], "i": [], "b": []}
-        self.sizes = dict.fromkeys(self.chunks, 0)
+        self.chunks: dict[str, list[np.ndarray]] = {k: [] for k in self.KINDS}
+        self.sizes = dict.fromkeys(self.KINDS, 0)
         self.meta: list[tuple[int, int, int, int]] = []
+        self._joined = tuple(np.zeros(0, dtype=t) for t in self.KINDS.values()) + (np.zeros((0, 4), dtype=np.int64),)
 
     def add(self, items) -> int:
-        first = len(self.meta)
+        first = len(self.meta) + self._joined[-1].shape[0]
         for item in items:
             a = np.asarray(item)
             kind = {"f": "f", "c": "c", "i": "i", "u": "i", "b": "b" if a.ndim else "i"}[a.dtype.kind]
@@ -40,53 +44,78 @@ class Flat:
         return first
 
     def buffers(self) -> tuple:
-        """(floats, complexes, ints, bools, meta)."""
-        dtypes = {"f": np.float64, "c": np.complex128, "i": np.int64, "b": np.bool_}
-        out = tuple(np.ascontiguousarray(np.concatenate(self.chunks[k]) if self.chunks[k] else np.zeros(1), dtype=t)
-                    for k, t in dtypes.items())
-        return out + (np.array(self.meta, dtype=np.int64).reshape(-1, 4),)
+        """(floats, complexes, ints, bools, meta); a buffer is never empty (numba slices it)."""
+        if self.meta:
+            joined = [np.concatenate([old] + self.chunks[k]).astype(t, copy=False)
+                      for old, (k, t) in zip(self._joined, self.KINDS.items())]
+            meta = np.concatenate([self._joined[-1], np.array(self.meta, dtype=np.int64).reshape(-1, 4)])
+            self._joined = tuple(np.ascontiguousarray(b) for b in joined) + (meta,)
+            self.chunks = {k: [] for k in self.KINDS}
+            self.meta = []
+        return tuple(b if b.size else np.zeros(1, dtype=b.dtype) for b in self._joined[:-1]) + (self._joined[-1],)
 
 
 class Table:
     """The packed modes with a compiled walk (``index``: mode -> number) and the replayable
     recorded transitions between them, as ``compiled_replay.replay``'s arguments (``args``);
-    ``paths[p]``: the successor mode, the switches changed and the successor's state size."""
+    ``paths[p]``: the successor mode, the switches changed and the successor's state size.
+    ``update`` packs the modes and transitions added since (each packed once)."""
 
-    def __init__(self, model, modes: dict, paths: dict):
-        flat = Flat()
+    def __init__(self):
+        self.flat = Flat()
         self.index: dict[ModeKey, int] = {}
-        walk_row = []
-        for key, pack in modes.items():
-            if pack is not None and pack.walk is not None:
-                self.index[key] = len(walk_row)
-                walk_row.append(flat.add(pack.walk))
-        kept = [(entry, path) for entry, path in paths.items() if path is not None and entry[0] in self.index]
-        path_of = np.full((max(len(walk_row), 1), 1 + max((bits for (_, bits), _ in kept), default=0)), -1,
-                          dtype=np.int64)
+        self.walk_row: list[int] = []
+        self.entries: dict[tuple, int] = {}              # (mode, bits) -> path number
+        self.records: list[list] = []                    # each packed path's candidates (as packed)
         self.paths: list[tuple[ModeKey, tuple, int]] = []
-        successor, first, rows = [], [0], []
-        for (key, bits), path in kept:
-            path_of[self.index[key], bits] = len(self.paths)
-            successor.append(self.index.get(path.key, -1))
-            rows += [flat.add(arrays) for arrays in path.candidates]
-            first.append(len(rows))
-            self.paths.append((path.key, path.changed, model.augmented(path.key).dim))
-        ints = (np.array(v, dtype=np.int64) for v in (walk_row, successor, first, rows))
+        self.first, self.rows = [0], []
+        self.args: tuple = ()
+
+    def stale(self, paths: dict) -> bool:
+        """Whether a packed path's candidates were replaced since (then a new table is built)."""
+        return any(getattr(paths.get(entry), "candidates", None) is not self.records[p]
+                   for entry, p in self.entries.items())
+
+    def update(self, model, modes: dict, paths: dict) -> None:
+        added = False
+        for key, pack in modes.items():
+            if key not in self.index and pack is not None and pack.walk is not None:
+                self.index[key] = len(self.walk_row)
+                self.walk_row.append(self.flat.add(pack.walk))
+                added = True
+        for entry, path in paths.items():
+            if path is not None and entry[0] in self.index and entry not in self.entries:
+                self.entries[entry] = len(self.paths)
+                self.records.append(path.candidates)
+                self.rows += [self.flat.add(arrays) for arrays in path.candidates]
+                self.first.append(len(self.rows))
+                self.paths.append((path.key, path.changed, model.augmented(path.key).dim))
+                added = True
+        if added or not self.args:
+            self._pack(paths)
+
+    def _pack(self, paths: dict) -> None:
+        path_of = np.full((max(len(self.walk_row), 1), 1 + max((bits for _, bits in self.entries), default=0)), -1,
+                          dtype=np.int64)
+        for (key, bits), p in self.entries.items():
+            path_of[self.index[key], bits] = p
+        successor = [self.index.get(new_key, -1) for new_key, _, _ in self.paths]
         width = max((dim for _, _, dim in self.paths), default=1)
-        walk_row, successor, first, rows = ints
-        self.args = flat.buffers() + (walk_row, path_of, successor, first, rows, width)
+        ints = tuple(np.array(v, dtype=np.int64) for v in (self.walk_row, successor, self.first, self.rows))
+        self.args = self.flat.buffers() + (ints[0], path_of) + ints[1:] + (width,)
 
 
 def table(plans: dict, model) -> Table:
-    """The replay table of the switching logic's ``loop_plans`` (its packed modes and recorded
-    paths), rebuilt when either has grown or a path's candidates were replaced."""
+    """The replay table of the switching logic's ``loop_plans``, its packed modes and recorded
+    paths brought up to date (a new one where a packed path's candidates were replaced)."""
     modes, paths = plans["modes"], plans["paths"]
-    records = [path.candidates for path in paths.values() if path is not None]
-    held = plans.get("replay")
-    if held is None or held[0] != len(modes) or len(held[1]) != len(records) \
-            or any(a is not b for a, b in zip(records, held[1])):
-        held = plans["replay"] = (len(modes), records, Table(model, modes, paths))
-    return held[2]
+    held, size = plans.get("replay"), (len(modes), len(paths))
+    if held is None or held[1].stale(paths):
+        held = (None, Table())
+    if held[0] != size:
+        held[1].update(model, modes, paths)
+        held = plans["replay"] = (size, held[1])
+    return held[1]
 
 
 def replay(module, logic, plans: dict, key: ModeKey, z: np.ndarray, t: float, t1: float, segments: list,

@@ -142,3 +142,15 @@ def test_the_chatter_budget_stops_a_replayed_stretch_at_the_same_event(module, m
     monkeypatch.setattr(module, "replay", lambda *a: (lambda out: replayed.append(out[0]) or out)(inner(*a)))
     assert "chattering" in ref and stopped("numba", logic) == ref
     assert max(replayed) >= 30                                # the 30th instant came out of a replayed stretch
+
+
+@numba_installed
+def test_a_run_that_replays_nothing_packs_no_table(module):
+    """A sweep point (a new model, a few events, each transition new) pays nothing for the
+    stretches: a mode goes to ``replay`` only once one of its transitions was replayed."""
+    kernels.use("numba")
+    model = rn.Model(rn.load_netlist(MODELS / "mmr_rig_velocity.yaml").network, {"c_e": 0.7})
+    rn.steady_state(model)
+    plans = model.logic.loop_plans
+    assert plans["stats"]["selected"] >= 3 and plans["stats"]["replayed"] == 0
+    assert "replay" not in plans and not plans["starts"]
