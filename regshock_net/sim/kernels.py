@@ -8,9 +8,10 @@ The environment variable REGSHOCK_KERNELS chooses:
 - ``auto`` (the default): the compiled kernels once this process has located AUTO_EVENTS
   events (on exact walks, a car on a many-sine road, and on the compiled loop's modal walks, the
   clutch rigs), if numba is installed. AUTO_EVENTS is where the compiled path pays: numba's
-  import and the load of the cached compiled code cost about 0.55 s of CPU (0.15 s import, 0.4 s
-  load; more on a cold disk), and the compiled path saves about 0.6 ms an event on the torque
-  rig (1.3 ms on the road car), so about 900 events repay it. A process that stops short of
+  import and the load of the cached compiled code cost 0.55-0.75 s of CPU (0.16 s import,
+  0.4-0.6 s load; more on a cold disk), and the compiled path saves about 0.66 ms an event on
+  the torque rig (1.3 ms on the road car), so 900-1,150 rig events repay it
+  (``benchmarks/bench_kernels.py --auto``). A process that stops short of
   the threshold pays nothing; a longer one loses at most about the import's cost against having
   run compiled from its first event (the rent-or-buy rule). A short run (``regshock check``, a single short ``simulate``, a single 10 s run of
   the torque rig: 399 events) never gets there and never imports numba; a long run, a sweep
@@ -20,7 +21,7 @@ The environment variable REGSHOCK_KERNELS chooses:
 ``use(name)`` sets the choice in the process (tests, benchmarks). The compiled code is cached
 on disk (numba's ``cache=True``) in NUMBA_CACHE_DIR, which is set, when unset, to the user's
 cache folder: $XDG_CACHE_HOME/regshock_net/numba (~/.cache/regshock_net/numba), writable even
-where the package is installed read-only. The first run compiles (about a minute of CPU) and writes it.
+where the package is installed read-only. The first run compiles (about 80 s of CPU) and writes it.
 """
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ from ..core.errors import SimulationError
 
 CHOICES = ("numpy", "numba", "auto")
 AUTO_EVENTS = 1000          # events located in this process before `auto` turns the compiled path on (about
-                            # where numba's import and load, 0.55 s, are repaid at 0.6 ms an event)
+                            # where numba's import and load, 0.55-0.75 s, are repaid at 0.66 ms an event)
 
 _state = {"choice": None, "events": 0, "compiled": None, "loop": None}
 
