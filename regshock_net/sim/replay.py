@@ -4,8 +4,10 @@ Once a mode is packed for the compiled walk and its transitions are recorded
 (``compiled_loop``), the numpy selection has nothing left to decide until an outcome differs:
 the event-to-event loop then runs compiled, from mode to mode, and Python only appends the
 segments and events it returns, with the chatter budget and the progress of each. The packed
-modes and recorded transitions are flattened once into a ``Table`` (kept with the switching
-logic's ``loop_plans``, rebuilt when a mode or a transition is added).
+modes and recorded transitions are flattened into a ``Table`` (kept with the switching logic's
+``loop_plans``), each once, as they are added. A mode comes here only once one of its
+transitions has been replayed event by event (``Stepper.starts``), so that a run that replays
+nothing, such as a sweep point, packs nothing.
 """
 from __future__ import annotations
 
