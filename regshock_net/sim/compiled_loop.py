@@ -12,6 +12,9 @@ compiled code (carried state, forced jumps, lexicographic guard signs) and is ta
 every candidate's outcome is the recorded one, so that the numpy pivoting would have made the
 same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
 decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
+Once a stretch of events has only recorded transitions to replay, ``Stepper.replay`` runs it
+event to event in one compiled call (``replay``, ``compiled_replay``), with the same
+decisions; Python then only appends the segments and events.
 
 Modes without the guards' modal form (a Jordan block, a many-sine road: the exact walk) or
 without a trusted core eigenbasis keep their own event location, but their transitions are
@@ -29,7 +32,10 @@ import numpy as np
 from . import kernels
 from .mode_selection import Before, _carried_noise, _carry, propagation_rounding, time_tolerance
 from .model import ModeKey
+from .replay import replay
 from .switching import SwitchingLogic
+
+NONE, FALLBACK, LOCATED, STOPPED = 0, 2, 3, 4      # how a replayed stretch ends (``compiled_replay``)
 
 MISSING = object()
 
@@ -66,14 +72,44 @@ class Stepper:
         self.forced = chosen == "numba"         # compiled from the first event; `auto` asks each time
         self.loop = None                        # the kernels' module, once the compiled path is on
         self._event, self._bits = None, 0       # the last state modal_event returned, its boundary rows
-        plans = logic.loop_plans
+        self._pending = None                    # (state, how ``replay`` ended there) for next_event
+        self.plans = plans = logic.loop_plans
         self.modes = plans.setdefault("modes", {})
         self.paths = plans.setdefault("paths", {})
+        self.starts = plans.setdefault("starts", set())     # modes some path was replayed from, one event a call
         # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
         self.stats = plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed", "selected"), 0))
 
+    def replay(self, key: ModeKey, z: np.ndarray, t: float, t1: float, segments: list, events: list, progress):
+        """(mode, state, time) after the events from z at t [s] before t1 [s] that replay
+        recorded transitions, in one compiled call (``replay``) where the compiled path is on
+        and mode `key` is packed; their segments and events appended to the run's."""
+        self._pending = None
+        if key not in self.starts:              # no transition from this mode replayed yet: nothing to pack
+            return key, z, t
+        pack = self._pack(key) if self.usable else None
+        if pack is None or pack.walk is None or kernels.active() is None:
+            return key, z, t
+        self.loop = kernels.loop_module()
+        key, z, t, end = replay(kernels.replay_module(), self.logic, self.plans, key, z, t, t1, segments, events,
+                                progress)
+        if end is not None:
+            status = end[0]
+            self.stats["replayed"] += end[4]
+            self.stats["walked"] += end[4] + (status in (NONE, LOCATED))
+            self.stats["walk_fallbacks"] += status == FALLBACK
+            self._pending = None if status == STOPPED else (z, end)
+        return key, z, t
+
     def next_event(self, key: ModeKey, z: np.ndarray, t0: float, t1: float):
         """(t_event, z_event) of the first guard crossing in (t0, t1], or None."""
+        pending, self._pending = self._pending, None
+        if pending is not None and pending[0] is z:       # where ``replay`` stopped
+            status, t_e, z_e, bits = pending[1][:4]
+            if status != FALLBACK:
+                self._event, self._bits = z_e, bits
+                return (t_e, z_e) if status == LOCATED else None
+            return self.logic.next_event(key, z, t0, t1)
         pack = self._pack(key) if self.usable else None
         loop = self._compiled() if pack is not None and pack.walk is not None else None
         if loop is None:
@@ -108,6 +144,7 @@ class Stepper:
                     break
             else:
                 self.stats["replayed"] += 1
+                self.starts.add(key)            # a mode revisited: its stretches go to ``replay``
                 return path.key, zc, path.changed
         self.stats["selected"] += 1
         return self.logic.transition(key, z, t, impacts)

@@ -6,17 +6,22 @@ The environment variable REGSHOCK_KERNELS chooses:
 - ``numpy``: the reference path only; numba is never imported.
 - ``numba``: the compiled kernels from the first event (a SimulationError if numba is absent).
 - ``auto`` (the default): the compiled kernels once this process has located AUTO_EVENTS
-  events on exact walks (modes whose guards see many states: a car on a many-sine road, where
-  the compiled walk pays), if numba is installed. A short run (``regshock check``, a single
-  short ``simulate``) never gets there and never imports numba (its import costs about 0.8 s,
-  loading the cached compiled code about 0.3 s more); a long run, a sweep worker or a fit
-  gets there within its first points and runs the rest compiled. The clutch rigs' modal walk
-  never counts: compiled, it gains about 5 %, less than the import costs.
+  events (on exact walks, a car on a many-sine road, and on the compiled loop's modal walks, the
+  clutch rigs), if numba is installed. AUTO_EVENTS is where the compiled path pays: numba's
+  import and the load of the cached compiled code cost 0.55-0.75 s of CPU (0.16 s import,
+  0.4-0.6 s load; more on a cold disk), and the compiled path saves about 0.66 ms an event on
+  the torque rig (1.3 ms on the road car), so 900-1,150 rig events repay it
+  (``benchmarks/bench_kernels.py --auto``). A process that stops short of
+  the threshold pays nothing; a longer one loses at most about the import's cost against having
+  run compiled from its first event (the rent-or-buy rule). A short run (``regshock check``, a single short ``simulate``, a single 10 s run of
+  the torque rig: 399 events) never gets there and never imports numba; a long run, a sweep
+  worker, a fit or a benchmark's repeated runs get there within their first runs and run the
+  rest compiled.
 
 ``use(name)`` sets the choice in the process (tests, benchmarks). The compiled code is cached
 on disk (numba's ``cache=True``) in NUMBA_CACHE_DIR, which is set, when unset, to the user's
 cache folder: $XDG_CACHE_HOME/regshock_net/numba (~/.cache/regshock_net/numba), writable even
-where the package is installed read-only. The first run compiles (about 15 s of CPU) and writes it.
+where the package is installed read-only. The first run compiles (about 80 s of CPU) and writes it.
 """
 from __future__ import annotations
 
@@ -30,7 +35,8 @@ import numpy as np
 from ..core.errors import SimulationError
 
 CHOICES = ("numpy", "numba", "auto")
-AUTO_EVENTS = 2000          # events located in this process before `auto` turns the compiled path on
+AUTO_EVENTS = 1000          # events located in this process before `auto` turns the compiled path on (about
+                            # where numba's import and load, 0.55-0.75 s, are repaid at 0.66 ms an event)
 
 _state = {"choice": None, "events": 0, "compiled": None, "loop": None}
 
@@ -83,6 +89,13 @@ def loop_module():
     return _state["loop"]
 
 
+def replay_module():
+    """``compiled_replay`` (stretches of replayed events in one call), once the compiled path is on."""
+    _load()
+    from . import compiled_replay
+    return compiled_replay
+
+
 def van_loan(B: np.ndarray, scale: np.ndarray, z0: np.ndarray, T: float):
     """``propagator._van_loan`` compiled, for d >= 2 states, or None on the numpy path."""
     module = active()
@@ -103,7 +116,7 @@ def core_sine_integral(B, d, omega, w0, wT, a, T):
                                      c(wT, dtype=float), c(a, dtype=complex), float(T))
 
 
-_SINE_FACTORS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> ``sine_factors``
+_MOMENT_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> its fixed arguments
 
 
 def moment_parts(p, z0: np.ndarray, T: float):
@@ -112,13 +125,42 @@ def moment_parts(p, z0: np.ndarray, T: float):
     if active() is None:
         return None
     from . import compiled_window
-    c = np.ascontiguousarray
-    B, d = p.balanced
-    factors = _SINE_FACTORS.get(p)                      # kept while the restriction lives: its B and sines are fixed
-    if factors is None:
-        factors = _SINE_FACTORS[p] = compiled_window.sine_factors(c(B, dtype=float), c(p.omega, dtype=float))
-    return compiled_window.moment_parts(c(B, dtype=float), c(d, dtype=float), c(p.ci), c(p.si), c(p.Y, dtype=float),
-                                        c(p.omega, dtype=float), c(z0, dtype=float), float(T), *factors)
+    args = _MOMENT_ARGS.get(p)                          # kept while the restriction lives: its B and sines are fixed
+    if args is None:
+        c = np.ascontiguousarray
+        B, d = (c(a, dtype=float) for a in p.balanced)
+        omega = c(p.omega, dtype=float)
+        args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y, dtype=float), omega) + \
+            tuple(compiled_window.sine_factors(B, omega))
+    B, d, ci, si, Y, omega, U, F, piv = args
+    return compiled_window.moment_parts(B, d, ci, si, Y, omega, np.ascontiguousarray(z0, dtype=float), float(T),
+                                        U, F, piv)
+
+
+_SAMPLE_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> its arguments, or ()
+
+
+def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | None:
+    """``trajectory._sample`` (columns z(dts)) compiled for a split propagator with a core
+    eigenbasis (``compiled_window.split_samples``), or None: the numpy path, another
+    propagator, or a segment whose split form may cancel by more than rho
+    (``unsplit_pieces.MOMENT_RHO``), which the numpy path may redo unsplit."""
+    if active() is None:
+        return None
+    p = getattr(prop, "propagator", prop)
+    args = _SAMPLE_ARGS.get(p)
+    if args is None:
+        basis = p.eigenbasis if p.split and p.ci.size else None
+        c = np.ascontiguousarray
+        args = _SAMPLE_ARGS[p] = () if basis is None else \
+            (c(p.ci), c(p.si), c(p.Y, dtype=float), c(p.balanced[1], dtype=float), c(basis[0], dtype=complex),
+             c(basis[1], dtype=complex), c(basis[2], dtype=complex), c(p.omega, dtype=float))
+    if not args:
+        return None
+    from . import compiled_window
+    ok, Z = compiled_window.split_samples(np.ascontiguousarray(z0, dtype=float), np.ascontiguousarray(dts, dtype=float),
+                                          *args, float(rho))
+    return Z if ok else None
 
 
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray):
@@ -168,7 +210,7 @@ class ModeWalk:
     exact curve of a guard on its boundary, the polish), the zero tolerance's sizes, and the
     bounds of ``guard_bounds.SplitBounds``. Built for the exact walk only, the one that walks
     many chunks an event (a many-sine road, a network of many states); the modal walk of a few
-    guard states (the torque rig: one chunk an event) gains nothing from it, and a Jordan block
+    guard states (the torque rig: one chunk an event) has its own (``compiled_loop_kernels``), and a Jordan block
     (no eigenbasis) keeps the numpy walk."""
 
     def __init__(self, aug, kern, bounds, chunk: int):
@@ -210,8 +252,8 @@ class ModeWalk:
 
 def compiled_walk(locator, key, aug, kern, chunk: int) -> ModeWalk | None:
     """The compiled walk of this mode, or None (the numpy path, the modal walk, or no
-    eigenbasis); kept per mode in the locator's `compiled` store. Only the exact walk counts
-    towards `auto` (the modal walk gains nothing: ``ModeWalk``)."""
+    eigenbasis); kept per mode in the locator's `compiled` store. An exact walk's event counts
+    towards `auto` here (a modal walk's counts in the compiled loop, ``compiled_loop.Stepper``)."""
     if kern.curves is not None or compiled() is None:
         return None
     store = locator.compiled
