@@ -31,8 +31,8 @@ def _modal_curve(R, lam, c, tau):
 @njit(cache=True)
 def _propagate(ex, tau):
     """propagate(tau, z0) (``Propagator.propagate``) of the split with the core's eigenbasis:
-    ex = (z0, ci, si, Y, Vc, Vinv, lam_c, d, omega, w0), w0 = z0[ci] - Y z0[si]."""
-    z0, ci, si, Y, Vc, Vinv, lam_c, d, omega, w0 = ex
+    ex = (z0, ci, si, Yt = Y^T, Vc, Vinv, lam_c, d, omega, w0), w0 = z0[ci] - Y z0[si]."""
+    z0, ci, si, Yt, Vc, Vinv, lam_c, d, omega, w0 = ex
     if tau == 0.0:
         return z0.copy()
     z = np.empty(z0.size)
@@ -45,16 +45,24 @@ def _propagate(ex, tau):
         xi_h[2 * k + 1] = c0 * cs - s0 * sn
     n = ci.size
     e = np.exp(lam_c * tau)
+    acc = np.empty(n)
+    ve = np.empty(lam_c.size, dtype=np.complex128)
     for a in range(n):
-        acc = 0.0
+        for q in range(lam_c.size):
+            ve[q] = Vc[a, q] * e[q]
+        s_a = 0.0
         for b in range(n):
             s = 0.0 + 0.0j
             for q in range(lam_c.size):
-                s += Vc[a, q] * e[q] * Vinv[q, b]
-            acc += d[a] * s.real / d[b] * w0[b]
-        for b in range(2 * K):
-            acc += Y[a, b] * xi_h[b]
-        z[ci[a]] = acc
+                s += ve[q] * Vinv[q, b]
+            s_a += d[a] * s.real / d[b] * w0[b]
+        acc[a] = s_a
+    for b in range(2 * K):                     # + Y xi_h, each row's sum in b order, the rows side by side
+        x = xi_h[b]
+        for a in range(n):
+            acc[a] += Yt[b, a] * x
+    for a in range(n):
+        z[ci[a]] = acc[a]
     for b in range(2 * K):
         z[si[b]] = xi_h[b]
     return z

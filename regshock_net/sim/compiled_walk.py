@@ -37,16 +37,18 @@ LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH
 # --- the walk -----------------------------------------------------------------------------------
 
 @njit(cache=True)
-def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt, Yt, size, bound_data, cv):
+def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, Yt, size, bound_data, cv, trig,
+         x_norm):
     """``EventLocator.next_event`` of the exact walk from its start values gk, dk, ek (g, g', g''
     per guard, exact, gk already set to 0 within its zero tolerance) over (0, span] [s]:
     (found, tau of the first crossing from the walk's start, its guard). ladder = (fastest,
-    min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_ct (core, 3 guards)
-    and Qt (2K, 3 guards): the rows of g, g', g'' over w and the sine states, transposed (walked
-    side by side), Yt = Y^T; size (guards, dim)
-    the zero tolerance's magnitudes; bound_data = (|G D V| (guards, core), |q| (guards, K))
-    of ``guard_bounds.SplitBounds``; cv as ``_curve``."""
-    z0, ci, si, Y, Vc, Vinv, lam_c, dsc, omega, w0 = cv[1]
+    min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_c (3 guards, core)
+    and Q (3 guards, 2K): the rows of g, g', g'' over w and the sine states (``_rows_at_steps``),
+    Yt = Y^T; size (guards, dim) the zero tolerance's magnitudes; bound_data = (|G D V|
+    (guards, core), |q| (guards, K)) of ``guard_bounds.SplitBounds``; cv as ``_curve``; trig
+    the mode's kept cos/sin tables per step (``_rotation``); x_norm (K,) the sines' amplitudes
+    at the start."""
+    z0, ci, si, _, Vc, Vinv, lam_c, dsc, omega, w0 = cv[1]
     rdv, q_norm = bound_data
     r = gk.size
     n, K, dim = ci.size, omega.size, z0.size
@@ -58,9 +60,6 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
     for b in range(2 * K):
         xi[b] = z0[si[b]]
     w = w0.copy()
-    x_norm = np.empty(K)
-    for k in range(K):
-        x_norm[k] = math.hypot(xi[2 * k], xi[2 * k + 1])
     sine_b3 = np.zeros(r)                       # |g'''| bound's sine part: constant along the mode
     for i in range(r):
         acc = 0.0
@@ -88,9 +87,8 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
     cz = np.empty(dim)
     core = np.empty(n)
     weight3, cw3 = np.empty(n), np.empty(n)     # |lam|^3 e^(rho h), and times |c| at a step's start
-    accs = np.empty(3 * r)
-    rot_c, rot_s = np.empty(K), np.empty(K)
-    f_core = np.empty(n, dtype=np.complex128)
+    rows3 = np.empty((3 * r, cmax))             # g, g', g'' rows at the batch's grid points
+    rot_c, rot_s, e_core = trig[1][0], trig[2][0], trig[3][0]
     h_rot = -1.0
     while tau_k < span:
         h_fine = grid_step(tau_k, ladder[0], ladder[1], grid[0], grid[1])
@@ -104,10 +102,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
         else:
             k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
         if h != h_rot:
-            for q in range(K):
-                rot_c[q], rot_s[q] = math.cos(omega[q] * h), math.sin(omega[q] * h)
-            for q in range(n):
-                f_core[q] = np.exp(lam_c[q] * h)
+            rot_c, rot_s, e_core = _rotation(trig, omega, lam_c, h, h == h_fine or h == h_guard)
             h_rot = h
         # modal core coordinates at tau_k: c = V^-1 (w / d) (Propagator._core_steps)
         for q in range(n):
@@ -124,7 +119,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
         Ev[0, :] = ek
         for j in range(1, k + 1):
             for q in range(n):
-                CC[j, q] = CC[0, q] * np.exp(lam_c[q] * (h * j))
+                CC[j, q] = CC[0, q] * e_core[j, q]
             for b in range(n):
                 s = 0.0
                 for q in range(n):
@@ -134,17 +129,10 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
                 sn, cs = XI[j - 1, 2 * q], XI[j - 1, 2 * q + 1]
                 XI[j, 2 * q] = sn * rot_c[q] + cs * rot_s[q]
                 XI[j, 2 * q + 1] = cs * rot_c[q] - sn * rot_s[q]
-            accs[:] = 0.0                       # every row's sum in b order, the rows side by side
-            for b in range(n):
-                x = W[j, b]
-                for row in range(3 * r):
-                    accs[row] += both_ct[b, row] * x
-            for b in range(2 * K):
-                x = XI[j, b]
-                for row in range(3 * r):
-                    accs[row] += Qt[b, row] * x
+        _rows_at_steps(both_c, Q, W, XI, k, rows3)
+        for j in range(1, k + 1):
             for i in range(r):
-                Gv[j, i], Dv[j, i], Ev[j, i] = accs[i], accs[r + i], accs[2 * r + i]
+                Gv[j, i], Dv[j, i], Ev[j, i] = rows3[i, j], rows3[r + i, j], rows3[2 * r + i, j]
         anything = False
         for j in range(k):
             for i in range(r):
@@ -180,32 +168,13 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
                         if fl[j, i] < 0:
                             anything = True
         if anything:
-            for j in range(k):                  # the zero tolerance from the states at the steps' ends
-                need = False                    # (where a guard is below zero, dips or has a floor below)
-                for i in range(r):
+            for j in range(k):                  # the steps in time order, up to the first with a crossing:
+                need = False                    # the zero tolerance from the state at the step's end where
+                for i in range(r):              # a guard is below zero, dips or has a floor below
                     if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
                         need = True
-                if not need:
-                    continue
-                for b in range(n):
-                    core[b] = W[j + 1, b]
-                for p in range(2 * K):
-                    x = XI[j + 1, p]
-                    for b in range(n):
-                        core[b] += Yt[p, b] * x
-                for b in range(n):
-                    cz[ci[b]] = abs(core[b])
-                for p in range(2 * K):
-                    cz[si[p]] = abs(XI[j + 1, p])
-                for i in range(r):
-                    acc = 0.0
-                    for p in range(dim):
-                        acc += cz[p] * size[i, p]
-                    tol[j, i] = ZERO * acc + 1e-300
-                    if Gv[j + 1, i] < -tol[j, i]:
-                        crossing[j, i] = True
-                    hidden[j, i] = certified and fl[j, i] < -tol[j, i] and not crossing[j, i]
-            for j in range(k):
+                if need:
+                    _tolerance(j, W, XI, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
                 any_j = False
                 for i in range(r):
                     if crossing[j, i] or hidden[j, i]:
@@ -275,24 +244,105 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt
 
 
 @njit(cache=True)
-def _guard_step(z0, ci, si, Y, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
-    """``event_location._guard_step`` from the walk's start state z0 (``SplitBounds.terms``):
-    (0.2 / rate on the ladder's powers of two, the bounds' fastest growth rate [1/s])."""
-    r, n, K = rdv.shape[0], ci.size, omega.size
+def _rows_at_steps(both_c, Q, W, XI, k, out):
+    """out[row, j] = both_c[row] . W[j] + Q[row] . XI[j] for j = 1..k: each sum in b order, from
+    0, core first (as one row at a time would give it), six sums (3 rows x 2 steps) side by side
+    so that no sum waits on its own last addition."""
+    r3, n, m = Q.shape[0], W.shape[1], XI.shape[1]
+    j = 1
+    while j <= k:
+        jj = j + 1 if j + 1 <= k else j
+        row = 0
+        while row < r3:
+            r1 = row + 1 if row + 1 < r3 else row
+            r2 = row + 2 if row + 2 < r3 else r1
+            a0 = a1 = a2 = b0 = b1 = b2 = 0.0
+            for b in range(n):
+                x, y = W[j, b], W[jj, b]
+                q0, q1, q2 = both_c[row, b], both_c[r1, b], both_c[r2, b]
+                a0 += q0 * x
+                a1 += q1 * x
+                a2 += q2 * x
+                b0 += q0 * y
+                b1 += q1 * y
+                b2 += q2 * y
+            for b in range(m):
+                x, y = XI[j, b], XI[jj, b]
+                q0, q1, q2 = Q[row, b], Q[r1, b], Q[r2, b]
+                a0 += q0 * x
+                a1 += q1 * x
+                a2 += q2 * x
+                b0 += q0 * y
+                b1 += q1 * y
+                b2 += q2 * y
+            out[row, j], out[r1, j], out[r2, j] = a0, a1, a2
+            out[row, jj], out[r1, jj], out[r2, jj] = b0, b1, b2
+            row += 3
+        j += 2
+
+
+@njit(cache=True)
+def _tolerance(j, W, XI, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden):
+    """The zero tolerance tol[j] of the guards from the state at the end of step j (core part
+    W + Y xi, sine states xi), and the crossings and hidden dips it settles."""
+    n, m, r = W.shape[1], XI.shape[1], size.shape[0]
+    for b in range(n):
+        core[b] = W[j + 1, b]
+    for p in range(m):
+        x = XI[j + 1, p]
+        for b in range(n):
+            core[b] += Yt[p, b] * x
+    for b in range(n):
+        cz[ci[b]] = abs(core[b])
+    for p in range(m):
+        cz[si[p]] = abs(XI[j + 1, p])
+    for i in range(r):
+        acc = 0.0
+        for p in range(cz.size):
+            acc += cz[p] * size[i, p]
+        tol[j, i] = ZERO * acc + 1e-300
+        if Gv[j + 1, i] < -tol[j, i]:
+            crossing[j, i] = True
+        hidden[j, i] = certified and fl[j, i] < -tol[j, i] and not crossing[j, i]
+
+
+@njit(cache=True)
+def _rotation(trig, omega, lam_c, h, keep):
+    """(cos omega h, sin omega h, e^(lam_c h j) for j = 0..chunk) of a step h [s]: from the
+    mode's tables trig = (steps h (slots,), cos (slots, K), sin (slots, K), exponentials
+    (slots, chunk + 1, core), the next slot to fill (1,)) if h is there, else computed, into a
+    kept slot if keep (a step of the ladder or the guard's, which the walks of a mode share;
+    else the scratch slot 0). The same numbers as computed afresh."""
+    hs, tc, ts, ex, nxt = trig
+    for slot in range(1, hs.size):
+        if hs[slot] == h:
+            return tc[slot], ts[slot], ex[slot]
+    slot = 0
+    if keep:
+        slot = nxt[0]
+        nxt[0] = slot + 1 if slot + 1 < hs.size else 1
+        hs[slot] = h
+    for q in range(omega.size):
+        tc[slot, q], ts[slot, q] = math.cos(omega[q] * h), math.sin(omega[q] * h)
+    for j in range(ex.shape[1]):
+        for q in range(lam_c.size):
+            ex[slot, j, q] = np.exp(lam_c[q] * (h * j))
+    return tc[slot], ts[slot], ex[slot]
+
+
+@njit(cache=True)
+def _guard_step(w0, x_norm, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
+    """``event_location._guard_step`` from the walk's start (``SplitBounds.terms``): the core's
+    part w0 = z0[ci] - Y z0[si] and the sines' amplitudes x_norm; (0.2 / rate on the ladder's
+    powers of two, the bounds' fastest growth rate [1/s])."""
+    r, n, K = rdv.shape[0], w0.size, omega.size
     growth = 0.0
     for q in range(lam_c.size):
         growth = max(growth, lam_c[q].real)
-    xi = np.empty(2 * K)
-    for b in range(2 * K):
-        xi[b] = z0[si[b]]
     cabs = np.empty(n)
     w = np.empty(n)
     for a in range(n):
-        acc = z0[ci[a]]
-        s = 0.0
-        for b in range(2 * K):
-            s += Y[a, b] * xi[b]
-        w[a] = (acc - s) / d[a]
+        w[a] = w0[a] / d[a]
     for q in range(n):
         s = 0.0 + 0.0j
         for b in range(n):
@@ -309,7 +359,7 @@ def _guard_step(z0, ci, si, Y, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
             rate = max(rate, np.cbrt(b3 / b0))
         b0, b3 = 0.0, 0.0                       # the sine part
         for k in range(K):
-            x = math.hypot(xi[2 * k], xi[2 * k + 1])
+            x = x_norm[k]
             b0 += q_norm[i, k] * x
             b3 += q_norm[i, k] * (omega[k] ** 3 * x)
         if b0 > 0:
@@ -320,23 +370,47 @@ def _guard_step(z0, ci, si, Y, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
 
 
 @njit(cache=True)
-def next_event(z0, t0, span, chunk, both, ladder, grid, both_ct, Qt, Yt, size, bound_data, split, modal, rows):
+def _row_sums(A, x, out):
+    """out[row] = A[row] . x, each sum in order from 0, three rows side by side."""
+    rows, m = A.shape
+    row = 0
+    while row < rows:
+        r1 = row + 1 if row + 1 < rows else row
+        r2 = row + 2 if row + 2 < rows else r1
+        a0 = a1 = a2 = 0.0
+        for p in range(m):
+            v = x[p]
+            a0 += A[row, p] * v
+            a1 += A[r1, p] * v
+            a2 += A[r2, p] * v
+        out[row], out[r1], out[r2] = a0, a1, a2
+        row += 3
+
+
+@njit(cache=True)
+def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, Yt, size, bound_data, split, modal, rows, trig):
     """``EventLocator.next_event`` of the exact walk in one call: (found, instant from t0 [s],
     the state there) of the first crossing in (0, span] from the state z0. The start values
     (zero within the tolerance set to 0), the guard step, the ``walk``, and the polish of its
     instant by one Newton step on the exactly propagated guard (``_ExactWalk.polish``). split =
     (ci, si, Y, Vc, Vinv, lam_c, d, omega); modal = (the guards' rows (guards, 3, modes) over the
-    modal form, its exponents lam); rows (guards, 3, dim) over the state."""
+    modal form, its exponents lam); rows (guards, 3, dim) over the state; trig the mode's
+    kept tables per step (``_rotation``, filled here)."""
     ci, si, Y, Vc, Vinv, lam_c, dsc, omega = split
     r = rows.shape[0]
     dim = z0.size
     n, K = ci.size, omega.size
+    s_part = np.zeros(n)                        # Y z0[si], each sum in b order, the rows side by side
+    for b in range(2 * K):
+        x = z0[si[b]]
+        for a in range(n):
+            s_part[a] += Yt[b, a] * x
     w0 = np.empty(n)
     for a in range(n):
-        s = 0.0
-        for b in range(2 * K):
-            s += Y[a, b] * z0[si[b]]
-        w0[a] = z0[ci[a]] - s
+        w0[a] = z0[ci[a]] - s_part[a]
+    x_norm = np.empty(K)
+    for k in range(K):
+        x_norm[k] = math.hypot(z0[si[2 * k]], z0[si[2 * k + 1]])
     m = modal[1].size
     c = np.empty(m, dtype=np.complex128)       # the modal coordinates: core eigenbasis, then a = s - j c per sine
     for q in range(n):
@@ -346,25 +420,19 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_ct, Qt, Yt, size, b
         c[q] = s
     for k in range(K):
         c[n + k] = z0[si[2 * k]] - 1j * z0[si[2 * k + 1]]
-    ex = (z0, ci, si, Y, Vc, Vinv, lam_c, dsc, omega, w0)
+    ex = (z0, ci, si, Yt, Vc, Vinv, lam_c, dsc, omega, w0)
     cv = ((modal[0], modal[1], c), ex, rows)
-    start = np.zeros(3 * r)
-    for row in range(3 * r):
-        acc = 0.0
-        for p in range(dim):
-            acc += both[row, p] * z0[p]
-        start[row] = acc
+    start = np.empty(3 * r)
+    _row_sums(both, z0, start)
     gk, dk, ek = start[:r].copy(), start[r:2 * r].copy(), start[2 * r:].copy()
+    sizes = np.empty(r)
+    _row_sums(size, np.abs(z0), sizes)
     for i in range(r):
-        acc = 0.0
-        for p in range(dim):
-            acc += abs(z0[p]) * size[i, p]
-        if abs(gk[i]) <= ZERO * acc + 1e-300:
+        if abs(gk[i]) <= ZERO * sizes[i] + 1e-300:
             gk[i] = 0.0                          # starts on its boundary
-    h_guard, growth = _guard_step(z0, ci, si, Y, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c,
-                                  ladder[0])
-    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_ct, Qt, Yt, size,
-                           bound_data, cv)
+    h_guard, growth = _guard_step(w0, x_norm, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c, ladder[0])
+    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, Yt, size,
+                           bound_data, cv, trig, x_norm)
     if not found:
         return False, 0.0, z0
     z = _propagate(ex, tau)

@@ -160,6 +160,9 @@ def _load():
     return module
 
 
+TRIG_SLOTS = 8              # steps a mode's compiled walk keeps its cos/sin tables for (``compiled_walk._rotation``)
+
+
 class ModeWalk:
     """A mode's exact walk (``event_location._ExactWalk``) as one compiled call per event
     (``compiled_walk.next_event``): its guards' rows over the split propagator's coordinates
@@ -183,12 +186,15 @@ class ModeWalk:
             V[si[1::2], lam.size + np.arange(K)] = 1j
         both_c = kern.both[:, ci]
         eig = aug.eigenvalues
+        slots = TRIG_SLOTS + 1                      # the walk's kept cos/sin and core exponentials per step
+        trig = (np.full(slots, np.nan), np.zeros((slots, K)), np.zeros((slots, K)),
+                np.zeros((slots, int(chunk) + 1, lam.size), dtype=complex), np.ones(1, dtype=np.int64))
         self.args = (int(chunk), c(kern.both), tuple(map(float, aug.grid_ladder)),
-                     (c(np.abs(eig)), c(eig.real)), c(both_c.T), c((both_c @ prop.Y + kern.both[:, si]).T), c(prop.Y.T),
+                     (c(np.abs(eig)), c(eig.real)), c(both_c), c(both_c @ prop.Y + kern.both[:, si]), c(prop.Y.T),
                      c(kern.size),
                      (c(bounds.modal[0]), c(bounds.q_norm)),
                      (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(d), c(prop.omega, dtype=float)),
-                     (c(kern.rows @ V), c(np.concatenate([lam, 1j * prop.omega]))), c(kern.rows))
+                     (c(kern.rows @ V), c(np.concatenate([lam, 1j * prop.omega]))), c(kern.rows), trig)
 
     @classmethod
     def build(cls, aug, kern, chunk: int) -> "ModeWalk | None":
