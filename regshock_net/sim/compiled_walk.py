@@ -348,20 +348,24 @@ def _guard_step(w0, x_norm, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
         for b in range(n):
             s += Vinv[q, b] * w[b]
         cabs[q] = abs(s)
+    lam3, om3x = np.empty(n), np.empty(K)       # |lam|^3 and omega^3 |x|, once for every guard
+    for q in range(n):
+        lam3[q] = abs(lam_c[q]) ** 3
+    for k in range(K):
+        om3x[k] = omega[k] ** 3 * x_norm[k]
     rate = 0.0
     for i in range(r):
         b0, b3 = 0.0, 0.0                       # the core part
         for q in range(n):
             mag = rdv[i, q] * cabs[q]
             b0 += mag
-            b3 += mag * abs(lam_c[q]) ** 3
+            b3 += mag * lam3[q]
         if b0 > 0:
             rate = max(rate, np.cbrt(b3 / b0))
         b0, b3 = 0.0, 0.0                       # the sine part
         for k in range(K):
-            x = x_norm[k]
-            b0 += q_norm[i, k] * x
-            b3 += q_norm[i, k] * (omega[k] ** 3 * x)
+            b0 += q_norm[i, k] * x_norm[k]
+            b3 += q_norm[i, k] * om3x[k]
         if b0 > 0:
             rate = max(rate, np.cbrt(b3 / b0))
     if not (rate > 0 and np.isfinite(rate)):
