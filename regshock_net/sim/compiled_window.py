@@ -106,13 +106,21 @@ def sine_factors(B: np.ndarray, omega: np.ndarray):
 def core_sine_factored(U, F, piv, d, omega, w0, wT, a, T) -> np.ndarray:
     """``core_sine_integral`` from the kept elimination (``sine_factors``): the same operations
     on each right-hand side in the same order, so the same columns to the bit, at O(K n^2)."""
-    n, K = U.shape[1], omega.size
+    rot = np.empty(omega.size, dtype=np.complex128)
+    for k in range(omega.size):
+        rot[k] = np.exp(1j * omega[k] * T)
+    return _core_sine_rotated(U, F, piv, d, rot, w0, wT, a)
+
+
+@njit(cache=True)
+def _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) -> np.ndarray:
+    """``core_sine_factored`` given each sine's e^(j w_k T), rot."""
+    n, K = U.shape[1], rot.size
     cols = np.empty((n, 2 * K))
     x = np.empty(n, dtype=np.complex128)
     for k in range(K):
-        rot = np.exp(1j * omega[k] * T)
         for i in range(n):
-            x[i] = (rot * wT[i] - w0[i]) / d[i]
+            x[i] = (rot[k] * wT[i] - w0[i]) / d[i]
         for c in range(n):
             p = piv[k, c]
             if p != c:
@@ -134,6 +142,18 @@ def core_sine_factored(U, F, piv, d, omega, w0, wT, a, T) -> np.ndarray:
 
 
 @njit(cache=True)
+def _y_products(Y, x, out):
+    """out[i] = Y[i] . x, each sum in order from 0, the rows side by side."""
+    n, m = Y.shape
+    for i in range(n):
+        out[i] = 0.0
+    for p in range(m):
+        v = x[p]
+        for i in range(n):
+            out[i] += Y[i, p] * v
+
+
+@njit(cache=True)
 def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
                  z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray):
     """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
@@ -143,12 +163,11 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
     xi0 = np.empty(2 * K)
     for p in range(2 * K):
         xi0[p] = z0[si[p]]
+    y_xi = np.empty(n)
+    _y_products(Y, xi0, y_xi)
     w0 = np.empty(n)
     for i in range(n):
-        acc = 0.0
-        for p in range(2 * K):
-            acc += Y[i, p] * xi0[p]
-        w0[i] = z0[ci[i]] - acc
+        w0[i] = z0[ci[i]] - y_xi[i]
     if n == 1:                                   # closed form: w0^2 (e^{2 b T} - 1) / (2 b)
         b = B[0, 0]
         x = 2.0 * b * T
@@ -161,18 +180,19 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
     for k in range(K):
         a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
         a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
-    C = core_sine_factored(U, F, piv, d, omega, w0, wT, a, T)
+    rot = np.empty(K, dtype=np.complex128)       # e^(j w_k T): (cos, sin) of the rotation too, the same bits
+    for k in range(K):
+        rot[k] = np.exp(1j * omega[k] * T)
+    C = _core_sine_rotated(U, F, piv, d, rot, w0, wT, a)
     xiT = np.empty(2 * K)
     for k in range(K):
-        cs, sn = np.cos(omega[k] * T), np.sin(omega[k] * T)
+        cs, sn = rot[k].real, rot[k].imag
         xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
         xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
     zT = np.empty(z0.size)
+    _y_products(Y, xiT, y_xi)
     for i in range(n):
-        acc = 0.0
-        for p in range(2 * K):
-            acc += Y[i, p] * xiT[p]
-        zT[ci[i]] = wT[i] + acc
+        zT[ci[i]] = wT[i] + y_xi[i]
     for p in range(2 * K):
         zT[si[p]] = xiT[p]
     start, end = np.empty(K, dtype=np.complex128), np.empty(K, dtype=np.complex128)
@@ -185,23 +205,36 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
 @njit(cache=True)
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray) -> np.ndarray:
     """``moment_blocks.block_pairs`` with the core and core-sine blocks (no sine block): left_i P
-    right_i per row pair, P = [[core, cross], [cross^T, 0]]."""
+    right_i per row pair, P = [[core, cross], [cross^T, 0]]. (lc cross) and (rc cross) are
+    formed for all sines at once, each entry summed in the core's order; two rows' sums over
+    the sines run side by side."""
     rows, m = left.shape[0], cross.shape[1]
     out = np.zeros(rows)
-    lc_core = np.empty(n_core)
-    for i in range(rows):
-        acc = 0.0
-        for a in range(n_core):                  # lc core rc
-            s = 0.0
-            for b in range(n_core):
-                s += left[i, b] * core[b, a]
-            acc += s * right[i, a]
-        cross_part = 0.0
-        for p in range(m):                       # lc cross rs + rc cross ls
-            sl, sr = 0.0, 0.0
+    SL, SR = np.empty((2, m)), np.empty((2, m))
+    for i0 in range(0, rows, 2):
+        pair = min(2, rows - i0)
+        for t in range(pair):
+            i = i0 + t
+            for p in range(m):
+                SL[t, p] = 0.0
+                SR[t, p] = 0.0
             for a in range(n_core):
-                sl += left[i, a] * cross[a, p]
-                sr += right[i, a] * cross[a, p]
-            cross_part += sl * right[i, n_core + p] + sr * left[i, n_core + p]
-        out[i] = acc + cross_part
+                la, ra = left[i, a], right[i, a]
+                for p in range(m):
+                    SL[t, p] += la * cross[a, p]
+                    SR[t, p] += ra * cross[a, p]
+        c0 = c1 = 0.0                            # lc cross rs + rc cross ls
+        i1, t1 = i0 + pair - 1, pair - 1
+        for p in range(m):
+            c0 += SL[0, p] * right[i0, n_core + p] + SR[0, p] * left[i0, n_core + p]
+            c1 += SL[t1, p] * right[i1, n_core + p] + SR[t1, p] * left[i1, n_core + p]
+        for t in range(pair):
+            i = i0 + t
+            acc = 0.0
+            for a in range(n_core):              # lc core rc
+                s = 0.0
+                for b in range(n_core):
+                    s += left[i, b] * core[b, a]
+                acc += s * right[i, a]
+            out[i] = acc + (c0 if t == 0 else c1)
     return out
