@@ -122,9 +122,15 @@ class SinePairs:
         if self._integrals is None:
             self._integrals = self.products.integrals(self.sums)
         plus, minus = self._integrals
-        u = left[:, 0::2] + 1j * left[:, 1::2]
-        v = right[:, 0::2] + 1j * right[:, 1::2]
-        return 0.5 * np.real(np.sum((u @ plus) * v + (u @ minus) * v.conj(), axis=1))
+        # a row pair with either row zero on the sines (a flow or across the road does not
+        # reach in this mode) has a zero form: only the others go through the K-square products
+        live = np.flatnonzero(np.any(left != 0, axis=1) & np.any(right != 0, axis=1))
+        out = np.zeros(left.shape[0])
+        if live.size:
+            u = left[live, 0::2] + 1j * left[live, 1::2]
+            v = right[live, 0::2] + 1j * right[live, 1::2]
+            out[live] = 0.5 * np.real(np.sum((u @ plus) * v + (u @ minus) * v.conj(), axis=1))
+        return out
 
 
 def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None
@@ -136,8 +142,9 @@ def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np
         return [None] * len(products)
     big = max(range(len(products)), key=lambda i: products[i].pieces)
     sums = {i: p.outer_sums() for i, p in enumerate(products) if i != big}
-    bb = np.outer(last, last) - np.outer(first, first)
-    bh = np.outer(last, last.conj()) - np.outer(first, first.conj())
+    ends, starts = last[:, None], first[:, None]        # the window's, as one stacked product each
+    bb = _stacked_product(ends, 1j * starts, ends, 1j * starts)
+    bh = _stacked_product(ends, starts, ends.conj(), -starts.conj())
     for s_bb, s_bh in sums.values():
         bb, bh = bb - s_bb, bh - s_bh
     sums[big] = (bb, bh)

@@ -144,3 +144,10 @@ def test_sine_pairs_are_the_rowwise_quadratic_forms_of_the_total():
     got = SinePairs(acc)(left, right)
     assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
     assert np.array_equal(SinePairs(SineProducts(w))(left, right), np.zeros(6))
+    # a row zero on the sines (a quantity the road does not reach) skips the products: its form
+    # is exactly 0, the other rows' are as before
+    left[1], right[4] = 0.0, 0.0
+    want = np.einsum("ij,ij->i", left @ P, right)
+    got = SinePairs(acc)(left, right)
+    assert got[1] == 0.0 and got[4] == 0.0
+    assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
