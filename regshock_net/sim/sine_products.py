@@ -58,8 +58,12 @@ class SineProducts:
         over_plus, over_minus, j, k, nu_near = _divisors(self.omega)
         plus, minus = bb * over_plus, bh * over_minus
         T = np.array(self._length)
-        x = 0.5 * np.multiply.outer(nu_near, T)                        # (pairs, pieces)
-        minus[j, k] = np.sum(A[j] * A[k].conj() * T * np.exp(1j * x) * np.sinc(x / np.pi), axis=1)
+        terms = A[j] * A[k].conj() * T                                 # (pairs, pieces)
+        off = np.flatnonzero(nu_near)                                  # the diagonal's factor is 1
+        if off.size:
+            x = 0.5 * np.multiply.outer(nu_near[off], T)
+            terms[off] = terms[off] * np.exp(1j * x) * np.sinc(x / np.pi)
+        minus[j, k] = np.sum(terms, axis=1)
         return plus, minus
 
     def total(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
