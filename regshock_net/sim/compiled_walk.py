@@ -32,6 +32,7 @@ from .compiled_search import _before, _drop_root, _floor, _last_drop, _propagate
 
 ZERO = 1e-9                       # mode_selection.ZERO
 LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH
+SUB = 4                           # steps of a batch formed at a time (``walk``)
 
 
 # --- the walk -----------------------------------------------------------------------------------
@@ -117,112 +118,114 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
         Gv[0, :] = gk
         Dv[0, :] = dk
         Ev[0, :] = ek
-        for j in range(1, k + 1):
-            for q in range(n):
-                CC[j, q] = CC[0, q] * e_core[j, q]
-            for b in range(n):
-                s = 0.0
+        for lo in range(0, k, SUB):              # the batch in sub-batches, in time order: the steps past
+            hi = min(k, lo + SUB)                # the first with a crossing are never formed
+            for j in range(lo + 1, hi + 1):
                 for q in range(n):
-                    s += (Vc[b, q] * CC[j, q]).real
-                W[j, b] = s * dsc[b]
-            for q in range(K):
-                sn, cs = XI[j - 1, 2 * q], XI[j - 1, 2 * q + 1]
-                XI[j, 2 * q] = sn * rot_c[q] + cs * rot_s[q]
-                XI[j, 2 * q + 1] = cs * rot_c[q] - sn * rot_s[q]
-        _rows_at_steps(both_c, Q, W, XI, k, rows3)
-        for j in range(1, k + 1):
-            for i in range(r):
-                Gv[j, i], Dv[j, i], Ev[j, i] = rows3[i, j], rows3[r + i, j], rows3[2 * r + i, j]
-        anything = False
-        for j in range(k):
-            for i in range(r):
-                crossing[j, i] = Dv[j, i] < 0 and Dv[j + 1, i] > 0
-                hidden[j, i] = False
-                if crossing[j, i] or Gv[j + 1, i] < 0:
-                    anything = True
-        if certified:                           # per step, |g'''| bound from its start (SplitBounds)
-            quick_ok = True
-            half = 0.5 * h
-            for q in range(n):
-                weight3[q] = lam_abs3[q] * math.exp(min(rho[q] * h, 700.0))
-            for j in range(k):
-                for q in range(n):
-                    cw3[q] = abs(CC[j, q]) * weight3[q]
-                for i in range(r):
-                    acc = sine_b3[i]
+                    CC[j, q] = CC[0, q] * e_core[j, q]
+                for b in range(n):
+                    s = 0.0
                     for q in range(n):
-                        acc += cw3[q] * rdv[i, q]
-                    b3[j, i] = acc
-                    cubic = acc * half ** 3 / 6.0
-                    quick = min(Gv[j, i] - abs(Dv[j, i]) * half + min(Ev[j, i], 0.0) * (0.5 * half * half),
-                                Gv[j + 1, i] - abs(Dv[j + 1, i]) * half + min(Ev[j + 1, i], 0.0) * (0.5 * half * half)
-                                ) - cubic
-                    fl[j, i] = quick
-                    if quick < 0:
-                        quick_ok = False
-            if not quick_ok:
-                for j in range(k):
+                        s += (Vc[b, q] * CC[j, q]).real
+                    W[j, b] = s * dsc[b]
+                for q in range(K):
+                    sn, cs = XI[j - 1, 2 * q], XI[j - 1, 2 * q + 1]
+                    XI[j, 2 * q] = sn * rot_c[q] + cs * rot_s[q]
+                    XI[j, 2 * q + 1] = cs * rot_c[q] - sn * rot_s[q]
+            _rows_at_steps(both_c, Q, W, XI, lo + 1, hi, rows3)
+            for j in range(lo + 1, hi + 1):
+                for i in range(r):
+                    Gv[j, i], Dv[j, i], Ev[j, i] = rows3[i, j], rows3[r + i, j], rows3[2 * r + i, j]
+            anything = False
+            for j in range(lo, hi):
+                for i in range(r):
+                    crossing[j, i] = Dv[j, i] < 0 and Dv[j + 1, i] > 0
+                    hidden[j, i] = False
+                    if crossing[j, i] or Gv[j + 1, i] < 0:
+                        anything = True
+            if certified:                       # per step, |g'''| bound from its start (SplitBounds)
+                quick_ok = True
+                half = 0.5 * h
+                for q in range(n):
+                    weight3[q] = lam_abs3[q] * math.exp(min(rho[q] * h, 700.0))
+                for j in range(lo, hi):
+                    for q in range(n):
+                        cw3[q] = abs(CC[j, q]) * weight3[q]
                     for i in range(r):
-                        fl[j, i] = _floor(Gv[j, i], Dv[j, i], Ev[j, i], Gv[j + 1, i], Dv[j + 1, i], Ev[j + 1, i],
-                                          h, b3[j, i])
-                        if fl[j, i] < 0:
-                            anything = True
-        if anything:
-            for j in range(k):                  # the steps in time order, up to the first with a crossing:
-                need = False                    # the zero tolerance from the state at the step's end where
-                for i in range(r):              # a guard is below zero, dips or has a floor below
-                    if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
-                        need = True
-                if need:
-                    _tolerance(j, W, XI, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
-                any_j = False
-                for i in range(r):
-                    if crossing[j, i] or hidden[j, i]:
-                        any_j = True
-                if not any_j:
-                    continue
-                a = tau_k + j * h
-                n_found = 0
-                f_root, f_seen, f_row = np.empty(r), np.empty(r), np.empty(r, dtype=np.int64)
-                for i in range(r):
-                    if not (crossing[j, i] or hidden[j, i]):
+                        acc = sine_b3[i]
+                        for q in range(n):
+                            acc += cw3[q] * rdv[i, q]
+                        b3[j, i] = acc
+                        cubic = acc * half ** 3 / 6.0
+                        q_a = Gv[j, i] - abs(Dv[j, i]) * half + min(Ev[j, i], 0.0) * (0.5 * half * half)
+                        q_b = Gv[j + 1, i] - abs(Dv[j + 1, i]) * half + min(Ev[j + 1, i], 0.0) * (0.5 * half * half)
+                        quick = min(q_a, q_b) - cubic
+                        fl[j, i] = quick
+                        if quick < 0:
+                            quick_ok = False
+                if not quick_ok:
+                    for j in range(lo, hi):
+                        for i in range(r):
+                            fl[j, i] = _floor(Gv[j, i], Dv[j, i], Ev[j, i], Gv[j + 1, i], Dv[j + 1, i],
+                                              Ev[j + 1, i], h, b3[j, i])
+                            if fl[j, i] < 0:
+                                anything = True
+            if anything:
+                for j in range(lo, hi):         # the steps in time order, up to the first with a crossing:
+                    need = False                # the zero tolerance from the state at the step's end where
+                    for i in range(r):          # a guard is below zero, dips or has a floor below
+                        if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
+                            need = True
+                    if need:
+                        _tolerance(j, W, XI, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
+                    any_j = False
+                    for i in range(r):
+                        if crossing[j, i] or hidden[j, i]:
+                            any_j = True
+                    if not any_j:
                         continue
-                    seen = a + h
-                    have = False
-                    if crossing[j, i] and Gv[j, i] <= 0:
-                        top = peak[i]
-                        for jj in range(j + 1):
-                            top = max(top, Gv[jj, i])
-                        if top > tol[j, i]:
-                            have = _last_drop(Gv, j + 1, i, tau_k, h, drop)
-                            if not have and has_drop[i]:
-                                drop[:] = drops[i]
-                                have = True
-                    on_b = Gv[j, i] <= 0
-                    root = np.nan
-                    if have:
-                        root = _drop_root(i, cv, drop, t0)
-                    elif crossing[j, i] and h <= h_fine:
-                        root = _root(i, on_b, cv, a, a + h, Gv[j, i], Gv[j + 1, i], t0, tol[j, i])
-                        if np.isnan(root) and certified and fl[j, i] < -tol[j, i]:
-                            hidden[j, i] = True
-                    if not have and (hidden[j, i] or not crossing[j, i] or h > h_fine):
-                        root, seen = _search(i, on_b, cv, a, a + h,
-                                             np.array([Gv[j, i], Dv[j, i], Ev[j, i]]),
-                                             np.array([Gv[j + 1, i], Dv[j + 1, i], Ev[j + 1, i]]),
-                                             b3[j, i], h_fine, t0, tol[j, i])
-                    if not np.isnan(root):
-                        f_root[n_found], f_seen[n_found], f_row[n_found] = root, seen, i
-                        n_found += 1
-                if n_found:
-                    first = f_seen[:n_found].min() + h_fine * (1 + 1e-9)
-                    best = -1
-                    for f in range(n_found):          # the least (root, seen, guard) seen in time
-                        if f_seen[f] <= first:
-                            if best < 0 or _before(f_root[f], f_seen[f], f_row[f], f_root[best], f_seen[best],
-                                                   f_row[best]):
-                                best = f
-                    return True, f_root[best], f_row[best]
+                    a = tau_k + j * h
+                    n_found = 0
+                    f_root, f_seen, f_row = np.empty(r), np.empty(r), np.empty(r, dtype=np.int64)
+                    for i in range(r):
+                        if not (crossing[j, i] or hidden[j, i]):
+                            continue
+                        seen = a + h
+                        have = False
+                        if crossing[j, i] and Gv[j, i] <= 0:
+                            top = peak[i]
+                            for jj in range(j + 1):
+                                top = max(top, Gv[jj, i])
+                            if top > tol[j, i]:
+                                have = _last_drop(Gv, j + 1, i, tau_k, h, drop)
+                                if not have and has_drop[i]:
+                                    drop[:] = drops[i]
+                                    have = True
+                        on_b = Gv[j, i] <= 0
+                        root = np.nan
+                        if have:
+                            root = _drop_root(i, cv, drop, t0)
+                        elif crossing[j, i] and h <= h_fine:
+                            root = _root(i, on_b, cv, a, a + h, Gv[j, i], Gv[j + 1, i], t0, tol[j, i])
+                            if np.isnan(root) and certified and fl[j, i] < -tol[j, i]:
+                                hidden[j, i] = True
+                        if not have and (hidden[j, i] or not crossing[j, i] or h > h_fine):
+                            root, seen = _search(i, on_b, cv, a, a + h,
+                                                 np.array([Gv[j, i], Dv[j, i], Ev[j, i]]),
+                                                 np.array([Gv[j + 1, i], Dv[j + 1, i], Ev[j + 1, i]]),
+                                                 b3[j, i], h_fine, t0, tol[j, i])
+                        if not np.isnan(root):
+                            f_root[n_found], f_seen[n_found], f_row[n_found] = root, seen, i
+                            n_found += 1
+                    if n_found:
+                        first = f_seen[:n_found].min() + h_fine * (1 + 1e-9)
+                        best = -1
+                        for f in range(n_found):          # the least (root, seen, guard) seen in time
+                            if f_seen[f] <= first:
+                                if best < 0 or _before(f_root[f], f_seen[f], f_row[f], f_root[best], f_seen[best],
+                                                       f_row[best]):
+                                    best = f
+                        return True, f_root[best], f_row[best]
         for i in range(r):
             if Gv[k, i] <= 0:                   # where each guard now at or below zero went there
                 if _last_drop(Gv, k + 1, i, tau_k, h, drop):
@@ -244,14 +247,14 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
 
 
 @njit(cache=True)
-def _rows_at_steps(both_c, Q, W, XI, k, out):
-    """out[row, j] = both_c[row] . W[j] + Q[row] . XI[j] for j = 1..k: each sum in b order, from
+def _rows_at_steps(both_c, Q, W, XI, j_from, j_to, out):
+    """out[row, j] = both_c[row] . W[j] + Q[row] . XI[j] for j = j_from..j_to: each sum in b order, from
     0, core first (as one row at a time would give it), six sums (3 rows x 2 steps) side by side
     so that no sum waits on its own last addition."""
     r3, n, m = Q.shape[0], W.shape[1], XI.shape[1]
-    j = 1
-    while j <= k:
-        jj = j + 1 if j + 1 <= k else j
+    j = j_from
+    while j <= j_to:
+        jj = j + 1 if j + 1 <= j_to else j
         row = 0
         while row < r3:
             r1 = row + 1 if row + 1 < r3 else row
