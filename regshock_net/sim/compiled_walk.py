@@ -10,10 +10,15 @@ instant by one Newton step on the exactly propagated guard (as ``_ExactWalk.poli
 
 The states of a batch are formed in the split coordinates, as ``Propagator.steps`` does: the
 core's free response w = Re(D V (c e^(lam t))) from its eigenbasis and the sine states rotated
-(chained rotations by one step's cos/sin, k eps over a batch of k steps). A guard row over the
+(chained rotations by one step's cos/sin, k eps over a batch of k steps; the cos/sin and the
+core's e^(lam h j) kept per step in the mode's tables, ``_rotation``). A guard row over the
 state is taken as its core part on w plus Q = G_core Y + G_sines on the sine states, O(guards
-(core + 2K)) a grid point; states themselves (for the zero tolerance) are formed only in a batch
-where something happens. Guards are followed, as on the numpy path, on the modal form from the
+(core + 2K)) a grid point, six such sums side by side (``_rows_at_steps``, each in its own
+order). A batch is formed SUB steps at a time in time order, so the steps past the first one
+with a crossing are never formed; states themselves (for the zero tolerance) are formed only
+at the steps where something happens, up to that one. Nothing is skipped that the numpy walk
+reads: the grid, the floors' decisions and the crossings are the same, step by step.
+Guards are followed, as on the numpy path, on the modal form from the
 walk's start (``kernels.ModeWalk``), and a guard that starts on its boundary on the exact
 propagation from the walk's start state.
 
