@@ -149,8 +149,9 @@ def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np
     ends, starts = last[:, None], first[:, None]        # the window's, as one stacked product each
     bb = _stacked_product(ends, 1j * starts, ends, 1j * starts)
     bh = _stacked_product(ends, starts, ends.conj(), -starts.conj())
-    for s_bb, s_bh in sums.values():
-        bb, bh = bb - s_bb, bh - s_bh
+    for s_bb, s_bh in sums.values():           # in place: no fresh K-square arrays
+        bb -= s_bb
+        bh -= s_bh
     sums[big] = (bb, bh)
     return [sums[i] for i in range(len(products))]
 
