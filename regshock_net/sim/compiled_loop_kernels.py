@@ -450,17 +450,38 @@ def candidate(z, nz, t, R, RM, qs0, xis0_b, source, rest, rest_q, rest_c, depend
             if care[a] and (abs(res) > tol) != expect_jump[a]:
                 return False, zc
     rs = expect_neg.size
-    if rs:
-        vals = lex_value @ zc
-        mags = ZERO * (lex_size @ absz) + lex_size @ nc
+    if rs:                                  # the levels' rows only as far as a sign is read (mostly the first)
+        vals, mags = np.empty(lex_value.shape[0]), np.empty(lex_size.shape[0])
+        have_v, have_m = np.zeros(lex_value.shape[0], dtype=np.bool_), np.zeros(lex_size.shape[0], dtype=np.bool_)
         for i in range(rs):
             sign = 0.0
             for kk in range(levels):
                 idx = kk * rs + i
-                v = vals[idx]
-                if abs(v) > mags[idx] + dt * abs(vals[idx + rs]) + 1e-300:
+                v, rate = _lex_row(lex_value, zc, idx, vals, have_v), _lex_row(lex_value, zc, idx + rs, vals, have_v)
+                if not have_m[idx]:
+                    mags[idx] = ZERO * _row_dot(lex_size, idx, absz) + _row_dot(lex_size, idx, nc)
+                    have_m[idx] = True
+                if abs(v) > mags[idx] + dt * abs(rate) + 1e-300:
                     sign = 1.0 if v > 0 else -1.0
                     break
             if (sign < 0) != expect_neg[i]:
                 return False, zc
     return True, zc
+
+
+@njit(cache=True)
+def _row_dot(A, row, x):
+    """A[row] . x."""
+    acc = 0.0
+    for b in range(x.size):
+        acc += A[row, b] * x[b]
+    return acc
+
+
+@njit(cache=True)
+def _lex_row(A, x, row, out, have):
+    """A[row] . x, formed once (out, have: the values and which are formed)."""
+    if not have[row]:
+        out[row] = _row_dot(A, row, x)
+        have[row] = True
+    return out[row]
