@@ -1,6 +1,9 @@
 """Many sines (issue 10, item 3): the quarter car with MMR (models/quarter_car_mmr.yaml) on an
 iso8608 class C road at 20 m/s, 20 s from rest, with 200 sines against the same run with 10.
-The run with fewer sines is the baseline measured in the same process. Accuracy: the 200-sine
+The run with fewer sines is the baseline measured in the same process, both on the numpy path
+(``kernels.use("numpy")``: under the default `auto` a run may turn compiled part-way, after
+AUTO_EVENTS events in the process, and pay numba's import, or a first compile, inside the timed
+run; bench_road_scipy.py times both paths). Accuracy: the 200-sine
 run's mean electrical power against a run with the sines kept inside the mode's exponential
 (the monolithic expm path, forced by marking every sine resonant), over a shorter window.
 
@@ -13,7 +16,7 @@ import time
 from pathlib import Path
 
 import regshock_net as rn
-from regshock_net.sim import propagator
+from regshock_net.sim import kernels, propagator
 
 HERE = Path(__file__).resolve().parent
 TEXT = (HERE.parent / "models" / "quarter_car_mmr.yaml").read_text().replace(
@@ -51,6 +54,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="5 s instead of 20 s")
     args = ap.parse_args()
     t_end = 5.0 if args.quick else args.t_end
+    kernels.use("numpy")
     t10, p10, e10 = timed(10, t_end)
     t200, p200, e200 = timed(200, t_end)
     err = accuracy(40, 1.0)

@@ -229,7 +229,7 @@ def many_sines(quick):
                          capture_output=True, text=True, check=True).stdout.splitlines()
     ratio = float(out[-1].split()[1])
     diff = out[-1].split("rel. diff ")[1].split()[0]
-    row("many sines: 200-sine road / 10-sine road", f"{ratio:.1f}x", "<= 20x", ratio <= 20,
+    row("many sines: 200-sine / 10-sine road, numpy", f"{ratio:.1f}x", "<= 20x", ratio <= 20,
         f"split vs monolithic expm {diff}")
 
 
