@@ -12,7 +12,7 @@ import pytest
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
-from regshock_net.sim import event_location, propagator
+from regshock_net.sim import event_location, kernels, propagator
 from regshock_net.sim.event_location import EventLocator
 from regshock_net.sim.guard_bounds import SplitBounds, scalar_floor, step_floor
 
@@ -64,6 +64,10 @@ def test_the_adversarial_guard_hides_its_dip_between_grid_points():
 
 @pytest.mark.parametrize("modal", [True, False])
 def test_a_dip_between_grid_points_is_found(modal, monkeypatch):
+    """On the numpy walk, whose step the test patches (the compiled walks have their own
+    certificate, tested in test_compiled_walk.py), also under REGSHOCK_KERNELS=numba."""
+    monkeypatch.setenv("REGSHOCK_KERNELS", "numpy")
+    kernels.use(None)
     aug, G, z0, g = _dipping_guard()
     first = brentq(g, 0.0, 1.2 * DELTA + DELTA, xtol=1e-15)
     found = EventLocator(modal=modal).next_event(("dip", modal), aug, G, z0, 0.0, 1.0)

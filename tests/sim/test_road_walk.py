@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import regshock_net as rn
-from regshock_net.sim import event_location, propagator
+from regshock_net.sim import event_location, kernels, propagator
 
 from helpers import MODELS
 
@@ -74,7 +74,10 @@ def _ladder_step(aug, walker, z):
 def test_the_guards_own_step_changes_no_result(monkeypatch, n_sines):
     """The step from the guards' content (``event_location._guard_step``, certified by
     ``guard_bounds``) against the ladder's 0.2 / |lambda|_max (the top road sine): the same
-    events within 1e-14 s, the mean powers within 1e-13, on fewer bracketing batches."""
+    events within 1e-14 s, the mean powers within 1e-13, on fewer bracketing batches; on the
+    numpy walk, whose step it patches, also under REGSHOCK_KERNELS=numba."""
+    monkeypatch.setenv("REGSHOCK_KERNELS", "numpy")
+    kernels.use(None)
     model = _car(n_sines)
     calls = {"now": 0, "then": 0}
     steps = propagator.Propagator.steps
