@@ -32,6 +32,24 @@ def grid_step(tau: float, fastest: float, min_real: float, lam_abs: np.ndarray,
     return h_min * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0)))
 
 
+LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH (importing it would close a cycle through kernels)
+
+
+@njit(cache=True)
+def batch_step(tau: float, span: float, h_fine: float, h_guard: float, growth: float, chunk: int):
+    """(h, k, certified) of the next batch of an event walk at tau of (0, span] [s]
+    (``EventLocator.next_event``): the guards' own step where its growth over the batch is
+    certified, else the ladder's h_fine; k steps of h, or the last (shorter) one."""
+    h = max(h_fine, h_guard)
+    certified = growth * chunk * h <= LOG_GROWTH
+    if not certified:
+        h = h_fine
+    left = span - tau
+    if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
+        return left, 1, certified
+    return h, int(min(chunk, max(1.0, math.floor(left / h - 1e-9)))), certified
+
+
 PADE13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
                    129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
                    40840800.0, 960960.0, 16380.0, 182.0, 1.0])

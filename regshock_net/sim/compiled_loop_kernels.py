@@ -21,11 +21,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .compiled_kernels import grid_step
+from .compiled_kernels import batch_step, grid_step
 
 NONE, EVENT, FALLBACK = 0, 1, 2
 ZERO = 1e-9                       # mode_selection.ZERO
-LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH
 TIME_TOL = 1e-12                  # mode_selection.TIME_TOL
 
 
@@ -262,15 +261,7 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
     found_rows = np.empty(r, dtype=np.int64)
     while tau_k < span:
         h_fine = grid_step(tau_k, fastest, min_real, eig_abs, eig_real)
-        h = max(h_fine, h_guard)
-        certified = growth * chunk * h <= LOG_GROWTH
-        if not certified:
-            h = h_fine
-        left = span - tau_k
-        if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
-            h, k = left, 1
-        else:
-            k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
+        h, k, certified = batch_step(tau_k, span, h_fine, h_guard, growth, chunk)
         half = 0.5 * h
         for q in range(m):
             growth_h[q] = lam_abs[q] ** 3 * math.exp(min(rho[q] * h, 700.0))
@@ -351,7 +342,7 @@ def modal_event(z, t0, t1, S, lam, V, Vinv, rates, both, size, mag, lam_abs, rho
         for i in range(r):
             if gp[i] <= 0:                   # a guard left at zero or below: the numpy walk keeps its drop
                 return FALLBACK, 0.0, empty, 0
-        tau_k = span if (k == 1 and h == left) else tau_k + k * h
+        tau_k = span if (k == 1 and h == span - tau_k) else tau_k + k * h
     return NONE, 0.0, empty, 0
 
 

@@ -32,11 +32,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .compiled_kernels import grid_step
+from .compiled_kernels import batch_step, grid_step
 from .compiled_search import _before, _drop_root, _floor, _last_drop, _propagate, _root, _search
 
 ZERO = 1e-9                       # mode_selection.ZERO
-LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH
 SUB = 4                           # steps of a batch formed at a time (``walk``)
 
 
@@ -98,15 +97,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     h_rot = -1.0
     while tau_k < span:
         h_fine = grid_step(tau_k, ladder[0], ladder[1], grid[0], grid[1])
-        h = max(h_fine, h_guard)
-        certified = growth * chunk * h <= LOG_GROWTH
-        if not certified:
-            h = h_fine
-        left = span - tau_k
-        if left <= h * (1 + 1e-9) or left - h < 1e-12 * span:
-            h, k = left, 1
-        else:
-            k = int(min(chunk, max(1.0, math.floor(left / h - 1e-9))))
+        h, k, certified = batch_step(tau_k, span, h_fine, h_guard, growth, chunk)
         if h != h_rot:
             rot_c, rot_s, e_core = _rotation(trig, omega, lam_c, h, h == h_fine or h == h_guard)
             h_rot = h
@@ -247,7 +238,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
             w[b] = W[k, b]
         for b in range(2 * K):
             xi[b] = XI[k, b]
-        tau_k = span if k == 1 and h == left else tau_k + k * h
+        tau_k = span if k == 1 and h == span - tau_k else tau_k + k * h
     return False, 0.0, -1
 
 
