@@ -93,12 +93,7 @@ class FrozenModel(Model):
                                      self.elements, top, {str(k): float(v) for k, v in body["initial"].items()})
         self.env = {str(k): float(v) for k, v in body["env"].items()}
         self.structure = None
-        channels = {}
-        for e in self.elements:
-            channels.update(e.inputs())
-            if e.switching:
-                channels.update(e.constant_inputs(self.numeric_params[e.name]))
-        self.exo = _exosystem(self.cache, channels)
+        self.exo = _exosystem(self.cache, self.elements, self.numeric_params)
         self._systems, self._augmented, self._coef_cache, self._flux_systems = {}, {}, {}, {}
         self._jump_systems: dict[ModeKey, JumpSystem] = {}
         self.logic, self.carries, self.topology = None, {}, ("frozen",)
