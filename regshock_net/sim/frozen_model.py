@@ -22,7 +22,7 @@ from ..core.elements import REGISTRY, Branch, Element
 from .frozen_codec import (Unfreezable, array_data, array_of, branch_data, branch_of, coupling_data, coupling_of,
                            error_data, error_of, label_of, value_data, value_of)
 from .jump_system import JumpSystem
-from .model import Model, ModeKey, _exosystem
+from .model import Model, ModeKey, _exosystem, _input_channels
 from .numeric_mode import NumericMode
 
 FORMAT = 1
@@ -93,7 +93,7 @@ class FrozenModel(Model):
                                      self.elements, top, {str(k): float(v) for k, v in body["initial"].items()})
         self.env = {str(k): float(v) for k, v in body["env"].items()}
         self.structure = None
-        self.exo = _exosystem(self.cache, self.elements, self.numeric_params)
+        self.exo = _exosystem(self.cache, _input_channels(self.elements, self.numeric_params))
         self._systems, self._augmented, self._coef_cache, self._flux_systems = {}, {}, {}, {}
         self._jump_systems: dict[ModeKey, JumpSystem] = {}
         self.logic, self.carries, self.topology = None, {}, ("frozen",)

@@ -29,16 +29,21 @@ from ..core.quantities import NODE_WHATS, resolve_quantity
 ModeKey = tuple  # ((switch, state), ...) sorted by switch name
 
 
-def _exosystem(shared: NetworkCache, elements: list, numeric_params: dict) -> Exosystem:
-    """The exosystem of the elements' input channels (waveforms, or constant levels: a diode's
-    drop, from its numeric parameters), shared by the Models of one cache whose channels are the
-    same waveform objects and the same levels (a sweep over element values); the last
-    EXOSYSTEMS are kept."""
+def _input_channels(elements: list, numeric_params: dict) -> dict:
+    """The elements' input channels: their waveforms, and the constant levels of switches (a
+    diode's drop, from its numeric parameters)."""
     channels = {}
     for e in elements:
         channels.update(e.inputs())
         if e.switching:
             channels.update(e.constant_inputs(numeric_params[e.name]))
+    return channels
+
+
+def _exosystem(shared: NetworkCache, channels: dict) -> Exosystem:
+    """The inputs' exosystem of `channels` (waveforms, or constant levels: a diode's drop), shared
+    by the Models of one cache whose channels are the same waveform objects and the same
+    levels (a sweep over element values); the last EXOSYSTEMS are kept."""
     cache = shared.exosystems
     for held, exo in cache:
         if held.keys() == channels.keys() and all(
@@ -91,7 +96,7 @@ class Model:
         self.numeric_params, self.element_of, self.macro_members = st.numeric_params, st.element_of, st.macro_members
         self.nodes, self.node_index = st.nodes, st.node_index
         self.switches, self.switch_index = st.switches, st.switch_index
-        self.exo = _exosystem(self.cache, self.elements, self.numeric_params)
+        self.exo = _exosystem(self.cache, _input_channels(self.elements, self.numeric_params))
         self._systems: dict[ModeKey, ModeSystem] = {}
         self._augmented: dict[ModeKey, AugmentedMode] = {}
         self._coef_cache: dict[sp.Expr, float] = {}
