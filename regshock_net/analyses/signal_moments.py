@@ -18,6 +18,7 @@ import numpy as np
 
 from ..sim.propagator import Propagator, state_support
 from ..sim.sine_products import SineProducts
+from . import moment_sums
 
 
 class _Group:
@@ -27,10 +28,32 @@ class _Group:
     def __init__(self, left: np.ndarray, right: np.ndarray, n_core: int, omega: np.ndarray):
         self.left, self.right, self.n_core = left, right, n_core
         self.sines = SineProducts(omega)
+        self.starts: list[np.ndarray] = []
+        self.ends: list[np.ndarray] = []
+        self.lengths: list[float] = []
 
-    def total(self) -> np.ndarray:
+    def add(self, start: np.ndarray, end: np.ndarray, T: float) -> None:
+        self.sines.add(start, end, T)
+        self.starts.append(start)
+        self.ends.append(end)
+        self.lengths.append(T)
+
+    def total(self, shared: dict | None = None) -> np.ndarray:
+        """The sine block's row-pair sums; its summed products are taken from `shared` where a
+        group of the same sines, starts and lengths has formed them (another signal on the same
+        pieces: the same numbers), and kept there."""
         nc = self.n_core
-        return _pairs(self.left[:, nc:], self.sines.total(), self.right[:, nc:])
+        if not self.starts:
+            return np.zeros(self.left.shape[0])
+        if shared is None:
+            P = self.sines.total()
+        else:
+            key = (self.sines.omega.tobytes(), np.array(self.starts).tobytes(), np.array(self.ends).tobytes(),
+                   np.array(self.lengths).tobytes())
+            P = shared.get(key)
+            if P is None:
+                P = shared[key] = self.sines.total()
+        return _pairs(self.left[:, nc:], P, self.right[:, nc:])
 
 
 def _pairs(left: np.ndarray, P: np.ndarray, right: np.ndarray) -> np.ndarray:
@@ -58,15 +81,19 @@ def _subsystem(prop: Propagator, keep: np.ndarray) -> Propagator:
 
 
 def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
-                      other: Callable[[object], np.ndarray] | None = None):
+                      other: Callable[[object], np.ndarray] | None = None, shared: dict | None = None):
     """sum over (piece, row) of int_0^T (row z)(o z) dt, o = other(piece) (default: the row
     itself, the integral of the square). A piece has z (its start), T [s] and prop (its
     Propagator). Exact: the same quantity as row P o with P = int z z^T dt of each piece.
-    Rows (m, dim) (and o alike) give the m sums at once, on one moment of each piece."""
+    Rows (m, dim) (and o alike) give the m sums at once, on one moment of each piece. `shared`:
+    a dict where the modes' summed sine products are kept for other signals on the same pieces
+    (``SignalCache``). The pieces of a mode whose subsystem has a core eigenbasis are summed at
+    once from it (``moment_sums``: one compiled call on the compiled path)."""
     single = None
     total = None
     groups: dict[tuple, _Group] = {}
     supports: dict[tuple, np.ndarray] = {}
+    batches: dict[tuple, moment_sums.Batch] = {}
     for piece, row in pieces:
         single = row.ndim == 1 if single is None else single
         R = np.atleast_2d(row)
@@ -79,7 +106,14 @@ def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
             keep = supports[skey] = state_support(prop.M, np.vstack([R, O]))
         if keep.size == 0:
             continue
-        parts = _subsystem(prop, keep).moment_parts(piece.z[keep], piece.T)
+        sub = _subsystem(prop, keep)
+        if moment_sums.eligible(sub):
+            batch = batches.get(skey)
+            if batch is None:
+                batch = batches[skey] = moment_sums.Batch(sub, R[:, keep], O[:, keep], other is None)
+            batch.pieces.append(piece)
+            continue
+        parts = sub.moment_parts(piece.z[keep], piece.T)
         r, s = R[:, keep], O[:, keep]
         if parts.basis is None:
             total += parts.pairs(r, s)
@@ -88,9 +122,16 @@ def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
         if group is None:
             group = groups[skey] = _Group(r @ parts.basis, s @ parts.basis, parts.n_core, parts.omega)
         total += parts.pairs(group.left, group.right)
-        group.sines.add(parts.start, parts.end, piece.T)
+        group.add(parts.start, parts.end, piece.T)
     if total is None:
         return 0.0
+    for skey, batch in batches.items():
+        sums, split = batch.run(supports[skey])
+        total += sums
+        if split:
+            group = groups[skey] = _Group(batch.left, batch.right, batch.sub.ci.size, batch.sub.omega)
+            for start, end, T in split:
+                group.add(start, end, T)
     for g in groups.values():
-        total += g.total()
+        total += g.total(shared)
     return float(total[0]) if single else total

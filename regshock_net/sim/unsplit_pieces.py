@@ -70,6 +70,12 @@ def moment_cancels(p, T: float, w0, w1, y0, y1) -> bool:
     return cancels(w0, w1, y0, y1, MOMENT_RHO) and _unsplit(p).affordable(T, True)
 
 
+def moment_affordable(p, T: float) -> bool:
+    """Whether a window moment of `p` over T [s] is affordable unsplit (``moment_cancels`` of a
+    piece already known to cancel)."""
+    return _unsplit(p).affordable(T, True)
+
+
 def _terms(reach: float) -> int:
     """Taylor terms of a step of this reach: the first j >= 4 with reach^j / j! <= TAIL."""
     j, term = 0, 1.0

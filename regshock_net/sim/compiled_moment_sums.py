@@ -1,0 +1,212 @@
+"""numba-compiled window sums over many pieces of split propagators with a core eigenbasis
+(the optional extra ``regshock_net[fast]``): one call per mode instead of Python per piece.
+
+A piece of a split mode from z over T [s] has the core's free response
+w(t) = d o V (c o e^(lam t)), c = V^-1 ((z_core - Y xi) / d), and the sines
+xi_k(t) = Re(a_k e^(j w_k t)). A row r over z is, in the split's coordinates, r_c (the core)
+and s = r_c Y + r_s (the sines), so r z(t) = sum_i rho_i c_i e^(lam_i t) + Re sum_k u_k a_k e^(j w_k t)
+with rho = (r_c o d) V and u_k = s_sin,k + j s_cos,k. The integral of a product of two rows is then
+closed form, with E(x) = int_0^T e^(x t) dt = (e^(x T) - 1) / x (T phi_1(x T) by its series
+where |x| T < SERIES: a zero eigenvalue, a short piece):
+
+    core x core   sum_ij g_i h_j E(lam_i + lam_j)                 g = rho_l o c, h = rho_r o c
+    core x sines  Re sum_ik g_i u_r,k a_k E(lam_i + j w_k)   (and the rows swapped)
+
+(y_core is real, so its product with Re(...) is the real part of its product with (...)). The
+sines' own products are summed per mode over a window (``SineProducts``), outside. The
+reference is ``propagator._moment_parts`` (Van Loan on the core, the same closed form for the
+core-sine block) with ``moment_blocks.block_pairs``: tests/sim/test_compiled_moment_sums.py.
+
+``sweep`` carries a chain of segments (one mode each, from states given but for a carried part,
+a filter's state) through the split form, ``Propagator.propagate``'s arithmetic in another order.
+
+Both flag a piece whose split form cancels (``unsplit_pieces.cancels`` at MOMENT_RHO) so that
+the caller takes it on the numpy path, which decides whether to redo it unsplit. Imported only
+where the compiled path is on (``kernels.active``), as the other compiled modules.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SERIES = 0.1        # |x| T under which E(x) is T phi_1(x T) by its series (13 terms: 0.1^13 / 14! ~ 1e-24)
+
+
+@njit(cache=True)
+def _integral(x: complex, T: float, e_xT: complex, inv_x: complex) -> complex:
+    """int_0^T e^(x t) dt, given e^(x T) and 1 / x (unused where |x| T < SERIES)."""
+    z = x * T
+    if abs(z) < SERIES:
+        term = 1.0 + 0.0j
+        total = 1.0 + 0.0j
+        for n in range(2, 15):
+            term = term * z / n
+            total += term
+        return T * total
+    return (e_xT - 1.0) * inv_x
+
+
+@njit(cache=True)
+def _free_start(z, ci, si, Y, w0, xi0):
+    """xi0 <- z's sine states, w0 <- z's core less the sines' forced response Y xi0."""
+    for p in range(si.size):
+        xi0[p] = z[si[p]]
+    for a in range(ci.size):
+        forced = 0.0
+        for p in range(si.size):
+            forced += Y[a, p] * xi0[p]
+        w0[a] = z[ci[a]] - forced
+
+
+@njit(cache=True)
+def _cancels(w0, wT, y0, yT, rho) -> bool:
+    """``unsplit_pieces.cancels``: some core state with (|w0| + |wT|) > rho (|y0| + |yT|)."""
+    for a in range(w0.size):
+        if abs(w0[a]) + abs(wT[a]) > rho * (abs(y0[a]) + abs(yT[a])):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _end_state(c, e, V, d, Y, omega, T, xi0, wT, xiT, yT):
+    """wT <- the core's free response at T, xiT <- the sines rotated by T, yT <- wT + Y xiT."""
+    n, K = d.size, omega.size
+    for a in range(n):
+        acc = 0.0 + 0.0j
+        for i in range(n):
+            acc += V[a, i] * (c[i] * e[i])
+        wT[a] = d[a] * acc.real
+    for k in range(K):
+        cs, sn = math.cos(omega[k] * T), math.sin(omega[k] * T)
+        xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
+        xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
+    for a in range(n):
+        forced = 0.0
+        for p in range(2 * K):
+            forced += Y[a, p] * xiT[p]
+        yT[a] = wT[a] + forced
+
+
+@njit(cache=True)
+def _modal(w0, d, Vinv, lam, T, c, e):
+    """c <- V^-1 (w0 / d), e <- e^(lam T)."""
+    n = d.size
+    for i in range(n):
+        acc = 0.0 + 0.0j
+        for j in range(n):
+            acc += Vinv[i, j] * (w0[j] / d[j])
+        c[i] = acc
+        e[i] = np.exp(lam[i] * T)
+
+
+@njit(cache=True)
+def _core_sine(g, H, u, lam, omega, e, a, b, T, near) -> float:
+    """Re sum_ik g_i u_k a_k E(lam_i + j w_k) with H_ik = u_k / (lam_i + j w_k), b = a e^(j w T);
+    `near`: some |lam_i + j w_k| T < SERIES (those entries by the series)."""
+    n, K = lam.size, omega.size
+    total = 0.0 + 0.0j
+    for i in range(n):
+        if g[i] == 0:
+            continue
+        to_end = 0.0 + 0.0j
+        to_start = 0.0 + 0.0j
+        for k in range(K):
+            to_end += H[i, k] * b[k]
+            to_start += H[i, k] * a[k]
+        s = e[i] * to_end - to_start
+        if near:
+            for k in range(K):
+                x = lam[i] + 1j * omega[k]
+                if abs(x) * T < SERIES:
+                    s += u[k] * a[k] * _integral(x, T, 0.0j, 0.0j) - H[i, k] * (e[i] * b[k] - a[k])
+        total += g[i] * s
+    return total.real
+
+
+@njit(cache=True)
+def piece_sums(Z0, Ts, ci, si, Y, d, lam, V, Vinv, omega, rho_l, rho_r, H_l, H_r, u_l, u_r, inv_pair,
+               same: bool, near_rate: float, limit: float):
+    """Per piece (rows of Z0, lengths Ts [s]) and row pair q, the core x core and core x sines
+    parts of int (l_q z)(r_q z) dt (module docstring), and whether the piece's split form
+    cancels by more than `limit`. rho_*: (m, n) complex, H_*: (m, n, K) u_*,k / (lam_i + j w_k),
+    u_*: (m, K), inv_pair: 1 / (lam_i + lam_j) (0 where that is 0), `same`: l is r (then the
+    core x sines part is twice one side's), near_rate: min |lam_i + j w_k| [1/s]."""
+    P, n, K, m = Z0.shape[0], ci.size, omega.size, rho_l.shape[0]
+    out = np.zeros((P, m))
+    flags = np.zeros(P, dtype=np.bool_)
+    xi0, w0 = np.empty(2 * K), np.empty(n)
+    wT, xiT, yT, y0 = np.empty(n), np.empty(2 * K), np.empty(n), np.empty(n)
+    c, e = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
+    a, b = np.empty(K, dtype=np.complex128), np.empty(K, dtype=np.complex128)
+    g, h = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
+    E = np.empty((n, n), dtype=np.complex128)
+    for p in range(P):
+        T = Ts[p]
+        z = Z0[p]
+        _free_start(z, ci, si, Y, w0, xi0)
+        _modal(w0, d, Vinv, lam, T, c, e)
+        for k in range(K):
+            a[k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
+            b[k] = a[k] * np.exp(1j * omega[k] * T)
+        for i in range(n):
+            for j in range(i, n):
+                E[i, j] = _integral(lam[i] + lam[j], T, e[i] * e[j], inv_pair[i, j])
+                E[j, i] = E[i, j]
+        near = near_rate * T < SERIES
+        for q in range(m):
+            for i in range(n):
+                g[i] = rho_l[q, i] * c[i]
+                h[i] = rho_r[q, i] * c[i]
+            core = 0.0 + 0.0j
+            for i in range(n):
+                acc = 0.0 + 0.0j
+                for j in range(n):
+                    acc += E[i, j] * h[j]
+                core += g[i] * acc
+            cross = _core_sine(g, H_r[q], u_r[q], lam, omega, e, a, b, T, near)
+            cross = 2.0 * cross if same else cross + _core_sine(h, H_l[q], u_l[q], lam, omega, e, a, b, T, near)
+            out[p, q] = core.real + cross
+        _end_state(c, e, V, d, Y, omega, T, xi0, wT, xiT, yT)
+        for i in range(n):
+            y0[i] = z[ci[i]]
+        flags[p] = _cancels(w0, wT, y0, yT, limit)
+    return out, flags
+
+
+@njit(cache=True)
+def sweep(first: int, modes, Ts, Zs, carried0, kept, n_kept, ci, n_ci, si, n_si, Y, d, lam, V, Vinv, omega,
+          carried_at, limit: float):
+    """Carry the states `carried` through the segments first, first + 1, ... (mode modes[s], length
+    Ts[s] [s], start state Zs[s, :n_kept] (padded) followed by the carried part) of split modes
+    (per mode, padded: their core and sine indices, Y, d, the core eigenbasis lam, V, V^-1, the
+    sines' omega, the carried states' places in the core, carried_at): (the carried part at the
+    start of each segment from `first` and after the last reached (rows first.., padded), the
+    index of the segment where the split form cancels by more than `limit`, or len(Ts))."""
+    S, nc = Ts.size, carried0.size
+    out = np.zeros((S + 1, nc))
+    carried = carried0.copy()
+    for s in range(first, S):
+        out[s] = carried
+        mo = modes[s]
+        nk, n, ns = n_kept[mo], n_ci[mo], n_si[mo]
+        K = ns // 2
+        z = np.empty(nk + nc)
+        z[:nk] = Zs[s, :nk]
+        z[nk:] = carried
+        cim, sim_, Ym, dm = ci[mo, :n], si[mo, :ns], Y[mo, :n, :ns], d[mo, :n]
+        xi0, w0 = np.empty(ns), np.empty(n)
+        _free_start(z, cim, sim_, Ym, w0, xi0)
+        c, e = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
+        _modal(w0, dm, Vinv[mo, :n, :n], lam[mo, :n], Ts[s], c, e)
+        wT, xiT, yT, y0 = np.empty(n), np.empty(ns), np.empty(n), np.empty(n)
+        _end_state(c, e, V[mo, :n, :n], dm, Ym, omega[mo, :K], Ts[s], xi0, wT, xiT, yT)
+        for i in range(n):
+            y0[i] = z[cim[i]]
+        if _cancels(w0, wT, y0, yT, limit):
+            return out, s
+        for j in range(nc):
+            carried[j] = yT[carried_at[mo, j]]
+    out[S] = carried
+    return out, S
