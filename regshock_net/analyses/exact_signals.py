@@ -130,19 +130,20 @@ def mean(sig: Signal, one: Callable[[Piece], np.ndarray]) -> float:
     return product_integrals(sig, one) / total
 
 
-def mean_square(sig: Signal) -> float:
-    """Exact window mean square (``signal_moments.product_integrals``)."""
+def mean_square(sig: Signal, shared: dict | None = None) -> float:
+    """Exact window mean square (``signal_moments.product_integrals``; `shared` as there)."""
     total = sum(p.T for p, _ in sig)
-    return product_integrals(sig) / total
+    return product_integrals(sig, shared=shared) / total
 
 
-def mean_squares(sigs: list[Signal]) -> list[float]:
+def mean_squares(sigs: list[Signal], shared: dict | None = None) -> list[float]:
     """``mean_square`` of several signals on the same pieces, on one moment of each piece."""
     if not sigs:
         return []
     total = sum(p.T for p, _ in sigs[0])
     stacked = [(p, np.array([sig[i][1] for sig in sigs])) for i, (p, _) in enumerate(sigs[0])]
-    return (np.asarray(product_integrals(stacked)) / total).tolist() if stacked else [math.nan] * len(sigs)
+    return (np.asarray(product_integrals(stacked, shared=shared)) / total).tolist() if stacked else \
+        [math.nan] * len(sigs)
 
 
 def peak(sig: Signal, offset: float = 0.0) -> tuple[float, float]:
@@ -291,6 +292,7 @@ class SignalCache:
         self.squares: dict[int, tuple[Signal, float]] = {}
         self.peaks: dict[tuple[int, float], tuple[Signal, tuple[float, float]]] = {}
         self.derived: dict[tuple, Signal] = {}
+        self.sine_totals: dict[tuple, np.ndarray] = {}     # the modes' summed sine products (``product_integrals``)
 
     def rows(self, make: Callable[[object], np.ndarray]) -> Signal:
         """The signal whose row in each piece is make(the mode's AugmentedMode), made once per mode."""
@@ -304,7 +306,7 @@ class SignalCache:
         """``mean_square(sig)``, remembered for a signal this cache keeps (a filtered one)."""
         memo = self.squares.get(id(sig))
         if memo is None or memo[0] is not sig:
-            memo = self.squares[id(sig)] = (sig, mean_square(sig))
+            memo = self.squares[id(sig)] = (sig, mean_square(sig, self.sine_totals))
         return memo[1]
 
     def peak(self, sig: Signal, offset: float = 0.0) -> tuple[float, float]:
@@ -317,7 +319,7 @@ class SignalCache:
     def prefetch(self, sigs: list[Signal]) -> None:
         """Mean squares and peaks of signals on this cache's pieces, each kind in one pass
         over the pieces (one moment, one Taylor propagation of each piece for all)."""
-        for sig, ms in zip(sigs, mean_squares(sigs)):
+        for sig, ms in zip(sigs, mean_squares(sigs, self.sine_totals)):
             self.squares[id(sig)] = (sig, ms)
         for sig, top in zip(sigs, peaks(sigs)):
             self.peaks[(id(sig), 0.0)] = (sig, top)

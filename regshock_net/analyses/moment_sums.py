@@ -37,42 +37,43 @@ def _integrals(x: np.ndarray, T: np.ndarray, e_xT: np.ndarray, inv_x: np.ndarray
     return out
 
 
-def piece_sums(Z0, Ts, ci, si, Y, d, lam, V, Vinv, omega, rho_l, rho_r, H_l, H_r, u_l, u_r, inv_pair,
-               same: bool, near_rate: float, limit: float) -> tuple[np.ndarray, np.ndarray]:
+def piece_sums(Z0, Ts, ci, si, YT, d, lam, V, Vinv, omega, rho_l, rho_r, Hr_l, Hi_l, Hr_r, Hi_r, u_l, u_r,
+               inv_pair, same: bool, near: np.ndarray, dist: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
     """The reference of ``compiled_moment_sums.piece_sums`` (its arguments), over all pieces at
     once: (P, m) core x core and core x sines parts of int (l_q z)(r_q z) dt, and the pieces
     whose split form cancels by more than `limit`."""
     T = Ts[:, None]
     xi0 = Z0[:, si]
-    w0 = Z0[:, ci] - xi0 @ Y.T                                       # (P, n)
+    w0 = Z0[:, ci] - xi0 @ YT                                       # (P, n)
     c = (w0 / d) @ Vinv.T
     e = np.exp(T * lam)
     a = xi0[:, 0::2] - 1j * xi0[:, 1::2]                             # (P, K)
-    b = a * np.exp(1j * T * omega)
+    cs, sn = np.cos(T * omega), np.sin(T * omega)
+    b = a * (cs + 1j * sn)
     pair = lam[:, None] + lam[None, :]
     E = _integrals(pair, Ts[:, None, None], e[:, :, None] * e[:, None, :], inv_pair)     # (P, n, n)
     shift = lam[:, None] + 1j * omega[None, :]
-    near = np.nonzero(np.abs(shift)[None, :, :] * Ts[:, None, None] < SERIES)           # (p, i, k) entries
+    close = np.nonzero(dist[None, :, :] * Ts[:, None, None] < SERIES)          # (p, i, k) entries
     out = np.empty((Z0.shape[0], rho_l.shape[0]))
 
-    def core_sine(g, H, u):
+    def core_sine(g, Hr, Hi, u):
+        H = (Hr + 1j * Hi).T                                         # (n, K)
         s = e * (b @ H.T) - a @ H.T                                  # (P, n)
-        if near[0].size:
-            p, i, k = near
+        if close[0].size:
+            p, i, k = close
             exact = _integrals(shift[i, k], Ts[p], np.zeros(p.size, complex), np.zeros(p.size, complex))
             np.add.at(s, (p, i), u[k] * a[p, k] * exact - H[i, k] * (e[p, i] * b[p, k] - a[p, k]))
         return np.real(np.sum(g * s, axis=1))
     for q in range(rho_l.shape[0]):
         g, h = rho_l[q] * c, rho_r[q] * c
         core = np.real(np.einsum("pi,pij,pj->p", g, E, h))
-        cross = core_sine(g, H_r[q], u_r[q])
-        out[:, q] = core + (2.0 * cross if same else cross + core_sine(h, H_l[q], u_l[q]))
+        cross = core_sine(g, Hr_r[q], Hi_r[q], u_r[q])
+        out[:, q] = core + (2.0 * cross if same else cross + core_sine(h, Hr_l[q], Hi_l[q], u_l[q]))
     wT = d * np.real((c * e) @ V.T)
-    cs, sn = np.cos(T * omega), np.sin(T * omega)
     xiT = np.empty_like(xi0)
     xiT[:, 0::2] = xi0[:, 0::2] * cs + xi0[:, 1::2] * sn
     xiT[:, 1::2] = xi0[:, 1::2] * cs - xi0[:, 0::2] * sn
-    yT, y0 = wT + xiT @ Y.T, Z0[:, ci]
+    yT, y0 = wT + xiT @ YT, Z0[:, ci]
     flags = np.any(np.abs(w0) + np.abs(wT) > limit * (np.abs(y0) + np.abs(yT)), axis=1)
     return out, flags
 
@@ -107,11 +108,12 @@ class Batch:
         for rows in (self.left, self.right):
             rho = (rows[:, :nc] * d) @ V                                          # (m, n)
             u = rows[:, nc::2] + 1j * rows[:, nc + 1::2]                          # (m, K)
-            per_side.append((c(rho), c(u[:, None, :] / shift[None, :, :]), c(u)))
-        (rho_l, H_l, u_l), (rho_r, H_r, u_r) = per_side
-        return (c(sub.ci), c(sub.si), c(sub.Y, dtype=float), c(d, dtype=float), c(lam, dtype=complex),
-                c(V, dtype=complex), c(Vinv, dtype=complex), c(sub.omega, dtype=float), rho_l, rho_r, H_l, H_r, u_l,
-                u_r, c(inv_pair), bool(self.same), float(np.min(np.abs(shift))), MOMENT_RHO)
+            HT = np.transpose(u[:, None, :] / shift[None, :, :], (0, 2, 1))       # (m, K, n)
+            per_side.append((c(rho), c(HT.real), c(HT.imag), c(u)))
+        (rho_l, Hr_l, Hi_l, u_l), (rho_r, Hr_r, Hi_r, u_r) = per_side
+        return (c(sub.ci), c(sub.si), c(sub.Y.T, dtype=float), c(d, dtype=float), c(lam, dtype=complex),
+                c(V, dtype=complex), c(Vinv, dtype=complex), c(sub.omega, dtype=float), rho_l, rho_r, Hr_l, Hi_l,
+                Hr_r, Hi_r, u_l, u_r, c(inv_pair), bool(self.same), c(np.min(np.abs(shift), axis=1)), c(np.abs(shift)), MOMENT_RHO)
 
     def run(self, keep: np.ndarray) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, float]]]:
         """(the pieces' sums but for the sines' own products, (start, end, T) of each piece

@@ -49,15 +49,23 @@ def _integral(x: complex, T: float, e_xT: complex, inv_x: complex) -> complex:
 
 
 @njit(cache=True)
-def _free_start(z, ci, si, Y, w0, xi0):
+def _forced(YT, x, out):
+    """out[a] = sum_p Y[a, p] x[p] (YT = Y^T, contiguous), each sum in order from p = 0."""
+    out[:] = 0.0
+    for p in range(x.size):
+        v = x[p]
+        for a in range(out.size):
+            out[a] += YT[p, a] * v
+
+
+@njit(cache=True)
+def _free_start(z, ci, si, YT, w0, xi0):
     """xi0 <- z's sine states, w0 <- z's core less the sines' forced response Y xi0."""
     for p in range(si.size):
         xi0[p] = z[si[p]]
+    _forced(YT, xi0, w0)
     for a in range(ci.size):
-        forced = 0.0
-        for p in range(si.size):
-            forced += Y[a, p] * xi0[p]
-        w0[a] = z[ci[a]] - forced
+        w0[a] = z[ci[a]] - w0[a]
 
 
 @njit(cache=True)
@@ -70,23 +78,29 @@ def _cancels(w0, wT, y0, yT, rho) -> bool:
 
 
 @njit(cache=True)
-def _end_state(c, e, V, d, Y, omega, T, xi0, wT, xiT, yT):
-    """wT <- the core's free response at T, xiT <- the sines rotated by T, yT <- wT + Y xiT."""
-    n, K = d.size, omega.size
+def _end_state(c, e, V, d, YT, cs, sn, xi0, wT, xiT, yT):
+    """wT <- the core's free response at T, xiT <- the sines rotated by the angles w T (their
+    cos and sin cs, sn), yT <- wT + Y xiT."""
+    n, K = d.size, cs.size
     for a in range(n):
         acc = 0.0 + 0.0j
         for i in range(n):
             acc += V[a, i] * (c[i] * e[i])
         wT[a] = d[a] * acc.real
     for k in range(K):
-        cs, sn = math.cos(omega[k] * T), math.sin(omega[k] * T)
-        xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
-        xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
+        xiT[2 * k] = xi0[2 * k] * cs[k] + xi0[2 * k + 1] * sn[k]
+        xiT[2 * k + 1] = xi0[2 * k + 1] * cs[k] - xi0[2 * k] * sn[k]
+    _forced(YT, xiT, yT)
     for a in range(n):
-        forced = 0.0
-        for p in range(2 * K):
-            forced += Y[a, p] * xiT[p]
-        yT[a] = wT[a] + forced
+        yT[a] += wT[a]
+
+
+@njit(cache=True)
+def _angles(omega, T, cs, sn):
+    """cs, sn <- cos, sin of w T."""
+    for k in range(omega.size):
+        cs[k] = math.cos(omega[k] * T)
+        sn[k] = math.sin(omega[k] * T)
 
 
 @njit(cache=True)
@@ -102,37 +116,44 @@ def _modal(w0, d, Vinv, lam, T, c, e):
 
 
 @njit(cache=True)
-def _core_sine(g, H, u, lam, omega, e, a, b, T, near) -> float:
-    """Re sum_ik g_i u_k a_k E(lam_i + j w_k) with H_ik = u_k / (lam_i + j w_k), b = a e^(j w T);
-    `near`: some |lam_i + j w_k| T < SERIES (those entries by the series)."""
+def _core_sine(g, Hr, Hi, u, lam, omega, e, a, b, T, near, dist, to_end, to_start) -> float:
+    """Re sum_ik g_i u_k a_k E(lam_i + j w_k) with H_ik = u_k / (lam_i + j w_k) given as its real
+    and imaginary parts, transposed (K, n), b = a e^(j w T); near: (n,) min_k |lam_i + j w_k|
+    [1/s], dist: (n, K) |lam_i + j w_k| (where that times T is under SERIES, the entry by the
+    series). to_end, to_start: (2, n) scratch."""
     n, K = lam.size, omega.size
-    total = 0.0 + 0.0j
+    to_end[:] = 0.0
+    to_start[:] = 0.0
+    for k in range(K):                      # sum_k H_ik b_k and H_ik a_k for every i, side by side
+        br, bi, ar, ai = b[k].real, b[k].imag, a[k].real, a[k].imag
+        for i in range(n):
+            hr, hi = Hr[k, i], Hi[k, i]
+            to_end[0, i] += hr * br - hi * bi
+            to_end[1, i] += hr * bi + hi * br
+            to_start[0, i] += hr * ar - hi * ai
+            to_start[1, i] += hr * ai + hi * ar
+    total = 0.0
     for i in range(n):
-        if g[i] == 0:
-            continue
-        to_end = 0.0 + 0.0j
-        to_start = 0.0 + 0.0j
-        for k in range(K):
-            to_end += H[i, k] * b[k]
-            to_start += H[i, k] * a[k]
-        s = e[i] * to_end - to_start
-        if near:
+        s = e[i] * (to_end[0, i] + 1j * to_end[1, i]) - (to_start[0, i] + 1j * to_start[1, i])
+        if near[i] * T < SERIES:
             for k in range(K):
-                x = lam[i] + 1j * omega[k]
-                if abs(x) * T < SERIES:
-                    s += u[k] * a[k] * _integral(x, T, 0.0j, 0.0j) - H[i, k] * (e[i] * b[k] - a[k])
-        total += g[i] * s
-    return total.real
+                if dist[i, k] * T < SERIES:
+                    x = lam[i] + 1j * omega[k]
+                    h = Hr[k, i] + 1j * Hi[k, i]
+                    s += u[k] * a[k] * _integral(x, T, 0.0j, 0.0j) - h * (e[i] * b[k] - a[k])
+        total += (g[i] * s).real
+    return total
 
 
 @njit(cache=True)
-def piece_sums(Z0, Ts, ci, si, Y, d, lam, V, Vinv, omega, rho_l, rho_r, H_l, H_r, u_l, u_r, inv_pair,
-               same: bool, near_rate: float, limit: float):
+def piece_sums(Z0, Ts, ci, si, YT, d, lam, V, Vinv, omega, rho_l, rho_r, Hr_l, Hi_l, Hr_r, Hi_r, u_l, u_r,
+               inv_pair, same: bool, near, dist, limit: float):
     """Per piece (rows of Z0, lengths Ts [s]) and row pair q, the core x core and core x sines
     parts of int (l_q z)(r_q z) dt (module docstring), and whether the piece's split form
-    cancels by more than `limit`. rho_*: (m, n) complex, H_*: (m, n, K) u_*,k / (lam_i + j w_k),
-    u_*: (m, K), inv_pair: 1 / (lam_i + lam_j) (0 where that is 0), `same`: l is r (then the
-    core x sines part is twice one side's), near_rate: min |lam_i + j w_k| [1/s]."""
+    cancels by more than `limit`. YT: Y^T, rho_*: (m, n) complex, Hr_*, Hi_*: (m, K, n) the real
+    and imaginary parts of u_*,k / (lam_i + j w_k), u_*: (m, K), inv_pair: 1 / (lam_i + lam_j) (0 where that is 0), `same`: l is r (then the
+    core x sines part is twice one side's), near, dist: min_k |lam_i + j w_k| (n,) and
+    |lam_i + j w_k| (n, K) [1/s]."""
     P, n, K, m = Z0.shape[0], ci.size, omega.size, rho_l.shape[0]
     out = np.zeros((P, m))
     flags = np.zeros(P, dtype=np.bool_)
@@ -140,21 +161,23 @@ def piece_sums(Z0, Ts, ci, si, Y, d, lam, V, Vinv, omega, rho_l, rho_r, H_l, H_r
     wT, xiT, yT, y0 = np.empty(n), np.empty(2 * K), np.empty(n), np.empty(n)
     c, e = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
     a, b = np.empty(K, dtype=np.complex128), np.empty(K, dtype=np.complex128)
+    cs, sn = np.empty(K), np.empty(K)
     g, h = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
     E = np.empty((n, n), dtype=np.complex128)
+    to_end, to_start = np.empty((2, n)), np.empty((2, n))
     for p in range(P):
         T = Ts[p]
         z = Z0[p]
-        _free_start(z, ci, si, Y, w0, xi0)
+        _free_start(z, ci, si, YT, w0, xi0)
         _modal(w0, d, Vinv, lam, T, c, e)
+        _angles(omega, T, cs, sn)
         for k in range(K):
             a[k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
-            b[k] = a[k] * np.exp(1j * omega[k] * T)
+            b[k] = a[k] * (cs[k] + 1j * sn[k])
         for i in range(n):
             for j in range(i, n):
                 E[i, j] = _integral(lam[i] + lam[j], T, e[i] * e[j], inv_pair[i, j])
                 E[j, i] = E[i, j]
-        near = near_rate * T < SERIES
         for q in range(m):
             for i in range(n):
                 g[i] = rho_l[q, i] * c[i]
@@ -165,10 +188,13 @@ def piece_sums(Z0, Ts, ci, si, Y, d, lam, V, Vinv, omega, rho_l, rho_r, H_l, H_r
                 for j in range(n):
                     acc += E[i, j] * h[j]
                 core += g[i] * acc
-            cross = _core_sine(g, H_r[q], u_r[q], lam, omega, e, a, b, T, near)
-            cross = 2.0 * cross if same else cross + _core_sine(h, H_l[q], u_l[q], lam, omega, e, a, b, T, near)
+            cross = _core_sine(g, Hr_r[q], Hi_r[q], u_r[q], lam, omega, e, a, b, T, near, dist, to_end, to_start)
+            if same:
+                cross *= 2.0
+            else:
+                cross += _core_sine(h, Hr_l[q], Hi_l[q], u_l[q], lam, omega, e, a, b, T, near, dist, to_end, to_start)
             out[p, q] = core.real + cross
-        _end_state(c, e, V, d, Y, omega, T, xi0, wT, xiT, yT)
+        _end_state(c, e, V, d, YT, cs, sn, xi0, wT, xiT, yT)
         for i in range(n):
             y0[i] = z[ci[i]]
         flags[p] = _cancels(w0, wT, y0, yT, limit)
@@ -176,11 +202,11 @@ def piece_sums(Z0, Ts, ci, si, Y, d, lam, V, Vinv, omega, rho_l, rho_r, H_l, H_r
 
 
 @njit(cache=True)
-def sweep(first: int, modes, Ts, Zs, carried0, kept, n_kept, ci, n_ci, si, n_si, Y, d, lam, V, Vinv, omega,
+def sweep(first: int, modes, Ts, Zs, carried0, n_kept, ci, n_ci, si, n_si, YT, d, lam, V, Vinv, omega,
           carried_at, limit: float):
     """Carry the states `carried` through the segments first, first + 1, ... (mode modes[s], length
     Ts[s] [s], start state Zs[s, :n_kept] (padded) followed by the carried part) of split modes
-    (per mode, padded: their core and sine indices, Y, d, the core eigenbasis lam, V, V^-1, the
+    (per mode, padded: their core and sine indices, Y^T, d, the core eigenbasis lam, V, V^-1, the
     sines' omega, the carried states' places in the core, carried_at): (the carried part at the
     start of each segment from `first` and after the last reached (rows first.., padded), the
     index of the segment where the split form cancels by more than `limit`, or len(Ts))."""
@@ -195,13 +221,15 @@ def sweep(first: int, modes, Ts, Zs, carried0, kept, n_kept, ci, n_ci, si, n_si,
         z = np.empty(nk + nc)
         z[:nk] = Zs[s, :nk]
         z[nk:] = carried
-        cim, sim_, Ym, dm = ci[mo, :n], si[mo, :ns], Y[mo, :n, :ns], d[mo, :n]
+        cim, sim_, YTm, dm = ci[mo, :n], si[mo, :ns], YT[mo, :ns, :n], d[mo, :n]
         xi0, w0 = np.empty(ns), np.empty(n)
-        _free_start(z, cim, sim_, Ym, w0, xi0)
+        _free_start(z, cim, sim_, YTm, w0, xi0)
         c, e = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
         _modal(w0, dm, Vinv[mo, :n, :n], lam[mo, :n], Ts[s], c, e)
         wT, xiT, yT, y0 = np.empty(n), np.empty(ns), np.empty(n), np.empty(n)
-        _end_state(c, e, V[mo, :n, :n], dm, Ym, omega[mo, :K], Ts[s], xi0, wT, xiT, yT)
+        cs, sn = np.empty(K), np.empty(K)
+        _angles(omega[mo, :K], Ts[s], cs, sn)
+        _end_state(c, e, V[mo, :n, :n], dm, YTm, cs, sn, xi0, wT, xiT, yT)
         for i in range(n):
             y0[i] = z[cim[i]]
         if _cancels(w0, wT, y0, yT, limit):

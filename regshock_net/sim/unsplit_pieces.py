@@ -72,8 +72,22 @@ def moment_cancels(p, T: float, w0, w1, y0, y1) -> bool:
 
 def moment_affordable(p, T: float) -> bool:
     """Whether a window moment of `p` over T [s] is affordable unsplit (``moment_cancels`` of a
-    piece already known to cancel)."""
-    return _unsplit(p).affordable(T, True)
+    piece already known to cancel), without forming the unsplit system."""
+    u = _UNSPLIT.get(p)
+    rate = u.rate if u is not None else _rate(p.balanced[0], p.omega)
+    return _affordable(rate, p.dim, T, True)
+
+
+def _rate(B: np.ndarray, omega: np.ndarray) -> float:
+    """r = |B|_inf + max w of a balanced core B and its sines (``_Unsplit``)."""
+    return float(np.linalg.norm(B, np.inf)) + float(np.max(omega, initial=0.0))
+
+
+def _affordable(rate: float, dim: int, T: float, moments: bool) -> bool:
+    """``_Unsplit.affordable`` of a system of this rate [1/s] and size."""
+    n = max(1.0, math.ceil(rate * T / STEP_REACH))
+    per_term = dim ** 2 * (2 if moments else 1) + STEP_OVERHEAD
+    return n * _terms(rate * T / n) * per_term <= WORK_BUDGET
 
 
 def _terms(reach: float) -> int:
@@ -99,14 +113,12 @@ class _Unsplit:
         self.A[nc:, nc:] = p.M[np.ix_(p.si, p.si)]
         self.order, self.scale = np.concatenate([p.ci, p.si]), np.concatenate([d, np.ones(ns)])
         self.nc, self.omega, self.dim = nc, p.omega, p.dim
-        self.rate = float(np.linalg.norm(B, np.inf)) + float(np.max(self.omega, initial=0.0))
+        self.rate = _rate(B, self.omega)
 
     def affordable(self, T: float, moments: bool) -> bool:
         """Whether a piece of length T [s] costs at most WORK_BUDGET unsplit: its Taylor steps,
         each terms x (dim^2 + STEP_OVERHEAD) multiply-adds (twice the dim^2 with `moments`)."""
-        n = max(1.0, math.ceil(self.rate * T / STEP_REACH))
-        per_term = self.dim ** 2 * (2 if moments else 1) + STEP_OVERHEAD
-        return n * _terms(self.rate * T / n) * per_term <= WORK_BUDGET
+        return _affordable(self.rate, self.dim, T, moments)
 
     def series(self, v: np.ndarray, h: float) -> np.ndarray:
         """(terms, dim): the Taylor terms (h A)^j v / j! of a step of length h [s] from u = v."""
