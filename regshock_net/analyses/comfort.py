@@ -381,6 +381,9 @@ def comfort_report(result: Result, node: str, element: str | None = None, tyre: 
     rep = ComfortReport(result.model.network.name, result.analysis, window(result), node, dict(units["node"]),
                         a_rms, a_peak, jerk_rms(result, node), done(jerk_peak(result, node)), step, step_time)
     if domain == TRANSLATIONAL:
+        weighted = _cache(result).filtered_accelerations(node, {w: weighting_filter(w) for w in ("Wk", "Wd")})
+        if all(sig is not None and not has_nan(sig) for sig in weighted.values()):
+            _cache(result).prefetch_mean_squares(list(weighted.values()))    # Wk and Wd in one pass
         rep.wk_rms, rep.wd_rms = weighted_rms(result, node, "Wk"), done(weighted_rms(result, node, "Wd"))
         rep.axis = axis
         if axis == "vertical":

@@ -21,6 +21,7 @@ import numpy as np
 from ..core.errors import AnalysisError
 from ..sim.propagator import Propagator
 from .results import Result
+from . import filter_sweep
 from .signal_moments import product_integrals
 
 STEP_NORM = 2.0             # |B|_1 h of the Taylor intervals (B: the balanced mode matrix)
@@ -263,25 +264,6 @@ def check_velocity_fed(filt: Filter) -> None:
         raise ValueError("the filter must have D = 0 and C B = 0 (relative degree 2 or more)")
 
 
-def filtered_system(result: Result, key: tuple, node: str, filt: Filter) -> tuple[Propagator, np.ndarray] | None:
-    """For the filter dw/dt = A w + B v fed by the node's velocity v = c z: the Propagator of
-    [[M, 0], [B c, A]] over [z; w] and the row of the filtered acceleration [0, C A]; None if
-    the node floats in this mode."""
-    A, B, C, _ = filt
-    aug = result.model.augmented(key)
-    c = aug.output(node)
-    if np.any(np.isnan(c)):
-        return None
-    d, nf = aug.dim, A.shape[0]
-    G = np.zeros((d + nf, d + nf))
-    G[:d, :d] = aug.M
-    G[d:, :d] = B @ c[None, :]
-    G[d:, d:] = A
-    exo = result.model.exo
-    prop = Propagator(G, aug.xis.start + np.arange(2 * exo.omegas.size), exo.omegas)
-    return prop, np.concatenate([np.zeros(d), (C @ A)[0]])
-
-
 class SignalCache:
     """Per-Result cache of the window's pieces and of filtered accelerations."""
 
@@ -319,10 +301,20 @@ class SignalCache:
     def prefetch(self, sigs: list[Signal]) -> None:
         """Mean squares and peaks of signals on this cache's pieces, each kind in one pass
         over the pieces (one moment, one Taylor propagation of each piece for all)."""
-        for sig, ms in zip(sigs, mean_squares(sigs, self.sine_totals)):
-            self.squares[id(sig)] = (sig, ms)
+        self.prefetch_mean_squares(sigs)
         for sig, top in zip(sigs, peaks(sigs)):
             self.peaks[(id(sig), 0.0)] = (sig, top)
+
+    def prefetch_mean_squares(self, sigs: list[Signal]) -> None:
+        """Mean squares of signals on this cache's pieces (or on the same pieces of a filter
+        system) in one pass over the pieces, remembered (each alone where they do not share
+        their pieces: filters made one by one)."""
+        if any(len(sig) != len(sigs[0]) or any(p is not q for (p, _), (q, _) in zip(sig, sigs[0])) for sig in sigs):
+            for sig in sigs:
+                self.mean_square(sig)
+            return
+        for sig, ms in zip(sigs, mean_squares(sigs, self.sine_totals)):
+            self.squares[id(sig)] = (sig, ms)
 
     def derivative(self, row: Callable[[object], np.ndarray], key: tuple) -> Signal:
         """``rows(row)`` kept under `key`, so that its moments are remembered."""
@@ -335,40 +327,47 @@ class SignalCache:
         starts at rest at t = 0, or on its periodic orbit in a steady state. None if the node
         floats somewhere in the run."""
         if (node, name) not in self.filtered:
-            self.filtered[(node, name)] = self._filter(node, filt)
+            self.filtered_accelerations(node, {name: filt})
         return self.filtered[(node, name)]
 
-    def _filter(self, node: str, filt: Filter) -> Signal | None:
-        check_velocity_fed(filt)
-        A = filt[0]
-        res = self.result
-        systems = {}
-        for seg in res.trajectory.segments:
-            if seg.key not in systems:
-                systems[seg.key] = filtered_system(res, seg.key, node, filt)
-                if systems[seg.key] is None:
-                    return None
-        w0 = np.zeros(A.shape[0])
-        if res.analysis == "steady_state":            # w0 = expm(A L) w0 + w_L(from rest)
-            from scipy.linalg import expm
-            w_end = self._sweep(systems, w0, keep=False)[1]
-            w0 = np.linalg.solve(np.eye(A.shape[0]) - expm(A * res.t_end), w_end)
-        return self._sweep(systems, w0, keep=True)[0]
+    def filtered_accelerations(self, node: str, filters: dict[str, Filter]) -> dict[str, Signal | None]:
+        """``filtered_acceleration`` of several filters at once, on one system carrying them all
+        (``filter_sweep``: one sweep of the run; the signals share their pieces, so their
+        moments and peaks are taken in one pass)."""
+        todo = {name: f for name, f in filters.items() if (node, name) not in self.filtered}
+        if todo:
+            for name, sig in zip(todo, self._filter(node, list(todo.values()))):
+                self.filtered[(node, name)] = sig
+        return {name: self.filtered[(node, name)] for name in filters}
 
-    def _sweep(self, systems: dict, w: np.ndarray, keep: bool) -> tuple[Signal, np.ndarray]:
-        """Carry the filter state w through every segment (it is continuous at events); the
-        pieces inside the window, and w at the end of the run."""
-        t0, t1 = window(self.result)
-        sig: Signal = []
-        for seg in self.result.trajectory.segments:
-            prop, row = systems[seg.key]
-            Z = np.concatenate([seg.z0, w])
+    def _filter(self, node: str, filters: list[Filter]) -> list[Signal | None]:
+        for filt in filters:
+            check_velocity_fed(filt)
+        res = self.result
+        carriers = {}
+        for seg in res.trajectory.segments:
+            if seg.key not in carriers:
+                carriers[seg.key] = filter_sweep.carrier(res, seg.key, node, filters)
+                if carriers[seg.key] is None:
+                    return [None] * len(filters)
+        w0 = np.zeros(sum(f[0].shape[0] for f in filters))
+        segments = res.trajectory.segments
+        if res.analysis == "steady_state":            # w0 = expm(A L) w0 + w_L(from rest)
+            from scipy.linalg import block_diag, expm
+            A = block_diag(*[f[0] for f in filters])
+            w_end = filter_sweep.sweep(segments, carriers, w0)[-1]
+            w0 = np.linalg.solve(np.eye(A.shape[0]) - expm(A * res.t_end), w_end)
+        t0, t1 = window(res)
+        inside = [seg for seg in segments if seg.t0 < t1] or segments[:1]
+        pieces = []
+        for seg, w in zip(inside, filter_sweep.sweep(inside, carriers, w0)):
             a, b = max(seg.t0, t0), min(seg.t1, t1)
-            if keep and b > a:
-                Za = prop.propagate(a - seg.t0, Z) if a > seg.t0 else Z
-                sig.append((Piece(a, b - a, Za, prop.M, prop), row))
-            w = prop.propagate(seg.t1 - seg.t0, Z)[seg.z0.size:]
-        return sig, w
+            if b > a:
+                car = carriers[seg.key]
+                Z = np.concatenate([seg.z0[car.car], w])
+                Za = car.prop.propagate(a - seg.t0, Z) if a > seg.t0 else Z
+                pieces.append((Piece(a, b - a, Za, car.prop.M, car.prop), car.rows))
+        return [[(p, rows[i]) for p, rows in pieces] for i in range(len(filters))]
 
 
 def signal_cache(result: Result) -> SignalCache:

@@ -7,7 +7,7 @@ sine-sine products. The first two are taken per piece, over the states the two r
 (``state_support``: an invariant subsystem, exact, with its own Propagator). The last is summed over every piece of one
 mode at once (``SineProducts``, as the power window does in ``sim.trajectory``), so a K-sine
 road costs O(K^2) per mode instead of a (c + 2K)-square product per piece. Where the filter of
-``exact_signals.filtered_system`` rides on the run, its small state joins the core.
+``filter_sweep.carrier`` rides on the run, its small state joins the core.
 """
 from __future__ import annotations
 
@@ -69,6 +69,8 @@ def _subsystem(prop: Propagator, keep: np.ndarray) -> Propagator:
     with the sine blocks it holds split off again, so that its core has its own eigenbasis
     (``Propagator.moment_parts`` then takes the core-sine integrals from it); kept per
     propagator and states."""
+    if keep.size == prop.dim:
+        return prop
     per_prop = _SUBSYSTEMS.setdefault(prop, {})
     key = keep.tobytes()
     if key not in per_prop:
