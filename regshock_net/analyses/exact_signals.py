@@ -121,7 +121,10 @@ Signal = list[tuple[Piece, np.ndarray]]         # (piece, row over its z)
 
 
 def has_nan(sig: Signal) -> bool:
-    return any(np.any(np.isnan(row)) for _, row in sig)
+    """Whether some piece's row has a NaN (a node floating in its mode); each row object once
+    (the pieces of a mode share theirs)."""
+    rows = {id(row): row for _, row in sig}
+    return any(np.any(np.isnan(row)) for row in rows.values())
 
 
 def mean(sig: Signal, one: Callable[[Piece], np.ndarray]) -> float:

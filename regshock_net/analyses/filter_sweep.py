@@ -10,7 +10,7 @@ the MMR car are 4 of its 12-13 core states plus 14 filter states and the 100 sin
 state w is continuous at events, so it is carried from segment to segment; on the compiled
 path, all the segments in one call (``compiled_moment_sums.sweep``) where every mode's carrier
 has a core eigenbasis, a segment whose split form cancels taken on the numpy path
-(``Propagator.propagate``, which redoes it unsplit where that is due).
+(``Propagator.propagate``, which redoes it unsplit: ``unsplit_pieces.state_cancels``).
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ import numpy as np
 
 from ..sim import kernels
 from ..sim.propagator import Propagator, state_support
-from ..sim.unsplit_pieces import MOMENT_RHO
+from ..sim.unsplit_pieces import unsplit_rate
 
 Filter = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
@@ -102,8 +102,7 @@ def _compiled_sweep(segments: list, carriers: dict, w: np.ndarray) -> list[np.nd
     W = np.empty((len(segments) + 1, w.size))
     first = 0
     while True:
-        out, stop = compiled_moment_sums.sweep(first, modes, Ts, Zs, np.ascontiguousarray(w, dtype=float), *args,
-                                               MOMENT_RHO)
+        out, stop = compiled_moment_sums.sweep(first, modes, Ts, Zs, np.ascontiguousarray(w, dtype=float), *args)
         W[first:stop + 1] = out[first:stop + 1]
         if stop == len(segments):
             return list(W)
@@ -132,5 +131,6 @@ def _padded(carriers: list[Carrier]) -> tuple:
         where = np.full(p.dim, -1)
         where[p.ci] = np.arange(k)
         carried_at[m] = where[car.car.size + np.arange(nc)]
+    rates = np.array([unsplit_rate(p) for p in props])
     return (n_kept, ci, np.array([p.ci.size for p in props]), si, np.array([p.si.size for p in props]), YT, d, lam,
-            V, Vinv, omega, carried_at)
+            V, Vinv, omega, carried_at, rates)

@@ -20,18 +20,20 @@ from ..sim.propagator import Propagator
 from ..sim.unsplit_pieces import MOMENT_RHO, moment_affordable
 
 
-SERIES = 0.1        # |x| T under which int_0^T e^(x t) dt is T phi_1(x T) by its series (``compiled_moment_sums``)
+SERIES, SINE_SERIES = 0.1, 1e-3   # |x| T under which int_0^T e^(x t) dt is T phi_1(x T) by its series, for
+                                  # x = lam_i + lam_j and lam_i + j w_k (``compiled_moment_sums``)
 
 
-def _integrals(x: np.ndarray, T: np.ndarray, e_xT: np.ndarray, inv_x: np.ndarray) -> np.ndarray:
-    """int_0^T e^(x t) dt elementwise, given e^(x T) and 1 / x (where |x| T >= SERIES)."""
+def _integrals(x: np.ndarray, T: np.ndarray, e_xT: np.ndarray, inv_x: np.ndarray, series: float = SERIES
+               ) -> np.ndarray:
+    """int_0^T e^(x t) dt elementwise, given e^(x T) and 1 / x (where |x| T >= series)."""
     out = (e_xT - 1.0) * inv_x
-    near = np.abs(x * T) < SERIES
+    near = np.abs(x * T) < series
     if np.any(near):
         z = (x * T)[near]
         term, total = np.ones_like(z), np.ones_like(z)
         for n in range(2, 15):
-            term = term * z / n
+            term = term * z * (1.0 / n)
             total = total + term
         out[near] = np.broadcast_to(T, near.shape)[near] * total
     return out
@@ -53,7 +55,7 @@ def piece_sums(Z0, Ts, ci, si, YT, d, lam, V, Vinv, omega, rho_l, rho_r, Hr_l, H
     pair = lam[:, None] + lam[None, :]
     E = _integrals(pair, Ts[:, None, None], e[:, :, None] * e[:, None, :], inv_pair)     # (P, n, n)
     shift = lam[:, None] + 1j * omega[None, :]
-    close = np.nonzero(dist[None, :, :] * Ts[:, None, None] < SERIES)          # (p, i, k) entries
+    close = np.nonzero(dist[None, :, :] * Ts[:, None, None] < SINE_SERIES)          # (p, i, k) entries
     out = np.empty((Z0.shape[0], rho_l.shape[0]))
 
     def core_sine(g, Hr, Hi, u):
@@ -61,7 +63,7 @@ def piece_sums(Z0, Ts, ci, si, YT, d, lam, V, Vinv, omega, rho_l, rho_r, Hr_l, H
         s = e * (b @ H.T) - a @ H.T                                  # (P, n)
         if close[0].size:
             p, i, k = close
-            exact = _integrals(shift[i, k], Ts[p], np.zeros(p.size, complex), np.zeros(p.size, complex))
+            exact = _integrals(shift[i, k], Ts[p], np.zeros(p.size, complex), np.zeros(p.size, complex), 1.0)
             np.add.at(s, (p, i), u[k] * a[p, k] * exact - H[i, k] * (e[p, i] * b[p, k] - a[p, k]))
         return np.real(np.sum(g * s, axis=1))
     for q in range(rho_l.shape[0]):

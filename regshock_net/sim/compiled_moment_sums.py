@@ -31,7 +31,11 @@ import math
 import numpy as np
 from numba import njit
 
+from .unsplit_pieces import MAX_TERMS, MOMENT_RHO, STATE_LIMIT, STEP_OVERHEAD, STEP_REACH, TAIL, WORK_BUDGET
+
 SERIES = 0.1        # |x| T under which E(x) is T phi_1(x T) by its series (13 terms: 0.1^13 / 14! ~ 1e-24)
+SINE_SERIES = 1e-3  # ... for x = lam_i + j w_k (never 0 where a sine is split: the difference
+                    # (e^(x T) - 1) / x loses at most eps / (|x| T) ~ 2e-13 of its entry above it)
 
 
 @njit(cache=True)
@@ -39,13 +43,19 @@ def _integral(x: complex, T: float, e_xT: complex, inv_x: complex) -> complex:
     """int_0^T e^(x t) dt, given e^(x T) and 1 / x (unused where |x| T < SERIES)."""
     z = x * T
     if abs(z) < SERIES:
-        term = 1.0 + 0.0j
-        total = 1.0 + 0.0j
-        for n in range(2, 15):
-            term = term * z / n
-            total += term
-        return T * total
+        return T * _phi(z)
     return (e_xT - 1.0) * inv_x
+
+
+@njit(cache=True)
+def _phi(z: complex) -> complex:
+    """(e^z - 1) / z for |z| < SERIES: its series, 13 terms."""
+    term = 1.0 + 0.0j
+    total = 1.0 + 0.0j
+    for n in range(2, 15):
+        term = term * z * (1.0 / n)
+        total += term
+    return total
 
 
 @njit(cache=True)
@@ -75,6 +85,23 @@ def _cancels(w0, wT, y0, yT, rho) -> bool:
         if abs(w0[a]) + abs(wT[a]) > rho * (abs(y0[a]) + abs(yT[a])):
             return True
     return False
+
+
+@njit(cache=True)
+def _state_cancels(w0, wT, y0, yT, rate: float, dim: int, T: float) -> bool:
+    """``unsplit_pieces.state_cancels`` of a split state from (w0, y0) to (wT, yT) over T [s],
+    given the unsplit system's rate r [1/s] and size."""
+    if not _cancels(w0, wT, y0, yT, MOMENT_RHO):
+        return False
+    limit = STATE_LIMIT / (1.0 + rate * T)
+    if limit > MOMENT_RHO and not _cancels(w0, wT, y0, yT, limit):
+        return False
+    n = max(1.0, math.ceil(rate * T / STEP_REACH))
+    reach, j, term = rate * T / n, 0, 1.0                     # ``unsplit_pieces._terms``
+    while j < 4 or (term > TAIL and j < MAX_TERMS):
+        j += 1
+        term *= reach / j
+    return n * j * (dim * dim + STEP_OVERHEAD) <= WORK_BUDGET
 
 
 @njit(cache=True)
@@ -119,8 +146,8 @@ def _modal(w0, d, Vinv, lam, T, c, e):
 def _core_sine(g, Hr, Hi, u, lam, omega, e, a, b, T, near, dist, to_end, to_start) -> float:
     """Re sum_ik g_i u_k a_k E(lam_i + j w_k) with H_ik = u_k / (lam_i + j w_k) given as its real
     and imaginary parts, transposed (K, n), b = a e^(j w T); near: (n,) min_k |lam_i + j w_k|
-    [1/s], dist: (n, K) |lam_i + j w_k| (where that times T is under SERIES, the entry by the
-    series). to_end, to_start: (2, n) scratch."""
+    [1/s], dist: (n, K) |lam_i + j w_k| (where that times T is under SINE_SERIES, the entry by
+    the series). to_end, to_start: (2, n) scratch."""
     n, K = lam.size, omega.size
     to_end[:] = 0.0
     to_start[:] = 0.0
@@ -135,12 +162,12 @@ def _core_sine(g, Hr, Hi, u, lam, omega, e, a, b, T, near, dist, to_end, to_star
     total = 0.0
     for i in range(n):
         s = e[i] * (to_end[0, i] + 1j * to_end[1, i]) - (to_start[0, i] + 1j * to_start[1, i])
-        if near[i] * T < SERIES:
+        if near[i] * T < SINE_SERIES:
             for k in range(K):
-                if dist[i, k] * T < SERIES:
+                if dist[i, k] * T < SINE_SERIES:
                     x = lam[i] + 1j * omega[k]
                     h = Hr[k, i] + 1j * Hi[k, i]
-                    s += u[k] * a[k] * _integral(x, T, 0.0j, 0.0j) - h * (e[i] * b[k] - a[k])
+                    s += u[k] * a[k] * (T * _phi(x * T)) - h * (e[i] * b[k] - a[k])
         total += (g[i] * s).real
     return total
 
@@ -203,13 +230,14 @@ def piece_sums(Z0, Ts, ci, si, YT, d, lam, V, Vinv, omega, rho_l, rho_r, Hr_l, H
 
 @njit(cache=True)
 def sweep(first: int, modes, Ts, Zs, carried0, n_kept, ci, n_ci, si, n_si, YT, d, lam, V, Vinv, omega,
-          carried_at, limit: float):
+          carried_at, rates):
     """Carry the states `carried` through the segments first, first + 1, ... (mode modes[s], length
     Ts[s] [s], start state Zs[s, :n_kept] (padded) followed by the carried part) of split modes
     (per mode, padded: their core and sine indices, Y^T, d, the core eigenbasis lam, V, V^-1, the
-    sines' omega, the carried states' places in the core, carried_at): (the carried part at the
-    start of each segment from `first` and after the last reached (rows first.., padded), the
-    index of the segment where the split form cancels by more than `limit`, or len(Ts))."""
+    sines' omega, the carried states' places in the core carried_at, the unsplit systems' rates
+    [1/s]): (the carried part at the start of each segment from `first` and after the last
+    reached, the index of the first segment that ``Propagator.propagate`` would redo unsplit
+    (``_state_cancels``), or len(Ts))."""
     S, nc = Ts.size, carried0.size
     out = np.zeros((S + 1, nc))
     carried = carried0.copy()
@@ -232,7 +260,7 @@ def sweep(first: int, modes, Ts, Zs, carried0, n_kept, ci, n_ci, si, n_si, YT, d
         _end_state(c, e, V[mo, :n, :n], dm, YTm, cs, sn, xi0, wT, xiT, yT)
         for i in range(n):
             y0[i] = z[cim[i]]
-        if _cancels(w0, wT, y0, yT, limit):
+        if _state_cancels(w0, wT, y0, yT, rates[mo], nk + nc, Ts[s]):
             return out, s
         for j in range(nc):
             carried[j] = yT[carried_at[mo, j]]

@@ -73,9 +73,14 @@ def moment_cancels(p, T: float, w0, w1, y0, y1) -> bool:
 def moment_affordable(p, T: float) -> bool:
     """Whether a window moment of `p` over T [s] is affordable unsplit (``moment_cancels`` of a
     piece already known to cancel), without forming the unsplit system."""
+    return _affordable(unsplit_rate(p), p.dim, T, True)
+
+
+def unsplit_rate(p) -> float:
+    """The rate r = |B|_inf + max w [1/s] of `p`'s unsplit system (its Taylor steps' reach is
+    r h), without forming that system."""
     u = _UNSPLIT.get(p)
-    rate = u.rate if u is not None else _rate(p.balanced[0], p.omega)
-    return _affordable(rate, p.dim, T, True)
+    return u.rate if u is not None else _rate(p.balanced[0], p.omega)
 
 
 def _rate(B: np.ndarray, omega: np.ndarray) -> float:
