@@ -14,6 +14,7 @@ has a core eigenbasis, a segment whose split form cancels taken on the numpy pat
 """
 from __future__ import annotations
 
+import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -34,12 +35,28 @@ class Carrier(NamedTuple):
     rows: list[np.ndarray]
 
 
+_CARRIERS: "weakref.WeakKeyDictionary[Propagator, dict[bytes, Carrier]]" = weakref.WeakKeyDictionary()
+
+
 def carrier(result, key: tuple, node: str, filters: list[Filter]) -> Carrier | None:
-    """The filters fed by the node's velocity in mode `key`, or None if the node floats there."""
+    """The filters fed by the node's velocity in mode `key`, or None if the node floats there;
+    kept per mode propagator (shared by the Models whose mode matrix is the same to the bit)
+    and the numbers that make the system (the velocity's row, the filters, the sines)."""
     aug = result.model.augmented(key)
     c = aug.output(node)
     if np.any(np.isnan(c)):
         return None
+    omegas = result.model.exo.omegas
+    made = b"".join(np.ascontiguousarray(a, dtype=float).tobytes() + bytes(str(np.shape(a)), "ascii")
+                    for a in (c, omegas, [aug.xis.start], *[m for f in filters for m in f[:3]]))
+    per_mode = _CARRIERS.setdefault(aug.propagator, {})
+    if made not in per_mode:
+        per_mode[made] = _carrier(aug, c, omegas, filters)
+    return per_mode[made]
+
+
+def _carrier(aug, c: np.ndarray, omegas: np.ndarray, filters: list[Filter]) -> Carrier:
+    """``carrier``, made."""
     d, sizes = aug.dim, [f[0].shape[0] for f in filters]
     offsets = d + np.concatenate([[0], np.cumsum(sizes)])
     G = np.zeros((offsets[-1], offsets[-1]))
@@ -52,7 +69,6 @@ def carrier(result, key: tuple, node: str, filters: list[Filter]) -> Carrier | N
     keep = state_support(G, carried)                     # sorted: the mode's states, then the filters'
     pos = np.full(G.shape[0], -1)
     pos[keep] = np.arange(keep.size)
-    omegas = result.model.exo.omegas
     sines = aug.xis.start + np.arange(2 * omegas.size)
     blocks = np.flatnonzero(pos[sines[0::2]] >= 0)
     kept_sines = pos[np.stack([sines[2 * blocks], sines[2 * blocks + 1]], axis=1).ravel()]
@@ -96,9 +112,11 @@ def _compiled_sweep(segments: list, carriers: dict, w: np.ndarray) -> list[np.nd
     modes = np.array([index[seg.key] for seg in segments])
     Ts = np.array([seg.t1 - seg.t0 for seg in segments])
     Zs = np.zeros((len(segments), max(int(np.max(n_kept)), 1)))
-    for s, seg in enumerate(segments):
-        car = carriers[seg.key].car
-        Zs[s, :car.size] = seg.z0[car]
+    for m, key in enumerate(keys):                      # each mode's starts at once (one size a mode)
+        rows = np.flatnonzero(modes == m)
+        if rows.size:
+            car = carriers[key].car
+            Zs[rows, :car.size] = np.array([segments[s].z0 for s in rows.tolist()])[:, car]
     W = np.empty((len(segments) + 1, w.size))
     first = 0
     while True:

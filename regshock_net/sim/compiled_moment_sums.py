@@ -241,26 +241,28 @@ def sweep(first: int, modes, Ts, Zs, carried0, n_kept, ci, n_ci, si, n_si, YT, d
     S, nc = Ts.size, carried0.size
     out = np.zeros((S + 1, nc))
     carried = carried0.copy()
+    n_max, ns_max = ci.shape[1], si.shape[1]
+    z = np.empty(Zs.shape[1] + nc)
+    xi0, w0 = np.empty(ns_max), np.empty(n_max)          # scratch of the largest mode, sliced per segment
+    c, e = np.empty(n_max, dtype=np.complex128), np.empty(n_max, dtype=np.complex128)
+    wT, xiT, yT, y0 = np.empty(n_max), np.empty(ns_max), np.empty(n_max), np.empty(n_max)
+    cs, sn = np.empty(ns_max // 2 + 1), np.empty(ns_max // 2 + 1)
     for s in range(first, S):
         out[s] = carried
         mo = modes[s]
         nk, n, ns = n_kept[mo], n_ci[mo], n_si[mo]
         K = ns // 2
-        z = np.empty(nk + nc)
-        z[:nk] = Zs[s, :nk]
-        z[nk:] = carried
+        zm = z[:nk + nc]
+        zm[:nk] = Zs[s, :nk]
+        zm[nk:] = carried
         cim, sim_, YTm, dm = ci[mo, :n], si[mo, :ns], YT[mo, :ns, :n], d[mo, :n]
-        xi0, w0 = np.empty(ns), np.empty(n)
-        _free_start(z, cim, sim_, YTm, w0, xi0)
-        c, e = np.empty(n, dtype=np.complex128), np.empty(n, dtype=np.complex128)
-        _modal(w0, dm, Vinv[mo, :n, :n], lam[mo, :n], Ts[s], c, e)
-        wT, xiT, yT, y0 = np.empty(n), np.empty(ns), np.empty(n), np.empty(n)
-        cs, sn = np.empty(K), np.empty(K)
-        _angles(omega[mo, :K], Ts[s], cs, sn)
-        _end_state(c, e, V[mo, :n, :n], dm, YTm, cs, sn, xi0, wT, xiT, yT)
+        _free_start(zm, cim, sim_, YTm, w0[:n], xi0[:ns])
+        _modal(w0[:n], dm, Vinv[mo, :n, :n], lam[mo, :n], Ts[s], c[:n], e[:n])
+        _angles(omega[mo, :K], Ts[s], cs[:K], sn[:K])
+        _end_state(c[:n], e[:n], V[mo, :n, :n], dm, YTm, cs[:K], sn[:K], xi0[:ns], wT[:n], xiT[:ns], yT[:n])
         for i in range(n):
-            y0[i] = z[cim[i]]
-        if _state_cancels(w0, wT, y0, yT, rates[mo], nk + nc, Ts[s]):
+            y0[i] = zm[cim[i]]
+        if _state_cancels(w0[:n], wT[:n], y0[:n], yT[:n], rates[mo], nk + nc, Ts[s]):
             return out, s
         for j in range(nc):
             carried[j] = yT[carried_at[mo, j]]
