@@ -6,6 +6,9 @@ paths agree to 1e-12."""
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -87,3 +90,14 @@ def test_comfort_report_is_the_same_on_both_paths(car_result):
     assert {"wk_rms", "wd_rms", "accel_rms", "jerk_rms", "vdv", "travel_rms"} <= set(numbers)
     for k in numbers:
         assert reports["numba"][k] == pytest.approx(reports["numpy"][k], rel=1e-12), k
+
+
+def test_comfort_on_the_numpy_path_does_not_import_numba():
+    code = ("import sys, regshock_net as rn\n"
+            "from regshock_net.analyses.comfort import comfort_report\n"
+            f"m = rn.Model(rn.load_netlist({str(MODELS / 'quarter_car_2dof_mmr.yaml')!r}).network)\n"
+            "rep = comfort_report(rn.simulate(m, 0.3, average_from=0.1), 'body')\n"
+            "assert rep.wk_rms > 0 and 'numba' not in sys.modules, sorted(sys.modules)\n")
+    env = dict(os.environ, REGSHOCK_KERNELS="numpy")
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
