@@ -52,6 +52,28 @@ def in_process(repeats: int, t_end: float, path: str = "numpy") -> tuple[float, 
     return t_sim, t_all, abs(mean_square(sig) - whole) / whole
 
 
+def moment_parts(repeats: int, t_end: float, path: str) -> float:
+    """Best CPU [s] of the report's exact mean squares and filters on kernel path `path` (the
+    acceleration and jerk in one pass, Wk and Wd carried in one sweep, their mean squares in
+    one pass: ``SignalCache.prefetch_mean_squares``, ``filtered_accelerations``), each repeat on
+    a fresh cache of one run."""
+    from regshock_net.analyses.comfort import _derivative
+    kernels.use(path)
+    result = rn.simulate(rn.Model(rn.load_netlist(MODEL).network), t_end, average_from=t_end / 2)
+    comfort_report(result, "body")
+    best = float("inf")
+    for _ in range(repeats):
+        result._signal_cache = None
+        t0 = time.process_time()
+        cache = signal_cache(result)
+        cache.prefetch_mean_squares([_derivative(result, "body", k) for k in (1, 2)])
+        weighted = cache.filtered_accelerations("body", {w: weighting_filter(w) for w in ("Wk", "Wd")})
+        cache.prefetch_mean_squares(list(weighted.values()))
+        best = min(best, time.process_time() - t0)
+    kernels.use(None)
+    return best
+
+
 def processes(repeats: int, t_end: float) -> tuple[float, float]:
     """(best `regshock simulate --json`, best `regshock comfort --node body --json`) [s]."""
     flags = ["--t-end", str(t_end), "--average-from", str(t_end / 2), "--json"]
@@ -79,6 +101,9 @@ def main() -> None:
         ratios[path] = t_all / t_sim
         print(f"in one process, {path} path: simulate {t_sim:.2f} s, simulate + comfort_report {t_all:.2f} s "
               f"(CPU), ratio {t_all / t_sim:.2f}")
+    for path in ratios:
+        print(f"{path} path: the report's exact mean squares and filters {1e3 * moment_parts(repeats, t_end, path):.1f} ms "
+              f"(CPU)")
     p_sim, p_comfort = processes(repeats, t_end)
     print(f"processes: regshock simulate {p_sim:.2f} s, regshock comfort {p_comfort:.2f} s")
     compiled = f"{ratios['numba']:.2f}" if "numba" in ratios else "n/a"
