@@ -119,8 +119,8 @@ class Batch:
 
     def run(self, keep: np.ndarray) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, float]]]:
         """(the pieces' sums but for the sines' own products, (start, end, T) of each piece
-        taken in the split form, for those), pieces in order; `keep`: the subsystem's states
-        in the pieces' z."""
+        taken in the split form, for those: end None where it is start's rotation by w T),
+        pieces in order; `keep`: the subsystem's states in the pieces' z."""
         sub = self.sub
         Z0 = np.ascontiguousarray(np.array([p.z for p in self.pieces])[:, keep])
         Ts = np.array([p.T for p in self.pieces])
@@ -129,11 +129,9 @@ class Batch:
             sums, flags = compiled_moment_sums.piece_sums(Z0, Ts, *self._arguments())
         else:
             sums, flags = piece_sums(Z0, Ts, *self._arguments())
-        omega = sub.omega
         starts = Z0[:, sub.si[0::2]] - 1j * Z0[:, sub.si[1::2]]
-        ends = starts * np.exp(1j * np.multiply.outer(Ts, omega))
         if not flags.any():
-            return np.sum(sums, axis=0), list(zip(starts, ends, Ts.tolist()))
+            return np.sum(sums, axis=0), [(a, None, T) for a, T in zip(starts, Ts.tolist())]
         total = np.zeros(sums.shape[1])
         split = []
         for i in range(len(self.pieces)):
@@ -146,5 +144,5 @@ class Batch:
                 split.append((parts.start, parts.end, float(Ts[i])))
                 continue
             total += sums[i]
-            split.append((starts[i], ends[i], float(Ts[i])))
+            split.append((starts[i], None, float(Ts[i])))
         return total, split

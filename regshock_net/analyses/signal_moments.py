@@ -23,36 +23,51 @@ from . import moment_sums
 
 class _Group:
     """The pieces of one propagator and one pair of rows: their rows in the split's
-    coordinates, the sine block's start, and the sine products summed so far."""
+    coordinates, the sine block's start, and the sine amplitudes and lengths of its pieces."""
 
     def __init__(self, left: np.ndarray, right: np.ndarray, n_core: int, omega: np.ndarray):
         self.left, self.right, self.n_core = left, right, n_core
-        self.sines = SineProducts(omega)
+        self.omega = omega
         self.starts: list[np.ndarray] = []
-        self.ends: list[np.ndarray] = []
+        self.ends: list[np.ndarray | None] = []
         self.lengths: list[float] = []
 
-    def add(self, start: np.ndarray, end: np.ndarray, T: float) -> None:
-        self.sines.add(start, end, T)
+    def add(self, start: np.ndarray, end: np.ndarray | None, T: float) -> None:
+        """A piece of T [s] from the sine amplitudes `start` to `end` (None: start rotated by
+        e^(j w T), formed in ``products`` only where the sums are not shared)."""
         self.starts.append(start)
         self.ends.append(end)
         self.lengths.append(T)
 
+    def products(self) -> SineProducts:
+        """The pieces' sine products (the ends not given: the starts' exact rotations)."""
+        sines = SineProducts(self.omega)
+        missing = [i for i, end in enumerate(self.ends) if end is None]
+        rotated = {}
+        if missing:
+            T = np.array([self.lengths[i] for i in missing])[:, None]
+            ends = np.array([self.starts[i] for i in missing]) * (np.cos(T * self.omega) + 1j * np.sin(T * self.omega))
+            rotated = dict(zip(missing, ends))
+        for i, (start, end, T) in enumerate(zip(self.starts, self.ends, self.lengths)):
+            sines.add(start, rotated[i] if end is None else end, T)
+        return sines
+
     def total(self, shared: dict | None = None) -> np.ndarray:
         """The sine block's row-pair sums; its summed products are taken from `shared` where a
-        group of the same sines, starts and lengths has formed them (another signal on the same
-        pieces: the same numbers), and kept there."""
+        group of the same sines, starts, ends given and lengths has formed them (another signal
+        on the same pieces: the same numbers), and kept there."""
         nc = self.n_core
         if not self.starts:
             return np.zeros(self.left.shape[0])
         if shared is None:
-            P = self.sines.total()
+            P = self.products().total()
         else:
-            key = (self.sines.omega.tobytes(), np.array(self.starts).tobytes(), np.array(self.ends).tobytes(),
-                   np.array(self.lengths).tobytes())
+            given = [end for end in self.ends if end is not None]
+            key = (self.omega.tobytes(), np.array(self.starts).tobytes(), np.array(self.lengths).tobytes(),
+                   np.array([end is None for end in self.ends]).tobytes(), np.array(given).tobytes())
             P = shared.get(key)
             if P is None:
-                P = shared[key] = self.sines.total()
+                P = shared[key] = self.products().total()
         return _pairs(self.left[:, nc:], P, self.right[:, nc:])
 
 
