@@ -32,6 +32,8 @@ import numpy as np
 from ..core.elements import GROUND, ROTATIONAL, TRANSLATIONAL
 from ..core.laws import stored
 from ..core.errors import AnalysisError
+from ..sim import kernels
+from ..sim.unsplit_pieces import MOMENT_RHO
 from .exact_signals import Piece, Signal, has_nan, mean, mean_square, peak, power_integrals, signal_cache, window
 from .contact_metrics import (STOP_TYPES, TYRE_TYPES, contacts, element_flow_row, linear_tyre_pull, stop_metrics,
                               tyre_metrics)
@@ -170,15 +172,29 @@ def accel_steps(result: Result, node: str) -> list[tuple[float, float]]:
     _check_node(_model(result), node)
     t0, t1 = window(result)
     model, segs = result.model, result.trajectory.segments
+    rows: dict[tuple, np.ndarray] = {}          # the acceleration's row, once a mode
+
+    def row(key: tuple) -> np.ndarray:
+        if key not in rows:
+            aug = model.augmented(key)
+            rows[key] = aug.output(node) @ aug.M
+        return rows[key]
     out = []
     for prev, seg in zip(segs, segs[1:]):
         if not (t0 <= seg.t0 <= t1) or seg.t0 <= 0:
             continue
-        a_prev, a_next = model.augmented(prev.key), model.augmented(seg.key)
-        before = a_prev.output(node) @ a_prev.M @ a_prev.propagate(prev.t1 - prev.t0, prev.z0)
-        after = a_next.output(node) @ a_next.M @ seg.z0
+        before = row(prev.key) @ _segment_end(model.augmented(prev.key), prev)
+        after = row(seg.key) @ seg.z0
         out.append((float(seg.t0), float(after - before)))
     return out
+
+
+def _segment_end(aug, seg) -> np.ndarray:
+    """The state at the segment's end: compiled where the compiled path is on and the split
+    form cannot cancel (``kernels.sample``), else ``propagate``."""
+    T = seg.t1 - seg.t0
+    sampled = kernels.sample(aug, seg.z0, np.array([T]), MOMENT_RHO)
+    return sampled[:, 0] if sampled is not None else aug.propagate(T, seg.z0)
 
 
 def _largest_step(steps: list[tuple[float, float]]) -> tuple[float, float | None]:
