@@ -312,6 +312,8 @@ class SignalCache:
         """Mean squares of signals on this cache's pieces (or on the same pieces of a filter
         system) in one pass over the pieces, remembered (each alone where they do not share
         their pieces: filters made one by one)."""
+        if not sigs:
+            return
         if any(len(sig) != len(sigs[0]) or any(p is not q for (p, _), (q, _) in zip(sig, sigs[0])) for sig in sigs):
             for sig in sigs:
                 self.mean_square(sig)
