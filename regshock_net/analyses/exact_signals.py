@@ -145,7 +145,14 @@ def mean_squares(sigs: list[Signal], shared: dict | None = None) -> list[float]:
     if not sigs:
         return []
     total = sum(p.T for p, _ in sigs[0])
-    stacked = [(p, np.array([sig[i][1] for sig in sigs])) for i, (p, _) in enumerate(sigs[0])]
+    stacks: dict[tuple, np.ndarray] = {}            # one stacked row per mode (its pieces share their rows)
+    stacked = []
+    for i, (p, _) in enumerate(sigs[0]):
+        rows = [sig[i][1] for sig in sigs]
+        key = tuple(map(id, rows))
+        if key not in stacks:
+            stacks[key] = np.array(rows)
+        stacked.append((p, stacks[key]))
     return (np.asarray(product_integrals(stacked, shared=shared)) / total).tolist() if stacked else \
         [math.nan] * len(sigs)
 

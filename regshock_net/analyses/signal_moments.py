@@ -111,13 +111,19 @@ def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
     groups: dict[tuple, _Group] = {}
     supports: dict[tuple, np.ndarray] = {}
     batches: dict[tuple, moment_sums.Batch] = {}
-    for piece, row in pieces:
+    keys: dict[tuple[int, int], tuple] = {}         # (prop, row) objects -> skey, without `other`: the
+    for piece, row in pieces:                       # pieces of a mode share their row object
         single = row.ndim == 1 if single is None else single
         R = np.atleast_2d(row)
         O = R if other is None else np.atleast_2d(other(piece))
         total = np.zeros(R.shape[0]) if total is None else total
         prop: Propagator = piece.prop
-        skey = (id(prop), R.tobytes(), O.tobytes())
+        if other is None:
+            skey = keys.get((id(prop), id(row)))
+            if skey is None:
+                skey = keys[(id(prop), id(row))] = (id(prop), R.tobytes(), O.tobytes())
+        else:
+            skey = (id(prop), R.tobytes(), O.tobytes())
         keep = supports.get(skey)
         if keep is None:
             keep = supports[skey] = state_support(prop.M, np.vstack([R, O]))
