@@ -111,17 +111,18 @@ def product_integrals(pieces: Sequence[tuple[object, np.ndarray]],
     groups: dict[tuple, _Group] = {}
     supports: dict[tuple, np.ndarray] = {}
     batches: dict[tuple, moment_sums.Batch] = {}
-    keys: dict[tuple[int, int], tuple] = {}         # (prop, row) objects -> skey, without `other`: the
-    for piece, row in pieces:                       # pieces of a mode share their row object
+    keys: dict[tuple[int, int], tuple] = {}         # (prop, row) objects -> (skey, both: held, so their
+    for piece, row in pieces:                       # ids stay theirs); the pieces of a mode share their row
         single = row.ndim == 1 if single is None else single
         R = np.atleast_2d(row)
         O = R if other is None else np.atleast_2d(other(piece))
         total = np.zeros(R.shape[0]) if total is None else total
         prop: Propagator = piece.prop
         if other is None:
-            skey = keys.get((id(prop), id(row)))
-            if skey is None:
-                skey = keys[(id(prop), id(row))] = (id(prop), R.tobytes(), O.tobytes())
+            known = keys.get((id(prop), id(row)))
+            if known is None:
+                known = keys[(id(prop), id(row))] = ((id(prop), R.tobytes(), O.tobytes()), prop, row)
+            skey = known[0]
         else:
             skey = (id(prop), R.tobytes(), O.tobytes())
         keep = supports.get(skey)
