@@ -19,6 +19,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from ..core.errors import AnalysisError
+from ..sim import modal_signals
 from ..sim.propagator import Propagator
 from .results import Result
 from .signal_moments import product_integrals
@@ -54,12 +55,8 @@ class Piece:
         with z_k exact; `last` marks the chunk that ends the piece. With rows (m, dim), C is
         (m, TAYLOR_ORDER + 1, intervals): several signals on one propagation."""
         taylor = _taylor(self.prop, self.M)
-        norm, d = taylor.norm, taylor.d
-        n = max(1, math.ceil(self.T * norm / STEP_NORM))
-        if n > MAX_INTERVALS:
-            raise AnalysisError(f"peak / VDV over [{self.t0:g}, {self.t0 + self.T:g}] s would need {n:.3g} "
-                                f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
-                                f"averaging window")
+        d = taylor.d
+        n = self.intervals()
         h = self.T / n
         rows = taylor.rows(row) if row.ndim == 1 else np.stack([taylor.rows(r) for r in row])
         z = self.z
@@ -68,6 +65,16 @@ class Piece:
             Z = np.vstack([z, self.prop.steps(h, m, z)])      # starts of m intervals, and the next
             z = Z[-1]
             yield h, k0, rows @ (Z[:-1] / d).T, k0 + m == n
+
+    def intervals(self) -> int:
+        """The number of Taylor intervals (|B|_1 h <= STEP_NORM); AnalysisError beyond MAX_INTERVALS."""
+        norm = _taylor(self.prop, self.M).norm
+        n = max(1, math.ceil(self.T * norm / STEP_NORM))
+        if n > MAX_INTERVALS:
+            raise AnalysisError(f"peak / VDV over [{self.t0:g}, {self.t0 + self.T:g}] s would need {n:.3g} "
+                                f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
+                                f"averaging window")
+        return n
 
 
 class _Taylor:
@@ -155,7 +162,11 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
     """``peak`` of several signals on the same pieces (one propagation of each piece for all)."""
     offsets = [0.0] * len(sigs) if offsets is None else offsets
     best = [(-1.0, math.nan)] * len(sigs)
-    for i, (p, _) in enumerate(sigs[0] if sigs else []):
+    pieces = list(enumerate(sigs[0])) if sigs else []
+    module = modal_signals.compiled_module() if pieces else None
+    if module is not None:                          # the compiled path: the pieces of modal form there
+        best, pieces = _compiled_peaks(module, sigs, offsets)
+    for i, (p, _) in pieces:
         rows = np.array([sig[i][1] for sig in sigs])
         for h, k0, C, last in p.expansions(rows):
             for j, offset in enumerate(offsets):
@@ -163,6 +174,40 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
                 if top > best[j][0]:
                     best[j] = (top, at)
     return [(max(top, 0.0), at) for top, at in best]
+
+
+def _modal_groups(sigs: list[Signal]) -> tuple[list[tuple[Propagator, np.ndarray, list[int]]], list[int]]:
+    """The pieces of several signals grouped by (propagator, rows) where the propagator has
+    the compiled kernels' modal form (``modal_signals``), and the indices of the others."""
+    groups: dict[tuple[int, bytes], tuple[Propagator, np.ndarray, list[int]]] = {}
+    rest = []
+    for i, (p, _) in enumerate(sigs[0]):
+        rows = np.array([sig[i][1] for sig in sigs])
+        if not modal_signals.has_modal_form(p.prop) or (p.M is not p.prop.M and not np.array_equal(p.M, p.prop.M)):
+            rest.append(i)
+            continue
+        key = (id(p.prop), rows.tobytes())
+        groups.setdefault(key, (p.prop, rows, []))[2].append(i)
+    return list(groups.values()), rest
+
+
+def _group_pieces(sig: Signal, members: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(starts, t0s, Ts, Taylor intervals) of the pieces `members` of a signal."""
+    pieces = [sig[i][0] for i in members]
+    return (np.array([p.z for p in pieces]), np.array([p.t0 for p in pieces]), np.array([p.T for p in pieces]),
+            np.array([p.intervals() for p in pieces], dtype=np.int64))
+
+
+def _compiled_peaks(module, sigs: list[Signal], offsets: list[float]) -> tuple[list[tuple[float, float]], list]:
+    """``peaks`` over the pieces of modal form, compiled (``modal_signals.peaks``): (the peaks
+    so far, the (index, (piece, row)) of the pieces left to the numpy search)."""
+    groups, rest = _modal_groups(sigs)
+    top, at = np.full(len(sigs), -1.0), np.full(len(sigs), math.nan)
+    for prop, rows, members in groups:
+        starts, t0s, Ts, ns = _group_pieces(sigs[0], members)
+        modal_signals.peaks(module, prop, rows, starts, t0s, Ts, ns, np.asarray(offsets, dtype=float), top, at,
+                            TAYLOR_ORDER, BISECTIONS)
+    return list(zip(top.tolist(), at.tolist())), [(i, sigs[0][i]) for i in rest]
 
 
 def _chunk_peak(C: np.ndarray, offset: float, h: float, t0: float, k0: int, last: bool,
@@ -220,6 +265,15 @@ def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
 def power_integrals(sig: Signal) -> tuple[float, float]:
     """(int y^2 dt, int y^4 dt) by Gauss-Legendre quadrature on the Taylor intervals."""
     i2 = i4 = 0.0
+    module = modal_signals.compiled_module() if sig else None
+    if module is not None:                          # the compiled path: the pieces of modal form there
+        groups, rest = _modal_groups([sig])
+        for prop, rows, members in groups:
+            starts, _, Ts, ns = _group_pieces(sig, members)
+            q2, q4 = modal_signals.power_integrals(module, prop, rows, starts, Ts, ns, 0.5 * (GAUSS_X + 1.0),
+                                                   0.5 * GAUSS_W)
+            i2, i4 = i2 + float(q2[0]), i4 + float(q4[0])
+        sig = [sig[i] for i in rest]
     for p, row in sig:
         for h, _, C, _ in p.expansions(row):
             Y = np.power.outer(0.5 * h * (GAUSS_X + 1.0), np.arange(C.shape[0])) @ C      # (nodes, intervals)
