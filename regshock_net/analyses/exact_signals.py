@@ -71,10 +71,13 @@ class Piece:
         norm = _taylor(self.prop, self.M).norm
         n = max(1, math.ceil(self.T * norm / STEP_NORM))
         if n > MAX_INTERVALS:
-            raise AnalysisError(f"peak / VDV over [{self.t0:g}, {self.t0 + self.T:g}] s would need {n:.3g} "
-                                f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
-                                f"averaging window")
+            raise AnalysisError(_too_many(self.t0, self.T, n, norm))
         return n
+
+
+def _too_many(t0: float, T: float, n: int, rate: float) -> str:
+    return (f"peak / VDV over [{t0:g}, {t0 + T:g}] s would need {n:.3g} expansion intervals (the mode's fastest "
+            f"rate is {rate:.3g} 1/s); shorten the averaging window")
 
 
 class _Taylor:
@@ -178,24 +181,38 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
 
 def _modal_groups(sigs: list[Signal]) -> tuple[list[tuple[Propagator, np.ndarray, list[int]]], list[int]]:
     """The pieces of several signals grouped by (propagator, rows) where the propagator has
-    the compiled kernels' modal form (``modal_signals``), and the indices of the others."""
-    groups: dict[tuple[int, bytes], tuple[Propagator, np.ndarray, list[int]]] = {}
+    the compiled kernels' modal form (``modal_signals``) and the piece's M is its M, and the
+    indices of the others. Pieces share their mode's arrays, so each is judged once."""
+    groups: dict[tuple, tuple[Propagator, np.ndarray, list[int]] | None] = {}
     rest = []
     for i, (p, _) in enumerate(sigs[0]):
-        rows = np.array([sig[i][1] for sig in sigs])
-        if not modal_signals.has_modal_form(p.prop) or (p.M is not p.prop.M and not np.array_equal(p.M, p.prop.M)):
+        key = (id(p.prop), id(p.M)) + tuple(id(sig[i][1]) for sig in sigs)
+        if key not in groups:
+            same = p.M is p.prop.M or np.array_equal(p.M, p.prop.M)
+            groups[key] = (p.prop, np.array([sig[i][1] for sig in sigs]), []) \
+                if same and modal_signals.has_modal_form(p.prop) else None
+        if groups[key] is None:
             rest.append(i)
-            continue
-        key = (id(p.prop), rows.tobytes())
-        groups.setdefault(key, (p.prop, rows, []))[2].append(i)
-    return list(groups.values()), rest
+        else:
+            groups[key][2].append(i)
+    return [g for g in groups.values() if g is not None], rest
 
 
-def _group_pieces(sig: Signal, members: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(starts, t0s, Ts, Taylor intervals) of the pieces `members` of a signal."""
+def _group_pieces(sig: Signal, members: list[int], spectral: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(starts, t0s, Ts, intervals) of the pieces `members` of a signal, all of one propagator:
+    the Taylor intervals of ``Piece.intervals`` (|B|_1 h <= STEP_NORM), or with `spectral`
+    those of rho h <= STEP_NORM, rho the largest |eigenvalue| (at most |B|_1: the quadrature's
+    argument needs the modes' rates, ``power_integrals``)."""
     pieces = [sig[i][0] for i in members]
-    return (np.array([p.z for p in pieces]), np.array([p.t0 for p in pieces]), np.array([p.T for p in pieces]),
-            np.array([p.intervals() for p in pieces], dtype=np.int64))
+    prop = pieces[0].prop
+    rate = float(np.max(np.abs(prop.eigenvalues))) if spectral else _taylor(prop, pieces[0].M).norm
+    Ts = np.array([p.T for p in pieces])
+    ns = np.maximum(1, np.ceil(Ts * rate / STEP_NORM)).astype(np.int64)
+    if ns.max() > MAX_INTERVALS:
+        p = pieces[int(np.argmax(ns))]
+        raise AnalysisError(_too_many(p.t0, p.T, int(ns.max()), rate))
+    return np.array([p.z for p in pieces]), np.array([p.t0 for p in pieces]), Ts, ns
 
 
 def _compiled_peaks(module, sigs: list[Signal], offsets: list[float]) -> tuple[list[tuple[float, float]], list]:
@@ -269,7 +286,7 @@ def power_integrals(sig: Signal) -> tuple[float, float]:
     if module is not None:                          # the compiled path: the pieces of modal form there
         groups, rest = _modal_groups([sig])
         for prop, rows, members in groups:
-            starts, _, Ts, ns = _group_pieces(sig, members)
+            starts, _, Ts, ns = _group_pieces(sig, members, spectral=True)
             q2, q4 = modal_signals.power_integrals(module, prop, rows, starts, Ts, ns, 0.5 * (GAUSS_X + 1.0),
                                                    0.5 * GAUSS_W)
             i2, i4 = i2 + float(q2[0]), i4 + float(q4[0])

@@ -12,8 +12,10 @@ grid of ``exact_signals``): y and dy/ds at every interval end from e^(mu_m i h) 
 RESET steps, products by e^(mu_m h) between: at most RESET roundings), and on each interval
 where dy/ds changes sign the Taylor series sum_p C_p u^p (u = s / h in [0, 1],
 C_p = Re(sum_m G_m e^(mu_m i h) (mu_m h)^p / p!)) whose derivative's zero is found by Newton in
-the shrinking bracket (``exact_signals._bracketed_zeros``), unless the series' bound
-sum_p |C_p| cannot beat the peak so far. ``power_integrals`` is Gauss-Legendre quadrature of
+the shrinking bracket (``exact_signals._bracketed_zeros``), unless a bound on |y| there cannot
+beat the peak so far: first the Hermite cubic of the interval's end values and slopes (at most
+max |y_end| + 4/27 (|y_0'| + |y_1'|)) plus its error, max |d^4 y / du^4| / 384, which spares the
+series of almost every interval, then the series' own sum_p |C_p|. ``power_integrals`` is Gauss-Legendre quadrature of
 y^2 and y^4 on the intervals, y at the nodes from the same modal form. Imported only through
 ``modal_signals`` once the compiled path is on.
 """
@@ -24,6 +26,8 @@ from numba import njit
 
 RESET = 16          # grid steps between exponentials formed anew (the products between add one rounding each)
 EPS = 2.0 ** -52
+PRUNE_MARGIN = 1e-12  # an interval is searched unless its bound is below the peak so far by this much (relative)
+SUMS = {"reassoc", "contract"}     # sums over the modes in any order (SIMD): they move the last bits only
 
 
 @njit(cache=True)
@@ -69,7 +73,9 @@ def _modes(z, ci, si, Y, Vinv, d, lam, omega, RV, Bs):
 @njit(cache=True)
 def _powers(mu, h, i, E1, P):
     """P <- e^(mu i h): formed anew every RESET steps, else the previous P times E1 = e^(mu h)."""
-    if i % RESET == 0:
+    if i == 0:
+        P[:] = 1.0
+    elif i % RESET == 0:
         t = i * h
         for m in range(mu.size):
             P[m] = np.exp(mu[m] * t)
@@ -78,7 +84,7 @@ def _powers(mu, h, i, E1, P):
             P[m] = P[m] * E1[m]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=SUMS)
 def _real_sum(Gr, Gi, Pr, Pi) -> float:
     """Re(sum_m (Gr + j Gi)_m (Pr + j Pi)_m)."""
     acc = 0.0
@@ -158,7 +164,8 @@ def peaks(Z0, t0s, Ts, ns, ci, si, Y, Vinv, d, lam, omega, RV, Bs, offsets, best
         have_q = False
         P = np.empty(M, dtype=np.complex128)
         Pr, Pi, Pr0, Pi0 = np.empty(M), np.empty(M), np.empty(M), np.empty(M)
-        slope = np.zeros(m)
+        slope, level = np.zeros(m), np.zeros(m)
+        fourth = _fourth_derivative_bounds(mu, G, h, Ts[q])
         for i in range(n + 1):
             _powers(mu, h, i, E1, P)
             for k in range(M):
@@ -168,7 +175,9 @@ def peaks(Z0, t0s, Ts, ns, ci, si, Y, Vinv, d, lam, omega, RV, Bs, offsets, best
                 dy = _real_sum(Dr[j], Di[j], Pr, Pi)
                 if abs(y) > best[j]:
                     best[j], at[j] = abs(y), t0s[q] + i * h
-                if i > 0 and slope[j] * dy < 0:
+                # |y| on the interval is at most its Hermite cubic's bound plus the cubic's error
+                hermite = max(abs(y), level[j]) + 4.0 / 27.0 * (abs(dy) + abs(slope[j])) + fourth[j] / 384.0
+                if i > 0 and slope[j] * dy < 0 and hermite * (1.0 + PRUNE_MARGIN) > best[j]:
                     if not have_q:
                         _series_table(muh, Qr, Qi)
                         have_q = True
@@ -181,8 +190,21 @@ def peaks(Z0, t0s, Ts, ns, ci, si, Y, Vinv, d, lam, omega, RV, Bs, offsets, best
                         v = abs(_value(C, u))
                         if v > best[j]:
                             best[j], at[j] = v, t0s[q] + (i - 1) * h + u * h
-                slope[j] = dy
+                slope[j], level[j] = dy, abs(y)
             Pr0[:], Pi0[:] = Pr, Pi
+
+
+@njit(cache=True)
+def _fourth_derivative_bounds(mu, G, h: float, T: float):
+    """Per signal, a bound on |d^4 y / du^4| over the piece (u = s / h): sum_m |G_m| |mu_m h|^4
+    max(1, e^(Re mu_m T))."""
+    m = G.shape[0]
+    out = np.zeros(m)
+    for k in range(mu.size):
+        grow = max(1.0, np.exp(mu[k].real * T)) * abs(mu[k] * h) ** 4
+        for j in range(m):
+            out[j] += abs(G[j, k]) * grow
+    return out
 
 
 @njit(cache=True)
@@ -192,7 +214,30 @@ def _series_table(muh, Qr, Qi):
         q = 1.0 + 0j
         for p in range(Qr.shape[0]):
             Qr[p, m], Qi[p, m] = q.real, q.imag
-            q = q * muh[m] / (p + 1)
+            q = q * muh[m] * (1.0 / (p + 1))
+
+
+@njit(cache=True)
+def _node_table(muh, nodes):
+    """e^(mu_m h x_g) (real and imaginary parts, (nodes, modes)) for nodes symmetric about 1/2
+    (x_(G-1-g) = 1 - x_g): the upper half as e^(mu h) / e^(mu h x_g), a conjugate product for a
+    sine (mu h imaginary), so half the exponentials."""
+    G, M = nodes.size, muh.size
+    Er, Ei = np.empty((G, M)), np.empty((G, M))
+    for k in range(M):
+        a, b = muh[k].real, muh[k].imag
+        whole = np.exp(muh[k])
+        for g in range((G + 1) // 2):
+            if a == 0.0:
+                e = complex(np.cos(b * nodes[g]), np.sin(b * nodes[g]))
+                mirror = whole * e.conjugate()
+            else:
+                e = np.exp(muh[k] * nodes[g])
+                mirror = whole / e
+            Er[g, k], Ei[g, k] = e.real, e.imag
+            if G - 1 - g != g:
+                Er[G - 1 - g, k], Ei[G - 1 - g, k] = mirror.real, mirror.imag
+    return Er, Ei
 
 
 @njit(cache=True)
@@ -208,11 +253,7 @@ def power_integrals(Z0, Ts, ns, ci, si, Y, Vinv, d, lam, omega, RV, Bs, nodes, w
         h = Ts[q] / n
         muh = mu * h
         E1 = np.exp(muh)
-        Er, Ei = np.empty((G_nodes, M)), np.empty((G_nodes, M))
-        for g in range(G_nodes):
-            for k in range(M):
-                e = np.exp(muh[k] * nodes[g])
-                Er[g, k], Ei[g, k] = e.real, e.imag
+        Er, Ei = _node_table(muh, nodes)
         P = np.empty(M, dtype=np.complex128)
         gr, gi = np.empty(M), np.empty(M)
         for i in range(n):
