@@ -6,7 +6,9 @@ taken in turn repeat after repeat (each one's best); and in one process, simulat
 path and (where numba is installed) the compiled path, where the simulation is about 6x faster
 and the report mostly numpy. Accuracy: the report's
 Wk mean square against the whole augmented state's second moment per piece (``Piece.P``, the
-implementation before issue 22).
+implementation before issue 22). Under each path's row, the report's Taylor parts alone (the
+peaks of acceleration and jerk in one pass, the Wk VDV's power integrals; compiled in
+``compiled_taylor`` on the numba path), CPU, best of the repeats on fresh runs.
 
     python benchmarks/bench_comfort.py [--repeats 3] [--quick]
 """
@@ -52,6 +54,27 @@ def in_process(repeats: int, t_end: float, path: str = "numpy") -> tuple[float, 
     return t_sim, t_all, abs(mean_square(sig) - whole) / whole
 
 
+def taylor_parts(repeats: int, t_end: float, path: str) -> tuple[float, float]:
+    """(best CPU [s] of the acceleration's and jerk's peaks in one pass, of the Wk signal's VDV
+    power integrals) on kernel path `path`, each repeat on a fresh run (the report's Taylor parts)."""
+    from regshock_net.analyses.comfort import _derivative, _weighted
+    from regshock_net.analyses.exact_signals import peaks, power_integrals
+    net = rn.load_netlist(MODEL).network
+    kernels.use(path)
+    best = [float("inf")] * 2
+    for _ in range(repeats):
+        result = rn.simulate(rn.Model(net), t_end, average_from=t_end / 2)
+        derivs, wk = [_derivative(result, "body", k) for k in (1, 2)], _weighted(result, "body", "Wk")
+        t0 = time.process_time()
+        peaks(derivs)
+        t1 = time.process_time()
+        power_integrals(wk)
+        t2 = time.process_time()
+        best = [min(best[0], t1 - t0), min(best[1], t2 - t1)]
+    kernels.use(None)
+    return best[0], best[1]
+
+
 def processes(repeats: int, t_end: float) -> tuple[float, float]:
     """(best `regshock simulate --json`, best `regshock comfort --node body --json`) [s]."""
     flags = ["--t-end", str(t_end), "--average-from", str(t_end / 2), "--json"]
@@ -79,6 +102,9 @@ def main() -> None:
         ratios[path] = t_all / t_sim
         print(f"in one process, {path} path: simulate {t_sim:.2f} s, simulate + comfort_report {t_all:.2f} s "
               f"(CPU), ratio {t_all / t_sim:.2f}")
+        t_peaks, t_vdv = taylor_parts(repeats, t_end, path)
+        print(f"  its Taylor parts, {path} path: peaks of acceleration and jerk {1e3 * t_peaks:.1f} ms, VDV "
+              f"{1e3 * t_vdv:.1f} ms (CPU), together {1e3 * (t_peaks + t_vdv):.1f} ms")
     p_sim, p_comfort = processes(repeats, t_end)
     print(f"processes: regshock simulate {p_sim:.2f} s, regshock comfort {p_comfort:.2f} s")
     compiled = f"{ratios['numba']:.2f}" if "numba" in ratios else "n/a"
