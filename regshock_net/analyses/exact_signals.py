@@ -8,6 +8,10 @@ and its fourth-power integral use the Taylor series of row . expm(M tau) z_k on 
 the largest |y| over the interval ends and the zeros of the derivative (bisection on the
 series), the integral is 12-point Gauss-Legendre on each interval (the signal is smooth inside
 a segment; y^4 varies at most 8 radians over an interval, where the rule's error is ~1e-17).
+On the compiled path the pieces of a propagator with a core eigenbasis run in one compiled call
+per mode instead (``sim.modal_signals``, ``sim.compiled_taylor``): the same intervals and rule
+for the peaks, in the propagator's modal form; the quadrature on intervals of rho h <= 2, rho
+the modes' largest rate (at most |B|_1), which is what the argument above needs.
 """
 from __future__ import annotations
 

@@ -177,7 +177,7 @@ def peaks(Z0, t0s, Ts, ns, ci, si, Y, Vinv, d, lam, omega, RV, Bs, offsets, best
                     best[j], at[j] = abs(y), t0s[q] + i * h
                 # |y| on the interval is at most its Hermite cubic's bound plus the cubic's error
                 hermite = max(abs(y), level[j]) + 4.0 / 27.0 * (abs(dy) + abs(slope[j])) + fourth[j] / 384.0
-                if i > 0 and slope[j] * dy < 0 and hermite * (1.0 + PRUNE_MARGIN) > best[j]:
+                if i > 0 and slope[j] * dy < 0 and not hermite * (1.0 + PRUNE_MARGIN) <= best[j]:   # NaN: searched
                     if not have_q:
                         _series_table(muh, Qr, Qi)
                         have_q = True
