@@ -170,13 +170,19 @@ def accel_steps(result: Result, node: str) -> list[tuple[float, float]]:
     _check_node(_model(result), node)
     t0, t1 = window(result)
     model, segs = result.model, result.trajectory.segments
+    rows: dict[tuple, np.ndarray] = {}              # the acceleration's row per mode, formed once
+
+    def accel_row(key: tuple) -> np.ndarray:
+        if key not in rows:
+            aug = model.augmented(key)
+            rows[key] = aug.output(node) @ aug.M
+        return rows[key]
     out = []
     for prev, seg in zip(segs, segs[1:]):
         if not (t0 <= seg.t0 <= t1) or seg.t0 <= 0:
             continue
-        a_prev, a_next = model.augmented(prev.key), model.augmented(seg.key)
-        before = a_prev.output(node) @ a_prev.M @ a_prev.propagate(prev.t1 - prev.t0, prev.z0)
-        after = a_next.output(node) @ a_next.M @ seg.z0
+        before = accel_row(prev.key) @ model.augmented(prev.key).propagate(prev.t1 - prev.t0, prev.z0)
+        after = accel_row(seg.key) @ seg.z0
         out.append((float(seg.t0), float(after - before)))
     return out
 
