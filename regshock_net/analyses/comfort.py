@@ -32,6 +32,8 @@ import numpy as np
 from ..core.elements import GROUND, ROTATIONAL, TRANSLATIONAL
 from ..core.laws import stored
 from ..core.errors import AnalysisError
+from ..sim import kernels
+from ..sim.unsplit_pieces import MOMENT_RHO
 from .exact_signals import Piece, Signal, has_nan, mean, mean_square, peak, power_integrals, signal_cache, window
 from .contact_metrics import (STOP_TYPES, TYRE_TYPES, contacts, element_flow_row, linear_tyre_pull, stop_metrics,
                               tyre_metrics)
@@ -181,10 +183,18 @@ def accel_steps(result: Result, node: str) -> list[tuple[float, float]]:
     for prev, seg in zip(segs, segs[1:]):
         if not (t0 <= seg.t0 <= t1) or seg.t0 <= 0:
             continue
-        before = accel_row(prev.key) @ model.augmented(prev.key).propagate(prev.t1 - prev.t0, prev.z0)
+        before = accel_row(prev.key) @ _end_state(model, prev)
         after = accel_row(seg.key) @ seg.z0
         out.append((float(seg.t0), float(after - before)))
     return out
+
+
+def _end_state(model, seg) -> np.ndarray:
+    """The state at the segment's end: compiled where that is exact (``kernels.sample``, as a
+    run's samples are), else the mode's propagation."""
+    aug = model.augmented(seg.key)
+    compiled = kernels.sample(aug, seg.z0, np.array([seg.t1 - seg.t0]), MOMENT_RHO)
+    return compiled[:, 0] if compiled is not None else aug.propagate(seg.t1 - seg.t0, seg.z0)
 
 
 def _largest_step(steps: list[tuple[float, float]]) -> tuple[float, float | None]:

@@ -152,3 +152,14 @@ def test_the_compiled_newton_finds_the_numpy_bracketed_zero(numba_path):
         assert abs(u - ref) <= 1e-14 and abs(np.polynomial.polynomial.polyval(u, dC)) <= 1e-14 * np.abs(dC).sum()
         found += 1
     assert found >= 5
+
+
+@numba_installed
+def test_the_acceleration_steps_compiled_equal_the_numpy_ones(car):
+    """``comfort.accel_steps`` takes each segment's end state from the compiled sampling there
+    (``kernels.sample``): the same jumps to 1e-12 of the largest."""
+    from regshock_net.analyses.comfort import accel_steps
+    compiled, ref = on_path("numba", lambda: accel_steps(car, "body")), on_path("numpy", lambda: accel_steps(car, "body"))
+    assert len(compiled) == len(ref) >= 10 and [t for t, _ in compiled] == [t for t, _ in ref]
+    scale = max(abs(s) for _, s in ref)
+    assert max(abs(a - b) for (_, a), (_, b) in zip(compiled, ref)) <= 1e-12 * scale
