@@ -8,6 +8,10 @@ and its fourth-power integral use the Taylor series of row . expm(M tau) z_k on 
 the largest |y| over the interval ends and the zeros of the derivative (bisection on the
 series), the integral is 12-point Gauss-Legendre on each interval (the signal is smooth inside
 a segment; y^4 varies at most 8 radians over an interval, where the rule's error is ~1e-17).
+On the compiled path the pieces of a propagator with a core eigenbasis run in one compiled call
+per mode instead (``sim.modal_signals``, ``sim.compiled_taylor``): the same intervals and rule
+for the peaks, in the propagator's modal form; the quadrature on intervals of rho h <= 2, rho
+the modes' largest rate (at most |B|_1), which is what the argument above needs.
 """
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from ..core.errors import AnalysisError
+from ..sim import modal_signals
 from ..sim.propagator import Propagator
 from .results import Result
 from . import filter_sweep
@@ -55,12 +60,8 @@ class Piece:
         with z_k exact; `last` marks the chunk that ends the piece. With rows (m, dim), C is
         (m, TAYLOR_ORDER + 1, intervals): several signals on one propagation."""
         taylor = _taylor(self.prop, self.M)
-        norm, d = taylor.norm, taylor.d
-        n = max(1, math.ceil(self.T * norm / STEP_NORM))
-        if n > MAX_INTERVALS:
-            raise AnalysisError(f"peak / VDV over [{self.t0:g}, {self.t0 + self.T:g}] s would need {n:.3g} "
-                                f"expansion intervals (the mode's fastest rate is {norm:.3g} 1/s); shorten the "
-                                f"averaging window")
+        d = taylor.d
+        n = self.intervals()
         h = self.T / n
         rows = taylor.rows(row) if row.ndim == 1 else np.stack([taylor.rows(r) for r in row])
         z = self.z
@@ -69,6 +70,19 @@ class Piece:
             Z = np.vstack([z, self.prop.steps(h, m, z)])      # starts of m intervals, and the next
             z = Z[-1]
             yield h, k0, rows @ (Z[:-1] / d).T, k0 + m == n
+
+    def intervals(self) -> int:
+        """The number of Taylor intervals (|B|_1 h <= STEP_NORM); AnalysisError beyond MAX_INTERVALS."""
+        norm = _taylor(self.prop, self.M).norm
+        n = max(1, math.ceil(self.T * norm / STEP_NORM))
+        if n > MAX_INTERVALS:
+            raise AnalysisError(_too_many(self.t0, self.T, n, norm))
+        return n
+
+
+def _too_many(t0: float, T: float, n: int, rate: float) -> str:
+    return (f"peak / VDV over [{t0:g}, {t0 + T:g}] s would need {n:.3g} expansion intervals (the mode's fastest "
+            f"rate is {rate:.3g} 1/s); shorten the averaging window")
 
 
 class _Taylor:
@@ -167,7 +181,11 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
     """``peak`` of several signals on the same pieces (one propagation of each piece for all)."""
     offsets = [0.0] * len(sigs) if offsets is None else offsets
     best = [(-1.0, math.nan)] * len(sigs)
-    for i, (p, _) in enumerate(sigs[0] if sigs else []):
+    pieces = list(enumerate(sigs[0])) if sigs else []
+    module = modal_signals.compiled_module() if pieces else None
+    if module is not None:                          # the compiled path: the pieces of modal form there
+        best, pieces = _compiled_peaks(module, sigs, offsets)
+    for i, (p, _) in pieces:
         rows = np.array([sig[i][1] for sig in sigs])
         for h, k0, C, last in p.expansions(rows):
             for j, offset in enumerate(offsets):
@@ -175,6 +193,54 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
                 if top > best[j][0]:
                     best[j] = (top, at)
     return [(max(top, 0.0), at) for top, at in best]
+
+
+def _modal_groups(sigs: list[Signal]) -> tuple[list[tuple[Propagator, np.ndarray, list[int]]], list[int]]:
+    """The pieces of several signals grouped by (propagator, rows) where the propagator has
+    the compiled kernels' modal form (``modal_signals``) and the piece's M is its M, and the
+    indices of the others. Pieces share their mode's arrays, so each is judged once."""
+    groups: dict[tuple, tuple[Propagator, np.ndarray, list[int]] | None] = {}
+    rest = []
+    for i, (p, _) in enumerate(sigs[0]):
+        key = (id(p.prop), id(p.M)) + tuple(id(sig[i][1]) for sig in sigs)
+        if key not in groups:
+            same = p.M is p.prop.M or np.array_equal(p.M, p.prop.M)
+            groups[key] = (p.prop, np.array([sig[i][1] for sig in sigs]), []) \
+                if same and modal_signals.has_modal_form(p.prop) else None
+        if groups[key] is None:
+            rest.append(i)
+        else:
+            groups[key][2].append(i)
+    return [g for g in groups.values() if g is not None], rest
+
+
+def _group_pieces(sig: Signal, members: list[int], spectral: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(starts, t0s, Ts, intervals) of the pieces `members` of a signal, all of one propagator:
+    the Taylor intervals of ``Piece.intervals`` (|B|_1 h <= STEP_NORM), or with `spectral`
+    those of rho h <= STEP_NORM, rho the largest |eigenvalue| (at most |B|_1: the quadrature's
+    argument needs the modes' rates, ``power_integrals``)."""
+    pieces = [sig[i][0] for i in members]
+    prop = pieces[0].prop
+    rate = float(np.max(np.abs(prop.eigenvalues))) if spectral else _taylor(prop, pieces[0].M).norm
+    Ts = np.array([p.T for p in pieces])
+    ns = np.maximum(1, np.ceil(Ts * rate / STEP_NORM)).astype(np.int64)
+    if ns.max() > MAX_INTERVALS:
+        p = pieces[int(np.argmax(ns))]
+        raise AnalysisError(_too_many(p.t0, p.T, int(ns.max()), rate))
+    return np.array([p.z for p in pieces]), np.array([p.t0 for p in pieces]), Ts, ns
+
+
+def _compiled_peaks(module, sigs: list[Signal], offsets: list[float]) -> tuple[list[tuple[float, float]], list]:
+    """``peaks`` over the pieces of modal form, compiled (``modal_signals.peaks``): (the peaks
+    so far, the (index, (piece, row)) of the pieces left to the numpy search)."""
+    groups, rest = _modal_groups(sigs)
+    top, at = np.full(len(sigs), -1.0), np.full(len(sigs), math.nan)
+    for prop, rows, members in groups:
+        starts, t0s, Ts, ns = _group_pieces(sigs[0], members)
+        modal_signals.peaks(module, prop, rows, starts, t0s, Ts, ns, np.asarray(offsets, dtype=float), top, at,
+                            TAYLOR_ORDER, BISECTIONS)
+    return list(zip(top.tolist(), at.tolist())), [(i, sigs[0][i]) for i in rest]
 
 
 def _chunk_peak(C: np.ndarray, offset: float, h: float, t0: float, k0: int, last: bool,
@@ -232,6 +298,15 @@ def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
 def power_integrals(sig: Signal) -> tuple[float, float]:
     """(int y^2 dt, int y^4 dt) by Gauss-Legendre quadrature on the Taylor intervals."""
     i2 = i4 = 0.0
+    module = modal_signals.compiled_module() if sig else None
+    if module is not None:                          # the compiled path: the pieces of modal form there
+        groups, rest = _modal_groups([sig])
+        for prop, rows, members in groups:
+            starts, _, Ts, ns = _group_pieces(sig, members, spectral=True)
+            q2, q4 = modal_signals.power_integrals(module, prop, rows, starts, Ts, ns, 0.5 * (GAUSS_X + 1.0),
+                                                   0.5 * GAUSS_W)
+            i2, i4 = i2 + float(q2[0]), i4 + float(q4[0])
+        sig = [sig[i] for i in rest]
     for p, row in sig:
         for h, _, C, _ in p.expansions(row):
             Y = np.power.outer(0.5 * h * (GAUSS_X + 1.0), np.arange(C.shape[0])) @ C      # (nodes, intervals)
