@@ -3,8 +3,9 @@ models/quarter_car_2dof_mmr.yaml --node body` (the 2-DOF MMR car on its 100-sine
 20 s, window [10, 20] s) against `regshock simulate` of the same netlist, both whole processes,
 taken in turn repeat after repeat (each one's best); and in one process, simulate plus
 `comfort_report` against simulate alone, each repeat on a fresh Model, CPU time, on the numpy
-path and (where numba is installed) the compiled path. Accuracy: the report's Wk mean square against the whole augmented state's second moment per piece (``Piece.P``, the
-implementation before issue 22). Under each path's row, the report's Taylor parts alone (the
+path and (where numba is installed) the compiled path. Accuracy: the report's Wk mean square
+against the whole augmented state's second moment per piece (``Piece.P``, the implementation
+before issue 22). Under each path's row, the report's Taylor parts alone (the
 peaks of acceleration and jerk in one pass, the Wk VDV's power integrals; compiled in
 ``compiled_taylor`` on the numba path), CPU, best of the repeats on fresh runs.
 
