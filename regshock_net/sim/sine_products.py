@@ -17,6 +17,8 @@ which is stable at nu = w_j - w_k -> 0.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 NEAR = 1e-2      # |w_j - w_k| / max(w_j, w_k) under which a pair is integrated piece by piece
@@ -43,20 +45,28 @@ class SineProducts:
     def pieces(self) -> int:
         return len(self._start)
 
-    def outer_sums(self) -> tuple[np.ndarray, np.ndarray]:
+    def outer_sums(self, scratch: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(sum of B B^T - A A^T, sum of B B^H - A A^H) over the pieces: the amplitudes' outer
-        products at the pieces' ends less those at their starts (K x K each)."""
+        products at the pieces' ends less those at their starts (K x K each); `scratch`: into
+        this thread's free K-square buffers (``scratch_square``), the caller to give them back."""
         A, B = np.array(self._start).T, np.array(self._end).T          # (K, pieces)
+        K = self.omega.size
+        bb, bh = (scratch_square(K), scratch_square(K)) if scratch else (None, None)
         # one product each of the stacked amplitudes: [B, jA][B, jA]^T and [B, A][B, -A]^H
-        return _stacked_product(B, 1j * A, B, 1j * A), _stacked_product(B, A, B.conj(), -A.conj())
+        return _stacked_product(B, 1j * A, B, 1j * A, bb), _stacked_product(B, A, B.conj(), -A.conj(), bh)
 
-    def integrals(self, sums: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def integrals(self, sums: tuple[np.ndarray, np.ndarray] | None = None, in_place: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray]:
         """(int a a^T dt, int a a^H dt) summed over the pieces added (K x K complex; the second
-        Hermitian); `sums`: their ``outer_sums`` where the caller has them (``window_sums``)."""
+        Hermitian); `sums`: their ``outer_sums`` where the caller has them (``window_sums``),
+        overwritten by the integrals if `in_place` (the same numbers, no fresh K-square arrays)."""
         A = np.array(self._start).T                                    # (K, pieces)
-        bb, bh = self.outer_sums() if sums is None else sums
+        if sums is None:
+            sums, in_place = self.outer_sums(), True
+        bb, bh = sums
         over_plus, over_minus, j, k, nu_near = _divisors(self.omega)
-        plus, minus = bb * over_plus, bh * over_minus
+        plus = np.multiply(bb, over_plus, out=bb if in_place else None)
+        minus = np.multiply(bh, over_minus, out=bh if in_place else None)
         T = np.array(self._length)
         terms = A[j] * A[k].conj() * T                                 # (pairs, pieces)
         off = np.flatnonzero(nu_near)                                  # the diagonal's factor is 1
@@ -103,9 +113,47 @@ def _divisors(omega: np.ndarray) -> tuple:
     return _DIVISORS[key]
 
 
-def _stacked_product(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """a c^T + b d^T as one product of the stacked [a, b] [c, d]^T (K x 2 pieces each)."""
-    return np.hstack([a, b]) @ np.hstack([c, d]).T
+def _stacked_product(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray,
+                     out: np.ndarray | None = None) -> np.ndarray:
+    """a c^T + b d^T as one product of the stacked [a, b] [c, d]^T (K x 2 pieces each), into
+    `out` (K x K complex) if given."""
+    return np.matmul(np.hstack([a, b]), np.hstack([c, d]).T, out=out)
+
+
+SCRATCH_SIZES = 2    # numbers of sines whose free buffers a thread keeps (the last used)
+SCRATCH_FREE = 8     # free buffers kept per number of sines (a window of three modes uses 6)
+
+
+class _Scratch(threading.local):
+    """This thread's free K x K complex buffers, per K: a warm window takes its K-square sums
+    and integrals from them instead of fresh memory (at K = 400 a run's 2.6 MB arrays were
+    about 4,400 minor page faults, a fifth of its time, each window's arrays fresh from the
+    system). Only free buffers are held; a buffer in use belongs to its owner alone."""
+
+    def __init__(self) -> None:
+        self.free: dict[int, list[np.ndarray]] = {}
+
+
+_SCRATCH = _Scratch()
+
+
+def scratch_square(K: int) -> np.ndarray:
+    """A K x K complex buffer (contents undefined) from this thread's free ones, else fresh."""
+    free = _SCRATCH.free
+    stack = free.pop(K, [])                     # re-inserted: the sizes in order of last use
+    free[K] = stack
+    while len(free) > SCRATCH_SIZES:
+        free.pop(next(iter(free)))
+    return stack.pop() if stack else np.empty((K, K), dtype=complex)
+
+
+def give_back(buffers) -> None:
+    """Return buffers of ``scratch_square`` (each once, none still in use) to this thread's
+    free ones, as far as they keep them."""
+    for buf in {id(b): b for b in buffers}.values():
+        stack = _SCRATCH.free.get(buf.shape[0])
+        if stack is not None and len(stack) < SCRATCH_FREE and buf.base is None and buf.shape == (buf.shape[0],) * 2:
+            stack.append(buf)
 
 
 class SinePairs:
@@ -115,16 +163,24 @@ class SinePairs:
     I_- the ``integrals``: O(rows K^2) in two complex products, against the assembly of P and
     its products."""
 
-    def __init__(self, products: SineProducts, sums: tuple[np.ndarray, np.ndarray] | None = None):
-        self.products, self.sums = products, sums
+    def __init__(self, products: SineProducts, sums: tuple[np.ndarray, np.ndarray] | None = None,
+                 owned: bool = False):
+        """`owned`: the `sums` are this object's alone (``window_sums``' scratch): its integrals
+        overwrite them, and they go back to the thread's free buffers with it."""
+        self.products, self.sums, self.owned = products, sums, owned or sums is None
         self._integrals: tuple[np.ndarray, np.ndarray] | None = None
+
+    def __del__(self) -> None:
+        if self.owned:
+            give_back([*(self.sums or ()), *(self._integrals or ())])
 
     def __call__(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         """left_i P right_i per row pair (left, right: (rows, 2K))."""
         if not self.products.pieces or self.products.omega.size == 0:
             return np.zeros(left.shape[0])
         if self._integrals is None:
-            self._integrals = self.products.integrals(self.sums)
+            sums = self.sums if self.sums is not None else self.products.outer_sums(scratch=True)
+            self._integrals = self.products.integrals(sums, in_place=self.owned)
         plus, minus = self._integrals
         # a row pair with either row zero on the sines (a flow or across the road does not
         # reach in this mode) has a zero form: only the others go through the K-square products
@@ -140,15 +196,17 @@ class SinePairs:
 def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None
                 ) -> list[tuple[np.ndarray, np.ndarray] | None]:
     """The ``outer_sums`` to take each mode's total from (``window_totals``): None where the
-    mode sums its own pieces."""
+    mode sums its own pieces; else in this thread's scratch buffers, one pair per mode (for a
+    ``SinePairs`` that owns them, or left to the garbage collector)."""
     if len(products) < 2 or first is None or last is None or products[0].omega.size < TELESCOPE or \
             any(not np.array_equal(p.omega, products[0].omega) for p in products):
         return [None] * len(products)
     big = max(range(len(products)), key=lambda i: products[i].pieces)
-    sums = {i: p.outer_sums() for i, p in enumerate(products) if i != big}
+    sums = {i: p.outer_sums(scratch=True) for i, p in enumerate(products) if i != big}
     ends, starts = last[:, None], first[:, None]        # the window's, as one stacked product each
-    bb = _stacked_product(ends, 1j * starts, ends, 1j * starts)
-    bh = _stacked_product(ends, starts, ends.conj(), -starts.conj())
+    K = products[0].omega.size
+    bb = _stacked_product(ends, 1j * starts, ends, 1j * starts, scratch_square(K))
+    bh = _stacked_product(ends, starts, ends.conj(), -starts.conj(), scratch_square(K))
     for s_bb, s_bh in sums.values():           # in place: no fresh K-square arrays
         bb -= s_bb
         bh -= s_bh

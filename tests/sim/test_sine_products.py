@@ -151,3 +151,49 @@ def test_sine_pairs_are_the_rowwise_quadratic_forms_of_the_total():
     got = SinePairs(acc)(left, right)
     assert got[1] == 0.0 and got[4] == 0.0
     assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def _tiled_modes(w: np.ndarray, seed: int):
+    """Three modes' products over pieces that tile a window (as the car's), and its ends."""
+    from regshock_net.sim.sine_products import SineProducts
+    rng = np.random.default_rng(seed)
+    a0 = rng.normal(size=w.size) + 1j * rng.normal(size=w.size)
+    modes = [SineProducts(w) for _ in range(3)]
+    t, start = 0.0, a0
+    for k, T in enumerate(rng.uniform(0.005, 0.08, 13)):
+        end = a0 * np.exp(1j * w * (t + T))
+        modes[[0, 1, 0, 2][k % 4]].add(start, end, T)
+        t, start = t + T, end
+    return modes, a0, start
+
+
+def test_a_warm_window_reuses_its_threads_scratch_buffers_with_the_same_numbers():
+    """``window_sums`` and ``SinePairs`` take their K-square arrays from the thread's free
+    buffers and give them back with the SinePairs: a second window of the same K takes the same
+    buffers (no fresh memory), another thread its own, and the forms are those of fresh arrays
+    to the bit (``total``, which owns nothing)."""
+    import threading
+    from regshock_net.sim import sine_products as sp
+    w = np.sort(np.random.default_rng(1).uniform(1.0, 300.0, 70))        # past TELESCOPE
+    rng = np.random.default_rng(2)
+    left, right = rng.normal(size=(5, 2 * w.size)), rng.normal(size=(5, 2 * w.size))
+
+    def window() -> tuple[list[np.ndarray], set[int]]:
+        modes, first, last = _tiled_modes(w, 3)
+        pairs = [sp.SinePairs(m, s, owned=True) for m, s in zip(modes, sp.window_sums(modes, first, last))]
+        forms = [p(left, right) for p in pairs]
+        used = {id(a) for p in pairs for a in (*p.sums, *p._integrals)}
+        return forms, used
+    first_forms, first_used = window()
+    again_forms, again_used = window()
+    assert len(first_used) == 6 and again_used == first_used
+    modes, first, last = _tiled_modes(w, 3)
+    fresh = [sp.SinePairs(m, (s[0].copy(), s[1].copy()))(left, right)
+             for m, s in zip(modes, sp.window_sums(modes, first, last))]
+    assert all(np.array_equal(a, b) and np.array_equal(a, c) for a, b, c in zip(first_forms, again_forms, fresh))
+    other: list = []
+    thread = threading.Thread(target=lambda: other.append(window()))
+    thread.start()
+    thread.join()
+    assert not other[0][1] & first_used and all(np.array_equal(a, b) for a, b in zip(other[0][0], first_forms))
+    assert len(sp._SCRATCH.free[w.size]) <= sp.SCRATCH_FREE
