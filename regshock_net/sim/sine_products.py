@@ -120,39 +120,44 @@ def _stacked_product(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray,
     return np.matmul(np.hstack([a, b]), np.hstack([c, d]).T, out=out)
 
 
-SCRATCH_SIZES = 2    # numbers of sines whose free buffers a thread keeps (the last used)
+SCRATCH_SIZES = 2    # (numbers of sines, layout) whose free buffers a thread keeps (the last used)
 SCRATCH_FREE = 8     # free buffers kept per number of sines (a window of three modes uses 6)
 
 
 class _Scratch(threading.local):
-    """This thread's free K x K complex buffers, per K: a warm window takes its K-square sums
-    and integrals from them instead of fresh memory (at K = 400 a run's 2.6 MB arrays were
-    about 4,400 minor page faults, a fifth of its time, each window's arrays fresh from the
-    system). Only free buffers are held; a buffer in use belongs to its owner alone."""
+    """This thread's free K x K complex buffers, per K and layout: a warm window takes its
+    K-square sums and integrals from them instead of fresh memory (at K = 400 a run's 2.6 MB
+    arrays were about 4,400 minor page faults, a fifth of its time, each window's arrays fresh
+    from the system). Only free buffers are held; a buffer in use belongs to its owner alone."""
 
     def __init__(self) -> None:
-        self.free: dict[int, list[np.ndarray]] = {}
+        self.free: dict[tuple[int, bool], list[np.ndarray]] = {}
 
 
 _SCRATCH = _Scratch()
 
 
-def scratch_square(K: int) -> np.ndarray:
-    """A K x K complex buffer (contents undefined) from this thread's free ones, else fresh."""
-    free = _SCRATCH.free
-    stack = free.pop(K, [])                     # re-inserted: the sizes in order of last use
-    free[K] = stack
+def scratch_square(K: int, fortran: bool = False) -> np.ndarray:
+    """A K x K complex buffer from this thread's free ones, else fresh: C order with undefined
+    contents, or Fortran order (``upper_sums``), zero where no upper-triangle routine wrote."""
+    free, key = _SCRATCH.free, (K, fortran)
+    stack = free.pop(key, [])                   # re-inserted: the sizes in order of last use
+    free[key] = stack
     while len(free) > SCRATCH_SIZES:
         free.pop(next(iter(free)))
-    return stack.pop() if stack else np.empty((K, K), dtype=complex)
+    if stack:
+        return stack.pop()
+    return np.zeros((K, K), dtype=complex, order="F") if fortran else np.empty((K, K), dtype=complex)
 
 
 def give_back(buffers) -> None:
     """Return buffers of ``scratch_square`` (each once, none still in use) to this thread's
     free ones, as far as they keep them."""
     for buf in {id(b): b for b in buffers}.values():
-        stack = _SCRATCH.free.get(buf.shape[0])
-        if stack is not None and len(stack) < SCRATCH_FREE and buf.base is None and buf.shape == (buf.shape[0],) * 2:
+        if buf.base is not None or buf.ndim != 2 or buf.shape[0] != buf.shape[1]:
+            continue
+        stack = _SCRATCH.free.get((buf.shape[0], not buf.flags.c_contiguous))
+        if stack is not None and len(stack) < SCRATCH_FREE:
             stack.append(buf)
 
 
@@ -161,13 +166,16 @@ class SinePairs:
     without forming the 2K-square P: with u~ = u_sin + j u_cos per block (rows over the 2K sine
     states in their (sin, cos) order), u P v = Re(u~ I_+ v~ + u~ I_- conj(v~)) / 2, I_+ and
     I_- the ``integrals``: O(rows K^2) in two complex products, against the assembly of P and
-    its products."""
+    its products. `upper` with at least TELESCOPE sines: the integrals' upper triangles alone
+    (``upper_sums``, ``upper_integrals``, ``upper_forms``)."""
 
     def __init__(self, products: SineProducts, sums: tuple[np.ndarray, np.ndarray] | None = None,
-                 owned: bool = False):
+                 owned: bool = False, upper: bool = False):
         """`owned`: the `sums` are this object's alone (``window_sums``' scratch): its integrals
-        overwrite them, and they go back to the thread's free buffers with it."""
+        overwrite them, and they go back to the thread's free buffers with it. `upper`: the
+        sums, if given, are upper triangles (``window_sums(..., upper=True)``)."""
         self.products, self.sums, self.owned = products, sums, owned or sums is None
+        self.upper = upper and products.omega.size >= TELESCOPE
         self._integrals: tuple[np.ndarray, np.ndarray] | None = None
 
     def __del__(self) -> None:
@@ -179,8 +187,7 @@ class SinePairs:
         if not self.products.pieces or self.products.omega.size == 0:
             return np.zeros(left.shape[0])
         if self._integrals is None:
-            sums = self.sums if self.sums is not None else self.products.outer_sums(scratch=True)
-            self._integrals = self.products.integrals(sums, in_place=self.owned)
+            self._integrals = self._take_integrals()
         plus, minus = self._integrals
         # a row pair with either row zero on the sines (a flow or across the road does not
         # reach in this mode) has a zero form: only the others go through the K-square products
@@ -189,24 +196,118 @@ class SinePairs:
         if live.size:
             u = left[live, 0::2] + 1j * left[live, 1::2]
             v = right[live, 0::2] + 1j * right[live, 1::2]
-            out[live] = 0.5 * np.real(np.sum((u @ plus) * v + (u @ minus) * v.conj(), axis=1))
+            if self.upper:
+                out[live] = upper_forms(plus, minus, u, v)
+            else:
+                out[live] = 0.5 * np.real(np.sum((u @ plus) * v + (u @ minus) * v.conj(), axis=1))
         return out
 
+    def _take_integrals(self) -> tuple[np.ndarray, np.ndarray]:
+        p = self.products
+        if self.upper:
+            return upper_integrals(p, self.sums if self.sums is not None else upper_sums(p._start, p._end))
+        sums = self.sums if self.sums is not None else p.outer_sums(scratch=True)
+        return p.integrals(sums, in_place=self.owned)
 
-def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None
-                ) -> list[tuple[np.ndarray, np.ndarray] | None]:
+
+# --- the upper-triangle path (at least TELESCOPE sines) ------------------------------------------
+# The sums are symmetric (B B^T - A A^T) and Hermitian (B B^H - A A^H), and so are the
+# integrals: BLAS forms and reads their upper triangles alone (zsyrk, zherk; zsymm, zhemm), half
+# the products of the general ones, in Fortran-order scratch buffers whose lower triangle no
+# routine writes (it stays 0). The quadratic forms' real parts are symmetric in their two rows
+# (Re u P+ v = Re v P+ u, Re u I- conj(v) = Re v I- conj(u)), so the K-square products are
+# taken with the side of fewer distinct rows (5-6 of the car's 7-13 live row pairs a mode).
+
+_UPPER: dict[bytes, tuple] = {}
+
+
+def upper_sums(start: list[np.ndarray], end: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The upper triangles of (sum B B^T - A A^T, sum B B^H - A A^H) over pieces with the
+    amplitudes `start` (A's columns) and `end` (B's), in this thread's scratch buffers."""
+    from scipy.linalg import blas
+    A, B = np.array(start).T, np.array(end).T                         # (K, pieces)
+    K, n = A.shape
+    X = np.empty((K, 2 * n), dtype=complex, order="F")
+    X[:, :n], X[:, n:] = B, 1j * A
+    plus = blas.zsyrk(1.0, X, beta=0.0, c=scratch_square(K, True), overwrite_c=1)
+    minus = blas.zherk(1.0, np.asfortranarray(B), beta=0.0, c=scratch_square(K, True), overwrite_c=1)
+    return plus, blas.zherk(-1.0, np.asfortranarray(A), beta=1.0, c=minus, overwrite_c=1)
+
+
+def upper_integrals(products: SineProducts, sums: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``SineProducts.integrals``' upper triangles from the upper triangles of the sums,
+    in place."""
+    plus, minus = sums
+    over_plus, over_minus, j, k, nu_near = _upper_divisors(products.omega)
+    np.multiply(plus, over_plus, out=plus)               # the lower triangles: 0 x 0
+    np.multiply(minus, over_minus, out=minus)
+    A, T = np.array(products._start).T, np.array(products._length)
+    terms = A[j] * A[k].conj() * T                                     # (pairs j <= k, pieces)
+    off = np.flatnonzero(nu_near)
+    if off.size:
+        x = 0.5 * np.multiply.outer(nu_near[off], T)
+        terms[off] = terms[off] * np.exp(1j * x) * np.sinc(x / np.pi)
+    minus[j, k] = np.sum(terms, axis=1)
+    return plus, minus
+
+
+def upper_forms(plus: np.ndarray, minus: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Re(u_i I+ v_i + u_i I- conj(v_i)) / 2 per row pair from the integrals' upper triangles
+    (u, v: (pairs, K) complex)."""
+    from scipy.linalg import blas
+    rows_u, at_u = _distinct(u)
+    rows_v, at_v = _distinct(v)
+    if rows_u.size < rows_v.size:                        # the forms' real parts are symmetric in u, v
+        u, v, rows_v, at_v = v, u, rows_u, at_u
+    side = v[rows_v].T                                   # (K, distinct rows)
+    W = blas.zsymm(1.0, plus, side)
+    W = blas.zhemm(1.0, minus, side.conj(), beta=1.0, c=W, overwrite_c=1)
+    return 0.5 * np.real(np.sum(u * W[:, at_v].T, axis=1))
+
+
+def _distinct(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(indices of the distinct rows, the index among those of each row)."""
+    first: dict[bytes, int] = {}
+    at = np.array([first.setdefault(r.tobytes(), len(first)) for r in rows], dtype=int)
+    keep = np.zeros(len(first), dtype=int)
+    keep[at[::-1]] = np.arange(rows.shape[0])[::-1]
+    return keep, at
+
+
+def _upper_divisors(omega: np.ndarray) -> tuple:
+    """``_divisors`` in Fortran order with the near pairs j <= k alone (``upper_integrals``),
+    kept for the last two sets of sines."""
+    key = omega.tobytes()
+    entry = _UPPER.get(key)
+    if entry is None:
+        over_plus, over_minus, j, k, nu_near = _divisors(omega)
+        on = j <= k
+        entry = (np.asfortranarray(over_plus), np.asfortranarray(over_minus), j[on], k[on], nu_near[on])
+        if len(_UPPER) >= 2:
+            _UPPER.pop(next(iter(_UPPER)))
+        _UPPER[key] = entry
+    return entry
+
+
+def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None,
+                upper: bool = False) -> list[tuple[np.ndarray, np.ndarray] | None]:
     """The ``outer_sums`` to take each mode's total from (``window_totals``): None where the
     mode sums its own pieces; else in this thread's scratch buffers, one pair per mode (for a
-    ``SinePairs`` that owns them, or left to the garbage collector)."""
+    ``SinePairs`` that owns them, or left to the garbage collector); `upper`: their upper
+    triangles alone (``upper_sums``, for ``SinePairs(..., upper=True)``)."""
     if len(products) < 2 or first is None or last is None or products[0].omega.size < TELESCOPE or \
             any(not np.array_equal(p.omega, products[0].omega) for p in products):
         return [None] * len(products)
     big = max(range(len(products)), key=lambda i: products[i].pieces)
-    sums = {i: p.outer_sums(scratch=True) for i, p in enumerate(products) if i != big}
-    ends, starts = last[:, None], first[:, None]        # the window's, as one stacked product each
     K = products[0].omega.size
-    bb = _stacked_product(ends, 1j * starts, ends, 1j * starts, scratch_square(K))
-    bh = _stacked_product(ends, starts, ends.conj(), -starts.conj(), scratch_square(K))
+    if upper:
+        sums = {i: upper_sums(p._start, p._end) for i, p in enumerate(products) if i != big}
+        bb, bh = upper_sums([first], [last])           # the window's ends
+    else:
+        sums = {i: p.outer_sums(scratch=True) for i, p in enumerate(products) if i != big}
+        ends, starts = last[:, None], first[:, None]        # the window's, as one stacked product each
+        bb = _stacked_product(ends, 1j * starts, ends, 1j * starts, scratch_square(K))
+        bh = _stacked_product(ends, starts, ends.conj(), -starts.conj(), scratch_square(K))
     for s_bb, s_bh in sums.values():           # in place: no fresh K-square arrays
         bb -= s_bb
         bh -= s_bh

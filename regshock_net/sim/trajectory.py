@@ -243,10 +243,11 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
         acc[2].add(parts.start, parts.end, b - a)
         first, last = parts.start if count == 1 else first, parts.end
     products = list(sines.values())
-    sums = window_sums([acc for _, _, acc in products], *((first, last) if complete else (None, None)))
+    sums = window_sums([acc for _, _, acc in products], *((first, last) if complete else (None, None)),
+                       upper=True)
     sums.reverse()                       # taken one by one: each mode's SinePairs their only owner
     for key, (info, nc, acc) in zip(sines, products):
-        yield info, in_basis[key], partial(_sine_pairs, SinePairs(acc, sums.pop(), owned=True), nc)
+        yield info, in_basis[key], partial(_sine_pairs, SinePairs(acc, sums.pop(), owned=True, upper=True), nc)
 
 
 def _sine_pairs(sines: SinePairs, n_core: int, left: np.ndarray, right: np.ndarray) -> np.ndarray:

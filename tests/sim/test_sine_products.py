@@ -167,20 +167,24 @@ def _tiled_modes(w: np.ndarray, seed: int):
     return modes, a0, start
 
 
-def test_a_warm_window_reuses_its_threads_scratch_buffers_with_the_same_numbers():
+@pytest.mark.parametrize("upper", [False, True])
+def test_a_warm_window_reuses_its_threads_scratch_buffers(upper):
     """``window_sums`` and ``SinePairs`` take their K-square arrays from the thread's free
     buffers and give them back with the SinePairs: a second window of the same K takes the same
-    buffers (no fresh memory), another thread its own, and the forms are those of fresh arrays
-    to the bit (``total``, which owns nothing)."""
+    buffers (no fresh memory), another thread its own; the forms are those of fresh arrays (to
+    the bit on the full path; the upper triangles' within rounding of ``total``'s forms)."""
     import threading
     from regshock_net.sim import sine_products as sp
     w = np.sort(np.random.default_rng(1).uniform(1.0, 300.0, 70))        # past TELESCOPE
+    w[9] = w[8] * (1 + 1e-4)                                               # a near pair
     rng = np.random.default_rng(2)
     left, right = rng.normal(size=(5, 2 * w.size)), rng.normal(size=(5, 2 * w.size))
+    right[3] = right[1]                                                    # rows repeat, as the car's
 
     def window() -> tuple[list[np.ndarray], set[int]]:
         modes, first, last = _tiled_modes(w, 3)
-        pairs = [sp.SinePairs(m, s, owned=True) for m, s in zip(modes, sp.window_sums(modes, first, last))]
+        pairs = [sp.SinePairs(m, s, owned=True, upper=upper)
+                 for m, s in zip(modes, sp.window_sums(modes, first, last, upper=upper))]
         forms = [p(left, right) for p in pairs]
         used = {id(a) for p in pairs for a in (*p.sums, *p._integrals)}
         return forms, used
@@ -190,10 +194,35 @@ def test_a_warm_window_reuses_its_threads_scratch_buffers_with_the_same_numbers(
     modes, first, last = _tiled_modes(w, 3)
     fresh = [sp.SinePairs(m, (s[0].copy(), s[1].copy()))(left, right)
              for m, s in zip(modes, sp.window_sums(modes, first, last))]
-    assert all(np.array_equal(a, b) and np.array_equal(a, c) for a, b, c in zip(first_forms, again_forms, fresh))
+    totals = [np.einsum("ij,ij->i", left @ m.total(), right) for m in modes]
+    for got, again, ref, total in zip(first_forms, again_forms, fresh, totals):
+        assert np.array_equal(got, again)
+        if upper:
+            assert np.abs(got - total).max() <= 1e-13 * np.abs(total).max()
+        else:
+            assert np.array_equal(got, ref)
     other: list = []
     thread = threading.Thread(target=lambda: other.append(window()))
     thread.start()
     thread.join()
     assert not other[0][1] & first_used and all(np.array_equal(a, b) for a, b in zip(other[0][0], first_forms))
-    assert len(sp._SCRATCH.free[w.size]) <= sp.SCRATCH_FREE
+    assert all(len(stack) <= sp.SCRATCH_FREE for stack in sp._SCRATCH.free.values())
+
+
+def test_upper_triangle_forms_equal_the_total_on_their_own_sums():
+    """A mode that sums its own pieces on the upper-triangle path (a window whose pieces are
+    not all split, or of one mode) gives ``total``'s forms, with rows repeated, swapped sides
+    (fewer distinct left rows than right) and rows zero on the sines."""
+    from regshock_net.sim import sine_products as sp
+    rng = np.random.default_rng(5)
+    w = np.sort(rng.uniform(1.0, 300.0, 80))
+    w[20] = w[19] * (1 + 3e-3)
+    modes, _, _ = _tiled_modes(w, 6)
+    left, right = rng.normal(size=(6, 2 * w.size)), rng.normal(size=(6, 2 * w.size))
+    left[2] = left[4] = left[0]
+    left[5], right[1] = 0.0, 0.0
+    for m in modes:
+        want = np.einsum("ij,ij->i", left @ m.total(), right)
+        got = sp.SinePairs(m, upper=True)(left, right)
+        assert got[5] == 0.0 and got[1] == 0.0
+        assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
