@@ -186,11 +186,13 @@ def propagate(h, z, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
     for a in range(nc):
         w[a] = z[ci[a]]
     if split:
+        forced = np.zeros(nc)                # Y z[si]: each row's sum in k order from 0, the rows side by side
+        for k in range(2 * K):
+            x = z[si[k]]
+            for a in range(nc):
+                forced[a] += Y[a, k] * x
         for a in range(nc):
-            s = 0.0
-            for k in range(2 * K):
-                s += Y[a, k] * z[si[k]]
-            w[a] -= s
+            w[a] -= forced[a]
         for k in range(K):
             sn, cs = z[si[2 * k]], z[si[2 * k + 1]]
             co, s_ = math.cos(omega[k] * h), math.sin(omega[k] * h)
@@ -203,15 +205,19 @@ def propagate(h, z, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
         for b in range(nc):
             s += Vcinv[j, b] * (w[b] / d[b])
         coef[j] = s * np.exp(lamc[j] * h)
+    core = np.empty(nc)
     for a in range(nc):
         s = 0j
         for j in range(m):
             s += Vc[a, j] * coef[j]
-        v = d[a] * s.real
-        if split:
-            for k in range(2 * K):
-                v += Y[a, k] * xi_h[k]
-        out[ci[a]] = v
+        core[a] = d[a] * s.real
+    if split:                                # + Y xi_h, each row's sum in k order, the rows side by side
+        for k in range(2 * K):
+            x = xi_h[k]
+            for a in range(nc):
+                core[a] += Y[a, k] * x
+    for a in range(nc):
+        out[ci[a]] = core[a]
     for k in range(2 * K):
         out[si[k]] = xi_h[k]
     return out

@@ -245,12 +245,14 @@ def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarr
 @njit(cache=True)
 def _free(z, ci, si, Y):
     """The core's free response w = y - Y xi of a split state z."""
+    forced = np.zeros(ci.size)                 # each row's sum in k order from 0, the rows side by side
+    for k in range(si.size):
+        x = z[si[k]]
+        for a in range(ci.size):
+            forced[a] += Y[a, k] * x
     w = np.empty(ci.size)
     for a in range(ci.size):
-        forced = 0.0
-        for k in range(si.size):
-            forced += Y[a, k] * z[si[k]]
-        w[a] = z[ci[a]] - forced
+        w[a] = z[ci[a]] - forced[a]
     return w
 
 
@@ -271,23 +273,22 @@ def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
     rho, so that it might be redone unsplit: the numpy path samples that segment."""
     n = dts.size
     Z = np.empty((z0.size, n))
-    W = np.empty((ci.size, n))
     for j in range(n):
         z = propagate(dts[j], z0, True, ci, si, Y, d, lamc, Vc, Vcinv, omega) if dts[j] > 0 else z0.copy()
         Z[:, j] = z
-        W[:, j] = _free(z, ci, si, Y)
     if n == 0:
         return True, Z
     uniform = n > 2
     for j in range(1, n - 1):
         if abs((dts[j + 1] - dts[j]) - (dts[1] - dts[0])) > 1e-9 * abs(dts[1] - dts[0]):
             uniform = False
-    w0 = _free(z0, ci, si, Y)
-    if (dts[0] > 0 or not uniform) and _cancels(w0, W[:, 0], z0, Z[:, 0], ci, rho):
+    w0 = _free(z0, ci, si, Y)                    # the free responses only where a check reads them
+    if (dts[0] > 0 or not uniform) and _cancels(w0, _free(Z[:, 0], ci, si, Y), z0, Z[:, 0], ci, rho):
         return False, Z
     if uniform:
-        return not _cancels(W[:, 0], W[:, n - 1], Z[:, 0], Z[:, n - 1], ci, rho), Z
+        return not _cancels(_free(Z[:, 0], ci, si, Y), _free(Z[:, n - 1], ci, si, Y), Z[:, 0], Z[:, n - 1], ci,
+                            rho), Z
     for j in range(1, n):
-        if _cancels(w0, W[:, j], z0, Z[:, j], ci, rho):
+        if _cancels(w0, _free(Z[:, j], ci, si, Y), z0, Z[:, j], ci, rho):
             return False, Z
     return True, Z
