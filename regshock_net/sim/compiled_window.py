@@ -292,3 +292,44 @@ def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
         if _cancels(w0, _free(Z[:, j], ci, si, Y), z0, Z[:, j], ci, rho):
             return False, Z
     return True, Z
+
+
+@njit(cache=True)
+def telescoped_integrals(last, first, small_plus, small_minus, over_plus, over_minus, big_plus, big_minus):
+    """``sine_products.window_sums`` and the divisors' products of ``upper_integrals`` in one
+    pass over the upper triangles (Fortran order), for a window whose small modes' sums
+    (small_plus, small_minus: tuples of K x K) are at hand: the busiest mode's sums
+    (last last^T - first first^T and last last^H - first first^H less the small ones') times
+    the divisors into big_plus, big_minus, and the small ones times the divisors in place.
+    over_plus, over_minus: the divisors' imaginary parts (1 / (j x) = -j / x), by which a sum
+    s is scaled as numpy's complex product with (0, c) scales it, (-s.imag c, s.real c)."""
+    K = last.size
+    for k in range(K):
+        lk, fk = last[k], first[k]
+        lc, fc = lk.conjugate(), fk.conjugate()
+        for j in range(k + 1):
+            cp, cm = over_plus[j, k], over_minus[j, k]
+            ep = last[j] * lk - first[j] * fk
+            em = last[j] * lc - first[j] * fc
+            for s in range(len(small_plus)):
+                sp = small_plus[s][j, k]
+                sm = small_minus[s][j, k]
+                ep -= sp
+                em -= sm
+                small_plus[s][j, k] = complex(-sp.imag * cp, sp.real * cp)
+                small_minus[s][j, k] = complex(-sm.imag * cm, sm.real * cm)
+            big_plus[j, k] = complex(-ep.imag * cp, ep.real * cp)
+            big_minus[j, k] = complex(-em.imag * cm, em.real * cm)
+
+
+@njit(cache=True)
+def scale_upper(plus, minus, over_plus, over_minus):
+    """``upper_integrals``' products with the divisors on the upper triangles alone, in place
+    (``telescoped_integrals``' scaling)."""
+    K = plus.shape[0]
+    for k in range(K):
+        for j in range(k + 1):
+            cp, cm = over_plus[j, k], over_minus[j, k]
+            sp, sm = plus[j, k], minus[j, k]
+            plus[j, k] = complex(-sp.imag * cp, sp.real * cp)
+            minus[j, k] = complex(-sm.imag * cm, sm.real * cm)

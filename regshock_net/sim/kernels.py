@@ -163,6 +163,24 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
     return Z if ok else None
 
 
+def sine_integrals(sums: tuple, divisors: tuple, ends: tuple | None = None, big: tuple | None = None) -> bool:
+    """The upper-triangle sine integrals' products with the divisors (``sine_products.
+    upper_integrals``) compiled, False on the numpy path: `sums` ((plus, minus) pairs) scaled
+    in place; with `ends` (last, first) the window's busiest mode's too, telescoped from them
+    into `big` (``compiled_window.telescoped_integrals``). divisors: the divisors' imaginary
+    parts (over_plus, over_minus), Fortran order."""
+    if active() is None:
+        return False
+    from . import compiled_window
+    if ends is None:
+        for pair in sums:
+            compiled_window.scale_upper(pair[0], pair[1], *divisors)
+        return True
+    compiled_window.telescoped_integrals(ends[0], ends[1], tuple(p[0] for p in sums), tuple(p[1] for p in sums),
+                                         *divisors, *big)
+    return True
+
+
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray):
     """``moment_blocks.block_pairs`` of the core and core-sine blocks compiled, or None on the
     numpy path."""

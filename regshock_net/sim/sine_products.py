@@ -18,8 +18,11 @@ which is stable at nu = w_j - w_k -> 0.
 from __future__ import annotations
 
 import threading
+from typing import NamedTuple
 
 import numpy as np
+
+from . import kernels
 
 NEAR = 1e-2      # |w_j - w_k| / max(w_j, w_k) under which a pair is integrated piece by piece
 TELESCOPE = 64   # sines from which a window's busiest mode takes its sums by telescoping (``window_totals``)
@@ -180,7 +183,7 @@ class SinePairs:
 
     def __del__(self) -> None:
         if self.owned:
-            give_back([*(self.sums or ()), *(self._integrals or ())])
+            give_back([*(self.sums or ())[:2], *(self._integrals or ())[:2]])
 
     def __call__(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         """left_i P right_i per row pair (left, right: (rows, 2K))."""
@@ -205,7 +208,7 @@ class SinePairs:
     def _take_integrals(self) -> tuple[np.ndarray, np.ndarray]:
         p = self.products
         if self.upper:
-            return upper_integrals(p, self.sums if self.sums is not None else upper_sums(p._start, p._end))
+            return upper_integrals(p, UpperSums(*self.sums) if self.sums is not None else upper_sums(p._start, p._end))
         sums = self.sums if self.sums is not None else p.outer_sums(scratch=True)
         return p.integrals(sums, in_place=self.owned)
 
@@ -221,6 +224,14 @@ class SinePairs:
 _UPPER: dict[bytes, tuple] = {}
 
 
+class UpperSums(NamedTuple):
+    """A mode's sums' upper triangles (Fortran order); `scaled`: already times the divisors
+    (its integrals but for the near pairs, ``kernels.sine_integrals``)."""
+    plus: np.ndarray
+    minus: np.ndarray
+    scaled: bool = False
+
+
 def upper_sums(start: list[np.ndarray], end: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The upper triangles of (sum B B^T - A A^T, sum B B^H - A A^H) over pieces with the
     amplitudes `start` (A's columns) and `end` (B's), in this thread's scratch buffers."""
@@ -231,18 +242,19 @@ def upper_sums(start: list[np.ndarray], end: list[np.ndarray]) -> tuple[np.ndarr
     X[:, :n], X[:, n:] = B, 1j * A
     plus = blas.zsyrk(1.0, X, beta=0.0, c=scratch_square(K, True), overwrite_c=1)
     minus = blas.zherk(1.0, np.asfortranarray(B), beta=0.0, c=scratch_square(K, True), overwrite_c=1)
-    return plus, blas.zherk(-1.0, np.asfortranarray(A), beta=1.0, c=minus, overwrite_c=1)
+    return UpperSums(plus, blas.zherk(-1.0, np.asfortranarray(A), beta=1.0, c=minus, overwrite_c=1))
 
 
 def upper_integrals(products: SineProducts, sums: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``SineProducts.integrals``' upper triangles from the upper triangles of the sums,
     in place."""
-    plus, minus = sums
-    over_plus, over_minus, j, k, nu_near = _upper_divisors(products.omega)
-    np.multiply(plus, over_plus, out=plus)               # the lower triangles: 0 x 0
-    np.multiply(minus, over_minus, out=minus)
+    plus, minus, scaled = sums
+    over_plus, over_minus, j, k, nu_near, imaginary = _upper_divisors(products.omega)
+    if not (scaled or kernels.sine_integrals([(plus, minus)], imaginary)):
+        np.multiply(plus, over_plus, out=plus)           # the lower triangles: 0 x 0
+        np.multiply(minus, over_minus, out=minus)
     A, T = np.array(products._start).T, np.array(products._length)
-    terms = A[j] * A[k].conj() * T                                     # (pairs j <= k, pieces)
+    terms = A[j] * A.conj()[k] * T                                     # (pairs j <= k, pieces)
     off = np.flatnonzero(nu_near)
     if off.size:
         x = 0.5 * np.multiply.outer(nu_near[off], T)
@@ -276,13 +288,15 @@ def _distinct(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _upper_divisors(omega: np.ndarray) -> tuple:
     """``_divisors`` in Fortran order with the near pairs j <= k alone (``upper_integrals``),
-    kept for the last two sets of sines."""
+    and the divisors' imaginary parts (they are 1 / (j x)) for the compiled path; kept for the
+    last two sets of sines."""
     key = omega.tobytes()
     entry = _UPPER.get(key)
     if entry is None:
         over_plus, over_minus, j, k, nu_near = _divisors(omega)
         on = j <= k
-        entry = (np.asfortranarray(over_plus), np.asfortranarray(over_minus), j[on], k[on], nu_near[on])
+        plus, minus = np.asfortranarray(over_plus), np.asfortranarray(over_minus)
+        entry = (plus, minus, j[on], k[on], nu_near[on], (np.asfortranarray(plus.imag), np.asfortranarray(minus.imag)))
         if len(_UPPER) >= 2:
             _UPPER.pop(next(iter(_UPPER)))
         _UPPER[key] = entry
@@ -302,16 +316,23 @@ def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np
     K = products[0].omega.size
     if upper:
         sums = {i: upper_sums(p._start, p._end) for i, p in enumerate(products) if i != big}
-        bb, bh = upper_sums([first], [last])           # the window's ends
+        imaginary = _upper_divisors(products[0].omega)[5]
+        bb, bh = scratch_square(K, True), scratch_square(K, True)
+        if kernels.sine_integrals(list(sums.values()), imaginary, (last, first), (bb, bh)):
+            sums = {i: UpperSums(p, m, True) for i, (p, m, _) in sums.items()}
+            sums[big] = UpperSums(bb, bh, True)        # the ends, the differences, the divisors in one pass
+            return [sums[i] for i in range(len(products))]
+        give_back([bb, bh])
+        bb, bh, _ = upper_sums([first], [last])        # the window's ends
     else:
         sums = {i: p.outer_sums(scratch=True) for i, p in enumerate(products) if i != big}
         ends, starts = last[:, None], first[:, None]        # the window's, as one stacked product each
         bb = _stacked_product(ends, 1j * starts, ends, 1j * starts, scratch_square(K))
         bh = _stacked_product(ends, starts, ends.conj(), -starts.conj(), scratch_square(K))
-    for s_bb, s_bh in sums.values():           # in place: no fresh K-square arrays
+    for s_bb, s_bh, *_ in sums.values():       # in place: no fresh K-square arrays
         bb -= s_bb
         bh -= s_bh
-    sums[big] = (bb, bh)
+    sums[big] = UpperSums(bb, bh) if upper else (bb, bh)
     return [sums[i] for i in range(len(products))]
 
 

@@ -58,3 +58,42 @@ def test_a_state_whose_split_form_cancels_is_left_to_numpy(rig):
     z[p.ci] = 0.0                                 # at rest under the sines: y = 0, w = -Y xi
     assert np.abs(p.Y @ z[p.si]).max() > 0
     assert kernels.sample(aug, z, np.array([1e-9]), MOMENT_RHO) is None
+
+
+@numba_installed
+def test_compiled_telescoped_sine_integrals_equal_the_numpy_path():
+    """``compiled_window.telescoped_integrals`` (the busiest mode's sums from the window's ends
+    less the others', and every mode's divisors, in one pass over the upper triangles) and
+    ``scale_upper`` give the forms of the numpy path's window_sums / upper_integrals: the scaled
+    small modes to the bit, the telescoped one within rounding, each against ``total``."""
+    from regshock_net.sim import sine_products as sp
+    rng = np.random.default_rng(8)
+    w = np.sort(rng.uniform(1.0, 300.0, 90))
+    w[5] = w[4] * (1 + 1e-4)                                   # a near pair
+    a0 = rng.normal(size=w.size) + 1j * rng.normal(size=w.size)
+    modes = [sp.SineProducts(w) for _ in range(3)]
+    t, start = 0.0, a0
+    for k, T in enumerate(rng.uniform(0.005, 0.08, 17)):
+        end = a0 * np.exp(1j * w * (t + T))
+        modes[[0, 1, 0, 2][k % 4]].add(start, end, T)
+        t, start = t + T, end
+    left, right = rng.normal(size=(6, 2 * w.size)), rng.normal(size=(6, 2 * w.size))
+    forms = {}
+    try:
+        for path in ("numpy", "numba"):
+            kernels.use(path)
+            for telescoped in (False, True):
+                sums = sp.window_sums(modes, a0, start, upper=True) if telescoped else [None] * 3
+                assert all(s is None or s.scaled == (path == "numba") for s in sums)
+                forms[path, telescoped] = [sp.SinePairs(m, s, owned=True, upper=True)(left, right)
+                                           for m, s in zip(modes, sums)]
+    finally:
+        kernels.use(None)
+    big = max(range(3), key=lambda i: modes[i].pieces)
+    for telescoped in (False, True):
+        for i, m in enumerate(modes):
+            want = np.einsum("ij,ij->i", left @ m.total(), right)
+            got, numpy_path = forms["numba", telescoped][i], forms["numpy", telescoped][i]
+            assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
+            if not (telescoped and i == big):
+                assert np.array_equal(got, numpy_path)

@@ -186,7 +186,7 @@ def test_a_warm_window_reuses_its_threads_scratch_buffers(upper):
         pairs = [sp.SinePairs(m, s, owned=True, upper=upper)
                  for m, s in zip(modes, sp.window_sums(modes, first, last, upper=upper))]
         forms = [p(left, right) for p in pairs]
-        used = {id(a) for p in pairs for a in (*p.sums, *p._integrals)}
+        used = {id(a) for p in pairs for a in (*p.sums[:2], *p._integrals)}
         return forms, used
     first_forms, first_used = window()
     again_forms, again_used = window()
