@@ -295,14 +295,16 @@ def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
 
 
 @njit(cache=True)
-def telescoped_integrals(last, first, small_plus, small_minus, over_plus, over_minus, big_plus, big_minus):
+def telescoped_integrals(last, first, rr, ii, q, small_plus, small_minus, over_plus, over_minus, big_plus,
+                         big_minus):
     """``sine_products.window_sums`` and the divisors' products of ``upper_integrals`` in one
-    pass over the upper triangles (Fortran order), for a window whose small modes' sums
-    (small_plus, small_minus: tuples of K x K) are at hand: the busiest mode's sums
-    (last last^T - first first^T and last last^H - first first^H less the small ones') times
-    the divisors into big_plus, big_minus, and the small ones times the divisors in place.
-    over_plus, over_minus: the divisors' imaginary parts (1 / (j x) = -j / x), by which a sum
-    s is scaled as numpy's complex product with (0, c) scales it, (-s.imag c, s.real c)."""
+    pass over the upper triangles (Fortran order) of a window: the small modes' sums from
+    their real parts (tuples rr, ii, q of ``real_upper_parts``: B B^T - A A^T = rr - ii +
+    j (q + q^T), B B^H - A A^H = rr + ii + j (q^T - q)) times the divisors into small_plus,
+    small_minus; the busiest mode's sums (last last^T - first first^T and last last^H - first
+    first^H less the small ones') times the divisors into big_plus, big_minus. over_plus,
+    over_minus: the divisors' imaginary parts (1 / (j x) = -j / x), by which a sum s is scaled
+    as numpy's complex product with (0, c) scales it, (-s.imag c, s.real c)."""
     K = last.size
     for k in range(K):
         lk, fk = last[k], first[k]
@@ -311,9 +313,10 @@ def telescoped_integrals(last, first, small_plus, small_minus, over_plus, over_m
             cp, cm = over_plus[j, k], over_minus[j, k]
             ep = last[j] * lk - first[j] * fk
             em = last[j] * lc - first[j] * fc
-            for s in range(len(small_plus)):
-                sp = small_plus[s][j, k]
-                sm = small_minus[s][j, k]
+            for s in range(len(rr)):
+                r_, i_, q_jk, q_kj = rr[s][j, k], ii[s][j, k], q[s][j, k], q[s][k, j]
+                sp = complex(r_ - i_, q_jk + q_kj)
+                sm = complex(r_ + i_, q_kj - q_jk)
                 ep -= sp
                 em -= sm
                 small_plus[s][j, k] = complex(-sp.imag * cp, sp.real * cp)

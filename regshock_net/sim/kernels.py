@@ -163,12 +163,14 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
     return Z if ok else None
 
 
-def sine_integrals(sums: tuple, divisors: tuple, ends: tuple | None = None, big: tuple | None = None) -> bool:
+def sine_integrals(sums: list, divisors: tuple, ends: tuple | None = None, big: tuple | None = None,
+                   parts: list | None = None) -> bool:
     """The upper-triangle sine integrals' products with the divisors (``sine_products.
     upper_integrals``) compiled, False on the numpy path: `sums` ((plus, minus) pairs) scaled
-    in place; with `ends` (last, first) the window's busiest mode's too, telescoped from them
-    into `big` (``compiled_window.telescoped_integrals``). divisors: the divisors' imaginary
-    parts (over_plus, over_minus), Fortran order."""
+    in place; with `ends` (last, first) the window's: `sums` filled from the small modes' real
+    `parts` (``sine_products.real_upper_parts``) and scaled, and the busiest mode's telescoped
+    from the ends into `big` (``compiled_window.telescoped_integrals``). divisors: the
+    divisors' imaginary parts (over_plus, over_minus), Fortran order."""
     if active() is None:
         return False
     from . import compiled_window
@@ -176,8 +178,9 @@ def sine_integrals(sums: tuple, divisors: tuple, ends: tuple | None = None, big:
         for pair in sums:
             compiled_window.scale_upper(pair[0], pair[1], *divisors)
         return True
-    compiled_window.telescoped_integrals(ends[0], ends[1], tuple(p[0] for p in sums), tuple(p[1] for p in sums),
-                                         *divisors, *big)
+    compiled_window.telescoped_integrals(ends[0], ends[1], tuple(p[0] for p in parts), tuple(p[1] for p in parts),
+                                         tuple(p[2] for p in parts), tuple(s[0] for s in sums),
+                                         tuple(s[1] for s in sums), *divisors, *big)
     return True
 
 

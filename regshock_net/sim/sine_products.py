@@ -123,7 +123,7 @@ def _stacked_product(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray,
     return np.matmul(np.hstack([a, b]), np.hstack([c, d]).T, out=out)
 
 
-SCRATCH_SIZES = 2    # (numbers of sines, layout) whose free buffers a thread keeps (the last used)
+SCRATCH_SIZES = 3    # (numbers of sines, layout, real) whose free buffers a thread keeps (the last used)
 SCRATCH_FREE = 8     # free buffers kept per number of sines (a window of three modes uses 6)
 
 
@@ -140,17 +140,19 @@ class _Scratch(threading.local):
 _SCRATCH = _Scratch()
 
 
-def scratch_square(K: int, fortran: bool = False) -> np.ndarray:
-    """A K x K complex buffer from this thread's free ones, else fresh: C order with undefined
-    contents, or Fortran order (``upper_sums``), zero where no upper-triangle routine wrote."""
-    free, key = _SCRATCH.free, (K, fortran)
+def scratch_square(K: int, fortran: bool = False, real: bool = False) -> np.ndarray:
+    """A K x K complex (or `real`) buffer from this thread's free ones, else fresh: C order with
+    undefined contents, or Fortran order (``upper_sums``), zero where no upper-triangle routine
+    wrote."""
+    free, key = _SCRATCH.free, (K, fortran, real)
     stack = free.pop(key, [])                   # re-inserted: the sizes in order of last use
     free[key] = stack
     while len(free) > SCRATCH_SIZES:
         free.pop(next(iter(free)))
     if stack:
         return stack.pop()
-    return np.zeros((K, K), dtype=complex, order="F") if fortran else np.empty((K, K), dtype=complex)
+    dtype = float if real else complex
+    return np.zeros((K, K), dtype=dtype, order="F") if fortran else np.empty((K, K), dtype=dtype)
 
 
 def give_back(buffers) -> None:
@@ -159,7 +161,7 @@ def give_back(buffers) -> None:
     for buf in {id(b): b for b in buffers}.values():
         if buf.base is not None or buf.ndim != 2 or buf.shape[0] != buf.shape[1]:
             continue
-        stack = _SCRATCH.free.get((buf.shape[0], not buf.flags.c_contiguous))
+        stack = _SCRATCH.free.get((buf.shape[0], not buf.flags.c_contiguous, buf.dtype == np.float64))
         if stack is not None and len(stack) < SCRATCH_FREE:
             stack.append(buf)
 
@@ -315,14 +317,9 @@ def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np
     big = max(range(len(products)), key=lambda i: products[i].pieces)
     K = products[0].omega.size
     if upper:
+        if kernels.active() is not None:
+            return _compiled_window_sums(products, first, last, big)
         sums = {i: upper_sums(p._start, p._end) for i, p in enumerate(products) if i != big}
-        imaginary = _upper_divisors(products[0].omega)[5]
-        bb, bh = scratch_square(K, True), scratch_square(K, True)
-        if kernels.sine_integrals(list(sums.values()), imaginary, (last, first), (bb, bh)):
-            sums = {i: UpperSums(p, m, True) for i, (p, m, _) in sums.items()}
-            sums[big] = UpperSums(bb, bh, True)        # the ends, the differences, the divisors in one pass
-            return [sums[i] for i in range(len(products))]
-        give_back([bb, bh])
         bb, bh, _ = upper_sums([first], [last])        # the window's ends
     else:
         sums = {i: p.outer_sums(scratch=True) for i, p in enumerate(products) if i != big}
@@ -334,6 +331,38 @@ def window_sums(products: list[SineProducts], first: np.ndarray | None, last: np
         bh -= s_bh
     sums[big] = UpperSums(bb, bh) if upper else (bb, bh)
     return [sums[i] for i in range(len(products))]
+
+
+def _compiled_window_sums(products: list[SineProducts], first: np.ndarray, last: np.ndarray, big: int
+                          ) -> list[UpperSums]:
+    """``window_sums(..., upper=True)`` on the compiled path, already times the divisors: the
+    small modes' sums from their real parts (``real_upper_parts``, half the products of the
+    complex ones), the busiest mode's telescoped from the window's ends, in one compiled pass
+    (``kernels.sine_integrals``)."""
+    K = products[0].omega.size
+    small = [i for i in range(len(products)) if i != big]
+    parts = [real_upper_parts(products[i]._start, products[i]._end) for i in small]
+    sums = {i: UpperSums(scratch_square(K, True), scratch_square(K, True), True) for i in range(len(products))}
+    kernels.sine_integrals([sums[i][:2] for i in small], _upper_divisors(products[0].omega)[5], (last, first),
+                           sums[big][:2], parts)
+    give_back([buf for part in parts for buf in part])
+    return [sums[i] for i in range(len(products))]
+
+
+def real_upper_parts(start: list[np.ndarray], end: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Re B Re B^T - Re A Re A^T, Im B Im B^T - Im A Im A^T (upper triangles), Re B Im B^T -
+    Re A Im A^T) of the pieces' amplitudes, real, in this thread's scratch buffers (Fortran
+    order): B B^T - A A^T = P_rr - P_ii + j (Q + Q^T), B B^H - A A^H = P_rr + P_ii + j (Q^T - Q)."""
+    from scipy.linalg import blas
+    A, B = np.array(start).T, np.array(end).T                         # (K, pieces)
+    K = A.shape[0]
+    rr = blas.dsyrk(1.0, np.asfortranarray(B.real), beta=0.0, c=scratch_square(K, True, True), overwrite_c=1)
+    rr = blas.dsyrk(-1.0, np.asfortranarray(A.real), beta=1.0, c=rr, overwrite_c=1)
+    ii = blas.dsyrk(1.0, np.asfortranarray(B.imag), beta=0.0, c=scratch_square(K, True, True), overwrite_c=1)
+    ii = blas.dsyrk(-1.0, np.asfortranarray(A.imag), beta=1.0, c=ii, overwrite_c=1)
+    q = blas.dgemm(1.0, np.hstack([B.real, -A.real]), np.hstack([B.imag, A.imag]), trans_b=1, beta=0.0,
+                   c=scratch_square(K, True, True), overwrite_c=1)
+    return rr, ii, q
 
 
 def window_totals(products: list[SineProducts], first: np.ndarray | None, last: np.ndarray | None

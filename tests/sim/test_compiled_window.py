@@ -62,10 +62,10 @@ def test_a_state_whose_split_form_cancels_is_left_to_numpy(rig):
 
 @numba_installed
 def test_compiled_telescoped_sine_integrals_equal_the_numpy_path():
-    """``compiled_window.telescoped_integrals`` (the busiest mode's sums from the window's ends
-    less the others', and every mode's divisors, in one pass over the upper triangles) and
-    ``scale_upper`` give the forms of the numpy path's window_sums / upper_integrals: the scaled
-    small modes to the bit, the telescoped one within rounding, each against ``total``."""
+    """``compiled_window.telescoped_integrals`` (the small modes' sums from their real parts,
+    the busiest mode's from the window's ends less the others', every mode's divisors, in one
+    pass over the upper triangles) gives ``total``'s forms within rounding; ``scale_upper`` (a
+    mode on its own sums) those of the numpy path to the bit."""
     from regshock_net.sim import sine_products as sp
     rng = np.random.default_rng(8)
     w = np.sort(rng.uniform(1.0, 300.0, 90))
@@ -89,11 +89,10 @@ def test_compiled_telescoped_sine_integrals_equal_the_numpy_path():
                                            for m, s in zip(modes, sums)]
     finally:
         kernels.use(None)
-    big = max(range(3), key=lambda i: modes[i].pieces)
     for telescoped in (False, True):
         for i, m in enumerate(modes):
             want = np.einsum("ij,ij->i", left @ m.total(), right)
             got, numpy_path = forms["numba", telescoped][i], forms["numpy", telescoped][i]
             assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
-            if not (telescoped and i == big):
+            if not telescoped:                 # a mode's own sums: the same products, scaled alike
                 assert np.array_equal(got, numpy_path)
