@@ -21,7 +21,8 @@ the engaged constraint at each engagement. Printed per K: events (both), ms/even
 (numpy, and numba where regshock_net[fast] is installed) and of scipy, scipy time / regshock
 time per path, the largest event-instant difference and the mean electrical power's relative
 difference over [t_end / 2, t_end] against scipy (the worse path), and the two paths against
-each other; last, time(K = 400) / time(K = 100) per path.
+each other; then (on stderr) the minor page faults of a timed run per path (fresh memory from
+the system: resource.getrusage); last, time(K = 400) / time(K = 100) per path.
 Times are CPU time of this process (time.process_time), so that a loaded host (other
 sessions sharing the cores) does not count against either side.
 
@@ -36,6 +37,8 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 import argparse  # noqa: E402
+import resource  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -216,17 +219,20 @@ def measure(n_sines: int, t_end: float, repeats: int, paths: list[str]) -> dict:
     ref = ScipyCar(*road_sines(nl))
     best = {**{path: np.inf for path in paths}, "scipy": np.inf}
     runs = {}
+    faults = {path: 0 for path in paths}
     for _ in range(repeats):
         for path in paths:
             kernels.use(path)
+            f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
             t0 = time.process_time()
             runs[path] = rn.simulate(model, t_end, average_from=t_end / 2)
             best[path] = min(best[path], time.process_time() - t0)
+            faults[path] += resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
         t0 = time.process_time()
         ev_ref, p_ref = ref.run(t_end, t_end / 2)
         best["scipy"] = min(best["scipy"], time.process_time() - t0)
     kernels.use(None)
-    out = {"K": n_sines, "events_ref": len(ev_ref), **best}
+    out = {"K": n_sines, "events_ref": len(ev_ref), **best, **{f"faults {p}": f / repeats for p, f in faults.items()}}
     for path, result in runs.items():
         out[f"dt {path}"], out[f"dp {path}"] = _differences(regshock_events(result), result.mean_power("electrical"),
                                                             ev_ref, p_ref)
@@ -287,6 +293,9 @@ def main() -> None:
         print(line)
     growth = {p: r400[p] / r100[p] for p in paths
               for r100 in rows if r100["K"] == 100 for r400 in rows if r400["K"] == 400}
+    print("minor page faults a timed run (K: " + ", ".join(p for p in paths) + "): "     # stderr: run_all.py reads
+          + "; ".join(f"{r['K']}: " + ", ".join(f"{r[f'faults {p}']:.0f}" for p in paths) for r in rows),  # the rows
+          file=sys.stderr)
     print(f"worst dt {max(r[f'dt {p}'] for r in rows for p in paths):.1e} worst dP "
           f"{max(r[f'dp {p}'] for r in rows for p in paths):.1e} paths {','.join(paths)}"
           + "".join(f" time(400)/time(100) {p} {g:.2f}" for p, g in growth.items()))
