@@ -299,8 +299,8 @@ def _upper_divisors(omega: np.ndarray) -> tuple:
         on = j <= k
         plus, minus = np.asfortranarray(over_plus), np.asfortranarray(over_minus)
         entry = (plus, minus, j[on], k[on], nu_near[on], (np.asfortranarray(plus.imag), np.asfortranarray(minus.imag)))
-        if len(_UPPER) >= 2:
-            _UPPER.pop(next(iter(_UPPER)))
+        for oldest in list(_UPPER)[:len(_UPPER) - 1]:   # a list: another thread may insert meanwhile
+            _UPPER.pop(oldest, None)
         _UPPER[key] = entry
     return entry
 
