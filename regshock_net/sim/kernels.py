@@ -163,6 +163,27 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
     return Z if ok else None
 
 
+def sine_integrals(sums: list, divisors: tuple, ends: tuple | None = None, big: tuple | None = None,
+                   parts: list | None = None) -> bool:
+    """The upper-triangle sine integrals' products with the divisors (``sine_products.
+    upper_integrals``) compiled, False on the numpy path: `sums` ((plus, minus) pairs) scaled
+    in place; with `ends` (last, first) the window's: `sums` filled from the small modes' real
+    `parts` (``sine_products.real_upper_parts``) and scaled, and the busiest mode's telescoped
+    from the ends into `big` (``compiled_window.telescoped_integrals``). divisors: the
+    divisors' imaginary parts (over_plus, over_minus), Fortran order."""
+    if active() is None:
+        return False
+    from . import compiled_window
+    if ends is None:
+        for pair in sums:
+            compiled_window.scale_upper(pair[0], pair[1], *divisors)
+        return True
+    compiled_window.telescoped_integrals(ends[0], ends[1], tuple(p[0] for p in parts), tuple(p[1] for p in parts),
+                                         tuple(p[2] for p in parts), tuple(s[0] for s in sums),
+                                         tuple(s[1] for s in sums), *divisors, *big)
+    return True
+
+
 def block_pairs(left: np.ndarray, right: np.ndarray, n_core: int, core: np.ndarray, cross: np.ndarray):
     """``moment_blocks.block_pairs`` of the core and core-sine blocks compiled, or None on the
     numpy path."""

@@ -151,3 +151,78 @@ def test_sine_pairs_are_the_rowwise_quadratic_forms_of_the_total():
     got = SinePairs(acc)(left, right)
     assert got[1] == 0.0 and got[4] == 0.0
     assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def _tiled_modes(w: np.ndarray, seed: int):
+    """Three modes' products over pieces that tile a window (as the car's), and its ends."""
+    from regshock_net.sim.sine_products import SineProducts
+    rng = np.random.default_rng(seed)
+    a0 = rng.normal(size=w.size) + 1j * rng.normal(size=w.size)
+    modes = [SineProducts(w) for _ in range(3)]
+    t, start = 0.0, a0
+    for k, T in enumerate(rng.uniform(0.005, 0.08, 13)):
+        end = a0 * np.exp(1j * w * (t + T))
+        modes[[0, 1, 0, 2][k % 4]].add(start, end, T)
+        t, start = t + T, end
+    return modes, a0, start
+
+
+@pytest.mark.parametrize("upper", [False, True])
+def test_a_warm_window_reuses_its_threads_scratch_buffers(upper):
+    """``window_sums`` and ``SinePairs`` take their K-square arrays from the thread's free
+    buffers and give them back with the SinePairs: a second window of the same K takes the same
+    buffers (no fresh memory), another thread its own; the forms are those of fresh arrays (to
+    the bit on the full path; the upper triangles' within rounding of ``total``'s forms)."""
+    import threading
+    from regshock_net.sim import sine_products as sp
+    w = np.sort(np.random.default_rng(1).uniform(1.0, 300.0, 70))        # past TELESCOPE
+    w[9] = w[8] * (1 + 1e-4)                                               # a near pair
+    rng = np.random.default_rng(2)
+    left, right = rng.normal(size=(5, 2 * w.size)), rng.normal(size=(5, 2 * w.size))
+    right[3] = right[1]                                                    # rows repeat, as the car's
+
+    def window() -> tuple[list[np.ndarray], set[int]]:
+        modes, first, last = _tiled_modes(w, 3)
+        pairs = [sp.SinePairs(m, s, owned=True, upper=upper)
+                 for m, s in zip(modes, sp.window_sums(modes, first, last, upper=upper))]
+        forms = [p(left, right) for p in pairs]
+        used = {id(a) for p in pairs for a in (*p.sums[:2], *p._integrals)}
+        return forms, used
+    first_forms, first_used = window()
+    again_forms, again_used = window()
+    assert len(first_used) == 6 and again_used == first_used
+    modes, first, last = _tiled_modes(w, 3)
+    fresh = [sp.SinePairs(m, (s[0].copy(), s[1].copy()))(left, right)
+             for m, s in zip(modes, sp.window_sums(modes, first, last))]
+    totals = [np.einsum("ij,ij->i", left @ m.total(), right) for m in modes]
+    for got, again, ref, total in zip(first_forms, again_forms, fresh, totals):
+        assert np.array_equal(got, again)
+        if upper:
+            assert np.abs(got - total).max() <= 1e-13 * np.abs(total).max()
+        else:
+            assert np.array_equal(got, ref)
+    other: list = []
+    thread = threading.Thread(target=lambda: other.append(window()))
+    thread.start()
+    thread.join()
+    assert not other[0][1] & first_used and all(np.array_equal(a, b) for a, b in zip(other[0][0], first_forms))
+    assert all(len(stack) <= sp.SCRATCH_FREE for stack in sp._SCRATCH.free.values())
+
+
+def test_upper_triangle_forms_equal_the_total_on_their_own_sums():
+    """A mode that sums its own pieces on the upper-triangle path (a window whose pieces are
+    not all split, or of one mode) gives ``total``'s forms, with rows repeated, swapped sides
+    (fewer distinct left rows than right) and rows zero on the sines."""
+    from regshock_net.sim import sine_products as sp
+    rng = np.random.default_rng(5)
+    w = np.sort(rng.uniform(1.0, 300.0, 80))
+    w[20] = w[19] * (1 + 3e-3)
+    modes, _, _ = _tiled_modes(w, 6)
+    left, right = rng.normal(size=(6, 2 * w.size)), rng.normal(size=(6, 2 * w.size))
+    left[2] = left[4] = left[0]
+    left[5], right[1] = 0.0, 0.0
+    for m in modes:
+        want = np.einsum("ij,ij->i", left @ m.total(), right)
+        got = sp.SinePairs(m, upper=True)(left, right)
+        assert got[5] == 0.0 and got[1] == 0.0
+        assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
