@@ -181,16 +181,21 @@ def test_a_warm_window_reuses_its_threads_scratch_buffers(upper):
     left, right = rng.normal(size=(5, 2 * w.size)), rng.normal(size=(5, 2 * w.size))
     right[3] = right[1]                                                    # rows repeat, as the car's
 
-    def window() -> tuple[list[np.ndarray], set[int]]:
+    def window() -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """(forms, the buffers used): the buffers are returned so that they stay alive and their
+        ids cannot be taken by fresh arrays meanwhile."""
         modes, first, last = _tiled_modes(w, 3)
         pairs = [sp.SinePairs(m, s, owned=True, upper=upper)
                  for m, s in zip(modes, sp.window_sums(modes, first, last, upper=upper))]
         forms = [p(left, right) for p in pairs]
-        used = {id(a) for p in pairs for a in (*p.sums[:2], *p._integrals)}
-        return forms, used
-    first_forms, first_used = window()
-    again_forms, again_used = window()
-    assert len(first_used) == 6 and again_used == first_used
+        return forms, [a for p in pairs for a in (*p.sums[:2], *p._integrals)]
+
+    def ids(buffers: list[np.ndarray]) -> set[int]:
+        return {id(a) for a in buffers}
+    first_forms, first_buffers = window()
+    again_forms, again_buffers = window()
+    first_used = ids(first_buffers)
+    assert len(first_used) == 6 and ids(again_buffers) == first_used
     modes, first, last = _tiled_modes(w, 3)
     fresh = [sp.SinePairs(m, (s[0].copy(), s[1].copy()))(left, right)
              for m, s in zip(modes, sp.window_sums(modes, first, last))]
@@ -205,7 +210,7 @@ def test_a_warm_window_reuses_its_threads_scratch_buffers(upper):
     thread = threading.Thread(target=lambda: other.append(window()))
     thread.start()
     thread.join()
-    assert not other[0][1] & first_used and all(np.array_equal(a, b) for a, b in zip(other[0][0], first_forms))
+    assert not ids(other[0][1]) & first_used and all(np.array_equal(a, b) for a, b in zip(other[0][0], first_forms))
     assert all(len(stack) <= sp.SCRATCH_FREE for stack in sp._SCRATCH.free.values())
 
 
