@@ -285,7 +285,7 @@ def comfort(quick):
         ratio <= 2 and in_process <= 2, f"numpy path; Wk mean square vs whole-state Van Loan {diff}")
     if compiled != "n/a":
         row("comfort: (simulate + comfort) / simulate, numba", f"{float(compiled):.2f}x", "<= 2x",
-            float(compiled) <= 2, "in-process, compiled path: the simulation compiled, the report mostly numpy")
+            float(compiled) <= 2, "in-process, compiled path: the simulation and the report compiled")
 
 
 def records(quick):
