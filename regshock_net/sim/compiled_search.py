@@ -19,10 +19,16 @@ SEARCH_BUDGET = 64                # event_location.SEARCH_BUDGET
 
 @njit(cache=True)
 def _modal_curve(R, lam, c, tau):
-    """Re(R (c e^(lam tau))) of one guard's (3, modes) rows R over the modal coordinates c."""
+    """Re(R (c e^(lam tau))) of one guard's (3, modes) rows R over the modal coordinates c. An
+    exponent with no real part (a sine's) as cos + j sin alone: the same bits as the complex exp,
+    whose factor e^0 is 1, without its exp."""
     out = np.zeros(3)
     for q in range(lam.size):
-        e = c[q] * np.exp(lam[q] * tau)
+        if lam[q].real == 0.0:
+            phase = lam[q].imag * tau
+            e = c[q] * complex(math.cos(phase), math.sin(phase))
+        else:
+            e = c[q] * np.exp(lam[q] * tau)
         for row in range(3):
             out[row] += R[row, q].real * e.real - R[row, q].imag * e.imag
     return out
