@@ -23,7 +23,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from ..core.errors import AnalysisError
-from ..sim import modal_signals
+from ..sim import kernels, modal_signals
 from ..sim.propagator import Propagator
 from .results import Result
 from . import filter_sweep
@@ -182,7 +182,7 @@ def peaks(sigs: list[Signal], offsets: list[float] | None = None) -> list[tuple[
     offsets = [0.0] * len(sigs) if offsets is None else offsets
     best = [(-1.0, math.nan)] * len(sigs)
     pieces = list(enumerate(sigs[0])) if sigs else []
-    module = modal_signals.compiled_module() if pieces else None
+    module = kernels.active_module("compiled_taylor") if pieces else None
     if module is not None:                          # the compiled path: the pieces of modal form there
         best, pieces = _compiled_peaks(module, sigs, offsets)
     for i, (p, _) in pieces:
@@ -298,7 +298,7 @@ def _bracketed_zeros(dC: np.ndarray, d0: np.ndarray, h: float) -> np.ndarray:
 def power_integrals(sig: Signal) -> tuple[float, float]:
     """(int y^2 dt, int y^4 dt) by Gauss-Legendre quadrature on the Taylor intervals."""
     i2 = i4 = 0.0
-    module = modal_signals.compiled_module() if sig else None
+    module = kernels.active_module("compiled_taylor") if sig else None
     if module is not None:                          # the compiled path: the pieces of modal form there
         groups, rest = _modal_groups([sig])
         for prop, rows, members in groups:

@@ -83,9 +83,10 @@ def _carrier(aug, c: np.ndarray, omegas: np.ndarray, filters: list[Filter]) -> C
 
 def sweep(segments: list, carriers: dict, w: np.ndarray) -> list[np.ndarray]:
     """The filters' states at the start of each segment and after the last, from w at the first."""
-    compiled = kernels.active() is not None and _compilable(carriers)
+    module = kernels.active_module("compiled_moment_sums")
+    compiled = module is not None and _compilable(carriers)
     if compiled and len(segments) > 1:
-        return _compiled_sweep(segments, carriers, w)
+        return _compiled_sweep(module, segments, carriers, w)
     out = [w]
     for seg in segments:
         out.append(_step(carriers[seg.key], seg, out[-1]))
@@ -101,10 +102,9 @@ def _compilable(carriers: dict) -> bool:
     return all(c.prop.split and c.prop.ci.size and c.prop.eigenbasis is not None for c in carriers.values())
 
 
-def _compiled_sweep(segments: list, carriers: dict, w: np.ndarray) -> list[np.ndarray]:
+def _compiled_sweep(module, segments: list, carriers: dict, w: np.ndarray) -> list[np.ndarray]:
     """``sweep`` in compiled calls (``compiled_moment_sums.sweep``), a segment flagged there on
-    the numpy path."""
-    from ..sim import compiled_moment_sums
+    the numpy path; `module`: ``compiled_moment_sums``."""
     keys = list(carriers)
     index = {k: i for i, k in enumerate(keys)}
     args = _padded([carriers[k] for k in keys])
@@ -120,7 +120,7 @@ def _compiled_sweep(segments: list, carriers: dict, w: np.ndarray) -> list[np.nd
     W = np.empty((len(segments) + 1, w.size))
     first = 0
     while True:
-        out, stop = compiled_moment_sums.sweep(first, modes, Ts, Zs, np.ascontiguousarray(w, dtype=float), *args)
+        out, stop = module.sweep(first, modes, Ts, Zs, np.ascontiguousarray(w, dtype=float), *args)
         W[first:stop + 1] = out[first:stop + 1]
         if stop == len(segments):
             return list(W)

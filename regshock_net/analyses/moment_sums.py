@@ -124,11 +124,8 @@ class Batch:
         sub = self.sub
         Z0 = np.ascontiguousarray(np.array([p.z for p in self.pieces])[:, keep])
         Ts = np.array([p.T for p in self.pieces])
-        if kernels.active() is not None:
-            from ..sim import compiled_moment_sums
-            sums, flags = compiled_moment_sums.piece_sums(Z0, Ts, *self._arguments())
-        else:
-            sums, flags = piece_sums(Z0, Ts, *self._arguments())
+        compiled = kernels.active_module("compiled_moment_sums")
+        sums, flags = (compiled.piece_sums if compiled is not None else piece_sums)(Z0, Ts, *self._arguments())
         starts = Z0[:, sub.si[0::2]] - 1j * Z0[:, sub.si[1::2]]
         if not flags.any():
             return np.sum(sums, axis=0), [(a, None, T) for a, T in zip(starts, Ts.tolist())]

@@ -25,6 +25,7 @@ where the package is installed read-only. The first run compiles (about 80 s of 
 """
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import os
 import weakref
@@ -87,6 +88,15 @@ def loop_module():
         from . import compiled_loop_kernels
         _state["loop"] = compiled_loop_kernels
     return _state["loop"]
+
+
+def active_module(name: str):
+    """The compiled module `name` of this package (``compiled_taylor``, ``compiled_moment_sums``)
+    if the compiled path is on now (``active``: numba loaded through ``_load``, its cache folder
+    set first), else None: the one way the layers above reach a compiled module."""
+    if active() is None:
+        return None
+    return importlib.import_module(f"{__package__}.{name}")
 
 
 def replay_module():

@@ -1,7 +1,8 @@
 """Peaks and power integrals of outputs y = row . z on pieces of one propagator, compiled
 (``compiled_taylor``) where the compiled path is on and the propagator has the modal form the
 kernels need (a core with a trusted eigenbasis, sines split off or none); None otherwise, and
-the caller's numpy reference runs. numba is imported only through ``kernels``.
+the caller's numpy reference runs. The caller takes the compiled module from
+``kernels.active_module("compiled_taylor")`` (numba is imported only through ``kernels``).
 """
 from __future__ import annotations
 
@@ -9,17 +10,8 @@ import weakref
 
 import numpy as np
 
-from . import kernels
 
 _ROWS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> {rows' bytes: arguments}
-
-
-def compiled_module():
-    """``compiled_taylor`` if the compiled path is on now (``kernels.active``), else None."""
-    if kernels.active() is None:
-        return None
-    from . import compiled_taylor
-    return compiled_taylor
 
 
 def has_modal_form(prop) -> bool:
