@@ -12,6 +12,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .compiled_trig import sincos_of
+
 SEARCH_BUDGET = 64                # event_location.SEARCH_BUDGET
 
 
@@ -20,13 +22,18 @@ SEARCH_BUDGET = 64                # event_location.SEARCH_BUDGET
 @njit(cache=True)
 def _modal_curve(R, lam, c, tau):
     """Re(R (c e^(lam tau))) of one guard's (3, modes) rows R over the modal coordinates c. An
-    exponent with no real part (a sine's) as cos + j sin alone: the same bits as the complex exp,
-    whose factor e^0 is 1, without its exp."""
+    exponent with no real part (a sine's) as cos + j sin alone (``compiled_trig.sincos_of``),
+    without the complex exp's factor e^0 = 1."""
+    m = lam.size
+    w = np.empty(m)
+    for q in range(m):
+        w[q] = lam[q].imag if lam[q].real == 0.0 else 0.0
+    co, si = np.empty(m), np.empty(m)
+    sincos_of(w, tau, co, si)
     out = np.zeros(3)
-    for q in range(lam.size):
+    for q in range(m):
         if lam[q].real == 0.0:
-            phase = lam[q].imag * tau
-            e = c[q] * complex(math.cos(phase), math.sin(phase))
+            e = c[q] * complex(co[q], si[q])
         else:
             e = c[q] * np.exp(lam[q] * tau)
         for row in range(3):
@@ -44,8 +51,10 @@ def _propagate(ex, tau):
     z = np.empty(z0.size)
     K = omega.size
     xi_h = np.empty(2 * K)
+    cos_t, sin_t = np.empty(K), np.empty(K)
+    sincos_of(omega, tau, cos_t, sin_t)
     for k in range(K):
-        cs, sn = math.cos(omega[k] * tau), math.sin(omega[k] * tau)
+        cs, sn = cos_t[k], sin_t[k]
         s0, c0 = z0[si[2 * k]], z0[si[2 * k + 1]]
         xi_h[2 * k] = s0 * cs + c0 * sn
         xi_h[2 * k + 1] = c0 * cs - s0 * sn

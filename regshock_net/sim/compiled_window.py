@@ -16,6 +16,7 @@ from numba import njit
 
 from .compiled_kernels import van_loan
 from .compiled_loop_kernels import propagate
+from .compiled_trig import sincos_of
 
 
 @njit(cache=True)
@@ -54,8 +55,10 @@ def core_sine_integral(B: np.ndarray, d: np.ndarray, omega: np.ndarray, w0: np.n
     cols = np.empty((n, 2 * K))
     A = np.empty((n, n), dtype=np.complex128)
     x = np.empty(n, dtype=np.complex128)
+    cos_t, sin_t = np.empty(K), np.empty(K)
+    sincos_of(omega, T, cos_t, sin_t)
     for k in range(K):
-        rot = np.exp(1j * omega[k] * T)
+        rot = complex(cos_t[k], sin_t[k])
         for i in range(n):
             for j in range(n):
                 A[i, j] = B[i, j]
@@ -107,10 +110,19 @@ def sine_factors(B: np.ndarray, omega: np.ndarray):
 def core_sine_factored(U, F, piv, d, omega, w0, wT, a, T) -> np.ndarray:
     """``core_sine_integral`` from the kept elimination (``sine_factors``): the same operations
     on each right-hand side in the same order, so the same columns to the bit, at O(K n^2)."""
-    rot = np.empty(omega.size, dtype=np.complex128)
-    for k in range(omega.size):
-        rot[k] = np.exp(1j * omega[k] * T)
-    return _core_sine_rotated(U, F, piv, d, rot, w0, wT, a)
+    return _core_sine_rotated(U, F, piv, d, _rotations(omega, T), w0, wT, a)
+
+
+@njit(cache=True)
+def _rotations(omega, T):
+    """e^(j omega_k T) of each sine (``compiled_trig.sincos_of``)."""
+    K = omega.size
+    cos_t, sin_t = np.empty(K), np.empty(K)
+    sincos_of(omega, T, cos_t, sin_t)
+    rot = np.empty(K, dtype=np.complex128)
+    for k in range(K):
+        rot[k] = complex(cos_t[k], sin_t[k])
+    return rot
 
 
 @njit(cache=True)
@@ -181,9 +193,7 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
     for k in range(K):
         a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
         a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
-    rot = np.empty(K, dtype=np.complex128)       # e^(j w_k T): (cos, sin) of the rotation too, the same bits
-    for k in range(K):
-        rot[k] = np.exp(1j * omega[k] * T)
+    rot = _rotations(omega, T)                   # e^(j w_k T): (cos, sin) of the rotation too
     C = _core_sine_rotated(U, F, piv, d, rot, w0, wT, a)
     xiT = np.empty(2 * K)
     for k in range(K):

@@ -97,26 +97,24 @@ def test_the_compiled_window_piece_is_the_numpy_piece(walk_module):
 
 
 @numba_installed
-def test_the_modal_curve_takes_a_sines_exponential_as_cos_and_sin_to_the_bit(walk_module):
-    """``compiled_search._modal_curve`` forms e^(lam tau) of an exponent with no real part (a
-    sine's) as cos + j sin: the same bits as the complex exponential of every mode (its factor
-    e^0 is 1), compiled alike, on core modes (complex and real, decaying, growing, zero) beside
-    400 sines."""
-    from numba import njit
+def test_the_modal_curve_equals_the_complex_exponentials_to_their_rounding(walk_module):
+    """``compiled_search._modal_curve`` takes a sine's e^(j w tau) from ``compiled_trig.sincos_of``
+    and every other mode's from the complex exp: against numpy's complex exponentials of every mode
+    (an independent evaluation), each of the three rows within 4 eps of the sum of its terms'
+    magnitudes, on 400 sines alone (where a sine's last bit shows) and beside core modes (complex
+    and real, decaying, growing, zero)."""
     from regshock_net.sim import compiled_search
 
-    @njit
-    def every_mode_by_exp(R, lam, c, tau):
-        out = np.zeros(3)
-        for q in range(lam.size):
-            e = c[q] * np.exp(lam[q] * tau)
-            for row in range(3):
-                out[row] += R[row, q].real * e.real - R[row, q].imag * e.imag
-        return out
+    def by_numpy(R, lam, c, tau):
+        terms = (R * (c * np.exp(lam * tau))).real
+        return terms.sum(axis=1), np.abs(R).sum(axis=1) * np.abs(c * np.exp(lam * tau)).max()
     rng = np.random.default_rng(3)
-    lam = np.concatenate([rng.normal(size=12) * 10 + 1j * rng.normal(size=12) * 50, [-3.0 + 0j, 0j, 2.0 + 0j],
-                          1j * rng.uniform(1.0, 350.0, 400)])
-    R = rng.normal(size=(3, lam.size)) + 1j * rng.normal(size=(3, lam.size))
-    c = rng.normal(size=lam.size) + 1j * rng.normal(size=lam.size)
-    for tau in (0.0, 1e-7, 0.37, 4.2):
-        assert np.array_equal(compiled_search._modal_curve(R, lam, c, tau), every_mode_by_exp(R, lam, c, tau))
+    sines = 1j * rng.uniform(1.0, 350.0, 400)
+    core = np.concatenate([rng.normal(size=12) * 10 + 1j * rng.normal(size=12) * 50, [-3.0 + 0j, 0j, 2.0 + 0j]])
+    for lam in (sines, np.concatenate([core, sines])):
+        R = rng.normal(size=(3, lam.size)) + 1j * rng.normal(size=(3, lam.size))
+        c = rng.normal(size=lam.size) + 1j * rng.normal(size=lam.size)
+        for tau in (0.0, 1e-7, 0.37, 4.2, 19.9):
+            ref, scale = by_numpy(R, lam, c, tau)
+            got = compiled_search._modal_curve(R, lam, c, tau)
+            assert np.all(np.abs(got - ref) <= 4 * np.finfo(float).eps * scale), (tau, got - ref)
