@@ -242,7 +242,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     return False, 0.0, -1
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True)
 def _rows_at_steps(both_c, Q, W, XI, j_from, j_to, out):
     """out[row, j] = both_c[row] . W[j] + Q[row] . XI[j] for j = j_from..j_to: each sum in b order, from
     0, core first (as one row at a time would give it), six sums (3 rows x 2 steps) side by side
