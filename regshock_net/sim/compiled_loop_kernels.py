@@ -22,7 +22,6 @@ import numpy as np
 from numba import njit
 
 from .compiled_kernels import batch_step, grid_step
-from .compiled_trig import sincos_of
 
 NONE, EVENT, FALLBACK = 0, 1, 2
 ZERO = 1e-9                       # mode_selection.ZERO
@@ -194,11 +193,9 @@ def propagate(h, z, split, ci, si, Y, d, lamc, Vc, Vcinv, omega):
                 forced[a] += Y[a, k] * x
         for a in range(nc):
             w[a] -= forced[a]
-        cos_h, sin_h = np.empty(K), np.empty(K)
-        sincos_of(omega, h, cos_h, sin_h)
         for k in range(K):
             sn, cs = z[si[2 * k]], z[si[2 * k + 1]]
-            co, s_ = cos_h[k], sin_h[k]
+            co, s_ = math.cos(omega[k] * h), math.sin(omega[k] * h)
             xi_h[2 * k] = sn * co + cs * s_
             xi_h[2 * k + 1] = cs * co - sn * s_
     m = lamc.size

@@ -10,7 +10,9 @@ r^19 and r^20 (their truncation is below 1e-19). Within an ulp of the correctly 
 (as libm) for |omega t| < 1.5e6 rad; from there on (where the reduction would lose bits)
 ``sincos_of`` takes libm's. No fused multiply-add: the same bits on every machine numba targets.
 The numpy path keeps numpy's cos and sin; the two paths differ in the last bit of a phase's
-cosine at most (tested to the issue's 1e-14 s and 1e-13 of power).
+cosine at most (tested to the issue's 1e-14 s and 1e-13 of power). The compiled loop's
+``propagate`` (``compiled_loop_kernels``) keeps libm's: a replayed stretch (``compiled_replay``)
+must meet the states its transitions were recorded on to the bit.
 Imported only through ``kernels`` (``compiled_kernels``' rule).
 """
 from __future__ import annotations

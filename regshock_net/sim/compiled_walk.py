@@ -11,13 +11,16 @@ instant by one Newton step on the exactly propagated guard (as ``_ExactWalk.poli
 The states of a batch are formed in the split coordinates, as ``Propagator.steps`` does: the
 core's free response w = Re(D V (c e^(lam t))) from its eigenbasis and the sine states rotated
 (chained rotations by one step's cos/sin, k eps over a batch of k steps; the cos/sin and the
-core's e^(lam h j) kept per step in the mode's tables, ``_rotation``). A guard row over the
-state is taken as its core part on w plus Q = G_core Y + G_sines on the sine states, O(guards
-(core + 2K)) a grid point, six such sums side by side (``_rows_at_steps``, each in its own
-order). A batch is formed SUB steps at a time in time order, so the steps past the first one
+core's e^(lam h j) kept per step in the mode's tables, ``_rotation``; each sine's two states in
+their own arrays, so that the rotation and the sums run in SIMD). A guard row over the state is
+taken as its core part on w plus Q = G_core Y + G_sines on the sine states, O(guards (core +
+2K)) a grid point (``_row_values``: sums in any order, which moves their last bits only; a row
+that is another's exact negative, as the two slips of an overrunning clutch, is not summed
+again). A batch is formed SUB steps at a time in time order, so the steps past the first one
 with a crossing are never formed; states themselves (for the zero tolerance) are formed only
 at the steps where something happens, up to that one. Nothing is skipped that the numpy walk
-reads: the grid, the floors' decisions and the crossings are the same, step by step.
+reads: the grid, the floors' decisions and the crossings are the same, step by step (to the
+rounding of the rows' sums).
 Guards are followed, as on the numpy path, on the modal form from the
 walk's start (``kernels.ModeWalk``), and a guard that starts on its boundary on the exact
 propagation from the walk's start state.
@@ -33,6 +36,7 @@ import numpy as np
 from numba import njit
 
 from .compiled_kernels import batch_step, grid_step
+from .compiled_taylor import SUMS
 from .compiled_search import _before, _drop_root, _floor, _last_drop, _propagate, _root, _search
 
 ZERO = 1e-9                       # mode_selection.ZERO
@@ -42,13 +46,14 @@ SUB = 4                           # steps of a batch formed at a time (``walk``)
 # --- the walk -----------------------------------------------------------------------------------
 
 @njit(cache=True)
-def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, Yt, size, bound_data, cv, trig,
-         x_norm):
+def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, twin, Yt, size, bound_data, cv,
+         trig, x_norm):
     """``EventLocator.next_event`` of the exact walk from its start values gk, dk, ek (g, g', g''
     per guard, exact, gk already set to 0 within its zero tolerance) over (0, span] [s]:
     (found, tau of the first crossing from the walk's start, its guard). ladder = (fastest,
     min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_c (3 guards, core)
-    and Q (3 guards, 2K): the rows of g, g', g'' over w and the sine states (``_rows_at_steps``),
+    and Q = (Qs, Qc) (3 guards, K each): the rows of g, g', g'' over w and the sines' two states
+    (``_row_values``), twin = (twin row or -1, its sign) per row over the sine states (``kernels._twins``),
     Yt = Y^T; size (guards, dim) the zero tolerance's magnitudes; bound_data = (|G D V|
     (guards, core), |q| (guards, K)) of ``guard_bounds.SplitBounds``; cv as ``_curve``; trig
     the mode's kept cos/sin tables per step (``_rotation``); x_norm (K,) the sines' amplitudes
@@ -61,9 +66,9 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     rho = np.maximum(lam_c.real, 0.0)
     om3 = omega ** 3
     # the walk's state at tau_k: core coordinates (free response) and sine states
-    xi = np.empty(2 * K)
-    for b in range(2 * K):
-        xi[b] = z0[si[b]]
+    xs, xc = np.empty(K), np.empty(K)          # the sines' states (the first and second of each pair)
+    for q in range(K):
+        xs[q], xc[q] = z0[si[2 * q]], z0[si[2 * q + 1]]
     w = w0.copy()
     sine_b3 = np.zeros(r)                       # |g'''| bound's sine part: constant along the mode
     for i in range(r):
@@ -81,7 +86,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     Dv = np.empty((cmax, r))
     Ev = np.empty((cmax, r))
     W = np.empty((cmax, n))
-    XI = np.empty((cmax, 2 * K))
+    XS, XC = np.empty((cmax, K)), np.empty((cmax, K))
     CC = np.empty((cmax, n), dtype=np.complex128)   # core modal coordinates at each grid point
     b3 = np.empty((cmax, r))
     fl = np.empty((cmax, r))
@@ -93,6 +98,8 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     core = np.empty(n)
     weight3, cw3 = np.empty(n), np.empty(n)     # |lam|^3 e^(rho h), and times |c| at a step's start
     rows3 = np.empty((3 * r, cmax))             # g, g', g'' rows at the batch's grid points
+    Qs, Qc = Q
+    sine = np.empty(3 * r)                      # the rows' sine parts at a grid point
     rot_c, rot_s, e_core = trig[1][0], trig[2][0], trig[3][0]
     h_rot = -1.0
     while tau_k < span:
@@ -107,8 +114,8 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
             for b in range(n):
                 s += Vinv[q, b] * (w[b] / dsc[b])
             CC[0, q] = s
-        for b in range(2 * K):
-            XI[0, b] = xi[b]
+        for q in range(K):
+            XS[0, q], XC[0, q] = xs[q], xc[q]
         for b in range(n):
             W[0, b] = w[b]
         Gv[0, :] = gk
@@ -125,10 +132,10 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
                         s += (Vc[b, q] * CC[j, q]).real
                     W[j, b] = s * dsc[b]
                 for q in range(K):
-                    sn, cs = XI[j - 1, 2 * q], XI[j - 1, 2 * q + 1]
-                    XI[j, 2 * q] = sn * rot_c[q] + cs * rot_s[q]
-                    XI[j, 2 * q + 1] = cs * rot_c[q] - sn * rot_s[q]
-            _rows_at_steps(both_c, Q, W, XI, lo + 1, hi, rows3)
+                    sn, cs = XS[j - 1, q], XC[j - 1, q]
+                    XS[j, q] = sn * rot_c[q] + cs * rot_s[q]
+                    XC[j, q] = cs * rot_c[q] - sn * rot_s[q]
+                _row_values(both_c, Qs, Qc, twin, W, XS, XC, j, rows3, sine)
             for j in range(lo + 1, hi + 1):
                 for i in range(r):
                     Gv[j, i], Dv[j, i], Ev[j, i] = rows3[i, j], rows3[r + i, j], rows3[2 * r + i, j]
@@ -173,7 +180,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
                         if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
                             need = True
                     if need:
-                        _tolerance(j, W, XI, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
+                        _tolerance(j, W, XS, XC, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
                     any_j = False
                     for i in range(r):
                         if crossing[j, i] or hidden[j, i]:
@@ -236,65 +243,53 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
         ek[:] = Ev[k]
         for b in range(n):
             w[b] = W[k, b]
-        for b in range(2 * K):
-            xi[b] = XI[k, b]
+        for q in range(K):
+            xs[q], xc[q] = XS[k, q], XC[k, q]
         tau_k = span if k == 1 and h == span - tau_k else tau_k + k * h
     return False, 0.0, -1
 
 
-@njit(cache=True)
-def _rows_at_steps(both_c, Q, W, XI, j_from, j_to, out):
-    """out[row, j] = both_c[row] . W[j] + Q[row] . XI[j] for j = j_from..j_to: each sum in b order, from
-    0, core first (as one row at a time would give it), six sums (3 rows x 2 steps) side by side
-    so that no sum waits on its own last addition."""
-    r3, n, m = Q.shape[0], W.shape[1], XI.shape[1]
-    j = j_from
-    while j <= j_to:
-        jj = j + 1 if j + 1 <= j_to else j
-        row = 0
-        while row < r3:
-            r1 = row + 1 if row + 1 < r3 else row
-            r2 = row + 2 if row + 2 < r3 else r1
-            a0 = a1 = a2 = b0 = b1 = b2 = 0.0
-            for b in range(n):
-                x, y = W[j, b], W[jj, b]
-                q0, q1, q2 = both_c[row, b], both_c[r1, b], both_c[r2, b]
-                a0 += q0 * x
-                a1 += q1 * x
-                a2 += q2 * x
-                b0 += q0 * y
-                b1 += q1 * y
-                b2 += q2 * y
-            for b in range(m):
-                x, y = XI[j, b], XI[jj, b]
-                q0, q1, q2 = Q[row, b], Q[r1, b], Q[r2, b]
-                a0 += q0 * x
-                a1 += q1 * x
-                a2 += q2 * x
-                b0 += q0 * y
-                b1 += q1 * y
-                b2 += q2 * y
-            out[row, j], out[r1, j], out[r2, j] = a0, a1, a2
-            out[row, jj], out[r1, jj], out[r2, jj] = b0, b1, b2
-            row += 3
-        j += 2
+@njit(cache=True, fastmath=SUMS)
+def _row_values(both_c, Qs, Qc, twin, W, XS, XC, j, out, sine):
+    """out[row, j] = both_c[row] . W[j] + (Qs[row] . XS[j] + Qc[row] . XC[j]), each sum in any
+    order (SIMD; the last bits only). A row whose sine part is another's exactly, or its exact
+    negative (twin[0][row] >= 0, sign twin[1][row]: the two slips of an overrunning clutch),
+    takes that sum with its sign; sine: (rows,) scratch."""
+    rows, n, K = Qs.shape[0], W.shape[1], XS.shape[1]
+    at, sign = twin
+    for row in range(rows):
+        if at[row] >= 0:
+            sine[row] = sign[row] * sine[at[row]]
+            continue
+        acc = 0.0
+        for q in range(K):
+            acc += Qs[row, q] * XS[j, q] + Qc[row, q] * XC[j, q]
+        sine[row] = acc
+    for row in range(rows):
+        acc = 0.0
+        for b in range(n):
+            acc += both_c[row, b] * W[j, b]
+        out[row, j] = acc + sine[row]
 
 
 @njit(cache=True)
-def _tolerance(j, W, XI, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden):
+def _tolerance(j, W, XS, XC, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden):
     """The zero tolerance tol[j] of the guards from the state at the end of step j (core part
-    W + Y xi, sine states xi), and the crossings and hidden dips it settles."""
-    n, m, r = W.shape[1], XI.shape[1], size.shape[0]
+    W + Y xi, sine states xi = (XS, XC) per sine), and the crossings and hidden dips it settles."""
+    n, K, r = W.shape[1], XS.shape[1], size.shape[0]
     for b in range(n):
         core[b] = W[j + 1, b]
-    for p in range(m):
-        x = XI[j + 1, p]
+    for q in range(K):                           # Y xi in the order of xi's components
+        x, y = XS[j + 1, q], XC[j + 1, q]
         for b in range(n):
-            core[b] += Yt[p, b] * x
+            core[b] += Yt[2 * q, b] * x
+        for b in range(n):
+            core[b] += Yt[2 * q + 1, b] * y
     for b in range(n):
         cz[ci[b]] = abs(core[b])
-    for p in range(m):
-        cz[si[p]] = abs(XI[j + 1, p])
+    for q in range(K):
+        cz[si[2 * q]] = abs(XS[j + 1, q])
+        cz[si[2 * q + 1]] = abs(XC[j + 1, q])
     for i in range(r):
         acc = 0.0
         for p in range(cz.size):
@@ -391,7 +386,8 @@ def _row_sums(A, x, out):
 
 
 @njit(cache=True)
-def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, Yt, size, bound_data, split, modal, rows, trig):
+def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, twin, Yt, size, bound_data, split, modal, rows,
+               trig):
     """``EventLocator.next_event`` of the exact walk in one call: (found, instant from t0 [s],
     the state there) of the first crossing in (0, span] from the state z0. The start values
     (zero within the tolerance set to 0), the guard step, the ``walk``, and the polish of its
@@ -434,7 +430,7 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, Yt, size, bou
         if abs(gk[i]) <= ZERO * sizes[i] + 1e-300:
             gk[i] = 0.0                          # starts on its boundary
     h_guard, growth = _guard_step(w0, x_norm, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c, ladder[0])
-    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, Yt, size,
+    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, twin, Yt, size,
                            bound_data, cv, trig, x_norm)
     if not found:
         return False, 0.0, z0

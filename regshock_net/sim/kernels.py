@@ -258,12 +258,14 @@ class ModeWalk:
             V[si[0::2], lam.size + np.arange(K)] = 1.0
             V[si[1::2], lam.size + np.arange(K)] = 1j
         both_c = kern.both[:, ci]
+        Q = both_c @ prop.Y + kern.both[:, si]                    # the rows over the sine states
         eig = aug.eigenvalues
         slots = TRIG_SLOTS + 1                      # the walk's kept cos/sin and core exponentials per step
         trig = (np.full(slots, np.nan), np.zeros((slots, K)), np.zeros((slots, K)),
                 np.zeros((slots, int(chunk) + 1, lam.size), dtype=complex), np.ones(1, dtype=np.int64))
         self.args = (int(chunk), c(kern.both), tuple(map(float, aug.grid_ladder)),
-                     (c(np.abs(eig)), c(eig.real)), c(both_c), c(both_c @ prop.Y + kern.both[:, si]), c(prop.Y.T),
+                     (c(np.abs(eig)), c(eig.real)), c(both_c), (c(Q[:, 0::2]), c(Q[:, 1::2])),
+                     _twins(Q), c(prop.Y.T),
                      c(kern.size),
                      (c(bounds.modal[0]), c(bounds.q_norm)),
                      (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(d), c(prop.omega, dtype=float)),
@@ -285,6 +287,19 @@ class ModeWalk:
         found, tau, z_hit = module.next_event(np.ascontiguousarray(z, dtype=float), float(t0), float(span),
                                               *self.args)
         return (t0 + tau, z_hit) if found else None
+
+
+def _twins(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the earlier row each row equals, or is the exact negative of, else -1; +1 or -1), for
+    ``compiled_walk._row_values``: over the sine states, the two slips of an overrunning clutch
+    are one row's two signs."""
+    at, sign = np.full(rows.shape[0], -1, dtype=np.int64), np.ones(rows.shape[0])
+    for i in range(rows.shape[0]):
+        for j in range(i):
+            if at[j] < 0 and (np.array_equal(rows[i], rows[j]) or np.array_equal(rows[i], -rows[j])):
+                at[i], sign[i] = j, 1.0 if np.array_equal(rows[i], rows[j]) else -1.0
+                break
+    return at, sign
 
 
 def compiled_walk(locator, key, aug, kern, chunk: int) -> ModeWalk | None:
