@@ -118,3 +118,34 @@ def test_the_modal_curve_equals_the_complex_exponentials_to_their_rounding(walk_
             ref, scale = by_numpy(R, lam, c, tau)
             got = compiled_search._modal_curve(R, lam, c, tau)
             assert np.all(np.abs(got - ref) <= 4 * np.finfo(float).eps * scale), (tau, got - ref)
+
+
+def test_twins_pair_a_row_with_an_earlier_one_it_equals_or_negates_exactly():
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=7), rng.normal(size=7)
+    rows = np.array([a, b, -a, a, b * (1 + 2.0 ** -52), -b, np.zeros(7), -np.zeros(7)])
+    at, sign = kernels._twins(rows)
+    assert at.tolist() == [-1, -1, 0, 0, -1, 1, -1, 6] and sign.tolist() == [1, 1, -1, 1, 1, -1, 1, 1]
+
+
+@numba_installed
+def test_row_values_are_the_rows_dot_the_state_with_twins_taken_from_their_pair(walk_module):
+    """``compiled_walk._row_values`` (sums in any order) against numpy's products, within 4 eps
+    of the terms' magnitudes, with a row that is another's exact negative over the sines."""
+    from regshock_net.sim import compiled_walk
+    rng = np.random.default_rng(6)
+    n, K, steps = 13, 400, 3
+    both_c, Q = rng.normal(size=(6, n)), rng.normal(size=(6, 2 * K))
+    Q[3] = -Q[1]
+    twin = kernels._twins(Q)
+    assert twin[0][3] == 1
+    W, XS, XC = rng.normal(size=(steps, n)), rng.normal(size=(steps, K)), rng.normal(size=(steps, K))
+    out, sine = np.empty((6, steps)), np.empty(6)
+    for j in range(steps):
+        compiled_walk._row_values(both_c, np.ascontiguousarray(Q[:, 0::2]), np.ascontiguousarray(Q[:, 1::2]), twin,
+                                  W, XS, XC, j, out, sine)
+        state = np.empty(2 * K)
+        state[0::2], state[1::2] = XS[j], XC[j]
+        ref = both_c @ W[j] + Q @ state
+        scale = np.abs(both_c) @ np.abs(W[j]) + np.abs(Q) @ np.abs(state)
+        assert np.all(np.abs(out[:, j] - ref) <= 4 * np.finfo(float).eps * scale)
