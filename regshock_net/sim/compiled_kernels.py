@@ -32,6 +32,7 @@ def grid_step(tau: float, fastest: float, min_real: float, lam_abs: np.ndarray,
     return h_min * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0)))
 
 
+SUMS = {"reassoc", "contract"}    # numba fastmath flags of a sum taken in any order (SIMD): the last bits only
 LOG_GROWTH = math.log(1e3)        # event_location.LOG_GROWTH (importing it would close a cycle through kernels)
 
 

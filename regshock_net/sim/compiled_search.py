@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .compiled_kernels import SUMS
 from .compiled_trig import sincos_of
 
 SEARCH_BUDGET = 64                # event_location.SEARCH_BUDGET
@@ -44,20 +45,21 @@ def _modal_curve(R, lam, c, tau):
 @njit(cache=True)
 def _propagate(ex, tau):
     """propagate(tau, z0) (``Propagator.propagate``) of the split with the core's eigenbasis:
-    ex = (z0, ci, si, Yt = Y^T, Vc, Vinv, lam_c, d, omega, w0), w0 = z0[ci] - Y z0[si]."""
-    z0, ci, si, Yt, Vc, Vinv, lam_c, d, omega, w0 = ex
+    ex = (z0, ci, si, (Ys, Yc) = Y's columns of each sine's two states, Vc, Vinv, lam_c, d,
+    omega, w0), w0 = z0[ci] - Y z0[si]."""
+    z0, ci, si, Yq, Vc, Vinv, lam_c, d, omega, w0 = ex
     if tau == 0.0:
         return z0.copy()
     z = np.empty(z0.size)
     K = omega.size
-    xi_h = np.empty(2 * K)
+    xs, xc = np.empty(K), np.empty(K)          # each sine's two states at tau
     cos_t, sin_t = np.empty(K), np.empty(K)
     sincos_of(omega, tau, cos_t, sin_t)
     for k in range(K):
         cs, sn = cos_t[k], sin_t[k]
         s0, c0 = z0[si[2 * k]], z0[si[2 * k + 1]]
-        xi_h[2 * k] = s0 * cs + c0 * sn
-        xi_h[2 * k + 1] = c0 * cs - s0 * sn
+        xs[k] = s0 * cs + c0 * sn
+        xc[k] = c0 * cs - s0 * sn
     n = ci.size
     e = np.exp(lam_c * tau)
     acc = np.empty(n)
@@ -72,15 +74,24 @@ def _propagate(ex, tau):
                 s += ve[q] * Vinv[q, b]
             s_a += d[a] * s.real / d[b] * w0[b]
         acc[a] = s_a
-    for b in range(2 * K):                     # + Y xi_h, each row's sum in b order, the rows side by side
-        x = xi_h[b]
-        for a in range(n):
-            acc[a] += Yt[b, a] * x
+    forced = np.empty(n)
+    _forced(Yq[0], Yq[1], xs, xc, forced)
     for a in range(n):
-        z[ci[a]] = acc[a]
-    for b in range(2 * K):
-        z[si[b]] = xi_h[b]
+        z[ci[a]] = acc[a] + forced[a]
+    for k in range(K):
+        z[si[2 * k]], z[si[2 * k + 1]] = xs[k], xc[k]
     return z
+
+
+@njit(cache=True, fastmath=SUMS)
+def _forced(Ys, Yc, xs, xc, out):
+    """out[a] = Y[a] . xi, the sines' forced response on the core, from Y's columns of each
+    sine's two states (Ys, Yc) and those states (xs, xc); each sum in any order (SIMD)."""
+    for a in range(Ys.shape[0]):
+        acc = 0.0
+        for k in range(xs.size):
+            acc += Ys[a, k] * xs[k] + Yc[a, k] * xc[k]
+        out[a] = acc
 
 
 @njit(cache=True)

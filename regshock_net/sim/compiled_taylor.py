@@ -24,10 +24,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .compiled_kernels import SUMS
+
 RESET = 16          # grid steps between exponentials formed anew (the products between add one rounding each)
 EPS = 2.0 ** -52
 PRUNE_MARGIN = 1e-12  # an interval is searched unless its bound is below the peak so far by this much (relative)
-SUMS = {"reassoc", "contract"}     # sums over the modes in any order (SIMD): they move the last bits only
 
 
 @njit(cache=True)

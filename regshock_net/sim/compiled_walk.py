@@ -35,9 +35,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .compiled_kernels import batch_step, grid_step
-from .compiled_taylor import SUMS
-from .compiled_search import _before, _drop_root, _floor, _last_drop, _propagate, _root, _search
+from .compiled_kernels import SUMS, batch_step, grid_step
+from .compiled_search import _before, _drop_root, _floor, _forced, _last_drop, _propagate, _root, _search
 
 ZERO = 1e-9                       # mode_selection.ZERO
 SUB = 4                           # steps of a batch formed at a time (``walk``)
@@ -46,7 +45,7 @@ SUB = 4                           # steps of a batch formed at a time (``walk``)
 # --- the walk -----------------------------------------------------------------------------------
 
 @njit(cache=True)
-def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, twin, Yt, size, bound_data, cv,
+def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, twin, Yq, size, bound_data, cv,
          trig, x_norm):
     """``EventLocator.next_event`` of the exact walk from its start values gk, dk, ek (g, g', g''
     per guard, exact, gk already set to 0 within its zero tolerance) over (0, span] [s]:
@@ -54,7 +53,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
     min_real) and grid = (|lam|, Re lam) of the mode (``grid_step``); both_c (3 guards, core)
     and Q = (Qs, Qc) (3 guards, K each): the rows of g, g', g'' over w and the sines' two states
     (``_row_values``), twin = (twin row or -1, its sign) per row over the sine states (``kernels._twins``),
-    Yt = Y^T; size (guards, dim) the zero tolerance's magnitudes; bound_data = (|G D V|
+    Yq = (Ys, Yc) Y's columns of each sine's two states; size (guards, dim) the zero tolerance's magnitudes; bound_data = (|G D V|
     (guards, core), |q| (guards, K)) of ``guard_bounds.SplitBounds``; cv as ``_curve``; trig
     the mode's kept cos/sin tables per step (``_rotation``); x_norm (K,) the sines' amplitudes
     at the start."""
@@ -180,7 +179,7 @@ def walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, 
                         if Gv[j + 1, i] < 0 or crossing[j, i] or certified and fl[j, i] < 0:
                             need = True
                     if need:
-                        _tolerance(j, W, XS, XC, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
+                        _tolerance(j, W, XS, XC, Yq, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden)
                     any_j = False
                     for i in range(r):
                         if crossing[j, i] or hidden[j, i]:
@@ -272,19 +271,14 @@ def _row_values(both_c, Qs, Qc, twin, W, XS, XC, j, out, sine):
         out[row, j] = acc + sine[row]
 
 
-@njit(cache=True)
-def _tolerance(j, W, XS, XC, Yt, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden):
+@njit(cache=True, fastmath=SUMS)
+def _tolerance(j, W, XS, XC, Yq, ci, si, size, Gv, fl, certified, cz, core, tol, crossing, hidden):
     """The zero tolerance tol[j] of the guards from the state at the end of step j (core part
     W + Y xi, sine states xi = (XS, XC) per sine), and the crossings and hidden dips it settles."""
     n, K, r = W.shape[1], XS.shape[1], size.shape[0]
+    _forced(Yq[0], Yq[1], XS[j + 1], XC[j + 1], core)
     for b in range(n):
-        core[b] = W[j + 1, b]
-    for q in range(K):                           # Y xi in the order of xi's components
-        x, y = XS[j + 1, q], XC[j + 1, q]
-        for b in range(n):
-            core[b] += Yt[2 * q, b] * x
-        for b in range(n):
-            core[b] += Yt[2 * q + 1, b] * y
+        core[b] += W[j + 1, b]
     for b in range(n):
         cz[ci[b]] = abs(core[b])
     for q in range(K):
@@ -367,9 +361,9 @@ def _guard_step(w0, x_norm, Vinv, d, omega, rdv, q_norm, lam_c, fastest):
     return (0.2 / fastest) * 2.0 ** math.floor(math.log2(max(fastest / rate, 1.0))), growth
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=SUMS)
 def _row_sums(A, x, out):
-    """out[row] = A[row] . x, each sum in order from 0, three rows side by side."""
+    """out[row] = A[row] . x, three rows side by side, each sum in any order (SIMD)."""
     rows, m = A.shape
     row = 0
     while row < rows:
@@ -386,7 +380,7 @@ def _row_sums(A, x, out):
 
 
 @njit(cache=True)
-def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, twin, Yt, size, bound_data, split, modal, rows,
+def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, twin, Yq, size, bound_data, split, modal, rows,
                trig):
     """``EventLocator.next_event`` of the exact walk in one call: (found, instant from t0 [s],
     the state there) of the first crossing in (0, span] from the state z0. The start values
@@ -399,17 +393,17 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, twin, Yt, siz
     r = rows.shape[0]
     dim = z0.size
     n, K = ci.size, omega.size
-    s_part = np.zeros(n)                        # Y z0[si], each sum in b order, the rows side by side
-    for b in range(2 * K):
-        x = z0[si[b]]
-        for a in range(n):
-            s_part[a] += Yt[b, a] * x
+    xs, xc = np.empty(K), np.empty(K)          # each sine's two states
+    for k in range(K):
+        xs[k], xc[k] = z0[si[2 * k]], z0[si[2 * k + 1]]
+    s_part = np.empty(n)                        # Y z0[si]
+    _forced(Yq[0], Yq[1], xs, xc, s_part)
     w0 = np.empty(n)
     for a in range(n):
         w0[a] = z0[ci[a]] - s_part[a]
-    x_norm = np.empty(K)
+    x_norm = np.empty(K)                        # the sines' amplitudes (within 2 eps; SIMD)
     for k in range(K):
-        x_norm[k] = math.hypot(z0[si[2 * k]], z0[si[2 * k + 1]])
+        x_norm[k] = math.sqrt(xs[k] * xs[k] + xc[k] * xc[k])
     m = modal[1].size
     c = np.empty(m, dtype=np.complex128)       # the modal coordinates: core eigenbasis, then a = s - j c per sine
     for q in range(n):
@@ -419,7 +413,7 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, twin, Yt, siz
         c[q] = s
     for k in range(K):
         c[n + k] = z0[si[2 * k]] - 1j * z0[si[2 * k + 1]]
-    ex = (z0, ci, si, Yt, Vc, Vinv, lam_c, dsc, omega, w0)
+    ex = (z0, ci, si, Yq, Vc, Vinv, lam_c, dsc, omega, w0)
     cv = ((modal[0], modal[1], c), ex, rows)
     start = np.empty(3 * r)
     _row_sums(both, z0, start)
@@ -430,7 +424,7 @@ def next_event(z0, t0, span, chunk, both, ladder, grid, both_c, Q, twin, Yt, siz
         if abs(gk[i]) <= ZERO * sizes[i] + 1e-300:
             gk[i] = 0.0                          # starts on its boundary
     h_guard, growth = _guard_step(w0, x_norm, Vinv, dsc, omega, bound_data[0], bound_data[1], lam_c, ladder[0])
-    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, twin, Yt, size,
+    found, tau, row = walk(gk, dk, ek, span, t0, chunk, h_guard, growth, ladder, grid, both_c, Q, twin, Yq, size,
                            bound_data, cv, trig, x_norm)
     if not found:
         return False, 0.0, z0

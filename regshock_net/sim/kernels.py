@@ -265,7 +265,7 @@ class ModeWalk:
                 np.zeros((slots, int(chunk) + 1, lam.size), dtype=complex), np.ones(1, dtype=np.int64))
         self.args = (int(chunk), c(kern.both), tuple(map(float, aug.grid_ladder)),
                      (c(np.abs(eig)), c(eig.real)), c(both_c), (c(Q[:, 0::2]), c(Q[:, 1::2])),
-                     _twins(Q), c(prop.Y.T),
+                     _twins(Q), (c(prop.Y[:, 0::2]), c(prop.Y[:, 1::2])),
                      c(kern.size),
                      (c(bounds.modal[0]), c(bounds.q_norm)),
                      (c(ci), c(si), c(prop.Y), c(Vc), c(Vinv), c(lam), c(d), c(prop.omega, dtype=float)),
