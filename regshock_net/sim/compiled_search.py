@@ -22,23 +22,32 @@ SEARCH_BUDGET = 64                # event_location.SEARCH_BUDGET
 
 @njit(cache=True)
 def _modal_curve(R, lam, c, tau):
-    """Re(R (c e^(lam tau))) of one guard's (3, modes) rows R over the modal coordinates c. An
-    exponent with no real part (a sine's) as cos + j sin alone (``compiled_trig.sincos_of``),
-    without the complex exp's factor e^0 = 1."""
+    """Re(R (c e^(lam tau))) of one guard's (3, modes) rows R over the modal coordinates c:
+    e^(lam tau) as e^(Re lam tau) (cos + j sin)(Im lam tau), the cos and sin of every mode at
+    once (``compiled_trig.sincos_of``) and the factor e^0 = 1 of a sine's exponent (no real
+    part) without an exp; the sums in any order (``_modal_sums``)."""
     m = lam.size
-    w = np.empty(m)
+    w, mag = np.empty(m), np.empty(m)
     for q in range(m):
-        w[q] = lam[q].imag if lam[q].real == 0.0 else 0.0
+        w[q] = lam[q].imag
+        mag[q] = 1.0 if lam[q].real == 0.0 else math.exp(lam[q].real * tau)
     co, si = np.empty(m), np.empty(m)
     sincos_of(w, tau, co, si)
+    return _modal_sums(R, c, mag, co, si)
+
+
+@njit(cache=True, fastmath=SUMS)
+def _modal_sums(R, c, mag, co, si):
+    """Re(R[row] . (c mag (co + j si))) per row of R (3, modes), each sum in any order (SIMD)."""
     out = np.zeros(3)
-    for q in range(m):
-        if lam[q].real == 0.0:
-            e = c[q] * complex(co[q], si[q])
-        else:
-            e = c[q] * np.exp(lam[q] * tau)
-        for row in range(3):
-            out[row] += R[row, q].real * e.real - R[row, q].imag * e.imag
+    for row in range(3):
+        acc = 0.0
+        for q in range(c.size):
+            er, ei = mag[q] * co[q], mag[q] * si[q]
+            pr = c[q].real * er - c[q].imag * ei
+            pi = c[q].real * ei + c[q].imag * er
+            acc += R[row, q].real * pr - R[row, q].imag * pi
+        out[row] = acc
     return out
 
 
