@@ -126,6 +126,25 @@ def _rotations(omega, T):
 
 
 @njit(cache=True)
+def _solve_kept(U, F, piv, k, x) -> None:
+    """x <- (B + j w_k)^-1 x in place from the kept elimination of sine k (``sine_factors``)."""
+    n = U.shape[1]
+    for c in range(n):
+        p = piv[k, c]
+        if p != c:
+            x[c], x[p] = x[p], x[c]
+        for r in range(c + 1, n):
+            f = F[k, c, r]
+            if f != 0:
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for j in range(c + 1, n):
+            acc -= U[k, c, j] * x[j]
+        x[c] = acc / U[k, c, c]
+
+
+@njit(cache=True)
 def _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) -> np.ndarray:
     """``core_sine_factored`` given each sine's e^(j w_k T), rot."""
     n, K = U.shape[1], rot.size
@@ -134,23 +153,29 @@ def _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) -> np.ndarray:
     for k in range(K):
         for i in range(n):
             x[i] = (rot[k] * wT[i] - w0[i]) / d[i]
-        for c in range(n):
-            p = piv[k, c]
-            if p != c:
-                x[c], x[p] = x[p], x[c]
-            for r in range(c + 1, n):
-                f = F[k, c, r]
-                if f != 0:
-                    x[r] -= f * x[c]
-        for c in range(n - 1, -1, -1):
-            acc = x[c]
-            for j in range(c + 1, n):
-                acc -= U[k, c, j] * x[j]
-            x[c] = acc / U[k, c, c]
+        _solve_kept(U, F, piv, k, x)
         for i in range(n):
             v = d[i] * x[i]
             cols[i, 2 * k] = (a[2 * k] * v).real
             cols[i, 2 * k + 1] = (a[2 * k + 1] * v).real
+    return cols
+
+
+@njit(cache=True)
+def summed_core_sine(U, F, piv, d, rhs) -> np.ndarray:
+    """``mode_moments.summed_core_sine`` from the kept elimination: column pair k (Re v, -Im v)
+    of v = D (B + j w_k)^-1 rhs[k] (rhs (K, n) complex), n x 2K."""
+    n, K = U.shape[1], rhs.shape[0]
+    cols = np.empty((n, 2 * K))
+    x = np.empty(n, dtype=np.complex128)
+    for k in range(K):
+        for i in range(n):
+            x[i] = rhs[k, i]
+        _solve_kept(U, F, piv, k, x)
+        for i in range(n):
+            v = d[i] * x[i]
+            cols[i, 2 * k] = v.real
+            cols[i, 2 * k + 1] = -v.imag
     return cols
 
 
@@ -168,10 +193,11 @@ def _y_products(Y, x, out):
 
 @njit(cache=True)
 def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
-                 z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray):
+                 z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray, cross: bool):
     """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
-    (P_w = int w w^T dt (Van Loan), the core-sine block C, z(T), the sines' amplitudes
-    a = xi_sin - j xi_cos at the start and the end); U, F, piv: ``sine_factors`` of B."""
+    (P_w = int w w^T dt (Van Loan), the core-sine block C (n x 0 unless `cross`), z(T), the
+    sines' amplitudes a = xi_sin - j xi_cos at the start and the end, the core's free response
+    w at the start and the end); U, F, piv: ``sine_factors`` of B."""
     n, K = ci.size, omega.size
     xi0 = np.empty(2 * K)
     for p in range(2 * K):
@@ -194,7 +220,7 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
         a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
         a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
     rot = _rotations(omega, T)                   # e^(j w_k T): (cos, sin) of the rotation too
-    C = _core_sine_rotated(U, F, piv, d, rot, w0, wT, a)
+    C = _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) if cross else np.empty((n, 0))
     xiT = np.empty(2 * K)
     for k in range(K):
         cs, sn = rot[k].real, rot[k].imag
@@ -210,7 +236,7 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
     for k in range(K):
         start[k] = a[2 * k]
         end[k] = xiT[2 * k] - 1j * xiT[2 * k + 1]
-    return Pw, C, zT, start, end
+    return Pw, C, zT, start, end, w0, wT
 
 
 @njit(cache=True)

@@ -129,22 +129,39 @@ def core_sine_integral(B, d, omega, w0, wT, a, T):
 _MOMENT_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> its fixed arguments
 
 
-def moment_parts(p, z0: np.ndarray, T: float):
+def moment_parts(p, z0: np.ndarray, T: float, cross: bool = True):
     """``propagator._moment_parts`` of a split without a core eigenbasis compiled (one call a
-    piece: ``compiled_window.moment_parts``), or None on the numpy path."""
+    piece: ``compiled_window.moment_parts``; `cross` False: without the core-sine block, an
+    empty one), or None on the numpy path."""
     if active() is None:
         return None
     from . import compiled_window
-    args = _MOMENT_ARGS.get(p)                          # kept while the restriction lives: its B and sines are fixed
+    B, d, ci, si, Y, omega, U, F, piv = _moment_args(p, compiled_window)
+    return compiled_window.moment_parts(B, d, ci, si, Y, omega, np.ascontiguousarray(z0, dtype=float), float(T),
+                                        U, F, piv, bool(cross))
+
+
+def _moment_args(p, compiled_window) -> tuple:
+    """A restriction's fixed arguments of ``compiled_window.moment_parts`` (its balanced core,
+    split and kept eliminations), kept while it lives."""
+    args = _MOMENT_ARGS.get(p)
     if args is None:
         c = np.ascontiguousarray
         B, d = (c(a, dtype=float) for a in p.balanced)
         omega = c(p.omega, dtype=float)
         args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y, dtype=float), omega) + \
             tuple(compiled_window.sine_factors(B, omega))
-    B, d, ci, si, Y, omega, U, F, piv = args
-    return compiled_window.moment_parts(B, d, ci, si, Y, omega, np.ascontiguousarray(z0, dtype=float), float(T),
-                                        U, F, piv)
+    return args
+
+
+def summed_core_sine(p, rhs: np.ndarray):
+    """``mode_moments.summed_core_sine`` of a restriction (no core eigenbasis) from the kept
+    eliminations compiled (``compiled_window.summed_core_sine``), or None on the numpy path."""
+    if active() is None:
+        return None
+    from . import compiled_window
+    args = _moment_args(p, compiled_window)
+    return compiled_window.summed_core_sine(*args[6:], args[1], np.ascontiguousarray(rhs, dtype=complex))
 
 
 _SAMPLE_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> its arguments, or ()

@@ -44,6 +44,9 @@ class MomentParts(NamedTuple):
     end: np.ndarray | None
     omega: np.ndarray | None
     split: tuple | None = None      # (core indices, sine indices, Y) of z = basis u, where basis is not None
+    # (system, w0, w(T)) where the core-sine block is left to a sum over a mode's pieces
+    # (``mode_moments.ModeMoments``; cross None): the propagator or restriction, its free response's ends
+    deferred: tuple | None = None
 
     def in_basis(self, rows: np.ndarray) -> np.ndarray:
         """rows @ basis (rows over z -> over u) from the basis' blocks, O(rows n_core 2K): u's
@@ -57,6 +60,7 @@ class MomentParts(NamedTuple):
     @property
     def P(self) -> np.ndarray:
         """The dense int u u^T dt (the sine block zero), formed on each call."""
+        self._check_whole()
         if self.cross is None:
             return self.core
         nc, d = self.n_core, self.n_core + self.cross.shape[1]
@@ -67,7 +71,12 @@ class MomentParts(NamedTuple):
     def pairs(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         """left_i P right_i for every row pair i, block by block (``block_pairs``; compiled on the
         compiled path, ``kernels.block_pairs``)."""
+        self._check_whole()
         if self.cross is not None and self.cross.size and \
                 (compiled := kernels.block_pairs(left, right, self.n_core, self.core, self.cross)) is not None:
             return compiled
         return block_pairs(left, right, self.n_core, self.core, self.cross)
+
+    def _check_whole(self) -> None:
+        if self.deferred is not None:
+            raise ValueError("this piece's core-sine block is deferred to its mode's sum (mode_moments.ModeMoments)")

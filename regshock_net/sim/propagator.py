@@ -25,6 +25,7 @@ from functools import cached_property
 import numpy as np
 
 from . import kernels
+from .mode_moments import core_sine_integral as _core_sine_integral
 from .moment_blocks import MomentParts
 from .sine_products import SineProducts
 from .unsplit_pieces import moment_cancels, state_cancels, unsplit_moments, unsplit_state, unsplit_steps
@@ -276,15 +277,17 @@ class Propagator:
         part = self._part(keep)
         return _second_moment(part, z0 if part is self else z0[keep], T)
 
-    def moment_parts(self, z0: np.ndarray, T: float, keep: np.ndarray | None = None) -> "MomentParts":
+    def moment_parts(self, z0: np.ndarray, T: float, keep: np.ndarray | None = None, cross: bool = True
+                     ) -> "MomentParts":
         """P = int_0^T u u^T dt over the split's own coordinates u = [w; xi] (z = basis u; of the
         states `keep`, as ``second_moment``) without the sine states' products, which a window
         sums over all its pieces at once (``SineProducts``) into the block P[n_core:, n_core:].
         A quadratic form of z is taken with its rows in u: a small difference of the forced
         response and the input (a capacitor that follows its source to 3e-6) is then formed
-        once in the row, not out of the products of the large terms."""
+        once in the row, not out of the products of the large terms. `cross` False: a split
+        piece's core-sine block is left to its mode's sum (``MomentParts.deferred``)."""
         part = self._part(keep)
-        return _moment_parts(part, z0 if part is self else z0[keep], T)
+        return _moment_parts(part, z0 if part is self else z0[keep], T, cross)
 
     def _part(self, keep: np.ndarray | None):
         """This propagator, or its restriction to the states `keep` (cached)."""
@@ -366,10 +369,10 @@ def _second_moment(p, z0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]
     return 0.5 * (P + P.T), parts.zT
 
 
-def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
+def _moment_parts(p, z0: np.ndarray, T: float, cross: bool = True) -> MomentParts:
     """P = int_0^T u u^T dt, u = [w; xi], but for the sine products, and z(T), of a propagator
     or a restriction `p`: Van Loan on the core's free response w = y - Y xi, closed forms for
-    w times a sine."""
+    w times a sine (`cross` False: left to the mode's sum, ``MomentParts.deferred``)."""
     d = p.dim
     if T <= 0:
         return MomentParts(np.zeros((d, d)), None, z0.copy(), None, d, None, None, None)
@@ -377,17 +380,18 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
         P, zT = _van_loan(*p.balanced, z0, T)
         return MomentParts(P, None, zT, None, d, None, None, None)
     Y = p.Y
-    if p.eigenbasis is None and (compiled := kernels.moment_parts(p, z0, T)) is not None:     # else numpy
-        Pw, C, zT, start, end = compiled
+    if p.eigenbasis is None and (compiled := kernels.moment_parts(p, z0, T, cross)) is not None:     # else numpy
+        Pw, C, zT, start, end, free0, free1 = compiled
         w0, wT = z0[p.ci] - Y @ z0[p.si], zT[p.ci] - Y @ zT[p.si]
     else:
         xi0 = z0[p.si]
         w0 = z0[p.ci] - Y @ xi0
         Pw, wT = _van_loan(*p.balanced, w0, T)
+        free0, free1 = w0, wT
         a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
         a[0::2] = xi0[0::2] - 1j * xi0[1::2]
         a[1::2] = xi0[1::2] + 1j * xi0[0::2]
-        C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T)
+        C = _core_sine_integral(p, w0, wT, a, np.repeat(p.omega, 2), T) if cross else None
         xiT = _rotate(p.omega, xi0, T)
         zT = np.empty(d)
         zT[p.ci] = wT + Y @ xiT
@@ -395,7 +399,8 @@ def _moment_parts(p, z0: np.ndarray, T: float) -> MomentParts:
         start, end = a[0::2], xiT[0::2] - 1j * xiT[1::2]
     if moment_cancels(p, T, w0, wT, z0[p.ci], zT[p.ci]):
         return unsplit_moments(p, z0, T)     # from rest near a resonance: over z, unsplit
-    return MomentParts(Pw, C, zT, p.split_basis, Pw.shape[0], start, end, p.omega, (p.ci, p.si, Y))
+    return MomentParts(Pw, C if cross else None, zT, p.split_basis, Pw.shape[0], start, end, p.omega,
+                       (p.ci, p.si, Y), None if cross else (p, free0, free1))
 
 
 def _split_basis(p) -> np.ndarray:
@@ -407,34 +412,6 @@ def _split_basis(p) -> np.ndarray:
     basis[np.ix_(p.ci, nc + np.arange(p.si.size))] = p.Y
     basis[p.si, nc + np.arange(p.si.size)] = 1.0
     return basis
-
-
-def _core_sine_integral(p, w0, wT, a, om, T) -> np.ndarray:
-    """int_0^T expm(Mc t) w0 xi(t)^T dt, column i = Re(a_i (Mc + j w_i)^-1 (e^{j w_i T} w(T) - w0)):
-    from the core's eigenbasis where `p` has one, else one batched solve over the sines."""
-    B, d = p.balanced
-    n = B.shape[0]
-    cols = np.empty((n, om.size))
-    if n == 0:
-        return cols
-    basis = p.eigenbasis
-    if basis is not None:                    # (B + j w)^-1 = V (lam + j w)^-1 V^-1, every w at once
-        lam, V, Vinv = basis
-        pT, q = Vinv @ (wT / d), Vinv @ (w0 / d)
-        Q = (np.multiply.outer(pT, np.exp(1j * p.omega * T)) - q[:, None]) / \
-            (lam[:, None] + 1j * p.omega[None, :])
-        v = d[:, None] * (V @ Q)
-        cols[:, 0::2] = np.real(a[0::2] * v)
-        cols[:, 1::2] = np.real(a[1::2] * v)
-        return cols
-    if (compiled := kernels.core_sine_integral(B, d, p.omega, w0, wT, a, T)) is not None:    # else numpy
-        return compiled
-    rhs = (np.exp(1j * p.omega * T)[:, None] * wT[None, :] - w0[None, :]) / d[None, :]     # (K, n)
-    shifted = B[None, :, :] + 1j * p.omega[:, None, None] * np.eye(n)[None, :, :]
-    V = d[None, :] * np.linalg.solve(shifted, rhs[:, :, None])[:, :, 0]                      # (K, n)
-    cols[:, 0::2] = np.real(a[0::2][:, None] * V).T
-    cols[:, 1::2] = np.real(a[1::2][:, None] * V).T
-    return cols
 
 
 def _eigenbasis(B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:

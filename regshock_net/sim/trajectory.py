@@ -21,6 +21,7 @@ from .model import AugmentedMode, Model, ModeKey
 from .propagator import state_support
 from . import kernels
 from .impacts import Accumulation, ImpactLog
+from .mode_moments import ModeMoments
 from .sine_products import SinePairs, SineProducts, window_sums
 from .switching import SwitchingLogic, switching_logic
 from .compiled_loop import Stepper
@@ -217,11 +218,12 @@ def _pieces(traj: Trajectory, t0: float, t1: float):
 def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
     """(info, rows, pairs) whose pairs(rows[i], rows[j]) (rowwise products through a moment P)
     sum to int (rows[i] z)(rows[j] z) dt over [t0, t1], where plan(mode) = (info, keep, rows
-    over z restricted to the states keep): one term per piece of a segment, without the sine
-    products, then one per mode with the sine products of all its pieces (``SineProducts``: a
-    many-sine road costs O(K^2) per mode, not per piece). The rows come in the split's
-    coordinates (``Propagator.moment_parts``), and P is taken in its blocks (``moment_blocks``):
-    a piece costs O(rows n_core K), not a dense (n_core + 2K)-square product."""
+    over z restricted to the states keep): one term per piece taken unsplit, then per mode one
+    for its split pieces' core and core-sine blocks summed (``ModeMoments``: the core-sine
+    solves and the forms once per mode, not per piece) and one with the sine products of all its
+    pieces (``SineProducts``: a many-sine road costs O(K^2) per mode, not per piece). The rows
+    come in the split's coordinates (``Propagator.moment_parts``), and P is taken in its blocks
+    (``moment_blocks``): a piece costs O(n_core K), not a dense (n_core + 2K)-square product."""
     sines: dict[ModeKey, tuple] = {}
     in_basis: dict[ModeKey, tuple] = {}
     first = last = None                  # the sines' amplitudes at the window's start and end
@@ -229,7 +231,7 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
     for seg, aug, a, b in _pieces(traj, t0, t1):
         info, keep, rows = plan(aug)
         za = aug.propagate(a - seg.t0, seg.z0) if a > seg.t0 else seg.z0
-        parts = aug.propagator.moment_parts(za, b - a, keep)
+        parts = aug.propagator.moment_parts(za, b - a, keep, cross=False)
         if parts.basis is None:              # not split, or a piece taken unsplit (``unsplit_pieces``)
             yield info, rows, parts.pairs
             count += 1
@@ -237,16 +239,18 @@ def _moment_terms(traj: Trajectory, t0: float, t1: float, plan):
             continue
         if seg.key not in in_basis:
             in_basis[seg.key] = tuple(parts.in_basis(r) for r in rows)
-        yield info, in_basis[seg.key], parts.pairs
         count += 1
-        acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega)))
+        acc = sines.setdefault(seg.key, (info, parts.n_core, SineProducts(parts.omega), ModeMoments()))
         acc[2].add(parts.start, parts.end, b - a)
+        acc[3].add(parts)
         first, last = parts.start if count == 1 else first, parts.end
+    for key, (info, _, _, mode) in sines.items():
+        yield info, in_basis[key], mode.pairs
     products = list(sines.values())
-    sums = window_sums([acc for _, _, acc in products], *((first, last) if complete else (None, None)),
+    sums = window_sums([acc for _, _, acc, _ in products], *((first, last) if complete else (None, None)),
                        upper=True)
     sums.reverse()                       # taken one by one: each mode's SinePairs their only owner
-    for key, (info, nc, acc) in zip(sines, products):
+    for key, (info, nc, acc, _) in zip(sines, products):
         yield info, in_basis[key], partial(_sine_pairs, SinePairs(acc, sums.pop(), owned=True, upper=True), nc)
 
 
