@@ -331,6 +331,98 @@ def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
 
 
 @njit(cache=True)
+def store_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho, rows_core, rows_sines):
+    """(ok, rows @ z(dts[j]) as columns) of a split propagator with a core eigenbasis for rows
+    over z given by their parts over u = [w; xi] (rows_core over the core w, rows_sines =
+    rows_core Y + rows over the sines): the core's free response w(t) and the rotated sines
+    alone, O(K rows) a sample, not the full state. ok as ``split_samples``, its checks on the
+    same numbers (the core y = w + Y xi as ``propagate`` forms it, its w again from y), formed
+    only at the samples they read."""
+    n, nc, K, s = dts.size, ci.size, omega.size, rows_core.shape[0]
+    out = np.empty((s, n))
+    if n == 0:
+        return True, out
+    w0 = _free(z0, ci, si, Y)
+    y0, xi0 = np.empty(nc), np.empty(2 * K)
+    for a in range(nc):
+        y0[a] = z0[ci[a]]
+    for p in range(2 * K):
+        xi0[p] = z0[si[p]]
+    m = lamc.size
+    base = np.empty(m, dtype=np.complex128)           # V^-1 (w0 / d), as ``propagate`` sums it
+    for j in range(m):
+        acc = 0j
+        for b in range(nc):
+            acc += Vcinv[j, b] * (w0[b] / d[b])
+        base[j] = acc
+    uniform = n > 2
+    for j in range(1, n - 1):
+        if abs((dts[j + 1] - dts[j]) - (dts[1] - dts[0])) > 1e-9 * abs(dts[1] - dts[0]):
+            uniform = False
+    cos_h, sin_h = np.empty(K), np.empty(K)
+    coef = np.empty(m, dtype=np.complex128)
+    w, xi, y, w_y = np.empty(nc), np.empty(2 * K), np.empty(nc), np.empty(nc)
+    w_first, y_first = np.empty(nc), np.empty(nc)
+    ok = True
+    for j in range(n):
+        h = dts[j]
+        if h > 0:
+            sincos_of(omega, h, cos_h, sin_h)
+            for k in range(K):
+                sn, cs = xi0[2 * k], xi0[2 * k + 1]
+                xi[2 * k] = sn * cos_h[k] + cs * sin_h[k]
+                xi[2 * k + 1] = cs * cos_h[k] - sn * sin_h[k]
+            for q in range(m):
+                coef[q] = base[q] * np.exp(lamc[q] * h)
+            for a in range(nc):
+                acc = 0j
+                for q in range(m):
+                    acc += Vc[a, q] * coef[q]
+                w[a] = d[a] * acc.real
+        else:
+            w[:] = w0
+            xi[:] = xi0
+        for r in range(s):
+            acc_r = 0.0
+            for a in range(nc):
+                acc_r += rows_core[r, a] * w[a]
+            for p in range(2 * K):
+                acc_r += rows_sines[r, p] * xi[p]
+            out[r, j] = acc_r
+        if not ok or uniform and 0 < j < n - 1:
+            continue
+        if h > 0:                                    # y and its w as ``split_samples`` reads them
+            y[:] = w
+            for p in range(2 * K):
+                x = xi[p]
+                for a in range(nc):
+                    y[a] += Y[a, p] * x
+            _y_products(Y, xi, w_y)
+            for a in range(nc):
+                w_y[a] = y[a] - w_y[a]
+        else:
+            y[:] = y0
+            w_y[:] = w0
+        if uniform and j == 0:
+            w_first[:], y_first[:] = w_y, y
+            ok = not (h > 0 and _cancels_core(w0, w_y, y0, y, rho))
+        elif uniform:
+            ok = not _cancels_core(w_first, w_y, y_first, y, rho)
+        else:
+            ok = not _cancels_core(w0, w_y, y0, y, rho)
+    return ok, out
+
+
+@njit(cache=True)
+def _cancels_core(w0, w1, y0, y1, rho):
+    """``unsplit_pieces.cancels`` of a piece whose core runs from y0 to y1 (free responses w0, w1)."""
+    for a in range(w0.size):
+        if abs(w0[a]) + abs(w1[a]) > rho * (abs(y0[a]) + abs(y1[a])):
+            return True
+    return False
+
+
+@njit(cache=True)
 def telescoped_integrals(last, first, rr, ii, q, small_plus, small_minus, over_plus, over_minus, big_plus,
                          big_minus):
     """``sine_products.window_sums`` and the divisors' products of ``upper_integrals`` in one

@@ -174,7 +174,18 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
     (``unsplit_pieces.MOMENT_RHO``), which the numpy path may redo unsplit."""
     if active() is None:
         return None
-    p = getattr(prop, "propagator", prop)
+    args = _sample_args(getattr(prop, "propagator", prop))
+    if not args:
+        return None
+    from . import compiled_window
+    ok, Z = compiled_window.split_samples(np.ascontiguousarray(z0, dtype=float), np.ascontiguousarray(dts, dtype=float),
+                                          *args, float(rho))
+    return Z if ok else None
+
+
+def _sample_args(p) -> tuple:
+    """A split propagator's fixed arguments of ``compiled_window.split_samples`` (its split and
+    core eigenbasis), or () where it has none; kept while it lives."""
     args = _SAMPLE_ARGS.get(p)
     if args is None:
         basis = p.eigenbasis if p.split and p.ci.size else None
@@ -182,12 +193,31 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
         args = _SAMPLE_ARGS[p] = () if basis is None else \
             (c(p.ci), c(p.si), c(p.Y, dtype=float), c(p.balanced[1], dtype=float), c(basis[0], dtype=complex),
              c(basis[1], dtype=complex), c(basis[2], dtype=complex), c(p.omega, dtype=float))
+    return args
+
+
+_STORE_ROWS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> (rows, their parts over u)
+
+
+def store_sample(prop, rows: np.ndarray, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | None:
+    """rows @ ``trajectory._sample`` (rows over z, fixed per mode: its ``store_rows``) compiled
+    from the core's free response and the rotated sines alone (``compiled_window.store_samples``),
+    or None where ``sample`` is None (the numpy path, another propagator, a cancelling segment)."""
+    if active() is None:
+        return None
+    p = getattr(prop, "propagator", prop)
+    args = _sample_args(p)
     if not args:
         return None
+    kept = _STORE_ROWS.get(p)
+    if kept is None or kept[0] is not rows:              # the rows' parts over u = [w; xi], once per mode
+        c = np.ascontiguousarray
+        core = rows[:, p.ci]
+        kept = _STORE_ROWS[p] = (rows, c(core, dtype=float), c(core @ p.Y + rows[:, p.si], dtype=float))
     from . import compiled_window
-    ok, Z = compiled_window.split_samples(np.ascontiguousarray(z0, dtype=float), np.ascontiguousarray(dts, dtype=float),
-                                          *args, float(rho))
-    return Z if ok else None
+    ok, values = compiled_window.store_samples(np.ascontiguousarray(z0, dtype=float),
+                                               np.ascontiguousarray(dts, dtype=float), *args, float(rho), *kept[1:])
+    return values if ok else None
 
 
 def sine_integrals(sums: list, divisors: tuple, ends: tuple | None = None, big: tuple | None = None,

@@ -308,9 +308,12 @@ def store_samples(traj: Trajectory, times: np.ndarray) -> list[tuple[np.ndarray,
         return memo[1]
     out = []
     for sel, seg, aug in _segment_samples(traj, times):
-        rows = aug.store_rows[1]
-        out.append((sel, aug, rows @ _sample(aug, seg.z0, times[sel] - seg.t0) if rows.size
-                    else np.zeros((0, sel.size))))
+        rows, dts = aug.store_rows[1], times[sel] - seg.t0
+        if not rows.size:
+            out.append((sel, aug, np.zeros((0, sel.size))))
+            continue
+        values = kernels.store_sample(aug, rows, seg.z0, dts, MOMENT_RHO)     # compiled, without the full states
+        out.append((sel, aug, values if values is not None else rows @ _sample(aug, seg.z0, dts)))
     traj._store_samples = (key, out)
     return out
 
