@@ -331,23 +331,25 @@ def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
 
 
 @njit(cache=True)
-def store_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho, rows_core, rows_sines):
+def store_samples(z0, dts, ci, si, YT, d, lamc, Vc, Vcinv, omega, rho, rows_core, rows_sines):
     """(ok, rows @ z(dts[j]) as columns) of a split propagator with a core eigenbasis for rows
     over z given by their parts over u = [w; xi] (rows_core over the core w, rows_sines =
     rows_core Y + rows over the sines): the core's free response w(t) and the rotated sines
     alone, O(K rows) a sample, not the full state. ok as ``split_samples``, its checks on the
     same numbers (the core y = w + Y xi as ``propagate`` forms it, its w again from y), formed
-    only at the samples they read."""
+    only at the samples they read; YT = Y^T (contiguous: the same sums in the same order)."""
     n, nc, K, s = dts.size, ci.size, omega.size, rows_core.shape[0]
     out = np.empty((s, n))
     if n == 0:
         return True, out
-    w0 = _free(z0, ci, si, Y)
-    y0, xi0 = np.empty(nc), np.empty(2 * K)
+    y0, xi0, w0 = np.empty(nc), np.empty(2 * K), np.empty(nc)
     for a in range(nc):
         y0[a] = z0[ci[a]]
     for p in range(2 * K):
         xi0[p] = z0[si[p]]
+    _forced(YT, xi0, w0)                              # ``_free``: y0 - Y xi0
+    for a in range(nc):
+        w0[a] = y0[a] - w0[a]
     m = lamc.size
     base = np.empty(m, dtype=np.complex128)           # V^-1 (w0 / d), as ``propagate`` sums it
     for j in range(m):
@@ -396,8 +398,8 @@ def store_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho, rows_core,
             for p in range(2 * K):
                 x = xi[p]
                 for a in range(nc):
-                    y[a] += Y[a, p] * x
-            _y_products(Y, xi, w_y)
+                    y[a] += YT[p, a] * x
+            _forced(YT, xi, w_y)
             for a in range(nc):
                 w_y[a] = y[a] - w_y[a]
         else:
@@ -411,6 +413,16 @@ def store_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho, rows_core,
         else:
             ok = not _cancels_core(w0, w_y, y0, y, rho)
     return ok, out
+
+
+@njit(cache=True)
+def _forced(YT, x, out):
+    """out = Y x from YT = Y^T, each row's sum in order from 0 (``_y_products``' numbers)."""
+    out[:] = 0.0
+    for p in range(YT.shape[0]):
+        v = x[p]
+        for a in range(YT.shape[1]):
+            out[a] += YT[p, a] * v
 
 
 @njit(cache=True)

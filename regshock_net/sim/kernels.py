@@ -196,7 +196,7 @@ def _sample_args(p) -> tuple:
     return args
 
 
-_STORE_ROWS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> (rows, their parts over u)
+_STORE_ROWS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> (rows, their parts over u, Y^T)
 
 
 def store_sample(prop, rows: np.ndarray, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | None:
@@ -213,10 +213,13 @@ def store_sample(prop, rows: np.ndarray, z0: np.ndarray, dts: np.ndarray, rho: f
     if kept is None or kept[0] is not rows:              # the rows' parts over u = [w; xi], once per mode
         c = np.ascontiguousarray
         core = rows[:, p.ci]
-        kept = _STORE_ROWS[p] = (rows, c(core, dtype=float), c(core @ p.Y + rows[:, p.si], dtype=float))
+        kept = _STORE_ROWS[p] = (rows, c(core, dtype=float), c(core @ p.Y + rows[:, p.si], dtype=float),
+                                 c(p.Y.T, dtype=float))
     from . import compiled_window
+    ci, si, _, d, lam, V, Vinv, omega = args
     ok, values = compiled_window.store_samples(np.ascontiguousarray(z0, dtype=float),
-                                               np.ascontiguousarray(dts, dtype=float), *args, float(rho), *kept[1:])
+                                               np.ascontiguousarray(dts, dtype=float), ci, si, kept[3], d, lam, V,
+                                               Vinv, omega, float(rho), kept[1], kept[2])
     return values if ok else None
 
 

@@ -381,13 +381,11 @@ def _moment_parts(p, z0: np.ndarray, T: float, cross: bool = True) -> MomentPart
         return MomentParts(P, None, zT, None, d, None, None, None)
     Y = p.Y
     if p.eigenbasis is None and (compiled := kernels.moment_parts(p, z0, T, cross)) is not None:     # else numpy
-        Pw, C, zT, start, end, free0, free1 = compiled
-        w0, wT = z0[p.ci] - Y @ z0[p.si], zT[p.ci] - Y @ zT[p.si]
+        Pw, C, zT, start, end, w0, wT = compiled       # w0, w(T): the free response its Van Loan took
     else:
         xi0 = z0[p.si]
         w0 = z0[p.ci] - Y @ xi0
         Pw, wT = _van_loan(*p.balanced, w0, T)
-        free0, free1 = w0, wT
         a = np.empty(xi0.size, complex)          # xi_i(t) = Re(a_i exp(j w_i t))
         a[0::2] = xi0[0::2] - 1j * xi0[1::2]
         a[1::2] = xi0[1::2] + 1j * xi0[0::2]
@@ -400,7 +398,7 @@ def _moment_parts(p, z0: np.ndarray, T: float, cross: bool = True) -> MomentPart
     if moment_cancels(p, T, w0, wT, z0[p.ci], zT[p.ci]):
         return unsplit_moments(p, z0, T)     # from rest near a resonance: over z, unsplit
     return MomentParts(Pw, C if cross else None, zT, p.split_basis, Pw.shape[0], start, end, p.omega,
-                       (p.ci, p.si, Y), None if cross else (p, free0, free1))
+                       (p.ci, p.si, Y), None if cross else (p, w0, wT))
 
 
 def _split_basis(p) -> np.ndarray:

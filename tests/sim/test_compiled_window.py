@@ -96,3 +96,28 @@ def test_compiled_telescoped_sine_integrals_equal_the_numpy_path():
             assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
             if not telescoped:                 # a mode's own sums: the same products, scaled alike
                 assert np.array_equal(got, numpy_path)
+
+
+@numba_installed
+@pytest.mark.parametrize("dts", [np.linspace(0.0, 0.03, 65), np.array([0.004, 0.011]), np.array([0.0, 0.02])])
+def test_compiled_store_samples_equal_the_store_rows_of_the_states(rig, dts):
+    """``kernels.store_sample`` (the store rows from the free response and the rotated sines
+    alone, ``compiled_window.store_samples``) against the store rows times the states the
+    numpy path samples (``trajectory._sample``), and left to the numpy path exactly where the
+    compiled states are (``kernels.sample`` None), on the rig and on the car's 40-sine road."""
+    kernels.use("numba")                          # (the telescoping test above returns to the default)
+    text = (MODELS / "quarter_car_2dof_mmr.yaml").read_text().replace("n_frequencies: 100", "n_frequencies: 40")
+    car = trajectory.run(rn.Model(rn.loads_netlist(text).network), 0.4)
+    done = 0
+    for traj in (rig, car):
+        for seg in traj.segments[-20:]:
+            aug = traj.model.augmented(seg.key)
+            rows = aug.store_rows[1]
+            got = kernels.store_sample(aug, rows, seg.z0, dts, MOMENT_RHO)
+            assert (got is None) == (kernels.sample(aug, seg.z0, dts, MOMENT_RHO) is None)
+            if got is None:
+                continue
+            ref = rows @ numpy_samples(aug, seg.z0, dts)
+            assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
+            done += 1
+    assert done >= 20
