@@ -337,7 +337,8 @@ def store_samples(z0, dts, ci, si, YT, d, lamc, Vc, Vcinv, omega, rho, rows_core
     rows_core Y + rows over the sines): the core's free response w(t) and the rotated sines
     alone, O(K rows) a sample, not the full state. ok as ``split_samples``, its checks on the
     same numbers (the core y = w + Y xi as ``propagate`` forms it, its w again from y), formed
-    only at the samples they read; YT = Y^T (contiguous: the same sums in the same order)."""
+    only at the samples they read and where the free responses alone do not settle them
+    (``_far_from_cancelling``); YT = Y^T (contiguous: the same sums in the same order)."""
     n, nc, K, s = dts.size, ci.size, omega.size, rows_core.shape[0]
     out = np.empty((s, n))
     if n == 0:
@@ -393,6 +394,8 @@ def store_samples(z0, dts, ci, si, YT, d, lamc, Vc, Vcinv, omega, rho, rows_core
             out[r, j] = acc_r
         if not ok or uniform and 0 < j < n - 1:
             continue
+        if h > 0 and not uniform and _far_from_cancelling(w0, w, y0, rho):
+            continue                                 # no cancellation from the start, whatever y(h)
         if h > 0:                                    # y and its w as ``split_samples`` reads them
             y[:] = w
             for p in range(2 * K):
@@ -413,6 +416,16 @@ def store_samples(z0, dts, ci, si, YT, d, lamc, Vc, Vcinv, omega, rho, rows_core
         else:
             ok = not _cancels_core(w0, w_y, y0, y, rho)
     return ok, out
+
+
+@njit(cache=True)
+def _far_from_cancelling(w0, w1, y0, rho):
+    """|w0| + |w1| <= rho |y0| / 2 for every core state: then no piece from the start cancels
+    (``_cancels_core`` false for any y1, the margin for w1 taken directly rather than from y1)."""
+    for a in range(w0.size):
+        if not abs(w0[a]) + abs(w1[a]) <= 0.5 * rho * abs(y0[a]):
+            return False
+    return True
 
 
 @njit(cache=True)
