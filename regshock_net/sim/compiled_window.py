@@ -6,8 +6,11 @@ sine, by Gaussian elimination with partial pivoting in complex arithmetic (a qua
 work of the real 2n system it replaced). ``moment_parts``
 (the eliminations kept per restriction, ``sine_factors``, replayed per piece) is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
 the core, the core-sine block, the rotated sines), and ``block_pairs`` its quadratic forms
-(``moment_blocks.block_pairs`` without the sine block, which a window sums per mode). Imported only
-through ``kernels``, as the other compiled modules.
+(``moment_blocks.block_pairs`` without the sine block, which a window sums per mode);
+``summed_core_sine`` a mode's core-sine block from its pieces' summed right-hand sides
+(``mode_moments``), ``store_samples`` the store rows at a segment's sample times from the free
+response and the rotated sines alone. Imported only through ``kernels``, as the other compiled
+modules.
 """
 from __future__ import annotations
 
