@@ -183,30 +183,18 @@ def summed_core_sine(U, F, piv, d, rhs) -> np.ndarray:
 
 
 @njit(cache=True)
-def _y_products(Y, x, out):
-    """out[i] = Y[i] . x, each sum in order from 0, the rows side by side."""
-    n, m = Y.shape
-    for i in range(n):
-        out[i] = 0.0
-    for p in range(m):
-        v = x[p]
-        for i in range(n):
-            out[i] += Y[i, p] * v
-
-
-@njit(cache=True)
-def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
+def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, YT: np.ndarray, omega: np.ndarray,
                  z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray, cross: bool):
     """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
     (P_w = int w w^T dt (Van Loan), the core-sine block C (n x 0 unless `cross`), z(T), the
     sines' amplitudes a = xi_sin - j xi_cos at the start and the end, the core's free response
-    w at the start and the end); U, F, piv: ``sine_factors`` of B."""
+    w at the start and the end); YT = Y^T (contiguous); U, F, piv: ``sine_factors`` of B."""
     n, K = ci.size, omega.size
     xi0 = np.empty(2 * K)
     for p in range(2 * K):
         xi0[p] = z0[si[p]]
     y_xi = np.empty(n)
-    _y_products(Y, xi0, y_xi)
+    _forced(YT, xi0, y_xi)
     w0 = np.empty(n)
     for i in range(n):
         w0[i] = z0[ci[i]] - y_xi[i]
@@ -230,7 +218,7 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
         xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
         xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
     zT = np.empty(z0.size)
-    _y_products(Y, xiT, y_xi)
+    _forced(YT, xiT, y_xi)
     for i in range(n):
         zT[ci[i]] = wT[i] + y_xi[i]
     for p in range(2 * K):
@@ -433,7 +421,7 @@ def _far_from_cancelling(w0, w1, y0, rho):
 
 @njit(cache=True)
 def _forced(YT, x, out):
-    """out = Y x from YT = Y^T, each row's sum in order from 0 (``_y_products``' numbers)."""
+    """out = Y x from YT = Y^T, each row's sum in order from 0, the rows side by side."""
     out[:] = 0.0
     for p in range(YT.shape[0]):
         v = x[p]

@@ -136,8 +136,8 @@ def moment_parts(p, z0: np.ndarray, T: float, cross: bool = True):
     if active() is None:
         return None
     from . import compiled_window
-    B, d, ci, si, Y, omega, U, F, piv = _moment_args(p, compiled_window)
-    return compiled_window.moment_parts(B, d, ci, si, Y, omega, np.ascontiguousarray(z0, dtype=float), float(T),
+    B, d, ci, si, YT, omega, U, F, piv = _moment_args(p, compiled_window)
+    return compiled_window.moment_parts(B, d, ci, si, YT, omega, np.ascontiguousarray(z0, dtype=float), float(T),
                                         U, F, piv, bool(cross))
 
 
@@ -149,7 +149,7 @@ def _moment_args(p, compiled_window) -> tuple:
         c = np.ascontiguousarray
         B, d = (c(a, dtype=float) for a in p.balanced)
         omega = c(p.omega, dtype=float)
-        args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y, dtype=float), omega) + \
+        args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y.T, dtype=float), omega) + \
             tuple(compiled_window.sine_factors(B, omega))
     return args
 
