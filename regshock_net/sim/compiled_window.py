@@ -6,8 +6,11 @@ sine, by Gaussian elimination with partial pivoting in complex arithmetic (a qua
 work of the real 2n system it replaced). ``moment_parts``
 (the eliminations kept per restriction, ``sine_factors``, replayed per piece) is a piece's whole ``propagator._moment_parts`` of such a restriction in one call (Van Loan on
 the core, the core-sine block, the rotated sines), and ``block_pairs`` its quadratic forms
-(``moment_blocks.block_pairs`` without the sine block, which a window sums per mode). Imported only
-through ``kernels``, as the other compiled modules.
+(``moment_blocks.block_pairs`` without the sine block, which a window sums per mode);
+``summed_core_sine`` a mode's core-sine block from its pieces' summed right-hand sides
+(``mode_moments``), ``store_samples`` the store rows at a segment's sample times from the free
+response and the rotated sines alone. Imported only through ``kernels``, as the other compiled
+modules.
 """
 from __future__ import annotations
 
@@ -126,6 +129,25 @@ def _rotations(omega, T):
 
 
 @njit(cache=True)
+def _solve_kept(U, F, piv, k, x) -> None:
+    """x <- (B + j w_k)^-1 x in place from the kept elimination of sine k (``sine_factors``)."""
+    n = U.shape[1]
+    for c in range(n):
+        p = piv[k, c]
+        if p != c:
+            x[c], x[p] = x[p], x[c]
+        for r in range(c + 1, n):
+            f = F[k, c, r]
+            if f != 0:
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for j in range(c + 1, n):
+            acc -= U[k, c, j] * x[j]
+        x[c] = acc / U[k, c, c]
+
+
+@njit(cache=True)
 def _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) -> np.ndarray:
     """``core_sine_factored`` given each sine's e^(j w_k T), rot."""
     n, K = U.shape[1], rot.size
@@ -134,19 +156,7 @@ def _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) -> np.ndarray:
     for k in range(K):
         for i in range(n):
             x[i] = (rot[k] * wT[i] - w0[i]) / d[i]
-        for c in range(n):
-            p = piv[k, c]
-            if p != c:
-                x[c], x[p] = x[p], x[c]
-            for r in range(c + 1, n):
-                f = F[k, c, r]
-                if f != 0:
-                    x[r] -= f * x[c]
-        for c in range(n - 1, -1, -1):
-            acc = x[c]
-            for j in range(c + 1, n):
-                acc -= U[k, c, j] * x[j]
-            x[c] = acc / U[k, c, c]
+        _solve_kept(U, F, piv, k, x)
         for i in range(n):
             v = d[i] * x[i]
             cols[i, 2 * k] = (a[2 * k] * v).real
@@ -155,29 +165,36 @@ def _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) -> np.ndarray:
 
 
 @njit(cache=True)
-def _y_products(Y, x, out):
-    """out[i] = Y[i] . x, each sum in order from 0, the rows side by side."""
-    n, m = Y.shape
-    for i in range(n):
-        out[i] = 0.0
-    for p in range(m):
-        v = x[p]
+def summed_core_sine(U, F, piv, d, rhs) -> np.ndarray:
+    """``mode_moments.summed_core_sine`` from the kept elimination: column pair k (Re v, -Im v)
+    of v = D (B + j w_k)^-1 rhs[k] (rhs (K, n) complex), n x 2K."""
+    n, K = U.shape[1], rhs.shape[0]
+    cols = np.empty((n, 2 * K))
+    x = np.empty(n, dtype=np.complex128)
+    for k in range(K):
         for i in range(n):
-            out[i] += Y[i, p] * v
+            x[i] = rhs[k, i]
+        _solve_kept(U, F, piv, k, x)
+        for i in range(n):
+            v = d[i] * x[i]
+            cols[i, 2 * k] = v.real
+            cols[i, 2 * k + 1] = -v.imag
+    return cols
 
 
 @njit(cache=True)
-def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y: np.ndarray, omega: np.ndarray,
-                 z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray):
+def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, YT: np.ndarray, omega: np.ndarray,
+                 z0: np.ndarray, T: float, U: np.ndarray, F: np.ndarray, piv: np.ndarray, cross: bool):
     """``propagator._moment_parts`` of a split without a core eigenbasis (a restriction), T > 0:
-    (P_w = int w w^T dt (Van Loan), the core-sine block C, z(T), the sines' amplitudes
-    a = xi_sin - j xi_cos at the start and the end); U, F, piv: ``sine_factors`` of B."""
+    (P_w = int w w^T dt (Van Loan), the core-sine block C (n x 0 unless `cross`), z(T), the
+    sines' amplitudes a = xi_sin - j xi_cos at the start and the end, the core's free response
+    w at the start and the end); YT = Y^T (contiguous); U, F, piv: ``sine_factors`` of B."""
     n, K = ci.size, omega.size
     xi0 = np.empty(2 * K)
     for p in range(2 * K):
         xi0[p] = z0[si[p]]
     y_xi = np.empty(n)
-    _y_products(Y, xi0, y_xi)
+    _forced(YT, xi0, y_xi)
     w0 = np.empty(n)
     for i in range(n):
         w0[i] = z0[ci[i]] - y_xi[i]
@@ -194,14 +211,14 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
         a[2 * k] = xi0[2 * k] - 1j * xi0[2 * k + 1]
         a[2 * k + 1] = xi0[2 * k + 1] + 1j * xi0[2 * k]
     rot = _rotations(omega, T)                   # e^(j w_k T): (cos, sin) of the rotation too
-    C = _core_sine_rotated(U, F, piv, d, rot, w0, wT, a)
+    C = _core_sine_rotated(U, F, piv, d, rot, w0, wT, a) if cross else np.empty((n, 0))
     xiT = np.empty(2 * K)
     for k in range(K):
         cs, sn = rot[k].real, rot[k].imag
         xiT[2 * k] = xi0[2 * k] * cs + xi0[2 * k + 1] * sn
         xiT[2 * k + 1] = xi0[2 * k + 1] * cs - xi0[2 * k] * sn
     zT = np.empty(z0.size)
-    _y_products(Y, xiT, y_xi)
+    _forced(YT, xiT, y_xi)
     for i in range(n):
         zT[ci[i]] = wT[i] + y_xi[i]
     for p in range(2 * K):
@@ -210,7 +227,7 @@ def moment_parts(B: np.ndarray, d: np.ndarray, ci: np.ndarray, si: np.ndarray, Y
     for k in range(K):
         start[k] = a[2 * k]
         end[k] = xiT[2 * k] - 1j * xiT[2 * k + 1]
-    return Pw, C, zT, start, end
+    return Pw, C, zT, start, end, w0, wT
 
 
 @njit(cache=True)
@@ -302,6 +319,123 @@ def split_samples(z0, dts, ci, si, Y, d, lamc, Vc, Vcinv, omega, rho):
         if _cancels(w0, _free(Z[:, j], ci, si, Y), z0, Z[:, j], ci, rho):
             return False, Z
     return True, Z
+
+
+@njit(cache=True)
+def store_samples(z0, dts, ci, si, YT, d, lamc, Vc, Vcinv, omega, rho, rows_core, rows_sines):
+    """(ok, rows @ z(dts[j]) as columns) of a split propagator with a core eigenbasis for rows
+    over z given by their parts over u = [w; xi] (rows_core over the core w, rows_sines =
+    rows_core Y + rows over the sines): the core's free response w(t) and the rotated sines
+    alone, O(K rows) a sample, not the full state. ok as ``split_samples``, its checks on the
+    same numbers (the core y = w + Y xi as ``propagate`` forms it, its w again from y), formed
+    only at the samples they read and where the free responses alone do not settle them
+    (``_far_from_cancelling``); YT = Y^T (contiguous: the same sums in the same order)."""
+    n, nc, K, s = dts.size, ci.size, omega.size, rows_core.shape[0]
+    out = np.empty((s, n))
+    if n == 0:
+        return True, out
+    y0, xi0, w0 = np.empty(nc), np.empty(2 * K), np.empty(nc)
+    for a in range(nc):
+        y0[a] = z0[ci[a]]
+    for p in range(2 * K):
+        xi0[p] = z0[si[p]]
+    _forced(YT, xi0, w0)                              # ``_free``: y0 - Y xi0
+    for a in range(nc):
+        w0[a] = y0[a] - w0[a]
+    m = lamc.size
+    base = np.empty(m, dtype=np.complex128)           # V^-1 (w0 / d), as ``propagate`` sums it
+    for j in range(m):
+        acc = 0j
+        for b in range(nc):
+            acc += Vcinv[j, b] * (w0[b] / d[b])
+        base[j] = acc
+    uniform = n > 2
+    for j in range(1, n - 1):
+        if abs((dts[j + 1] - dts[j]) - (dts[1] - dts[0])) > 1e-9 * abs(dts[1] - dts[0]):
+            uniform = False
+    cos_h, sin_h = np.empty(K), np.empty(K)
+    coef = np.empty(m, dtype=np.complex128)
+    w, xi, y, w_y = np.empty(nc), np.empty(2 * K), np.empty(nc), np.empty(nc)
+    w_first, y_first = np.empty(nc), np.empty(nc)
+    ok = True
+    for j in range(n):
+        h = dts[j]
+        if h > 0:
+            sincos_of(omega, h, cos_h, sin_h)
+            for k in range(K):
+                sn, cs = xi0[2 * k], xi0[2 * k + 1]
+                xi[2 * k] = sn * cos_h[k] + cs * sin_h[k]
+                xi[2 * k + 1] = cs * cos_h[k] - sn * sin_h[k]
+            for q in range(m):
+                coef[q] = base[q] * np.exp(lamc[q] * h)
+            for a in range(nc):
+                acc = 0j
+                for q in range(m):
+                    acc += Vc[a, q] * coef[q]
+                w[a] = d[a] * acc.real
+        else:
+            w[:] = w0
+            xi[:] = xi0
+        for r in range(s):
+            acc_r = 0.0
+            for a in range(nc):
+                acc_r += rows_core[r, a] * w[a]
+            for p in range(2 * K):
+                acc_r += rows_sines[r, p] * xi[p]
+            out[r, j] = acc_r
+        if not ok or uniform and 0 < j < n - 1:
+            continue
+        if h > 0 and not uniform and _far_from_cancelling(w0, w, y0, rho):
+            continue                                 # no cancellation from the start, whatever y(h)
+        if h > 0:                                    # y and its w as ``split_samples`` reads them
+            y[:] = w
+            for p in range(2 * K):
+                x = xi[p]
+                for a in range(nc):
+                    y[a] += YT[p, a] * x
+            _forced(YT, xi, w_y)
+            for a in range(nc):
+                w_y[a] = y[a] - w_y[a]
+        else:
+            y[:] = y0
+            w_y[:] = w0
+        if uniform and j == 0:
+            w_first[:], y_first[:] = w_y, y
+            ok = not (h > 0 and _cancels_core(w0, w_y, y0, y, rho))
+        elif uniform:
+            ok = not _cancels_core(w_first, w_y, y_first, y, rho)
+        else:
+            ok = not _cancels_core(w0, w_y, y0, y, rho)
+    return ok, out
+
+
+@njit(cache=True)
+def _far_from_cancelling(w0, w1, y0, rho):
+    """|w0| + |w1| <= rho |y0| / 2 for every core state: then no piece from the start cancels
+    (``_cancels_core`` false for any y1, the margin for w1 taken directly rather than from y1)."""
+    for a in range(w0.size):
+        if not abs(w0[a]) + abs(w1[a]) <= 0.5 * rho * abs(y0[a]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _forced(YT, x, out):
+    """out = Y x from YT = Y^T, each row's sum in order from 0, the rows side by side."""
+    out[:] = 0.0
+    for p in range(YT.shape[0]):
+        v = x[p]
+        for a in range(YT.shape[1]):
+            out[a] += YT[p, a] * v
+
+
+@njit(cache=True)
+def _cancels_core(w0, w1, y0, y1, rho):
+    """``unsplit_pieces.cancels`` of a piece whose core runs from y0 to y1 (free responses w0, w1)."""
+    for a in range(w0.size):
+        if abs(w0[a]) + abs(w1[a]) > rho * (abs(y0[a]) + abs(y1[a])):
+            return True
+    return False
 
 
 @njit(cache=True)

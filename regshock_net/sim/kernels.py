@@ -129,22 +129,39 @@ def core_sine_integral(B, d, omega, w0, wT, a, T):
 _MOMENT_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # restriction -> its fixed arguments
 
 
-def moment_parts(p, z0: np.ndarray, T: float):
+def moment_parts(p, z0: np.ndarray, T: float, cross: bool = True):
     """``propagator._moment_parts`` of a split without a core eigenbasis compiled (one call a
-    piece: ``compiled_window.moment_parts``), or None on the numpy path."""
+    piece: ``compiled_window.moment_parts``; `cross` False: without the core-sine block, an
+    empty one), or None on the numpy path."""
     if active() is None:
         return None
     from . import compiled_window
-    args = _MOMENT_ARGS.get(p)                          # kept while the restriction lives: its B and sines are fixed
+    B, d, ci, si, YT, omega, U, F, piv = _moment_args(p, compiled_window)
+    return compiled_window.moment_parts(B, d, ci, si, YT, omega, np.ascontiguousarray(z0, dtype=float), float(T),
+                                        U, F, piv, bool(cross))
+
+
+def _moment_args(p, compiled_window) -> tuple:
+    """A restriction's fixed arguments of ``compiled_window.moment_parts`` (its balanced core,
+    split and kept eliminations), kept while it lives."""
+    args = _MOMENT_ARGS.get(p)
     if args is None:
         c = np.ascontiguousarray
         B, d = (c(a, dtype=float) for a in p.balanced)
         omega = c(p.omega, dtype=float)
-        args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y, dtype=float), omega) + \
+        args = _MOMENT_ARGS[p] = (B, d, c(p.ci), c(p.si), c(p.Y.T, dtype=float), omega) + \
             tuple(compiled_window.sine_factors(B, omega))
-    B, d, ci, si, Y, omega, U, F, piv = args
-    return compiled_window.moment_parts(B, d, ci, si, Y, omega, np.ascontiguousarray(z0, dtype=float), float(T),
-                                        U, F, piv)
+    return args
+
+
+def summed_core_sine(p, rhs: np.ndarray):
+    """``mode_moments.summed_core_sine`` of a restriction (no core eigenbasis) from the kept
+    eliminations compiled (``compiled_window.summed_core_sine``), or None on the numpy path."""
+    if active() is None:
+        return None
+    from . import compiled_window
+    args = _moment_args(p, compiled_window)
+    return compiled_window.summed_core_sine(*args[6:], args[1], np.ascontiguousarray(rhs, dtype=complex))
 
 
 _SAMPLE_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> its arguments, or ()
@@ -157,7 +174,18 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
     (``unsplit_pieces.MOMENT_RHO``), which the numpy path may redo unsplit."""
     if active() is None:
         return None
-    p = getattr(prop, "propagator", prop)
+    args = _sample_args(getattr(prop, "propagator", prop))
+    if not args:
+        return None
+    from . import compiled_window
+    ok, Z = compiled_window.split_samples(np.ascontiguousarray(z0, dtype=float), np.ascontiguousarray(dts, dtype=float),
+                                          *args, float(rho))
+    return Z if ok else None
+
+
+def _sample_args(p) -> tuple:
+    """A split propagator's fixed arguments of ``compiled_window.split_samples`` (its split and
+    core eigenbasis), or () where it has none; kept while it lives."""
     args = _SAMPLE_ARGS.get(p)
     if args is None:
         basis = p.eigenbasis if p.split and p.ci.size else None
@@ -165,12 +193,34 @@ def sample(prop, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | No
         args = _SAMPLE_ARGS[p] = () if basis is None else \
             (c(p.ci), c(p.si), c(p.Y, dtype=float), c(p.balanced[1], dtype=float), c(basis[0], dtype=complex),
              c(basis[1], dtype=complex), c(basis[2], dtype=complex), c(p.omega, dtype=float))
+    return args
+
+
+_STORE_ROWS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # propagator -> (rows, their parts over u, Y^T)
+
+
+def store_sample(prop, rows: np.ndarray, z0: np.ndarray, dts: np.ndarray, rho: float) -> np.ndarray | None:
+    """rows @ ``trajectory._sample`` (rows over z, fixed per mode: its ``store_rows``) compiled
+    from the core's free response and the rotated sines alone (``compiled_window.store_samples``),
+    or None where ``sample`` is None (the numpy path, another propagator, a cancelling segment)."""
+    if active() is None:
+        return None
+    p = getattr(prop, "propagator", prop)
+    args = _sample_args(p)
     if not args:
         return None
+    kept = _STORE_ROWS.get(p)
+    if kept is None or kept[0] is not rows:              # the rows' parts over u = [w; xi], once per mode
+        c = np.ascontiguousarray
+        core = rows[:, p.ci]
+        kept = _STORE_ROWS[p] = (rows, c(core, dtype=float), c(core @ p.Y + rows[:, p.si], dtype=float),
+                                 c(p.Y.T, dtype=float))
     from . import compiled_window
-    ok, Z = compiled_window.split_samples(np.ascontiguousarray(z0, dtype=float), np.ascontiguousarray(dts, dtype=float),
-                                          *args, float(rho))
-    return Z if ok else None
+    ci, si, _, d, lam, V, Vinv, omega = args
+    ok, values = compiled_window.store_samples(np.ascontiguousarray(z0, dtype=float),
+                                               np.ascontiguousarray(dts, dtype=float), ci, si, kept[3], d, lam, V,
+                                               Vinv, omega, float(rho), kept[1], kept[2])
+    return values if ok else None
 
 
 def sine_integrals(sums: list, divisors: tuple, ends: tuple | None = None, big: tuple | None = None,
