@@ -25,14 +25,14 @@ dependencies' rows times M), so a replay costs no product with the (n + 2K)-squa
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import kernels
-from .mode_selection import Before, _carried_noise, _carry, propagation_rounding, time_tolerance
+from .mode_selection import Before, _carried_noise, _carry, time_tolerance
 from .model import ModeKey
-from .replay import replay
+from .replay import Flat, replay
 from .switching import SwitchingLogic
 
 NONE, FALLBACK, LOCATED, STOPPED = 0, 2, 3, 4      # how a replayed stretch ends (``compiled_replay``)
@@ -44,20 +44,37 @@ MISSING = object()
 class ModePack:
     """A mode's arrays for ``modal_event`` (``walk``; None where the mode has no modal form:
     its events are the numpy logic's, its transitions still replayed), ``boundary_rows``
-    (``rows``) and the state before an event in it (``before``, the first arguments of
-    ``candidate``)."""
+    (``rows``), the state before an event in it (``before``: ``_before_arrays``) and the
+    propagation's rounding there (``rounding``: ``compiled_candidates.rounding``'s split, ci, si,
+    Y^T and |Y|^T)."""
     walk: tuple | None
     rows: tuple
-    before: tuple               # (store rows, M, first node displacement, first input state)
+    before: tuple
+    rounding: tuple
 
 
 @dataclass
 class Path:
-    """A recorded transition: each candidate's arrays for ``candidate``, the mode chosen, the
-    switches it changed."""
+    """A recorded transition: each candidate's arrays for ``compiled_candidates.candidate``
+    (``_candidate_arrays``), the mode chosen, the switches it changed, the arrays of the mode
+    it leaves (``ModePack.before``)."""
     candidates: list[tuple]
     key: ModeKey
     changed: tuple[tuple[str, str], ...]
+    before: tuple = ()
+    _flat: tuple = field(default=(None, ()), repr=False, compare=False)     # (candidates, their buffers)
+
+    def buffers(self) -> tuple:
+        """(floats, ints, bools, meta, number of candidates) for ``compiled_replay.transition``:
+        the mode's arrays, then each candidate's; formed again where `candidates` was replaced."""
+        if self._flat[0] is not self.candidates:
+            flat = Flat()
+            flat.add(self.before)
+            for arrays in self.candidates:
+                flat.add(arrays)
+            F, _, I, B, meta = flat.buffers()
+            self._flat = (self.candidates, (F, I, B, meta, len(self.candidates)))
+        return self._flat[1]
 
 
 class Stepper:
@@ -136,13 +153,9 @@ class Stepper:
         path = self.paths.get((key, bits), MISSING)
         if path is MISSING:
             return self._record((key, bits), pack, key, z, t, impacts)
-        if path is not None:
-            nz = propagation_rounding(self.logic.model.augmented(key), z)     # as the numpy selection reads z
-            for arrays in path.candidates:
-                same, zc = loop.candidate(z, nz, t, *arrays)
-                if not same:
-                    break
-            else:
+        if path is not None:                    # the state's rounding as the numpy selection reads it, then each candidate
+            same, zc = kernels.replay_module().transition(z, t, *pack.rounding, *path.buffers())
+            if same:
                 self.stats["replayed"] += 1
                 self.starts.add(key)            # a mode revisited: its stretches go to ``replay``
                 return path.key, zc, path.changed
@@ -177,8 +190,8 @@ class Stepper:
         ok = seen and logic.fallbacks == fallbacks and all(c.z is not None for _, _, c in seen) \
             and seen[-1][2].key == new_key and seen[-1][2].z is z_new
         before = logic._before(key, z, t, propagated=True)
-        self.paths[entry] = Path([pack.before + _candidate_arrays(logic, s, so, c, before) for s, so, c in seen],
-                                 new_key, tuple(changed)) if ok else None
+        self.paths[entry] = Path([_candidate_arrays(logic, s, so, c, before) for s, so, c in seen], new_key,
+                                 tuple(changed), pack.before) if ok else None
         return new_key, z_new, changed
 
 
@@ -219,8 +232,10 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
     basis = prop.eigenbasis if prop.ci.size else None
     c = np.ascontiguousarray
     rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
-    if cv is None or basis is None or aug.eigenvalues.size == 0:
-        return ModePack(None, rows, _before_arrays(aug))     # the transition only (the car's exact walk)
+    Yt = c(np.asarray(prop.Y, dtype=float).T)
+    rounding = (bool(prop.split), c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), Yt, np.abs(Yt))
+    if cv is None or basis is None or aug.eigenvalues.size == 0:       # the transition only (the car's exact walk)
+        return ModePack(None, rows, _before_arrays(aug), rounding)
     lamc, Vc, Vcinv = basis
     both = np.vstack([cv.both, kern.GMM[:, cv.S]])
     GV = cv.G @ cv.V
@@ -236,14 +251,24 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
             c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
             c(prop.omega, dtype=float))
     walk += rows
-    return ModePack(walk, rows, _before_arrays(aug))
+    return ModePack(walk, rows, _before_arrays(aug), rounding)
+
+
+def sparse_rows(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(start, column, value): the nonzeros of each row of the 2-D array A in increasing column
+    order, row i's at start[i]:start[i + 1] (``compiled_candidates``' sums run over them)."""
+    A = np.asarray(A, dtype=float)
+    rows, cols = np.nonzero(A)                 # row-major: each row's columns increasing
+    start = np.zeros(A.shape[0] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=A.shape[0]), out=start[1:])
+    return start, cols.astype(np.int64), np.ascontiguousarray(A[rows, cols])
 
 
 def _before_arrays(aug) -> tuple:
-    """``candidate``'s first arrays: the mode's store rows R, their rates' rows R M, where its
-    node displacements and inputs start."""
-    R = np.ascontiguousarray(aug.model_store_rows, dtype=float)
-    return R, np.ascontiguousarray(R @ aug.M), aug.qs.start, aug.xis.start
+    """``compiled_candidates.before_values``' arrays of a mode: its store rows R, their rates'
+    rows R M and |R| as sparse rows, then where its node displacements and inputs start."""
+    R = np.asarray(aug.model_store_rows, dtype=float)
+    return sparse_rows(R) + sparse_rows(R @ aug.M) + sparse_rows(np.abs(R)) + (aug.qs.start, aug.xis.start)
 
 
 def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, cand, before: Before) -> tuple:
@@ -266,9 +291,9 @@ def _candidate_arrays(logic: SwitchingLogic, switches: frozenset, stores_of, can
     rest = carry.rest if carry.rest is not None else np.zeros(0, dtype=int)
     rest_q = carry.rest_q if carry.rest_q is not None else np.zeros((0, len(model.nodes)))
     rest_c = carry.rest_c if carry.rest_c is not None else np.zeros(0)
+    D = carry.rows
     return (c(carry.source, dtype=np.int64), c(rest, dtype=np.int64), c(rest_q, dtype=float).reshape(rest.size, -1)
             if rest.size else np.zeros((0, len(model.nodes))), c(rest_c, dtype=float),
-            c(carry.dependent, dtype=np.int64), c(carry.rows, dtype=float), c(carry.terms, dtype=float), care, jump,
-            aug.xs.stop, aug.xis.start, c(carry.rows @ aug.M, dtype=float),
-            c(carry.rows[:, aug.xis] @ aug.M[aug.xis, aug.xis], dtype=float), c(value, dtype=float),
-            c(size, dtype=float), int(levels), c(negative, dtype=bool))
+            c(carry.dependent, dtype=np.int64)) + sparse_rows(D) + sparse_rows(carry.terms) + \
+        (care, jump, aug.xs.stop) + sparse_rows(D @ aug.M) + sparse_rows(D[:, aug.xis] @ aug.M[aug.xis, aug.xis]) + \
+        sparse_rows(value) + sparse_rows(size) + (int(levels), c(negative, dtype=bool))

@@ -10,9 +10,8 @@ Imported only through ``kernels.loop_module`` (numba's disk cache set first), ne
   hidden crossing, a guard that starts on its boundary or stays at zero) returns FALLBACK and
   the numpy walk takes the event from the start.
 - ``boundary_rows``: the guards at their boundary at an event (``SwitchingLogic.transition``).
-- ``candidate``: one candidate of mode selection (``Selector.evaluate``: the carried state,
-  the jumps it forces, the guards' lexicographic signs), checked against the outcome recorded
-  when the numpy selection first took this path.
+
+A transition's candidates are re-evaluated by ``compiled_candidates`` (``compiled_replay``).
 """
 from __future__ import annotations
 
@@ -385,103 +384,3 @@ def boundary_rows(z, t, G, GM, absG):
         if abs(v) <= 1e-7 * s + 10 * dt * abs(dd) + 1e-300:
             bits |= 1 << i
     return bits
-
-
-@njit(cache=True)
-def before_state(z, R, RM):
-    """(store values, their rates) before an event (``SwitchingLogic._before``); RM = R M."""
-    return R @ z, RM @ z
-
-
-@njit(cache=True)
-def candidate(z, nz, t, R, RM, qs0, xis0_b, source, rest, rest_q, rest_c, dependent, dep_rows, dep_terms, care,
-              expect_jump, n_x, xis0, dep_rate, dep_drift, lex_value, lex_size, levels, expect_neg):
-    """(matches the recorded outcome, carried state) of one candidate mode
-    (``Selector.evaluate``: ``carried_state`` and ``violations``) from the state z before the
-    event, each component known within nz (``propagation_rounding``), of a mode with store rows
-    R, their rates' rows RM = R M, node displacements from qs0, inputs from xis0_b. The
-    candidate's dependency rows come with their rates' rows (dep_rate = dep_rows M_c) and the
-    inputs' part of their drift (dep_drift = dep_rows[:, xis] S), so that no product with a
-    mode's (n + 2K)-square matrix is taken per event."""
-    values, rates = before_state(z, R, RM)
-    noise_v = np.abs(R) @ nz
-    q, xi = z[qs0:xis0_b], z[xis0_b:]
-    nq, nxi = q.size, xi.size
-    dim = n_x + nq + nxi
-    zc = np.empty(dim)
-    nc = np.empty(dim)                      # the rounding carried onto the candidate's state
-    for a in range(n_x):
-        zc[a] = values[source[a]]
-        nc[a] = noise_v[source[a]]
-    zc[n_x:n_x + nq] = q
-    zc[n_x + nq:] = xi
-    nc[n_x:n_x + nq] = nz[qs0:xis0_b]
-    nc[n_x + nq:] = nz[xis0_b:]
-    for a in range(rest.size):
-        s = rest_c[a]
-        e = 0.0
-        for b in range(nq):
-            s += rest_q[a, b] * q[b]
-            e += abs(rest_q[a, b]) * nz[qs0 + b]
-        zc[rest[a]] = s
-        nc[rest[a]] = e
-    dt = TIME_TOL * max(1.0, abs(t))
-    absz = np.abs(zc)
-    nd = dependent.size
-    if nd:
-        for a in range(nd):
-            old = values[dependent[a]]
-            res = old
-            terms = 0.0
-            drift = 0.0
-            own = 0.0
-            carried = noise_v[dependent[a]]
-            for b in range(dim):
-                res -= dep_rows[a, b] * zc[b]
-                terms += dep_terms[a, b] * absz[b]
-                own += dep_rate[a, b] * zc[b]
-                carried += abs(dep_rows[a, b]) * nc[b]
-            for b in range(n_x):
-                drift += dep_rows[a, b] * rates[source[b]]
-            for b in range(nxi):
-                drift += dep_drift[a, b] * xi[b]
-            tol = ZERO * (abs(old) + terms) + dt * (abs(rates[dependent[a]]) + abs(own) + abs(drift)) + 1e-300 \
-                + carried
-            if care[a] and (abs(res) > tol) != expect_jump[a]:
-                return False, zc
-    rs = expect_neg.size
-    if rs:                                  # the levels' rows only as far as a sign is read (mostly the first)
-        vals, mags = np.empty(lex_value.shape[0]), np.empty(lex_size.shape[0])
-        have_v, have_m = np.zeros(lex_value.shape[0], dtype=np.bool_), np.zeros(lex_size.shape[0], dtype=np.bool_)
-        for i in range(rs):
-            sign = 0.0
-            for kk in range(levels):
-                idx = kk * rs + i
-                v, rate = _lex_row(lex_value, zc, idx, vals, have_v), _lex_row(lex_value, zc, idx + rs, vals, have_v)
-                if not have_m[idx]:
-                    mags[idx] = ZERO * _row_dot(lex_size, idx, absz) + _row_dot(lex_size, idx, nc)
-                    have_m[idx] = True
-                if abs(v) > mags[idx] + dt * abs(rate) + 1e-300:
-                    sign = 1.0 if v > 0 else -1.0
-                    break
-            if (sign < 0) != expect_neg[i]:
-                return False, zc
-    return True, zc
-
-
-@njit(cache=True)
-def _row_dot(A, row, x):
-    """A[row] . x."""
-    acc = 0.0
-    for b in range(x.size):
-        acc += A[row, b] * x[b]
-    return acc
-
-
-@njit(cache=True)
-def _lex_row(A, x, row, out, have):
-    """A[row] . x, formed once (out, have: the values and which are formed)."""
-    if not have[row]:
-        out[row] = _row_dot(A, row, x)
-        have[row] = True
-    return out[row]

@@ -19,11 +19,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .compiled_loop_kernels import EVENT, FALLBACK, NONE, candidate, modal_event
+from .compiled_candidates import before_values, candidate, finite, rounding
+from .compiled_loop_kernels import EVENT, FALLBACK, NONE, modal_event
 
 LOCATED, STOPPED = 3, 4           # an event left to Python / a stretch ended after a replayed event
-ROUNDING = 64 * np.finfo(np.float64).eps          # model.ROUNDING
-WALK_ITEMS, CANDIDATE_ITEMS = 27, 21              # meta rows of a mode's walk / of a candidate
+# meta rows of a mode's walk, of its store rows (``compiled_loop.ModePack.before``), of a candidate
+WALK_ITEMS, BEFORE_ITEMS, CANDIDATE_ITEMS = 27, 11, 28
 
 
 @njit(cache=True)
@@ -57,38 +58,58 @@ def _walk_event(z, t, t1, F, C, I, B, meta, r):
 
 
 @njit(cache=True)
-def _candidate(z, nz, t, F, I, B, meta, r):
-    """``candidate`` of the recorded candidate whose arrays start at meta row r."""
-    return candidate(z, nz, t, _f2(F, meta, r), _f2(F, meta, r + 1), I[meta[r + 2, 0]], I[meta[r + 3, 0]],
-                     _f1(I, meta, r + 4), _f1(I, meta, r + 5), _f2(F, meta, r + 6), _f1(F, meta, r + 7),
-                     _f1(I, meta, r + 8), _f2(F, meta, r + 9), _f2(F, meta, r + 10), _f1(B, meta, r + 11),
-                     _f1(B, meta, r + 12), I[meta[r + 13, 0]], I[meta[r + 14, 0]], _f2(F, meta, r + 15),
-                     _f2(F, meta, r + 16), _f2(F, meta, r + 17), _f2(F, meta, r + 18), I[meta[r + 19, 0]],
-                     _f1(B, meta, r + 20))
+def _before(z, nz, F, I, meta, r):
+    """``before_values`` of the mode whose store rows start at meta row r (R, R M, |R| as
+    sparse rows, then where its node displacements and inputs start)."""
+    return before_values(z, nz, _f1(I, meta, r), _f1(I, meta, r + 1), _f1(F, meta, r + 2), _f1(I, meta, r + 3),
+                         _f1(I, meta, r + 4), _f1(F, meta, r + 5), _f1(I, meta, r + 6), _f1(I, meta, r + 7),
+                         _f1(F, meta, r + 8))
 
 
 @njit(cache=True)
-def rounding(z, split, ci, si, Y):
-    """``mode_selection.propagation_rounding``: per component of z, the rounding a
-    propagation left in it (ROUNDING times the terms summed into it)."""
-    noise = ROUNDING * np.abs(z)
-    if split and Y.size:
-        for a in range(ci.size):
-            forced = 0.0
-            terms = 0.0
-            for k in range(si.size):
-                forced += Y[a, k] * z[si[k]]
-                terms += abs(Y[a, k]) * abs(z[si[k]])
-            noise[ci[a]] += ROUNDING * (abs(z[ci[a]] - forced) + terms)
-    return noise
+def _candidate(z, nz, t, before, qs0, xis0, F, I, B, meta, r):
+    """``candidate`` of the recorded candidate whose arrays start at meta row r, the values
+    before (``_before``) given."""
+    values, rates, noise_v = before
+    return candidate(z, nz, t, values, rates, noise_v, qs0, xis0, _f1(I, meta, r), _f1(I, meta, r + 1),
+                     _f2(F, meta, r + 2), _f1(F, meta, r + 3), _f1(I, meta, r + 4), _f1(I, meta, r + 5),
+                     _f1(I, meta, r + 6), _f1(F, meta, r + 7), _f1(I, meta, r + 8), _f1(I, meta, r + 9),
+                     _f1(F, meta, r + 10), _f1(B, meta, r + 11), _f1(B, meta, r + 12), I[meta[r + 13, 0]],
+                     _f1(I, meta, r + 14), _f1(I, meta, r + 15), _f1(F, meta, r + 16), _f1(I, meta, r + 17),
+                     _f1(I, meta, r + 18), _f1(F, meta, r + 19), _f1(I, meta, r + 20), _f1(I, meta, r + 21),
+                     _f1(F, meta, r + 22), _f1(I, meta, r + 23), _f1(I, meta, r + 24), _f1(F, meta, r + 25),
+                     I[meta[r + 26, 0]], _f1(B, meta, r + 27))
 
 
 @njit(cache=True)
-def _finite(z):
-    for v in z:
-        if not np.isfinite(v):
-            return False
-    return True
+def _outcome(z, nz, t, F, I, B, meta, before_row, rows):
+    """(every candidate at meta rows `rows` has its recorded outcome, the last one's state)
+    from the state z at t, the mode's store rows at meta row `before_row`; False where z, its
+    rounding nz or the values before are not finite (``compiled_candidates``: the numpy
+    selection decides)."""
+    zc = np.zeros(0)
+    if not (finite(z) and finite(nz)):
+        return False, zc
+    before = _before(z, nz, F, I, meta, before_row)
+    if not (finite(before[0]) and finite(before[1]) and finite(before[2])):
+        return False, zc
+    qs0, xis0 = I[meta[before_row + 9, 0]], I[meta[before_row + 10, 0]]
+    for r in rows:
+        same, zc = _candidate(z, nz, t, before, qs0, xis0, F, I, B, meta, r)
+        if not same:
+            return False, zc
+    return True, zc
+
+
+@njit(cache=True)
+def transition(z, t, split, ci, si, Yt, absYt, F, I, B, meta, n):
+    """(every candidate has its recorded outcome, the successor's state) of one recorded
+    transition from the state z at the event t [s], in a mode with the propagator's split
+    (split, ci, si, Yt = Y^T, absYt = |Y|^T): the path's own buffers, its mode's store rows
+    first, then its n candidates (``compiled_loop.Path.buffers``)."""
+    nz = rounding(z, split, ci, si, Yt, absYt)
+    rows = BEFORE_ITEMS + CANDIDATE_ITEMS * np.arange(n)
+    return _outcome(z, nz, t, F, I, B, meta, 0, rows)
 
 
 @njit(cache=True)
@@ -108,16 +129,14 @@ def replay(z, t, t1, mode, cap, F, C, I, B, meta, walk_row, path_of, path_next, 
         if status != EVENT:
             return n, (NONE if status == NONE else FALLBACK), 0.0, empty, 0, times, paths, states
         p = path_of[mode, bits] if bits < path_of.shape[1] else -1
-        if p < 0 or t_e >= t1 or not _finite(z_e):
+        if p < 0 or t_e >= t1 or not finite(z_e):
             return n, LOCATED, t_e, z_e, bits, times, paths, states
         r = walk_row[mode]
         nz = rounding(z_e, I[meta[r + 15, 0]] != 0, _f1(I, meta, r + 16), _f1(I, meta, r + 17),
-                      _f2(F, meta, r + 18))
-        zc = empty
-        for j in range(path_first[p], path_first[p + 1]):
-            same, zc = _candidate(z_e, nz, t_e, F, I, B, meta, cand_row[j])
-            if not same:
-                return n, LOCATED, t_e, z_e, bits, times, paths, states
+                      _f2(F, meta, r + WALK_ITEMS + BEFORE_ITEMS), _f2(F, meta, r + WALK_ITEMS + BEFORE_ITEMS + 1))
+        same, zc = _outcome(z_e, nz, t_e, F, I, B, meta, r + WALK_ITEMS, cand_row[path_first[p]:path_first[p + 1]])
+        if not same:
+            return n, LOCATED, t_e, z_e, bits, times, paths, states
         times[n] = t_e
         paths[n] = p
         states[n, :zc.size] = zc

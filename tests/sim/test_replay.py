@@ -72,11 +72,13 @@ def test_a_stretch_that_hands_every_event_to_the_numpy_walk_gives_the_same_run(m
 
 def test_the_end_codes_and_the_rounding_are_the_kernels():
     """compiled_loop keeps copies (it must not import numba); they are the kernels' values."""
+    from regshock_net.sim import compiled_candidates, compiled_replay, mode_selection
     from regshock_net.sim import compiled_loop_kernels as loop_kernels
-    from regshock_net.sim import compiled_replay
     assert (compiled_loop.NONE, compiled_loop.FALLBACK) == (loop_kernels.NONE, loop_kernels.FALLBACK)
     assert (compiled_loop.LOCATED, compiled_loop.STOPPED) == (compiled_replay.LOCATED, compiled_replay.STOPPED)
-    assert compiled_replay.ROUNDING == ROUNDING
+    assert compiled_candidates.ROUNDING == ROUNDING
+    for module in (compiled_candidates, loop_kernels):
+        assert (module.ZERO, module.TIME_TOL) == (mode_selection.ZERO, mode_selection.TIME_TOL)
 
 
 @numba_installed
@@ -86,9 +88,10 @@ def test_the_kernels_rounding_is_propagation_roundings(module):
     rng = np.random.default_rng(5)
     for key, pack in model.logic.loop_plans["modes"].items():
         z = rng.standard_normal(model.augmented(key).dim)
-        split, ci, si, Y = pack.walk[15:19]
+        split, ci, si, Yt, absYt = pack.rounding
+        assert np.array_equal(Yt.T, pack.walk[18]) and np.array_equal(absYt, np.abs(Yt))
         ref = propagation_rounding(model.augmented(key), z)
-        assert np.allclose(module.rounding(z, split, ci, si, Y), ref, rtol=1e-14, atol=0)
+        assert np.allclose(module.rounding(z, split, ci, si, Yt, absYt), ref, rtol=1e-14, atol=0)
 
 
 @numba_installed
