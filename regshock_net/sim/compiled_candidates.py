@@ -48,6 +48,18 @@ def _dot_abs(start, col, val, row, x):
 
 
 @njit(cache=True)
+def _size(start, col, val, row, zc, nc):
+    """ZERO (row . |zc|) + row . nc of a sparse matrix's row `row`: the two sums side by side,
+    each in column order."""
+    on_z = 0.0
+    on_n = 0.0
+    for p in range(start[row], start[row + 1]):
+        on_z += val[p] * abs(zc[col[p]])
+        on_n += val[p] * nc[col[p]]
+    return ZERO * on_z + on_n
+
+
+@njit(cache=True)
 def finite(x):
     """Whether every entry of x is finite."""
     for v in x:
@@ -152,7 +164,7 @@ def candidate(z, nz, t, values, rates, noise_v, qs0, xis0, source, rest, rest_q,
                         vals[r] = _dot(V0, V1, V2, r, zc)
                         have_v[r] = True
                 if not have_m[idx]:
-                    mags[idx] = ZERO * _dot_abs(S0, S1, S2, idx, zc) + _dot(S0, S1, S2, idx, nc)
+                    mags[idx] = _size(S0, S1, S2, idx, zc, nc)
                     have_m[idx] = True
                 v = vals[idx]
                 if abs(v) > mags[idx] + dt * abs(vals[idx + rs]) + 1e-300:

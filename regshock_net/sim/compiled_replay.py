@@ -88,7 +88,7 @@ def _outcome(z, nz, t, F, I, B, meta, before_row, rows):
     rounding nz or the values before are not finite (``compiled_candidates``: the numpy
     selection decides)."""
     zc = np.zeros(0)
-    if not (finite(z) and finite(nz)):
+    if not finite(nz):                        # nz >= ROUNDING |z|: z is finite where nz is
         return False, zc
     before = _before(z, nz, F, I, meta, before_row)
     if not (finite(before[0]) and finite(before[1]) and finite(before[2])):
