@@ -88,6 +88,7 @@ class Stepper:
             and not logic.rigid and not _switch_stores(logic.model)
         self.forced = chosen == "numba"         # compiled from the first event; `auto` asks each time
         self.loop = None                        # the kernels' module, once the compiled path is on
+        self.replayer = None                    # ``compiled_replay``, once a transition is replayed
         self._event, self._bits = None, 0       # the last state modal_event returned, its boundary rows
         self._pending = None                    # (state, how ``replay`` ended there) for next_event
         self.plans = plans = logic.loop_plans
@@ -142,19 +143,21 @@ class Stepper:
     def transition(self, key: ModeKey, z: np.ndarray, t: float, impacts=None):
         """(mode, state, switches changed) after an event in mode `key` at state z."""
         if z is self._event:                    # located by modal_event: packed, compiled path on
-            loop, pack, bits = self.loop, self.modes[key], self._bits
+            pack, bits = self.modes[key], self._bits
         else:
             pack = self._pack(key) if self.usable and kernels.active() is not None else None
             if pack is None:
                 return self.logic.transition(key, z, t, impacts)
-            loop = self.loop = kernels.loop_module()
+            self.loop = kernels.loop_module()
             z = np.ascontiguousarray(z, dtype=float)
-            bits = loop.boundary_rows(z, t, *pack.rows)
+            bits = self.loop.boundary_rows(z, t, *pack.rows)
         path = self.paths.get((key, bits), MISSING)
         if path is MISSING:
             return self._record((key, bits), pack, key, z, t, impacts)
         if path is not None:                    # the state's rounding as the numpy selection reads it, then each candidate
-            same, zc = kernels.replay_module().transition(z, t, *pack.rounding, *path.buffers())
+            if self.replayer is None:
+                self.replayer = kernels.replay_module()
+            same, zc = self.replayer.transition(z, t, *pack.rounding, *path.buffers())
             if same:
                 self.stats["replayed"] += 1
                 self.starts.add(key)            # a mode revisited: its stretches go to ``replay``
