@@ -69,10 +69,11 @@ def finite(x):
 
 
 @njit(cache=True)
-def rounding(z, split, ci, si, Yt, absYt):
+def rounding(z, split, ci, si, Yt):
     """``mode_selection.propagation_rounding``: per component of z, the rounding a propagation
-    left in it (ROUNDING times the terms summed into it), from the transposed Yt = Y^T and
-    absYt = |Y|^T (2K x n_core). Each row's sums in k order from 0, the rows side by side."""
+    left in it (ROUNDING times the terms summed into it), from the transposed Yt = Y^T
+    (2K x n_core; |Y| taken entry by entry as it is read). Each row's sums in k order from 0,
+    the rows side by side."""
     noise = ROUNDING * np.abs(z)
     nc = ci.size
     if split and Yt.size:
@@ -83,7 +84,7 @@ def rounding(z, split, ci, si, Yt, absYt):
             ax = abs(x)
             for a in range(nc):
                 forced[a] += Yt[k, a] * x
-                terms[a] += absYt[k, a] * ax
+                terms[a] += abs(Yt[k, a]) * ax
         for a in range(nc):
             noise[ci[a]] += ROUNDING * (abs(z[ci[a]] - forced[a]) + terms[a])
     return noise

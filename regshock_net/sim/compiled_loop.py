@@ -46,7 +46,7 @@ class ModePack:
     its events are the numpy logic's, its transitions still replayed), ``boundary_rows``
     (``rows``), the state before an event in it (``before``: ``_before_arrays``) and the
     propagation's rounding there (``rounding``: ``compiled_candidates.rounding``'s split, ci, si,
-    Y^T and |Y|^T)."""
+    Y^T)."""
     walk: tuple | None
     rows: tuple
     before: tuple
@@ -236,7 +236,7 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
     c = np.ascontiguousarray
     rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
     Yt = c(np.asarray(prop.Y, dtype=float).T)
-    rounding = (bool(prop.split), c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), Yt, np.abs(Yt))
+    rounding = (bool(prop.split), c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), Yt)
     if cv is None or basis is None or aug.eigenvalues.size == 0:       # the transition only (the car's exact walk)
         return ModePack(None, rows, _before_arrays(aug), rounding)
     lamc, Vc, Vcinv = basis

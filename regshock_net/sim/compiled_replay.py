@@ -102,12 +102,12 @@ def _outcome(z, nz, t, F, I, B, meta, before_row, rows):
 
 
 @njit(cache=True)
-def transition(z, t, split, ci, si, Yt, absYt, F, I, B, meta, n):
+def transition(z, t, split, ci, si, Yt, F, I, B, meta, n):
     """(every candidate has its recorded outcome, the successor's state) of one recorded
     transition from the state z at the event t [s], in a mode with the propagator's split
-    (split, ci, si, Yt = Y^T, absYt = |Y|^T): the path's own buffers, its mode's store rows
+    (split, ci, si, Yt = Y^T): the path's own buffers, its mode's store rows
     first, then its n candidates (``compiled_loop.Path.buffers``)."""
-    nz = rounding(z, split, ci, si, Yt, absYt)
+    nz = rounding(z, split, ci, si, Yt)
     rows = BEFORE_ITEMS + CANDIDATE_ITEMS * np.arange(n)
     return _outcome(z, nz, t, F, I, B, meta, 0, rows)
 
@@ -133,7 +133,7 @@ def replay(z, t, t1, mode, cap, F, C, I, B, meta, walk_row, path_of, path_next, 
             return n, LOCATED, t_e, z_e, bits, times, paths, states
         r = walk_row[mode]
         nz = rounding(z_e, I[meta[r + 15, 0]] != 0, _f1(I, meta, r + 16), _f1(I, meta, r + 17),
-                      _f2(F, meta, r + WALK_ITEMS + BEFORE_ITEMS), _f2(F, meta, r + WALK_ITEMS + BEFORE_ITEMS + 1))
+                      _f2(F, meta, r + WALK_ITEMS + BEFORE_ITEMS))
         same, zc = _outcome(z_e, nz, t_e, F, I, B, meta, r + WALK_ITEMS, cand_row[path_first[p]:path_first[p + 1]])
         if not same:
             return n, LOCATED, t_e, z_e, bits, times, paths, states

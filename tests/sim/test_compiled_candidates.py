@@ -39,11 +39,11 @@ def dot(row: np.ndarray, x: np.ndarray, acc: float = 0.0, subtract: bool = False
     return acc
 
 
-def dense_rounding(z, split, ci, si, Yt, absYt) -> np.ndarray:
+def dense_rounding(z, split, ci, si, Yt) -> np.ndarray:
     noise = ROUNDING * np.abs(z)
     if split and Yt.size:
         for a in range(ci.size):
-            forced, terms = dot(Yt[:, a], z[si]), dot(absYt[:, a], np.abs(z[si]))
+            forced, terms = dot(Yt[:, a], z[si]), dot(np.abs(Yt[:, a]), np.abs(z[si]))
             noise[ci[a]] += ROUNDING * (abs(z[ci[a]] - forced) + terms)
     return noise
 

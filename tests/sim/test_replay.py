@@ -88,10 +88,10 @@ def test_the_kernels_rounding_is_propagation_roundings(module):
     rng = np.random.default_rng(5)
     for key, pack in model.logic.loop_plans["modes"].items():
         z = rng.standard_normal(model.augmented(key).dim)
-        split, ci, si, Yt, absYt = pack.rounding
-        assert np.array_equal(Yt.T, pack.walk[18]) and np.array_equal(absYt, np.abs(Yt))
+        split, ci, si, Yt = pack.rounding
+        assert np.array_equal(Yt.T, pack.walk[18])
         ref = propagation_rounding(model.augmented(key), z)
-        assert np.allclose(module.rounding(z, split, ci, si, Yt, absYt), ref, rtol=1e-14, atol=0)
+        assert np.allclose(module.rounding(z, split, ci, si, Yt), ref, rtol=1e-14, atol=0)
 
 
 @numba_installed
