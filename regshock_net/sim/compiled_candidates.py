@@ -2,6 +2,7 @@
 ``compiled_replay``; the extra ``regshock_net[fast]``).
 
 - ``rounding``: ``mode_selection.propagation_rounding``, the rows of Y side by side.
+- ``boundary_rows``: the guards at their boundary at an event (``SwitchingLogic.transition``).
 - ``before_values``: the store values, their rates and their rounding before an event
   (``SwitchingLogic._before``), once per transition for all its candidates.
 - ``candidate``: one candidate of mode selection (``Selector.evaluate``: the carried state, the
@@ -88,6 +89,19 @@ def rounding(z, split, ci, si, Yt):
         for a in range(nc):
             noise[ci[a]] += ROUNDING * (abs(z[ci[a]] - forced[a]) + terms[a])
     return noise
+
+
+@njit(cache=True)
+def boundary_rows(z, t, G0, G1, G2, GM0, GM1, GM2, A0, A1, A2):
+    """``compiled_loop_kernels.boundary_rows`` (the bits of the guard rows at their boundary at
+    an event at t [s]) from G, G M and |G| as sparse rows."""
+    bits = 0
+    dt = TIME_TOL * max(1.0, abs(t))
+    for i in range(G0.size - 1):
+        v, dd, s = _dot(G0, G1, G2, i, z), _dot(GM0, GM1, GM2, i, z), _dot_abs(A0, A1, A2, i, z)
+        if abs(v) <= 1e-7 * s + 10 * dt * abs(dd) + 1e-300:
+            bits |= 1 << i
+    return bits
 
 
 @njit(cache=True)

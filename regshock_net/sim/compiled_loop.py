@@ -44,13 +44,14 @@ MISSING = object()
 class ModePack:
     """A mode's arrays for ``modal_event`` (``walk``; None where the mode has no modal form:
     its events are the numpy logic's, its transitions still replayed), ``boundary_rows``
-    (``rows``), the state before an event in it (``before``: ``_before_arrays``) and the
-    propagation's rounding there (``rounding``: ``compiled_candidates.rounding``'s split, ci, si,
-    Y^T)."""
+    (``rows``; ``bounds``: the same as sparse rows, flattened for ``compiled_replay.boundary_bits``),
+    the state before an event in it (``before``: ``_before_arrays``) and the propagation's
+    rounding there (``rounding``: ``compiled_candidates.rounding``'s split, ci, si, Y^T)."""
     walk: tuple | None
     rows: tuple
     before: tuple
     rounding: tuple
+    bounds: tuple
 
 
 @dataclass
@@ -149,8 +150,10 @@ class Stepper:
             if pack is None:
                 return self.logic.transition(key, z, t, impacts)
             self.loop = kernels.loop_module()
+            if self.replayer is None:
+                self.replayer = kernels.replay_module()
             z = np.ascontiguousarray(z, dtype=float)
-            bits = self.loop.boundary_rows(z, t, *pack.rows)
+            bits = self.replayer.boundary_bits(z, t, *pack.bounds)
         path = self.paths.get((key, bits), MISSING)
         if path is MISSING:
             return self._record((key, bits), pack, key, z, t, impacts)
@@ -237,8 +240,9 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
     rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
     Yt = c(np.asarray(prop.Y, dtype=float).T)
     rounding = (bool(prop.split), c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), Yt)
+    bounds = _flat_rows(kern.G, kern.GM, kern.absG)
     if cv is None or basis is None or aug.eigenvalues.size == 0:       # the transition only (the car's exact walk)
-        return ModePack(None, rows, _before_arrays(aug), rounding)
+        return ModePack(None, rows, _before_arrays(aug), rounding, bounds)
     lamc, Vc, Vcinv = basis
     both = np.vstack([cv.both, kern.GMM[:, cv.S]])
     GV = cv.G @ cv.V
@@ -254,7 +258,7 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
             c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
             c(prop.omega, dtype=float))
     walk += rows
-    return ModePack(walk, rows, _before_arrays(aug), rounding)
+    return ModePack(walk, rows, _before_arrays(aug), rounding, bounds)
 
 
 def sparse_rows(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -265,6 +269,15 @@ def sparse_rows(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     start = np.zeros(A.shape[0] + 1, dtype=np.int64)
     np.cumsum(np.bincount(rows, minlength=A.shape[0]), out=start[1:])
     return start, cols.astype(np.int64), np.ascontiguousarray(A[rows, cols])
+
+
+def _flat_rows(*arrays: np.ndarray) -> tuple:
+    """(floats, ints, meta): the 2-D arrays' sparse rows flattened (``Flat``), three items each."""
+    flat = Flat()
+    for A in arrays:
+        flat.add(sparse_rows(A))
+    floats, _, ints, _, meta = flat.buffers()
+    return floats, ints, meta
 
 
 def _before_arrays(aug) -> tuple:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .compiled_candidates import before_values, candidate, finite, rounding
+from .compiled_candidates import before_values, boundary_rows, candidate, finite, rounding
 from .compiled_loop_kernels import EVENT, FALLBACK, NONE, modal_event
 
 LOCATED, STOPPED = 3, 4           # an event left to Python / a stretch ended after a replayed event
@@ -55,6 +55,14 @@ def _walk_event(z, t, t1, F, C, I, B, meta, r):
                        _f1(I, meta, r + 16), _f1(I, meta, r + 17), _f2(F, meta, r + 18), _f1(F, meta, r + 19),
                        _f1(C, meta, r + 20), _f2(C, meta, r + 21), _f2(C, meta, r + 22), _f1(F, meta, r + 23),
                        _f2(F, meta, r + 24), _f2(F, meta, r + 25), _f2(F, meta, r + 26))
+
+
+@njit(cache=True)
+def boundary_bits(z, t, F, I, meta):
+    """``boundary_rows`` of a mode's guard rows G, G M and |G| flattened as sparse rows
+    (``compiled_loop.ModePack.bounds``)."""
+    return boundary_rows(z, t, _f1(I, meta, 0), _f1(I, meta, 1), _f1(F, meta, 2), _f1(I, meta, 3), _f1(I, meta, 4),
+                         _f1(F, meta, 5), _f1(I, meta, 6), _f1(I, meta, 7), _f1(F, meta, 8))
 
 
 @njit(cache=True)

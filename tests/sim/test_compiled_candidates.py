@@ -2,8 +2,8 @@
 (``compiled_candidates``, through ``compiled_replay.transition``) give the outcomes and the
 carried states, bit for bit, of the dense sums in column order that they replace, at the
 states of real events (the road car, the torque rig) and at random states (where outcomes
-differ); the propagation's rounding is the dense one's in k order; a state that is not finite
-is left to the numpy selection."""
+differ); so do the guards' boundary bits; the propagation's rounding is the dense one's in k
+order; a state that is not finite is left to the numpy selection."""
 from __future__ import annotations
 
 import numpy as np
@@ -111,6 +111,7 @@ def compare_at(module, model: rn.Model, states: list[tuple], rng=None) -> tuple[
             continue
         if rng is not None:
             z = rng.standard_normal(z.size) * np.abs(z).max()
+        assert module.boundary_bits(z, t, *pack.bounds) == loop.boundary_rows(z, t, *pack.rows)
         same, zc = module.transition(z, t, *pack.rounding, *path.buffers())
         nz = module.rounding(z, *pack.rounding)
         assert np.array_equal(nz, dense_rounding(z, *pack.rounding))
