@@ -21,7 +21,9 @@ without a trusted core eigenbasis keep their own event location, but their trans
 recorded and replayed as well (the car on its road). Not packed (the numpy path runs them):
 rigid contacts (impacts), and a transition whose selection fell back on enumeration or failed.
 A candidate's rates come from rows premultiplied by the mode's matrix once (R M, the
-dependencies' rows times M), so a replay costs no product with the (n + 2K)-square M.
+dependencies' rows times M), so a replay costs no product with the (n + 2K)-square M, and its
+rows are kept sparse (``sparse_rows``: most have a few nonzeros over the n + 2K states), so a
+replay sums only over their nonzeros (``compiled_candidates``).
 """
 from __future__ import annotations
 

@@ -10,6 +10,11 @@ walk must locate (FALLBACK), an event without a replayable recorded transition o
 candidates' outcomes differ (the numpy selection decides), a state that is not finite, an
 event at t1 itself, a successor mode that is not packed, or `cap` events.
 
+``transition`` re-evaluates one recorded transition the same way, from its path's own buffers
+(``compiled_loop.Path.buffers``), for an event located outside the compiled walk (the car on
+its road), and ``boundary_bits`` gives the boundary bits that choose the path. The rounding,
+the values before and the candidates are ``compiled_candidates``'.
+
 The modes' and candidates' arrays come flattened into four buffers (float, complex, int, bool)
 with a table ``meta`` of (offset, shape) rows (``replay.Flat``), so that one signature serves
 every network: a new network compiles nothing.
