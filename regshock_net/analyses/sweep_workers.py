@@ -181,3 +181,6 @@ def stop_pool(pool, grace: float = 5.0) -> None:
         if p.sentinel in pending:
             with contextlib.suppress(Exception):
                 p.kill()
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:         # let it close its wakeup pipe before the interpreter's exit hook
+        manager.join(grace)         # writes to it (a race that printed a traceback on Ctrl-C, Python 3.11)
