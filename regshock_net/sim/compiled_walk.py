@@ -37,6 +37,7 @@ from numba import njit
 
 from .compiled_kernels import SUMS, batch_step, grid_step
 from .compiled_search import _before, _drop_root, _floor, _forced, _last_drop, _propagate, _root, _search
+from .compiled_trig import sincos_of
 
 ZERO = 1e-9                       # mode_selection.ZERO
 SUB = 4                           # steps of a batch formed at a time (``walk``)
@@ -300,7 +301,7 @@ def _rotation(trig, omega, lam_c, h, keep):
     mode's tables trig = (steps h (slots,), cos (slots, K), sin (slots, K), exponentials
     (slots, chunk + 1, core), the next slot to fill (1,)) if h is there, else computed, into a
     kept slot if keep (a step of the ladder or the guard's, which the walks of a mode share;
-    else the scratch slot 0). The same numbers as computed afresh."""
+    else the scratch slot 0). The same numbers as computed afresh (``compiled_trig.sincos_of``)."""
     hs, tc, ts, ex, nxt = trig
     for slot in range(1, hs.size):
         if hs[slot] == h:
@@ -310,8 +311,7 @@ def _rotation(trig, omega, lam_c, h, keep):
         slot = nxt[0]
         nxt[0] = slot + 1 if slot + 1 < hs.size else 1
         hs[slot] = h
-    for q in range(omega.size):
-        tc[slot, q], ts[slot, q] = math.cos(omega[q] * h), math.sin(omega[q] * h)
+    sincos_of(omega, h, tc[slot], ts[slot])
     for j in range(ex.shape[1]):
         for q in range(lam_c.size):
             ex[slot, j, q] = np.exp(lam_c[q] * (h * j))

@@ -3,7 +3,6 @@
 against the monolithic block exponential (every sine kept in the mode's core)."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import mpmath as mp
 import numpy as np
