@@ -6,8 +6,9 @@ A run on a network of few modes revisits the same transitions thousands of times
 rig: three modes, four transitions). Per mode, the guards' modal form, the propagator's
 eigenbasis and the guard rows are packed in arrays once (``ModePack``); an event on such a mode
 is located, refined and polished in one compiled call. Per transition (the mode and the bits of
-the guards at their boundary), the first one is made by the numpy selection while its
-candidates are recorded (``_Recorder``); each later one re-evaluates the same candidates in
+the guards at their boundary), the first one is made by the numpy selection alone, the second
+by the numpy selection while its candidates are recorded (``_Recorder``; a transition that
+comes once, as most of a sweep point's do, costs no recording); each later one re-evaluates the same candidates in
 compiled code (carried state, forced jumps, lexicographic guard signs) and is taken only where
 every candidate's outcome is the recorded one, so that the numpy pivoting would have made the
 same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
@@ -46,14 +47,28 @@ MISSING = object()
 class ModePack:
     """A mode's arrays for ``modal_event`` (``walk``; None where the mode has no modal form:
     its events are the numpy logic's, its transitions still replayed), ``boundary_rows``
-    (``rows``; ``bounds``: the same as sparse rows, flattened for ``compiled_replay.boundary_bits``),
-    the state before an event in it (``before``: ``_before_arrays``) and the propagation's
-    rounding there (``rounding``: ``compiled_candidates.rounding``'s split, ci, si, Y^T)."""
+    (``rows``) and the propagation's rounding there (``rounding``: ``compiled_candidates.rounding``'s
+    split, ci, si, Y^T). Two parts are formed on first need, as most modes of a short run (a
+    sweep's point) never need them: the boundary rows as flattened sparse rows (``boundary``,
+    for ``compiled_replay.boundary_bits``) and the state before an event (``stores``:
+    ``_before_arrays``, once a transition from the mode is recorded)."""
     walk: tuple | None
     rows: tuple
-    before: tuple
     rounding: tuple
-    bounds: tuple
+    bounds: tuple | None = None
+    before: tuple | None = None
+
+    def boundary(self) -> tuple:
+        """The boundary rows flattened (``_flat_rows``), formed on the first call."""
+        if self.bounds is None:
+            self.bounds = _flat_rows(*self.rows)
+        return self.bounds
+
+    def stores(self, aug) -> tuple:
+        """``_before_arrays`` of this mode (`aug`, its ``AugmentedMode``), formed on the first call."""
+        if self.before is None:
+            self.before = _before_arrays(aug)
+        return self.before
 
 
 @dataclass
@@ -97,6 +112,8 @@ class Stepper:
         self.plans = plans = logic.loop_plans
         self.modes = plans.setdefault("modes", {})
         self.paths = plans.setdefault("paths", {})
+        # transitions seen once: recorded when they come again (a short run's, a sweep point's, seldom do)
+        self.seen = plans.setdefault("seen", set())
         self.starts = plans.setdefault("starts", set())     # modes some path was replayed from, one event a call
         # events located compiled / handed back to the numpy walk; transitions replayed / made by numpy
         self.stats = plans.setdefault("stats", dict.fromkeys(("walked", "walk_fallbacks", "replayed", "selected"), 0))
@@ -155,10 +172,14 @@ class Stepper:
             if self.replayer is None:
                 self.replayer = kernels.replay_module()
             z = np.ascontiguousarray(z, dtype=float)
-            bits = self.replayer.boundary_bits(z, t, *pack.bounds)
+            bits = self.replayer.boundary_bits(z, t, *pack.boundary())
         path = self.paths.get((key, bits), MISSING)
         if path is MISSING:
-            return self._record((key, bits), pack, key, z, t, impacts)
+            if (key, bits) in self.seen:
+                return self._record((key, bits), pack, key, z, t, impacts)
+            self.seen.add((key, bits))          # first seen: the numpy selection; recorded if seen again
+            self.stats["selected"] += 1
+            return self.logic.transition(key, z, t, impacts)
         if path is not None:                    # the state's rounding as the numpy selection reads it, then each candidate
             if self.replayer is None:
                 self.replayer = kernels.replay_module()
@@ -199,7 +220,7 @@ class Stepper:
             and seen[-1][2].key == new_key and seen[-1][2].z is z_new
         before = logic._before(key, z, t, propagated=True)
         self.paths[entry] = Path([_candidate_arrays(logic, s, so, c, before) for s, so, c in seen], new_key,
-                                 tuple(changed), pack.before) if ok else None
+                                 tuple(changed), pack.stores(logic.model.augmented(key))) if ok else None
         return new_key, z_new, changed
 
 
@@ -242,9 +263,8 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
     rows = (c(kern.G, dtype=float), c(kern.GM, dtype=float), c(kern.absG, dtype=float))
     Yt = c(np.asarray(prop.Y, dtype=float).T)
     rounding = (bool(prop.split), c(prop.ci, dtype=np.int64), c(prop.si, dtype=np.int64), Yt)
-    bounds = _flat_rows(kern.G, kern.GM, kern.absG)
     if cv is None or basis is None or aug.eigenvalues.size == 0:       # the transition only (the car's exact walk)
-        return ModePack(None, rows, _before_arrays(aug), rounding, bounds)
+        return ModePack(None, rows, rounding)
     lamc, Vc, Vcinv = basis
     both = np.vstack([cv.both, kern.GMM[:, cv.S]])
     GV = cv.G @ cv.V
@@ -260,7 +280,7 @@ def _mode_pack(logic: SwitchingLogic, key: ModeKey) -> ModePack | None:
             c(prop.balanced[1], dtype=float), c(lamc, dtype=complex), c(Vc, dtype=complex), c(Vcinv, dtype=complex),
             c(prop.omega, dtype=float))
     walk += rows
-    return ModePack(walk, rows, _before_arrays(aug), rounding, bounds)
+    return ModePack(walk, rows, rounding)
 
 
 def sparse_rows(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

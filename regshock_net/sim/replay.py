@@ -83,7 +83,7 @@ class Table:
         for key, pack in modes.items():
             if key not in self.index and pack is not None and pack.walk is not None:
                 self.index[key] = len(self.walk_row)
-                self.walk_row.append(self.flat.add(pack.walk + pack.before + pack.rounding[3:]))    # then Y^T
+                self.walk_row.append(self.flat.add(pack.walk + pack.stores(model.augmented(key)) + pack.rounding[3:]))    # then Y^T
                 added = True
         for entry, path in paths.items():
             if path is not None and entry[0] in self.index and entry not in self.entries:

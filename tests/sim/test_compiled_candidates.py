@@ -111,7 +111,7 @@ def compare_at(module, model: rn.Model, states: list[tuple], rng=None) -> tuple[
             continue
         if rng is not None:
             z = rng.standard_normal(z.size) * np.abs(z).max()
-        assert module.boundary_bits(z, t, *pack.bounds) == loop.boundary_rows(z, t, *pack.rows)
+        assert module.boundary_bits(z, t, *pack.boundary()) == loop.boundary_rows(z, t, *pack.rows)
         same, zc = module.transition(z, t, *pack.rounding, *path.buffers())
         nz = module.rounding(z, *pack.rounding)
         assert np.array_equal(nz, dense_rounding(z, *pack.rounding))

@@ -43,7 +43,9 @@ def test_compiled_loop_equals_numpy(stem, loop):
     t_end = RIGS[stem]
     ref = run_on("numpy", rn.Model(rn.load_netlist(MODELS / f"{stem}.yaml").network), t_end)
     model = rn.Model(rn.load_netlist(MODELS / f"{stem}.yaml").network)
-    run_on("numba", model, t_end)                    # records the transitions
+    run_on("numba", model, t_end)                    # sees the transitions (a short run: most of them once)
+    seen = dict(model.logic.loop_plans["stats"])
+    run_on("numba", model, t_end)                    # records them: the second time each is seen
     first = dict(model.logic.loop_plans["stats"])
     fast = run_on("numba", model, t_end)             # replays them
     assert ref.events
@@ -51,6 +53,7 @@ def test_compiled_loop_equals_numpy(stem, loop):
     stats = model.logic.loop_plans["stats"]
     assert stats["walked"] > first["walked"]                  # events located compiled
     assert stats["replayed"] > first["replayed"] and stats["selected"] == first["selected"]
+    assert first["selected"] - seen["selected"] <= seen["selected"]    # recorded: at most those seen
 
 
 @numba_installed
