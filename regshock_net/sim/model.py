@@ -310,10 +310,10 @@ class AugmentedMode:
 
     def lift(self, row: np.ndarray) -> tuple[np.ndarray, bool]:
         """Row over the mode's knowns -> row over z; True if it depends on a floating potential."""
-        if np.any(np.isnan(row)):
+        if np.isnan(row).any():
             return np.zeros(self.dim), True
         out, c = self.lift_floating(row)
-        return out, bool(np.any(np.abs(c) > 1e-12))
+        return out, bool((np.abs(c) > 1e-12).any())
 
     def lift_checked(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rows over the mode's knowns -> (rows over z, mask of the rows that are undefined:

@@ -98,10 +98,13 @@ def _row_operations(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _power_of_two(size: np.ndarray) -> np.ndarray:
     """1 / 2^round(log2 size) per entry (1 where size is 0): a scaling that rounds nothing."""
-    out = np.ones_like(size)
-    nz = size > 0
-    out[nz] = np.exp2(-np.round(np.log2(size[nz])))
-    return out
+    return np.exp2(-np.round(np.log2(np.where(size > 0, size, 1.0))))
+
+
+def norm_1(A: np.ndarray) -> float:
+    """The 1-norm of a matrix, the largest column sum of |A| (``np.linalg.norm(A, 1)``'s value,
+    without its dispatch: the engine takes it on small matrices many times a run)."""
+    return float(np.abs(A).sum(axis=0).max(initial=0.0))
 
 
 def equilibrated_pinv(A: np.ndarray) -> np.ndarray:
@@ -111,10 +114,16 @@ def equilibrated_pinv(A: np.ndarray) -> np.ndarray:
     a lost rank. Where A x = b is consistent it gives a solution (of least scaled norm)."""
     if not A.size:
         return np.zeros(A.shape[::-1])
-    r = _power_of_two(np.abs(A).max(axis=1))
-    c = _power_of_two(np.abs(A * r[:, None]).max(axis=0))
+    absA = np.abs(A)
+    r = _power_of_two(absA.max(axis=1))
+    c = _power_of_two((absA * r[:, None]).max(axis=0))       # |A| r: powers of two, exact
     As = A * r[:, None] * c[None, :]
-    return c[:, None] * np.linalg.pinv(As, rcond=np.finfo(float).eps * max(A.shape)) * r[None, :]
+    # np.linalg.pinv(As, rcond=eps max(shape)), step by step (its dispatch is most of its cost here)
+    u, s, vt = np.linalg.svd(As, full_matrices=False)
+    large = s > EPS * max(A.shape) * s.max(initial=0.0)
+    inverse = np.zeros_like(s)
+    inverse[large] = 1.0 / s[large]
+    return c[:, None] * (vt.T @ (inverse[:, None] * u.T)) * r[None, :]
 
 
 def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact: tuple[np.ndarray, np.ndarray],
@@ -127,8 +136,9 @@ def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact:
     are set to zero."""
     if not M.size:
         return np.zeros(K.shape)
-    r = _power_of_two(np.abs(M).max(axis=1))
-    c = _power_of_two(np.abs(M * r[:, None]).max(axis=0))
+    absM = np.abs(M)
+    r = _power_of_two(absM.max(axis=1))
+    c = _power_of_two((absM * r[:, None]).max(axis=0))       # |M| r: powers of two, exact
     Ms = M * r[:, None] * c[None, :]
     try:
         Msi = np.linalg.inv(Ms)
@@ -136,21 +146,21 @@ def solve_mode(M: np.ndarray, K: np.ndarray, kind_rows: list[np.ndarray], exact:
     except (np.linalg.LinAlgError, ValueError):
         T = None
     # singular to working precision: reciprocal condition number of the equilibrated M below eps
-    if T is None or not 1.0 / (np.linalg.norm(Ms, 1) * np.linalg.norm(Msi, 1)) >= EPS \
-            or not np.all(np.isfinite(T)):
+    if T is None or not 1.0 / (norm_1(Ms) * norm_1(Msi)) >= EPS or not np.isfinite(T).all():
         raise TopologyError(f"the network equations are singular{f' in mode {mode}' if mode else ''}: an "
                             f"element leaves a node or a two-port undetermined, or element values lie "
                             f"too far apart for double precision (time constants beyond 1e15 of each other)")
     # entries below the solve's forward-error bound n eps |M^-1| |M| |M^-1| |K| are zeros
-    Mi = np.abs(c[:, None] * Msi * r[None, :])
-    bound = Mi @ (np.abs(M) @ (Mi @ np.abs(K)))
-    T[np.abs(T) <= 4 * M.shape[0] * EPS * bound] = 0.0
+    Mi = np.abs(Msi) * c[:, None] * r[None, :]                # |c Msi r|: powers of two, exact
+    bound = Mi @ (absM @ (Mi @ np.abs(K)))
+    absT = np.abs(T)
+    zero = absT <= 4 * M.shape[0] * EPS * bound
     # and below 1e-15 of what the same known does to unknowns of the same kind (a flow, a
     # potential, a derivative): rounding of coefficients that cancel exactly
+    absT[zero] = 0.0
     for rows in kind_rows:
-        block = T[rows]
-        block[np.abs(block) <= 1e-15 * np.abs(block).max(axis=0, initial=0.0)] = 0.0
-        T[rows] = block
+        zero[rows] |= absT[rows] <= 1e-15 * absT[rows].max(axis=0, initial=0.0)
+    T[zero] = 0.0
     T[exact[0]] = exact[1]
     return T
 

@@ -27,6 +27,7 @@ import numpy as np
 from . import kernels
 from .mode_moments import core_sine_integral as _core_sine_integral
 from .moment_blocks import MomentParts
+from .numeric_mode import norm_1
 from .sine_products import SineProducts
 from .unsplit_pieces import moment_cancels, state_cancels, unsplit_moments, unsplit_state, unsplit_steps
 
@@ -40,13 +41,15 @@ def state_support(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """Indices of the states that `rows` (over z) depend on along dz/dt = M z: their columns,
     closed under "feeds" (every state whose rate a kept state needs). The kept states form an
     invariant subsystem, so propagating or integrating only them is exact."""
-    need = np.any(rows != 0, axis=0) if rows.size else np.zeros(M.shape[0], dtype=bool)
+    need = (rows != 0).any(axis=0) if rows.size else np.zeros(M.shape[0], dtype=bool)
     feeds = M != 0
+    count = int(need.sum())
     while True:
-        grown = need | np.any(feeds[need], axis=0)
-        if np.array_equal(grown, need):
-            return np.flatnonzero(need)
-        need = grown
+        need = need | feeds[need].any(axis=0)
+        grown = int(need.sum())
+        if grown == count:
+            return need.nonzero()[0]
+        count = grown
 
 
 class Propagator:
@@ -83,7 +86,7 @@ class Propagator:
         pole (1/RC = 1e9 1/s beside a 50 Hz drive) is no resonance, and keeping its sine in the
         exponential made a 100 pF capacitor's resistor power 26 % wrong."""
         si = sine_states[: 2 * omegas.size]
-        ci = np.setdiff1d(np.arange(M.shape[0]), si)
+        ci = _complement(M.shape[0], si)
         if omegas.size == 0 or ci.size == 0:
             return None
         B, d = _balance(M[np.ix_(ci, ci)])
@@ -92,8 +95,8 @@ class Propagator:
             return None
         lam, V, Vinv = basis
         shift = lam[None, :] - 1j * omegas[:, None]                     # (sines, core)
-        cond_v = np.linalg.norm(V, 1) * np.linalg.norm(Vinv, 1)
-        if np.any(((np.abs(lam)[None, :] + omegas[:, None]) * cond_v > RESONANCE_COND * np.abs(shift)).any(axis=1)):
+        cond_v = norm_1(V) * norm_1(Vinv)
+        if ((np.abs(lam)[None, :] + omegas[:, None]) * cond_v > RESONANCE_COND * np.abs(shift)).any():
             return None
         Gs = M[np.ix_(ci, si)]
         g = (Gs[:, 0::2] + 1j * Gs[:, 1::2]) / d[:, None]
@@ -110,7 +113,7 @@ class Propagator:
         blocks = list(range(omegas.size))
         for _ in range(3):             # a sine moved to the core can shift another's conditioning
             si = np.concatenate([sine_states[2 * k: 2 * k + 2] for k in blocks]) if blocks else np.zeros(0, int)
-            ci = np.setdiff1d(np.arange(M.shape[0]), si)
+            ci = _complement(M.shape[0], si)
             if not blocks:
                 return None
             Mc, Gs = M[np.ix_(ci, ci)], M[np.ix_(ci, si)]
@@ -426,20 +429,27 @@ def eigen_decomposition(B: np.ndarray, max_cond: float, residual: float = 1e-13
     if B.size == 0:
         return None
     lam, V = np.linalg.eig(B)
-    if not np.all(np.isfinite(lam)):
+    if not np.isfinite(lam).all():
         return None
-    norm_v = np.linalg.norm(V, 1)
+    norm_v = norm_1(V)
     try:
         Vinv = np.linalg.inv(V)
     except np.linalg.LinAlgError:
         return None
     with np.errstate(over="ignore", invalid="ignore"):    # a defective B (a Jordan block): Vinv overflows
-        cond = norm_v * np.linalg.norm(Vinv, 1)
+        cond = norm_v * norm_1(Vinv)
         if not (np.isfinite(cond) and cond <= max_cond):      # NaN (inv of a near-singular V) fails too
             return None
-    if np.linalg.norm(B @ V - V * lam, 1) > residual * max(np.linalg.norm(B, 1) * norm_v, 1e-300):
+    if norm_1(B @ V - V * lam) > residual * max(norm_1(B) * norm_v, 1e-300):
         return None
     return lam, V, Vinv
+
+
+def _complement(n: int, taken: np.ndarray) -> np.ndarray:
+    """The indices 0, ..., n - 1 not in `taken`, in increasing order (``np.setdiff1d``'s)."""
+    keep = np.ones(n, dtype=bool)
+    keep[taken] = False
+    return keep.nonzero()[0]
 
 
 def _balance(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
