@@ -76,6 +76,20 @@ def test_the_road_cars_transitions_are_replayed_compiled(n_sines, loop):
 
 
 @numba_installed
+def test_a_transition_seen_once_is_not_recorded(loop):
+    """A sweep point's run (the velocity rig's period: 4 transitions, each once) records none
+    of them: the numpy selection makes each, and the second sighting would record it."""
+    model = rn.Model(rn.load_netlist(MODELS / "mmr_rig_velocity.yaml").network)
+    ref = run_on("numpy", rn.Model(rn.load_netlist(MODELS / "mmr_rig_velocity.yaml").network), 0.9)
+    fast = run_on("numba", model, 0.9)
+    plans = model.logic.loop_plans
+    assert len(fast.events) >= 3 and not plans["paths"]
+    assert len(plans["seen"]) == plans["stats"]["selected"] == len(fast.events)
+    assert all(pack is None or pack.before is None for pack in plans["modes"].values())    # no store rows formed
+    assert_same_run(ref, fast)
+
+
+@numba_installed
 def test_a_replay_that_does_not_reproduce_its_outcomes_is_decided_by_numpy(loop):
     model = rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml").network)
     ref = run_on("numpy", rn.Model(rn.load_netlist(MODELS / "mmr_rig_torque.yaml").network), 1.0)

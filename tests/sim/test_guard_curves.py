@@ -17,7 +17,7 @@ from scipy.linalg import expm
 
 import regshock_net as rn
 from regshock_net.sim.guard_curves import GuardCurves
-from regshock_net.sim.propagator import state_support
+from regshock_net.sim.propagator import _complement, state_support
 from regshock_net.sim.model import Model
 from regshock_net.sim.switching import SwitchingLogic
 from regshock_net.sim.trajectory import run
@@ -51,6 +51,9 @@ def test_state_support_is_the_closure_of_the_guard_columns():
     G = np.array([[1.0, 0, 0, 0, 0, 0]])
     assert state_support(M, G).tolist() == [0, 1, 3, 4]           # q and the constant left out
     assert state_support(M, np.array([[0, 0, 1.0, 0, 0, 0]])).tolist() == [0, 1, 2, 3, 4]
+    assert state_support(M, np.zeros((0, 6))).tolist() == []
+    for taken in ([4, 1], [], [0, 1, 2, 3, 4, 5]):               # the propagator's core: setdiff1d's
+        assert _complement(6, np.array(taken, dtype=int)).tolist() == np.setdiff1d(np.arange(6), taken).tolist()
 
 
 def test_modal_values_equal_the_matrix_exponential():

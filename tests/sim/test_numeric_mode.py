@@ -11,7 +11,7 @@ import regshock_net as rn
 from regshock_net.components import Gear, Inertia, RotationalDamper, TorqueSource
 from regshock_net.core.errors import TopologyError
 from regshock_net.sim.model import Model
-from regshock_net.sim.numeric_mode import NumericMode, equilibrated_pinv, solve_mode
+from regshock_net.sim.numeric_mode import NumericMode, _power_of_two, equilibrated_pinv, norm_1, solve_mode
 
 J, R, C = 0.5, 3.0, 2.0
 
@@ -62,6 +62,27 @@ def test_equilibrated_pinv():
     np.testing.assert_allclose(equilibrated_pinv(A) @ A, np.eye(2), rtol=1e-15, atol=1e-15)
     S = np.array([[1.0, 2.0], [2.0, 4.0]])                    # rank 1: a generalised inverse, A G A = A
     np.testing.assert_allclose(S @ equilibrated_pinv(S) @ S, S, rtol=1e-14)
+
+
+def test_the_dispatch_free_helpers_are_numpys_to_the_bit():
+    """norm_1 is np.linalg.norm(A, 1); _power_of_two is 1 / 2^round(log2 s) with 1 for 0 (and
+    for NaN, 0 for inf); equilibrated_pinv's pseudo-inverse is np.linalg.pinv's, step by step."""
+    rng = np.random.default_rng(3)
+    matrices = [rng.standard_normal(shape) * 10.0 ** rng.integers(-9, 9, shape)
+                for shape in [(1, 1), (3, 5), (12, 12), (7, 2)]]
+    for A in matrices + [np.array([[1.0, 2.0], [2.0, 4.0]])]:        # the last: a singular value dropped
+        assert norm_1(A) == np.linalg.norm(A, 1)
+        r = np.exp2(-np.round(np.log2(np.abs(A).max(axis=1))))
+        c = np.exp2(-np.round(np.log2(np.abs(A * r[:, None]).max(axis=0))))
+        As = A * r[:, None] * c[None, :]
+        reference = c[:, None] * np.linalg.pinv(As, rcond=np.finfo(float).eps * max(A.shape)) * r[None, :]
+        np.testing.assert_array_equal(equilibrated_pinv(A), reference)
+    size = np.array([0.0, 3.0, 0.7071067811865476, 1e-300, np.inf, np.nan, 6e6])
+    expected = np.ones_like(size)
+    finite = (size > 0)
+    expected[finite] = np.exp2(-np.round(np.log2(size[finite])))
+    np.testing.assert_array_equal(_power_of_two(size), expected)
+    assert norm_1(np.zeros((0, 3))) == 0.0
 
 
 def test_solve_mode_is_the_solve_and_refuses_a_singular_system():
