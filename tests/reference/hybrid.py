@@ -32,9 +32,10 @@ class Run:
 
 def simulate(modes: dict[str, Mode], mode: str, y0: Sequence[float], t_end: float, window_from: float,
              n_integrands: int, rtol: float = 1e-12, atol: float = 1e-15, max_events: int = 100000,
-             max_step: float = 2e-4) -> Run:
+             max_step: float = 2e-4, method: str = "DOP853") -> Run:
     """Run from t = 0 in `mode`; means of the integrands over [window_from, t_end]. Steps are
-    at most `max_step` [s] so that no exit crossing twice within a step is missed."""
+    at most `max_step` [s] so that no exit crossing twice within a step is missed. `method`:
+    scipy's solve_ivp method (LSODA for stiff modes, where DOP853's steps are held by stability)."""
     y = np.concatenate([np.asarray(y0, dtype=float), np.zeros(n_integrands)])
     n = len(y0)
     t, events, acc_at_window = 0.0, [], None
@@ -52,7 +53,7 @@ def simulate(modes: dict[str, Mode], mode: str, y0: Sequence[float], t_end: floa
                 return g(tt, yy[:n])
             ev.terminal, ev.direction = True, direction
             evs.append(ev)
-        sol = solve_ivp(f, (t, stop), y, method="DOP853", rtol=rtol, atol=atol, events=evs or None,
+        sol = solve_ivp(f, (t, stop), y, method=method, rtol=rtol, atol=atol, events=evs or None,
                         max_step=max_step)
         if sol.status < 0:
             raise RuntimeError(sol.message)

@@ -43,7 +43,8 @@ elements:
 """
 
 
-def half_wave_reference(V=10.0, R_s=1.0, v_f=0.3, r_on=0.0, C=1e-3, R_L=10.0, t_end=0.1, t0=0.06):
+def half_wave_reference(V=10.0, R_s=1.0, v_f=0.3, r_on=0.0, C=1e-3, R_L=10.0, t_end=0.1, t0=0.06,
+                        method="DOP853"):
     src = lambda t: V * math.sin(W50 * t)  # noqa: E731
     cur = lambda t, y: (src(t) - v_f - y[0]) / (R_s + r_on)  # noqa: E731
     modes = {
@@ -53,7 +54,7 @@ def half_wave_reference(V=10.0, R_s=1.0, v_f=0.3, r_on=0.0, C=1e-3, R_L=10.0, t_
                     [(lambda t, y: src(t) - v_f - y[0], 1, lambda t, y: "on")]),
     }
     # from rest: with v_f = 0 the diode conducts from t = 0 (the source rises from 0)
-    return reference(modes, "on" if v_f == 0 else "off", [0.0], t_end, t0, 1)
+    return reference(modes, "on" if v_f == 0 else "off", [0.0], t_end, t0, 1, method=method)
 
 
 @pytest.mark.parametrize("v_f, r_on", [(0.3, 0.0), (0.0, 0.0), (0.3, 0.05), (0.7, 0.5)])
@@ -458,12 +459,14 @@ def forward_drops(hi: float):
     return st.floats(0, hi).map(lambda v: 0.0 if v < 1e-6 else v)
 
 
-@pytest.mark.slow          # 25 hypothesis examples of a rectifier against the hand-written reference: ~45 s
+@pytest.mark.slow          # 25 hypothesis examples of a rectifier against the hand-written reference: ~5 s
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(V=st.floats(0.5, 50), R_s=st.floats(0.05, 20), v_f=forward_drops(0.8), r_on=st.sampled_from([0.0, 0.01, 0.3]),
        C=st.floats(1e-5, 5e-3), R_L=st.floats(1, 200))
 def test_random_half_wave_rectifiers_match_the_reference(V, R_s, v_f, r_on, C, R_L):
-    ref = half_wave_reference(V=V, R_s=R_s, v_f=v_f, r_on=r_on, C=C, R_L=R_L, t_end=0.06, t0=0.04)
+    # LSODA: the draws include stiff circuits (R_s C = 5e-7 s beside the 20 ms period) on which
+    # DOP853 takes 8-12 s a run (its steps held by stability); the two agree to 1e-10 on them
+    ref = half_wave_reference(V=V, R_s=R_s, v_f=v_f, r_on=r_on, C=C, R_L=R_L, t_end=0.06, t0=0.04, method="LSODA")
     r = run(HALF_WAVE, 0.06, 0.04, V=V, R_s=R_s, v_f=v_f, r_on=r_on, C=C, R_L=R_L)
     assert abs(r.mean_power("load") - ref.means[0]) <= 1e-6 * max(ref.means[0], 1e-3 * V * V / R_L)
 
