@@ -8,11 +8,11 @@ eigenbasis and the guard rows are packed in arrays once (``ModePack``); an event
 is located, refined and polished in one compiled call. Per transition (the mode and the bits of
 the guards at their boundary), the first one is made by the numpy selection alone, the second
 by the numpy selection while its candidates are recorded (``_Recorder``; a transition that
-comes once, as most of a sweep point's do, costs no recording); each later one re-evaluates the same candidates in
-compiled code (carried state, forced jumps, lexicographic guard signs) and is taken only where
-every candidate's outcome is the recorded one, so that the numpy pivoting would have made the
-same choices: the selection stays the exact one. Where an outcome differs, the numpy selection
-decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
+comes once, as most of a sweep point's do, costs no recording); each later one re-evaluates
+the same candidates in compiled code (carried state, forced jumps, lexicographic guard signs)
+and is taken only where every candidate's outcome is the recorded one, so that the numpy
+pivoting would have made the same choices: the selection stays the exact one. Where an outcome
+differs, the numpy selection decides. The caches live with the model's switching logic (``SwitchingLogic.loop_plans``).
 Once a stretch of events has only recorded transitions to replay, ``Stepper.replay`` runs it
 event to event in one compiled call (``replay``, ``compiled_replay``), with the same
 decisions; Python then only appends the segments and events.
