@@ -173,14 +173,13 @@ class Stepper:
                 self.replayer = kernels.replay_module()
             z = np.ascontiguousarray(z, dtype=float)
             bits = self.replayer.boundary_bits(z, t, *pack.boundary())
-        path = self.paths.get((key, bits), MISSING)
+        entry = (key, bits)
+        path = self.paths.get(entry, MISSING)
         if path is MISSING:
-            if (key, bits) in self.seen:
-                return self._record((key, bits), pack, key, z, t, impacts)
-            self.seen.add((key, bits))          # first seen: the numpy selection; recorded if seen again
-            self.stats["selected"] += 1
-            return self.logic.transition(key, z, t, impacts)
-        if path is not None:                    # the state's rounding as the numpy selection reads it, then each candidate
+            if entry in self.seen:
+                return self._record(entry, pack, key, z, t, impacts)
+            self.seen.add(entry)                # first seen: the numpy selection below; recorded if seen again
+        elif path is not None:                  # the state's rounding as the numpy selection reads it, then each candidate
             if self.replayer is None:
                 self.replayer = kernels.replay_module()
             same, zc = self.replayer.transition(z, t, *pack.rounding, *path.buffers())
